@@ -1,0 +1,4 @@
+//! The std side of rlcore: ports of Gymnasium's environments, the seed
+//! project's experiments, benchmarks and the `rlcore-harness` command-line tool.
+
+pub mod envs;

@@ -1,0 +1,27 @@
+//! `rlcore-harness`: train, evaluate, reproduce and benchmark.
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    name = "rlcore-harness",
+    version,
+    about = "Experiments and benchmarks for rlcore"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Print the library version.
+    Version,
+}
+
+fn main() {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Version => println!("rlcore {}", rlcore::VERSION),
+    }
+}
