@@ -1,8 +1,31 @@
 #![no_std]
-//! rlcore (skeleton; filled by the core-crate work).
+#![deny(missing_docs)]
+#![deny(unsafe_op_in_unsafe_fn)]
+//! # rlcore
+//!
+//! A reinforcement-learning core for products: `no_std`, no allocation,
+//! `f32` networks, fixed-size buffers, a C ABI.
+//!
+//! - [`nn`]: dense multi-layer perceptrons and two-input critics, losses;
+//! - [`optim`]: SGD with momentum, Adam with bias correction, clipping;
+//! - [`linalg`]: the kernels under both, with one summation order on every
+//!   target (see its documentation for the determinism contract);
+//! - [`Rng`]: the one seeded generator every random draw comes from.
+//!
+//! Every size is fixed when a value is built (const generics for Rust users,
+//! a validating `init` for C users) and nothing allocates afterwards.
 
 #[cfg(any(test, feature = "std"))]
 extern crate std;
+
+mod error;
+pub mod linalg;
+pub mod nn;
+pub mod optim;
+mod rng;
+
+pub use error::Error;
+pub use rng::{Rng, RNG_STATE_BYTES};
 
 /// The crate version.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -1,0 +1,214 @@
+//! Adam (Kingma & Ba 2015) with bias correction, and AdamW's decoupled
+//! weight decay (Loshchilov & Hutter 2019).
+
+use super::check_rate;
+use crate::error::check_len;
+use crate::Error;
+
+/// Hyperparameters of Adam.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AdamConfig {
+    /// Learning rate α.
+    pub learning_rate: f32,
+    /// Decay β₁ of the first moment, in `[0, 1)`.
+    pub beta1: f32,
+    /// Decay β₂ of the second moment, in `[0, 1)`.
+    pub beta2: f32,
+    /// ε added to the denominator, > 0.
+    pub eps: f32,
+    /// Decoupled weight decay λ (AdamW): `θ ← θ(1 − αλ)` before the step.
+    pub weight_decay: f32,
+}
+
+impl Default for AdamConfig {
+    /// Kingma & Ba's defaults: α = 10⁻³, β = (0.9, 0.999), ε = 10⁻⁸.
+    fn default() -> Self {
+        Self {
+            learning_rate: 1e-3,
+            beta1: 0.9,
+            beta2: 0.999,
+            eps: 1e-8,
+            weight_decay: 0.0,
+        }
+    }
+}
+
+impl AdamConfig {
+    /// Checks the hyperparameters.
+    pub fn validate(&self) -> Result<(), Error> {
+        check_rate("learning_rate", self.learning_rate)?;
+        check_rate("weight_decay", self.weight_decay)?;
+        for (field, beta) in [("beta1", self.beta1), ("beta2", self.beta2)] {
+            if !(beta >= 0.0 && beta < 1.0) {
+                return Err(Error::InvalidConfig {
+                    field,
+                    reason: "must be in [0, 1)",
+                });
+            }
+        }
+        if !(self.eps > 0.0 && self.eps.is_finite()) {
+            return Err(Error::InvalidConfig {
+                field: "eps",
+                reason: "must be finite and > 0",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Update number `t` (1 for the first): Kingma & Ba (2015), Algorithm 1,
+/// with the bias corrections folded into the step size as PyTorch does:
+/// `θ ← θ − (α / (1 − β₁ᵗ)) · m / (√v / √(1 − β₂ᵗ) + ε)`.
+pub(super) fn step(
+    c: &AdamConfig,
+    params: &mut [f32],
+    grads: &[f32],
+    m: &mut [f32],
+    v: &mut [f32],
+    t: u32,
+) {
+    let t = t as f32;
+    let correction1 = 1.0 - libm::powf(c.beta1, t);
+    let correction2_sqrt = libm::sqrtf(1.0 - libm::powf(c.beta2, t));
+    let step_size = c.learning_rate / correction1;
+    let inv_correction2_sqrt = 1.0 / correction2_sqrt;
+    let (b1, b2) = (c.beta1, c.beta2);
+    let decay = 1.0 - c.learning_rate * c.weight_decay;
+    for (((p, &g), m), v) in params.iter_mut().zip(grads).zip(m.iter_mut()).zip(v.iter_mut()) {
+        if c.weight_decay != 0.0 {
+            *p *= decay;
+        }
+        *m = b1 * *m + (1.0 - b1) * g;
+        *v = b2 * *v + (1.0 - b2) * (g * g);
+        let denom = libm::sqrtf(*v) * inv_correction2_sqrt + c.eps;
+        *p -= step_size * (*m / denom);
+    }
+}
+
+/// Adam with fixed-size moment state for `PARAMS` parameters.
+///
+/// ```
+/// use rlcore::optim::{Adam, AdamConfig};
+/// let mut opt = Adam::<1>::new(AdamConfig::default()).unwrap();
+/// let mut p = [0.5];
+/// opt.step(&mut p, &[3.0]).unwrap();
+/// // The first bias-corrected step moves each parameter by about α.
+/// assert!((p[0] - (0.5 - 1e-3)).abs() < 1e-6);
+/// ```
+#[derive(Clone, Debug)]
+pub struct Adam<const PARAMS: usize> {
+    config: AdamConfig,
+    steps: u32,
+    m: [f32; PARAMS],
+    v: [f32; PARAMS],
+}
+
+impl<const PARAMS: usize> Adam<PARAMS> {
+    /// An optimizer with zero moments.
+    pub fn new(config: AdamConfig) -> Result<Self, Error> {
+        config.validate()?;
+        Ok(Self {
+            config,
+            steps: 0,
+            m: [0.0; PARAMS],
+            v: [0.0; PARAMS],
+        })
+    }
+
+    /// The hyperparameters (mutable, for schedules).
+    pub fn config_mut(&mut self) -> &mut AdamConfig {
+        &mut self.config
+    }
+
+    /// Updates made so far.
+    pub fn steps(&self) -> u32 {
+        self.steps
+    }
+
+    /// One update; non-finite gradients are refused with
+    /// [`Error::Diverged`] and change nothing.
+    pub fn step(&mut self, params: &mut [f32], grads: &[f32]) -> Result<(), Error> {
+        check_len("params", PARAMS, params.len())?;
+        check_len("grads", PARAMS, grads.len())?;
+        if !grads.iter().all(|g| g.is_finite()) {
+            return Err(Error::Diverged);
+        }
+        self.steps = self.steps.saturating_add(1);
+        step(&self.config, params, grads, &mut self.m, &mut self.v, self.steps);
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::optim::Optimizer;
+
+    /// Two steps worked out by hand with α = 0.1, β = (0.5, 0.75), ε = 0,
+    /// g = 2 then −1:
+    /// t=1: m = 1, v = 1, m̂ = 1/0.5 = 2, v̂ = 1/0.25 = 4 → θ = 1 − 0.1·2/2 = 0.9.
+    /// t=2: m = 0.5 − 0.5 = 0, so θ stays 0.9; v = 0.75 + 0.25 = 1.
+    /// t=3 with g = 1: m = 0.5, v = 1, m̂ = 0.5/0.875, v̂ = 1/(1 − 0.421875)
+    /// → θ = 0.9 − 0.1·(0.5/0.875)/√(1/0.578125).
+    #[test]
+    fn steps_by_hand() {
+        let c = AdamConfig {
+            learning_rate: 0.1,
+            beta1: 0.5,
+            beta2: 0.75,
+            eps: 1e-30,
+            weight_decay: 0.0,
+        };
+        let mut opt = Adam::<1>::new(c).unwrap();
+        let mut p = [1.0f32];
+        opt.step(&mut p, &[2.0]).unwrap();
+        assert!((p[0] - 0.9).abs() < 1e-6, "{}", p[0]);
+        opt.step(&mut p, &[-1.0]).unwrap();
+        assert!((p[0] - 0.9).abs() < 1e-6, "{}", p[0]);
+        opt.step(&mut p, &[1.0]).unwrap();
+        let want = 0.9 - 0.1 * (0.5 / 0.875) / (1.0f64 / 0.578_125).sqrt();
+        assert!((f64::from(p[0]) - want).abs() < 1e-6, "{} vs {want}", p[0]);
+        assert_eq!(opt.steps(), 3);
+    }
+
+    /// Without bias correction (the seed's version) the first step would be
+    /// α·m/√v = α·(1−β₁)/√(1−β₂) ≈ 3.16α; with it, α.
+    #[test]
+    fn first_step_is_learning_rate_sized() {
+        let mut opt = Adam::<3>::new(AdamConfig::default()).unwrap();
+        let mut p = [0.0f32; 3];
+        opt.step(&mut p, &[10.0, -0.01, 1e-3]).unwrap();
+        for (x, sign) in p.iter().zip([-1.0f32, 1.0, -1.0]) {
+            assert!((x - sign * 1e-3).abs() < 2e-6, "{x}");
+        }
+    }
+
+    #[test]
+    fn decoupled_weight_decay_and_state_layout() {
+        let c = AdamConfig {
+            weight_decay: 0.1,
+            ..AdamConfig::default()
+        };
+        let mut typed = Adam::<2>::new(c).unwrap();
+        let mut a = [1.0f32, -2.0];
+        let mut b = a;
+        let opt = Optimizer::Adam(c);
+        let mut state = [0.0f32; 4];
+        let mut steps = 0;
+        for g in [[0.5f32, 0.0], [0.25, -1.0]] {
+            typed.step(&mut a, &g).unwrap();
+            opt.step(&mut b, &g, &mut state, &mut steps).unwrap();
+        }
+        assert_eq!(a, b);
+        // Zero gradient on the first parameter's second step still decays it.
+        let before = a[0];
+        typed.step(&mut a, &[0.0, 0.0]).unwrap();
+        assert!(a[0] < before);
+        assert!(Adam::<1>::new(AdamConfig { beta2: 1.0, ..c }).is_err());
+        assert!(Adam::<1>::new(AdamConfig { eps: 0.0, ..c }).is_err());
+        let mut p = [1.0f32];
+        let mut opt = Adam::<1>::new(c).unwrap();
+        assert_eq!(opt.step(&mut p, &[f32::NAN]), Err(Error::Diverged));
+        assert_eq!((p[0], opt.steps()), (1.0, 0));
+    }
+}

@@ -1,0 +1,101 @@
+//! Optimizers over flat parameter and gradient buffers, and gradient
+//! clipping.
+//!
+//! An optimizer's state (momentum, moments) is a slice of
+//! [`Optimizer::state_len`] floats next to the parameters, so that agents
+//! and the C API keep it in caller memory. [`Sgd`] and [`Adam`] own fixed-size
+//! state for Rust users.
+
+mod adam;
+mod clip;
+mod sgd;
+
+pub use adam::{Adam, AdamConfig};
+pub use clip::clip_global_norm;
+pub use sgd::{Sgd, SgdConfig};
+
+use crate::error::check_len;
+use crate::Error;
+
+/// Either optimizer, chosen at run time (as a configuration does).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Optimizer {
+    /// Stochastic gradient descent with optional (Nesterov) momentum.
+    Sgd(SgdConfig),
+    /// Adam with bias correction and optional decoupled weight decay.
+    Adam(AdamConfig),
+}
+
+impl Optimizer {
+    /// Floats of state per parameter buffer of length `params`.
+    pub const fn state_len(&self, params: usize) -> usize {
+        match self {
+            Optimizer::Sgd(_) => params,
+            Optimizer::Adam(_) => 2 * params,
+        }
+    }
+
+    /// Checks the hyperparameters.
+    pub fn validate(&self) -> Result<(), Error> {
+        match self {
+            Optimizer::Sgd(c) => c.validate(),
+            Optimizer::Adam(c) => c.validate(),
+        }
+    }
+
+    /// The learning rate.
+    pub fn learning_rate(&self) -> f32 {
+        match self {
+            Optimizer::Sgd(c) => c.learning_rate,
+            Optimizer::Adam(c) => c.learning_rate,
+        }
+    }
+
+    /// Sets the learning rate (for schedules).
+    pub fn set_learning_rate(&mut self, learning_rate: f32) {
+        match self {
+            Optimizer::Sgd(c) => c.learning_rate = learning_rate,
+            Optimizer::Adam(c) => c.learning_rate = learning_rate,
+        }
+    }
+
+    /// One update of `params` from `grads`; `steps` counts updates made
+    /// with this state (Adam's bias correction uses it) and is incremented.
+    ///
+    /// Refuses non-finite gradients with [`Error::Diverged`], leaving the
+    /// parameters, the state and `steps` unchanged.
+    pub fn step(
+        &self,
+        params: &mut [f32],
+        grads: &[f32],
+        state: &mut [f32],
+        steps: &mut u32,
+    ) -> Result<(), Error> {
+        check_len("grads", params.len(), grads.len())?;
+        check_len("optimizer state", self.state_len(params.len()), state.len())?;
+        if !grads.iter().all(|g| g.is_finite()) {
+            return Err(Error::Diverged);
+        }
+        match self {
+            Optimizer::Sgd(c) => sgd::step(c, params, grads, state),
+            Optimizer::Adam(c) => {
+                let (m, v) = state.split_at_mut(params.len());
+                adam::step(c, params, grads, m, v, steps.saturating_add(1));
+            }
+        }
+        *steps = steps.saturating_add(1);
+        Ok(())
+    }
+}
+
+/// Checks that a learning rate or decay is finite and nonnegative.
+pub(crate) fn check_rate(field: &'static str, value: f32) -> Result<(), Error> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::InvalidConfig {
+            field,
+            reason: "must be finite and >= 0",
+        })
+    }
+}
