@@ -1,22 +1,15 @@
 //! `C += A·B` and `C += Aᵀ·B` for small row-major matrices.
 //!
 //! Each element of `C` starts from its current value and receives the
-//! products `A[r][k]·B[k][j]` for `k = 0, 1, …` in ascending order, one
-//! rounding per multiply and per add. Blocking into register tiles only
-//! changes which elements are computed together, so tile sizes may differ
-//! between targets without changing a bit of the result.
+//! products `A[r][k]·B[k][j]` for `k = 0, 1, …` in ascending order, each by a
+//! fused multiply-add (one rounding). Blocking into register tiles only
+//! changes which elements are computed together, so tile and vector widths
+//! differ between targets without changing a bit of the result.
+
+use super::simd::{transpose8x8, Half, Scalar, Vector, Wide};
 
 /// Rows of `C` computed together by one tile when `m > 1`.
 const ROWS: usize = 4;
-
-/// Widths (in `f32`) of column tiles, widest first. The widest tile of four
-/// rows should fit the register file: 4 × 64 floats is 16 AVX-512 registers.
-#[cfg(target_feature = "avx512f")]
-const WIDE: usize = 64;
-#[cfg(all(target_feature = "avx", not(target_feature = "avx512f")))]
-const WIDE: usize = 32;
-#[cfg(not(any(target_feature = "avx", target_feature = "avx512f")))]
-const WIDE: usize = 16;
 
 /// `C (m×n) += A (m×k) · B (k×n)`, all row-major and dense.
 ///
@@ -25,11 +18,7 @@ const WIDE: usize = 16;
 /// shapes first.
 pub fn gemm_nn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
     let (a, b, c) = (&a[..m * k], &b[..k * n], &mut c[..m * n]);
-    gemm(m, n, k, b, c, |r0, kk, out: &mut [f32]| {
-        for (r, o) in out.iter_mut().enumerate() {
-            *o = a[(r0 + r) * k + kk];
-        }
-    });
+    gemm(m, n, k, RowMajor { a, k }, b, c);
 }
 
 /// `C (m×n) += Aᵀ · B` where `A` is stored row-major as `k×m` and `B` as
@@ -40,144 +29,268 @@ pub fn gemm_nn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]
 /// If a slice is shorter than its dimensions require.
 pub fn gemm_tn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
     let (a, b, c) = (&a[..k * m], &b[..k * n], &mut c[..m * n]);
-    gemm(m, n, k, b, c, |r0, kk, out: &mut [f32]| {
+    gemm(m, n, k, Transposed { a, m }, b, c);
+}
+
+/// How the kernels read `A`, whichever way it is stored.
+trait Layout: Copy {
+    /// `out[r] = A[r0 + r][kk]` for `r < out.len()`.
+    fn column(&self, r0: usize, kk: usize, out: &mut [f32]);
+    /// `panel[j·rows + r] = A[r0 + r][k0 + j]` for `r < rows`, `j < depth`.
+    fn panel(&self, r0: usize, rows: usize, k0: usize, depth: usize, panel: &mut [f32]);
+}
+
+/// `A` stored row-major, `m×k`.
+#[derive(Clone, Copy)]
+struct RowMajor<'a> {
+    a: &'a [f32],
+    k: usize,
+}
+
+impl Layout for RowMajor<'_> {
+    #[inline(always)]
+    fn column(&self, r0: usize, kk: usize, out: &mut [f32]) {
+        for (r, o) in out.iter_mut().enumerate() {
+            *o = self.a[(r0 + r) * self.k + kk];
+        }
+    }
+
+    fn panel(&self, r0: usize, rows: usize, k0: usize, depth: usize, panel: &mut [f32]) {
+        let (k, a) = (self.k, self.a);
+        let (full_rows, full_depth) = (rows / 8 * 8, depth / 8 * 8);
+        for r in (0..full_rows).step_by(8) {
+            for j in (0..full_depth).step_by(8) {
+                transpose8x8(&a[(r0 + r) * k + k0 + j..], k, &mut panel[j * rows + r..], rows);
+            }
+        }
+        for r in 0..rows {
+            let first = if r < full_rows { full_depth } else { 0 };
+            for j in first..depth {
+                panel[j * rows + r] = a[(r0 + r) * k + k0 + j];
+            }
+        }
+    }
+}
+
+/// `A` stored transposed: row-major `k×m`.
+#[derive(Clone, Copy)]
+struct Transposed<'a> {
+    a: &'a [f32],
+    m: usize,
+}
+
+impl Layout for Transposed<'_> {
+    #[inline(always)]
+    fn column(&self, r0: usize, kk: usize, out: &mut [f32]) {
         let len = out.len();
-        out.copy_from_slice(&a[kk * m + r0..][..len]);
-    });
+        out.copy_from_slice(&self.a[kk * self.m + r0..][..len]);
+    }
+
+    fn panel(&self, r0: usize, rows: usize, k0: usize, depth: usize, panel: &mut [f32]) {
+        for j in 0..depth {
+            panel[j * rows..(j + 1) * rows].copy_from_slice(&self.a[(k0 + j) * self.m + r0..][..rows]);
+        }
+    }
 }
 
 /// Writes the transpose of the `rows×cols` matrix `src` into `dst`
-/// (`cols×rows`).
+/// (`cols×rows`), by 8×8 blocks (in registers where the target has vector
+/// shuffles), then the ragged edges one element at a time.
 ///
 /// # Panics
 /// If a slice is shorter than `rows·cols`.
 pub fn transpose(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]) {
+    const BLOCK: usize = 8;
     let (src, dst) = (&src[..rows * cols], &mut dst[..rows * cols]);
-    for (r, row) in src.chunks_exact(cols).enumerate() {
-        for (c, &v) in row.iter().enumerate() {
-            dst[c * rows + r] = v;
+    let (full_rows, full_cols) = (rows / BLOCK * BLOCK, cols / BLOCK * BLOCK);
+    for r0 in (0..full_rows).step_by(BLOCK) {
+        for c0 in (0..full_cols).step_by(BLOCK) {
+            transpose8x8(&src[r0 * cols + c0..], cols, &mut dst[c0 * rows + r0..], rows);
+        }
+    }
+    for r in 0..rows {
+        let first_col = if r < full_rows { full_cols } else { 0 };
+        for c in first_col..cols {
+            dst[c * rows + r] = src[r * cols + c];
         }
     }
 }
 
-/// The blocking shared by both layouts. `load_a(r0, kk, out)` writes
-/// `A[r0 + r][kk]` into `out[r]` for `r < out.len()`.
+/// Depth of one pass over `k`: a panel of `B` (`KC` rows of one column tile)
+/// then stays in the level-1 cache while every row block uses it. Splitting
+/// `k` only stores the accumulators to `C` and reloads them, so the order
+/// of the additions is unchanged.
+const KC: usize = 128;
+
+/// The blocking shared by both layouts.
 #[inline(always)]
-fn gemm<F: Fn(usize, usize, &mut [f32]) + Copy>(
-    m: usize,
-    n: usize,
-    k: usize,
-    b: &[f32],
-    c: &mut [f32],
-    load_a: F,
-) {
+fn gemm<A: Layout>(m: usize, n: usize, k: usize, a: A, b: &[f32], c: &mut [f32]) {
     if m == 0 || n == 0 || k == 0 {
         return;
     }
-    let mut r0 = 0;
-    while m - r0 >= ROWS {
-        row_block::<ROWS, F>(r0, n, k, b, c, load_a);
-        r0 += ROWS;
-    }
-    while r0 < m {
-        // A single row has no other rows to hide the add latency behind, so
-        // it takes the widest tiles.
-        row_block::<1, F>(r0, n, k, b, c, load_a);
-        r0 += 1;
+    let mut k0 = 0;
+    while k0 < k {
+        let depth = KC.min(k - k0);
+        let mut pass = Pass { rows: 0..m, n, k0, depth, a, b };
+        let mut c0 = 0;
+        if m == 1 {
+            // A single row has no other rows to hide the latency of its
+            // chains behind, so it takes twice as many columns at once.
+            c0 = pass.columns::<Wide, 8>(c0, c);
+        }
+        c0 = pass.columns::<Wide, 4>(c0, c);
+        c0 = pass.columns::<Wide, 2>(c0, c);
+        c0 = pass.columns::<Wide, 1>(c0, c);
+        c0 = pass.columns::<Half, 1>(c0, c);
+        if c0 < n && Wide::LANES > 1 {
+            // Fewer columns than a vector: vectorise across rows instead.
+            let lanes = Wide::LANES;
+            let grouped = m / lanes * lanes;
+            for r0 in (0..grouped).step_by(lanes) {
+                pass.narrow(r0, c0, c);
+            }
+            pass.rows = grouped..m;
+        }
+        c0 = pass.columns::<Scalar, 4>(c0, c);
+        c0 = pass.columns::<Scalar, 2>(c0, c);
+        pass.columns::<Scalar, 1>(c0, c);
+        k0 += depth;
     }
 }
 
-#[inline(always)]
-fn row_block<const R: usize, F: Fn(usize, usize, &mut [f32]) + Copy>(
-    r0: usize,
+/// One pass of `depth` values of `k` from `k0` over the given rows of `C`.
+struct Pass<'b, A> {
+    rows: core::ops::Range<usize>,
     n: usize,
-    k: usize,
-    b: &[f32],
-    c: &mut [f32],
-    load_a: F,
-) {
-    let mut c0 = 0;
-    if R == 1 {
-        while n - c0 >= 2 * WIDE {
-            tile::<R, { 2 * WIDE }, F>(r0, c0, n, k, b, c, load_a);
-            c0 += 2 * WIDE;
+    k0: usize,
+    depth: usize,
+    a: A,
+    b: &'b [f32],
+}
+
+impl<A: Layout> Pass<'_, A> {
+    /// Column tiles of `NV` vectors of type `V` from column `c0` while
+    /// they fit, each over every row; returns the first column not done.
+    #[inline(always)]
+    fn columns<V: Vector, const NV: usize>(&self, mut c0: usize, c: &mut [f32]) -> usize {
+        let width = NV * V::LANES;
+        while self.n - c0 >= width {
+            let mut r0 = self.rows.start;
+            while self.rows.end - r0 >= ROWS {
+                tile::<V, ROWS, NV, A>(self, r0, c0, c);
+                r0 += ROWS;
+            }
+            while r0 < self.rows.end {
+                tile::<V, 1, NV, A>(self, r0, c0, c);
+                r0 += 1;
+            }
+            c0 += width;
+        }
+        c0
+    }
+
+    /// Columns `c0..n` (fewer than a vector) of `Wide::LANES` rows from
+    /// `r0`, with a vector over rows per column: `A` is first copied to a
+    /// panel with rows side by side.
+    fn narrow(&self, r0: usize, mut c0: usize, c: &mut [f32]) {
+        const LANES: usize = Wide::LANES;
+        let mut panel = [0.0f32; LANES * KC];
+        self.a.panel(r0, LANES, self.k0, self.depth, &mut panel);
+        while c0 < self.n {
+            c0 = match self.n - c0 {
+                1 => self.narrow_tile::<1>(r0, c0, &panel, c),
+                2 => self.narrow_tile::<2>(r0, c0, &panel, c),
+                3 => self.narrow_tile::<3>(r0, c0, &panel, c),
+                _ => self.narrow_tile::<4>(r0, c0, &panel, c),
+            };
         }
     }
-    while n - c0 >= WIDE {
-        tile::<R, WIDE, F>(r0, c0, n, k, b, c, load_a);
-        c0 += WIDE;
-    }
-    if n - c0 >= 32 && WIDE > 32 {
-        tile::<R, 32, F>(r0, c0, n, k, b, c, load_a);
-        c0 += 32;
-    }
-    if n - c0 >= 16 && WIDE > 16 {
-        tile::<R, 16, F>(r0, c0, n, k, b, c, load_a);
-        c0 += 16;
-    }
-    if n - c0 >= 8 {
-        tile::<R, 8, F>(r0, c0, n, k, b, c, load_a);
-        c0 += 8;
-    }
-    if n - c0 >= 4 {
-        tile::<R, 4, F>(r0, c0, n, k, b, c, load_a);
-        c0 += 4;
-    }
-    if n - c0 >= 2 {
-        tile::<R, 2, F>(r0, c0, n, k, b, c, load_a);
-        c0 += 2;
-    }
-    if n - c0 == 1 {
-        tile::<R, 1, F>(r0, c0, n, k, b, c, load_a);
+
+    #[inline(always)]
+    fn narrow_tile<const NJ: usize>(&self, r0: usize, c0: usize, panel: &[f32], c: &mut [f32]) -> usize {
+        const LANES: usize = Wide::LANES;
+        let n = self.n;
+        let mut acc = [Wide::splat(0.0); NJ];
+        let mut lanes = [0.0f32; LANES];
+        for (j, acc_j) in acc.iter_mut().enumerate() {
+            for (r, lane) in lanes.iter_mut().enumerate() {
+                *lane = c[(r0 + r) * n + c0 + j];
+            }
+            *acc_j = Wide::load(&lanes);
+        }
+        let rows = self.b[self.k0 * n..].chunks_exact(n).take(self.depth);
+        for (a_col, b_row) in panel.chunks_exact(LANES).zip(rows) {
+            let av = Wide::load(a_col);
+            let b_tile = &b_row[c0..c0 + NJ];
+            for (acc_j, &b) in acc.iter_mut().zip(b_tile) {
+                *acc_j = av.mul_add(Wide::splat(b), *acc_j);
+            }
+        }
+        for (j, acc_j) in acc.iter().enumerate() {
+            acc_j.store(&mut lanes);
+            for (r, &lane) in lanes.iter().enumerate() {
+                c[(r0 + r) * n + c0 + j] = lane;
+            }
+        }
+        c0 + NJ
     }
 }
 
-/// One `R×W` tile of `C` held in registers while `k` runs.
+/// One tile of `R` rows by `NV` vectors of `C`, held in registers while
+/// the pass's `k` values run.
 #[inline(always)]
-fn tile<const R: usize, const W: usize, F: Fn(usize, usize, &mut [f32])>(
+fn tile<V: Vector, const R: usize, const NV: usize, A: Layout>(
+    pass: &Pass<'_, A>,
     r0: usize,
     c0: usize,
-    n: usize,
-    k: usize,
-    b: &[f32],
     c: &mut [f32],
-    load_a: F,
 ) {
-    let mut acc = [[0.0f32; W]; R];
+    let (n, width) = (pass.n, NV * V::LANES);
+    let mut acc = [[V::splat(0.0); NV]; R];
     for (r, row) in acc.iter_mut().enumerate() {
-        row.copy_from_slice(&c[(r0 + r) * n + c0..][..W]);
+        let c_row = &c[(r0 + r) * n + c0..][..width];
+        for (v, lane) in row.iter_mut().enumerate() {
+            *lane = V::load(&c_row[v * V::LANES..]);
+        }
     }
     let mut a_col = [0.0f32; R];
-    for (kk, b_row) in b.chunks_exact(n).take(k).enumerate() {
-        load_a(r0, kk, &mut a_col);
-        let b_tile: &[f32; W] = match b_row[c0..].first_chunk::<W>() {
-            Some(t) => t,
-            None => return,
-        };
+    let rows = pass.b[pass.k0 * n..].chunks_exact(n).take(pass.depth);
+    for (kk, b_row) in (pass.k0..).zip(rows) {
+        pass.a.column(r0, kk, &mut a_col);
+        let b_tile = &b_row[c0..c0 + width];
+        let mut bv = [V::splat(0.0); NV];
+        for (v, lane) in bv.iter_mut().enumerate() {
+            *lane = V::load(&b_tile[v * V::LANES..]);
+        }
         for (row, &a) in acc.iter_mut().zip(a_col.iter()) {
-            for (acc_j, &b_j) in row.iter_mut().zip(b_tile.iter()) {
-                *acc_j += a * b_j;
+            let av = V::splat(a);
+            for (lane, &b) in row.iter_mut().zip(bv.iter()) {
+                *lane = av.mul_add(b, *lane);
             }
         }
     }
     for (r, row) in acc.iter().enumerate() {
-        c[(r0 + r) * n + c0..][..W].copy_from_slice(row);
+        let c_row = &mut c[(r0 + r) * n + c0..][..width];
+        for (v, lane) in row.iter().enumerate() {
+            lane.store(&mut c_row[v * V::LANES..]);
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::super::simd::fmaf;
     use super::*;
     use crate::Rng;
 
-    /// The definition, in the documented order: start from C, add k terms
-    /// in ascending order.
+    /// The definition, in the documented order: start from C, add k fused
+    /// terms in ascending order.
     fn naive(m: usize, n: usize, k: usize, a: impl Fn(usize, usize) -> f32, b: &[f32], c: &mut [f32]) {
         for r in 0..m {
             for j in 0..n {
                 let mut acc = c[r * n + j];
                 for kk in 0..k {
-                    acc += a(r, kk) * b[kk * n + j];
+                    acc = libm::fmaf(a(r, kk), b[kk * n + j], acc);
                 }
                 c[r * n + j] = acc;
             }
@@ -203,6 +316,13 @@ mod tests {
             (5, 131, 9),
             (32, 24, 12),
             (9, 300, 3),
+            (6, 27, 33),
+            (5, 70, 300),
+            (1, 40, 260),
+            (32, 2, 64),
+            (37, 7, 150),
+            (64, 3, 32),
+            (17, 21, 5),
         ] {
             let a = random(&mut rng, m * k);
             let b = random(&mut rng, k * n);
@@ -225,16 +345,23 @@ mod tests {
                 "gemm_tn {m}x{n}x{k}"
             );
         }
+        assert_eq!(fmaf(2.0, 3.0, 1.0), 7.0);
     }
 
     #[test]
     fn transpose_round_trip() {
-        let src: std::vec::Vec<f32> = (0..12).map(|i| i as f32).collect();
-        let mut t = [0.0; 12];
-        transpose(3, 4, &src, &mut t);
-        assert_eq!(t[1], 4.0); // element (0, 1) of the 4×3 result is src (1, 0)
-        let mut back = [0.0; 12];
-        transpose(4, 3, &t, &mut back);
-        assert_eq!(&back[..], &src[..]);
+        for (rows, cols) in [(3, 4), (9, 17), (16, 8), (1, 5), (64, 64), (24, 40), (8, 8)] {
+            let src: std::vec::Vec<f32> = (0..rows * cols).map(|i| i as f32).collect();
+            let mut t = std::vec![0.0; rows * cols];
+            transpose(rows, cols, &src, &mut t);
+            for r in 0..rows {
+                for c in 0..cols {
+                    assert_eq!(t[c * rows + r], src[r * cols + c]);
+                }
+            }
+            let mut back = std::vec![0.0; rows * cols];
+            transpose(cols, rows, &t, &mut back);
+            assert_eq!(back, src);
+        }
     }
 }

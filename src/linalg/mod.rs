@@ -1,15 +1,18 @@
 //! Dense linear algebra over `f32` slices with one summation order.
 //!
 //! Every kernel here adds its terms in an order fixed by the source code,
-//! never by the vector width or the optimiser, and never fuses a multiply
-//! with an add. The same inputs therefore give the same bits on x86-64 with
-//! or without AVX-512, on the Cortex-M4F, in debug and in release builds.
-//! The price is that a single dot product is a serial chain of additions
-//! (latency-bound) and that peak throughput is that of separate multiply and
-//! add instructions, about half of what fused multiply-add would give.
+//! never by the vector width or the optimiser. Matrix products accumulate
+//! with fused multiply-adds (one rounding each, exactly as IEEE 754 defines
+//! `fma`), which every target computes the same way: AVX-512 and AVX2+FMA
+//! vectors on x86-64, VFMA.F32 on the Cortex-M4F, `libm::fmaf` elsewhere.
+//! The same inputs therefore give the same bits on every target, in debug
+//! and in release builds. The price is that one output element is a serial
+//! chain of multiply-adds (the kernels hide that latency by computing many
+//! elements at once), and that a target without hardware FMA is slow.
 
 mod gemm;
+pub(crate) mod simd;
 mod reduce;
 
 pub use gemm::{gemm_nn, gemm_tn, transpose};
-pub use reduce::{dot, sum, sum_sq};
+pub use reduce::{all_finite, dot, sum, sum_sq};

@@ -55,6 +55,22 @@ pub fn dot(x: &[f32], y: &[f32]) -> f32 {
     reduce(len, |i| x[i] * y[i])
 }
 
+/// `true` if no element is NaN or infinite. Branch-free over the whole
+/// slice (an exponent of all ones marks both), so that it vectorises.
+pub fn all_finite(x: &[f32]) -> bool {
+    const EXPONENT: u32 = 0x7f80_0000;
+    let mut bad = 0u32;
+    for chunk in x.chunks(64) {
+        for &v in chunk {
+            bad |= u32::from(v.to_bits() & EXPONENT == EXPONENT);
+        }
+        if bad != 0 {
+            return false;
+        }
+    }
+    true
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -85,5 +101,19 @@ mod tests {
         }
         assert_eq!(sum(&[1.0, 2.0, 3.0]), 6.0);
         assert_eq!(dot(&[1.0, 2.0], &[3.0, 4.0, 100.0]), 11.0);
+    }
+
+    #[test]
+    fn finite_check() {
+        let mut x = std::vec![1.0f32; 300];
+        assert!(all_finite(&x) && all_finite(&[]));
+        for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+            for at in [0, 63, 64, 299] {
+                x[at] = bad;
+                assert!(!all_finite(&x));
+                x[at] = f32::MAX;
+                assert!(all_finite(&x));
+            }
+        }
     }
 }

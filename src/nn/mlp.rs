@@ -182,24 +182,27 @@ impl<'a> MlpRef<'a> {
     }
 
     /// Backward pass over the tape of the last [`MlpRef::forward_train`] on
-    /// the same `inputs`: adds `dL/dθ` to `grads` (so a caller zeroes it to
-    /// start a batch) and, if asked, writes `dL/dx` to `grad_inputs`
-    /// (`batch × inputs`). `grad_outputs` is `dL/dy` (`batch × outputs`).
-    /// The recorded part of the tape is left unchanged.
+    /// the same `inputs`: if `grads` is given, adds `dL/dθ` to it (so a
+    /// caller zeroes it to start a batch); if `grad_inputs` is given, writes
+    /// `dL/dx` to it (`batch × inputs`). `grad_outputs` is `dL/dy`
+    /// (`batch × outputs`). The recorded part of the tape is left unchanged,
+    /// so the pass can be repeated with other output gradients.
     pub fn backward(
         &self,
         inputs: &[f32],
         batch: usize,
         tape: &mut [f32],
         grad_outputs: &[f32],
-        grads: &mut [f32],
+        mut grads: Option<&mut [f32]>,
         mut grad_inputs: Option<&mut [f32]>,
     ) -> Result<(), Error> {
         let shape = self.shape;
         check_len("inputs", batch * shape.inputs(), inputs.len())?;
         check_min_len("tape", shape.tape_len(batch), tape.len())?;
         check_len("grad_outputs", batch * shape.outputs(), grad_outputs.len())?;
-        check_len("grads", shape.param_count(), grads.len())?;
+        if let Some(g) = grads.as_deref() {
+            check_len("grads", shape.param_count(), g.len())?;
+        }
         if let Some(g) = grad_inputs.as_deref() {
             check_len("grad_inputs", batch * shape.inputs(), g.len())?;
         }
@@ -235,22 +238,24 @@ impl<'a> MlpRef<'a> {
             layer.activation.backward(layer.units, z, a, g, d);
 
             grad_offset -= (fan_in + 1) * layer.units;
-            let layer_grads = &mut grads[grad_offset..grad_offset + (fan_in + 1) * layer.units];
-            let (grad_w, grad_b) = layer_grads.split_at_mut(fan_in * layer.units);
-            let x: &[f32] = if index == 0 {
-                inputs
-            } else {
-                let prev = &shape.layers()[index - 1];
-                let prev_n = batch * prev.units;
-                let prev_base = offsets[index - 1];
-                // The layer's input is the previous layer's output: its
-                // activations, or its dropped activations with dropout.
-                let out = if prev.dropout > 0.0 { 3 } else { 1 };
-                &recorded[prev_base + out * prev_n..prev_base + (out + 1) * prev_n]
-            };
-            gemm_tn(fan_in, layer.units, batch, x, d, grad_w);
-            for row in d.chunks_exact(layer.units) {
-                grad_b.iter_mut().zip(row).for_each(|(gb, &v)| *gb += v);
+            if let Some(grads) = grads.as_deref_mut() {
+                let layer_grads = &mut grads[grad_offset..grad_offset + (fan_in + 1) * layer.units];
+                let (grad_w, grad_b) = layer_grads.split_at_mut(fan_in * layer.units);
+                let x: &[f32] = if index == 0 {
+                    inputs
+                } else {
+                    let prev = &shape.layers()[index - 1];
+                    let prev_n = batch * prev.units;
+                    let prev_base = offsets[index - 1];
+                    // The layer's input is the previous layer's output: its
+                    // activations, or its dropped activations with dropout.
+                    let out = if prev.dropout > 0.0 { 3 } else { 1 };
+                    &recorded[prev_base + out * prev_n..prev_base + (out + 1) * prev_n]
+                };
+                gemm_tn(fan_in, layer.units, batch, x, d, grad_w);
+                for row in d.chunks_exact(layer.units) {
+                    grad_b.iter_mut().zip(row).for_each(|(gb, &v)| *gb += v);
+                }
             }
 
             let want_input_grad = index > 0 || grad_inputs.is_some();
@@ -454,7 +459,7 @@ check_gradients(&SHAPE3, 11);
         net.forward_train(&x, batch, &mut tape, None).unwrap();
         let mut grads = vec![0.0; shape.param_count()];
         let mut grad_x = vec![0.0; x.len()];
-        net.backward(&x, batch, &mut tape, &c, &mut grads, Some(&mut grad_x)).unwrap();
+        net.backward(&x, batch, &mut tape, &c, Some(&mut grads), Some(&mut grad_x)).unwrap();
         let h = 1e-3f32;
         let close = |analytic: f32, numeric: f64| (f64::from(analytic) - numeric).abs() < 1e-3 + 1e-2 * numeric.abs();
         for i in 0..params.len() {
@@ -485,10 +490,10 @@ check_gradients(&SHAPE3, 11);
         let mut tape = vec![0.0; SHAPE3.tape_len(batch)];
         net.forward_train(&x, batch, &mut tape, None).unwrap();
         let mut once = vec![0.0; SHAPE3.param_count()];
-        net.backward(&x, batch, &mut tape, &g, &mut once, None).unwrap();
+        net.backward(&x, batch, &mut tape, &g, Some(&mut once), None).unwrap();
         let mut twice = vec![0.0; SHAPE3.param_count()];
-        net.backward(&x, batch, &mut tape, &g, &mut twice, None).unwrap();
-        net.backward(&x, batch, &mut tape, &g, &mut twice, None).unwrap();
+        net.backward(&x, batch, &mut tape, &g, Some(&mut twice), None).unwrap();
+        net.backward(&x, batch, &mut tape, &g, Some(&mut twice), None).unwrap();
         for (a, b) in once.iter().zip(&twice) {
             assert!((2.0 * a - b).abs() <= 1e-6 * (1.0 + b.abs()));
         }
@@ -516,7 +521,7 @@ check_gradients(&SHAPE3, 11);
         assert!((60..140).contains(&dropped), "dropped {dropped} of {n}");
         // Gradients reach only the kept units' incoming weights.
         let mut grads = vec![0.0; DROP.param_count()];
-        net.backward(&x, batch, &mut tape, &[1.0, 1.0], &mut grads, None).unwrap();
+        net.backward(&x, batch, &mut tape, &[1.0, 1.0], Some(&mut grads), None).unwrap();
         let (a, mask) = (&tape[n..2 * n], &tape[2 * n..3 * n]);
         for unit in 0..200 {
             let live = (0..batch).any(|s| mask[s * 200 + unit] != 0.0 && a[s * 200 + unit] > 0.0);

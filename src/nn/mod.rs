@@ -11,12 +11,14 @@
 //! caller memory.
 
 mod activation;
+mod critic;
 mod init;
 pub mod loss;
 mod mlp;
 mod shape;
 
 pub use activation::{sigmoid, Activation, LEAKY_SLOPE};
+pub use critic::CriticShape;
 pub use init::Init;
 pub use mlp::{Mlp, MlpRef};
 pub use shape::{Dense, MlpShape, MAX_LAYERS, MAX_PARAMS, MAX_WIDTH};

@@ -3,6 +3,7 @@
 
 use super::check_rate;
 use crate::error::check_len;
+use crate::linalg::simd::{Scalar, Vector, Wide};
 use crate::Error;
 
 /// Hyperparameters of Adam.
@@ -70,18 +71,64 @@ pub(super) fn step(
     let t = t as f32;
     let correction1 = 1.0 - libm::powf(c.beta1, t);
     let correction2_sqrt = libm::sqrtf(1.0 - libm::powf(c.beta2, t));
-    let step_size = c.learning_rate / correction1;
-    let inv_correction2_sqrt = 1.0 / correction2_sqrt;
-    let (b1, b2) = (c.beta1, c.beta2);
-    let decay = 1.0 - c.learning_rate * c.weight_decay;
-    for (((p, &g), m), v) in params.iter_mut().zip(grads).zip(m.iter_mut()).zip(v.iter_mut()) {
-        if c.weight_decay != 0.0 {
-            *p *= decay;
+    let k = Constants {
+        beta1: c.beta1,
+        beta2: c.beta2,
+        one_minus_beta1: 1.0 - c.beta1,
+        one_minus_beta2: 1.0 - c.beta2,
+        step_size: c.learning_rate / correction1,
+        inv_correction2_sqrt: 1.0 / correction2_sqrt,
+        eps: c.eps,
+        decay: 1.0 - c.learning_rate * c.weight_decay,
+        weight_decay: c.weight_decay != 0.0,
+    };
+    // The same operations in the same order for the vector body and the
+    // scalar tail, so the bits do not depend on the vector width.
+    let body = params.len() / Wide::LANES * Wide::LANES;
+    let (p_body, p_tail) = params.split_at_mut(body);
+    let (m_body, m_tail) = m.split_at_mut(body);
+    let (v_body, v_tail) = v.split_at_mut(body);
+    let (g_body, g_tail) = grads.split_at(body);
+    lanes::<Wide>(&k, p_body, g_body, m_body, v_body);
+    lanes::<Scalar>(&k, p_tail, g_tail, m_tail, v_tail);
+}
+
+struct Constants {
+    beta1: f32,
+    beta2: f32,
+    one_minus_beta1: f32,
+    one_minus_beta2: f32,
+    step_size: f32,
+    inv_correction2_sqrt: f32,
+    eps: f32,
+    decay: f32,
+    weight_decay: bool,
+}
+
+#[inline(always)]
+fn lanes<V: Vector>(k: &Constants, params: &mut [f32], grads: &[f32], m: &mut [f32], v: &mut [f32]) {
+    let n = V::LANES;
+    let splat = V::splat;
+    let (b1, b2, c1, c2) = (splat(k.beta1), splat(k.beta2), splat(k.one_minus_beta1), splat(k.one_minus_beta2));
+    let (step, inv_c2, eps, decay) = (splat(k.step_size), splat(k.inv_correction2_sqrt), splat(k.eps), splat(k.decay));
+    for (((p, g), m), v) in params
+        .chunks_exact_mut(n)
+        .zip(grads.chunks_exact(n))
+        .zip(m.chunks_exact_mut(n))
+        .zip(v.chunks_exact_mut(n))
+    {
+        let mut pv = V::load(p);
+        if k.weight_decay {
+            pv = pv.mul(decay);
         }
-        *m = b1 * *m + (1.0 - b1) * g;
-        *v = b2 * *v + (1.0 - b2) * (g * g);
-        let denom = libm::sqrtf(*v) * inv_correction2_sqrt + c.eps;
-        *p -= step_size * (*m / denom);
+        let gv = V::load(g);
+        let mv = b1.mul(V::load(m)).add(c1.mul(gv));
+        let vv = b2.mul(V::load(v)).add(c2.mul(gv.mul(gv)));
+        let denom = vv.sqrt().mul(inv_c2).add(eps);
+        pv = pv.sub(step.mul(mv.div(denom)));
+        pv.store(p);
+        mv.store(m);
+        vv.store(v);
     }
 }
 
@@ -130,7 +177,7 @@ impl<const PARAMS: usize> Adam<PARAMS> {
     pub fn step(&mut self, params: &mut [f32], grads: &[f32]) -> Result<(), Error> {
         check_len("params", PARAMS, params.len())?;
         check_len("grads", PARAMS, grads.len())?;
-        if !grads.iter().all(|g| g.is_finite()) {
+        if !crate::linalg::all_finite(grads) {
             return Err(Error::Diverged);
         }
         self.steps = self.steps.saturating_add(1);

@@ -73,7 +73,7 @@ impl Optimizer {
     ) -> Result<(), Error> {
         check_len("grads", params.len(), grads.len())?;
         check_len("optimizer state", self.state_len(params.len()), state.len())?;
-        if !grads.iter().all(|g| g.is_finite()) {
+        if !crate::linalg::all_finite(grads) {
             return Err(Error::Diverged);
         }
         match self {

@@ -1,0 +1,99 @@
+//! Network kernels: median time and GFLOP/s of a batch-1 forward pass and of
+//! one training step (forward, MSE, backward, Adam).
+//!
+//! Run with `cargo bench -p rlcore --bench nn`. FLOPs count one multiply and
+//! one add per multiply-accumulate of the matrix products actually computed
+//! (the input gradient of the first layer is not computed in a training
+//! step, as a value network does not need it).
+
+use rlcore::nn::{loss, Activation::*, MlpRef, MlpShape};
+use rlcore::optim::{AdamConfig, Optimizer};
+use rlcore::Rng;
+use std::hint::black_box;
+use std::time::Instant;
+
+/// Median over `rounds` of the mean time per call of `f` over `iters` calls.
+fn median_ns(rounds: usize, iters: usize, mut f: impl FnMut()) -> f64 {
+    for _ in 0..iters {
+        f();
+    }
+    let mut samples: Vec<f64> = (0..rounds)
+        .map(|_| {
+            let start = Instant::now();
+            for _ in 0..iters {
+                f();
+            }
+            start.elapsed().as_nanos() as f64 / iters as f64
+        })
+        .collect();
+    samples.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    samples[rounds / 2]
+}
+
+fn macs(shape: &MlpShape) -> usize {
+    (0..shape.depth())
+        .map(|i| shape.layer_inputs(i) * shape.layers()[i].units)
+        .sum()
+}
+
+fn forward(name: &str, shape: MlpShape) {
+    let mut rng = Rng::new(1);
+    let mut params = vec![0.0; shape.param_count()];
+    shape.init_params(&mut params, &mut rng).unwrap();
+    let net = MlpRef::new(&shape, &params).unwrap();
+    let x: Vec<f32> = (0..shape.inputs()).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
+    let mut out = vec![0.0; shape.outputs()];
+    let mut scratch = vec![0.0; shape.scratch_len(1)];
+    let ns = median_ns(31, 20_000, || {
+        net.predict(black_box(&x), 1, &mut out, &mut scratch).unwrap();
+        black_box(&out);
+    });
+    let flops = 2 * macs(&shape);
+    println!(
+        "forward  batch 1   {name:<14} {:>9.3} us  {:>6.1} GFLOP/s",
+        ns / 1e3,
+        flops as f64 / ns
+    );
+}
+
+fn train_step(name: &str, shape: MlpShape, batch: usize) {
+    let mut rng = Rng::new(2);
+    let mut params = vec![0.0; shape.param_count()];
+    shape.init_params(&mut params, &mut rng).unwrap();
+    let x: Vec<f32> = (0..batch * shape.inputs()).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
+    let y: Vec<f32> = (0..batch * shape.outputs()).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
+    let mut tape = vec![0.0; shape.tape_len(batch)];
+    let mut grads = vec![0.0; shape.param_count()];
+    let mut grad_out = vec![0.0; batch * shape.outputs()];
+    let opt = Optimizer::Adam(AdamConfig::default());
+    let mut state = vec![0.0; opt.state_len(shape.param_count())];
+    let mut steps = 0;
+    let ns = median_ns(31, 2_000, || {
+        let net = MlpRef::new(&shape, &params).unwrap();
+        let out = net.forward_train(&x, batch, &mut tape, None).unwrap();
+        loss::mse(out, &y, &mut grad_out).unwrap();
+        grads.fill(0.0);
+        net.backward(&x, batch, &mut tape, &grad_out, Some(&mut grads), None).unwrap();
+        opt.step(&mut params, &grads, &mut state, &mut steps).unwrap();
+    });
+    let first = shape.inputs() * shape.layers()[0].units;
+    let flops = 2 * batch * (3 * macs(&shape) - first);
+    println!(
+        "train    batch {batch:<3} {name:<14} {:>9.3} us  {:>6.1} GFLOP/s",
+        ns / 1e3,
+        flops as f64 / ns
+    );
+}
+
+fn main() {
+    const SMALL: MlpShape = MlpShape::new(4).dense(12, Relu).dense(24, Relu).dense(2, Linear);
+    const MID: MlpShape = MlpShape::new(4).dense(64, Relu).dense(64, Relu).dense(2, Linear);
+    const WIDE: MlpShape = MlpShape::new(8).dense(256, Relu).dense(256, Relu).dense(4, Linear);
+    println!("rlcore {} network kernels (median of 31 rounds)", rlcore::VERSION);
+    forward("4-64-64-2", MID);
+    forward("4-12-24-2", SMALL);
+    forward("8-256-256-4", WIDE);
+    train_step("4-12-24-2", SMALL, 32);
+    train_step("4-64-64-2", MID, 32);
+    train_step("8-256-256-4", WIDE, 64);
+}

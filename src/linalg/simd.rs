@@ -1,0 +1,357 @@
+//! Fixed-width `f32` vectors over the instruction set at hand.
+//!
+//! Every operation here is exactly rounded as IEEE 754 defines it (a fused
+//! multiply-add rounds once), so a vector of any width computes the same
+//! bits as the scalar fallback, and the kernels built on them give the same
+//! results on every target. Which types exist is decided at compile time
+//! from the target's features; there is no run-time dispatch.
+
+/// A vector of `LANES` floats.
+pub(crate) trait Vector: Copy {
+    /// Number of lanes.
+    const LANES: usize;
+    /// All lanes equal to `x`.
+    fn splat(x: f32) -> Self;
+    /// The first `LANES` elements of `src`.
+    fn load(src: &[f32]) -> Self;
+    /// Writes the lanes to the first `LANES` elements of `dst`.
+    fn store(self, dst: &mut [f32]);
+    /// `self·b + c` with a single rounding.
+    fn mul_add(self, b: Self, c: Self) -> Self;
+    /// `self + b`.
+    fn add(self, b: Self) -> Self;
+    /// `self · b`.
+    fn mul(self, b: Self) -> Self;
+    /// `self / b`.
+    fn div(self, b: Self) -> Self;
+    /// `self − b`.
+    fn sub(self, b: Self) -> Self;
+    /// Correctly rounded square root.
+    fn sqrt(self) -> Self;
+}
+
+/// One lane: the fallback of every kernel, and their tails.
+#[derive(Clone, Copy)]
+pub(crate) struct Scalar(pub f32);
+
+impl Vector for Scalar {
+    const LANES: usize = 1;
+    #[inline(always)]
+    fn splat(x: f32) -> Self {
+        Scalar(x)
+    }
+    #[inline(always)]
+    fn load(src: &[f32]) -> Self {
+        Scalar(src[0])
+    }
+    #[inline(always)]
+    fn store(self, dst: &mut [f32]) {
+        dst[0] = self.0;
+    }
+    #[inline(always)]
+    fn mul_add(self, b: Self, c: Self) -> Self {
+        Scalar(fmaf(self.0, b.0, c.0))
+    }
+    #[inline(always)]
+    fn add(self, b: Self) -> Self {
+        Scalar(self.0 + b.0)
+    }
+    #[inline(always)]
+    fn mul(self, b: Self) -> Self {
+        Scalar(self.0 * b.0)
+    }
+    #[inline(always)]
+    fn sub(self, b: Self) -> Self {
+        Scalar(self.0 - b.0)
+    }
+    #[inline(always)]
+    fn div(self, b: Self) -> Self {
+        Scalar(self.0 / b.0)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        Scalar(sqrtf(self.0))
+    }
+}
+
+/// `a·b + c` rounded once: the hardware instruction where the target has
+/// one, else `libm`'s exact software version (slow, but the same bits).
+#[inline(always)]
+pub(crate) fn fmaf(a: f32, b: f32, c: f32) -> f32 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "fma"))]
+    {
+        use core::arch::x86_64::{_mm_cvtss_f32, _mm_fmadd_ss, _mm_set_ss};
+        // Safety: the `fma` target feature is enabled at compile time, so
+        // the instruction exists; the intrinsics touch no memory.
+        unsafe { _mm_cvtss_f32(_mm_fmadd_ss(_mm_set_ss(a), _mm_set_ss(b), _mm_set_ss(c))) }
+    }
+    #[cfg(all(target_arch = "arm", target_os = "none", target_abi = "eabihf"))]
+    {
+        let mut acc = c;
+        // Safety: hard-float bare-metal Arm targets (Cortex-M4F, M7, M33)
+        // have VFPv4 or later, whose VFMA.F32 is a fused multiply-add on
+        // single-precision registers; it touches no memory or stack.
+        unsafe {
+            core::arch::asm!(
+                "vfma.f32 {acc}, {a}, {b}",
+                acc = inout(sreg) acc,
+                a = in(sreg) a,
+                b = in(sreg) b,
+                options(pure, nomem, nostack),
+            );
+        }
+        acc
+    }
+    #[cfg(not(any(
+        all(target_arch = "x86_64", target_feature = "fma"),
+        all(target_arch = "arm", target_os = "none", target_abi = "eabihf")
+    )))]
+    {
+        libm::fmaf(a, b, c)
+    }
+}
+
+/// Correctly rounded square root: the hardware instruction where the target
+/// has one, else `libm`'s.
+#[inline(always)]
+pub(crate) fn sqrtf(x: f32) -> f32 {
+    #[cfg(all(target_arch = "arm", target_os = "none", target_abi = "eabihf"))]
+    {
+        let mut y = x;
+        // Safety: VSQRT.F32 exists on every VFP unit; it touches no memory.
+        unsafe {
+            core::arch::asm!(
+                "vsqrt.f32 {y}, {y}",
+                y = inout(sreg) y,
+                options(pure, nomem, nostack),
+            );
+        }
+        y
+    }
+    #[cfg(not(all(target_arch = "arm", target_os = "none", target_abi = "eabihf")))]
+    {
+        libm::sqrtf(x)
+    }
+}
+
+#[cfg(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx"))]
+mod x86 {
+    use super::Vector;
+    use core::arch::x86_64::*;
+
+    /// Eight lanes (AVX with FMA).
+    #[derive(Clone, Copy)]
+    pub(crate) struct F32x8(__m256);
+
+    // Safety (for every block below): the `avx` and `fma` target features
+    // are enabled at compile time, so the instructions exist; loads and
+    // stores go through slices of at least `LANES` elements (indexing
+    // checks the length first).
+    impl Vector for F32x8 {
+        const LANES: usize = 8;
+        #[inline(always)]
+        fn splat(x: f32) -> Self {
+            unsafe { F32x8(_mm256_set1_ps(x)) }
+        }
+        #[inline(always)]
+        fn load(src: &[f32]) -> Self {
+            let src = &src[..8];
+            unsafe { F32x8(_mm256_loadu_ps(src.as_ptr())) }
+        }
+        #[inline(always)]
+        fn store(self, dst: &mut [f32]) {
+            let dst = &mut dst[..8];
+            unsafe { _mm256_storeu_ps(dst.as_mut_ptr(), self.0) }
+        }
+        #[inline(always)]
+        fn mul_add(self, b: Self, c: Self) -> Self {
+            unsafe { F32x8(_mm256_fmadd_ps(self.0, b.0, c.0)) }
+        }
+        #[inline(always)]
+        fn add(self, b: Self) -> Self {
+            unsafe { F32x8(_mm256_add_ps(self.0, b.0)) }
+        }
+        #[inline(always)]
+        fn mul(self, b: Self) -> Self {
+            unsafe { F32x8(_mm256_mul_ps(self.0, b.0)) }
+        }
+        #[inline(always)]
+        fn sub(self, b: Self) -> Self {
+            unsafe { F32x8(_mm256_sub_ps(self.0, b.0)) }
+        }
+        #[inline(always)]
+        fn div(self, b: Self) -> Self {
+            unsafe { F32x8(_mm256_div_ps(self.0, b.0)) }
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            unsafe { F32x8(_mm256_sqrt_ps(self.0)) }
+        }
+    }
+
+    /// Sixteen lanes (AVX-512F).
+    #[cfg(target_feature = "avx512f")]
+    #[derive(Clone, Copy)]
+    pub(crate) struct F32x16(__m512);
+
+    // Safety: as above, with the `avx512f` target feature enabled.
+    #[cfg(target_feature = "avx512f")]
+    impl Vector for F32x16 {
+        const LANES: usize = 16;
+        #[inline(always)]
+        fn splat(x: f32) -> Self {
+            unsafe { F32x16(_mm512_set1_ps(x)) }
+        }
+        #[inline(always)]
+        fn load(src: &[f32]) -> Self {
+            let src = &src[..16];
+            unsafe { F32x16(_mm512_loadu_ps(src.as_ptr())) }
+        }
+        #[inline(always)]
+        fn store(self, dst: &mut [f32]) {
+            let dst = &mut dst[..16];
+            unsafe { _mm512_storeu_ps(dst.as_mut_ptr(), self.0) }
+        }
+        #[inline(always)]
+        fn mul_add(self, b: Self, c: Self) -> Self {
+            unsafe { F32x16(_mm512_fmadd_ps(self.0, b.0, c.0)) }
+        }
+        #[inline(always)]
+        fn add(self, b: Self) -> Self {
+            unsafe { F32x16(_mm512_add_ps(self.0, b.0)) }
+        }
+        #[inline(always)]
+        fn mul(self, b: Self) -> Self {
+            unsafe { F32x16(_mm512_mul_ps(self.0, b.0)) }
+        }
+        #[inline(always)]
+        fn sub(self, b: Self) -> Self {
+            unsafe { F32x16(_mm512_sub_ps(self.0, b.0)) }
+        }
+        #[inline(always)]
+        fn div(self, b: Self) -> Self {
+            unsafe { F32x16(_mm512_div_ps(self.0, b.0)) }
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            unsafe { F32x16(_mm512_sqrt_ps(self.0)) }
+        }
+    }
+}
+
+/// Transposes the 8×8 block at `src` (rows `src_stride` apart) into `dst`
+/// (rows `dst_stride` apart): eight loads, 24 shuffles and eight stores
+/// instead of 64 scalar moves.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+#[inline(always)]
+pub(crate) fn transpose8x8(src: &[f32], src_stride: usize, dst: &mut [f32], dst_stride: usize) {
+    use core::arch::x86_64::*;
+    let src = &src[..7 * src_stride + 8];
+    let dst = &mut dst[..7 * dst_stride + 8];
+    // Safety: `avx` is enabled at compile time; the slices above hold all
+    // eight rows of eight floats on each side (indexing checked their
+    // lengths), so every unaligned load and store is in bounds.
+    unsafe {
+        let p = src.as_ptr();
+        let r: [__m256; 8] = core::array::from_fn(|i| _mm256_loadu_ps(p.add(i * src_stride)));
+        let t0 = _mm256_unpacklo_ps(r[0], r[1]);
+        let t1 = _mm256_unpackhi_ps(r[0], r[1]);
+        let t2 = _mm256_unpacklo_ps(r[2], r[3]);
+        let t3 = _mm256_unpackhi_ps(r[2], r[3]);
+        let t4 = _mm256_unpacklo_ps(r[4], r[5]);
+        let t5 = _mm256_unpackhi_ps(r[4], r[5]);
+        let t6 = _mm256_unpacklo_ps(r[6], r[7]);
+        let t7 = _mm256_unpackhi_ps(r[6], r[7]);
+        let u0 = _mm256_shuffle_ps::<0x44>(t0, t2);
+        let u1 = _mm256_shuffle_ps::<0xEE>(t0, t2);
+        let u2 = _mm256_shuffle_ps::<0x44>(t1, t3);
+        let u3 = _mm256_shuffle_ps::<0xEE>(t1, t3);
+        let u4 = _mm256_shuffle_ps::<0x44>(t4, t6);
+        let u5 = _mm256_shuffle_ps::<0xEE>(t4, t6);
+        let u6 = _mm256_shuffle_ps::<0x44>(t5, t7);
+        let u7 = _mm256_shuffle_ps::<0xEE>(t5, t7);
+        let out = [
+            _mm256_permute2f128_ps::<0x20>(u0, u4),
+            _mm256_permute2f128_ps::<0x20>(u1, u5),
+            _mm256_permute2f128_ps::<0x20>(u2, u6),
+            _mm256_permute2f128_ps::<0x20>(u3, u7),
+            _mm256_permute2f128_ps::<0x31>(u0, u4),
+            _mm256_permute2f128_ps::<0x31>(u1, u5),
+            _mm256_permute2f128_ps::<0x31>(u2, u6),
+            _mm256_permute2f128_ps::<0x31>(u3, u7),
+        ];
+        let q = dst.as_mut_ptr();
+        for (i, row) in out.iter().enumerate() {
+            _mm256_storeu_ps(q.add(i * dst_stride), *row);
+        }
+    }
+}
+
+/// Transposes the 8×8 block at `src` into `dst` (portable version).
+#[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+#[inline(always)]
+pub(crate) fn transpose8x8(src: &[f32], src_stride: usize, dst: &mut [f32], dst_stride: usize) {
+    for r in 0..8 {
+        for c in 0..8 {
+            dst[c * dst_stride + r] = src[r * src_stride + c];
+        }
+    }
+}
+
+/// The widest vector of the target, used for the body of every kernel.
+#[cfg(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx512f"))]
+pub(crate) type Wide = x86::F32x16;
+/// The widest vector of the target, used for the body of every kernel.
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "fma",
+    target_feature = "avx",
+    not(target_feature = "avx512f")
+))]
+pub(crate) type Wide = x86::F32x8;
+/// The widest vector of the target, used for the body of every kernel.
+#[cfg(not(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx")))]
+pub(crate) type Wide = Scalar;
+
+/// A narrower vector for the tails of kernels (8 lanes on AVX-512).
+#[cfg(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx512f"))]
+pub(crate) type Half = x86::F32x8;
+/// A narrower vector for the tails of kernels.
+#[cfg(not(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx512f")))]
+pub(crate) type Half = Scalar;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The vector types agree bit for bit with the scalar operations,
+    /// including a multiply-add whose single rounding differs from a
+    /// multiply then an add.
+    #[test]
+    fn vectors_match_scalar_bits() {
+        fn check<V: Vector>() {
+            let a: [f32; 16] = core::array::from_fn(|i| 1.0 + (i as f32) * 1.1e-4);
+            let b: [f32; 16] = core::array::from_fn(|i| 3.0 - (i as f32) * 0.17);
+            let c: [f32; 16] = core::array::from_fn(|i| -3.0 + (i as f32) * 0.13);
+            let mut out = [0.0f32; 16];
+            let lanes = V::LANES;
+            let (va, vb, vc) = (V::load(&a), V::load(&b), V::load(&c));
+            va.mul_add(vb, vc).store(&mut out);
+            for i in 0..lanes {
+                assert_eq!(out[i].to_bits(), libm::fmaf(a[i], b[i], c[i]).to_bits());
+            }
+            va.div(vb).sqrt().add(vc).mul(V::splat(0.5)).store(&mut out);
+            for i in 0..lanes {
+                let want = (libm::sqrtf(a[i] / b[i]) + c[i]) * 0.5;
+                assert_eq!(out[i].to_bits(), want.to_bits());
+            }
+        }
+        check::<Scalar>();
+        check::<Wide>();
+        check::<Half>();
+        // The single rounding is observable: (1 + 2⁻¹²)² − 1 − 2⁻¹¹ = 2⁻²⁴ exactly,
+        // which a rounded product loses.
+        let x = 1.0 + f32::powi(2.0, -12);
+        assert_eq!(fmaf(x, x, -1.0 - f32::powi(2.0, -11)), f32::powi(2.0, -24));
+    }
+}
