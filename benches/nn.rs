@@ -41,11 +41,14 @@ fn forward(name: &str, shape: MlpShape) {
     let mut params = vec![0.0; shape.param_count()];
     shape.init_params(&mut params, &mut rng).unwrap();
     let net = MlpRef::new(&shape, &params).unwrap();
-    let x: Vec<f32> = (0..shape.inputs()).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
+    let x: Vec<f32> = (0..shape.inputs())
+        .map(|_| rng.uniform_in(-1.0, 1.0))
+        .collect();
     let mut out = vec![0.0; shape.outputs()];
     let mut scratch = vec![0.0; shape.scratch_len(1)];
     let ns = median_ns(31, 20_000, || {
-        net.predict(black_box(&x), 1, &mut out, &mut scratch).unwrap();
+        net.predict(black_box(&x), 1, &mut out, &mut scratch)
+            .unwrap();
         black_box(&out);
     });
     let flops = 2 * macs(&shape);
@@ -60,8 +63,12 @@ fn train_step(name: &str, shape: MlpShape, batch: usize) {
     let mut rng = Rng::new(2);
     let mut params = vec![0.0; shape.param_count()];
     shape.init_params(&mut params, &mut rng).unwrap();
-    let x: Vec<f32> = (0..batch * shape.inputs()).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
-    let y: Vec<f32> = (0..batch * shape.outputs()).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
+    let x: Vec<f32> = (0..batch * shape.inputs())
+        .map(|_| rng.uniform_in(-1.0, 1.0))
+        .collect();
+    let y: Vec<f32> = (0..batch * shape.outputs())
+        .map(|_| rng.uniform_in(-1.0, 1.0))
+        .collect();
     let mut tape = vec![0.0; shape.tape_len(batch)];
     let mut grads = vec![0.0; shape.param_count()];
     let mut grad_out = vec![0.0; batch * shape.outputs()];
@@ -73,8 +80,10 @@ fn train_step(name: &str, shape: MlpShape, batch: usize) {
         let out = net.forward_train(&x, batch, &mut tape, None).unwrap();
         loss::mse(out, &y, &mut grad_out).unwrap();
         grads.fill(0.0);
-        net.backward(&x, batch, &mut tape, &grad_out, Some(&mut grads), None).unwrap();
-        opt.step(&mut params, &grads, &mut state, &mut steps).unwrap();
+        net.backward(&x, batch, &mut tape, &grad_out, Some(&mut grads), None)
+            .unwrap();
+        opt.step(&mut params, &grads, &mut state, &mut steps)
+            .unwrap();
     });
     let first = shape.inputs() * shape.layers()[0].units;
     let flops = 2 * batch * (3 * macs(&shape) - first);
@@ -86,10 +95,22 @@ fn train_step(name: &str, shape: MlpShape, batch: usize) {
 }
 
 fn main() {
-    const SMALL: MlpShape = MlpShape::new(4).dense(12, Relu).dense(24, Relu).dense(2, Linear);
-    const MID: MlpShape = MlpShape::new(4).dense(64, Relu).dense(64, Relu).dense(2, Linear);
-    const WIDE: MlpShape = MlpShape::new(8).dense(256, Relu).dense(256, Relu).dense(4, Linear);
-    println!("rlcore {} network kernels (median of 31 rounds)", rlcore::VERSION);
+    const SMALL: MlpShape = MlpShape::new(4)
+        .dense(12, Relu)
+        .dense(24, Relu)
+        .dense(2, Linear);
+    const MID: MlpShape = MlpShape::new(4)
+        .dense(64, Relu)
+        .dense(64, Relu)
+        .dense(2, Linear);
+    const WIDE: MlpShape = MlpShape::new(8)
+        .dense(256, Relu)
+        .dense(256, Relu)
+        .dense(4, Linear);
+    println!(
+        "rlcore {} network kernels (median of 31 rounds)",
+        rlcore::VERSION
+    );
     forward("4-64-64-2", MID);
     forward("4-12-24-2", SMALL);
     forward("8-256-256-4", WIDE);

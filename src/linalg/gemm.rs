@@ -60,7 +60,12 @@ impl Layout for RowMajor<'_> {
         let (full_rows, full_depth) = (rows / 8 * 8, depth / 8 * 8);
         for r in (0..full_rows).step_by(8) {
             for j in (0..full_depth).step_by(8) {
-                transpose8x8(&a[(r0 + r) * k + k0 + j..], k, &mut panel[j * rows + r..], rows);
+                transpose8x8(
+                    &a[(r0 + r) * k + k0 + j..],
+                    k,
+                    &mut panel[j * rows + r..],
+                    rows,
+                );
             }
         }
         for r in 0..rows {
@@ -88,7 +93,8 @@ impl Layout for Transposed<'_> {
 
     fn panel(&self, r0: usize, rows: usize, k0: usize, depth: usize, panel: &mut [f32]) {
         for j in 0..depth {
-            panel[j * rows..(j + 1) * rows].copy_from_slice(&self.a[(k0 + j) * self.m + r0..][..rows]);
+            panel[j * rows..(j + 1) * rows]
+                .copy_from_slice(&self.a[(k0 + j) * self.m + r0..][..rows]);
         }
     }
 }
@@ -105,7 +111,12 @@ pub fn transpose(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]) {
     let (full_rows, full_cols) = (rows / BLOCK * BLOCK, cols / BLOCK * BLOCK);
     for r0 in (0..full_rows).step_by(BLOCK) {
         for c0 in (0..full_cols).step_by(BLOCK) {
-            transpose8x8(&src[r0 * cols + c0..], cols, &mut dst[c0 * rows + r0..], rows);
+            transpose8x8(
+                &src[r0 * cols + c0..],
+                cols,
+                &mut dst[c0 * rows + r0..],
+                rows,
+            );
         }
     }
     for r in 0..rows {
@@ -131,7 +142,14 @@ fn gemm<A: Layout>(m: usize, n: usize, k: usize, a: A, b: &[f32], c: &mut [f32])
     let mut k0 = 0;
     while k0 < k {
         let depth = KC.min(k - k0);
-        let mut pass = Pass { rows: 0..m, n, k0, depth, a, b };
+        let mut pass = Pass {
+            rows: 0..m,
+            n,
+            k0,
+            depth,
+            a,
+            b,
+        };
         let mut c0 = 0;
         if m == 1 {
             // A single row has no other rows to hide the latency of its
@@ -207,7 +225,13 @@ impl<A: Layout> Pass<'_, A> {
     }
 
     #[inline(always)]
-    fn narrow_tile<const NJ: usize>(&self, r0: usize, c0: usize, panel: &[f32], c: &mut [f32]) -> usize {
+    fn narrow_tile<const NJ: usize>(
+        &self,
+        r0: usize,
+        c0: usize,
+        panel: &[f32],
+        c: &mut [f32],
+    ) -> usize {
         const LANES: usize = Wide::LANES;
         let n = self.n;
         let mut acc = [Wide::splat(0.0); NJ];
@@ -285,7 +309,14 @@ mod tests {
 
     /// The definition, in the documented order: start from C, add k fused
     /// terms in ascending order.
-    fn naive(m: usize, n: usize, k: usize, a: impl Fn(usize, usize) -> f32, b: &[f32], c: &mut [f32]) {
+    fn naive(
+        m: usize,
+        n: usize,
+        k: usize,
+        a: impl Fn(usize, usize) -> f32,
+        b: &[f32],
+        c: &mut [f32],
+    ) {
         for r in 0..m {
             for j in 0..n {
                 let mut acc = c[r * n + j];
@@ -332,7 +363,9 @@ mod tests {
             let mut got = c0.clone();
             gemm_nn(m, n, k, &a, &b, &mut got);
             assert!(
-                want.iter().zip(&got).all(|(x, y)| x.to_bits() == y.to_bits()),
+                want.iter()
+                    .zip(&got)
+                    .all(|(x, y)| x.to_bits() == y.to_bits()),
                 "gemm_nn {m}x{n}x{k}"
             );
 
@@ -341,7 +374,9 @@ mod tests {
             let mut got = c0.clone();
             gemm_tn(m, n, k, &at, &b, &mut got);
             assert!(
-                want.iter().zip(&got).all(|(x, y)| x.to_bits() == y.to_bits()),
+                want.iter()
+                    .zip(&got)
+                    .all(|(x, y)| x.to_bits() == y.to_bits()),
                 "gemm_tn {m}x{n}x{k}"
             );
         }

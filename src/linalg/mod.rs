@@ -11,8 +11,8 @@
 //! elements at once), and that a target without hardware FMA is slow.
 
 mod gemm;
-pub(crate) mod simd;
 mod reduce;
+pub(crate) mod simd;
 
 pub use gemm::{gemm_nn, gemm_tn, transpose};
 pub use reduce::{all_finite, dot, sum, sum_sq};

@@ -299,7 +299,11 @@ pub(crate) fn transpose8x8(src: &[f32], src_stride: usize, dst: &mut [f32], dst_
 }
 
 /// The widest vector of the target, used for the body of every kernel.
-#[cfg(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx512f"))]
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "fma",
+    target_feature = "avx512f"
+))]
 pub(crate) type Wide = x86::F32x16;
 /// The widest vector of the target, used for the body of every kernel.
 #[cfg(all(
@@ -314,10 +318,18 @@ pub(crate) type Wide = x86::F32x8;
 pub(crate) type Wide = Scalar;
 
 /// A narrower vector for the tails of kernels (8 lanes on AVX-512).
-#[cfg(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx512f"))]
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "fma",
+    target_feature = "avx512f"
+))]
 pub(crate) type Half = x86::F32x8;
 /// A narrower vector for the tails of kernels.
-#[cfg(not(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx512f")))]
+#[cfg(not(all(
+    target_arch = "x86_64",
+    target_feature = "fma",
+    target_feature = "avx512f"
+)))]
 pub(crate) type Half = Scalar;
 
 #[cfg(test)]

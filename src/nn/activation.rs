@@ -51,7 +51,9 @@ impl Activation {
     pub(crate) fn forward_in_place(self, cols: usize, x: &mut [f32]) {
         match self {
             Activation::Linear => {}
-            Activation::Relu => x.iter_mut().for_each(|v| *v = if *v > 0.0 { *v } else { 0.0 }),
+            Activation::Relu => x
+                .iter_mut()
+                .for_each(|v| *v = if *v > 0.0 { *v } else { 0.0 }),
             Activation::LeakyRelu => x.iter_mut().for_each(|v| {
                 if *v <= 0.0 {
                     *v *= LEAKY_SLOPE;
@@ -85,9 +87,12 @@ impl Activation {
         match self {
             Activation::Linear => delta.copy_from_slice(g),
             Activation::Relu => map2(z, g, delta, |z, g| if z > 0.0 { g } else { 0.0 }),
-            Activation::LeakyRelu => {
-                map2(z, g, delta, |z, g| if z > 0.0 { g } else { LEAKY_SLOPE * g })
-            }
+            Activation::LeakyRelu => map2(
+                z,
+                g,
+                delta,
+                |z, g| if z > 0.0 { g } else { LEAKY_SLOPE * g },
+            ),
             Activation::Silu => map2(z, g, delta, |z, g| {
                 let s = sigmoid(z);
                 g * (s * (1.0 + z * (1.0 - s)))
@@ -161,7 +166,10 @@ mod tests {
             let loss = |z: &[f32; 10]| -> f64 {
                 let mut a = [0.0; 10];
                 act.forward(cols, z, &mut a);
-                a.iter().zip(&w).map(|(&a, &w)| f64::from(a) * f64::from(w)).sum()
+                a.iter()
+                    .zip(&w)
+                    .map(|(&a, &w)| f64::from(a) * f64::from(w))
+                    .sum()
             };
             for i in 0..10 {
                 let h = 1e-3f32;

@@ -27,6 +27,9 @@ use crate::{Error, Rng};
 /// assert!(critic.validate().is_ok());
 /// assert_eq!((critic.state_dim(), critic.action_dim()), (3, 1));
 /// ```
+// The variants differ in size by two `MlpShape`s; a shape is a small value
+// built once per agent, so boxing (impossible here anyway) would buy nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum CriticShape {
     /// `Q = trunk([s, a])`; the trunk's inputs are `state_dim + action_dim`.
@@ -188,7 +191,13 @@ impl CriticShape {
         }
     }
 
-    fn check_io(&self, params: &[f32], states: &[f32], actions: &[f32], batch: usize) -> Result<(), Error> {
+    fn check_io(
+        &self,
+        params: &[f32],
+        states: &[f32],
+        actions: &[f32],
+        batch: usize,
+    ) -> Result<(), Error> {
         self.validate()?;
         check_len("params", self.param_count(), params.len())?;
         check_len("states", batch * self.state_dim(), states.len())?;
@@ -259,7 +268,8 @@ impl CriticShape {
                 let (state_tape, rest) = rest.split_at_mut(state.tape_len(batch));
                 let (action_tape, _) = rest.split_at_mut(action.tape_len(batch));
                 let hs = MlpRef::new(state, ps)?.forward_train(states, batch, state_tape, None)?;
-                let ha = MlpRef::new(action, pa)?.forward_train(actions, batch, action_tape, None)?;
+                let ha =
+                    MlpRef::new(action, pa)?.forward_train(actions, batch, action_tape, None)?;
                 interleave(hs, ha, state.outputs(), action.outputs(), joint);
                 MlpRef::new(trunk, pt)?.forward_train(joint, batch, trunk_tape, None)
             }
@@ -293,11 +303,19 @@ impl CriticShape {
         let joint_len = batch * self.joint();
         let (joint, rest) = tape.split_at_mut(joint_len);
         let (grad_joint, rest) = rest.split_at_mut(joint_len);
-        let need_joint_grad = grad_actions.is_some() || matches!(self, CriticShape::Branched { .. });
+        let need_joint_grad =
+            grad_actions.is_some() || matches!(self, CriticShape::Branched { .. });
         match self {
             CriticShape::Concat { trunk, .. } => {
                 let net = MlpRef::new(trunk, params)?;
-                net.backward(joint, batch, rest, grad_q, grads, need_joint_grad.then_some(&mut *grad_joint))?;
+                net.backward(
+                    joint,
+                    batch,
+                    rest,
+                    grad_q,
+                    grads,
+                    need_joint_grad.then_some(&mut *grad_joint),
+                )?;
                 if let Some(ga) = grad_actions {
                     let (s, a) = (self.state_dim(), self.action_dim());
                     for (row, out) in grad_joint.chunks_exact(s + a).zip(ga.chunks_exact_mut(a)) {
@@ -326,7 +344,14 @@ impl CriticShape {
                     }
                     None => (None, None, None),
                 };
-                MlpRef::new(trunk, pt)?.backward(joint, batch, trunk_tape, grad_q, gt, Some(grad_joint))?;
+                MlpRef::new(trunk, pt)?.backward(
+                    joint,
+                    batch,
+                    trunk_tape,
+                    grad_q,
+                    gt,
+                    Some(grad_joint),
+                )?;
                 for ((row, s_out), a_out) in grad_joint
                     .chunks_exact(so + ao)
                     .zip(g_hs.chunks_exact_mut(so))
@@ -338,14 +363,25 @@ impl CriticShape {
                 if gs.is_some() {
                     MlpRef::new(state, ps)?.backward(states, batch, state_tape, g_hs, gs, None)?;
                 }
-                MlpRef::new(action, pa)?.backward(actions, batch, action_tape, g_ha, ga, grad_actions)
+                MlpRef::new(action, pa)?.backward(
+                    actions,
+                    batch,
+                    action_tape,
+                    g_ha,
+                    ga,
+                    grad_actions,
+                )
             }
         }
     }
 }
 
 /// The parameter slices of a branched critic.
-fn split3<'p>(params: &'p [f32], state: &MlpShape, action: &MlpShape) -> (&'p [f32], &'p [f32], &'p [f32]) {
+fn split3<'p>(
+    params: &'p [f32],
+    state: &MlpShape,
+    action: &MlpShape,
+) -> (&'p [f32], &'p [f32], &'p [f32]) {
     let (ps, rest) = params.split_at(state.param_count());
     let (pa, pt) = rest.split_at(action.param_count());
     (ps, pa, pt)
@@ -353,7 +389,11 @@ fn split3<'p>(params: &'p [f32], state: &MlpShape, action: &MlpShape) -> (&'p [f
 
 /// Rows `[x_i, y_i]` from rows of `x` (`xw` wide) and `y` (`yw` wide).
 fn interleave(x: &[f32], y: &[f32], xw: usize, yw: usize, out: &mut [f32]) {
-    for ((o, x), y) in out.chunks_exact_mut(xw + yw).zip(x.chunks_exact(xw)).zip(y.chunks_exact(yw)) {
+    for ((o, x), y) in out
+        .chunks_exact_mut(xw + yw)
+        .zip(x.chunks_exact(xw))
+        .zip(y.chunks_exact(yw))
+    {
         o[..xw].copy_from_slice(x);
         o[xw..].copy_from_slice(y);
     }
@@ -370,7 +410,10 @@ mod tests {
         [
             CriticShape::Concat {
                 state_dim: 3,
-                trunk: MlpShape::new(5).dense(8, Tanh).dense(6, Silu).dense(1, Linear),
+                trunk: MlpShape::new(5)
+                    .dense(8, Tanh)
+                    .dense(6, Silu)
+                    .dense(1, Linear),
             },
             CriticShape::Branched {
                 state: MlpShape::new(3).dense(4, Tanh).dense(5, Tanh),
@@ -395,19 +438,38 @@ mod tests {
             let loss = |p: &[f32], a: &[f32]| -> f64 {
                 let mut q = vec![0.0; batch];
                 let mut scratch = vec![0.0; critic.scratch_len(batch)];
-                critic.predict(p, &s, a, batch, &mut q, &mut scratch).unwrap();
-                q.iter().zip(&c).map(|(&q, &c)| f64::from(q) * f64::from(c)).sum()
+                critic
+                    .predict(p, &s, a, batch, &mut q, &mut scratch)
+                    .unwrap();
+                q.iter()
+                    .zip(&c)
+                    .map(|(&q, &c)| f64::from(q) * f64::from(c))
+                    .sum()
             };
             let mut tape = vec![0.0; critic.tape_len(batch)];
-            let q = critic.forward_train(&params, &s, &a, batch, &mut tape).unwrap().to_vec();
+            let q = critic
+                .forward_train(&params, &s, &a, batch, &mut tape)
+                .unwrap()
+                .to_vec();
             let mut q_pred = vec![0.0; batch];
             let mut scratch = vec![0.0; critic.scratch_len(batch)];
-            critic.predict(&params, &s, &a, batch, &mut q_pred, &mut scratch).unwrap();
+            critic
+                .predict(&params, &s, &a, batch, &mut q_pred, &mut scratch)
+                .unwrap();
             assert_eq!(q, q_pred, "training and inference forward agree");
             let mut grads = vec![0.0; critic.param_count()];
             let mut grad_a = vec![0.0; a.len()];
             critic
-                .backward(&params, &s, &a, batch, &mut tape, &c, Some(&mut grads), Some(&mut grad_a))
+                .backward(
+                    &params,
+                    &s,
+                    &a,
+                    batch,
+                    &mut tape,
+                    &c,
+                    Some(&mut grads),
+                    Some(&mut grad_a),
+                )
                 .unwrap();
             let h = 1e-3;
             let close = |x: f32, y: f64| (f64::from(x) - y).abs() < 1e-3 + 1e-2 * y.abs();
@@ -416,18 +478,37 @@ mod tests {
                 p[i] += h;
                 m[i] -= h;
                 let numeric = (loss(&p, &a) - loss(&m, &a)) / f64::from(2.0 * h);
-                assert!(close(grads[i], numeric), "form {seed} param {i}: {} vs {numeric}", grads[i]);
+                assert!(
+                    close(grads[i], numeric),
+                    "form {seed} param {i}: {} vs {numeric}",
+                    grads[i]
+                );
             }
             for i in 0..a.len() {
                 let (mut p, mut m) = (a.clone(), a.clone());
                 p[i] += h;
                 m[i] -= h;
                 let numeric = (loss(&params, &p) - loss(&params, &m)) / f64::from(2.0 * h);
-                assert!(close(grad_a[i], numeric), "form {seed} action {i}: {} vs {numeric}", grad_a[i]);
+                assert!(
+                    close(grad_a[i], numeric),
+                    "form {seed} action {i}: {} vs {numeric}",
+                    grad_a[i]
+                );
             }
             // dQ/da alone (no parameter gradients) gives the same values.
             let mut grad_a2 = vec![0.0; a.len()];
-            critic.backward(&params, &s, &a, batch, &mut tape, &c, None, Some(&mut grad_a2)).unwrap();
+            critic
+                .backward(
+                    &params,
+                    &s,
+                    &a,
+                    batch,
+                    &mut tape,
+                    &c,
+                    None,
+                    Some(&mut grad_a2),
+                )
+                .unwrap();
             assert_eq!(grad_a, grad_a2);
         }
     }

@@ -81,8 +81,10 @@ pub fn softmax_cross_entropy(
 ) -> Result<f32, Error> {
     check_len("targets", logits.len(), targets.len())?;
     check_len("grad", logits.len(), grad.len())?;
-    if classes == 0 || logits.len() % classes != 0 {
-        return Err(Error::InvalidShape("logits are not whole rows of `classes`"));
+    if classes == 0 || !logits.len().is_multiple_of(classes) {
+        return Err(Error::InvalidShape(
+            "logits are not whole rows of `classes`",
+        ));
     }
     let rows = logits.len() / classes;
     if rows == 0 {
@@ -173,7 +175,8 @@ mod tests {
             let mut m: Vec<f32> = x.to_vec();
             p[i] += h;
             m[i] -= h;
-            let numeric = (f64::from(f(&p, &mut scratch)) - f64::from(f(&m, &mut scratch))) / f64::from(2.0 * h);
+            let numeric = (f64::from(f(&p, &mut scratch)) - f64::from(f(&m, &mut scratch)))
+                / f64::from(2.0 * h);
             assert!(
                 (numeric - f64::from(grad[i])).abs() < 1e-3 * (1.0 + numeric.abs()),
                 "{name} element {i}: analytic {} numeric {numeric}",
@@ -189,11 +192,17 @@ mod tests {
         check("mse", &pred, &|p, g| mse(p, &target, g).unwrap());
         check("huber", &pred, &|p, g| huber(p, &target, 1.0, g).unwrap());
         let onehot = [0.0f32, 1.0, 0.0, 0.2, 0.3, 0.5];
-        check("softmax_ce", &pred, &|p, g| softmax_cross_entropy(p, &onehot, 3, g).unwrap());
+        check("softmax_ce", &pred, &|p, g| {
+            softmax_cross_entropy(p, &onehot, 3, g).unwrap()
+        });
         let prob = [0.3f32, 0.9, 0.05, 0.6, 0.45, 0.7];
         let labels = [0.0f32, 1.0, 0.0, 1.0, 0.3, 1.0];
-        check("bce", &prob, &|p, g| binary_cross_entropy(p, &labels, g).unwrap());
-        check("bce_logits", &pred, &|p, g| binary_cross_entropy_with_logits(p, &labels, g).unwrap());
+        check("bce", &prob, &|p, g| {
+            binary_cross_entropy(p, &labels, g).unwrap()
+        });
+        check("bce_logits", &pred, &|p, g| {
+            binary_cross_entropy_with_logits(p, &labels, g).unwrap()
+        });
     }
 
     #[test]
@@ -202,7 +211,10 @@ mod tests {
         assert_eq!(mse(&[1.0, 3.0], &[0.0, 1.0], &mut g).unwrap(), 2.5);
         assert_eq!(g, [1.0, 2.0]);
         // Quadratic inside δ, linear outside: ½·0.25 and 1·(3 − ½).
-        assert_eq!(huber(&[0.5, 3.0], &[0.0, 0.0], 1.0, &mut g).unwrap(), (0.125 + 2.5) / 2.0);
+        assert_eq!(
+            huber(&[0.5, 3.0], &[0.0, 0.0], 1.0, &mut g).unwrap(),
+            (0.125 + 2.5) / 2.0
+        );
         assert_eq!(g, [0.25, 0.5]);
         // Uniform logits: loss ln 3 whatever the class.
         let mut g3 = [0.0; 3];

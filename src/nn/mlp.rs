@@ -194,7 +194,7 @@ impl<'a> MlpRef<'a> {
         tape: &mut [f32],
         grad_outputs: &[f32],
         mut grads: Option<&mut [f32]>,
-        mut grad_inputs: Option<&mut [f32]>,
+        grad_inputs: Option<&mut [f32]>,
     ) -> Result<(), Error> {
         let shape = self.shape;
         check_len("inputs", batch * shape.inputs(), inputs.len())?;
@@ -268,7 +268,7 @@ impl<'a> MlpRef<'a> {
                 gemm_nn(batch, fan_in, layer.units, d, wt, up);
             }
         }
-        if let Some(g) = grad_inputs.as_deref_mut() {
+        if let Some(g) = grad_inputs {
             g.copy_from_slice(&upstream[..batch * shape.inputs()]);
         }
         Ok(())
@@ -352,7 +352,12 @@ impl<const PARAMS: usize> Mlp<PARAMS> {
     }
 
     /// Outputs for one input row (see [`MlpRef::predict`]).
-    pub fn predict(&self, input: &[f32], output: &mut [f32], scratch: &mut [f32]) -> Result<(), Error> {
+    pub fn predict(
+        &self,
+        input: &[f32],
+        output: &mut [f32],
+        scratch: &mut [f32],
+    ) -> Result<(), Error> {
         self.view().predict(input, 1, output, scratch)
     }
 }
@@ -374,7 +379,12 @@ mod tests {
             let b = &params[offset + fan_in * layer.units..offset + (fan_in + 1) * layer.units];
             offset += (fan_in + 1) * layer.units;
             let mut z: Vec<f64> = (0..layer.units)
-                .map(|j| f64::from(b[j]) + (0..fan_in).map(|i| v[i] * f64::from(w[i * layer.units + j])).sum::<f64>())
+                .map(|j| {
+                    f64::from(b[j])
+                        + (0..fan_in)
+                            .map(|i| v[i] * f64::from(w[i * layer.units + j]))
+                            .sum::<f64>()
+                })
                 .collect();
             match layer.activation {
                 Activation::Relu => z.iter_mut().for_each(|z| *z = z.max(0.0)),
@@ -409,12 +419,16 @@ mod tests {
         let mut scratch = vec![0.0; SHAPE.scratch_len(batch)];
         net.predict(&x, batch, &mut out, &mut scratch).unwrap();
         let mut tape = vec![0.0; SHAPE.tape_len(batch)];
-        let recorded = net.forward_train(&x, batch, &mut tape, None).unwrap().to_vec();
+        let recorded = net
+            .forward_train(&x, batch, &mut tape, None)
+            .unwrap()
+            .to_vec();
         for s in 0..batch {
             let want = reference_forward(&SHAPE, &params, &x[s * 4..s * 4 + 4]);
             let mut one = [0.0; 2];
             let mut scratch1 = vec![0.0; SHAPE.scratch_len(1)];
-            net.predict(&x[s * 4..s * 4 + 4], 1, &mut one, &mut scratch1).unwrap();
+            net.predict(&x[s * 4..s * 4 + 4], 1, &mut one, &mut scratch1)
+                .unwrap();
             for j in 0..2 {
                 assert!((f64::from(out[s * 2 + j]) - want[j]).abs() < 1e-5);
                 // One row alone and the same row inside a batch: same bits.
@@ -431,9 +445,11 @@ mod tests {
     fn backward_matches_finite_differences() {
         const DENSE_ONLY: MlpShape = MlpShape::new(5).dense(3, Activation::Linear);
         check_gradients(&DENSE_ONLY, 13);
-        const TWO: MlpShape = MlpShape::new(3).dense(4, Activation::Linear).dense(2, Activation::Linear);
+        const TWO: MlpShape = MlpShape::new(3)
+            .dense(4, Activation::Linear)
+            .dense(2, Activation::Linear);
         check_gradients(&TWO, 14);
-check_gradients(&SHAPE3, 11);
+        check_gradients(&SHAPE3, 11);
         const WITH_SOFTMAX: MlpShape = MlpShape::new(2)
             .dense(6, Activation::LeakyRelu)
             .dense(3, Activation::Softmax);
@@ -445,36 +461,61 @@ check_gradients(&SHAPE3, 11);
         let mut rng = Rng::new(seed);
         let mut params = vec![0.0; shape.param_count()];
         shape.init_params(&mut params, &mut rng).unwrap();
-        let x: Vec<f32> = (0..batch * shape.inputs()).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
-        let c: Vec<f32> = (0..batch * shape.outputs()).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
+        let x: Vec<f32> = (0..batch * shape.inputs())
+            .map(|_| rng.uniform_in(-1.0, 1.0))
+            .collect();
+        let c: Vec<f32> = (0..batch * shape.outputs())
+            .map(|_| rng.uniform_in(-1.0, 1.0))
+            .collect();
         let loss = |params: &[f32], x: &[f32]| -> f64 {
             let net = MlpRef::new(shape, params).unwrap();
             let mut out = vec![0.0; batch * shape.outputs()];
             let mut scratch = vec![0.0; shape.scratch_len(batch)];
             net.predict(x, batch, &mut out, &mut scratch).unwrap();
-            out.iter().zip(&c).map(|(&y, &c)| f64::from(y) * f64::from(c)).sum()
+            out.iter()
+                .zip(&c)
+                .map(|(&y, &c)| f64::from(y) * f64::from(c))
+                .sum()
         };
         let net = MlpRef::new(shape, &params).unwrap();
         let mut tape = vec![0.0; shape.tape_len(batch)];
         net.forward_train(&x, batch, &mut tape, None).unwrap();
         let mut grads = vec![0.0; shape.param_count()];
         let mut grad_x = vec![0.0; x.len()];
-        net.backward(&x, batch, &mut tape, &c, Some(&mut grads), Some(&mut grad_x)).unwrap();
+        net.backward(
+            &x,
+            batch,
+            &mut tape,
+            &c,
+            Some(&mut grads),
+            Some(&mut grad_x),
+        )
+        .unwrap();
         let h = 1e-3f32;
-        let close = |analytic: f32, numeric: f64| (f64::from(analytic) - numeric).abs() < 1e-3 + 1e-2 * numeric.abs();
+        let close = |analytic: f32, numeric: f64| {
+            (f64::from(analytic) - numeric).abs() < 1e-3 + 1e-2 * numeric.abs()
+        };
         for i in 0..params.len() {
             let (mut p, mut m) = (params.clone(), params.clone());
             p[i] += h;
             m[i] -= h;
             let numeric = (loss(&p, &x) - loss(&m, &x)) / f64::from(2.0 * h);
-            assert!(close(grads[i], numeric), "param {i}: {} vs {numeric}", grads[i]);
+            assert!(
+                close(grads[i], numeric),
+                "param {i}: {} vs {numeric}",
+                grads[i]
+            );
         }
         for i in 0..x.len() {
             let (mut p, mut m) = (x.clone(), x.clone());
             p[i] += h;
             m[i] -= h;
             let numeric = (loss(&params, &p) - loss(&params, &m)) / f64::from(2.0 * h);
-            assert!(close(grad_x[i], numeric), "input {i}: {} vs {numeric}", grad_x[i]);
+            assert!(
+                close(grad_x[i], numeric),
+                "input {i}: {} vs {numeric}",
+                grad_x[i]
+            );
         }
     }
 
@@ -490,10 +531,13 @@ check_gradients(&SHAPE3, 11);
         let mut tape = vec![0.0; SHAPE3.tape_len(batch)];
         net.forward_train(&x, batch, &mut tape, None).unwrap();
         let mut once = vec![0.0; SHAPE3.param_count()];
-        net.backward(&x, batch, &mut tape, &g, Some(&mut once), None).unwrap();
+        net.backward(&x, batch, &mut tape, &g, Some(&mut once), None)
+            .unwrap();
         let mut twice = vec![0.0; SHAPE3.param_count()];
-        net.backward(&x, batch, &mut tape, &g, Some(&mut twice), None).unwrap();
-        net.backward(&x, batch, &mut tape, &g, Some(&mut twice), None).unwrap();
+        net.backward(&x, batch, &mut tape, &g, Some(&mut twice), None)
+            .unwrap();
+        net.backward(&x, batch, &mut tape, &g, Some(&mut twice), None)
+            .unwrap();
         for (a, b) in once.iter().zip(&twice) {
             assert!((2.0 * a - b).abs() <= 1e-6 * (1.0 + b.abs()));
         }
@@ -513,7 +557,8 @@ check_gradients(&SHAPE3, 11);
         let x = [0.3, -0.1, 0.8, 0.2, -0.5, 0.4, 0.1, 0.9];
         let mut tape = vec![0.0; DROP.tape_len(batch)];
         let mut drop_rng = Rng::new(99);
-        net.forward_train(&x, batch, &mut tape, Some(&mut drop_rng)).unwrap();
+        net.forward_train(&x, batch, &mut tape, Some(&mut drop_rng))
+            .unwrap();
         let n = batch * 200;
         let mask = &tape[2 * n..3 * n];
         let dropped = mask.iter().filter(|&&m| m == 0.0).count();
@@ -521,7 +566,8 @@ check_gradients(&SHAPE3, 11);
         assert!((60..140).contains(&dropped), "dropped {dropped} of {n}");
         // Gradients reach only the kept units' incoming weights.
         let mut grads = vec![0.0; DROP.param_count()];
-        net.backward(&x, batch, &mut tape, &[1.0, 1.0], Some(&mut grads), None).unwrap();
+        net.backward(&x, batch, &mut tape, &[1.0, 1.0], Some(&mut grads), None)
+            .unwrap();
         let (a, mask) = (&tape[n..2 * n], &tape[2 * n..3 * n]);
         for unit in 0..200 {
             let live = (0..batch).any(|s| mask[s * 200 + unit] != 0.0 && a[s * 200 + unit] > 0.0);
@@ -547,15 +593,36 @@ check_gradients(&SHAPE3, 11);
         let mut out = [0.0; 4];
         let mut scratch = vec![0.0; SHAPE3.scratch_len(1)];
         assert!(net.predict(&[0.0; 2], 1, &mut out, &mut scratch).is_err());
-        assert!(net.predict(&[0.0; 3], 1, &mut out[..3], &mut scratch).is_err());
-        assert!(net.predict(&[0.0; 3], 1, &mut out, &mut scratch[1..]).is_err());
+        assert!(net
+            .predict(&[0.0; 3], 1, &mut out[..3], &mut scratch)
+            .is_err());
+        assert!(net
+            .predict(&[0.0; 3], 1, &mut out, &mut scratch[1..])
+            .is_err());
         let mut tape = vec![0.0; SHAPE3.tape_len(1) - 1];
         assert!(net.forward_train(&[0.0; 3], 1, &mut tape, None).is_err());
-        assert_eq!(MlpShape::new(3).validate(), Err(Error::InvalidShape("no layers")));
-        assert!(MlpShape::new(0).dense(1, Activation::Relu).validate().is_err());
-        assert!(MlpShape::new(2).dense(0, Activation::Relu).validate().is_err());
-        assert!(MlpShape::new(2).dense(3, Activation::Relu).dropout(1.0).validate().is_err());
-        assert!(MlpShape::new(2).dense(3, Activation::Relu).init(Init::Uniform(f32::NAN)).validate().is_err());
+        assert_eq!(
+            MlpShape::new(3).validate(),
+            Err(Error::InvalidShape("no layers"))
+        );
+        assert!(MlpShape::new(0)
+            .dense(1, Activation::Relu)
+            .validate()
+            .is_err());
+        assert!(MlpShape::new(2)
+            .dense(0, Activation::Relu)
+            .validate()
+            .is_err());
+        assert!(MlpShape::new(2)
+            .dense(3, Activation::Relu)
+            .dropout(1.0)
+            .validate()
+            .is_err());
+        assert!(MlpShape::new(2)
+            .dense(3, Activation::Relu)
+            .init(Init::Uniform(f32::NAN))
+            .validate()
+            .is_err());
         let mut shape = MlpShape::new(1);
         for _ in 0..super::super::MAX_LAYERS {
             shape.push(Dense::new(2, Activation::Relu)).unwrap();

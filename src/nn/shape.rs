@@ -147,7 +147,7 @@ impl MlpShape {
             if !layer.init.is_valid() {
                 return Err(Error::InvalidShape("uniform init limit must be positive"));
             }
-            if !(layer.dropout >= 0.0 && layer.dropout < 1.0) {
+            if !(0.0..1.0).contains(&layer.dropout) {
                 return Err(Error::InvalidShape("dropout must be in [0, 1)"));
             }
         }

@@ -40,7 +40,7 @@ impl AdamConfig {
         check_rate("learning_rate", self.learning_rate)?;
         check_rate("weight_decay", self.weight_decay)?;
         for (field, beta) in [("beta1", self.beta1), ("beta2", self.beta2)] {
-            if !(beta >= 0.0 && beta < 1.0) {
+            if !(0.0..1.0).contains(&beta) {
                 return Err(Error::InvalidConfig {
                     field,
                     reason: "must be in [0, 1)",
@@ -106,11 +106,27 @@ struct Constants {
 }
 
 #[inline(always)]
-fn lanes<V: Vector>(k: &Constants, params: &mut [f32], grads: &[f32], m: &mut [f32], v: &mut [f32]) {
+fn lanes<V: Vector>(
+    k: &Constants,
+    params: &mut [f32],
+    grads: &[f32],
+    m: &mut [f32],
+    v: &mut [f32],
+) {
     let n = V::LANES;
     let splat = V::splat;
-    let (b1, b2, c1, c2) = (splat(k.beta1), splat(k.beta2), splat(k.one_minus_beta1), splat(k.one_minus_beta2));
-    let (step, inv_c2, eps, decay) = (splat(k.step_size), splat(k.inv_correction2_sqrt), splat(k.eps), splat(k.decay));
+    let (b1, b2, c1, c2) = (
+        splat(k.beta1),
+        splat(k.beta2),
+        splat(k.one_minus_beta1),
+        splat(k.one_minus_beta2),
+    );
+    let (step, inv_c2, eps, decay) = (
+        splat(k.step_size),
+        splat(k.inv_correction2_sqrt),
+        splat(k.eps),
+        splat(k.decay),
+    );
     for (((p, g), m), v) in params
         .chunks_exact_mut(n)
         .zip(grads.chunks_exact(n))
@@ -181,7 +197,14 @@ impl<const PARAMS: usize> Adam<PARAMS> {
             return Err(Error::Diverged);
         }
         self.steps = self.steps.saturating_add(1);
-        step(&self.config, params, grads, &mut self.m, &mut self.v, self.steps);
+        step(
+            &self.config,
+            params,
+            grads,
+            &mut self.m,
+            &mut self.v,
+            self.steps,
+        );
         Ok(())
     }
 }

@@ -38,7 +38,7 @@ impl SgdConfig {
     pub fn validate(&self) -> Result<(), Error> {
         check_rate("learning_rate", self.learning_rate)?;
         check_rate("weight_decay", self.weight_decay)?;
-        if !(self.momentum >= 0.0 && self.momentum < 1.0) {
+        if !(0.0..1.0).contains(&self.momentum) {
             return Err(Error::InvalidConfig {
                 field: "momentum",
                 reason: "must be in [0, 1)",
@@ -138,8 +138,16 @@ mod tests {
         opt.step(&mut p, &[0.0]).unwrap();
         assert!((p[0] - 1.9).abs() < 1e-6); // 2·(1 − 0.1·0.5)
         assert!(Sgd::<1>::new(SgdConfig { momentum: 1.0, ..c }).is_err());
-        assert!(Sgd::<1>::new(SgdConfig { learning_rate: f32::NAN, ..c }).is_err());
-        assert!(Sgd::<1>::new(SgdConfig { learning_rate: -1.0, ..c }).is_err());
+        assert!(Sgd::<1>::new(SgdConfig {
+            learning_rate: f32::NAN,
+            ..c
+        })
+        .is_err());
+        assert!(Sgd::<1>::new(SgdConfig {
+            learning_rate: -1.0,
+            ..c
+        })
+        .is_err());
         assert_eq!(opt.step(&mut p, &[f32::INFINITY]), Err(Error::Diverged));
         assert!((p[0] - 1.9).abs() < 1e-6);
     }
