@@ -10,7 +10,8 @@
 //! - [`optim`]: SGD with momentum, Adam with bias correction, clipping;
 //! - [`linalg`]: the kernels under both, with one summation order on every
 //!   target (see its documentation for the determinism contract);
-//! - [`Rng`]: the one seeded generator every random draw comes from.
+//! - [`Rng`]: the one seeded generator every random draw comes from;
+//! - [`Schedule`]: exploration and learning-rate schedules.
 //!
 //! Every size is fixed when a value is built (const generics for Rust users,
 //! a validating `init` for C users) and nothing allocates afterwards.
@@ -23,9 +24,11 @@ pub mod linalg;
 pub mod nn;
 pub mod optim;
 mod rng;
+mod schedule;
 
 pub use error::Error;
 pub use rng::{Rng, RNG_STATE_BYTES};
+pub use schedule::Schedule;
 
 /// The crate version.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
