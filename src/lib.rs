@@ -19,6 +19,7 @@
 #[cfg(any(test, feature = "std"))]
 extern crate std;
 
+pub mod agents;
 mod error;
 pub mod linalg;
 pub mod nn;

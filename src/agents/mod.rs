@@ -1,0 +1,49 @@
+//! Agents: each in its own file, all with the same shape of interface.
+//!
+//! An agent is built from a configuration (hyperparameters, with `Default`
+//! giving the seed project's values and `validate()` giving a clear error)
+//! and borrows caller memory for every large buffer: `Agent::mem_len(&cfg)`
+//! says how many `f32` it needs, `Agent::new(cfg, mem, seed)` checks
+//! everything and carves the buffers out of `mem`. After that, acting and
+//! learning never allocate. The verbs:
+//!
+//! - `act(obs)`: an action with exploration;
+//! - `act_greedy(obs)`: the greedy (evaluation) action;
+//! - `observe(&Transition)`: records a transition (on-policy agents learn
+//!   here);
+//! - `train_when_due()`: the updates that the training schedule calls for
+//!   now (replay agents), returning their mean loss if any ran;
+//! - `end_episode()`: per-episode schedules and traces;
+//! - counters: environment steps, episodes, updates.
+
+/// One environment transition, as an agent observes it.
+///
+/// `terminated` ends the value bootstrap (the next state is terminal);
+/// `truncated` (a time limit) does not: the agent still bootstraps from
+/// `next_obs`, which is a real state. Both end the episode.
+#[derive(Clone, Copy, Debug)]
+pub struct Transition<'a, A> {
+    /// Observation before the action.
+    pub obs: &'a [f32],
+    /// The action taken.
+    pub action: A,
+    /// The reward received.
+    pub reward: f32,
+    /// Observation after the action.
+    pub next_obs: &'a [f32],
+    /// The next state is terminal.
+    pub terminated: bool,
+    /// The episode was cut by a time limit.
+    pub truncated: bool,
+}
+
+/// Counters every agent keeps.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Counters {
+    /// Transitions observed.
+    pub steps: u64,
+    /// Episodes ended (`end_episode` calls).
+    pub episodes: u64,
+    /// Gradient (or TD) updates made.
+    pub updates: u64,
+}
