@@ -93,3 +93,13 @@ pub(crate) fn check_min_len(what: &'static str, expected: usize, got: usize) -> 
         })
     }
 }
+
+/// Returns `Err(NonFinite)` if any value is NaN or infinite.
+#[inline]
+pub(crate) fn check_finite(what: &'static str, values: &[f32]) -> Result<(), Error> {
+    if crate::linalg::all_finite(values) {
+        Ok(())
+    } else {
+        Err(Error::NonFinite(what))
+    }
+}

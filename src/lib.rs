@@ -24,12 +24,13 @@ mod error;
 pub mod linalg;
 pub mod nn;
 pub mod optim;
+pub mod replay;
 mod rng;
 mod schedule;
 
 pub use error::Error;
 pub use rng::{Rng, RNG_STATE_BYTES};
-pub use schedule::Schedule;
+pub use schedule::{Clock, Schedule};
 
 /// The crate version.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

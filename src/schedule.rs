@@ -2,6 +2,16 @@
 
 use crate::Error;
 
+/// What a schedule counts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Clock {
+    /// Environment steps (transitions observed).
+    Steps = 0,
+    /// Episodes ended.
+    Episodes = 1,
+}
+
 /// A value that changes with a counter (environment steps, updates or
 /// episodes, as the user of the schedule decides).
 ///
@@ -54,7 +64,11 @@ impl Schedule {
                     start + (end - start) * (t as f32 / steps as f32)
                 }
             }
-            Schedule::Exponential { start, decay, floor } => {
+            Schedule::Exponential {
+                start,
+                decay,
+                floor,
+            } => {
                 let v = start * libm::powf(decay, t as f32);
                 if v > floor {
                     v
@@ -72,9 +86,11 @@ impl Schedule {
         let ok = match *self {
             Schedule::Constant(v) => in_range(v),
             Schedule::Linear { start, end, .. } => in_range(start) && in_range(end),
-            Schedule::Exponential { start, decay, floor } => {
-                in_range(start) && in_range(floor) && decay > 0.0 && decay <= 1.0
-            }
+            Schedule::Exponential {
+                start,
+                decay,
+                floor,
+            } => in_range(start) && in_range(floor) && decay > 0.0 && decay <= 1.0,
         };
         if ok {
             Ok(())
@@ -111,7 +127,9 @@ mod tests {
     fn validation() {
         assert!(Schedule::Constant(0.5).validate("eps", 0.0, 1.0).is_ok());
         assert!(Schedule::Constant(1.5).validate("eps", 0.0, 1.0).is_err());
-        assert!(Schedule::Constant(f32::NAN).validate("eps", 0.0, 1.0).is_err());
+        assert!(Schedule::Constant(f32::NAN)
+            .validate("eps", 0.0, 1.0)
+            .is_err());
         let bad_decay = Schedule::Exponential {
             start: 1.0,
             decay: 1.5,

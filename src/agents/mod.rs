@@ -37,6 +37,8 @@ pub struct Transition<'a, A> {
     pub truncated: bool,
 }
 
+pub mod dqn;
+
 /// Counters every agent keeps.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Counters {

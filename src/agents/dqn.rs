@@ -1,0 +1,868 @@
+//! Deep Q-learning with replay and a target network (Mnih et al. 2015,
+//! Algorithm 1; the seed's Algorithm 3), with Double DQN (van Hasselt et
+//! al. 2016), Huber loss and gradient clipping as options.
+
+use super::{Counters, Transition};
+use crate::error::{check_finite, check_len};
+use crate::nn::loss::Regression;
+use crate::nn::{soft_update, Activation, MlpRef, MlpShape};
+use crate::optim::{clip_global_norm, AdamConfig, Optimizer};
+use crate::replay::{Batch, Replay, ReplayShape};
+use crate::{Clock, Error, Rng, Schedule};
+
+/// How the target network follows the online network.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TargetUpdate {
+    /// Copy the online parameters every `every` gradient updates (Mnih et
+    /// al.'s C).
+    Hard {
+        /// Updates between copies.
+        every: u32,
+    },
+    /// `θ' ← τθ + (1 − τ)θ'` after every gradient update.
+    Polyak {
+        /// τ in `(0, 1]`.
+        tau: f32,
+    },
+}
+
+/// Hyperparameters of [`Dqn`]. `Default` is the seed project's Table II
+/// CartPole row as its code ran it: a 4 → 12 → 24 → 2 ReLU network, Adam at
+/// 0.002 decayed linearly by 0.00015 over 300 episodes, γ = 0.95, ε from 1
+/// to 0.01 linearly over 300 episodes, batch 32, training from 32
+/// transitions on, one update per step, target copied every 4 updates,
+/// replay of 80,000.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DqnConfig {
+    /// The Q-network: observation inputs, one linear output per action.
+    pub network: MlpShape,
+    /// Transitions the replay holds.
+    pub replay_capacity: usize,
+    /// Transitions per gradient update.
+    pub batch_size: usize,
+    /// Discount γ in `[0, 1]`.
+    pub gamma: f32,
+    /// The optimizer; its learning rate is replaced by `learning_rate`
+    /// before every update.
+    pub optimizer: Optimizer,
+    /// Learning-rate schedule.
+    pub learning_rate: Schedule,
+    /// What the learning-rate schedule counts.
+    pub learning_rate_clock: Clock,
+    /// Exploration rate ε of ε-greedy.
+    pub epsilon: Schedule,
+    /// What the ε schedule counts.
+    pub epsilon_clock: Clock,
+    /// Transitions observed before the first update.
+    pub learning_starts: u64,
+    /// Environment steps between training rounds (SB3's `train_freq`).
+    pub train_every: u32,
+    /// Gradient updates per training round (SB3's `gradient_steps`).
+    pub gradient_steps: u32,
+    /// Target-network updates.
+    pub target_update: TargetUpdate,
+    /// Regression loss on `Q(s, a)` against its target.
+    pub loss: Regression,
+    /// Clip the gradient's global norm to this value; 0 disables clipping.
+    pub max_grad_norm: f32,
+    /// Double DQN: choose the next action with the online network and
+    /// evaluate it with the target network.
+    pub double_dqn: bool,
+    /// Compatibility with the seed's code (report appendix I): regress on
+    /// `0.1·Q(s, a) + 0.9·y` instead of `y`. Off by default; it only scales
+    /// the gradient by 0.9 under MSE.
+    pub seed_blended_target: bool,
+}
+
+impl Default for DqnConfig {
+    fn default() -> Self {
+        Self {
+            network: MlpShape::new(4)
+                .dense(12, Activation::Relu)
+                .dense(24, Activation::Relu)
+                .dense(2, Activation::Linear),
+            replay_capacity: 80_000,
+            batch_size: 32,
+            gamma: 0.95,
+            optimizer: Optimizer::Adam(AdamConfig {
+                learning_rate: 0.002,
+                ..AdamConfig::default()
+            }),
+            learning_rate: Schedule::Linear {
+                start: 0.002,
+                end: 0.00185,
+                steps: 300,
+            },
+            learning_rate_clock: Clock::Episodes,
+            epsilon: Schedule::Linear {
+                start: 1.0,
+                end: 0.01,
+                steps: 300,
+            },
+            epsilon_clock: Clock::Episodes,
+            learning_starts: 32,
+            train_every: 1,
+            gradient_steps: 1,
+            target_update: TargetUpdate::Hard { every: 4 },
+            loss: Regression::Mse,
+            max_grad_norm: 0.0,
+            double_dqn: false,
+            seed_blended_target: false,
+        }
+    }
+}
+
+fn invalid(field: &'static str, reason: &'static str) -> Error {
+    Error::InvalidConfig { field, reason }
+}
+
+impl DqnConfig {
+    /// Checks every value and that the sizes fit together.
+    pub fn validate(&self) -> Result<(), Error> {
+        self.network.validate()?;
+        if self.network.outputs() < 2 {
+            return Err(invalid(
+                "network",
+                "needs one output per action, at least 2",
+            ));
+        }
+        if self.network.outputs() >= 1 << 24 {
+            return Err(invalid("network", "at most 2^24 actions"));
+        }
+        if self.network.layers()[self.network.depth() - 1].activation != Activation::Linear {
+            return Err(invalid(
+                "network",
+                "the output layer must be linear (Q-values)",
+            ));
+        }
+        if self.replay_capacity == 0 {
+            return Err(invalid("replay_capacity", "must be > 0"));
+        }
+        if self.batch_size == 0 {
+            return Err(invalid("batch_size", "must be > 0"));
+        }
+        if self.batch_size > self.replay_capacity {
+            return Err(invalid("batch_size", "must not exceed replay_capacity"));
+        }
+        if !(0.0..=1.0).contains(&self.gamma) {
+            return Err(invalid("gamma", "must be in [0, 1]"));
+        }
+        self.optimizer.validate()?;
+        self.learning_rate
+            .validate("learning_rate", 0.0, f32::MAX)?;
+        self.epsilon.validate("epsilon", 0.0, 1.0)?;
+        if self.train_every == 0 {
+            return Err(invalid("train_every", "must be > 0"));
+        }
+        if self.gradient_steps == 0 {
+            return Err(invalid("gradient_steps", "must be > 0"));
+        }
+        match self.target_update {
+            TargetUpdate::Hard { every: 0 } => {
+                return Err(invalid("target_update", "hard updates need every > 0"))
+            }
+            TargetUpdate::Polyak { tau } if !(tau > 0.0 && tau <= 1.0) => {
+                return Err(invalid("target_update", "tau must be in (0, 1]"))
+            }
+            _ => {}
+        }
+        if let Regression::Huber { delta } = self.loss {
+            if !(delta.is_finite() && delta > 0.0) {
+                return Err(invalid("loss", "Huber delta must be finite and > 0"));
+            }
+        }
+        if !(self.max_grad_norm.is_finite() && self.max_grad_norm >= 0.0) {
+            return Err(invalid("max_grad_norm", "must be finite and >= 0"));
+        }
+        Ok(())
+    }
+
+    /// Observation length.
+    pub const fn obs_dim(&self) -> usize {
+        self.network.inputs()
+    }
+
+    /// Number of actions.
+    pub const fn actions(&self) -> usize {
+        self.network.outputs()
+    }
+
+    const fn replay_shape(&self) -> ReplayShape {
+        ReplayShape {
+            capacity: self.replay_capacity,
+            obs_dim: self.obs_dim(),
+            action_dim: 1,
+        }
+    }
+}
+
+/// Lengths of the buffers carved out of the caller's memory, in order.
+struct Layout {
+    params: usize,
+    optimizer_state: usize,
+    tape: usize,
+    scratch: usize,
+    act_scratch: usize,
+    batch_q: usize,
+    batch_obs: usize,
+    batch: usize,
+    replay: usize,
+}
+
+impl Layout {
+    const fn of(cfg: &DqnConfig) -> Self {
+        let net = &cfg.network;
+        let b = cfg.batch_size;
+        Layout {
+            params: net.param_count(),
+            optimizer_state: cfg.optimizer.state_len(net.param_count()),
+            tape: net.tape_len(b),
+            scratch: net.scratch_len(b),
+            act_scratch: net.scratch_len(1) + net.outputs(),
+            batch_q: b * net.outputs(),
+            batch_obs: b * net.inputs(),
+            batch: b,
+            replay: cfg.replay_shape().mem_len(),
+        }
+    }
+
+    const fn total(&self) -> usize {
+        // online, target, gradients; two Q buffers (next-state values of the
+        // target and online networks) and the output gradient; two
+        // observation batches; actions, rewards, masks.
+        3 * self.params
+            + self.optimizer_state
+            + self.tape
+            + self.scratch
+            + self.act_scratch
+            + 3 * self.batch_q
+            + 2 * self.batch_obs
+            + 3 * self.batch
+            + self.replay
+    }
+}
+
+/// The buffers of a [`Dqn`] inside the caller's memory.
+#[derive(Debug)]
+struct Buffers<'a> {
+    online: &'a mut [f32],
+    target: &'a mut [f32],
+    grads: &'a mut [f32],
+    optimizer_state: &'a mut [f32],
+    tape: &'a mut [f32],
+    scratch: &'a mut [f32],
+    act_scratch: &'a mut [f32],
+    next_q: &'a mut [f32],
+    next_q_online: &'a mut [f32],
+    grad_q: &'a mut [f32],
+    obs: &'a mut [f32],
+    next_obs: &'a mut [f32],
+    actions: &'a mut [f32],
+    rewards: &'a mut [f32],
+    not_done: &'a mut [f32],
+}
+
+/// Takes the first `len` floats of `*rest`.
+fn take<'a>(rest: &mut &'a mut [f32], len: usize) -> &'a mut [f32] {
+    let (head, tail) = core::mem::take(rest).split_at_mut(len);
+    *rest = tail;
+    head
+}
+
+/// A DQN agent over caller memory.
+///
+/// ```
+/// use rlcore::agents::dqn::{Dqn, DqnConfig};
+/// use rlcore::agents::Transition;
+/// let cfg = DqnConfig { replay_capacity: 1000, ..DqnConfig::default() };
+/// let mut mem = vec![0.0f32; Dqn::mem_len(&cfg)];
+/// let mut agent = Dqn::new(cfg, &mut mem, 42).unwrap();
+/// let obs = [0.01, -0.02, 0.03, 0.0];
+/// let action = agent.act(&obs).unwrap();
+/// let next = [0.02, 0.1, 0.03, -0.2];
+/// agent
+///     .observe(&Transition { obs: &obs, action, reward: 1.0, next_obs: &next, terminated: false, truncated: false })
+///     .unwrap();
+/// assert_eq!(agent.train_when_due().unwrap(), None); // learning starts at 32 transitions
+/// assert_eq!(agent.counters().steps, 1);
+/// ```
+#[derive(Debug)]
+pub struct Dqn<'a> {
+    cfg: DqnConfig,
+    rng: Rng,
+    counters: Counters,
+    optimizer: Optimizer,
+    optimizer_steps: u32,
+    pending_updates: u32,
+    buffers: Buffers<'a>,
+    replay: Replay<'a>,
+}
+
+impl<'a> Dqn<'a> {
+    /// Floats of memory an agent with `cfg` needs (assuming `cfg` is
+    /// valid; [`Dqn::new`] checks).
+    pub const fn mem_len(cfg: &DqnConfig) -> usize {
+        Layout::of(cfg).total()
+    }
+
+    /// An agent with freshly initialised networks (target = online), an
+    /// empty replay, and a generator seeded from `seed`. `mem` must have
+    /// exactly [`Dqn::mem_len`] floats; its contents are overwritten.
+    pub fn new(cfg: DqnConfig, mem: &'a mut [f32], seed: u64) -> Result<Self, Error> {
+        cfg.validate()?;
+        let layout = Layout::of(&cfg);
+        check_len("agent memory", layout.total(), mem.len())?;
+        let mut rest = mem;
+        let buffers = Buffers {
+            online: take(&mut rest, layout.params),
+            target: take(&mut rest, layout.params),
+            grads: take(&mut rest, layout.params),
+            optimizer_state: take(&mut rest, layout.optimizer_state),
+            tape: take(&mut rest, layout.tape),
+            scratch: take(&mut rest, layout.scratch),
+            act_scratch: take(&mut rest, layout.act_scratch),
+            next_q: take(&mut rest, layout.batch_q),
+            next_q_online: take(&mut rest, layout.batch_q),
+            grad_q: take(&mut rest, layout.batch_q),
+            obs: take(&mut rest, layout.batch_obs),
+            next_obs: take(&mut rest, layout.batch_obs),
+            actions: take(&mut rest, layout.batch),
+            rewards: take(&mut rest, layout.batch),
+            not_done: take(&mut rest, layout.batch),
+        };
+        let replay = Replay::new(cfg.replay_shape(), take(&mut rest, layout.replay))?;
+        let mut rng = Rng::new(seed);
+        cfg.network.init_params(buffers.online, &mut rng)?;
+        buffers.target.copy_from_slice(buffers.online);
+        buffers.optimizer_state.fill(0.0);
+        Ok(Self {
+            cfg,
+            rng,
+            counters: Counters::default(),
+            optimizer: cfg.optimizer,
+            optimizer_steps: 0,
+            pending_updates: 0,
+            buffers,
+            replay,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &DqnConfig {
+        &self.cfg
+    }
+
+    /// Steps, episodes and updates so far.
+    pub fn counters(&self) -> Counters {
+        self.counters
+    }
+
+    /// The online network's parameters.
+    pub fn params(&self) -> &[f32] {
+        self.buffers.online
+    }
+
+    /// The target network's parameters.
+    pub fn target_params(&self) -> &[f32] {
+        self.buffers.target
+    }
+
+    /// The replay buffer.
+    pub fn replay(&self) -> &Replay<'a> {
+        &self.replay
+    }
+
+    fn clock(&self, clock: Clock) -> u32 {
+        let count = match clock {
+            Clock::Steps => self.counters.steps,
+            Clock::Episodes => self.counters.episodes,
+        };
+        u32::try_from(count).unwrap_or(u32::MAX)
+    }
+
+    /// The exploration rate now.
+    pub fn epsilon(&self) -> f32 {
+        self.cfg.epsilon.value(self.clock(self.cfg.epsilon_clock))
+    }
+
+    /// The learning rate now.
+    pub fn learning_rate(&self) -> f32 {
+        self.cfg
+            .learning_rate
+            .value(self.clock(self.cfg.learning_rate_clock))
+    }
+
+    /// Q-values of one observation, into `q` (one per action).
+    pub fn q_values(&mut self, obs: &[f32], q: &mut [f32]) -> Result<(), Error> {
+        check_len("obs", self.cfg.obs_dim(), obs.len())?;
+        check_len("q", self.cfg.actions(), q.len())?;
+        check_finite("obs", obs)?;
+        let net = MlpRef::new(&self.cfg.network, self.buffers.online)?;
+        let scratch_len = self.cfg.network.scratch_len(1);
+        net.predict(obs, 1, q, &mut self.buffers.act_scratch[..scratch_len])
+    }
+
+    /// The greedy action: the first action with the largest Q-value.
+    pub fn act_greedy(&mut self, obs: &[f32]) -> Result<u32, Error> {
+        check_len("obs", self.cfg.obs_dim(), obs.len())?;
+        check_finite("obs", obs)?;
+        let scratch_len = self.cfg.network.scratch_len(1);
+        let (scratch, q) = self.buffers.act_scratch.split_at_mut(scratch_len);
+        let net = MlpRef::new(&self.cfg.network, self.buffers.online)?;
+        net.predict(obs, 1, q, scratch)?;
+        Ok(argmax(q) as u32)
+    }
+
+    /// An ε-greedy action (Mnih et al. 2015): a uniform random action with
+    /// probability ε, else the greedy one. One uniform draw is made whatever
+    /// the outcome, so the stream of draws does not depend on ε.
+    pub fn act(&mut self, obs: &[f32]) -> Result<u32, Error> {
+        let greedy = self.act_greedy(obs)?;
+        let explore = self.rng.uniform() < self.epsilon();
+        if explore {
+            Ok(self.rng.below(self.cfg.actions() as u32))
+        } else {
+            Ok(greedy)
+        }
+    }
+
+    /// Stores a transition. A terminated or truncated transition ends the
+    /// episode (the episode counter, and per-episode schedules, advance).
+    /// Refused, changing nothing: wrong lengths, NaN or infinite values, an
+    /// action outside `0..actions`.
+    pub fn observe(&mut self, t: &Transition<'_, u32>) -> Result<(), Error> {
+        if t.action as usize >= self.cfg.actions() {
+            return Err(Error::InvalidAction);
+        }
+        self.replay.push(
+            t.obs,
+            &[t.action as f32],
+            t.reward,
+            t.next_obs,
+            t.terminated,
+            t.truncated,
+        )?;
+        self.counters.steps += 1;
+        let steps = self.counters.steps;
+        if steps >= self.cfg.learning_starts
+            && self.replay.len() >= self.cfg.batch_size
+            && steps % u64::from(self.cfg.train_every) == 0
+        {
+            self.pending_updates = self.pending_updates.saturating_add(self.cfg.gradient_steps);
+        }
+        if t.terminated || t.truncated {
+            self.counters.episodes += 1;
+        }
+        Ok(())
+    }
+
+    /// Ends an episode that the caller abandons without a terminated or
+    /// truncated transition (for example a reset from outside).
+    pub fn end_episode(&mut self) {
+        self.counters.episodes += 1;
+    }
+
+    /// Runs the gradient updates due now and returns their mean loss, or
+    /// `None` if none was due. On [`Error::Diverged`] (a non-finite loss or
+    /// gradient) the networks and optimizer keep their last good state.
+    pub fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
+        let due = self.pending_updates;
+        if due == 0 {
+            return Ok(None);
+        }
+        self.pending_updates = 0;
+        let mut total = 0.0;
+        for _ in 0..due {
+            total += self.update()?;
+        }
+        Ok(Some(total / due as f32))
+    }
+
+    /// One gradient update on a uniformly sampled batch; returns its loss.
+    fn update(&mut self) -> Result<f32, Error> {
+        let cfg = self.cfg;
+        let (batch, actions) = (cfg.batch_size, cfg.actions());
+        let learning_rate = self.learning_rate();
+        let b = &mut self.buffers;
+        let mut gathered = Batch {
+            obs: b.obs,
+            actions: b.actions,
+            rewards: b.rewards,
+            next_obs: b.next_obs,
+            not_done: b.not_done,
+        };
+        self.replay.sample(&mut self.rng, batch, &mut gathered)?;
+
+        // Targets y = r + γ·(1 − terminated)·Q'(s', a*), Mnih et al. eq. 2;
+        // a* = argmax Q'(s', ·), or argmax Q(s', ·) for Double DQN.
+        let net = &cfg.network;
+        MlpRef::new(net, b.target)?.predict(b.next_obs, batch, b.next_q, b.scratch)?;
+        if cfg.double_dqn {
+            MlpRef::new(net, b.online)?.predict(b.next_obs, batch, b.next_q_online, b.scratch)?;
+        }
+        let online = MlpRef::new(net, b.online)?;
+        let q = online.forward_train(b.obs, batch, b.tape, None)?;
+        b.grad_q.fill(0.0);
+        let mut total = 0.0;
+        let scale = 1.0 / batch as f32;
+        for row in 0..batch {
+            let next = &b.next_q[row * actions..(row + 1) * actions];
+            let best = if cfg.double_dqn {
+                next[argmax(&b.next_q_online[row * actions..(row + 1) * actions])]
+            } else {
+                next[argmax(next)]
+            };
+            let mut y = b.rewards[row] + cfg.gamma * b.not_done[row] * best;
+            let a = b.actions[row] as usize;
+            let q_sa = q[row * actions + a];
+            if cfg.seed_blended_target {
+                y = 0.1 * q_sa + 0.9 * y;
+            }
+            let (value, slope) = cfg.loss.eval(q_sa, y);
+            total += value;
+            b.grad_q[row * actions + a] = slope * scale;
+        }
+        let loss = total * scale;
+        if !loss.is_finite() {
+            return Err(Error::Diverged);
+        }
+        b.grads.fill(0.0);
+        online.backward(b.obs, batch, b.tape, b.grad_q, Some(b.grads), None)?;
+        if cfg.max_grad_norm > 0.0 {
+            clip_global_norm(b.grads, cfg.max_grad_norm);
+        }
+        self.optimizer.set_learning_rate(learning_rate);
+        self.optimizer.step(
+            b.online,
+            b.grads,
+            b.optimizer_state,
+            &mut self.optimizer_steps,
+        )?;
+        self.counters.updates += 1;
+        match cfg.target_update {
+            TargetUpdate::Hard { every } => {
+                if self.counters.updates % u64::from(every) == 0 {
+                    b.target.copy_from_slice(b.online);
+                }
+            }
+            TargetUpdate::Polyak { tau } => soft_update(b.target, b.online, tau),
+        }
+        Ok(loss)
+    }
+}
+
+/// Index of the first largest value (NaN never wins).
+fn argmax(values: &[f32]) -> usize {
+    let mut best = 0;
+    for (i, &v) in values.iter().enumerate() {
+        if v > values[best] {
+            best = i;
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::vec;
+    use std::vec::Vec;
+
+    /// A corridor of `LEN` cells, one-hot observations; action 1 moves
+    /// right, action 0 left (a wall at 0). Reaching the right end gives +1
+    /// and terminates; every other step gives −0.01. Episodes are truncated
+    /// after 20 steps. The optimal policy is "always right".
+    const LEN: usize = 6;
+
+    struct Corridor {
+        pos: usize,
+        t: usize,
+    }
+
+    impl Corridor {
+        fn obs(&self) -> [f32; LEN] {
+            let mut o = [0.0; LEN];
+            o[self.pos] = 1.0;
+            o
+        }
+        fn step(&mut self, action: u32) -> (f32, bool, bool) {
+            self.t += 1;
+            if action == 1 {
+                self.pos += 1;
+            } else if self.pos > 0 {
+                self.pos -= 1;
+            }
+            if self.pos == LEN - 1 {
+                return (1.0, true, false);
+            }
+            (-0.01, false, self.t >= 20)
+        }
+    }
+
+    fn corridor_config() -> DqnConfig {
+        DqnConfig {
+            network: MlpShape::new(LEN)
+                .dense(16, Activation::Relu)
+                .dense(2, Activation::Linear),
+            replay_capacity: 2000,
+            batch_size: 32,
+            gamma: 0.9,
+            optimizer: Optimizer::Adam(AdamConfig::default()),
+            learning_rate: Schedule::Constant(1e-3),
+            epsilon: Schedule::Linear {
+                start: 1.0,
+                end: 0.05,
+                steps: 1500,
+            },
+            epsilon_clock: Clock::Steps,
+            learning_starts: 100,
+            target_update: TargetUpdate::Hard { every: 50 },
+            ..DqnConfig::default()
+        }
+    }
+
+    /// Trains for `steps` environment steps; returns the losses seen.
+    fn train(agent: &mut Dqn<'_>, steps: usize) -> Vec<f32> {
+        let mut env = Corridor { pos: 0, t: 0 };
+        let mut losses = Vec::new();
+        for _ in 0..steps {
+            let obs = env.obs();
+            let action = agent.act(&obs).unwrap();
+            let (reward, terminated, truncated) = env.step(action);
+            let next = env.obs();
+            agent
+                .observe(&Transition {
+                    obs: &obs,
+                    action,
+                    reward,
+                    next_obs: &next,
+                    terminated,
+                    truncated,
+                })
+                .unwrap();
+            if let Some(loss) = agent.train_when_due().unwrap() {
+                losses.push(loss);
+            }
+            if terminated || truncated {
+                env = Corridor { pos: 0, t: 0 };
+            }
+        }
+        losses
+    }
+
+    /// Within 3,000 steps and a fixed seed, the greedy policy is optimal in
+    /// every non-terminal cell, and Q(s, right) approaches the discounted
+    /// return −0.01·(1 − γᵏ⁻¹)/(1 − γ) + γᵏ⁻¹ for k steps to the goal.
+    #[test]
+    fn learns_the_optimal_policy_on_a_corridor() {
+        for double_dqn in [false, true] {
+            let cfg = DqnConfig {
+                double_dqn,
+                ..corridor_config()
+            };
+            let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
+            let mut agent = Dqn::new(cfg, &mut mem, 1).unwrap();
+            let losses = train(&mut agent, 3000);
+            assert!(!losses.is_empty());
+            for pos in 0..LEN - 1 {
+                let mut o = [0.0; LEN];
+                o[pos] = 1.0;
+                assert_eq!(
+                    agent.act_greedy(&o).unwrap(),
+                    1,
+                    "double {double_dqn}, cell {pos}"
+                );
+                let mut q = [0.0; 2];
+                agent.q_values(&o, &mut q).unwrap();
+                let k = (LEN - 1 - pos) as i32;
+                let want = -0.01 * (1.0 - 0.9f32.powi(k - 1)) / 0.1 + 0.9f32.powi(k - 1);
+                assert!(
+                    (q[1] - want).abs() < 0.1,
+                    "cell {pos}: Q {} want {want}",
+                    q[1]
+                );
+            }
+        }
+    }
+
+    /// With `Hard { every: 3 }` the target equals the online network
+    /// exactly after updates 3, 6, … and keeps the old copy in between.
+    #[test]
+    fn hard_target_copies_exactly_every_c_updates() {
+        let cfg = DqnConfig {
+            target_update: TargetUpdate::Hard { every: 3 },
+            learning_starts: 32,
+            ..corridor_config()
+        };
+        let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
+        let mut agent = Dqn::new(cfg, &mut mem, 2).unwrap();
+        assert_eq!(agent.params(), agent.target_params());
+        let initial: Vec<f32> = agent.target_params().to_vec();
+        train(&mut agent, 31);
+        assert_eq!(agent.counters().updates, 0);
+        let mut copies = 0;
+        let mut last_copy = initial;
+        for _ in 0..12 {
+            train(&mut agent, 1);
+            let updates = agent.counters().updates;
+            assert!(updates > 0);
+            if updates % 3 == 0 {
+                assert_eq!(agent.params(), agent.target_params(), "update {updates}");
+                last_copy = agent.target_params().to_vec();
+                copies += 1;
+            } else {
+                assert_eq!(agent.target_params(), &last_copy[..], "update {updates}");
+                assert_ne!(agent.params(), agent.target_params());
+            }
+        }
+        assert_eq!(copies, 4);
+    }
+
+    #[test]
+    fn polyak_target_moves_by_tau() {
+        let cfg = DqnConfig {
+            target_update: TargetUpdate::Polyak { tau: 0.5 },
+            ..corridor_config()
+        };
+        let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
+        let mut agent = Dqn::new(cfg, &mut mem, 3).unwrap();
+        train(&mut agent, 99);
+        assert_eq!(agent.counters().updates, 0);
+        let before: Vec<f32> = agent.target_params().to_vec();
+        train(&mut agent, 1);
+        assert_eq!(agent.counters().updates, 1);
+        for ((&t, &b), &o) in agent
+            .target_params()
+            .iter()
+            .zip(&before)
+            .zip(agent.params())
+        {
+            assert_eq!(t, 0.5 * o + 0.5 * b);
+        }
+    }
+
+    #[test]
+    fn same_seed_same_bits() {
+        let cfg = corridor_config();
+        let mut mem_a = vec![0.0; Dqn::mem_len(&cfg)];
+        let mut mem_b = vec![0.0; Dqn::mem_len(&cfg)];
+        let mut a = Dqn::new(cfg, &mut mem_a, 7).unwrap();
+        let mut b = Dqn::new(cfg, &mut mem_b, 7).unwrap();
+        let la = train(&mut a, 500);
+        let lb = train(&mut b, 500);
+        assert!(la.iter().zip(&lb).all(|(x, y)| x.to_bits() == y.to_bits()));
+        assert!(a
+            .params()
+            .iter()
+            .zip(b.params())
+            .all(|(x, y)| x.to_bits() == y.to_bits()));
+        let mut mem_c = vec![0.0; Dqn::mem_len(&cfg)];
+        let mut c = Dqn::new(cfg, &mut mem_c, 8).unwrap();
+        train(&mut c, 500);
+        assert_ne!(a.params(), c.params());
+    }
+
+    #[test]
+    fn bad_inputs_are_refused_and_change_nothing() {
+        let cfg = corridor_config();
+        let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
+        let mut agent = Dqn::new(cfg, &mut mem, 4).unwrap();
+        let obs = [0.0; LEN];
+        let mut nan = [0.0; LEN];
+        nan[2] = f32::NAN;
+        assert_eq!(agent.act(&nan), Err(Error::NonFinite("obs")));
+        assert!(matches!(
+            agent.act(&obs[..3]),
+            Err(Error::BufferSize { .. })
+        ));
+        let t = |action, reward, next: &'static [f32]| Transition {
+            obs: &[0.0; LEN],
+            action,
+            reward,
+            next_obs: next,
+            terminated: false,
+            truncated: false,
+        };
+        assert_eq!(
+            agent.observe(&t(2, 0.0, &[0.0; LEN])),
+            Err(Error::InvalidAction)
+        );
+        assert_eq!(
+            agent.observe(&t(0, f32::NAN, &[0.0; LEN])),
+            Err(Error::NonFinite("reward"))
+        );
+        assert!(agent.observe(&t(0, 0.0, &[0.0; 3])).is_err());
+        assert_eq!(agent.counters(), Counters::default());
+        assert_eq!(agent.replay().len(), 0);
+    }
+
+    #[test]
+    fn invalid_configs_are_refused() {
+        let ok = corridor_config();
+        let cases = [
+            DqnConfig {
+                batch_size: 0,
+                ..ok
+            },
+            DqnConfig {
+                replay_capacity: 0,
+                ..ok
+            },
+            DqnConfig {
+                batch_size: 3000,
+                ..ok
+            },
+            DqnConfig { gamma: 1.5, ..ok },
+            DqnConfig {
+                gamma: f32::NAN,
+                ..ok
+            },
+            DqnConfig {
+                train_every: 0,
+                ..ok
+            },
+            DqnConfig {
+                target_update: TargetUpdate::Hard { every: 0 },
+                ..ok
+            },
+            DqnConfig {
+                target_update: TargetUpdate::Polyak { tau: 0.0 },
+                ..ok
+            },
+            DqnConfig {
+                learning_rate: Schedule::Constant(-1.0),
+                ..ok
+            },
+            DqnConfig {
+                epsilon: Schedule::Constant(2.0),
+                ..ok
+            },
+            DqnConfig {
+                loss: Regression::Huber { delta: 0.0 },
+                ..ok
+            },
+            DqnConfig {
+                network: MlpShape::new(LEN).dense(1, Activation::Linear),
+                ..ok
+            },
+            DqnConfig {
+                network: MlpShape::new(LEN).dense(2, Activation::Tanh),
+                ..ok
+            },
+            DqnConfig {
+                network: MlpShape::new(LEN),
+                ..ok
+            },
+        ];
+        for cfg in cases {
+            assert!(cfg.validate().is_err(), "{cfg:?}");
+            let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
+            assert!(Dqn::new(cfg, &mut mem, 0).is_err());
+        }
+        let mut short = vec![0.0; Dqn::mem_len(&ok) - 1];
+        assert!(matches!(
+            Dqn::new(ok, &mut short, 0),
+            Err(Error::BufferSize { .. })
+        ));
+    }
+}
