@@ -1,4 +1,7 @@
 //! The std side of rlcore: ports of Gymnasium's environments, the seed
 //! project's experiments, benchmarks and the `rlcore-harness` command-line tool.
 
+#![deny(missing_docs)]
+
 pub mod envs;
+pub mod np_random;

@@ -5,6 +5,31 @@
 //! so that an experiment seeds everything from one number and a test can feed
 //! the draws that Gymnasium recorded. Observations are computed in `f64`, as
 //! Gymnasium computes them; agents receive them as `f32`.
+//!
+//! The classic-control ports are bit-exact with Gymnasium 1.4.0: the same
+//! seed gives the same initial state (through [`crate::np_random`]), and the
+//! same actions give the same observations, rewards and flags. What writes
+//! into `obs` is Gymnasium's float32 observation, widened exactly to `f64`,
+//! so `obs[i] as f32` loses nothing.
+//!
+//! [`make`] builds an environment from its Gymnasium id.
+
+mod acrobot;
+mod cartpole;
+mod continuous_mountain_car;
+mod mountain_car;
+pub mod numpy_ops;
+mod pendulum;
+mod registry;
+mod time_limit;
+
+pub use acrobot::Acrobot;
+pub use cartpole::CartPole;
+pub use continuous_mountain_car::MountainCarContinuous;
+pub use mountain_car::MountainCar;
+pub use pendulum::Pendulum;
+pub use registry::{ids, make, max_episode_steps, Registration, UnknownEnv, REGISTRY};
+pub use time_limit::TimeLimit;
 
 /// A space of observations or actions, as Gymnasium describes it.
 #[derive(Clone, Debug, PartialEq)]
@@ -29,6 +54,17 @@ impl Space {
         match self {
             Space::Discrete { .. } => 1,
             Space::Box { low, .. } => low.len(),
+        }
+    }
+
+    /// Whether `action` has this space's kind and shape, and, for a discrete
+    /// space, is one of its values. Box bounds are not checked: Gymnasium's
+    /// continuous environments clip or accept out-of-bounds actions.
+    pub fn accepts(&self, action: &Action<'_>) -> bool {
+        match (self, action) {
+            (Space::Discrete { n }, Action::Discrete(a)) => a < n,
+            (Space::Box { low, .. }, Action::Continuous(a)) => a.len() == low.len(),
+            _ => false,
         }
     }
 }
@@ -89,4 +125,18 @@ pub trait Env {
         rng: &mut dyn RandomSource,
         obs: &mut [f64],
     ) -> StepResult;
+    /// The simulator's internal state, as Gymnasium's `env.unwrapped.state`
+    /// holds it (widened to `f64`), for environments that keep one in that
+    /// form (classic control); empty otherwise. For diagnostics and tests:
+    /// agents see only the observation.
+    fn state(&self) -> &[f64] {
+        &[]
+    }
+}
+
+/// Rounds a computed value to the float32 that Gymnasium's observation
+/// holds, kept as `f64`.
+#[inline]
+pub(crate) fn float32_observation(value: f64) -> f64 {
+    value as f32 as f64
 }

@@ -1,0 +1,115 @@
+//! Environments by Gymnasium id, as `gymnasium.make(id)` builds them.
+//!
+//! Time limits are those of `gymnasium/envs/__init__.py` (`register(...,
+//! max_episode_steps=...)`). To add an environment, add a row to
+//! [`REGISTRY`].
+
+use std::fmt;
+
+use super::{Acrobot, CartPole, Env, MountainCar, MountainCarContinuous, Pendulum};
+
+/// One registered environment.
+#[derive(Clone, Copy, Debug)]
+pub struct Registration {
+    /// Gymnasium's id.
+    pub id: &'static str,
+    /// The `TimeLimit` Gymnasium registers, if any.
+    pub max_episode_steps: Option<u32>,
+    /// Builds a fresh environment (call `reset` before stepping it).
+    pub make: fn() -> Box<dyn Env>,
+}
+
+/// Every environment [`make`] knows.
+pub const REGISTRY: &[Registration] = &[
+    Registration {
+        id: "CartPole-v0",
+        max_episode_steps: Some(200),
+        make: || Box::new(CartPole::v0()),
+    },
+    Registration {
+        id: "CartPole-v1",
+        max_episode_steps: Some(500),
+        make: || Box::new(CartPole::v1()),
+    },
+    Registration {
+        id: "MountainCar-v0",
+        max_episode_steps: Some(200),
+        make: || Box::new(MountainCar::v0()),
+    },
+    Registration {
+        id: "MountainCarContinuous-v0",
+        max_episode_steps: Some(999),
+        make: || Box::new(MountainCarContinuous::v0()),
+    },
+    Registration {
+        id: "Pendulum-v1",
+        max_episode_steps: Some(200),
+        make: || Box::new(Pendulum::v1()),
+    },
+    Registration {
+        id: "Acrobot-v1",
+        max_episode_steps: Some(500),
+        make: || Box::new(Acrobot::v1()),
+    },
+];
+
+/// The ids [`make`] accepts, in registration order.
+pub fn ids() -> impl Iterator<Item = &'static str> {
+    REGISTRY.iter().map(|r| r.id)
+}
+
+/// The registered time limit of `id`, or `None` if it has none or is unknown.
+pub fn max_episode_steps(id: &str) -> Option<u32> {
+    REGISTRY.iter().find(|r| r.id == id)?.max_episode_steps
+}
+
+/// An id that no row of [`REGISTRY`] has.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UnknownEnv {
+    /// The id asked for.
+    pub id: String,
+}
+
+impl fmt::Display for UnknownEnv {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "unknown environment id `{}`; known ids: ", self.id)?;
+        for (i, id) in ids().enumerate() {
+            if i > 0 {
+                f.write_str(", ")?;
+            }
+            f.write_str(id)?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for UnknownEnv {}
+
+/// `gymnasium.make(id)`: the environment with its registered time limit.
+///
+/// ```
+/// use rlcore_harness::envs::{make, Space};
+/// let env = make("CartPole-v1").unwrap();
+/// assert_eq!(env.action_space(), Space::Discrete { n: 2 });
+/// let err = make("CartPole-v9").err().unwrap();
+/// assert!(err.to_string().contains("known ids: CartPole-v0, CartPole-v1"));
+/// ```
+pub fn make(id: &str) -> Result<Box<dyn Env>, UnknownEnv> {
+    REGISTRY
+        .iter()
+        .find(|r| r.id == id)
+        .map(|r| (r.make)())
+        .ok_or_else(|| UnknownEnv { id: id.to_string() })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_registration_builds_the_env_it_names() {
+        for r in REGISTRY {
+            assert_eq!(make(r.id).unwrap().id(), r.id);
+        }
+    }
+}
