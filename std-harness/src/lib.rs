@@ -3,5 +3,7 @@
 
 #![deny(missing_docs)]
 
+pub mod commands;
 pub mod envs;
 pub mod np_random;
+pub mod reference;

@@ -17,11 +17,14 @@ struct Cli {
 enum Command {
     /// Print the library version.
     Version,
+    /// Re-run recorded Gymnasium episodes on the ports and compare.
+    Replay(rlcore_harness::commands::replay::ReplayArgs),
 }
 
 fn main() {
     let cli = Cli::parse();
     match cli.command {
         Command::Version => println!("rlcore {}", rlcore::VERSION),
+        Command::Replay(args) => std::process::exit(rlcore_harness::commands::replay::run(&args)),
     }
 }

@@ -1,0 +1,3 @@
+//! The `rlcore-harness` subcommands that are more than a line of `main.rs`.
+
+pub mod replay;
