@@ -201,6 +201,69 @@ mod tests {
     }
 
     #[test]
+    fn squares_are_libm_pow_not_products() {
+        // numpy 2.4.6 on this machine: normal(0, 3) and uniform(-2, 2)
+        // float32 samples from default_rng(21) for which
+        // `np.float64(x) ** 2 != x * x` (and likewise for float32), as bits:
+        // (x, numpy's x**2, the correctly rounded x*x).
+        let f64_cases: [(u64, u64, u64); 6] = [
+            (
+                4615957255630974825,
+                4624738086810947910,
+                4624738086810947909,
+            ),
+            (
+                4606289053671408536,
+                4605484295581507535,
+                4605484295581507536,
+            ),
+            (
+                4612666468427757101,
+                4618363965582533122,
+                4618363965582533121,
+            ),
+            (
+                13832258755029368309,
+                4611235976381769900,
+                4611235976381769899,
+            ),
+            (
+                13827084811032755294,
+                4600480509216992045,
+                4600480509216992046,
+            ),
+            (
+                13826494538431723610,
+                4599106294739386234,
+                4599106294739386233,
+            ),
+        ];
+        for (x, numpy, product) in f64_cases {
+            let x = f64::from_bits(x);
+            assert_eq!(
+                (x * x).to_bits(),
+                product,
+                "the sample is one where pow differs"
+            );
+            assert_eq!(pow2_f64(x).to_bits(), numpy, "np.float64({x:e}) ** 2");
+        }
+        // (x, numpy's np.float32(x) ** 2)
+        let f32_cases: [(u32, u32); 6] = [
+            (3217074709, 1074855825),
+            (3215129372, 1070564748),
+            (3210831072, 1061581434),
+            (1063708329, 1062224711),
+            (1070521085, 1076307243),
+            (3216133964, 1073243325),
+        ];
+        for (x, numpy) in f32_cases {
+            let x = f32::from_bits(x);
+            assert_ne!(((f64::from(x) * f64::from(x)) as f32).to_bits(), numpy);
+            assert_eq!(pow2_f32(x).to_bits(), numpy, "np.float32({x:e}) ** 2");
+        }
+    }
+
+    #[test]
     fn remainder_takes_the_divisor_sign() {
         // Python: -1.0 % 3.0 == 2.0, 1.0 % -3.0 == -2.0
         assert_eq!(remainder(-1.0, 3.0), 2.0);
