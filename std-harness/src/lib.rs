@@ -3,6 +3,7 @@
 
 #![deny(missing_docs)]
 
+pub mod bench;
 pub mod commands;
 pub mod envs;
 pub mod np_random;

@@ -19,6 +19,8 @@ enum Command {
     Version,
     /// Re-run recorded Gymnasium episodes on the ports and compare.
     Replay(rlcore_harness::commands::replay::ReplayArgs),
+    /// Print environment steps per second (single thread).
+    BenchEnvs(rlcore_harness::bench::envs::BenchEnvsArgs),
 }
 
 fn main() {
@@ -26,5 +28,6 @@ fn main() {
     match cli.command {
         Command::Version => println!("rlcore {}", rlcore::VERSION),
         Command::Replay(args) => std::process::exit(rlcore_harness::commands::replay::run(&args)),
+        Command::BenchEnvs(args) => std::process::exit(rlcore_harness::bench::envs::run(&args)),
     }
 }

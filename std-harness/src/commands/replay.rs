@@ -129,7 +129,7 @@ fn compare(recorded: &Episode, port: &Episode, tolerance: f64) -> Outcome {
         }
         for (j, (&w, &g)) in want.iter().zip(got).enumerate() {
             let difference = (w - g).abs();
-            if !(difference <= tolerance) {
+            if difference.is_nan() || difference > tolerance {
                 return Err(format!("{}[{j}]: recorded {w:?}, port {g:?}", what()));
             }
             worst = worst.max(difference);

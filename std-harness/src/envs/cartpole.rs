@@ -144,6 +144,9 @@ impl Env for CartPole {
         let theta_dot = theta_dot + TAU * thetaacc;
         self.state = [x, x_dot, theta, theta_dot];
 
+        // Gymnasium's comparisons, not a range check: a NaN state does not
+        // terminate, as in Python.
+        #[allow(clippy::manual_range_contains)]
         let terminated = x < -X_THRESHOLD
             || x > X_THRESHOLD
             || theta < -THETA_THRESHOLD_RADIANS

@@ -82,9 +82,10 @@ fn sincos_f32(x: f32, op: Trig) -> f32 {
     const PIO2_LOW: f32 = -f32::from_bits(0x27c2_34c4); // 0x1.846988p-48
                                                         // Adding and subtracting 1.5 * 2^23 rounds to the nearest integer.
     const RINT_MAGIC: f32 = 12_582_912.0;
+    // numpy's 117435.992f and 71476.0625f.
     let max_cody = match op {
-        Trig::Sin => 117_435.99_f32,
-        Trig::Cos => 71_476.0625_f32,
+        Trig::Sin => f32::from_bits(0x47e5_5dff),
+        Trig::Cos => f32::from_bits(0x478b_9a08),
     };
     if x.is_nan() {
         return f32::NAN;

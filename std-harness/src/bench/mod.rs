@@ -1,0 +1,3 @@
+//! Benchmarks that print figures. Nothing here asserts a time.
+
+pub mod envs;
