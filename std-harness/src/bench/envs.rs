@@ -15,6 +15,7 @@ use clap::Args;
 
 use crate::envs::{
     ids, make, Acrobot, Action, CartPole, Env, MountainCar, MountainCarContinuous, Pendulum, Space,
+    UnknownEnv,
 };
 use crate::np_random::NumpyGenerator;
 
@@ -28,7 +29,8 @@ pub struct BenchEnvsArgs {
     #[arg(long = "env")]
     pub envs: Vec<String>,
     /// A Python with `gymnasium[classic-control]==1.4.0` installed: also time
-    /// Gymnasium with the same loop and print the ratio.
+    /// Gymnasium with the same loop and print the ratio (of the `dyn Env`
+    /// figure, the one comparable with `gymnasium.make`).
     #[arg(long)]
     pub gymnasium_python: Option<PathBuf>,
     /// Steps per environment for the Gymnasium run.
@@ -74,17 +76,19 @@ pub fn steps_per_second<E: Env + ?Sized>(env: &mut E, steps: u64, seed: u64) -> 
     (steps as f64 / elapsed, episodes)
 }
 
-fn measure_port(id: &str, steps: u64) -> Option<(f64, f64)> {
+/// Steps per second called directly on the concrete type, where there is
+/// one here, and through `make`'s `Box<dyn Env>`; `None` for an unknown id.
+fn measure_port(id: &str, steps: u64) -> Option<(Option<f64>, f64)> {
     let statically = match id {
-        "CartPole-v0" => steps_per_second(&mut CartPole::v0(), steps, 0).0,
-        "CartPole-v1" => steps_per_second(&mut CartPole::v1(), steps, 0).0,
-        "MountainCar-v0" => steps_per_second(&mut MountainCar::v0(), steps, 0).0,
+        "CartPole-v0" => Some(steps_per_second(&mut CartPole::v0(), steps, 0).0),
+        "CartPole-v1" => Some(steps_per_second(&mut CartPole::v1(), steps, 0).0),
+        "MountainCar-v0" => Some(steps_per_second(&mut MountainCar::v0(), steps, 0).0),
         "MountainCarContinuous-v0" => {
-            steps_per_second(&mut MountainCarContinuous::v0(), steps, 0).0
+            Some(steps_per_second(&mut MountainCarContinuous::v0(), steps, 0).0)
         }
-        "Pendulum-v1" => steps_per_second(&mut Pendulum::v1(), steps, 0).0,
-        "Acrobot-v1" => steps_per_second(&mut Acrobot::v1(), steps, 0).0,
-        _ => return None,
+        "Pendulum-v1" => Some(steps_per_second(&mut Pendulum::v1(), steps, 0).0),
+        "Acrobot-v1" => Some(steps_per_second(&mut Acrobot::v1(), steps, 0).0),
+        _ => None,
     };
     let mut boxed = make(id).ok()?;
     let dynamically = steps_per_second(boxed.as_mut(), steps, 0).0;
@@ -129,7 +133,7 @@ pub fn run(args: &BenchEnvsArgs) -> i32 {
         args.steps
     );
     let header_gym = if args.gymnasium_python.is_some() {
-        format!("  {:>14}  {:>8}", "gymnasium/s", "ratio")
+        format!("  {:>14}  {:>8}", "gymnasium/s", "dyn/gym")
     } else {
         String::new()
     };
@@ -140,14 +144,17 @@ pub fn run(args: &BenchEnvsArgs) -> i32 {
     let mut status = 0;
     for id in &selected {
         let Some((statically, dynamically)) = measure_port(id, args.steps) else {
-            eprintln!("error: no port benchmark for `{id}`");
+            eprintln!("error: {}", UnknownEnv { id: id.clone() });
             status = 2;
             continue;
         };
-        let mut line = format!("{id:<26}{statically:>14.0}  {dynamically:>14.0}");
+        let direct = statically.map_or("-".to_string(), |s| format!("{s:.0}"));
+        let mut line = format!("{id:<26}{direct:>14}  {dynamically:>14.0}");
         if let Some(python) = &args.gymnasium_python {
             match measure_gymnasium(python, id, args.gymnasium_steps) {
-                Ok(gym) => line += &format!("  {gym:>14.0}  {:>7.0}x", statically / gym),
+                Ok(gym) => {
+                    line += &format!("  {gym:>14.0}  {:>7.0}x", dynamically / gym);
+                }
                 Err(e) => {
                     eprintln!("error: Gymnasium {id}: {e}");
                     status = 2;

@@ -29,6 +29,20 @@ const AVAIL_TORQUE: [f64; 3] = [-1.0, 0.0, 1.0];
 const G: f64 = 9.8;
 
 /// Acrobot-v1. Observation `[cos θ1, sin θ1, cos θ2, sin θ2, θ̇1, θ̇2]`.
+///
+/// ```
+/// use rlcore_harness::envs::{Action, Acrobot, Env};
+/// use rlcore_harness::np_random::NumpyGenerator;
+/// let mut env = Acrobot::v1();
+/// let mut rng = NumpyGenerator::new(0);
+/// let mut obs = [0.0; 6];
+/// env.reset(&mut rng, &mut obs);
+/// // gymnasium.make("Acrobot-v1").reset(seed=0)[0][:2]
+/// assert_eq!(obs[..2], [0.9996248483657837, 0.027388911694288254]);
+/// let step = env.step(Action::Discrete(0), &mut rng, &mut obs);
+/// assert_eq!((step.reward, step.terminated), (-1.0, false));
+/// assert_eq!(obs[0], 0.9998245239257812);
+/// ```
 #[derive(Clone, Debug)]
 pub struct Acrobot {
     /// `[θ1, θ2, θ̇1, θ̇2]`.

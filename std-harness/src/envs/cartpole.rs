@@ -73,11 +73,6 @@ impl CartPole {
         }
     }
 
-    /// The time limit and its step count.
-    pub fn time_limit(&self) -> &TimeLimit {
-        &self.time_limit
-    }
-
     fn write_obs(&self, obs: &mut [f64]) {
         for (o, &s) in obs[..4].iter_mut().zip(&self.state) {
             *o = float32_observation(s);

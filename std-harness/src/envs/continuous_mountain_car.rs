@@ -28,6 +28,19 @@ const HILL: f64 = 0.0025;
 /// MountainCarContinuous-v0: push with a force in `[-1, 1]`.
 ///
 /// Observation `[position, velocity]`; terminates at `position >= 0.45`.
+///
+/// ```
+/// use rlcore_harness::envs::{Action, Env, MountainCarContinuous};
+/// use rlcore_harness::np_random::NumpyGenerator;
+/// let mut env = MountainCarContinuous::v0();
+/// let mut rng = NumpyGenerator::new(0);
+/// let mut obs = [0.0; 2];
+/// env.reset(&mut rng, &mut obs);
+/// // Seed 0, action 0.04277147725224495 (float32), as recorded from Gymnasium.
+/// let step = env.step(Action::Continuous(&[0.042771477]), &mut rng, &mut obs);
+/// assert_eq!(obs, [-0.47292444109916687, -0.0003167863469570875]);
+/// assert_eq!(step.reward, -0.00018293992663393074);
+/// ```
 #[derive(Clone, Debug)]
 pub struct MountainCarContinuous {
     state: [f64; 2],

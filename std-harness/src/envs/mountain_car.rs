@@ -20,6 +20,19 @@ const GRAVITY: f64 = 0.0025;
 /// -1 per step; terminates at `position >= 0.5`; 200-step limit.
 ///
 /// Observation `[position, velocity]`.
+///
+/// ```
+/// use rlcore_harness::envs::{Action, Env, MountainCar};
+/// use rlcore_harness::np_random::NumpyGenerator;
+/// let mut env = MountainCar::v0();
+/// let mut rng = NumpyGenerator::new(0);
+/// let mut obs = [0.0; 2];
+/// env.reset(&mut rng, &mut obs);
+/// // gymnasium.make("MountainCar-v0").reset(seed=0)[0]
+/// assert_eq!(obs, [-0.47260767221450806, 0.0]);
+/// let step = env.step(Action::Discrete(2), &mut rng, &mut obs);
+/// assert_eq!((step.reward, step.terminated), (-1.0, false));
+/// ```
 #[derive(Clone, Debug)]
 pub struct MountainCar {
     state: [f64; 2],

@@ -19,6 +19,19 @@ const MASS: f64 = 1.0;
 const LENGTH: f64 = 1.0;
 
 /// Pendulum-v1. Observation `[cos θ, sin θ, θ̇]`, action `[torque]`.
+///
+/// ```
+/// use rlcore_harness::envs::{Action, Env, Pendulum};
+/// use rlcore_harness::np_random::NumpyGenerator;
+/// let mut env = Pendulum::v1();
+/// let mut rng = NumpyGenerator::new(0);
+/// let mut obs = [0.0; 3];
+/// env.reset(&mut rng, &mut obs);
+/// // gymnasium.make("Pendulum-v1").reset(seed=0)[0]
+/// assert_eq!(obs, [0.652016282081604, 0.758204996585846, -0.46042656898498535]);
+/// let step = env.step(Action::Continuous(&[0.085542955]), &mut rng, &mut obs);
+/// assert_eq!(step.reward, -0.7617626268713995);
+/// ```
 #[derive(Clone, Debug)]
 pub struct Pendulum {
     g: f64,

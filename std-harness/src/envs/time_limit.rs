@@ -5,6 +5,13 @@
 //! whether or not it is also `terminated`. `reset` sets the count to zero.
 
 /// The step counter of Gymnasium's `TimeLimit`.
+///
+/// ```
+/// use rlcore_harness::envs::TimeLimit;
+/// let mut limit = TimeLimit::new(Some(2));
+/// assert!(!limit.tick());
+/// assert!(limit.tick());
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TimeLimit {
     max_episode_steps: Option<u32>,
