@@ -316,7 +316,7 @@ mod tests {
                 true
             )
         );
-        assert_eq!(r.get(1).unwrap().4, true);
+        assert!(r.get(1).unwrap().4);
         assert_eq!(r.get(2).unwrap().2, 20.0);
         assert!(r.get(3).is_none());
         let mut b = (

@@ -446,7 +446,7 @@ impl<'a> Dqn<'a> {
         let steps = self.counters.steps;
         if steps >= self.cfg.learning_starts
             && self.replay.len() >= self.cfg.batch_size
-            && steps % u64::from(self.cfg.train_every) == 0
+            && steps.is_multiple_of(u64::from(self.cfg.train_every))
         {
             self.pending_updates = self.pending_updates.saturating_add(self.cfg.gradient_steps);
         }
@@ -541,7 +541,7 @@ impl<'a> Dqn<'a> {
         self.counters.updates += 1;
         match cfg.target_update {
             TargetUpdate::Hard { every } => {
-                if self.counters.updates % u64::from(every) == 0 {
+                if self.counters.updates.is_multiple_of(u64::from(every)) {
                     b.target.copy_from_slice(b.online);
                 }
             }
@@ -706,7 +706,7 @@ mod tests {
             train(&mut agent, 1);
             let updates = agent.counters().updates;
             assert!(updates > 0);
-            if updates % 3 == 0 {
+            if updates.is_multiple_of(3) {
                 assert_eq!(agent.params(), agent.target_params(), "update {updates}");
                 last_copy = agent.target_params().to_vec();
                 copies += 1;
