@@ -119,9 +119,16 @@ pub fn transpose(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]) {
             );
         }
     }
-    for r in 0..rows {
-        let first_col = if r < full_rows { full_cols } else { 0 };
-        for c in first_col..cols {
+    // The ragged edges, writing destination rows contiguously: the columns
+    // past the last full block (all rows), then the rows past the last full
+    // block (the remaining columns).
+    for c in full_cols..cols {
+        for (r, d) in dst[c * rows..(c + 1) * rows].iter_mut().enumerate() {
+            *d = src[r * cols + c];
+        }
+    }
+    for c in 0..full_cols {
+        for r in full_rows..rows {
             dst[c * rows + r] = src[r * cols + c];
         }
     }
@@ -157,11 +164,23 @@ fn gemm<A: Layout>(m: usize, n: usize, k: usize, a: A, b: &[f32], c: &mut [f32])
             c0 = pass.columns::<Wide, 8>(c0, c);
         }
         c0 = pass.columns::<Wide, 4>(c0, c);
+        let tail = (n - c0) % Wide::LANES;
+        if tail > NARROW && Wide::LANES > 1 {
+            // The last columns: whole vectors and one masked vector, in the
+            // same tiles so that each value of `A` is broadcast once.
+            match (n - c0) / Wide::LANES {
+                0 => pass.masked_columns::<0>(c0, tail, c),
+                1 => pass.masked_columns::<1>(c0, tail, c),
+                2 => pass.masked_columns::<2>(c0, tail, c),
+                _ => pass.masked_columns::<3>(c0, tail, c),
+            }
+            c0 = n;
+        }
         c0 = pass.columns::<Wide, 2>(c0, c);
         c0 = pass.columns::<Wide, 1>(c0, c);
-        c0 = pass.columns::<Half, 1>(c0, c);
-        if c0 < n && Wide::LANES > 1 {
-            // Fewer columns than a vector: vectorise across rows instead.
+        let rest = n - c0;
+        if rest > 0 && Wide::LANES > 1 {
+            // A few columns: vectorise across rows instead.
             let lanes = Wide::LANES;
             let grouped = m / lanes * lanes;
             for r0 in (0..grouped).step_by(lanes) {
@@ -169,12 +188,17 @@ fn gemm<A: Layout>(m: usize, n: usize, k: usize, a: A, b: &[f32], c: &mut [f32])
             }
             pass.rows = grouped..m;
         }
+        c0 = pass.columns::<Half, 1>(c0, c);
         c0 = pass.columns::<Scalar, 4>(c0, c);
         c0 = pass.columns::<Scalar, 2>(c0, c);
         pass.columns::<Scalar, 1>(c0, c);
         k0 += depth;
     }
 }
+
+/// Most remaining columns that go to the row-vectorised path; more go to a
+/// masked column tile.
+const NARROW: usize = 4;
 
 /// One pass of `depth` values of `k` from `k0` over the given rows of `C`.
 struct Pass<'b, A> {
@@ -207,32 +231,40 @@ impl<A: Layout> Pass<'_, A> {
         c0
     }
 
+    /// The last columns from `c0`, over every row: `NV` whole vectors then
+    /// one masked vector of `tail < Wide::LANES` columns.
+    fn masked_columns<const NV: usize>(&self, c0: usize, tail: usize, c: &mut [f32]) {
+        let mut r0 = self.rows.start;
+        while self.rows.end - r0 >= ROWS {
+            masked_tile::<ROWS, NV, A>(self, r0, c0, tail, c);
+            r0 += ROWS;
+        }
+        while r0 < self.rows.end {
+            masked_tile::<1, NV, A>(self, r0, c0, tail, c);
+            r0 += 1;
+        }
+    }
+
     /// Columns `c0..n` (fewer than a vector) of `Wide::LANES` rows from
-    /// `r0`, with a vector over rows per column: `A` is first copied to a
-    /// panel with rows side by side.
+    /// `r0`, with a vector over rows per column.
     fn narrow(&self, r0: usize, mut c0: usize, c: &mut [f32]) {
-        const LANES: usize = Wide::LANES;
-        let mut panel = [0.0f32; LANES * KC];
-        self.a.panel(r0, LANES, self.k0, self.depth, &mut panel);
         while c0 < self.n {
             c0 = match self.n - c0 {
-                1 => self.narrow_tile::<1>(r0, c0, &panel, c),
-                2 => self.narrow_tile::<2>(r0, c0, &panel, c),
-                3 => self.narrow_tile::<3>(r0, c0, &panel, c),
-                _ => self.narrow_tile::<4>(r0, c0, &panel, c),
+                1 => self.narrow_tile::<1>(r0, c0, c),
+                2 => self.narrow_tile::<2>(r0, c0, c),
+                3 => self.narrow_tile::<3>(r0, c0, c),
+                _ => self.narrow_tile::<4>(r0, c0, c),
             };
         }
     }
 
+    /// `NJ` columns from `c0` of the rows `r0..r0 + Wide::LANES`. `A` is
+    /// copied eight values of `k` at a time into a small panel with the
+    /// rows side by side, so that each `k` is one vector load.
     #[inline(always)]
-    fn narrow_tile<const NJ: usize>(
-        &self,
-        r0: usize,
-        c0: usize,
-        panel: &[f32],
-        c: &mut [f32],
-    ) -> usize {
+    fn narrow_tile<const NJ: usize>(&self, r0: usize, c0: usize, c: &mut [f32]) -> usize {
         const LANES: usize = Wide::LANES;
+        const STEP: usize = 8;
         let n = self.n;
         let mut acc = [Wide::splat(0.0); NJ];
         let mut lanes = [0.0f32; LANES];
@@ -242,13 +274,21 @@ impl<A: Layout> Pass<'_, A> {
             }
             *acc_j = Wide::load(&lanes);
         }
-        let rows = self.b[self.k0 * n..].chunks_exact(n).take(self.depth);
-        for (a_col, b_row) in panel.chunks_exact(LANES).zip(rows) {
-            let av = Wide::load(a_col);
-            let b_tile = &b_row[c0..c0 + NJ];
-            for (acc_j, &b) in acc.iter_mut().zip(b_tile) {
-                *acc_j = av.mul_add(Wide::splat(b), *acc_j);
+        let end = self.k0 + self.depth;
+        let mut k0 = self.k0;
+        while k0 < end {
+            let step = STEP.min(end - k0);
+            let mut panel = [0.0f32; LANES * STEP];
+            self.a.panel(r0, LANES, k0, step, &mut panel);
+            let rows = self.b[k0 * n..].chunks_exact(n).take(step);
+            for (a_col, b_row) in panel.chunks_exact(LANES).zip(rows) {
+                let av = Wide::load(a_col);
+                let b_tile = &b_row[c0..c0 + NJ];
+                for (acc_j, &b) in acc.iter_mut().zip(b_tile) {
+                    *acc_j = av.mul_add(Wide::splat(b), *acc_j);
+                }
             }
+            k0 += step;
         }
         for (j, acc_j) in acc.iter().enumerate() {
             acc_j.store(&mut lanes);
@@ -298,6 +338,54 @@ fn tile<V: Vector, const R: usize, const NV: usize, A: Layout>(
         for (v, lane) in row.iter().enumerate() {
             lane.store(&mut c_row[v * V::LANES..]);
         }
+    }
+}
+
+/// One tile of `R` rows by `NV` whole vectors and one masked vector of
+/// `tail` columns.
+#[inline(always)]
+fn masked_tile<const R: usize, const NV: usize, A: Layout>(
+    pass: &Pass<'_, A>,
+    r0: usize,
+    c0: usize,
+    tail: usize,
+    c: &mut [f32],
+) {
+    const LANES: usize = Wide::LANES;
+    let n = pass.n;
+    let mut acc = [[Wide::splat(0.0); NV]; R];
+    let mut last = [Wide::splat(0.0); R];
+    for r in 0..R {
+        let c_row = &c[(r0 + r) * n + c0..];
+        for (v, lane) in acc[r].iter_mut().enumerate() {
+            *lane = Wide::load(&c_row[v * LANES..]);
+        }
+        last[r] = Wide::load_partial(&c_row[NV * LANES..], tail);
+    }
+    let mut a_col = [0.0f32; R];
+    let rows = pass.b[pass.k0 * n..].chunks_exact(n).take(pass.depth);
+    for (kk, b_row) in (pass.k0..).zip(rows) {
+        pass.a.column(r0, kk, &mut a_col);
+        let b_tile = &b_row[c0..];
+        let mut bv = [Wide::splat(0.0); NV];
+        for (v, lane) in bv.iter_mut().enumerate() {
+            *lane = Wide::load(&b_tile[v * LANES..]);
+        }
+        let b_last = Wide::load_partial(&b_tile[NV * LANES..], tail);
+        for r in 0..R {
+            let av = Wide::splat(a_col[r]);
+            for (lane, &b) in acc[r].iter_mut().zip(bv.iter()) {
+                *lane = av.mul_add(b, *lane);
+            }
+            last[r] = av.mul_add(b_last, last[r]);
+        }
+    }
+    for r in 0..R {
+        let c_row = &mut c[(r0 + r) * n + c0..];
+        for (v, lane) in acc[r].iter().enumerate() {
+            lane.store(&mut c_row[v * LANES..]);
+        }
+        last[r].store_partial(&mut c_row[NV * LANES..], tail);
     }
 }
 
@@ -354,6 +442,14 @@ mod tests {
             (37, 7, 150),
             (64, 3, 32),
             (17, 21, 5),
+            (32, 12, 4),
+            (32, 24, 12),
+            (3, 13, 7),
+            (20, 5, 9),
+            (20, 4, 9),
+            (9, 40, 6),
+            (9, 61, 6),
+            (1, 57, 20),
         ] {
             let a = random(&mut rng, m * k);
             let b = random(&mut rng, k * n);

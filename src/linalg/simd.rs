@@ -16,6 +16,10 @@ pub(crate) trait Vector: Copy {
     fn load(src: &[f32]) -> Self;
     /// Writes the lanes to the first `LANES` elements of `dst`.
     fn store(self, dst: &mut [f32]);
+    /// The first `len < LANES` elements of `src`, other lanes zero.
+    fn load_partial(src: &[f32], len: usize) -> Self;
+    /// Writes the first `len < LANES` lanes to `dst`.
+    fn store_partial(self, dst: &mut [f32], len: usize);
     /// `self·b + c` with a single rounding.
     fn mul_add(self, b: Self, c: Self) -> Self;
     /// `self + b`.
@@ -48,6 +52,12 @@ impl Vector for Scalar {
     fn store(self, dst: &mut [f32]) {
         dst[0] = self.0;
     }
+    #[inline(always)]
+    fn load_partial(_: &[f32], _: usize) -> Self {
+        Scalar(0.0)
+    }
+    #[inline(always)]
+    fn store_partial(self, _: &mut [f32], _: usize) {}
     #[inline(always)]
     fn mul_add(self, b: Self, c: Self) -> Self {
         Scalar(fmaf(self.0, b.0, c.0))
@@ -139,6 +149,17 @@ mod x86 {
     use super::Vector;
     use core::arch::x86_64::*;
 
+    /// The AVX mask selecting the first `len` of eight lanes.
+    #[inline(always)]
+    fn mask8(len: usize) -> __m256i {
+        const LANE: [i32; 8] = [0, 1, 2, 3, 4, 5, 6, 7];
+        // Safety: AVX is enabled at compile time; the array holds 8 lanes.
+        unsafe {
+            let lane = _mm256_loadu_si256(LANE.as_ptr().cast());
+            _mm256_cmpgt_epi32(_mm256_set1_epi32(len as i32), lane)
+        }
+    }
+
     /// Eight lanes (AVX with FMA).
     #[derive(Clone, Copy)]
     pub(crate) struct F32x8(__m256);
@@ -162,6 +183,18 @@ mod x86 {
         fn store(self, dst: &mut [f32]) {
             let dst = &mut dst[..8];
             unsafe { _mm256_storeu_ps(dst.as_mut_ptr(), self.0) }
+        }
+        // Masked lanes are neither read nor written (AVX's VMASKMOVPS
+        // suppresses their faults), so only `len` elements must exist.
+        #[inline(always)]
+        fn load_partial(src: &[f32], len: usize) -> Self {
+            let src = &src[..len.min(8)];
+            unsafe { F32x8(_mm256_maskload_ps(src.as_ptr(), mask8(src.len()))) }
+        }
+        #[inline(always)]
+        fn store_partial(self, dst: &mut [f32], len: usize) {
+            let dst = &mut dst[..len.min(8)];
+            unsafe { _mm256_maskstore_ps(dst.as_mut_ptr(), mask8(dst.len()), self.0) }
         }
         #[inline(always)]
         fn mul_add(self, b: Self, c: Self) -> Self {
@@ -211,6 +244,20 @@ mod x86 {
         fn store(self, dst: &mut [f32]) {
             let dst = &mut dst[..16];
             unsafe { _mm512_storeu_ps(dst.as_mut_ptr(), self.0) }
+        }
+        // Masked lanes are neither read nor written (AVX-512 suppresses
+        // their faults), so only `len` elements must exist.
+        #[inline(always)]
+        fn load_partial(src: &[f32], len: usize) -> Self {
+            let src = &src[..len.min(16)];
+            let mask = ((1u32 << src.len()) - 1) as u16;
+            unsafe { F32x16(_mm512_maskz_loadu_ps(mask, src.as_ptr())) }
+        }
+        #[inline(always)]
+        fn store_partial(self, dst: &mut [f32], len: usize) {
+            let dst = &mut dst[..len.min(16)];
+            let mask = ((1u32 << dst.len()) - 1) as u16;
+            unsafe { _mm512_mask_storeu_ps(dst.as_mut_ptr(), mask, self.0) }
         }
         #[inline(always)]
         fn mul_add(self, b: Self, c: Self) -> Self {
