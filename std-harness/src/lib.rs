@@ -3,3 +3,4 @@
 
 pub mod box2d;
 pub mod envs;
+pub mod render;

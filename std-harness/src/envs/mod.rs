@@ -90,3 +90,6 @@ pub trait Env {
         obs: &mut [f64],
     ) -> StepResult;
 }
+
+pub mod bipedal_walker;
+pub mod lunar_lander;
