@@ -679,6 +679,7 @@ impl Render for BipedalWalker {
                 .collect();
             canvas.fill_polygon(&points, Rgb(255, 255, 255));
         }
+        canvas.set_anti_alias(false);
         for (poly, color) in &self.terrain_poly {
             if poly[1].0 < self.scroll || poly[0].0 > self.scroll + VIEWPORT_W / SCALE {
                 continue;
@@ -689,6 +690,7 @@ impl Render for BipedalWalker {
                 .collect();
             canvas.fill_polygon(&points, *color);
         }
+        canvas.set_anti_alias(true);
         for poly in &self.obstacles {
             let points: Vec<(f32, f32)> = poly
                 .iter()

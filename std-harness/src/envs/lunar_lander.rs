@@ -612,6 +612,7 @@ impl Render for LunarLander {
         let s = SCALE as f32;
         let h = (VIEWPORT_H / SCALE) as f32;
         // The sky: black above the terrain polyline, white (the moon) below.
+        canvas.set_anti_alias(false);
         for pair in scene.terrain.windows(2) {
             let (p1, p2) = (pair[0], pair[1]);
             canvas.fill_polygon(
@@ -624,6 +625,7 @@ impl Render for LunarLander {
                 Rgb(0, 0, 0),
             );
         }
+        canvas.set_anti_alias(true);
         // Exhaust: a flame under the lander while an engine fires (Gymnasium
         // draws particles instead).
         let body = scene.world.body_state(scene.lander);

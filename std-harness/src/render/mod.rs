@@ -69,6 +69,7 @@ impl Frame {
 pub struct Canvas {
     pixmap: Pixmap,
     scroll_x: f32,
+    anti_alias: bool,
 }
 
 impl Canvas {
@@ -80,6 +81,7 @@ impl Canvas {
         Canvas {
             pixmap,
             scroll_x: 0.0,
+            anti_alias: true,
         }
     }
 
@@ -97,6 +99,12 @@ impl Canvas {
     /// camera that follows BipedalWalker's hull).
     pub fn set_scroll(&mut self, x: f32) {
         self.scroll_x = x;
+    }
+
+    /// Turns anti-aliasing on (the default) or off; off suits tiles that
+    /// share edges, such as terrain strips, which would show seams.
+    pub fn set_anti_alias(&mut self, on: bool) {
+        self.anti_alias = on;
     }
 
     /// Fills the whole canvas.
@@ -117,10 +125,10 @@ impl Canvas {
         )
     }
 
-    fn paint(color: Rgb) -> Paint<'static> {
+    fn paint(&self, color: Rgb) -> Paint<'static> {
         let mut paint = Paint::default();
         paint.set_color_rgba8(color.0, color.1, color.2, 255);
-        paint.anti_alias = true;
+        paint.anti_alias = self.anti_alias;
         paint
     }
 
@@ -145,7 +153,7 @@ impl Canvas {
         if let Some(path) = Self::path(points, true) {
             let t = self.transform();
             self.pixmap
-                .fill_path(&path, &Self::paint(color), FillRule::Winding, t, None);
+                .fill_path(&path, &self.paint(color), FillRule::Winding, t, None);
         }
     }
 
@@ -158,7 +166,7 @@ impl Canvas {
             };
             let t = self.transform();
             self.pixmap
-                .stroke_path(&path, &Self::paint(color), &stroke, t, None);
+                .stroke_path(&path, &self.paint(color), &stroke, t, None);
         }
     }
 
@@ -171,7 +179,7 @@ impl Canvas {
             };
             let t = self.transform();
             self.pixmap
-                .stroke_path(&path, &Self::paint(color), &stroke, t, None);
+                .stroke_path(&path, &self.paint(color), &stroke, t, None);
         }
     }
 
@@ -180,7 +188,7 @@ impl Canvas {
         if let Some(path) = PathBuilder::from_circle(center.0, center.1, radius) {
             let t = self.transform();
             self.pixmap
-                .fill_path(&path, &Self::paint(color), FillRule::Winding, t, None);
+                .fill_path(&path, &self.paint(color), FillRule::Winding, t, None);
         }
     }
 
