@@ -17,11 +17,20 @@ struct Cli {
 enum Command {
     /// Print the library version.
     Version,
+    /// Steps per second of the Box2D environments (build with --release).
+    BenchBox2d {
+        /// Steps per environment.
+        #[arg(long, default_value_t = 200_000)]
+        steps: usize,
+    },
 }
 
 fn main() {
     let cli = Cli::parse();
     match cli.command {
         Command::Version => println!("rlcore {}", rlcore::VERSION),
+        Command::BenchBox2d { steps } => {
+            rlcore_harness::bench::box2d::print(&rlcore_harness::bench::box2d::run(steps))
+        }
     }
 }

@@ -101,7 +101,7 @@ pub struct BipedalWalker {
     terrain_poly: Vec<([(f64, f64); 4], Rgb)>,
     /// Obstacles (pits, stumps, stairs) for rendering.
     obstacles: Vec<[(f64, f64); 4]>,
-    cloud_poly: Vec<([(f64, f64); 5], f64, f64)>,
+    cloud_poly: Vec<Cloud>,
     hull: Option<BodyId>,
     legs: [BodyId; 4],
     joints: [Option<JointId>; 4],
@@ -113,6 +113,9 @@ pub struct BipedalWalker {
     elapsed_steps: usize,
     events: Vec<ContactEvent>,
 }
+
+/// A cloud: its outline and the least and greatest x of it.
+type Cloud = ([(f64, f64); 5], f64, f64);
 
 /// numpy's `np.sign` for a `float32`: NaN stays NaN, both zeros give +0.
 fn np_sign(x: f32) -> f32 {
@@ -339,6 +342,8 @@ impl BipedalWalker {
             let y = VIEWPORT_H / SCALE * 3.0 / 4.0;
             let mut poly = [(0.0, 0.0); 5];
             for (a, p) in poly.iter_mut().enumerate() {
+                // Gymnasium's literal 3.14, not pi.
+                #[allow(clippy::approx_constant)]
                 let t = 3.14 * 2.0 * a as f64 / 5.0;
                 let px = x + 15.0 * TERRAIN_STEP * t.sin() + rng.uniform(0.0, 5.0 * TERRAIN_STEP);
                 let py = y + 5.0 * TERRAIN_STEP * t.cos() + rng.uniform(0.0, 5.0 * TERRAIN_STEP);

@@ -201,13 +201,8 @@ impl HeuristicAction {
 /// array and Python's constants are weak scalars (NEP 50), so this does too.
 pub fn heuristic(continuous: bool, obs: &[f64]) -> HeuristicAction {
     let s = |i: usize| obs.get(i).copied().unwrap_or(0.0) as f32;
-    let mut angle_targ = s(0) * 0.5 + s(2) * 1.0;
-    if angle_targ > 0.4 {
-        angle_targ = 0.4;
-    }
-    if angle_targ < -0.4 {
-        angle_targ = -0.4;
-    }
+    // "more than 0.4 radians (22 degrees) is bad" (Gymnasium's comment).
+    let angle_targ = (s(0) * 0.5 + s(2) * 1.0).clamp(-0.4, 0.4);
     let hover_targ = 0.55 * s(0).abs();
     let mut angle_todo = (angle_targ - s(4)) * 0.5 - s(5) * 1.0;
     let mut hover_todo = (hover_targ - s(1)) * 0.5 - s(3) * 0.5;
@@ -580,7 +575,7 @@ impl LunarLander {
         match (self.config.continuous, action) {
             (false, Action::Discrete(a)) => Engines {
                 main: (a == 2).then_some(1.0),
-                side: (a == 1 || a == 3).then(|| (a as f64 - 2.0, 1.0)),
+                side: (a == 1 || a == 3).then_some((a as f64 - 2.0, 1.0)),
             },
             (true, Action::Continuous(a)) => {
                 // np.clip(action, -1, +1) on float32, then .astype(np.float64).
@@ -769,15 +764,24 @@ mod tests {
     }
 
     #[test]
-    fn heuristic_fires_the_main_engine_when_falling_fast() {
-        let obs = [0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0];
-        assert_eq!(heuristic(false, &obs), HeuristicAction::Discrete(2));
-        // hover_todo = (0 - 1) * 0.5 + 0.5 = 0: main engine off in the
-        // continuous controller too (-1 after clipping).
-        match heuristic(true, &[0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0]) {
-            HeuristicAction::Continuous(a) => assert_eq!(a, [-1.0, 0.0]),
-            other => panic!("{other:?}"),
-        }
+    fn heuristic_fires_the_main_engine_when_falling_below_its_hover_target() {
+        // hover_todo = (0 - 0.5) * 0.5 - (-1) * 0.5 = 0.25 > 0.05.
+        let low = [0.0, 0.5, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0];
+        assert_eq!(heuristic(false, &low), HeuristicAction::Discrete(2));
+        assert_eq!(
+            heuristic(true, &low),
+            HeuristicAction::Continuous([1.0, 0.0])
+        );
+        // hover_todo = (0 - 1) * 0.5 + 0.5 = 0: engines off (-1 after clipping).
+        let high = [0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0];
+        assert_eq!(heuristic(false, &high), HeuristicAction::Discrete(0));
+        assert_eq!(
+            heuristic(true, &high),
+            HeuristicAction::Continuous([-1.0, 0.0])
+        );
+        // Tilted right of the target: fire the right engine (3).
+        let tilted = [0.0, 1.0, 0.0, 0.0, 0.3, 0.0, 0.0, 0.0];
+        assert_eq!(heuristic(false, &tilted), HeuristicAction::Discrete(3));
     }
 
     #[test]

@@ -1,0 +1,4 @@
+//! Benchmarks that print figures (speed is measured here, never asserted in
+//! tests).
+
+pub mod box2d;
