@@ -111,7 +111,7 @@ fn find_or_fetch_tree() -> Result<PathBuf, String> {
     for sdist in &SDISTS {
         match pip_download(sdist, &cache) {
             Ok(path) => return extract_and_edit(&path, &cache),
-            Err(why) => tried.push(why),
+            Err(why) => tried.push(format!("{}:\n{why}", sdist.requirement)),
         }
     }
     Err(tried.join("\n"))
@@ -166,7 +166,7 @@ fn pip_download(sdist: &Sdist, cache: &Path) -> Result<PathBuf, String> {
                     return Ok(path);
                 }
                 errors.push(format!(
-                    "{program}: pip reported success but {} is missing",
+                    "  {program}: pip reported success but {} is missing",
                     path.display()
                 ));
             }
@@ -174,12 +174,12 @@ fn pip_download(sdist: &Sdist, cache: &Path) -> Result<PathBuf, String> {
                 let stderr = String::from_utf8_lossy(&out.stderr);
                 let last: Vec<&str> = stderr.lines().rev().take(4).collect();
                 errors.push(format!(
-                    "`{program} download {}` failed: {}",
+                    "  `{program} download {}` failed: {}",
                     sdist.requirement,
                     last.into_iter().rev().collect::<Vec<_>>().join(" | ")
                 ));
             }
-            Err(e) => errors.push(format!("cannot run {program}: {e}")),
+            Err(e) => errors.push(format!("  cannot run {program}: {e}")),
         }
     }
     Err(errors.join("\n"))
