@@ -423,10 +423,9 @@ impl LunarLander {
         });
     }
 
-    /// Gymnasium's `LunarLander.step` (without the time limit); `None`
-    /// before the first reset. `main` and `lateral` are the continuous
-    /// throttles (already clipped, in `f64`), or the discrete action mapped
-    /// to engines.
+    /// Gymnasium's `LunarLander.step` (without the time limit), with the
+    /// action already mapped to engine powers by [`LunarLander::engines`];
+    /// returns the reward and `terminated`, or `None` before the first reset.
     fn physics_step(
         &mut self,
         engines: Engines,
