@@ -4,7 +4,9 @@
 #![deny(missing_docs)]
 
 pub mod bench;
+pub mod box2d;
 pub mod commands;
 pub mod envs;
 pub mod np_random;
 pub mod reference;
+pub mod render;

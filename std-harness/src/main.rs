@@ -21,6 +21,12 @@ enum Command {
     Replay(rlcore_harness::commands::replay::ReplayArgs),
     /// Print environment steps per second (single thread).
     BenchEnvs(rlcore_harness::bench::envs::BenchEnvsArgs),
+    /// Steps per second of the Box2D environments (build with --release).
+    BenchBox2d {
+        /// Steps per environment.
+        #[arg(long, default_value_t = 200_000)]
+        steps: usize,
+    },
 }
 
 fn main() {
@@ -29,5 +35,8 @@ fn main() {
         Command::Version => println!("rlcore {}", rlcore::VERSION),
         Command::Replay(args) => std::process::exit(rlcore_harness::commands::replay::run(&args)),
         Command::BenchEnvs(args) => std::process::exit(rlcore_harness::bench::envs::run(&args)),
+        Command::BenchBox2d { steps } => {
+            rlcore_harness::bench::box2d::print(&rlcore_harness::bench::box2d::run(steps))
+        }
     }
 }

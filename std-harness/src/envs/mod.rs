@@ -140,3 +140,6 @@ pub trait Env {
 pub(crate) fn float32_observation(value: f64) -> f64 {
     value as f32 as f64
 }
+
+pub mod bipedal_walker;
+pub mod lunar_lander;

@@ -6,6 +6,8 @@
 
 use std::fmt;
 
+use super::bipedal_walker::{self, BipedalWalker};
+use super::lunar_lander::{self, LunarLander, LunarLanderConfig};
 use super::{Acrobot, CartPole, Env, MountainCar, MountainCarContinuous, Pendulum};
 
 /// One registered environment.
@@ -51,7 +53,35 @@ pub const REGISTRY: &[Registration] = &[
         max_episode_steps: Some(500),
         make: || Box::new(Acrobot::v1()),
     },
+    Registration {
+        id: "LunarLander-v3",
+        max_episode_steps: Some(lunar_lander::MAX_EPISODE_STEPS as u32),
+        make: || Box::new(lunar_lander_with(LunarLanderConfig::discrete())),
+    },
+    Registration {
+        id: "LunarLanderContinuous-v3",
+        max_episode_steps: Some(lunar_lander::MAX_EPISODE_STEPS as u32),
+        make: || Box::new(lunar_lander_with(LunarLanderConfig::continuous())),
+    },
+    Registration {
+        id: "BipedalWalker-v3",
+        max_episode_steps: Some(bipedal_walker::MAX_EPISODE_STEPS as u32),
+        make: || Box::new(BipedalWalker::new(false)),
+    },
+    Registration {
+        id: "BipedalWalkerHardcore-v3",
+        max_episode_steps: Some(bipedal_walker::MAX_EPISODE_STEPS_HARDCORE as u32),
+        make: || Box::new(BipedalWalker::new(true)),
+    },
 ];
+
+/// A lander with one of the two default configurations, which are valid.
+fn lunar_lander_with(config: LunarLanderConfig) -> LunarLander {
+    match LunarLander::new(config) {
+        Ok(lander) => lander,
+        Err(e) => unreachable!("default lunar lander configuration refused: {e:?}"),
+    }
+}
 
 /// The ids [`make`] accepts, in registration order.
 pub fn ids() -> impl Iterator<Item = &'static str> {
