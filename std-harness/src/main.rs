@@ -17,6 +17,14 @@ struct Cli {
 enum Command {
     /// Print the library version.
     Version,
+    /// Train one agent on one environment (writes a run directory).
+    Train(rlcore_harness::commands::train::TrainArgs),
+    /// The random agent's returns on an environment.
+    Random(rlcore_harness::commands::random::RandomArgs),
+    /// Run the seed project's experiments over several seeds; write a report.
+    Reproduce(rlcore_harness::commands::reproduce::ReproduceArgs),
+    /// List the named presets.
+    Presets,
     /// Re-run recorded Gymnasium episodes on the ports and compare.
     Replay(rlcore_harness::commands::replay::ReplayArgs),
     /// Print environment steps per second (single thread).
@@ -33,6 +41,16 @@ fn main() {
     let cli = Cli::parse();
     match cli.command {
         Command::Version => println!("rlcore {}", rlcore::VERSION),
+        Command::Train(args) => std::process::exit(rlcore_harness::commands::train::main(&args)),
+        Command::Random(args) => std::process::exit(rlcore_harness::commands::random::main(&args)),
+        Command::Reproduce(args) => {
+            std::process::exit(rlcore_harness::commands::reproduce::main(&args))
+        }
+        Command::Presets => {
+            for p in rlcore_harness::experiments::presets::all() {
+                println!("{:<24} {:<26} {}", p.name, p.env, p.description);
+            }
+        }
         Command::Replay(args) => std::process::exit(rlcore_harness::commands::replay::run(&args)),
         Command::BenchEnvs(args) => std::process::exit(rlcore_harness::bench::envs::run(&args)),
         Command::BenchBox2d { steps } => {

@@ -1,0 +1,176 @@
+//! `rlcore-harness reproduce`: the seed project's experiments over several
+//! seeds, with a Markdown report.
+
+use std::fs;
+use std::path::PathBuf;
+
+use clap::Args;
+use indicatif::ProgressBar;
+
+use super::train::progress_bar;
+use crate::experiments::output::{self, RunOutput};
+use crate::experiments::presets::{self, AgentConfig, Metric, Preset};
+use crate::experiments::report::{markdown, Row};
+use crate::experiments::run::{run, RunResult, RunSpec};
+use crate::experiments::{mean, Budget};
+
+/// Arguments of `reproduce`.
+#[derive(Args, Debug, Clone)]
+pub struct ReproduceArgs {
+    /// Every preset at its full budget (default: `--quick`).
+    #[arg(long, conflicts_with = "quick")]
+    pub full: bool,
+    /// Reduced budgets that finish in minutes (the default).
+    #[arg(long)]
+    pub quick: bool,
+    /// Seeds per preset (default 3 with --quick, 5 with --full).
+    #[arg(long)]
+    pub seeds: Option<u64>,
+    /// Only presets whose name contains this.
+    #[arg(long)]
+    pub only: Option<String>,
+    /// Where runs and `report.md` go.
+    #[arg(long, default_value = "runs/reproduce")]
+    pub out: PathBuf,
+}
+
+fn score(preset: &Preset, result: &RunResult) -> f64 {
+    match preset.metric {
+        Metric::TrainingWindow { from, to } => {
+            let rewards: Vec<f64> = result.episodes.iter().map(|e| e.reward).collect();
+            let to = to.min(rewards.len());
+            let from = from.min(to.saturating_sub(1));
+            mean(&rewards[from..to])
+        }
+        Metric::Evaluation => mean(&result.eval),
+    }
+}
+
+/// Runs `reproduce`; returns the process exit status.
+pub fn main(args: &ReproduceArgs) -> i32 {
+    match reproduce(args) {
+        Ok(path) => {
+            println!("wrote {}", path.display());
+            0
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            2
+        }
+    }
+}
+
+fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
+    let quick = !args.full;
+    let seeds = args.seeds.unwrap_or(if quick { 3 } else { 5 });
+    if seeds == 0 {
+        return Err("--seeds must be at least 1".into());
+    }
+    let chosen: Vec<Preset> = presets::all()
+        .into_iter()
+        .filter(|p| args.only.as_deref().is_none_or(|o| p.name.contains(o)))
+        .collect();
+    if chosen.is_empty() {
+        return Err(format!(
+            "no preset matches; known presets: {}",
+            presets::names().join(", ")
+        ));
+    }
+    fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    let mut rows = Vec::new();
+    for preset in chosen {
+        let budget = if quick {
+            preset.quick_budget
+        } else {
+            preset.budget
+        };
+        let mut row = Row {
+            preset: preset.clone(),
+            scores: vec![],
+            random_scores: vec![],
+            wall_s: vec![],
+            env_steps: vec![],
+            eval_means: vec![],
+            run_dirs: vec![],
+            quick: quick && preset.quick_budget != preset.budget,
+        };
+        for seed in 0..seeds {
+            let spec = RunSpec {
+                env: preset.env.to_string(),
+                agent: preset.agent.clone(),
+                seed,
+                budget,
+                eval_episodes: preset.eval_episodes,
+            };
+            let bar = progress_bar(budget, &format!("{} seed {seed}", preset.name));
+            let result = run(&spec, &bar)?;
+            bar.finish_and_clear();
+            let random_budget = Budget::Episodes(result.episodes.len());
+            let random = run(
+                &RunSpec {
+                    agent: AgentConfig::Random,
+                    budget: random_budget,
+                    ..spec.clone()
+                },
+                &ProgressBar::hidden(),
+            )?;
+            let s = score(&preset, &result);
+            let random_rewards: Vec<f64> = random.episodes.iter().map(|e| e.reward).collect();
+            let random_score = match preset.metric {
+                Metric::TrainingWindow { .. } => score(&preset, &random),
+                // The random agent's "evaluation" is its own returns.
+                Metric::Evaluation => mean(&random_rewards),
+            };
+            println!(
+                "{} seed {seed}: {s:.1} (random {random_score:.1}), {} episodes, {} steps, {:.3} s",
+                preset.name,
+                result.episodes.len(),
+                result.env_steps,
+                result.train_wall_s
+            );
+            let dir = output::write(
+                &args.out,
+                &RunOutput {
+                    env: preset.env,
+                    agent: preset.agent.agent_name(),
+                    preset: Some(preset.name),
+                    seed,
+                    config: format!("{:#?}\n\nbudget {budget:?}\nseed {seed}\n", preset.agent),
+                    episodes: &result.episodes,
+                    eval: &result.eval,
+                    random: Some(&random_rewards),
+                    threshold: preset.solve_threshold,
+                    saved_agent: result.saved_agent.as_deref(),
+                },
+            )
+            .map_err(|e| format!("writing the run: {e}"))?;
+            row.scores.push(s);
+            row.random_scores.push(random_score);
+            row.wall_s.push(result.train_wall_s);
+            row.env_steps.push(result.env_steps);
+            row.eval_means.push(mean(&result.eval));
+            row.run_dirs.push(
+                dir.file_name()
+                    .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+            );
+        }
+        rows.push(row);
+    }
+    let command = format!(
+        "rlcore-harness reproduce {}--seeds {seeds}{}",
+        if quick { "--quick " } else { "--full " },
+        args.only
+            .as_ref()
+            .map_or(String::new(), |o| format!(" --only {o}"))
+    );
+    let path = args.out.join("report.md");
+    fs::write(&path, markdown(&rows, &command)).map_err(|e| format!("{}: {e}", path.display()))?;
+    print!(
+        "{}",
+        markdown(&rows, &command)
+            .split("\n## Runs")
+            .next()
+            .unwrap_or_default()
+    );
+    Ok(path)
+}

@@ -1,0 +1,211 @@
+//! `rlcore-harness train`: one agent on one environment, written to its
+//! run directory.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::envs::{make, Space};
+use crate::experiments::output::{self, RunOutput};
+use crate::experiments::presets::{self, AgentConfig};
+use crate::experiments::run::{run, RunSpec};
+use crate::experiments::{mean, std_dev, Budget};
+
+/// Arguments of `train`.
+#[derive(Args, Debug, Clone)]
+pub struct TrainArgs {
+    /// Agent: `dqn` or `random` (ignored with --preset, which names its own).
+    #[arg(long)]
+    pub agent: Option<String>,
+    /// Gymnasium id (defaults to the preset's).
+    #[arg(long)]
+    pub env: Option<String>,
+    /// A named preset (see `rlcore-harness presets`).
+    #[arg(long)]
+    pub preset: Option<String>,
+    /// Seed of the agent and of the environment's resets.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Train for this many episodes.
+    #[arg(long, conflicts_with = "steps")]
+    pub episodes: Option<usize>,
+    /// Train for this many environment steps.
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Greedy evaluation episodes after training.
+    #[arg(long)]
+    pub eval_episodes: Option<usize>,
+    /// Root directory of run directories.
+    #[arg(long, default_value = "runs")]
+    pub out: PathBuf,
+    /// Skip the random agent's baseline run (used in the reward plot).
+    #[arg(long)]
+    pub no_baseline: bool,
+}
+
+/// The progress bar of a run.
+pub fn progress_bar(budget: Budget, label: &str) -> ProgressBar {
+    let (len, unit) = match budget {
+        Budget::Episodes(n) => (n as u64, "episodes"),
+        Budget::Steps(n) => (n, "steps"),
+    };
+    let bar = ProgressBar::new(len);
+    let template = format!("{{prefix}} [{{bar:30}}] {{pos}}/{{len}} {unit} ({{elapsed}})");
+    if let Ok(style) = ProgressStyle::with_template(&template) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_prefix(label.to_string());
+    bar
+}
+
+/// A default configuration of `agent` sized for `env`.
+pub fn default_agent(agent: &str, env: &str) -> Result<AgentConfig, String> {
+    let e = make(env).map_err(|e| e.to_string())?;
+    match agent {
+        "random" => Ok(AgentConfig::Random),
+        "dqn" => {
+            let Space::Discrete { n } = e.action_space() else {
+                return Err(format!(
+                    "dqn needs a discrete action space; {env} has a continuous one"
+                ));
+            };
+            let mut cfg = presets::fast_cartpole_dqn();
+            let hidden = cfg.network.layers()[0].units;
+            cfg.network = rlcore::nn::MlpShape::new(e.observation_space().dim())
+                .dense(hidden, rlcore::nn::Activation::Relu)
+                .dense(hidden, rlcore::nn::Activation::Relu)
+                .dense(n, rlcore::nn::Activation::Linear);
+            Ok(AgentConfig::Dqn(cfg))
+        }
+        other => Err(format!(
+            "unknown agent `{other}`; known agents: dqn, random"
+        )),
+    }
+}
+
+/// Runs `train`; returns the process exit status.
+pub fn main(args: &TrainArgs) -> i32 {
+    match train(args) {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("error: {e}");
+            2
+        }
+    }
+}
+
+fn train(args: &TrainArgs) -> Result<(), String> {
+    let (env, agent, budget, eval_episodes, threshold, preset_name) = match &args.preset {
+        Some(name) => {
+            let p = presets::find(name).ok_or_else(|| {
+                format!(
+                    "unknown preset `{name}`; known presets: {}",
+                    presets::names().join(", ")
+                )
+            })?;
+            if let Some(env) = &args.env {
+                if env != p.env {
+                    return Err(format!("preset `{name}` is for {}, not {env}", p.env));
+                }
+            }
+            (
+                p.env.to_string(),
+                p.agent,
+                p.budget,
+                p.eval_episodes,
+                p.solve_threshold,
+                Some(p.name),
+            )
+        }
+        None => {
+            let env = args.env.clone().ok_or("give --env (or --preset)")?;
+            let agent = args.agent.as_deref().ok_or("give --agent (or --preset)")?;
+            (
+                env.clone(),
+                default_agent(agent, &env)?,
+                Budget::Episodes(200),
+                20,
+                None,
+                None,
+            )
+        }
+    };
+    let budget = match (args.episodes, args.steps) {
+        (Some(n), _) => Budget::Episodes(n),
+        (_, Some(n)) => Budget::Steps(n),
+        _ => budget,
+    };
+    let spec = RunSpec {
+        env: env.clone(),
+        agent: agent.clone(),
+        seed: args.seed,
+        budget,
+        eval_episodes: args.eval_episodes.unwrap_or(eval_episodes),
+    };
+    println!(
+        "train {} on {env}, seed {}, {budget:?}\nconfig: {agent:#?}",
+        agent.agent_name(),
+        args.seed
+    );
+    let bar = progress_bar(budget, agent.agent_name());
+    let result = run(&spec, &bar)?;
+    bar.finish();
+    let episodes: Vec<usize> = vec![result.episodes.len()];
+    let random = if args.no_baseline || matches!(agent, AgentConfig::Random) {
+        None
+    } else {
+        let random_spec = RunSpec {
+            agent: AgentConfig::Random,
+            budget: Budget::Episodes(episodes[0]),
+            eval_episodes: 0,
+            ..spec.clone()
+        };
+        let r = run(&random_spec, &ProgressBar::hidden())?;
+        Some(r.episodes.iter().map(|e| e.reward).collect::<Vec<f64>>())
+    };
+    let config = format!("{agent:#?}\n\nbudget {budget:?}\nseed {}\n", args.seed);
+    let dir = output::write(
+        &args.out,
+        &RunOutput {
+            env: &env,
+            agent: agent.agent_name(),
+            preset: preset_name,
+            seed: args.seed,
+            config,
+            episodes: &result.episodes,
+            eval: &result.eval,
+            random: random.as_deref(),
+            threshold,
+            saved_agent: result.saved_agent.as_deref(),
+        },
+    )
+    .map_err(|e| format!("writing the run: {e}"))?;
+    let rewards: Vec<f64> = result.episodes.iter().map(|e| e.reward).collect();
+    println!(
+        "{} episodes, {} steps in {:.3} s ({:.0} steps/s); mean training reward {:.1}; last 100 {:.1}",
+        result.episodes.len(),
+        result.env_steps,
+        result.train_wall_s,
+        result.env_steps as f64 / result.train_wall_s.max(1e-9),
+        mean(&rewards),
+        mean(&rewards[rewards.len().saturating_sub(100)..]),
+    );
+    if !result.eval.is_empty() {
+        println!(
+            "greedy evaluation over {} episodes: {:.1} ± {:.1}",
+            result.eval.len(),
+            mean(&result.eval),
+            std_dev(&result.eval)
+        );
+    }
+    if let Some(r) = &random {
+        println!(
+            "random agent: mean {:.1} over {} episodes",
+            mean(r),
+            r.len()
+        );
+    }
+    println!("wrote {}", dir.display());
+    Ok(())
+}

@@ -1,0 +1,231 @@
+//! Training and evaluation runs: the episode loop, what a run records, and
+//! where it writes it.
+//!
+//! A run is one agent on one environment from one seed. The environment's
+//! generator is numpy's, seeded once as Gymnasium's `reset(seed=seed)` is and
+//! then carried across episodes; the agent is seeded from the same number.
+
+pub mod output;
+pub mod presets;
+pub mod report;
+pub mod run;
+
+use std::time::Instant;
+
+use indicatif::ProgressBar;
+use rlcore::Error;
+
+use crate::envs::Env;
+use crate::learners::{ActionBuf, Learner};
+use crate::np_random::NumpyGenerator;
+
+/// How long a run trains.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Budget {
+    /// This many whole episodes.
+    Episodes(usize),
+    /// Episodes until this many environment steps have been taken (the last
+    /// episode is cut, without a flag, when the budget runs out).
+    Steps(u64),
+}
+
+/// One training episode.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EpisodeRecord {
+    /// Index from 0.
+    pub episode: usize,
+    /// Undiscounted return.
+    pub reward: f64,
+    /// Environment steps.
+    pub steps: u32,
+    /// Mean training loss over the episode's updates, if any ran.
+    pub loss: Option<f64>,
+    /// Wall time since the start of the run, in seconds, at the episode's end.
+    pub wall_s: f64,
+}
+
+/// Trains `learner` on `env` for `budget`, resetting the environment from
+/// `env_seed` (Gymnasium's `reset(seed=env_seed)` then plain resets).
+/// `progress` advances by episodes or steps as the budget counts.
+pub fn train(
+    env: &mut dyn Env,
+    learner: &mut dyn Learner,
+    env_seed: u64,
+    budget: Budget,
+    progress: &ProgressBar,
+) -> Result<Vec<EpisodeRecord>, Error> {
+    let mut rng = NumpyGenerator::new(env_seed);
+    let start = Instant::now();
+    let mut records = Vec::new();
+    let mut loop_state = Episodes::new(env);
+    let mut total_steps = 0u64;
+    loop {
+        match budget {
+            Budget::Episodes(n) if records.len() >= n => break,
+            Budget::Steps(n) if total_steps >= n => break,
+            _ => {}
+        }
+        let limit = match budget {
+            Budget::Steps(n) => Some(n - total_steps),
+            Budget::Episodes(_) => None,
+        };
+        let (reward, steps, loss) = loop_state.run(env, learner, &mut rng, true, limit)?;
+        total_steps += u64::from(steps);
+        records.push(EpisodeRecord {
+            episode: records.len(),
+            reward,
+            steps,
+            loss,
+            wall_s: start.elapsed().as_secs_f64(),
+        });
+        match budget {
+            Budget::Episodes(_) => progress.inc(1),
+            Budget::Steps(_) => progress.inc(u64::from(steps)),
+        }
+    }
+    Ok(records)
+}
+
+/// Returns of `episodes` greedy episodes (no exploration, no learning),
+/// resetting from `env_seed`.
+pub fn evaluate(
+    env: &mut dyn Env,
+    learner: &mut dyn Learner,
+    env_seed: u64,
+    episodes: usize,
+) -> Result<Vec<f64>, Error> {
+    let mut rng = NumpyGenerator::new(env_seed);
+    let mut loop_state = Episodes::new(env);
+    (0..episodes)
+        .map(|_| {
+            loop_state
+                .run_greedy(env, learner, &mut rng)
+                .map(|(reward, _)| reward)
+        })
+        .collect()
+}
+
+/// The buffers of the episode loop, allocated once per run.
+struct Episodes {
+    obs64: Vec<f64>,
+    next64: Vec<f64>,
+    obs: Vec<f32>,
+    next: Vec<f32>,
+    action: ActionBuf,
+}
+
+impl Episodes {
+    fn new(env: &dyn Env) -> Self {
+        let dim = env.observation_space().dim();
+        Self {
+            obs64: vec![0.0; dim],
+            next64: vec![0.0; dim],
+            obs: vec![0.0; dim],
+            next: vec![0.0; dim],
+            action: ActionBuf::for_space(&env.action_space()),
+        }
+    }
+
+    fn run_greedy(
+        &mut self,
+        env: &mut dyn Env,
+        learner: &mut dyn Learner,
+        rng: &mut NumpyGenerator,
+    ) -> Result<(f64, u32), Error> {
+        let (reward, steps, _) = self.run(env, learner, rng, false, None)?;
+        Ok((reward, steps))
+    }
+
+    /// One episode; learns when `learn`. Returns the return, the steps and
+    /// the mean loss of the updates made.
+    fn run(
+        &mut self,
+        env: &mut dyn Env,
+        learner: &mut dyn Learner,
+        rng: &mut NumpyGenerator,
+        learn: bool,
+        step_limit: Option<u64>,
+    ) -> Result<(f64, u32, Option<f64>), Error> {
+        env.reset(rng, &mut self.obs64);
+        to_f32(&self.obs64, &mut self.obs);
+        let (mut total, mut steps) = (0.0, 0u32);
+        let (mut loss_sum, mut losses) = (0.0, 0u32);
+        loop {
+            learner.act(&self.obs, learn, &mut self.action)?;
+            let r = env.step(self.action.as_env_action(), rng, &mut self.next64);
+            to_f32(&self.next64, &mut self.next);
+            total += r.reward;
+            steps += 1;
+            if learn {
+                learner.observe(
+                    &self.obs,
+                    &self.action,
+                    r.reward as f32,
+                    &self.next,
+                    r.terminated,
+                    r.truncated,
+                )?;
+                if let Some(loss) = learner.train_when_due()? {
+                    loss_sum += f64::from(loss);
+                    losses += 1;
+                }
+            }
+            std::mem::swap(&mut self.obs, &mut self.next);
+            let out_of_budget = step_limit.is_some_and(|limit| u64::from(steps) >= limit);
+            if r.terminated || r.truncated || out_of_budget {
+                break;
+            }
+        }
+        let loss = (losses > 0).then(|| loss_sum / f64::from(losses));
+        Ok((total, steps, loss))
+    }
+}
+
+fn to_f32(src: &[f64], dst: &mut [f32]) {
+    for (d, &s) in dst.iter_mut().zip(src) {
+        *d = s as f32;
+    }
+}
+
+/// Mean of `values[range]` (NaN when empty).
+pub fn mean(values: &[f64]) -> f64 {
+    values.iter().sum::<f64>() / values.len() as f64
+}
+
+/// Sample standard deviation (0 for fewer than two values).
+pub fn std_dev(values: &[f64]) -> f64 {
+    if values.len() < 2 {
+        return 0.0;
+    }
+    let m = mean(values);
+    (values.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (values.len() - 1) as f64).sqrt()
+}
+
+/// The seed project's `window_avg`: the mean of the last `window` values at
+/// each index (fewer at the start).
+pub fn window_avg(values: &[f64], window: usize) -> Vec<f64> {
+    let mut out = Vec::with_capacity(values.len());
+    let mut sum = 0.0;
+    for (i, &v) in values.iter().enumerate() {
+        sum += v;
+        if i >= window {
+            sum -= values[i - window];
+        }
+        out.push(sum / (i + 1).min(window) as f64);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn window_average_and_statistics() {
+        let v = [1.0, 2.0, 3.0, 4.0];
+        assert_eq!(window_avg(&v, 2), vec![1.0, 1.5, 2.5, 3.5]);
+        assert_eq!(mean(&v), 2.5);
+        assert!((std_dev(&v) - 1.290_994_448_7).abs() < 1e-9);
+        assert_eq!(std_dev(&[5.0]), 0.0);
+    }
+}

@@ -1,0 +1,124 @@
+//! Where a run writes what it did: its directory, the configuration, a CSV
+//! of episodes, the evaluation returns, the saved agent and the plots.
+
+use std::fmt::Write as _;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use super::{mean, std_dev, EpisodeRecord};
+use crate::plots;
+
+/// Everything a finished run hands to the writer.
+#[derive(Clone, Debug)]
+pub struct RunOutput<'a> {
+    /// Gymnasium id.
+    pub env: &'a str,
+    /// Agent name.
+    pub agent: &'a str,
+    /// Preset name, if any.
+    pub preset: Option<&'a str>,
+    /// The seed.
+    pub seed: u64,
+    /// The configuration as text (its `Debug` form).
+    pub config: String,
+    /// Training episodes.
+    pub episodes: &'a [EpisodeRecord],
+    /// Greedy evaluation returns.
+    pub eval: &'a [f64],
+    /// The random agent's training-episode returns, for the plot.
+    pub random: Option<&'a [f64]>,
+    /// The return that counts as solved.
+    pub threshold: Option<f64>,
+    /// The saved agent (the C ABI's format), if the agent can be saved.
+    pub saved_agent: Option<&'a [u8]>,
+}
+
+/// The directory name of a run: env, agent, preset and seed.
+pub fn run_name(env: &str, agent: &str, preset: Option<&str>, seed: u64) -> String {
+    let env: String = env
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    match preset {
+        Some(p) => format!("{env}-{agent}-{p}-seed{seed}"),
+        None => format!("{env}-{agent}-seed{seed}"),
+    }
+}
+
+/// Writes the run under `root` and returns its directory.
+pub fn write(root: &Path, run: &RunOutput<'_>) -> std::io::Result<PathBuf> {
+    let dir = root.join(run_name(run.env, run.agent, run.preset, run.seed));
+    fs::create_dir_all(&dir)?;
+    fs::write(dir.join("config.txt"), &run.config)?;
+    let mut csv = String::from("episode,reward,steps,loss,wall_s\n");
+    for e in run.episodes {
+        let loss = e.loss.map_or(String::new(), |l| format!("{l}"));
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{:.6}",
+            e.episode, e.reward, e.steps, loss, e.wall_s
+        );
+    }
+    fs::write(dir.join("episodes.csv"), csv)?;
+    let mut eval = String::from("episode,reward\n");
+    for (i, r) in run.eval.iter().enumerate() {
+        let _ = writeln!(eval, "{i},{r}");
+    }
+    fs::write(dir.join("eval.csv"), eval)?;
+    if let Some(bytes) = run.saved_agent {
+        fs::write(dir.join("agent.rlc"), bytes)?;
+    }
+    let rewards: Vec<f64> = run.episodes.iter().map(|e| e.reward).collect();
+    let steps: Vec<f64> = run.episodes.iter().map(|e| f64::from(e.steps)).collect();
+    let losses: Vec<f64> = run
+        .episodes
+        .iter()
+        .map(|e| e.loss.unwrap_or(f64::NAN))
+        .collect();
+    let title = format!("{} on {} (seed {})", run.agent, run.env, run.seed);
+    let plot = |result: Result<(), Box<dyn std::error::Error>>, name: &str| {
+        result.map_err(|e| std::io::Error::other(format!("plot {name}: {e}")))
+    };
+    plot(
+        plots::rewards(
+            &dir.join("reward.png"),
+            &title,
+            &rewards,
+            run.random,
+            run.threshold,
+        ),
+        "reward",
+    )?;
+    plot(
+        plots::series(&dir.join("steps.png"), &title, "steps", &steps),
+        "steps",
+    )?;
+    if losses.iter().any(|l| l.is_finite()) {
+        plot(
+            plots::series(&dir.join("loss.png"), &title, "loss", &losses),
+            "loss",
+        )?;
+    }
+    let summary = format!(
+        "env {}\nagent {}\npreset {}\nseed {}\nepisodes {}\nenv steps {}\ntraining wall s {:.3}\nmean training reward {:.2}\neval episodes {}\neval mean {:.2}\neval std {:.2}\n",
+        run.env,
+        run.agent,
+        run.preset.unwrap_or("-"),
+        run.seed,
+        run.episodes.len(),
+        run.episodes.iter().map(|e| u64::from(e.steps)).sum::<u64>(),
+        run.episodes.last().map_or(0.0, |e| e.wall_s),
+        mean(&rewards),
+        run.eval.len(),
+        mean(run.eval),
+        std_dev(run.eval),
+    );
+    fs::write(dir.join("summary.txt"), summary)?;
+    Ok(dir)
+}

@@ -1,0 +1,308 @@
+//! Named presets: the seed project's table rows with its hyperparameters,
+//! and beside them the best configurations found here.
+//!
+//! Each preset fixes the environment, the agent's configuration and the
+//! budget, and says how `reproduce` scores it and what the seed reported.
+
+use rlcore::agents::dqn::{DqnConfig, TargetUpdate};
+use rlcore::nn::loss::Regression;
+use rlcore::nn::{Activation::*, Dense, Init, MlpShape};
+use rlcore::optim::{AdamConfig, Optimizer};
+use rlcore::{Clock, Schedule};
+
+use super::Budget;
+
+/// An agent's configuration, whichever the agent. (Configurations are
+/// small plain values built once per run; boxing them would buy nothing.)
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug)]
+pub enum AgentConfig {
+    /// Deep Q-learning.
+    Dqn(DqnConfig),
+    /// Uniform random actions.
+    Random,
+}
+
+impl AgentConfig {
+    /// The agent's name as the CLI spells it.
+    pub fn agent_name(&self) -> &'static str {
+        match self {
+            AgentConfig::Dqn(_) => "dqn",
+            AgentConfig::Random => "random",
+        }
+    }
+}
+
+/// How `reproduce` turns a run into one number.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Metric {
+    /// Mean training return over episodes `from..to` (the seed's measure).
+    TrainingWindow {
+        /// First episode (from 0).
+        from: usize,
+        /// One past the last episode.
+        to: usize,
+    },
+    /// Mean return of the evaluation episodes after training (greedy).
+    Evaluation,
+}
+
+impl Metric {
+    /// Human-readable description.
+    pub fn describe(&self, eval_episodes: usize) -> String {
+        match self {
+            Metric::TrainingWindow { from, to } => {
+                format!("mean training return, episodes {from}–{}", to - 1)
+            }
+            Metric::Evaluation => {
+                format!("mean greedy return over {eval_episodes} evaluation episodes")
+            }
+        }
+    }
+}
+
+/// A figure the seed project reported for a row.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SeedFigure {
+    /// The number.
+    pub value: f64,
+    /// What it measured, in the report's words.
+    pub what: &'static str,
+}
+
+/// A named configuration.
+#[derive(Clone, Debug)]
+pub struct Preset {
+    /// Name, as `--preset` takes it.
+    pub name: &'static str,
+    /// Gymnasium id.
+    pub env: &'static str,
+    /// The agent and its hyperparameters.
+    pub agent: AgentConfig,
+    /// Full training budget.
+    pub budget: Budget,
+    /// The budget of `reproduce --quick`.
+    pub quick_budget: Budget,
+    /// Greedy evaluation episodes after training.
+    pub eval_episodes: usize,
+    /// How `reproduce` scores a run.
+    pub metric: Metric,
+    /// The return that counts as solving the environment, if any.
+    pub solve_threshold: Option<f64>,
+    /// The seed's reported figure, for seed rows.
+    pub seed_figure: Option<SeedFigure>,
+    /// The target this project set for the row (the issues' numbers).
+    pub target: Option<f64>,
+    /// One line on where the values come from.
+    pub description: &'static str,
+}
+
+/// A dense ReLU layer with Xavier initialisation, as the seed initialised
+/// every non-tanh layer (`np.sqrt(6/(input_size + nodes))`).
+const fn xavier_relu(units: usize) -> Dense {
+    let mut d = Dense::new(units, Relu);
+    d.init = Init::XavierUniform;
+    d
+}
+
+/// The seed's Table II CartPole row as its code ran it (see
+/// [`DqnConfig::default`]), with the seed's Xavier initialisation.
+pub fn seed_cartpole_dqn() -> DqnConfig {
+    DqnConfig {
+        network: MlpShape::new(4)
+            .layer(xavier_relu(12))
+            .layer(xavier_relu(24))
+            .dense(2, Linear),
+        ..DqnConfig::default()
+    }
+}
+
+/// The seed's Table II LunarLander row (α 0.001, γ 0.95, ε 1 → 0.01, batch
+/// 64, C = 100) on the network of its appendix R (4 × 128 ReLU; that
+/// appendix reproduces the Breakout script, whose network it shares).
+pub fn seed_lunarlander_dqn() -> DqnConfig {
+    DqnConfig {
+        network: MlpShape::new(8)
+            .layer(xavier_relu(128))
+            .layer(xavier_relu(128))
+            .layer(xavier_relu(128))
+            .layer(xavier_relu(128))
+            .dense(4, Linear),
+        replay_capacity: 100_000,
+        batch_size: 64,
+        gamma: 0.95,
+        optimizer: Optimizer::Adam(AdamConfig {
+            learning_rate: 1e-3,
+            ..AdamConfig::default()
+        }),
+        learning_rate: Schedule::Constant(1e-3),
+        epsilon: Schedule::Linear {
+            start: 1.0,
+            end: 0.01,
+            steps: 300,
+        },
+        epsilon_clock: Clock::Episodes,
+        learning_starts: 64,
+        target_update: TargetUpdate::Hard { every: 100 },
+        ..DqnConfig::default()
+    }
+}
+
+/// CartPole-v1 tuned for wall time to a solved greedy policy.
+pub fn fast_cartpole_dqn() -> DqnConfig {
+    DqnConfig {
+        network: MlpShape::new(4)
+            .dense(64, Relu)
+            .dense(64, Relu)
+            .dense(2, Linear),
+        replay_capacity: 50_000,
+        batch_size: 64,
+        gamma: 0.99,
+        optimizer: Optimizer::Adam(AdamConfig {
+            learning_rate: 2.3e-3,
+            ..AdamConfig::default()
+        }),
+        learning_rate: Schedule::Constant(2.3e-3),
+        epsilon: Schedule::Linear {
+            start: 1.0,
+            end: 0.04,
+            steps: 8_000,
+        },
+        epsilon_clock: Clock::Steps,
+        learning_starts: 1_000,
+        train_every: 4,
+        gradient_steps: 2,
+        target_update: TargetUpdate::Hard { every: 100 },
+        loss: Regression::Mse,
+        max_grad_norm: 10.0,
+        double_dqn: true,
+        ..DqnConfig::default()
+    }
+}
+
+/// LunarLander-v3 tuned for the evaluation target.
+pub fn best_lunarlander_dqn() -> DqnConfig {
+    DqnConfig {
+        network: MlpShape::new(8)
+            .dense(256, Relu)
+            .dense(256, Relu)
+            .dense(4, Linear),
+        replay_capacity: 100_000,
+        batch_size: 128,
+        gamma: 0.99,
+        optimizer: Optimizer::Adam(AdamConfig {
+            learning_rate: 6.3e-4,
+            ..AdamConfig::default()
+        }),
+        learning_rate: Schedule::Constant(6.3e-4),
+        epsilon: Schedule::Linear {
+            start: 1.0,
+            end: 0.05,
+            steps: 60_000,
+        },
+        epsilon_clock: Clock::Steps,
+        learning_starts: 5_000,
+        train_every: 4,
+        gradient_steps: 1,
+        target_update: TargetUpdate::Hard { every: 250 },
+        loss: Regression::Huber { delta: 1.0 },
+        max_grad_norm: 10.0,
+        double_dqn: true,
+        ..DqnConfig::default()
+    }
+}
+
+/// Every preset.
+pub fn all() -> Vec<Preset> {
+    vec![
+        Preset {
+            name: "seed-cartpole-dqn",
+            env: "CartPole-v0",
+            agent: AgentConfig::Dqn(seed_cartpole_dqn()),
+            budget: Budget::Episodes(400),
+            quick_budget: Budget::Episodes(400),
+            eval_episodes: 20,
+            metric: Metric::TrainingWindow { from: 250, to: 350 },
+            solve_threshold: Some(195.0),
+            seed_figure: Some(SeedFigure { value: 174.0, what: "mean reward, episodes 250–350 (Table II)" }),
+            target: Some(174.0),
+            description: "Table II CartPole row: 4-12-24-2 ReLU, Adam 0.002, γ 0.95, ε 1→0.01 over 300 episodes, batch 32, C = 4",
+        },
+        Preset {
+            name: "fast-cartpole-v1-dqn",
+            env: "CartPole-v1",
+            agent: AgentConfig::Dqn(fast_cartpole_dqn()),
+            budget: Budget::Steps(30_000),
+            quick_budget: Budget::Steps(30_000),
+            eval_episodes: 20,
+            metric: Metric::Evaluation,
+            solve_threshold: Some(475.0),
+            seed_figure: None,
+            target: Some(475.0),
+            description: "Double DQN, 64-64 ReLU, batch 64, 2 updates every 4 steps, target every 100 updates",
+        },
+        Preset {
+            name: "seed-lunarlander-dqn",
+            env: "LunarLander-v3",
+            agent: AgentConfig::Dqn(seed_lunarlander_dqn()),
+            budget: Budget::Episodes(500),
+            quick_budget: Budget::Episodes(150),
+            eval_episodes: 100,
+            metric: Metric::TrainingWindow { from: 215, to: 315 },
+            solve_threshold: Some(200.0),
+            seed_figure: Some(SeedFigure { value: 201.0, what: "mean reward, episodes 215–315 (§III.C.2)" }),
+            target: None,
+            description: "Table II LunarLander row: α 0.001, γ 0.95, ε 1→0.01, batch 64, C = 100; 4 × 128 ReLU (appendix R)",
+        },
+        Preset {
+            name: "best-lunarlander-dqn",
+            env: "LunarLander-v3",
+            agent: AgentConfig::Dqn(best_lunarlander_dqn()),
+            budget: Budget::Steps(300_000),
+            quick_budget: Budget::Steps(60_000),
+            eval_episodes: 100,
+            metric: Metric::Evaluation,
+            solve_threshold: Some(200.0),
+            seed_figure: None,
+            target: Some(200.0),
+            description: "Double DQN, 256-256 ReLU, Huber, batch 128, γ 0.99, target every 250 updates",
+        },
+    ]
+}
+
+/// The preset called `name`.
+pub fn find(name: &str) -> Option<Preset> {
+    all().into_iter().find(|p| p.name == name)
+}
+
+/// Names of every preset, for error messages.
+pub fn names() -> Vec<&'static str> {
+    all().iter().map(|p| p.name).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::envs::make;
+
+    /// Every preset's configuration is valid and fits its environment.
+    #[test]
+    fn presets_are_valid_for_their_environments() {
+        for p in all() {
+            let env = make(p.env).unwrap_or_else(|e| panic!("{}: {e}", p.name));
+            match &p.agent {
+                AgentConfig::Dqn(cfg) => {
+                    cfg.validate().unwrap_or_else(|e| panic!("{}: {e}", p.name));
+                    assert_eq!(cfg.obs_dim(), env.observation_space().dim(), "{}", p.name);
+                    assert_eq!(
+                        env.action_space(),
+                        crate::envs::Space::Discrete { n: cfg.actions() },
+                        "{}",
+                        p.name
+                    );
+                }
+                AgentConfig::Random => {}
+            }
+        }
+    }
+}

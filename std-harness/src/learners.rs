@@ -1,0 +1,148 @@
+//! The one interface the experiment loop drives, over the core's agents.
+//!
+//! Core agents borrow caller memory and differ in their action types; this
+//! trait hides both so that one loop (see [`crate::experiments`]) trains and
+//! evaluates any of them on any environment.
+
+use rlcore::agents::dqn::Dqn;
+use rlcore::agents::Transition;
+use rlcore::{Error, Rng};
+
+use crate::envs::{Action, Space};
+
+/// An action as the loop carries it between the agent and the environment.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ActionBuf {
+    /// An index into a discrete space.
+    Discrete(u32),
+    /// A point in a box (the vector is allocated once per run).
+    Continuous(Vec<f32>),
+}
+
+impl ActionBuf {
+    /// An action buffer shaped for `space`.
+    pub fn for_space(space: &Space) -> Self {
+        match space {
+            Space::Discrete { .. } => ActionBuf::Discrete(0),
+            Space::Box { low, .. } => ActionBuf::Continuous(vec![0.0; low.len()]),
+        }
+    }
+
+    /// The environment's view of the action.
+    pub fn as_env_action(&self) -> Action<'_> {
+        match self {
+            ActionBuf::Discrete(a) => Action::Discrete(*a as usize),
+            ActionBuf::Continuous(v) => Action::Continuous(v),
+        }
+    }
+}
+
+/// What the experiment loop needs from an agent.
+pub trait Learner {
+    /// Chooses an action for `obs`: with exploration when `explore`, the
+    /// greedy (evaluation) action otherwise.
+    fn act(&mut self, obs: &[f32], explore: bool, action: &mut ActionBuf) -> Result<(), Error>;
+    /// Records a transition.
+    #[allow(clippy::too_many_arguments)]
+    fn observe(
+        &mut self,
+        obs: &[f32],
+        action: &ActionBuf,
+        reward: f32,
+        next_obs: &[f32],
+        terminated: bool,
+        truncated: bool,
+    ) -> Result<(), Error>;
+    /// Runs the updates due now; their mean loss if any ran.
+    fn train_when_due(&mut self) -> Result<Option<f32>, Error>;
+}
+
+impl Learner for Dqn<'_> {
+    fn act(&mut self, obs: &[f32], explore: bool, action: &mut ActionBuf) -> Result<(), Error> {
+        let a = if explore {
+            Dqn::act(self, obs)?
+        } else {
+            self.act_greedy(obs)?
+        };
+        *action = ActionBuf::Discrete(a);
+        Ok(())
+    }
+
+    fn observe(
+        &mut self,
+        obs: &[f32],
+        action: &ActionBuf,
+        reward: f32,
+        next_obs: &[f32],
+        terminated: bool,
+        truncated: bool,
+    ) -> Result<(), Error> {
+        let ActionBuf::Discrete(action) = *action else {
+            return Err(Error::InvalidAction);
+        };
+        Dqn::observe(
+            self,
+            &Transition {
+                obs,
+                action,
+                reward,
+                next_obs,
+                terminated,
+                truncated,
+            },
+        )
+    }
+
+    fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
+        Dqn::train_when_due(self)
+    }
+}
+
+/// The seed project's baseline: uniform random actions (discrete, or
+/// uniform in a box's bounds), learning nothing.
+#[derive(Clone, Debug)]
+pub struct RandomLearner {
+    rng: Rng,
+    space: Space,
+}
+
+impl RandomLearner {
+    /// A random agent over `space`, seeded from `seed`.
+    pub fn new(space: Space, seed: u64) -> Self {
+        Self {
+            rng: Rng::new(seed),
+            space,
+        }
+    }
+}
+
+impl Learner for RandomLearner {
+    fn act(&mut self, _: &[f32], _: bool, action: &mut ActionBuf) -> Result<(), Error> {
+        match (&self.space, action) {
+            (Space::Discrete { n }, ActionBuf::Discrete(a)) => *a = self.rng.below(*n as u32),
+            (Space::Box { low, high }, ActionBuf::Continuous(v)) => {
+                for ((x, &lo), &hi) in v.iter_mut().zip(low).zip(high) {
+                    *x = self.rng.uniform_in(lo as f32, hi as f32);
+                }
+            }
+            _ => return Err(Error::InvalidAction),
+        }
+        Ok(())
+    }
+
+    fn observe(
+        &mut self,
+        _: &[f32],
+        _: &ActionBuf,
+        _: f32,
+        _: &[f32],
+        _: bool,
+        _: bool,
+    ) -> Result<(), Error> {
+        Ok(())
+    }
+
+    fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
+        Ok(None)
+    }
+}

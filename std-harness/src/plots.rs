@@ -1,0 +1,177 @@
+//! PNG plots of a run, drawn with plotters.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use crate::experiments::window_avg;
+
+/// Width and height of every plot, in pixels.
+const SIZE: (u32, u32) = (900, 540);
+
+type PlotResult = Result<(), Box<dyn std::error::Error>>;
+
+fn bounds(series: &[&[f64]], extra: Option<f64>) -> (f64, f64) {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for s in series {
+        for &v in s.iter().filter(|v| v.is_finite()) {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    if let Some(e) = extra {
+        lo = lo.min(e);
+        hi = hi.max(e);
+    }
+    if !lo.is_finite() || !hi.is_finite() {
+        return (0.0, 1.0);
+    }
+    if hi - lo < 1e-9 {
+        return (lo - 1.0, hi + 1.0);
+    }
+    let pad = 0.05 * (hi - lo);
+    (lo - pad, hi + pad)
+}
+
+/// Reward per episode, its 100-episode windowed average (the seed's
+/// `window_avg`), the random agent's rewards, and the solve threshold.
+pub fn rewards(
+    path: &Path,
+    title: &str,
+    rewards: &[f64],
+    random: Option<&[f64]>,
+    threshold: Option<f64>,
+) -> PlotResult {
+    let avg = window_avg(rewards, 100);
+    let mut all: Vec<&[f64]> = vec![rewards, &avg];
+    if let Some(r) = random {
+        all.push(r);
+    }
+    let (lo, hi) = bounds(&all, threshold);
+    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
+    root.fill(&WHITE)?;
+    let episodes = rewards.len().max(random.map_or(0, <[f64]>::len)).max(1);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0f64..episodes as f64, lo..hi)?;
+    chart
+        .configure_mesh()
+        .x_desc("episode")
+        .y_desc("reward")
+        .draw()?;
+    if let Some(r) = random {
+        chart
+            .draw_series(LineSeries::new(
+                r.iter().enumerate().map(|(i, &v)| (i as f64, v)),
+                RGBColor(150, 150, 150).mix(0.8),
+            ))?
+            .label("random agent")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RGBColor(150, 150, 150)));
+    }
+    chart
+        .draw_series(LineSeries::new(
+            rewards.iter().enumerate().map(|(i, &v)| (i as f64, v)),
+            BLUE.mix(0.5),
+        ))?
+        .label("agent")
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE));
+    chart
+        .draw_series(LineSeries::new(
+            avg.iter().enumerate().map(|(i, &v)| (i as f64, v)),
+            BLUE.stroke_width(3),
+        ))?
+        .label("100-episode average")
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE.stroke_width(3)));
+    if let Some(t) = threshold {
+        chart
+            .draw_series(LineSeries::new(
+                [(0.0, t), (episodes as f64, t)],
+                RED.stroke_width(2),
+            ))?
+            .label("solved")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// One series per episode (steps, loss).
+pub fn series(path: &Path, title: &str, y_label: &str, values: &[f64]) -> PlotResult {
+    let (lo, hi) = bounds(&[values], None);
+    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0f64..values.len().max(1) as f64, lo..hi)?;
+    chart
+        .configure_mesh()
+        .x_desc("episode")
+        .y_desc(y_label)
+        .draw()?;
+    chart.draw_series(LineSeries::new(
+        values
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.is_finite())
+            .map(|(i, &v)| (i as f64, v)),
+        BLUE,
+    ))?;
+    root.present()?;
+    Ok(())
+}
+
+/// A surface `z(x, y)` over a grid, drawn as a heat map (the seed's Figure
+/// 2b: MountainCar's cost-to-go `−maxₐ q̂(s, a)`).
+pub fn heat_map(
+    path: &Path,
+    title: &str,
+    (x_label, y_label): (&str, &str),
+    x_range: (f64, f64),
+    y_range: (f64, f64),
+    values: &[Vec<f64>],
+) -> PlotResult {
+    let rows = values.len();
+    let cols = values.first().map_or(0, Vec::len);
+    let flat: Vec<f64> = values.iter().flatten().copied().collect();
+    let (lo, hi) = bounds(&[&flat], None);
+    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .draw()?;
+    let dx = (x_range.1 - x_range.0) / cols.max(1) as f64;
+    let dy = (y_range.1 - y_range.0) / rows.max(1) as f64;
+    chart.draw_series(values.iter().enumerate().flat_map(|(j, row)| {
+        row.iter().enumerate().map(move |(i, &v)| {
+            let t = ((v - lo) / (hi - lo)).clamp(0.0, 1.0);
+            let x = x_range.0 + i as f64 * dx;
+            let y = y_range.0 + j as f64 * dy;
+            Rectangle::new(
+                [(x, y), (x + dx, y + dy)],
+                ViridisRGB::get_color(t).filled(),
+            )
+        })
+    }))?;
+    root.present()?;
+    Ok(())
+}
