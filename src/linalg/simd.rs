@@ -95,11 +95,12 @@ pub(crate) fn fmaf(a: f32, b: f32, c: f32) -> f32 {
         // the instruction exists; the intrinsics touch no memory.
         unsafe { _mm_cvtss_f32(_mm_fmadd_ss(_mm_set_ss(a), _mm_set_ss(b), _mm_set_ss(c))) }
     }
-    #[cfg(all(target_arch = "arm", target_os = "none", target_abi = "eabihf"))]
+    #[cfg(rlcore_vfp_asm)]
     {
         let mut acc = c;
-        // Safety: hard-float bare-metal Arm targets (Cortex-M4F, M7, M33)
-        // have VFPv4 or later, whose VFMA.F32 is a fused multiply-add on
+        // Safety: `rlcore_vfp_asm` is set by build.rs only for hard-float
+        // bare-metal Arm built with the VFP feature enabled (Cortex-M4F, M7,
+        // M33: VFPv4 or later), whose VFMA.F32 is a fused multiply-add on
         // single-precision registers; it touches no memory or stack.
         unsafe {
             core::arch::asm!(
@@ -112,10 +113,7 @@ pub(crate) fn fmaf(a: f32, b: f32, c: f32) -> f32 {
         }
         acc
     }
-    #[cfg(not(any(
-        all(target_arch = "x86_64", target_feature = "fma"),
-        all(target_arch = "arm", target_os = "none", target_abi = "eabihf")
-    )))]
+    #[cfg(not(any(all(target_arch = "x86_64", target_feature = "fma"), rlcore_vfp_asm)))]
     {
         libm::fmaf(a, b, c)
     }
@@ -125,7 +123,7 @@ pub(crate) fn fmaf(a: f32, b: f32, c: f32) -> f32 {
 /// has one, else `libm`'s.
 #[inline(always)]
 pub(crate) fn sqrtf(x: f32) -> f32 {
-    #[cfg(all(target_arch = "arm", target_os = "none", target_abi = "eabihf"))]
+    #[cfg(rlcore_vfp_asm)]
     {
         let mut y = x;
         // Safety: VSQRT.F32 exists on every VFP unit; it touches no memory.
@@ -138,7 +136,7 @@ pub(crate) fn sqrtf(x: f32) -> f32 {
         }
         y
     }
-    #[cfg(not(all(target_arch = "arm", target_os = "none", target_abi = "eabihf")))]
+    #[cfg(not(rlcore_vfp_asm))]
     {
         libm::sqrtf(x)
     }

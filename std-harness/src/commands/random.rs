@@ -29,6 +29,7 @@ pub fn main(args: &RandomArgs) -> i32 {
         seed: args.seed,
         budget: Budget::Episodes(args.episodes),
         eval_episodes: 0,
+        solve: None,
     };
     match run(&spec, &ProgressBar::hidden()) {
         Ok(r) => {

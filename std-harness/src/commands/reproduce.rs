@@ -43,6 +43,7 @@ fn score(preset: &Preset, result: &RunResult) -> f64 {
             mean(&rewards[from..to])
         }
         Metric::Evaluation => mean(&result.eval),
+        Metric::TimeToSolve => result.solved.map_or(f64::INFINITY, |s| s.wall_s),
     }
 }
 
@@ -101,6 +102,7 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
                 seed,
                 budget,
                 eval_episodes: preset.eval_episodes,
+                solve: preset.solve,
             };
             let bar = progress_bar(budget, &format!("{} seed {seed}", preset.name));
             let result = run(&spec, &bar)?;
@@ -110,6 +112,7 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
                 &RunSpec {
                     agent: AgentConfig::Random,
                     budget: random_budget,
+                    solve: None,
                     ..spec.clone()
                 },
                 &ProgressBar::hidden(),
@@ -120,6 +123,7 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
                 Metric::TrainingWindow { .. } => score(&preset, &random),
                 // The random agent's "evaluation" is its own returns.
                 Metric::Evaluation => mean(&random_rewards),
+                Metric::TimeToSolve => f64::INFINITY,
             };
             println!(
                 "{} seed {seed}: {s:.1} (random {random_score:.1}), {} episodes, {} steps, {:.3} s",

@@ -96,7 +96,7 @@ pub fn main(args: &TrainArgs) -> i32 {
 }
 
 fn train(args: &TrainArgs) -> Result<(), String> {
-    let (env, agent, budget, eval_episodes, threshold, preset_name) = match &args.preset {
+    let (env, agent, budget, eval_episodes, threshold, preset_name, solve) = match &args.preset {
         Some(name) => {
             let p = presets::find(name).ok_or_else(|| {
                 format!(
@@ -116,6 +116,7 @@ fn train(args: &TrainArgs) -> Result<(), String> {
                 p.eval_episodes,
                 p.solve_threshold,
                 Some(p.name),
+                p.solve,
             )
         }
         None => {
@@ -126,6 +127,7 @@ fn train(args: &TrainArgs) -> Result<(), String> {
                 default_agent(agent, &env)?,
                 Budget::Episodes(200),
                 20,
+                None,
                 None,
                 None,
             )
@@ -142,6 +144,7 @@ fn train(args: &TrainArgs) -> Result<(), String> {
         seed: args.seed,
         budget,
         eval_episodes: args.eval_episodes.unwrap_or(eval_episodes),
+        solve,
     };
     println!(
         "train {} on {env}, seed {}, {budget:?}\nconfig: {agent:#?}",
@@ -159,6 +162,7 @@ fn train(args: &TrainArgs) -> Result<(), String> {
             agent: AgentConfig::Random,
             budget: Budget::Episodes(episodes[0]),
             eval_episodes: 0,
+            solve: None,
             ..spec.clone()
         };
         let r = run(&random_spec, &ProgressBar::hidden())?;
@@ -198,6 +202,14 @@ fn train(args: &TrainArgs) -> Result<(), String> {
             mean(&result.eval),
             std_dev(&result.eval)
         );
+    }
+    if let Some(s) = result.solved {
+        println!(
+            "solved (greedy mean {:.1}) after {} steps, {:.3} s",
+            s.mean_return, s.steps, s.wall_s
+        );
+    } else if spec.solve.is_some() {
+        println!("not solved within the budget");
     }
     if let Some(r) = &random {
         println!(

@@ -44,21 +44,51 @@ pub struct EpisodeRecord {
     pub wall_s: f64,
 }
 
+/// Stop training as soon as a greedy evaluation reaches a threshold.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolveCheck {
+    /// Evaluate after the episode that crosses each multiple of this many
+    /// environment steps.
+    pub every_steps: u64,
+    /// Greedy episodes per evaluation.
+    pub episodes: usize,
+    /// Mean return that counts as solved.
+    pub threshold: f64,
+    /// Seed of the evaluation resets (the same episodes every time).
+    pub seed: u64,
+}
+
+/// When a [`SolveCheck`] first passed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Solved {
+    /// Environment steps of training by then.
+    pub steps: u64,
+    /// Wall time since the start of training, evaluations included, in s.
+    pub wall_s: f64,
+    /// The evaluation's mean return.
+    pub mean_return: f64,
+}
+
 /// Trains `learner` on `env` for `budget`, resetting the environment from
 /// `env_seed` (Gymnasium's `reset(seed=env_seed)` then plain resets).
-/// `progress` advances by episodes or steps as the budget counts.
+/// `progress` advances by episodes or steps as the budget counts. With a
+/// `solve` check (evaluated on `eval_env`), training stops at the first
+/// evaluation that reaches its threshold.
 pub fn train(
     env: &mut dyn Env,
     learner: &mut dyn Learner,
     env_seed: u64,
     budget: Budget,
     progress: &ProgressBar,
-) -> Result<Vec<EpisodeRecord>, Error> {
+    mut solve: Option<(SolveCheck, &mut dyn Env)>,
+) -> Result<(Vec<EpisodeRecord>, Option<Solved>), Error> {
     let mut rng = NumpyGenerator::new(env_seed);
     let start = Instant::now();
     let mut records = Vec::new();
     let mut loop_state = Episodes::new(env);
     let mut total_steps = 0u64;
+    let mut next_check = solve.as_ref().map_or(u64::MAX, |(c, _)| c.every_steps);
+    let mut solved = None;
     loop {
         match budget {
             Budget::Episodes(n) if records.len() >= n => break,
@@ -82,8 +112,23 @@ pub fn train(
             Budget::Episodes(_) => progress.inc(1),
             Budget::Steps(_) => progress.inc(u64::from(steps)),
         }
+        if let Some((check, eval_env)) = solve.as_mut() {
+            if total_steps >= next_check {
+                next_check = (total_steps / check.every_steps + 1) * check.every_steps;
+                let returns = evaluate(&mut **eval_env, learner, check.seed, check.episodes)?;
+                let mean_return = mean(&returns);
+                if mean_return >= check.threshold {
+                    solved = Some(Solved {
+                        steps: total_steps,
+                        wall_s: start.elapsed().as_secs_f64(),
+                        mean_return,
+                    });
+                    break;
+                }
+            }
+        }
     }
-    Ok(records)
+    Ok((records, solved))
 }
 
 /// Returns of `episodes` greedy episodes (no exploration, no learning),

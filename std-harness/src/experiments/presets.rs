@@ -10,7 +10,7 @@ use rlcore::nn::{Activation::*, Dense, Init, MlpShape};
 use rlcore::optim::{AdamConfig, Optimizer};
 use rlcore::{Clock, Schedule};
 
-use super::Budget;
+use super::{Budget, SolveCheck};
 
 /// An agent's configuration, whichever the agent. (Configurations are
 /// small plain values built once per run; boxing them would buy nothing.)
@@ -45,6 +45,9 @@ pub enum Metric {
     },
     /// Mean return of the evaluation episodes after training (greedy).
     Evaluation,
+    /// Training wall time, in seconds, until the preset's solve check
+    /// first passed (infinite if it never did).
+    TimeToSolve,
 }
 
 impl Metric {
@@ -57,6 +60,7 @@ impl Metric {
             Metric::Evaluation => {
                 format!("mean greedy return over {eval_episodes} evaluation episodes")
             }
+            Metric::TimeToSolve => "training wall s until a greedy evaluation solves it".into(),
         }
     }
 }
@@ -89,6 +93,8 @@ pub struct Preset {
     pub metric: Metric,
     /// The return that counts as solving the environment, if any.
     pub solve_threshold: Option<f64>,
+    /// Stop training once greedy evaluations reach the threshold.
+    pub solve: Option<SolveCheck>,
     /// The seed's reported figure, for seed rows.
     pub seed_figure: Option<SeedFigure>,
     /// The target this project set for the row (the issues' numbers).
@@ -224,6 +230,7 @@ pub fn all() -> Vec<Preset> {
             eval_episodes: 20,
             metric: Metric::TrainingWindow { from: 250, to: 350 },
             solve_threshold: Some(195.0),
+            solve: None,
             seed_figure: Some(SeedFigure { value: 174.0, what: "mean reward, episodes 250–350 (Table II)" }),
             target: Some(174.0),
             description: "Table II CartPole row: 4-12-24-2 ReLU, Adam 0.002, γ 0.95, ε 1→0.01 over 300 episodes, batch 32, C = 4",
@@ -235,10 +242,11 @@ pub fn all() -> Vec<Preset> {
             budget: Budget::Steps(30_000),
             quick_budget: Budget::Steps(30_000),
             eval_episodes: 20,
-            metric: Metric::Evaluation,
+            metric: Metric::TimeToSolve,
             solve_threshold: Some(475.0),
+            solve: Some(SolveCheck { every_steps: 1_000, episodes: 20, threshold: 475.0, seed: 10_000 }),
             seed_figure: None,
-            target: Some(475.0),
+            target: Some(1.0),
             description: "Double DQN, 64-64 ReLU, batch 64, 2 updates every 4 steps, target every 100 updates",
         },
         Preset {
@@ -250,6 +258,7 @@ pub fn all() -> Vec<Preset> {
             eval_episodes: 100,
             metric: Metric::TrainingWindow { from: 215, to: 315 },
             solve_threshold: Some(200.0),
+            solve: None,
             seed_figure: Some(SeedFigure { value: 201.0, what: "mean reward, episodes 215–315 (§III.C.2)" }),
             target: None,
             description: "Table II LunarLander row: α 0.001, γ 0.95, ε 1→0.01, batch 64, C = 100; 4 × 128 ReLU (appendix R)",
@@ -263,6 +272,7 @@ pub fn all() -> Vec<Preset> {
             eval_episodes: 100,
             metric: Metric::Evaluation,
             solve_threshold: Some(200.0),
+            solve: None,
             seed_figure: None,
             target: Some(200.0),
             description: "Double DQN, 256-256 ReLU, Huber, batch 128, γ 0.99, target every 250 updates",

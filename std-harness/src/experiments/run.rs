@@ -5,7 +5,7 @@ use indicatif::ProgressBar;
 use rlcore::agents::dqn::Dqn;
 
 use super::presets::AgentConfig;
-use super::{evaluate, train, Budget, EpisodeRecord};
+use super::{evaluate, train, Budget, EpisodeRecord, SolveCheck, Solved};
 use crate::envs::{make, Space};
 use crate::learners::{Learner, RandomLearner};
 
@@ -22,6 +22,8 @@ pub struct RunSpec {
     pub budget: Budget,
     /// Greedy evaluation episodes after training.
     pub eval_episodes: usize,
+    /// Stop early once greedy evaluations reach a threshold.
+    pub solve: Option<SolveCheck>,
 }
 
 /// What a run did.
@@ -38,6 +40,8 @@ pub struct RunResult {
     pub env_steps: u64,
     /// The saved agent, when the agent can be saved.
     pub saved_agent: Option<Vec<u8>>,
+    /// When the solve check passed, if it did.
+    pub solved: Option<Solved>,
 }
 
 /// Seed offset of the evaluation episodes' resets.
@@ -49,7 +53,10 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
     let mut eval_env = make(&spec.env).map_err(|e| e.to_string())?;
     let mut finish =
         |learner: &mut dyn Learner, env: &mut dyn crate::envs::Env| -> Result<RunResult, String> {
-            let episodes = train(env, learner, spec.seed, spec.budget, progress)
+            let solve = spec
+                .solve
+                .map(|check| (check, &mut *eval_env as &mut dyn crate::envs::Env));
+            let (episodes, solved) = train(env, learner, spec.seed, spec.budget, progress, solve)
                 .map_err(|e| format!("training failed: {e}"))?;
             let eval = evaluate(
                 &mut *eval_env,
@@ -64,6 +71,7 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
                 episodes,
                 eval,
                 saved_agent: None,
+                solved,
             })
         };
     match &spec.agent {
