@@ -93,3 +93,13 @@ pub(crate) fn check_min_len(what: &'static str, expected: usize, got: usize) -> 
         })
     }
 }
+
+/// Returns `Err(NonFinite)` if any element of `x` is NaN or infinite.
+#[inline]
+pub(crate) fn check_finite(what: &'static str, x: &[f32]) -> Result<(), Error> {
+    if crate::linalg::all_finite(x) {
+        Ok(())
+    } else {
+        Err(Error::NonFinite(what))
+    }
+}

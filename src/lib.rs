@@ -11,7 +11,9 @@
 //! - [`linalg`]: the kernels under both, with one summation order on every
 //!   target (see its documentation for the determinism contract);
 //! - [`Rng`]: the one seeded generator every random draw comes from;
-//! - [`Schedule`]: exploration and learning-rate schedules.
+//! - [`Schedule`]: exploration and learning-rate schedules;
+//! - [`features`]: radial basis functions and tile coding for linear agents;
+//! - [`agents`]: SARSA(λ) and the random baseline.
 //!
 //! Every size is fixed when a value is built (const generics for Rust users,
 //! a validating `init` for C users) and nothing allocates afterwards.
@@ -21,6 +23,7 @@ extern crate std;
 
 pub mod agents;
 mod error;
+pub mod features;
 pub mod linalg;
 pub mod nn;
 pub mod optim;
