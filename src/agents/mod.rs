@@ -47,3 +47,6 @@ pub struct Counters {
     /// Gradient (or TD) updates made.
     pub updates: u64,
 }
+
+pub mod random;
+pub mod sarsa;
