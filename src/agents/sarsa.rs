@@ -585,3 +585,658 @@ impl<'a> Sarsa<'a> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::vec;
+    use std::vec::Vec;
+
+    /// A corridor of `CELLS` states, start at the left end, actions left (0)
+    /// and right (1); stepping left at the left wall stays put, stepping
+    /// right from the last cell terminates; every step costs 1. Cell `i` is
+    /// observed as `i + ½` in the box `[0, CELLS]`, so a tile coder with
+    /// one tiling of `CELLS` tiles is a table with one tile per cell.
+    const CELLS: usize = 6;
+
+    fn corridor_box() -> StateBox {
+        StateBox::new(&[0.0], &[CELLS as f32]).unwrap()
+    }
+
+    fn tabular() -> Features {
+        Features::Tiles(TileCoder::new(corridor_box(), 1, CELLS).unwrap())
+    }
+
+    fn corridor_config(lambda: f32, epsilon: f32) -> SarsaConfig {
+        SarsaConfig {
+            features: tabular(),
+            actions: 2,
+            gamma: 1.0,
+            lambda,
+            traces: Traces::Replacing,
+            alpha: Schedule::Exponential {
+                start: 0.5,
+                decay: 0.998,
+                floor: 0.005,
+            },
+            epsilon: Schedule::Constant(epsilon),
+        }
+    }
+
+    /// The fixed point of SARSA with a constant ε: the action values of the
+    /// best ε-greedy policy, q(s, a) = −1 + V(s′) with V(s) = (1 − ε)·max_a
+    /// q(s, a) + ε·mean_a q(s, a) and V(terminal) = 0 (value iteration in
+    /// f64 until it stops changing).
+    fn q_epsilon(epsilon: f64) -> [[f64; 2]; CELLS] {
+        let mut q = [[0.0f64; 2]; CELLS];
+        let v = |q: &[[f64; 2]; CELLS], s: usize| {
+            let (a, b) = (q[s][0], q[s][1]);
+            (1.0 - epsilon) * a.max(b) + epsilon * (a + b) / 2.0
+        };
+        for _ in 0..10_000 {
+            let mut next = q;
+            for s in 0..CELLS {
+                next[s][0] = -1.0 + v(&q, s.saturating_sub(1));
+                next[s][1] = -1.0 + if s + 1 == CELLS { 0.0 } else { v(&q, s + 1) };
+            }
+            q = next;
+        }
+        q
+    }
+
+    /// Runs `episodes` corridor episodes (cut at 100 steps, a truncation)
+    /// and returns the steps of each.
+    fn run_corridor(agent: &mut Sarsa<'_>, episodes: usize) -> Vec<usize> {
+        let mut lengths = Vec::new();
+        for _ in 0..episodes {
+            let mut cell = 0usize;
+            let mut steps = 0;
+            loop {
+                let obs = [cell as f32 + 0.5];
+                let action = agent.act(&obs).unwrap();
+                let terminated = action == 1 && cell + 1 == CELLS;
+                cell = match action {
+                    0 => cell.saturating_sub(1),
+                    _ => (cell + 1).min(CELLS - 1),
+                };
+                steps += 1;
+                let truncated = !terminated && steps == 100;
+                let next_obs = [cell as f32 + 0.5];
+                agent
+                    .observe(&Transition {
+                        obs: &obs,
+                        action,
+                        reward: -1.0,
+                        next_obs: &next_obs,
+                        terminated,
+                        truncated,
+                    })
+                    .unwrap();
+                if terminated || truncated {
+                    break;
+                }
+            }
+            agent.end_episode();
+            lengths.push(steps);
+        }
+        lengths
+    }
+
+    /// Largest |w − q_ε| over every (state, action).
+    fn max_error(agent: &Sarsa<'_>, q: &[[f64; 2]; CELLS]) -> f64 {
+        let w = agent.weights();
+        let per_action = CELLS + 1; // a tiling has T + 1 tiles
+        (0..CELLS)
+            .flat_map(|s| (0..2).map(move |a| (s, a)))
+            .map(|(s, a)| (f64::from(w[a * per_action + s]) - q[s][a]).abs())
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn converges_to_q_epsilon_on_a_corridor() {
+        let q = q_epsilon(0.1);
+        // Hand check of the fixed point's shape: right from the last cell
+        // is exactly one step; the greedy values lie just below the ε = 0
+        // distance −(CELLS − s).
+        assert_eq!(q[CELLS - 1][1], -1.0);
+        assert!(q[0][1] < -(CELLS as f64) && q[0][1] > -(CELLS as f64) - 1.5);
+        for lambda in [0.0, 0.9] {
+            let cfg = corridor_config(lambda, 0.1);
+            let mut mem = vec![0.0; Sarsa::mem_len(&cfg)];
+            let mut agent = Sarsa::new(cfg, &mut mem, 1).unwrap();
+            run_corridor(&mut agent, 6000);
+            let err = max_error(&agent, &q);
+            // α ends at 0.005 (from episode 2300 on), so the weights keep
+            // fluctuating around q_ε, most for the rarely taken "left"
+            // actions (we measured 0.074 for λ = 0 and 0.068 for λ = 0.9);
+            // a wrong target (no bootstrap, a bootstrap through the
+            // terminal, Q-learning's max, whose fixed point q* differs from
+            // q_ε by 0.55 at the start) is off by 0.3 or more somewhere.
+            assert!(err < 0.1, "λ = {lambda}: max |w − q_ε| = {err}");
+        }
+    }
+
+    /// At a small budget SARSA(λ) has carried the cost of the corridor
+    /// back further than one-step SARSA: the root-mean-square error of the
+    /// weights against q_ε after 5 episodes, averaged over 20 seeds (we
+    /// measured 2.38 for λ = 0 and 1.24 for λ = 0.9).
+    #[test]
+    fn sarsa_lambda_converges_faster() {
+        let q = q_epsilon(0.1);
+        let mean_rms_error = |lambda: f32| {
+            let mut total = 0.0;
+            for seed in 0..20 {
+                let cfg = corridor_config(lambda, 0.1);
+                let mut mem = vec![0.0; Sarsa::mem_len(&cfg)];
+                let mut agent = Sarsa::new(cfg, &mut mem, seed).unwrap();
+                run_corridor(&mut agent, 5);
+                let w = agent.weights();
+                let mut sum_sq = 0.0;
+                for s in 0..CELLS {
+                    for a in 0..2 {
+                        let e = f64::from(w[a * (CELLS + 1) + s]) - q[s][a];
+                        sum_sq += e * e;
+                    }
+                }
+                total += (sum_sq / (2 * CELLS) as f64).sqrt();
+            }
+            total / 20.0
+        };
+        let (one_step, lambda) = (mean_rms_error(0.0), mean_rms_error(0.9));
+        assert!(lambda < 0.7 * one_step, "λ=0.9 {lambda} vs λ=0 {one_step}");
+    }
+
+    /// A tabular agent on the corridor with constant α, γ, λ and ε.
+    fn hand_config(alpha: f32, gamma: f32, lambda: f32, traces: Traces, eps: f32) -> SarsaConfig {
+        SarsaConfig {
+            features: tabular(),
+            actions: 2,
+            gamma,
+            lambda,
+            traces,
+            alpha: Schedule::Constant(alpha),
+            epsilon: Schedule::Constant(eps),
+        }
+    }
+
+    /// Observes cell `s` → cell `next` (cells, not observations).
+    fn observe(
+        agent: &mut Sarsa<'_>,
+        s: usize,
+        action: u32,
+        reward: f32,
+        next: usize,
+        terminated: bool,
+        truncated: bool,
+    ) -> Result<(), Error> {
+        agent.observe(&Transition {
+            obs: &[s as f32 + 0.5],
+            action,
+            reward,
+            next_obs: &[next as f32 + 0.5],
+            terminated,
+            truncated,
+        })
+    }
+
+    /// w[action][cell] of a tabular corridor agent.
+    fn w(agent: &Sarsa<'_>, action: usize, cell: usize) -> f32 {
+        agent.weights()[action * (CELLS + 1) + cell]
+    }
+
+    /// Terminal updates do not bootstrap; truncated ones do, from the
+    /// greedy (ε = 0) A′ at the next state. α = 1, γ = ½, by hand.
+    #[test]
+    fn terminal_and_truncated_updates_by_hand() {
+        for truncated in [false, true] {
+            let cfg = hand_config(1.0, 0.5, 0.0, Traces::Replacing, 0.0);
+            let mut mem = vec![0.0; Sarsa::mem_len(&cfg)];
+            let mut agent = Sarsa::new(cfg, &mut mem, 3).unwrap();
+            // w[0][2] ← 0 + 1·(4 − 0) = 4.
+            observe(&mut agent, 2, 0, 4.0, 3, true, false).unwrap();
+            assert_eq!(w(&agent, 0, 2), 4.0);
+            agent.end_episode();
+            // Truncated: A′ = argmax(4, 0) = 0, δ = 1 + ½·4 − 0 = 3.
+            // Terminated: δ = 1 − 0 = 1.
+            observe(&mut agent, 1, 1, 1.0, 2, !truncated, truncated).unwrap();
+            assert_eq!(w(&agent, 1, 1), if truncated { 3.0 } else { 1.0 });
+            let mut q = [0.0; 2];
+            agent.q_values(&[1.5], &mut q).unwrap();
+            assert_eq!(q, [0.0, w(&agent, 1, 1)]);
+        }
+    }
+
+    /// Traces by hand, α = 1, γ = ½, λ = 1 (so γλ = ½), ε = 0:
+    ///
+    /// 1. (1, right, −1, 0): δ = −1 (A′ at 0 ties at 0); z[1][1] = 1;
+    ///    w[1][1] = −1.
+    /// 2. (0, left, −1, 0): δ = −1 + ½·0 − 0 = −1; z[1][1] = ½,
+    ///    z[0][0] = 1; w[1][1] = −1.5, w[0][0] = −1.
+    /// 3. (0, left, −2, terminal): δ = −2 − (−1) = −1; z[1][1] = ¼ and
+    ///    z[0][0] = 1 (replacing) or ½ + 1 (accumulating); w[1][1] = −1.75,
+    ///    w[0][0] = −2 or −2.5.
+    /// 4. A new episode, (1, right, 0, terminal): δ = 0 − (−1.75), so
+    ///    w[1][1] = 0 and, the traces having been cleared, w[0][0] stays.
+    #[test]
+    fn replacing_and_accumulating_traces_by_hand() {
+        for (traces, w00) in [(Traces::Replacing, -2.0), (Traces::Accumulating, -2.5)] {
+            let cfg = hand_config(1.0, 0.5, 1.0, traces, 0.0);
+            let mut mem = vec![0.0; Sarsa::mem_len(&cfg)];
+            let mut agent = Sarsa::new(cfg, &mut mem, 4).unwrap();
+            observe(&mut agent, 1, 1, -1.0, 0, false, false).unwrap();
+            assert_eq!(w(&agent, 1, 1), -1.0);
+            observe(&mut agent, 0, 0, -1.0, 0, false, false).unwrap();
+            assert_eq!((w(&agent, 1, 1), w(&agent, 0, 0)), (-1.5, -1.0));
+            observe(&mut agent, 0, 0, -2.0, 0, true, false).unwrap();
+            assert_eq!((w(&agent, 1, 1), w(&agent, 0, 0)), (-1.75, w00));
+            agent.end_episode();
+            observe(&mut agent, 1, 1, 0.0, 2, true, false).unwrap();
+            assert_eq!((w(&agent, 1, 1), w(&agent, 0, 0)), (0.0, w00));
+            assert_eq!(agent.counters().updates, 4);
+        }
+    }
+
+    /// Dense features: one accumulating-trace SARSA(λ) episode of two
+    /// steps against the formulas evaluated in f64 (α/max‖x‖² per weight).
+    #[test]
+    fn dense_updates_match_the_formulas() {
+        let rbf = Rbf::new(StateBox::MOUNTAIN_CAR, 4).unwrap();
+        let cfg = SarsaConfig {
+            features: Features::Rbf(rbf),
+            actions: 3,
+            gamma: 0.9,
+            lambda: 0.8,
+            traces: Traces::Accumulating,
+            alpha: Schedule::Constant(0.5),
+            epsilon: Schedule::Constant(0.0),
+        };
+        let mut mem = vec![0.0; Sarsa::mem_len(&cfg)];
+        let mut agent = Sarsa::new(cfg, &mut mem, 5).unwrap();
+        let states = [[-0.5f32, 0.01], [-0.45, 0.02], [-0.3, 0.03]];
+        let features: Vec<Vec<f64>> = states
+            .iter()
+            .map(|s| {
+                let mut x = vec![0.0f32; 16];
+                rbf.features(s, &mut x).unwrap();
+                x.into_iter().map(f64::from).collect()
+            })
+            .collect();
+        let c = 0.5 / f64::from(rbf.max_sq_norm());
+        let mut w = [[0.0f64; 16]; 3];
+        let mut z = [[0.0f64; 16]; 3];
+        let dot = |w: &[f64; 16], x: &[f64]| w.iter().zip(x).map(|(a, b)| a * b).sum::<f64>();
+        // Step 1: (s0, action 2, −1, s1); q is 0 everywhere, so A′ = 0
+        // (ties; the value is 0 whichever is drawn); δ = −1.
+        agent
+            .observe(&Transition {
+                obs: &states[0],
+                action: 2,
+                reward: -1.0,
+                next_obs: &states[1],
+                terminated: false,
+                truncated: false,
+            })
+            .unwrap();
+        z[2] = core::array::from_fn(|i| features[0][i]);
+        for i in 0..16 {
+            w[2][i] += c * -1.0 * z[2][i];
+        }
+        // Step 2: (s1, action 0, −1, s2 terminal): δ = −1 − q(s1, 0) = −1;
+        // z ← 0.72·z + x(s1) on action 0.
+        let q_s1 = dot(&w[0], &features[1]);
+        agent
+            .observe(&Transition {
+                obs: &states[1],
+                action: 0,
+                reward: -1.0,
+                next_obs: &states[2],
+                terminated: true,
+                truncated: false,
+            })
+            .unwrap();
+        let delta = -1.0 - q_s1;
+        for a in 0..3 {
+            for i in 0..16 {
+                z[a][i] *= 0.9 * 0.8;
+                if a == 0 {
+                    z[a][i] += features[1][i];
+                }
+                w[a][i] += c * delta * z[a][i];
+            }
+        }
+        for a in 0..3 {
+            for i in 0..16 {
+                let got = f64::from(agent.weights()[a * 16 + i]);
+                assert!(
+                    (got - w[a][i]).abs() < 1e-6,
+                    "w[{a}][{i}] {got} vs {}",
+                    w[a][i]
+                );
+            }
+        }
+        assert!(agent.weights()[..16].iter().any(|&v| v != 0.0));
+    }
+
+    /// `act` on the next observation returns the A′ the update used.
+    /// With ε = 1, A′ is a uniform draw; q̂(cell 2, ·) = (4, 0) makes the
+    /// update reveal it: w[1][1] = ½·4 = 2 if A′ = 0, else 0.
+    #[test]
+    fn act_returns_the_action_the_update_used() {
+        let mut seen = [false; 2];
+        for seed in 0..16 {
+            let cfg = hand_config(1.0, 0.5, 0.0, Traces::Replacing, 1.0);
+            let mut mem = vec![0.0; Sarsa::mem_len(&cfg)];
+            let mut agent = Sarsa::new(cfg, &mut mem, seed).unwrap();
+            observe(&mut agent, 2, 0, 4.0, 3, true, false).unwrap();
+            agent.end_episode();
+            observe(&mut agent, 1, 1, 0.0, 2, false, false).unwrap();
+            let used = if w(&agent, 1, 1) == 2.0 { 0 } else { 1 };
+            assert_eq!(agent.act(&[2.5]).unwrap(), used, "seed {seed}");
+            assert_eq!(agent.act(&[2.5]).unwrap(), used, "seed {seed}");
+            seen[used as usize] = true;
+        }
+        assert_eq!(seen, [true, true], "both actions were drawn as A′");
+    }
+
+    /// Same seed, same bits (tile coding with traces; RBF); another seed
+    /// explores differently.
+    #[test]
+    fn determinism() {
+        let run = |cfg: SarsaConfig, seed: u64| {
+            let mut mem = vec![0.0; Sarsa::mem_len(&cfg)];
+            let mut agent = Sarsa::new(cfg, &mut mem, seed).unwrap();
+            let lengths = run_corridor(&mut agent, 30);
+            let bits: Vec<u32> = agent.weights().iter().map(|w| w.to_bits()).collect();
+            (lengths, bits)
+        };
+        let rbf = SarsaConfig {
+            features: Features::Rbf(Rbf::new(corridor_box(), 4).unwrap()),
+            traces: Traces::Accumulating,
+            ..corridor_config(0.5, 0.2)
+        };
+        for cfg in [corridor_config(0.9, 0.2), rbf] {
+            assert_eq!(run(cfg, 7), run(cfg, 7));
+            assert_ne!(run(cfg, 7), run(cfg, 8));
+        }
+    }
+
+    /// `act_greedy` takes the lowest tied action and draws nothing; `act`
+    /// with ε = 0 breaks the same ties at random.
+    #[test]
+    fn act_greedy_breaks_ties_low_and_draws_nothing() {
+        let cfg = hand_config(0.5, 1.0, 0.0, Traces::Replacing, 0.0);
+        let (mut m1, mut m2) = (vec![0.0; Sarsa::mem_len(&cfg)], vec![0.0; 16]);
+        let mut a = Sarsa::new(cfg, &mut m1, 9).unwrap();
+        let mut b = Sarsa::new(cfg, &mut m2, 9).unwrap();
+        for _ in 0..100 {
+            assert_eq!(a.act_greedy(&[0.5]).unwrap(), 0);
+        }
+        let draws_a: Vec<u32> = (0..100).map(|_| a.act(&[0.5]).unwrap()).collect();
+        let draws_b: Vec<u32> = (0..100).map(|_| b.act(&[0.5]).unwrap()).collect();
+        assert_eq!(draws_a, draws_b);
+        // Random tie-breaking: all-zero weights, both actions appear.
+        assert!(draws_a.contains(&0) && draws_a.contains(&1));
+    }
+
+    /// Refused calls change nothing: an agent that also received them
+    /// behaves bit for bit like one that did not.
+    #[test]
+    fn bad_inputs_are_refused_and_change_nothing() {
+        let cfg = hand_config(1.0, 1.0, 0.5, Traces::Replacing, 0.3);
+        let (mut m1, mut m2) = (
+            vec![0.0; Sarsa::mem_len(&cfg)],
+            vec![0.0; Sarsa::mem_len(&cfg)],
+        );
+        let mut bad = Sarsa::new(cfg, &mut m1, 11).unwrap();
+        let mut good = Sarsa::new(cfg, &mut m2, 11).unwrap();
+        let ok = Transition {
+            obs: &[1.5][..],
+            action: 1,
+            reward: -1.0,
+            next_obs: &[2.5][..],
+            terminated: false,
+            truncated: false,
+        };
+        let nan = [f32::NAN];
+        let two = [1.0, 2.0];
+        assert_eq!(bad.act(&nan), Err(Error::NonFinite("observation")));
+        assert!(matches!(bad.act(&two), Err(Error::BufferSize { .. })));
+        assert!(matches!(
+            bad.act_greedy(&[f32::INFINITY]),
+            Err(Error::NonFinite(_))
+        ));
+        assert!(bad.q_values(&[0.5], &mut [0.0; 3]).is_err());
+        let refused = [
+            (Transition { action: 2, ..ok }, Error::InvalidAction),
+            (
+                Transition {
+                    reward: f32::NAN,
+                    ..ok
+                },
+                Error::NonFinite("reward"),
+            ),
+            (
+                Transition { obs: &nan, ..ok },
+                Error::NonFinite("observation"),
+            ),
+            (
+                Transition {
+                    next_obs: &nan,
+                    ..ok
+                },
+                Error::NonFinite("next observation"),
+            ),
+        ];
+        for (t, e) in &refused {
+            assert_eq!(bad.observe(t), Err(*e));
+        }
+        assert!(matches!(
+            bad.observe(&Transition { obs: &two, ..ok }),
+            Err(Error::BufferSize { .. })
+        ));
+        assert_eq!(bad.counters(), Counters::default());
+        // A TD error that overflows: α = 1 puts f32::MAX in w[0][0]; then
+        // R + γ q̂(S′, A′) = MAX + MAX is infinite.
+        for agent in [&mut bad, &mut good] {
+            observe(agent, 0, 0, f32::MAX, 1, true, false).unwrap();
+            agent.end_episode();
+        }
+        let cfg_greedy = hand_config(1.0, 1.0, 0.0, Traces::Replacing, 0.0);
+        let mut m3 = vec![0.0; Sarsa::mem_len(&cfg_greedy)];
+        let mut overflow = Sarsa::new(cfg_greedy, &mut m3, 1).unwrap();
+        observe(&mut overflow, 0, 0, f32::MAX, 1, true, false).unwrap();
+        let before: Vec<f32> = overflow.weights().to_vec();
+        assert_eq!(
+            observe(&mut overflow, 1, 0, f32::MAX, 0, false, false),
+            Err(Error::Diverged)
+        );
+        assert_eq!(overflow.weights(), &before[..]);
+        assert_eq!(overflow.counters().updates, 1);
+
+        // The twins still agree bit for bit.
+        for _ in 0..20 {
+            let (x, y) = (bad.act(&[1.5]).unwrap(), good.act(&[1.5]).unwrap());
+            assert_eq!(x, y);
+            let t = Transition { action: x, ..ok };
+            bad.observe(&t).unwrap();
+            good.observe(&t).unwrap();
+        }
+        assert_eq!(bad.weights(), good.weights());
+        assert_eq!(bad.counters(), good.counters());
+    }
+
+    #[test]
+    fn schedules_move_per_episode() {
+        let cfg = SarsaConfig {
+            alpha: Schedule::Linear {
+                start: 0.5,
+                end: 0.1,
+                steps: 4,
+            },
+            ..SarsaConfig::default()
+        };
+        let mut mem = vec![0.0; Sarsa::mem_len(&cfg)];
+        let mut agent = Sarsa::new(cfg, &mut mem, 0).unwrap();
+        assert_eq!(agent.alpha_epsilon(), (0.5, 1.0));
+        for e in 1..=600u32 {
+            agent.end_episode();
+            assert_eq!(
+                agent.alpha_epsilon(),
+                (cfg.alpha.value(e), cfg.epsilon.value(e))
+            );
+        }
+        // The seed's ε: 0.995 per episode to the 0.1 floor.
+        assert_eq!(agent.alpha_epsilon(), (0.1, 0.1));
+        assert_eq!(agent.counters().episodes, 600);
+    }
+
+    #[test]
+    fn configuration_and_memory() {
+        for cfg in [
+            SarsaConfig::default(),
+            SarsaConfig::SEED_CARTPOLE,
+            SarsaConfig::MOUNTAIN_CAR_TILES,
+            SarsaConfig::CARTPOLE_TILES,
+        ] {
+            assert!(cfg.validate().is_ok());
+        }
+        // 6² RBF × 3 actions + two feature vectors; 8·9² tiles × 3; 6⁴ RBF
+        // × 2 + 2·6⁴; 4096 hashed × 2 actions, weights and traces.
+        assert_eq!(Sarsa::mem_len(&SarsaConfig::default()), 108 + 72);
+        assert_eq!(Sarsa::mem_len(&SarsaConfig::MOUNTAIN_CAR_TILES), 1944);
+        assert_eq!(Sarsa::mem_len(&SarsaConfig::SEED_CARTPOLE), 2592 + 2592);
+        assert_eq!(Sarsa::mem_len(&SarsaConfig::CARTPOLE_TILES), 16384);
+
+        let base = SarsaConfig::default();
+        let field = |cfg: SarsaConfig| match cfg.validate() {
+            Err(Error::InvalidConfig { field, .. }) => field,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(field(SarsaConfig { actions: 0, ..base }), "actions");
+        assert_eq!(
+            field(SarsaConfig {
+                gamma: 1.01,
+                ..base
+            }),
+            "gamma"
+        );
+        assert_eq!(
+            field(SarsaConfig {
+                lambda: f32::NAN,
+                ..base
+            }),
+            "lambda"
+        );
+        assert_eq!(
+            field(SarsaConfig {
+                alpha: Schedule::Constant(2.0),
+                ..base
+            }),
+            "alpha"
+        );
+        assert_eq!(
+            field(SarsaConfig {
+                epsilon: Schedule::Constant(-0.1),
+                ..base
+            }),
+            "epsilon"
+        );
+        assert_eq!(
+            field(SarsaConfig {
+                lambda: 0.5,
+                traces: Traces::Replacing,
+                ..base
+            }),
+            "traces"
+        );
+        let huge =
+            Features::Rbf(Rbf::new(StateBox::new(&[0.0; 8], &[1.0; 8]).unwrap(), 8).unwrap());
+        assert_eq!(
+            field(SarsaConfig {
+                features: huge,
+                actions: 64,
+                ..base
+            }),
+            "features"
+        );
+        let mut small = vec![0.0; Sarsa::mem_len(&base) - 1];
+        assert!(matches!(
+            Sarsa::new(base, &mut small, 0),
+            Err(Error::BufferSize { .. })
+        ));
+        // Larger memory is fine; only the first mem_len floats are used.
+        let mut large = vec![3.0; Sarsa::mem_len(&base) + 5];
+        assert!(Sarsa::new(base, &mut large, 0).is_ok());
+        assert_eq!(&large[Sarsa::mem_len(&base)..], &[3.0; 5]);
+    }
+
+    /// The agent-beats-random check of the test budget: on the corridor,
+    /// the random agent needs about CELLS·(CELLS + 1) = 42 steps an episode
+    /// (a reflected random walk); SARSA's last 50 of 200 episodes take
+    /// about CELLS / (1 − ε)-ish steps.
+    #[test]
+    fn beats_the_random_agent() {
+        use crate::agents::random::{DiscreteRandom, DiscreteRandomConfig};
+        let cfg = corridor_config(0.0, 0.1);
+        let mut mem = vec![0.0; Sarsa::mem_len(&cfg)];
+        let mut agent = Sarsa::new(cfg, &mut mem, 21).unwrap();
+        let lengths = run_corridor(&mut agent, 200);
+        let sarsa = lengths[150..].iter().sum::<usize>() as f64 / 50.0;
+
+        let mut random =
+            DiscreteRandom::new(DiscreteRandomConfig { actions: 2 }, &mut [], 21).unwrap();
+        let mut total = 0usize;
+        for _ in 0..200 {
+            let mut cell = 0usize;
+            loop {
+                let a = random.act(&[cell as f32 + 0.5]).unwrap();
+                total += 1;
+                if a == 1 && cell + 1 == CELLS {
+                    break;
+                }
+                cell = if a == 0 {
+                    cell.saturating_sub(1)
+                } else {
+                    cell + 1
+                };
+            }
+        }
+        let random_mean = total as f64 / 200.0;
+        assert!(random_mean > 30.0, "random {random_mean}");
+        assert!(sarsa < 8.0, "SARSA {sarsa} vs random {random_mean}");
+    }
+
+    /// With k tilings each active weight moves by α/k, so one update moves
+    /// q̂(S, A) by α·δ exactly (Sutton & Barto §9.5.4).
+    #[test]
+    fn tile_step_is_alpha_over_tilings() {
+        let cfg = SarsaConfig {
+            alpha: Schedule::Constant(0.5),
+            ..SarsaConfig::MOUNTAIN_CAR_TILES
+        };
+        let mut mem = vec![0.0; Sarsa::mem_len(&cfg)];
+        let mut agent = Sarsa::new(cfg, &mut mem, 0).unwrap();
+        let obs = [-0.5f32, 0.01];
+        agent
+            .observe(&Transition {
+                obs: &obs,
+                action: 2,
+                reward: -8.0,
+                next_obs: &[0.5, 0.02],
+                terminated: true,
+                truncated: false,
+            })
+            .unwrap();
+        // −8 · 0.5 / 8 tilings on each of the 8 active weights of action 2.
+        let moved: Vec<f32> = agent
+            .weights()
+            .iter()
+            .copied()
+            .filter(|&w| w != 0.0)
+            .collect();
+        assert_eq!(moved, vec![-0.5; 8]);
+        let mut q = [0.0; 3];
+        agent.q_values(&obs, &mut q).unwrap();
+        assert_eq!(q, [0.0, 0.0, -4.0]);
+    }
+}
