@@ -34,7 +34,7 @@ pub enum Traces {
 /// update moves q̂(S, A) at most: the agent divides it by the largest
 /// ‖x(s)‖² of its features, so that each weight moves by α/k for tile
 /// coding with k tilings, as Sutton & Barto recommend (§9.5.4, and §9.6,
-/// eq. 9.19, α = (τ·E[xᵀx])⁻¹ with xᵀx = k), and by α/max‖x‖² for RBF
+/// eq. 9.19, α = (τ·E\[xᵀx\])⁻¹ with xᵀx = k), and by α/max‖x‖² for RBF
 /// ([`Rbf::max_sq_norm`]), whose dense, overlapping features would
 /// otherwise make any fixed α diverge as n and d grow (‖x‖² is 21 for the
 /// seed's MountainCar grid and 455 for its CartPole grid).
@@ -93,7 +93,9 @@ const SEED_EPSILON: Schedule = Schedule::Exponential {
 impl SarsaConfig {
     /// The seed's Table I for MountainCar-v0: RBF with n = 6 per
     /// dimension, α = 0.05 (constant: its learning-rate decay was commented
-    /// out), γ = 1, ε from 1 to 0.1, one-step SARSA.
+    /// out), γ = 1, ε from 1 to 0.1, one-step SARSA. On the port in
+    /// `examples/sarsa_classic_control.rs` it barely learns (episodes
+    /// 901–1000: −195.6, 5 seeds); see [`Rbf`] for narrower Gaussians.
     pub const SEED_MOUNTAIN_CAR: SarsaConfig = SarsaConfig {
         features: Features::Rbf(unwrap(Rbf::new(StateBox::MOUNTAIN_CAR, 6))),
         actions: 3,
@@ -106,17 +108,21 @@ impl SarsaConfig {
 
     /// The seed's Table I for CartPole-v1: as [`Self::SEED_MOUNTAIN_CAR`]
     /// with 6⁴ = 1296 features over [`StateBox::CARTPOLE`] and 2 actions.
+    /// Like the seed's, it does no better than the random agent (episodes
+    /// 301–400: 12.1 against the random agent's 22, 5 seeds).
     pub const SEED_CARTPOLE: SarsaConfig = SarsaConfig {
         features: Features::Rbf(unwrap(Rbf::new(StateBox::CARTPOLE, 6))),
         actions: 2,
         ..Self::SEED_MOUNTAIN_CAR
     };
 
-    /// Tile coding for MountainCar-v0, after Sutton & Barto's Figure 10.1:
-    /// 8 tilings of 8 × 8 tiles, α = 0.5 (so 0.5/8 per weight), γ = 1,
-    /// ε = 0 (zero weights are optimistic when every reward is −1, which
-    /// explores), one-step SARSA. See the crate's
-    /// `examples/sarsa_classic_control.rs` for what it reaches.
+    /// Tile coding for MountainCar-v0, as in Sutton & Barto's Example 10.1:
+    /// 8 tilings of 8 × 8 tiles, α = 0.5 (0.5/8 per weight, their fastest
+    /// curve in Figure 10.2), γ = 1, ε = 0 (zero weights are optimistic
+    /// when every reward is −1, which explores), one-step SARSA. On the
+    /// port of the dynamics in `examples/sarsa_classic_control.rs` its mean
+    /// return over episodes 901–1000 was −115.0 over 20 seeds (each seed
+    /// between −118.8 and −110.1); the random agent's is −200.
     pub const MOUNTAIN_CAR_TILES: SarsaConfig = SarsaConfig {
         features: Features::Tiles(unwrap(TileCoder::new(StateBox::MOUNTAIN_CAR, 8, 8))),
         actions: 3,
@@ -127,22 +133,24 @@ impl SarsaConfig {
         epsilon: Schedule::Constant(0.0),
     };
 
-    /// SARSA(λ) with tile coding for CartPole-v1: 8 tilings of 8⁴ tiles
-    /// hashed into 4096 weights per action, λ = 0.9 with replacing traces,
-    /// α = 0.1, γ = 0.99, ε from 0.1 down to 0.001. See the crate's
-    /// `examples/sarsa_classic_control.rs` for what it reaches.
+    /// SARSA(λ) with tile coding for CartPole-v1: 16 tilings (Sutton &
+    /// Barto's k ≥ 4d) of 4⁴ tiles over [`StateBox::CARTPOLE`], indexed
+    /// directly (16·5⁴ = 10 000 weights per action; 160 KB of memory with
+    /// the traces), λ = 0.8 with replacing traces, α = 0.7, γ = 0.99, ε =
+    /// 0.03. Chosen by a sweep on the port of the dynamics in
+    /// `examples/sarsa_classic_control.rs` (8 seeds, 1000 episodes; α from
+    /// 0.05 to 1, λ ∈ {0.6, 0.8, 0.9}, ε ∈ {0, 0.01, 0.03}, 3 to 8 tiles,
+    /// 8 or 16 tilings, hashed or not). There its mean return over
+    /// episodes 901–1000 was 492.5 over 20 seeds (each between 484.5 and
+    /// 499.3, the time limit being 500); the random agent's is 22.
     pub const CARTPOLE_TILES: SarsaConfig = SarsaConfig {
-        features: Features::Tiles(unwrap(TileCoder::hashed(StateBox::CARTPOLE, 8, 8, 4096))),
+        features: Features::Tiles(unwrap(TileCoder::new(StateBox::CARTPOLE, 16, 4))),
         actions: 2,
         gamma: 0.99,
-        lambda: 0.9,
+        lambda: 0.8,
         traces: Traces::Replacing,
-        alpha: Schedule::Constant(0.1),
-        epsilon: Schedule::Exponential {
-            start: 0.1,
-            decay: 0.99,
-            floor: 0.001,
-        },
+        alpha: Schedule::Constant(0.7),
+        epsilon: Schedule::Constant(0.03),
     };
 
     /// Checks every field.
@@ -587,6 +595,8 @@ impl<'a> Sarsa<'a> {
 }
 
 #[cfg(test)]
+// Index loops keep the hand computations in the formulas' notation.
+#[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
     use std::vec;
@@ -879,7 +889,7 @@ mod tests {
             .unwrap();
         z[2] = core::array::from_fn(|i| features[0][i]);
         for i in 0..16 {
-            w[2][i] += c * -1.0 * z[2][i];
+            w[2][i] -= c * z[2][i]; // δ = −1
         }
         // Step 2: (s1, action 0, −1, s2 terminal): δ = −1 − q(s1, 0) = −1;
         // z ← 0.72·z + x(s1) on action 0.
@@ -1101,11 +1111,11 @@ mod tests {
             assert!(cfg.validate().is_ok());
         }
         // 6² RBF × 3 actions + two feature vectors; 8·9² tiles × 3; 6⁴ RBF
-        // × 2 + 2·6⁴; 4096 hashed × 2 actions, weights and traces.
+        // × 2 + 2·6⁴; 16·5⁴ tiles × 2 actions, weights and traces.
         assert_eq!(Sarsa::mem_len(&SarsaConfig::default()), 108 + 72);
         assert_eq!(Sarsa::mem_len(&SarsaConfig::MOUNTAIN_CAR_TILES), 1944);
         assert_eq!(Sarsa::mem_len(&SarsaConfig::SEED_CARTPOLE), 2592 + 2592);
-        assert_eq!(Sarsa::mem_len(&SarsaConfig::CARTPOLE_TILES), 16384);
+        assert_eq!(Sarsa::mem_len(&SarsaConfig::CARTPOLE_TILES), 40_000);
 
         let base = SarsaConfig::default();
         let field = |cfg: SarsaConfig| match cfg.validate() {

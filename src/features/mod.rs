@@ -87,11 +87,14 @@ impl StateBox {
     /// Bounds for CartPole-v1 (Gymnasium), whose velocities are unbounded
     /// in its observation space: cart position `±2.4` and pole angle
     /// `±0.2095` rad (12°) are where an episode terminates; cart velocity
-    /// `±3` m/s and pole angular velocity `±3.5` rad/s are named here. The
-    /// velocities cover what we measured over 100 episodes each of a
-    /// random policy and of a learned one on a port of Gymnasium's dynamics
-    /// (see `examples/sarsa_classic_control.rs`); values beyond them are
-    /// clipped to the box.
+    /// `±3` m/s and pole angular velocity `±3.5` rad/s are named here.
+    /// On a port of Gymnasium's dynamics (`examples/sarsa_classic_control.rs`)
+    /// the random agent stayed within |ẋ| < 2.9 and |θ̇| < 3.4 over 5000
+    /// episodes; learning agents went up to 4.9 and 3.8 in rare moments,
+    /// which are clipped to the box's faces (bounds of ±4 for both gave
+    /// the same returns in our tuning of [`SarsaConfig::CARTPOLE_TILES`]).
+    ///
+    /// [`SarsaConfig::CARTPOLE_TILES`]: crate::agents::sarsa::SarsaConfig::CARTPOLE_TILES
     pub const CARTPOLE: StateBox = unwrap(StateBox::new(
         &[-2.4, -3.0, -0.2095, -3.5],
         &[2.4, 3.0, 0.2095, 3.5],
@@ -117,9 +120,8 @@ impl StateBox {
     #[inline]
     pub fn unit(&self, dim: usize, value: f32) -> f32 {
         let u = (value - self.low[dim]) / (self.high[dim] - self.low[dim]);
-        // `max`/`min` rather than `clamp`: the same result for every
-        // finite input, and callers refuse NaN before this point.
-        u.max(0.0).min(1.0)
+        // Callers refuse NaN before this point; infinities clip.
+        u.clamp(0.0, 1.0)
     }
 
     /// Checks that `obs` has [`StateBox::dims`] finite values.
