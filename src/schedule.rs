@@ -54,7 +54,11 @@ impl Schedule {
                     start + (end - start) * (t as f32 / steps as f32)
                 }
             }
-            Schedule::Exponential { start, decay, floor } => {
+            Schedule::Exponential {
+                start,
+                decay,
+                floor,
+            } => {
                 let v = start * libm::powf(decay, t as f32);
                 if v > floor {
                     v
@@ -72,9 +76,11 @@ impl Schedule {
         let ok = match *self {
             Schedule::Constant(v) => in_range(v),
             Schedule::Linear { start, end, .. } => in_range(start) && in_range(end),
-            Schedule::Exponential { start, decay, floor } => {
-                in_range(start) && in_range(floor) && decay > 0.0 && decay <= 1.0
-            }
+            Schedule::Exponential {
+                start,
+                decay,
+                floor,
+            } => in_range(start) && in_range(floor) && decay > 0.0 && decay <= 1.0,
         };
         if ok {
             Ok(())
@@ -111,7 +117,9 @@ mod tests {
     fn validation() {
         assert!(Schedule::Constant(0.5).validate("eps", 0.0, 1.0).is_ok());
         assert!(Schedule::Constant(1.5).validate("eps", 0.0, 1.0).is_err());
-        assert!(Schedule::Constant(f32::NAN).validate("eps", 0.0, 1.0).is_err());
+        assert!(Schedule::Constant(f32::NAN)
+            .validate("eps", 0.0, 1.0)
+            .is_err());
         let bad_decay = Schedule::Exponential {
             start: 1.0,
             decay: 1.5,
