@@ -62,9 +62,6 @@ fn step_ns(name: &str, cfg: SarsaConfig) -> f64 {
                 truncated,
             })
             .unwrap();
-        if truncated {
-            agent.end_episode();
-        }
         i += 1;
     });
     black_box(agent.weights());

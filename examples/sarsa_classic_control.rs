@@ -174,7 +174,6 @@ fn run<E: Env>(env: &mut E, agent: &mut dyn Agent, episodes: usize, seed: u64) -
                 break;
             }
         }
-        agent.end_episode();
         returns.push(total);
     }
     Run {

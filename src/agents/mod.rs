@@ -10,10 +10,12 @@
 //! - `act(obs)`: an action with exploration;
 //! - `act_greedy(obs)`: the greedy (evaluation) action;
 //! - `observe(&Transition)`: records a transition (on-policy agents learn
-//!   here);
+//!   here); a terminated or truncated transition ends the episode (the
+//!   episode counter and per-episode schedules advance);
 //! - `train_when_due()`: the updates that the training schedule calls for
 //!   now (replay agents), returning their mean loss if any ran;
-//! - `end_episode()`: per-episode schedules and traces;
+//! - `end_episode()`: ends an episode the caller abandons without a
+//!   terminated or truncated transition;
 //! - counters: environment steps, episodes, updates.
 
 /// One environment transition, as an agent observes it.
@@ -44,7 +46,8 @@ pub mod dqn;
 pub struct Counters {
     /// Transitions observed.
     pub steps: u64,
-    /// Episodes ended (`end_episode` calls).
+    /// Episodes ended (terminated or truncated transitions, and
+    /// `end_episode` calls).
     pub episodes: u64,
     /// Gradient (or TD) updates made.
     pub updates: u64,

@@ -90,6 +90,9 @@ impl DiscreteRandom {
             return Err(Error::InvalidAction);
         }
         self.counters.steps += 1;
+        if t.terminated || t.truncated {
+            self.counters.episodes += 1;
+        }
         Ok(())
     }
 
@@ -98,7 +101,8 @@ impl DiscreteRandom {
         None
     }
 
-    /// Counts the episode.
+    /// Counts an episode abandoned without a terminated or truncated
+    /// transition.
     pub fn end_episode(&mut self) {
         self.counters.episodes += 1;
     }
@@ -232,6 +236,9 @@ impl ContinuousRandom {
             return Err(Error::InvalidAction);
         }
         self.counters.steps += 1;
+        if t.terminated || t.truncated {
+            self.counters.episodes += 1;
+        }
         Ok(())
     }
 
@@ -240,7 +247,8 @@ impl ContinuousRandom {
         None
     }
 
-    /// Counts the episode.
+    /// Counts an episode abandoned without a terminated or truncated
+    /// transition.
     pub fn end_episode(&mut self) {
         self.counters.episodes += 1;
     }

@@ -28,7 +28,7 @@ pub enum Traces {
 /// Hyperparameters of [`Sarsa`].
 ///
 /// Schedules count episodes (the seed decayed ε once per episode), read at
-/// construction and after each [`Sarsa::end_episode`].
+/// construction and at the end of each episode.
 ///
 /// **Step size.** `alpha` is the fraction of the TD error by which one
 /// update moves q̂(S, A) at most: the agent divides it by the largest
@@ -407,8 +407,7 @@ impl<'a> Sarsa<'a> {
         self.counters.steps += 1;
         self.counters.updates += 1;
         if t.terminated || t.truncated {
-            self.clear_traces();
-            self.pending = None;
+            self.end_episode();
         } else {
             self.pending = next_action.map(|a| (key(t.next_obs), a));
         }
@@ -420,8 +419,10 @@ impl<'a> Sarsa<'a> {
         None
     }
 
-    /// Ends the episode: clears the traces and the pending A′, counts the
-    /// episode and moves α and ε along their schedules.
+    /// Ends an episode that the caller abandons without a terminated or
+    /// truncated transition (which end it inside [`Sarsa::observe`]): clears
+    /// the traces and the pending A′, counts the episode and moves α and ε
+    /// along their schedules.
     pub fn end_episode(&mut self) {
         self.clear_traces();
         self.pending = None;
@@ -686,7 +687,6 @@ mod tests {
                     break;
                 }
             }
-            agent.end_episode();
             lengths.push(steps);
         }
         lengths
@@ -805,7 +805,6 @@ mod tests {
             // w[0][2] ← 0 + 1·(4 − 0) = 4.
             observe(&mut agent, 2, 0, 4.0, 3, true, false).unwrap();
             assert_eq!(w(&agent, 0, 2), 4.0);
-            agent.end_episode();
             // Truncated: A′ = argmax(4, 0) = 0, δ = 1 + ½·4 − 0 = 3.
             // Terminated: δ = 1 − 0 = 1.
             observe(&mut agent, 1, 1, 1.0, 2, !truncated, truncated).unwrap();
@@ -839,7 +838,6 @@ mod tests {
             assert_eq!((w(&agent, 1, 1), w(&agent, 0, 0)), (-1.5, -1.0));
             observe(&mut agent, 0, 0, -2.0, 0, true, false).unwrap();
             assert_eq!((w(&agent, 1, 1), w(&agent, 0, 0)), (-1.75, w00));
-            agent.end_episode();
             observe(&mut agent, 1, 1, 0.0, 2, true, false).unwrap();
             assert_eq!((w(&agent, 1, 1), w(&agent, 0, 0)), (0.0, w00));
             assert_eq!(agent.counters().updates, 4);
@@ -938,7 +936,6 @@ mod tests {
             let mut mem = vec![0.0; Sarsa::mem_len(&cfg)];
             let mut agent = Sarsa::new(cfg, &mut mem, seed).unwrap();
             observe(&mut agent, 2, 0, 4.0, 3, true, false).unwrap();
-            agent.end_episode();
             observe(&mut agent, 1, 1, 0.0, 2, false, false).unwrap();
             let used = if w(&agent, 1, 1) == 2.0 { 0 } else { 1 };
             assert_eq!(agent.act(&[2.5]).unwrap(), used, "seed {seed}");
@@ -1049,7 +1046,6 @@ mod tests {
         // R + γ q̂(S′, A′) = MAX + MAX is infinite.
         for agent in [&mut bad, &mut good] {
             observe(agent, 0, 0, f32::MAX, 1, true, false).unwrap();
-            agent.end_episode();
         }
         let cfg_greedy = hand_config(1.0, 1.0, 0.0, Traces::Replacing, 0.0);
         let mut m3 = vec![0.0; Sarsa::mem_len(&cfg_greedy)];
