@@ -109,7 +109,6 @@ impl Env for CartPole {
 trait Agent {
     fn act(&mut self, obs: &[f32]) -> u32;
     fn observe(&mut self, t: &Transition<'_, u32>);
-    fn end_episode(&mut self);
 }
 
 impl Agent for Sarsa<'_> {
@@ -119,9 +118,6 @@ impl Agent for Sarsa<'_> {
     fn observe(&mut self, t: &Transition<'_, u32>) {
         Sarsa::observe(self, t).unwrap()
     }
-    fn end_episode(&mut self) {
-        Sarsa::end_episode(self)
-    }
 }
 
 impl Agent for DiscreteRandom {
@@ -130,9 +126,6 @@ impl Agent for DiscreteRandom {
     }
     fn observe(&mut self, t: &Transition<'_, u32>) {
         DiscreteRandom::observe(self, t).unwrap()
-    }
-    fn end_episode(&mut self) {
-        DiscreteRandom::end_episode(self)
     }
 }
 
