@@ -5,6 +5,7 @@
 //! evaluates any of them on any environment.
 
 use rlcore::agents::dqn::Dqn;
+use rlcore::agents::sarsa::Sarsa;
 use rlcore::agents::Transition;
 use rlcore::{Error, Rng};
 
@@ -55,6 +56,41 @@ pub trait Learner {
     ) -> Result<(), Error>;
     /// Runs the updates due now; their mean loss if any ran.
     fn train_when_due(&mut self) -> Result<Option<f32>, Error>;
+    /// The action values of `obs`, for agents that have them (`None`
+    /// otherwise).
+    fn q_values(&mut self, _obs: &[f32], _q: &mut [f32]) -> Option<Result<(), Error>> {
+        None
+    }
+}
+
+/// `observe` for the core's discrete agents.
+macro_rules! discrete_observe {
+    ($agent:ty) => {
+        fn observe(
+            &mut self,
+            obs: &[f32],
+            action: &ActionBuf,
+            reward: f32,
+            next_obs: &[f32],
+            terminated: bool,
+            truncated: bool,
+        ) -> Result<(), Error> {
+            let ActionBuf::Discrete(action) = *action else {
+                return Err(Error::InvalidAction);
+            };
+            <$agent>::observe(
+                self,
+                &Transition {
+                    obs,
+                    action,
+                    reward,
+                    next_obs,
+                    terminated,
+                    truncated,
+                },
+            )
+        }
+    };
 }
 
 impl Learner for Dqn<'_> {
@@ -68,33 +104,36 @@ impl Learner for Dqn<'_> {
         Ok(())
     }
 
-    fn observe(
-        &mut self,
-        obs: &[f32],
-        action: &ActionBuf,
-        reward: f32,
-        next_obs: &[f32],
-        terminated: bool,
-        truncated: bool,
-    ) -> Result<(), Error> {
-        let ActionBuf::Discrete(action) = *action else {
-            return Err(Error::InvalidAction);
-        };
-        Dqn::observe(
-            self,
-            &Transition {
-                obs,
-                action,
-                reward,
-                next_obs,
-                terminated,
-                truncated,
-            },
-        )
-    }
+    discrete_observe!(Dqn<'_>);
 
     fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
         Dqn::train_when_due(self)
+    }
+
+    fn q_values(&mut self, obs: &[f32], q: &mut [f32]) -> Option<Result<(), Error>> {
+        Some(Dqn::q_values(self, obs, q))
+    }
+}
+
+impl Learner for Sarsa<'_> {
+    fn act(&mut self, obs: &[f32], explore: bool, action: &mut ActionBuf) -> Result<(), Error> {
+        let a = if explore {
+            Sarsa::act(self, obs)?
+        } else {
+            self.act_greedy(obs)?
+        };
+        *action = ActionBuf::Discrete(a);
+        Ok(())
+    }
+
+    discrete_observe!(Sarsa<'_>);
+
+    fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
+        Ok(Sarsa::train_when_due(self))
+    }
+
+    fn q_values(&mut self, obs: &[f32], q: &mut [f32]) -> Option<Result<(), Error>> {
+        Some(Sarsa::q_values(self, obs, q))
     }
 }
 

@@ -42,6 +42,10 @@ fn score(preset: &Preset, result: &RunResult) -> f64 {
             let from = from.min(to.saturating_sub(1));
             mean(&rewards[from..to])
         }
+        Metric::LastEpisodes(n) => {
+            let rewards: Vec<f64> = result.episodes.iter().map(|e| e.reward).collect();
+            mean(&rewards[rewards.len().saturating_sub(n)..])
+        }
         Metric::Evaluation => mean(&result.eval),
         Metric::TimeToSolve => result.solved.map_or(f64::INFINITY, |s| s.wall_s),
     }
@@ -120,7 +124,7 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
             let s = score(&preset, &result);
             let random_rewards: Vec<f64> = random.episodes.iter().map(|e| e.reward).collect();
             let random_score = match preset.metric {
-                Metric::TrainingWindow { .. } => score(&preset, &random),
+                Metric::TrainingWindow { .. } | Metric::LastEpisodes(_) => score(&preset, &random),
                 // The random agent's "evaluation" is its own returns.
                 Metric::Evaluation => mean(&random_rewards),
                 Metric::TimeToSolve => f64::INFINITY,
@@ -145,6 +149,7 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
                     random: Some(&random_rewards),
                     threshold: preset.solve_threshold,
                     saved_agent: result.saved_agent.as_deref(),
+                    cost_to_go: result.cost_to_go.as_ref(),
                 },
             )
             .map_err(|e| format!("writing the run: {e}"))?;

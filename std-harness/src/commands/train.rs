@@ -182,6 +182,7 @@ fn train(args: &TrainArgs) -> Result<(), String> {
             random: random.as_deref(),
             threshold,
             saved_agent: result.saved_agent.as_deref(),
+            cost_to_go: result.cost_to_go.as_ref(),
         },
     )
     .map_err(|e| format!("writing the run: {e}"))?;

@@ -31,6 +31,8 @@ pub struct RunOutput<'a> {
     pub threshold: Option<f64>,
     /// The saved agent (the C ABI's format), if the agent can be saved.
     pub saved_agent: Option<&'a [u8]>,
+    /// MountainCar's cost-to-go surface, if computed.
+    pub cost_to_go: Option<&'a crate::experiments::run::CostToGo>,
 }
 
 /// The directory name of a run: env, agent, preset and seed.
@@ -99,6 +101,19 @@ pub fn write(root: &Path, run: &RunOutput<'_>) -> std::io::Result<PathBuf> {
         plots::series(&dir.join("steps.png"), &title, "steps", &steps),
         "steps",
     )?;
+    if let Some(surface) = run.cost_to_go {
+        plot(
+            plots::heat_map(
+                &dir.join("cost_to_go.png"),
+                &format!("cost-to-go −max_a q(s, a): {title}"),
+                ("position", "velocity"),
+                surface.position,
+                surface.velocity,
+                &surface.values,
+            ),
+            "cost-to-go",
+        )?;
+    }
     if losses.iter().any(|l| l.is_finite()) {
         plot(
             plots::series(&dir.join("loss.png"), &title, "loss", &losses),

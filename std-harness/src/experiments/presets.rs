@@ -5,6 +5,7 @@
 //! budget, and says how `reproduce` scores it and what the seed reported.
 
 use rlcore::agents::dqn::{DqnConfig, TargetUpdate};
+use rlcore::agents::sarsa::SarsaConfig;
 use rlcore::nn::loss::Regression;
 use rlcore::nn::{Activation::*, Dense, Init, MlpShape};
 use rlcore::optim::{AdamConfig, Optimizer};
@@ -19,6 +20,8 @@ use super::{Budget, SolveCheck};
 pub enum AgentConfig {
     /// Deep Q-learning.
     Dqn(DqnConfig),
+    /// Semi-gradient SARSA(λ) over RBF or tile features.
+    Sarsa(SarsaConfig),
     /// Uniform random actions.
     Random,
 }
@@ -28,6 +31,7 @@ impl AgentConfig {
     pub fn agent_name(&self) -> &'static str {
         match self {
             AgentConfig::Dqn(_) => "dqn",
+            AgentConfig::Sarsa(_) => "sarsa",
             AgentConfig::Random => "random",
         }
     }
@@ -43,6 +47,8 @@ pub enum Metric {
         /// One past the last episode.
         to: usize,
     },
+    /// Mean training return over the last `n` episodes.
+    LastEpisodes(usize),
     /// Mean return of the evaluation episodes after training (greedy).
     Evaluation,
     /// Training wall time, in seconds, until the preset's solve check
@@ -57,6 +63,7 @@ impl Metric {
             Metric::TrainingWindow { from, to } => {
                 format!("mean training return, episodes {from}–{}", to - 1)
             }
+            Metric::LastEpisodes(n) => format!("mean training return, last {n} episodes"),
             Metric::Evaluation => {
                 format!("mean greedy return over {eval_episodes} evaluation episodes")
             }
@@ -222,6 +229,62 @@ pub fn best_lunarlander_dqn() -> DqnConfig {
 pub fn all() -> Vec<Preset> {
     vec![
         Preset {
+            name: "seed-mountaincar-sarsa",
+            env: "MountainCar-v0",
+            agent: AgentConfig::Sarsa(SarsaConfig::SEED_MOUNTAIN_CAR),
+            budget: Budget::Episodes(1000),
+            quick_budget: Budget::Episodes(1000),
+            eval_episodes: 20,
+            metric: Metric::LastEpisodes(100),
+            solve_threshold: Some(-110.0),
+            solve: None,
+            seed_figure: None,
+            target: None,
+            description: "Table I MountainCar row: RBF n = 6 (variance 2/(n−1)), α 0.05, γ 1, ε 1→0.1, one-step SARSA; the seed reached its plateau after 400 episodes (no figure)",
+        },
+        Preset {
+            name: "tiles-mountaincar-sarsa",
+            env: "MountainCar-v0",
+            agent: AgentConfig::Sarsa(SarsaConfig::MOUNTAIN_CAR_TILES),
+            budget: Budget::Episodes(1000),
+            quick_budget: Budget::Episodes(1000),
+            eval_episodes: 20,
+            metric: Metric::LastEpisodes(100),
+            solve_threshold: Some(-110.0),
+            solve: None,
+            seed_figure: None,
+            target: Some(-130.0),
+            description: "Tile coding, 8 tilings of 8 × 8, α 0.5/8 per weight, ε 0 (Sutton & Barto Example 10.1)",
+        },
+        Preset {
+            name: "seed-cartpole-sarsa",
+            env: "CartPole-v1",
+            agent: AgentConfig::Sarsa(SarsaConfig::SEED_CARTPOLE),
+            budget: Budget::Episodes(400),
+            quick_budget: Budget::Episodes(400),
+            eval_episodes: 20,
+            metric: Metric::LastEpisodes(100),
+            solve_threshold: Some(475.0),
+            solve: None,
+            seed_figure: None,
+            target: None,
+            description: "Table I CartPole row: RBF n = 6 over 6⁴ features, α 0.05, γ 1, ε 1→0.1; the seed's SARSA did no better than random (no figure)",
+        },
+        Preset {
+            name: "tiles-cartpole-sarsa",
+            env: "CartPole-v1",
+            agent: AgentConfig::Sarsa(SarsaConfig::CARTPOLE_TILES),
+            budget: Budget::Episodes(1000),
+            quick_budget: Budget::Episodes(400),
+            eval_episodes: 20,
+            metric: Metric::LastEpisodes(100),
+            solve_threshold: Some(475.0),
+            solve: None,
+            seed_figure: None,
+            target: None,
+            description: "SARSA(λ = 0.8, replacing traces), 16 tilings of 4⁴, α 0.7, γ 0.99, ε 0.03",
+        },
+        Preset {
             name: "seed-cartpole-dqn",
             env: "CartPole-v0",
             agent: AgentConfig::Dqn(seed_cartpole_dqn()),
@@ -307,6 +370,23 @@ mod tests {
                     assert_eq!(
                         env.action_space(),
                         crate::envs::Space::Discrete { n: cfg.actions() },
+                        "{}",
+                        p.name
+                    );
+                }
+                AgentConfig::Sarsa(cfg) => {
+                    cfg.validate().unwrap_or_else(|e| panic!("{}: {e}", p.name));
+                    assert_eq!(
+                        cfg.features.bounds().dims(),
+                        env.observation_space().dim(),
+                        "{}",
+                        p.name
+                    );
+                    assert_eq!(
+                        env.action_space(),
+                        crate::envs::Space::Discrete {
+                            n: cfg.actions as usize
+                        },
                         "{}",
                         p.name
                     );

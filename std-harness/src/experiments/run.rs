@@ -3,6 +3,7 @@
 
 use indicatif::ProgressBar;
 use rlcore::agents::dqn::Dqn;
+use rlcore::agents::sarsa::Sarsa;
 
 use super::presets::AgentConfig;
 use super::{evaluate, train, Budget, EpisodeRecord, SolveCheck, Solved};
@@ -42,6 +43,46 @@ pub struct RunResult {
     pub saved_agent: Option<Vec<u8>>,
     /// When the solve check passed, if it did.
     pub solved: Option<Solved>,
+    /// MountainCar's cost-to-go `−maxₐ q̂(s, a)` over a grid of (position,
+    /// velocity), for agents with action values (the seed's Figure 2b).
+    pub cost_to_go: Option<CostToGo>,
+}
+
+/// A surface over MountainCar's state space.
+#[derive(Clone, Debug)]
+pub struct CostToGo {
+    /// Position range.
+    pub position: (f64, f64),
+    /// Velocity range.
+    pub velocity: (f64, f64),
+    /// `values[j][i]`: velocity row `j`, position column `i`.
+    pub values: Vec<Vec<f64>>,
+}
+
+/// Grid points per axis of [`CostToGo`].
+const COST_TO_GO_GRID: usize = 60;
+
+fn cost_to_go(learner: &mut dyn Learner, actions: usize) -> Option<CostToGo> {
+    let (position, velocity) = ((-1.2, 0.6), (-0.07, 0.07));
+    let mut q = vec![0.0f32; actions];
+    let mut values = Vec::with_capacity(COST_TO_GO_GRID);
+    for j in 0..COST_TO_GO_GRID {
+        let v = velocity.0 + (velocity.1 - velocity.0) * (j as f64 + 0.5) / COST_TO_GO_GRID as f64;
+        let mut row = Vec::with_capacity(COST_TO_GO_GRID);
+        for i in 0..COST_TO_GO_GRID {
+            let p =
+                position.0 + (position.1 - position.0) * (i as f64 + 0.5) / COST_TO_GO_GRID as f64;
+            learner.q_values(&[p as f32, v as f32], &mut q)?.ok()?;
+            let best = q.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+            row.push(-f64::from(best));
+        }
+        values.push(row);
+    }
+    Some(CostToGo {
+        position,
+        velocity,
+        values,
+    })
 }
 
 /// Seed offset of the evaluation episodes' resets.
@@ -72,6 +113,10 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
                 eval,
                 saved_agent: None,
                 solved,
+                cost_to_go: match (spec.env.as_str(), env.action_space()) {
+                    ("MountainCar-v0", Space::Discrete { n }) => cost_to_go(learner, n),
+                    _ => None,
+                },
             })
         };
     match &spec.agent {
@@ -85,6 +130,19 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
             let mut mem = vec![0.0f32; Dqn::mem_len(cfg)];
             let mut agent = Dqn::new(*cfg, &mut mem, spec.seed)
                 .map_err(|e| format!("invalid DQN configuration: {e}"))?;
+            finish(&mut agent, &mut *env)
+        }
+        AgentConfig::Sarsa(cfg) => {
+            let obs_dim = cfg.features.bounds().dims();
+            check_discrete(
+                &env.action_space(),
+                cfg.actions as usize,
+                env.observation_space().dim(),
+                obs_dim,
+            )?;
+            let mut mem = vec![0.0f32; Sarsa::mem_len(cfg)];
+            let mut agent = Sarsa::new(*cfg, &mut mem, spec.seed)
+                .map_err(|e| format!("invalid SARSA configuration: {e}"))?;
             finish(&mut agent, &mut *env)
         }
         AgentConfig::Random => {
