@@ -40,6 +40,9 @@ pub enum Error {
     ShapeMismatch,
     /// Saved bytes have a format version this library does not read.
     Version,
+    /// Saved bytes hold another kind of object (a policy where an agent's
+    /// checkpoint is expected).
+    WrongKind,
 }
 
 impl fmt::Display for Error {
@@ -60,6 +63,7 @@ impl fmt::Display for Error {
             Error::Corrupt(why) => write!(f, "corrupt saved bytes: {why}"),
             Error::ShapeMismatch => write!(f, "saved bytes have another shape"),
             Error::Version => write!(f, "saved bytes have an unsupported format version"),
+            Error::WrongKind => write!(f, "saved bytes hold another kind of object"),
         }
     }
 }

@@ -11,7 +11,9 @@
 //! - [`linalg`]: the kernels under both, with one summation order on every
 //!   target (see its documentation for the determinism contract);
 //! - [`Rng`]: the one seeded generator every random draw comes from;
-//! - [`Schedule`]: exploration and learning-rate schedules.
+//! - [`Schedule`]: exploration and learning-rate schedules;
+//! - [`persist`]: saved policies and agents (one byte format on every
+//!   target) and export of a policy as C source.
 //!
 //! Every size is fixed when a value is built (const generics for Rust users,
 //! a validating `init` for C users) and nothing allocates afterwards.
@@ -24,6 +26,7 @@ mod error;
 pub mod linalg;
 pub mod nn;
 pub mod optim;
+pub mod persist;
 pub mod replay;
 mod rng;
 mod schedule;

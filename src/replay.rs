@@ -83,13 +83,15 @@ pub struct Batch<'a> {
 #[derive(Debug)]
 pub struct Replay<'a> {
     shape: ReplayShape,
-    obs: &'a mut [f32],
-    next_obs: &'a mut [f32],
-    actions: &'a mut [f32],
-    rewards: &'a mut [f32],
-    flags: &'a mut [f32],
-    len: usize,
-    head: usize,
+    // The columns and the ring position are visible to `crate::persist`,
+    // which saves and restores them.
+    pub(crate) obs: &'a mut [f32],
+    pub(crate) next_obs: &'a mut [f32],
+    pub(crate) actions: &'a mut [f32],
+    pub(crate) rewards: &'a mut [f32],
+    pub(crate) flags: &'a mut [f32],
+    pub(crate) len: usize,
+    pub(crate) head: usize,
 }
 
 impl<'a> Replay<'a> {

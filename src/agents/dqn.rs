@@ -174,6 +174,12 @@ impl DqnConfig {
         if !(self.max_grad_norm.is_finite() && self.max_grad_norm >= 0.0) {
             return Err(invalid("max_grad_norm", "must be finite and >= 0"));
         }
+        if Layout::checked_total(self).is_none() {
+            return Err(invalid(
+                "replay_capacity",
+                "the agent's memory would exceed what one f32 slice can address",
+            ));
+        }
         Ok(())
     }
 
@@ -226,6 +232,40 @@ impl Layout {
         }
     }
 
+    /// [`Layout::total`] with overflow checks, for configurations that come
+    /// from outside (the C API): `None` if the count overflows `usize` or
+    /// the bytes exceed `isize::MAX`. `cfg.network` must be valid (its
+    /// batch-independent sizes are then below 2^30). The network's buffers
+    /// are affine in the batch size (`len(b) = b·(len(1) − c) + c`), so the
+    /// shape's own functions at batch 1 give the per-row sizes and only the
+    /// products with the batch and the capacity need checking.
+    fn checked_total(cfg: &DqnConfig) -> Option<usize> {
+        let net = &cfg.network;
+        let b = cfg.batch_size;
+        let per_row_tape = net.tape_len(1) - net.max_weights();
+        let tape = b
+            .checked_mul(per_row_tape)?
+            .checked_add(net.max_weights())?;
+        let scratch = b.checked_mul(net.scratch_len(1))?;
+        let batch_q = b.checked_mul(net.outputs())?;
+        let batch_obs = b.checked_mul(net.inputs())?;
+        let replay = cfg
+            .replay_capacity
+            .checked_mul(cfg.replay_shape().floats_per_transition())?;
+        let params = net.param_count();
+        let total = params
+            .checked_mul(3)?
+            .checked_add(cfg.optimizer.state_len(params))?
+            .checked_add(tape)?
+            .checked_add(scratch)?
+            .checked_add(net.scratch_len(1) + net.outputs())?
+            .checked_add(batch_q.checked_mul(3)?)?
+            .checked_add(batch_obs.checked_mul(2)?)?
+            .checked_add(b.checked_mul(3)?)?
+            .checked_add(replay)?;
+        (total <= isize::MAX as usize / core::mem::size_of::<f32>()).then_some(total)
+    }
+
     const fn total(&self) -> usize {
         // online, target, gradients; two Q buffers (next-state values of the
         // target and online networks) and the output gradient; two
@@ -244,11 +284,11 @@ impl Layout {
 
 /// The buffers of a [`Dqn`] inside the caller's memory.
 #[derive(Debug)]
-struct Buffers<'a> {
-    online: &'a mut [f32],
-    target: &'a mut [f32],
+pub(crate) struct Buffers<'a> {
+    pub(crate) online: &'a mut [f32],
+    pub(crate) target: &'a mut [f32],
     grads: &'a mut [f32],
-    optimizer_state: &'a mut [f32],
+    pub(crate) optimizer_state: &'a mut [f32],
     tape: &'a mut [f32],
     scratch: &'a mut [f32],
     act_scratch: &'a mut [f32],
@@ -289,13 +329,14 @@ fn take<'a>(rest: &mut &'a mut [f32], len: usize) -> &'a mut [f32] {
 #[derive(Debug)]
 pub struct Dqn<'a> {
     cfg: DqnConfig,
-    rng: Rng,
-    counters: Counters,
+    // The fields that a checkpoint saves are visible to `crate::persist`.
+    pub(crate) rng: Rng,
+    pub(crate) counters: Counters,
     optimizer: Optimizer,
-    optimizer_steps: u32,
-    pending_updates: u32,
-    buffers: Buffers<'a>,
-    replay: Replay<'a>,
+    pub(crate) optimizer_steps: u32,
+    pub(crate) pending_updates: u32,
+    pub(crate) buffers: Buffers<'a>,
+    pub(crate) replay: Replay<'a>,
 }
 
 impl<'a> Dqn<'a> {
@@ -863,6 +904,42 @@ mod tests {
         assert!(matches!(
             Dqn::new(ok, &mut short, 0),
             Err(Error::BufferSize { .. })
+        ));
+    }
+
+    /// The overflow-checked size agrees with the plain one (the affine
+    /// decomposition of the tape is right, dropout included), and a
+    /// configuration whose memory cannot be addressed is refused.
+    #[test]
+    fn checked_size_matches_and_refuses_overflow() {
+        let with_dropout = MlpShape::new(5)
+            .dense(33, Activation::Tanh)
+            .dropout(0.2)
+            .dense(7, Activation::Relu)
+            .dense(3, Activation::Linear);
+        for (network, batch_size) in [
+            (corridor_config().network, 32),
+            (with_dropout, 1),
+            (with_dropout, 77),
+        ] {
+            let cfg = DqnConfig {
+                network,
+                batch_size,
+                ..corridor_config()
+            };
+            cfg.validate().unwrap();
+            assert_eq!(Layout::checked_total(&cfg), Some(Dqn::mem_len(&cfg)));
+        }
+        let huge = DqnConfig {
+            replay_capacity: usize::MAX / 4,
+            ..corridor_config()
+        };
+        assert!(matches!(
+            huge.validate(),
+            Err(Error::InvalidConfig {
+                field: "replay_capacity",
+                ..
+            })
         ));
     }
 }

@@ -46,6 +46,42 @@ impl Init {
         }
     }
 
+    /// The stable code of the initialiser's kind, as the C API and the
+    /// saved format write it: 0 Xavier, 1 He, 2 uniform.
+    pub const fn code(self) -> u32 {
+        match self {
+            Init::XavierUniform => 0,
+            Init::HeUniform => 1,
+            Init::Uniform(_) => 2,
+        }
+    }
+
+    /// The limit of [`Init::Uniform`], 0 for the other kinds.
+    pub const fn limit(self) -> f32 {
+        match self {
+            Init::Uniform(limit) => limit,
+            _ => 0.0,
+        }
+    }
+
+    /// The initialiser with the given code (and limit, for the uniform
+    /// kind); `None` for an unknown code.
+    ///
+    /// ```
+    /// use rlcore::nn::Init;
+    /// assert_eq!(Init::from_code(2, 0.5), Some(Init::Uniform(0.5)));
+    /// assert_eq!(Init::from_code(Init::HeUniform.code(), 0.0), Some(Init::HeUniform));
+    /// assert_eq!(Init::from_code(3, 0.0), None);
+    /// ```
+    pub const fn from_code(code: u32, limit: f32) -> Option<Self> {
+        Some(match code {
+            0 => Init::XavierUniform,
+            1 => Init::HeUniform,
+            2 => Init::Uniform(limit),
+            _ => return None,
+        })
+    }
+
     /// `true` if the initialiser can be used (a uniform limit must be
     /// positive and finite).
     pub(crate) fn is_valid(self) -> bool {

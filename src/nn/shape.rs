@@ -151,7 +151,14 @@ impl MlpShape {
                 return Err(Error::InvalidShape("dropout must be in [0, 1)"));
             }
         }
-        if self.param_count() > MAX_PARAMS {
+        // Counted in u64: with widths up to MAX_WIDTH one layer can have
+        // more than 2^32 parameters, which `param_count` would wrap on a
+        // 32-bit target before the bound is checked.
+        let mut params: u64 = 0;
+        for (index, layer) in self.layers().iter().enumerate() {
+            params += (self.layer_inputs(index) as u64 + 1) * layer.units as u64;
+        }
+        if params > MAX_PARAMS as u64 {
             return Err(Error::InvalidShape("more than MAX_PARAMS parameters"));
         }
         Ok(())

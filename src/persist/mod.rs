@@ -1,0 +1,286 @@
+//! Saved policies and agents: one versioned, CRC-protected, little-endian
+//! byte format, the same on every target, so that bytes saved on a laptop
+//! load on a Cortex-M4F and back.
+//!
+//! # Layout
+//!
+//! Every integer is an unsigned little-endian `u32` unless marked `u64`;
+//! every float is an IEEE 754 `f32` stored as its little-endian bits (so a
+//! round trip is bit-exact). All offsets are multiples of 4.
+//!
+//! | offset | bytes | field |
+//! |---|---|---|
+//! | 0 | 8 | magic `52 4C 43 53 41 56 45 1A` (`"RLCSAVE"`, then 0x1A) |
+//! | 8 | 4 | format version, [`FORMAT_VERSION`] |
+//! | 12 | 4 | kind: 1 policy, 2 DQN checkpoint ([`SavedKind`]) |
+//! | 16 | 4 | total length in bytes, this header and the CRC included |
+//! | 20 | 4 | number of sections |
+//! | 24 | … | sections, each: tag, payload length in bytes, payload |
+//! | total − 4 | 4 | CRC-32 (IEEE, as zlib) of bytes `0 .. total − 4` |
+//!
+//! The first section of every kind is the **policy** (tag 1), so that any
+//! saved agent loads as an inference-only network:
+//!
+//! | bytes | field |
+//! |---|---|
+//! | 4 | inputs |
+//! | 4 | layers `L` (1 to [`MAX_LAYERS`](crate::nn::MAX_LAYERS)) |
+//! | 20·L | per layer: units, activation code, init code, init limit (`f32`), dropout (`f32`) |
+//! | 4 | parameter count `P` (must equal the shape's) |
+//! | 4·P | parameters (`f32`), layer after layer: `W` row-major (`inputs × units`), then `b` |
+//!
+//! A DQN checkpoint ([`Dqn::save`](crate::agents::dqn::Dqn::save)) adds, in
+//! this order: the target network (tag 2: `P`, then `P` floats); the
+//! optimizer (tag 3: kind 0 SGD / 1 Adam, its step count, state length `S`,
+//! `S` floats); the counters (tag 4: steps, episodes, updates as `u64`,
+//! pending updates, replay capacity, then the generator's 21 state bytes
+//! padded with zeros to 24); the replay (tag 5: capacity, observation
+//! length, action length, transitions held `n`, next slot, then the first
+//! `n` slots of each column: observations, next observations, actions,
+//! rewards, flags).
+//!
+//! # Checks on load
+//!
+//! In this order, so each fault gets its own error: fewer bytes than a
+//! header, or than the header's total length: [`Error::Corrupt`]
+//! ("truncated"); another magic: `Corrupt`; another format version:
+//! [`Error::Version`] (checked before the CRC, whose place a future version
+//! may change); a CRC mismatch: `Corrupt`; a section out of place or of the
+//! wrong length, an invalid shape, NaN or infinite values: `Corrupt` or
+//! [`Error::NonFinite`]; a kind other than the one asked for:
+//! [`Error::WrongKind`]; an architecture other than the destination's:
+//! [`Error::ShapeMismatch`]. Nothing is written to the destination unless
+//! every check passed. Bytes after the total length are ignored, so a flash
+//! region larger than the saved object can be passed whole.
+
+// Saved bytes come from outside: no path that parses them may panic. Tests
+// may (a failed assertion is how a test fails).
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::indexing_slicing,
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::unreachable,
+        clippy::todo,
+        clippy::unimplemented
+    )
+)]
+
+mod bytes;
+pub mod c_source;
+mod crc32;
+mod dqn;
+mod policy;
+
+pub use crc32::crc32;
+pub use policy::{load_policy, policy_saved_len, save_policy};
+
+use crate::nn::MlpShape;
+use crate::Error;
+use bytes::{Reader, Writer};
+
+/// The first eight bytes of every saved object.
+pub const MAGIC: [u8; 8] = *b"RLCSAVE\x1a";
+
+/// The format version this library writes and reads.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// Bytes of the fixed header.
+pub const HEADER_LEN: usize = 24;
+
+/// Bytes before each section's payload (tag and length).
+const SECTION_HEADER_LEN: usize = 8;
+
+/// Bytes of the trailing CRC.
+const CRC_LEN: usize = 4;
+
+/// What a saved object holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u32)]
+pub enum SavedKind {
+    /// A network's architecture and weights only.
+    Policy = 1,
+    /// A DQN agent's whole training state (networks, optimizer, counters,
+    /// generator, replay), for bit-exact resumption.
+    DqnCheckpoint = 2,
+}
+
+impl SavedKind {
+    /// The kind with the given code.
+    pub const fn from_code(code: u32) -> Option<Self> {
+        match code {
+            1 => Some(SavedKind::Policy),
+            2 => Some(SavedKind::DqnCheckpoint),
+            _ => None,
+        }
+    }
+}
+
+/// Section tags.
+mod tag {
+    pub(super) const POLICY: u32 = 1;
+    pub(super) const TARGET: u32 = 2;
+    pub(super) const OPTIMIZER: u32 = 3;
+    pub(super) const DQN_STATE: u32 = 4;
+    pub(super) const REPLAY: u32 = 5;
+}
+
+/// What [`inspect`] finds in saved bytes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SavedInfo {
+    /// What the bytes hold.
+    pub kind: SavedKind,
+    /// The format version.
+    pub version: u32,
+    /// Bytes the object occupies (the input may be longer).
+    pub len: usize,
+    /// The policy's architecture (present in every kind).
+    pub shape: MlpShape,
+}
+
+/// Checks saved bytes completely (header, length, CRC, every section) and
+/// describes them, so that a caller can size and initialise the object to
+/// load them into.
+///
+/// ```
+/// use rlcore::nn::{Activation::*, MlpRef, MlpShape};
+/// use rlcore::persist::{inspect, policy_saved_len, save_policy, SavedKind};
+/// const SHAPE: MlpShape = MlpShape::new(2).dense(3, Relu).dense(2, Linear);
+/// let params = [0.5f32; SHAPE.param_count()];
+/// let mut bytes = [0u8; 256];
+/// let len = save_policy(MlpRef::new(&SHAPE, &params)?, &mut bytes)?;
+/// assert_eq!(len, policy_saved_len(&SHAPE));
+/// let info = inspect(&bytes[..len])?;
+/// assert_eq!((info.kind, info.len, info.shape), (SavedKind::Policy, len, SHAPE));
+/// bytes[40] ^= 1; // one flipped bit
+/// assert!(inspect(&bytes[..len]).is_err());
+/// # Ok::<(), rlcore::Error>(())
+/// ```
+pub fn inspect(bytes: &[u8]) -> Result<SavedInfo, Error> {
+    let mut saved = open(bytes)?;
+    let policy = policy::read_section(&mut saved.body)?;
+    match saved.kind {
+        SavedKind::Policy => {}
+        SavedKind::DqnCheckpoint => {
+            dqn::Checkpoint::parse(&mut saved.body, &policy.shape)?;
+        }
+    }
+    saved.body.finish("bytes after the last section")?;
+    Ok(SavedInfo {
+        kind: saved.kind,
+        version: FORMAT_VERSION,
+        len: saved.len,
+        shape: policy.shape,
+    })
+}
+
+/// Saved bytes whose header and CRC were checked.
+struct Opened<'a> {
+    kind: SavedKind,
+    len: usize,
+    /// The sections.
+    body: Reader<'a>,
+}
+
+/// Checks the header, the length and the CRC (see the module documentation
+/// for the order) and returns the sections.
+fn open(bytes: &[u8]) -> Result<Opened<'_>, Error> {
+    let mut header = Reader::new(bytes);
+    if bytes.len() < HEADER_LEN + CRC_LEN {
+        return Err(Error::Corrupt("truncated"));
+    }
+    if header.take(MAGIC.len())? != MAGIC {
+        return Err(Error::Corrupt("not rlcore saved bytes (magic)"));
+    }
+    if header.u32()? != FORMAT_VERSION {
+        return Err(Error::Version);
+    }
+    let kind_code = header.u32()?;
+    let len = header.size()?;
+    let sections = header.u32()?;
+    if len > bytes.len() {
+        return Err(Error::Corrupt("truncated"));
+    }
+    if len < HEADER_LEN + CRC_LEN || len % 4 != 0 {
+        return Err(Error::Corrupt("bad total length"));
+    }
+    let body_end = len - CRC_LEN;
+    let covered = bytes.get(..body_end).ok_or(Error::Corrupt("truncated"))?;
+    let stored = Reader::new(bytes.get(body_end..len).unwrap_or(&[])).u32()?;
+    if crc32(covered) != stored {
+        return Err(Error::Corrupt("checksum mismatch"));
+    }
+    let kind = SavedKind::from_code(kind_code).ok_or(Error::Corrupt("unknown kind"))?;
+    let expected_sections = match kind {
+        SavedKind::Policy => 1,
+        SavedKind::DqnCheckpoint => 5,
+    };
+    if sections != expected_sections {
+        return Err(Error::Corrupt("section count"));
+    }
+    let body = covered.get(HEADER_LEN..).unwrap_or(&[]);
+    Ok(Opened {
+        kind,
+        len,
+        body: Reader::new(body),
+    })
+}
+
+/// The payload of the next section, which must carry `expected` as its tag.
+fn section<'a>(body: &mut Reader<'a>, expected: u32) -> Result<Reader<'a>, Error> {
+    if body.u32()? != expected {
+        return Err(Error::Corrupt("unexpected section"));
+    }
+    let len = body.size()?;
+    if len % 4 != 0 || len > body.remaining() {
+        return Err(Error::Corrupt("section length"));
+    }
+    Ok(Reader::new(body.take(len)?))
+}
+
+/// Bytes of an object made of sections with these payload lengths.
+fn container_len(payloads: &[usize]) -> Option<usize> {
+    let mut total = HEADER_LEN + CRC_LEN;
+    for &payload in payloads {
+        total = total
+            .checked_add(SECTION_HEADER_LEN)?
+            .checked_add(payload)?;
+    }
+    // The header stores the length in 32 bits.
+    u32::try_from(total).ok()?;
+    Some(total)
+}
+
+/// Writes the header of an object of `total` bytes with `sections`
+/// sections.
+fn write_header(
+    w: &mut Writer<'_>,
+    kind: SavedKind,
+    total: usize,
+    sections: u32,
+) -> Result<(), Error> {
+    w.bytes(&MAGIC)?;
+    w.u32(FORMAT_VERSION)?;
+    w.u32(kind as u32)?;
+    w.size(total)?;
+    w.u32(sections)
+}
+
+fn write_section_header(w: &mut Writer<'_>, tag: u32, payload: usize) -> Result<(), Error> {
+    w.u32(tag)?;
+    w.size(payload)
+}
+
+/// Appends the CRC of everything written; returns the total length.
+fn write_crc(w: &mut Writer<'_>) -> Result<usize, Error> {
+    let crc = crc32(w.written());
+    w.u32(crc)?;
+    Ok(w.position())
+}
+
+/// `Err(BufferSize)` unless `out` can hold `needed` bytes.
+fn check_room(out: &[u8], needed: usize) -> Result<(), Error> {
+    crate::error::check_min_len("output bytes", needed, out.len())
+}
