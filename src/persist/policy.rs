@@ -134,7 +134,8 @@ pub fn save_policy(net: MlpRef<'_>, out: &mut [u8]) -> Result<usize, Error> {
 /// load_policy(&bytes, &SHAPE, &mut loaded)?;
 /// assert_eq!(loaded, params);
 /// let other = MlpShape::new(2).dense(4, Tanh).dense(1, Linear);
-/// assert_eq!(load_policy(&bytes, &other, &mut loaded), Err(rlcore::Error::ShapeMismatch));
+/// let mut other_params = vec![0.0f32; other.param_count()];
+/// assert_eq!(load_policy(&bytes, &other, &mut other_params), Err(rlcore::Error::ShapeMismatch));
 /// # Ok::<(), rlcore::Error>(())
 /// ```
 pub fn load_policy(bytes: &[u8], shape: &MlpShape, params: &mut [f32]) -> Result<(), Error> {
