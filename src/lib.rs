@@ -12,6 +12,7 @@
 //!   target (see its documentation for the determinism contract);
 //! - [`Rng`]: the one seeded generator every random draw comes from;
 //! - [`Schedule`]: exploration and learning-rate schedules;
+//! - [`ffi`]: the C API (`include/rlcore.h`);
 //! - [`persist`]: saved policies and agents (one byte format on every
 //!   target) and export of a policy as C source.
 //!
@@ -23,6 +24,7 @@ extern crate std;
 
 pub mod agents;
 mod error;
+pub mod ffi;
 pub mod linalg;
 pub mod nn;
 pub mod optim;

@@ -1,0 +1,65 @@
+//! The C API: the only module with `#[no_mangle]` and raw pointers. A thin
+//! skin over the Rust API; `include/rlcore.h` is generated from it by
+//! cbindgen (`cbindgen.toml`), and `docs/c-api.md` shows how to use it.
+//!
+//! # Conventions
+//!
+//! - Names are `rlc_<type>_<verb>`; constants `RLC_*`.
+//! - Every fallible call returns an [`rlc_status`] (a `uint32_t` in C, its
+//!   values stable); [`rlc_status_str`] describes one.
+//! - Arguments: the object, then inputs, then outputs; every array is
+//!   followed by its length. Every pointer is checked for NULL and
+//!   alignment; outputs are written only on success.
+//! - Memory: the library never allocates and keeps no global state. An
+//!   object type has a size query (`_mem_size`: bytes and alignment, after
+//!   validating the config) and an `_init` that validates everything and
+//!   builds the object in memory the caller owns (a `static` array on a
+//!   microcontroller). The object holds pointers into that memory, so the
+//!   memory must not be moved (a moved object is refused); when it is no
+//!   longer used the caller simply reuses it. A failed init leaves no
+//!   object: calls on that memory are refused.
+//! - Threads: objects are not thread-safe; one call at a time per object.
+//!   Distinct objects share nothing.
+//! - Panics: inputs are validated at this edge, this module and the saved
+//!   format's parser are written without panicking operations (the lints
+//!   below forbid indexing, `unwrap`, `expect` and `panic!`), and the static
+//!   library is built with `panic = "abort"`, so even a bug cannot unwind
+//!   into C.
+
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::indexing_slicing,
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::unreachable,
+        clippy::todo,
+        clippy::unimplemented,
+        clippy::arithmetic_side_effects
+    )
+)]
+// The C names are the API.
+#![allow(non_camel_case_types)]
+
+mod args;
+mod config;
+mod dqn;
+mod mlp;
+mod object;
+mod persist;
+mod status;
+mod version;
+
+pub use config::*;
+pub use dqn::*;
+pub use mlp::{
+    rlc_mlp, rlc_mlp_act, rlc_mlp_config_default, rlc_mlp_config_of, rlc_mlp_export_c,
+    rlc_mlp_export_c_size, rlc_mlp_init, rlc_mlp_load, rlc_mlp_mem_size, rlc_mlp_param_count,
+    rlc_mlp_params, rlc_mlp_predict, rlc_mlp_save, rlc_mlp_saved_size, rlc_mlp_set_params,
+};
+pub use object::RLC_MEM_ALIGN;
+pub use persist::*;
+pub(crate) use status::status_of;
+pub use status::{rlc_status, rlc_status_str, RLC_STATUS_COUNT};
+pub use version::*;

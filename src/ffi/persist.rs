@@ -1,0 +1,57 @@
+//! Saved bytes without an object: what they hold, so that a program can
+//! size and initialise the object to load them into.
+
+use super::args::{array, Out};
+use super::config::rlc_mlp_config;
+use super::{rlc_status, status_of};
+use crate::persist::{self, SavedKind};
+
+/// Saved bytes hold a policy (a network alone).
+pub const RLC_SAVED_POLICY: u32 = 1;
+/// Saved bytes hold a DQN checkpoint.
+pub const RLC_SAVED_DQN_CHECKPOINT: u32 = 2;
+const _: () = assert!(
+    RLC_SAVED_POLICY == SavedKind::Policy as u32
+        && RLC_SAVED_DQN_CHECKPOINT == SavedKind::DqnCheckpoint as u32
+);
+
+/// What saved bytes hold.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct rlc_saved_info {
+    /// `RLC_SAVED_POLICY` or `RLC_SAVED_DQN_CHECKPOINT`.
+    pub kind: u32,
+    /// The format version (`RLC_SAVE_FORMAT_VERSION`).
+    pub version: u32,
+    /// Bytes the saved object occupies.
+    pub size: usize,
+    /// The policy's architecture (every kind has one): pass it to
+    /// `rlc_mlp_mem_size` and `rlc_mlp_init`, then `rlc_mlp_load`.
+    pub network: rlc_mlp_config,
+}
+
+/// Checks saved bytes completely (header, version, CRC, every section) and
+/// writes what they hold to `*out_info`.
+///
+/// # Safety
+/// `bytes` must be NULL or `bytes_len` readable bytes; `out_info` NULL or
+/// valid.
+#[no_mangle]
+pub unsafe extern "C" fn rlc_saved_inspect(
+    bytes: *const u8,
+    bytes_len: usize,
+    out_info: *mut rlc_saved_info,
+) -> rlc_status {
+    status_of((|| {
+        // Safety: the caller's contract.
+        let (bytes, out) = unsafe { (array(bytes, bytes_len)?, Out::new(out_info)?) };
+        let info = persist::inspect(bytes)?;
+        out.write(rlc_saved_info {
+            kind: info.kind as u32,
+            version: info.version,
+            size: info.len,
+            network: rlc_mlp_config::from_shape(&info.shape),
+        });
+        Ok(())
+    })())
+}

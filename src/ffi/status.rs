@@ -1,0 +1,140 @@
+//! The one status enum of the C API and its messages.
+
+use core::ffi::c_char;
+
+use crate::Error;
+
+/// What a call returned. Values are stable: they are never renumbered or
+/// reused, and new ones are only appended. Functions return it as a
+/// `uint32_t` (the `rlc_status` typedef), and [`rlc_status_str`] takes a
+/// `uint32_t`, so that no out-of-range value ever becomes a Rust enum.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum rlc_status {
+    /// Success.
+    RLC_OK = 0,
+    /// A required pointer argument is NULL.
+    RLC_ERR_NULL = 1,
+    /// A pointer is not aligned for its type (object memory: to
+    /// `RLC_MEM_ALIGN`).
+    RLC_ERR_MISALIGNED = 2,
+    /// A caller buffer (object memory, saved bytes, text) is smaller than
+    /// the size query said.
+    RLC_ERR_BUFFER_TOO_SMALL = 3,
+    /// An array's length is not the one the object's shape requires.
+    RLC_ERR_LENGTH = 4,
+    /// A network shape is invalid: no layers, a layer of zero units, more
+    /// than `RLC_MAX_LAYERS` layers, a size too large, bad dropout.
+    RLC_ERR_INVALID_SHAPE = 5,
+    /// A code (activation, initialiser, schedule, clock, optimizer, target
+    /// update, loss) is not one the library knows.
+    RLC_ERR_UNKNOWN_CODE = 6,
+    /// A configuration value is out of its domain (NaN or negative
+    /// learning rate, capacity 0, batch larger than the capacity, …).
+    RLC_ERR_INVALID_CONFIG = 7,
+    /// A plain argument is out of its domain (a flag other than 0 or 1, a
+    /// prefix that is not a C identifier).
+    RLC_ERR_INVALID_ARGUMENT = 8,
+    /// An observation, reward or parameter is NaN or infinite.
+    RLC_ERR_NON_FINITE = 9,
+    /// An action outside the action space.
+    RLC_ERR_INVALID_ACTION = 10,
+    /// An update produced a non-finite loss or gradient; the object kept
+    /// its last good state.
+    RLC_ERR_DIVERGED = 11,
+    /// The pointer does not point to an object of this type whose init
+    /// succeeded (init failed, was never called, or another type's object).
+    RLC_ERR_NOT_INITIALIZED = 12,
+    /// The object's memory was moved (copied) after init; objects hold
+    /// pointers into their own memory and must stay where they were made.
+    RLC_ERR_MOVED = 13,
+    /// Saved bytes are truncated, damaged (CRC) or malformed.
+    RLC_ERR_CORRUPT = 14,
+    /// Saved bytes have a format version this library does not read.
+    RLC_ERR_VERSION = 15,
+    /// Saved bytes hold an architecture (or sizes) other than the object's.
+    RLC_ERR_SHAPE_MISMATCH = 16,
+    /// Saved bytes hold another kind of object (a policy where a checkpoint
+    /// is expected).
+    RLC_ERR_WRONG_KIND = 17,
+}
+
+/// The number of status values (one more than the largest).
+pub const RLC_STATUS_COUNT: u32 = 18;
+
+impl From<Error> for rlc_status {
+    fn from(e: Error) -> Self {
+        match e {
+            Error::BufferSize { .. } => rlc_status::RLC_ERR_LENGTH,
+            Error::InvalidShape(_) => rlc_status::RLC_ERR_INVALID_SHAPE,
+            Error::InvalidConfig { .. } => rlc_status::RLC_ERR_INVALID_CONFIG,
+            Error::NonFinite(_) => rlc_status::RLC_ERR_NON_FINITE,
+            Error::InvalidAction => rlc_status::RLC_ERR_INVALID_ACTION,
+            Error::Diverged => rlc_status::RLC_ERR_DIVERGED,
+            Error::Corrupt(_) => rlc_status::RLC_ERR_CORRUPT,
+            Error::ShapeMismatch => rlc_status::RLC_ERR_SHAPE_MISMATCH,
+            Error::Version => rlc_status::RLC_ERR_VERSION,
+            Error::WrongKind => rlc_status::RLC_ERR_WRONG_KIND,
+        }
+    }
+}
+
+/// Collapses a result into the status returned to C.
+pub(crate) fn status_of(result: Result<(), rlc_status>) -> rlc_status {
+    match result {
+        Ok(()) => rlc_status::RLC_OK,
+        Err(status) => status,
+    }
+}
+
+/// A static, NUL-terminated English description of a status code;
+/// `"unknown status"` for a value that is not one. Never NULL.
+#[no_mangle]
+pub extern "C" fn rlc_status_str(code: u32) -> *const c_char {
+    let text: &'static core::ffi::CStr = match code {
+        0 => c"ok",
+        1 => c"a required pointer is NULL",
+        2 => c"a pointer is misaligned",
+        3 => c"a buffer is smaller than the size query said",
+        4 => c"an array length does not match the object's shape",
+        5 => c"invalid network shape",
+        6 => c"unknown code (activation, initialiser, schedule, optimizer, ...)",
+        7 => c"a configuration value is out of its domain",
+        8 => c"an argument is out of its domain",
+        9 => c"NaN or infinite value",
+        10 => c"action outside the action space",
+        11 => c"an update produced a non-finite value; state kept",
+        12 => c"not an initialised object of this type",
+        13 => c"the object's memory was moved after init",
+        14 => c"saved bytes are truncated or corrupt",
+        15 => c"saved bytes have an unsupported format version",
+        16 => c"saved bytes have another shape",
+        17 => c"saved bytes hold another kind of object",
+        _ => c"unknown status",
+    };
+    text.as_ptr()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use core::ffi::CStr;
+
+    #[test]
+    fn every_status_has_its_own_message() {
+        let message = |code| {
+            // Safety: rlc_status_str returns a pointer to a static C string.
+            unsafe { CStr::from_ptr(rlc_status_str(code)) }
+        };
+        let unknown = message(RLC_STATUS_COUNT);
+        assert_eq!(unknown, c"unknown status");
+        assert_eq!(message(u32::MAX), unknown);
+        for a in 0..RLC_STATUS_COUNT {
+            assert_ne!(message(a), unknown, "{a}");
+            for b in 0..a {
+                assert_ne!(message(a), message(b));
+            }
+        }
+        assert_eq!(rlc_status::RLC_ERR_WRONG_KIND as u32 + 1, RLC_STATUS_COUNT);
+    }
+}
