@@ -63,3 +63,13 @@ pub use persist::*;
 pub(crate) use status::status_of;
 pub use status::{rlc_status, rlc_status_str, RLC_STATUS_COUNT};
 pub use version::*;
+
+/// The unwinding personality routine that the host's precompiled `core`
+/// refers to (its unwind tables name it even though this library is built
+/// with `panic = "abort"` and never unwinds). Without `std`, nothing else
+/// defines it and a C program linking the static library would fail to
+/// link; since no frame ever unwinds, it is never called. Targets whose
+/// `core` is built for abort (the Cortex-M4F's) do not refer to it.
+#[cfg(not(any(test, feature = "std")))]
+#[no_mangle]
+pub extern "C" fn rust_eh_personality() {}

@@ -1,0 +1,73 @@
+/* Gymnasium's CartPole (classic_control/cartpole.py) in float, with v0's
+ * 200-step limit, and a small seeded generator for the resets. Header-only
+ * so each test program carries its own copy with no shared state. */
+#ifndef FFI_TESTS_CARTPOLE_H
+#define FFI_TESTS_CARTPOLE_H
+
+#include <math.h>
+#include <stdint.h>
+
+#define CARTPOLE_MAX_STEPS 200
+
+typedef struct {
+    uint64_t state;
+} test_rng;
+
+/* SplitMix64 (Vigna). */
+static uint64_t test_rng_next(test_rng *r) {
+    uint64_t z = (r->state += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+}
+
+/* Uniform in [lo, hi): the top 24 bits as a float in [0, 1). */
+static float test_rng_uniform(test_rng *r, float lo, float hi) {
+    float u = (float)(test_rng_next(r) >> 40) * (1.0f / 16777216.0f);
+    return lo + (hi - lo) * u;
+}
+
+typedef struct {
+    float x, x_dot, theta, theta_dot;
+    int steps;
+} cartpole;
+
+static void cartpole_reset(cartpole *env, test_rng *rng) {
+    env->x = test_rng_uniform(rng, -0.05f, 0.05f);
+    env->x_dot = test_rng_uniform(rng, -0.05f, 0.05f);
+    env->theta = test_rng_uniform(rng, -0.05f, 0.05f);
+    env->theta_dot = test_rng_uniform(rng, -0.05f, 0.05f);
+    env->steps = 0;
+}
+
+static void cartpole_obs(const cartpole *env, float obs[4]) {
+    obs[0] = env->x;
+    obs[1] = env->x_dot;
+    obs[2] = env->theta;
+    obs[3] = env->theta_dot;
+}
+
+/* One Euler step; reward 1 on every step (the terminating one included). */
+static float cartpole_step(cartpole *env, uint32_t action, int *terminated, int *truncated) {
+    const float gravity = 9.8f, masscart = 1.0f, masspole = 0.1f;
+    const float total_mass = masspole + masscart, length = 0.5f;
+    const float polemass_length = masspole * length, force_mag = 10.0f, tau = 0.02f;
+    const float theta_threshold = 12.0f * 2.0f * 3.14159265358979f / 360.0f, x_threshold = 2.4f;
+    float force = action == 1 ? force_mag : -force_mag;
+    float costheta = cosf(env->theta), sintheta = sinf(env->theta);
+    float temp = (force + polemass_length * env->theta_dot * env->theta_dot * sintheta) / total_mass;
+    float thetaacc = (gravity * sintheta - costheta * temp) /
+                     (length * (4.0f / 3.0f - masspole * costheta * costheta / total_mass));
+    float xacc = temp - polemass_length * thetaacc * costheta / total_mass;
+    env->x += tau * env->x_dot;
+    env->x_dot += tau * xacc;
+    env->theta += tau * env->theta_dot;
+    env->theta_dot += tau * thetaacc;
+    env->steps += 1;
+    *terminated = env->x < -x_threshold || env->x > x_threshold || env->theta < -theta_threshold ||
+                  env->theta > theta_threshold;
+    *truncated = !*terminated && env->steps >= CARTPOLE_MAX_STEPS;
+    return 1.0f;
+}
+
+#endif

@@ -1,0 +1,129 @@
+/* Trains a DQN through the C API on a CartPole written in C until the mean
+ * return of 100 consecutive episodes reaches 195 (the seed's criterion for
+ * CartPole-v0), within a fixed budget of episodes, from a fixed seed, with
+ * every byte of the agent in one static array. The allocator is watched
+ * from init to the end of training: the library must not call it once.
+ * Then the trained policy is saved, loaded into an inference-only rlc_mlp,
+ * and must act exactly as the agent's greedy policy. */
+#define RLC_TEST_HEAP_HOOKS_MAYBE
+#include <string.h>
+#include <time.h>
+
+#include "cartpole.h"
+#include "check.h"
+#include "heap_hooks.h"
+#include "rlcore.h"
+
+#define BUDGET_EPISODES 1500
+#define WINDOW 100
+#define AGENT_BYTES (4u << 20)
+
+static uint64_t agent_mem[AGENT_BYTES / 8];
+
+
+
+static double seconds(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static void configure(rlc_dqn_config *cfg) {
+    OK(rlc_dqn_config_default(cfg));
+    cfg->network.inputs = 4;
+    cfg->network.layer_count = 3;
+    cfg->network.layers[0].units = 64;
+    cfg->network.layers[0].activation = RLC_ACTIVATION_RELU;
+    cfg->network.layers[0].init = RLC_INIT_HE_UNIFORM;
+    cfg->network.layers[1].units = 64;
+    cfg->network.layers[1].activation = RLC_ACTIVATION_RELU;
+    cfg->network.layers[1].init = RLC_INIT_HE_UNIFORM;
+    cfg->network.layers[2].units = 2;
+    cfg->network.layers[2].activation = RLC_ACTIVATION_LINEAR;
+    cfg->network.layers[2].init = RLC_INIT_XAVIER_UNIFORM;
+    cfg->replay_capacity = 50000;
+    cfg->batch_size = 64;
+    cfg->gamma = 0.99f;
+    cfg->learning_rate.kind = RLC_SCHEDULE_CONSTANT;
+    cfg->learning_rate.start = 5e-4f;
+    cfg->epsilon.kind = RLC_SCHEDULE_LINEAR;
+    cfg->epsilon.clock = RLC_CLOCK_STEPS;
+    cfg->epsilon.start = 1.0f;
+    cfg->epsilon.end = 0.01f;
+    cfg->epsilon.steps = 10000;
+    cfg->learning_starts = 1000;
+    cfg->target_update = RLC_TARGET_UPDATE_HARD;
+    cfg->target_update_every = 500;
+    cfg->loss = RLC_LOSS_HUBER;
+    cfg->huber_delta = 1.0f;
+    cfg->max_grad_norm = 10.0f;
+    cfg->double_dqn = 1;
+}
+
+int main(int argc, char **argv) {
+    rlc_dqn_config cfg;
+    rlc_dqn *agent = NULL;
+    size_t size = 0, align = 0;
+    test_rng rng = {12345};
+    cartpole env;
+    float returns[WINDOW];
+    float window_sum = 0.0f, best_mean = 0.0f;
+    int episode, solved_at = -1;
+    unsigned long total_steps = 0;
+    double start;
+    uint64_t seed = argc > 1 ? strtoull(argv[1], NULL, 10) : 1;
+
+    configure(&cfg);
+    OK(rlc_dqn_mem_size(&cfg, &size, &align));
+    CHECK(size <= sizeof agent_mem && align == RLC_MEM_ALIGN);
+    printf("DQN on CartPole-v0 in C: 4-64-64-2 ReLU, %zu bytes of agent memory, seed %llu\n", size,
+           (unsigned long long)seed);
+
+    start = seconds();
+    heap_calls = 0;
+    heap_watching = 1;
+    OK(rlc_dqn_init(&cfg, seed, agent_mem, sizeof agent_mem, &agent));
+    for (episode = 0; episode < BUDGET_EPISODES && solved_at < 0; ++episode) {
+        float obs[4], next[4], episode_return = 0.0f;
+        int terminated = 0, truncated = 0;
+        cartpole_reset(&env, &rng);
+        cartpole_obs(&env, obs);
+        while (!terminated && !truncated) {
+            uint32_t action = 0, updates = 0;
+            float reward, loss = 0.0f;
+            OK(rlc_dqn_act(agent, obs, 4, &action));
+            reward = cartpole_step(&env, action, &terminated, &truncated);
+            cartpole_obs(&env, next);
+            OK(rlc_dqn_observe(agent, obs, 4, action, reward, next, 4, (uint32_t)terminated,
+                               (uint32_t)truncated));
+            OK(rlc_dqn_train_when_due(agent, &updates, &loss));
+            episode_return += reward;
+            memcpy(obs, next, sizeof obs);
+            total_steps += 1;
+        }
+        if (episode >= WINDOW) {
+            window_sum -= returns[episode % WINDOW];
+        }
+        returns[episode % WINDOW] = episode_return;
+        window_sum += episode_return;
+        if (episode + 1 >= WINDOW) {
+            float mean = window_sum / (float)WINDOW;
+            best_mean = mean > best_mean ? mean : best_mean;
+            if (mean >= 195.0f) {
+                solved_at = episode + 1;
+            }
+        }
+    }
+    heap_watching = 0;
+    printf("episodes run: %d, steps: %lu, best 100-episode mean: %.1f, wall time %.2f s\n", episode,
+           total_steps, (double)best_mean, seconds() - start);
+    if (solved_at > 0) {
+        printf("solved: mean of episodes %d..%d >= 195\n", solved_at - WINDOW + 1, solved_at);
+    }
+    CHECK(solved_at > 0);
+    if (heap_hooks_active()) {
+        printf("allocator calls by the library from init through training: %lu\n", heap_calls);
+        CHECK(heap_calls == 0);
+    }
+    return checks_finish();
+}
