@@ -4,8 +4,14 @@
  * every byte of the agent in one static array. The allocator is watched
  * from init to the end of training: the library must not call it once.
  * Then the trained policy is saved, loaded into an inference-only rlc_mlp,
- * and must act exactly as the agent's greedy policy. */
-#define RLC_TEST_HEAP_HOOKS_MAYBE
+ * and must act exactly as the agent's greedy policy; with --out DIR the
+ * policy is written as saved bytes and as C source for export_check.
+ * The allocator is watched through the policy checks and export too.
+ *
+ * Usage: dqn_cartpole [--seed S] [--episodes N] [--out DIR]
+ * With --episodes (a smoke run, e.g. under Valgrind) the criterion is not
+ * required. */
+#include <stdio.h>
 #include <string.h>
 #include <time.h>
 
@@ -19,6 +25,10 @@
 #define AGENT_BYTES (4u << 20)
 
 static uint64_t agent_mem[AGENT_BYTES / 8];
+static uint64_t policy_mem[8192];
+static uint8_t policy_bytes[32768];
+static char policy_source[1u << 20];
+static size_t policy_len = 0, source_len = 0;
 
 
 
@@ -60,6 +70,60 @@ static void configure(rlc_dqn_config *cfg) {
     cfg->double_dqn = 1;
 }
 
+/* Writes `len` bytes to DIR/NAME. */
+static void write_file(const char *dir, const char *name, const void *data, size_t len) {
+    char path[1024];
+    FILE *f;
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    f = fopen(path, "wb");
+    CHECK(f != NULL);
+    if (f != NULL) {
+        CHECK(fwrite(data, 1, len, f) == len);
+        CHECK(fclose(f) == 0);
+    }
+}
+
+/* Saves the greedy policy, loads it into an rlc_mlp, and checks that the
+ * two act identically over greedy evaluation episodes; returns their mean
+ * return. */
+static float check_policy(rlc_dqn *agent) {
+    rlc_saved_info info;
+    rlc_mlp *policy = NULL;
+    size_t len = 0, size = 0, align = 0, text_len = 0;
+    test_rng rng = {999};
+    cartpole env;
+    float total = 0.0f;
+    int episode;
+    unsigned long mismatches = 0;
+
+    OK(rlc_dqn_save_policy(agent, policy_bytes, sizeof policy_bytes, &len));
+    OK(rlc_saved_inspect(policy_bytes, len, &info));
+    OK(rlc_mlp_mem_size(&info.network, &size, &align));
+    CHECK(size <= sizeof policy_mem);
+    OK(rlc_mlp_init(&info.network, 0, policy_mem, sizeof policy_mem, &policy));
+    OK(rlc_mlp_load(policy, policy_bytes, len));
+    for (episode = 0; episode < 20; ++episode) {
+        float obs[4];
+        int terminated = 0, truncated = 0;
+        cartpole_reset(&env, &rng);
+        while (!terminated && !truncated) {
+            uint32_t a = 0, b = 1;
+            cartpole_obs(&env, obs);
+            OK(rlc_dqn_act_greedy(agent, obs, 4, &a));
+            OK(rlc_mlp_act(policy, obs, 4, &b));
+            mismatches += a != b;
+            total += cartpole_step(&env, a, &terminated, &truncated);
+        }
+    }
+    CHECK(mismatches == 0);
+    OK(rlc_mlp_export_c_size(policy, "cartpole_policy", 15, &text_len));
+    CHECK(text_len <= sizeof policy_source);
+    OK(rlc_mlp_export_c(policy, "cartpole_policy", 15, policy_source, sizeof policy_source,
+                        &source_len));
+    policy_len = len;
+    return total / 20.0f;
+}
+
 int main(int argc, char **argv) {
     rlc_dqn_config cfg;
     rlc_dqn *agent = NULL;
@@ -71,7 +135,20 @@ int main(int argc, char **argv) {
     int episode, solved_at = -1;
     unsigned long total_steps = 0;
     double start;
-    uint64_t seed = argc > 1 ? strtoull(argv[1], NULL, 10) : 1;
+    uint64_t seed = 1;
+    int budget = BUDGET_EPISODES, smoke = 0, arg;
+    const char *out_dir = NULL;
+
+    for (arg = 1; arg + 1 < argc; arg += 2) {
+        if (strcmp(argv[arg], "--seed") == 0) {
+            seed = strtoull(argv[arg + 1], NULL, 10);
+        } else if (strcmp(argv[arg], "--episodes") == 0) {
+            budget = atoi(argv[arg + 1]);
+            smoke = 1;
+        } else if (strcmp(argv[arg], "--out") == 0) {
+            out_dir = argv[arg + 1];
+        }
+    }
 
     configure(&cfg);
     OK(rlc_dqn_mem_size(&cfg, &size, &align));
@@ -83,7 +160,7 @@ int main(int argc, char **argv) {
     heap_calls = 0;
     heap_watching = 1;
     OK(rlc_dqn_init(&cfg, seed, agent_mem, sizeof agent_mem, &agent));
-    for (episode = 0; episode < BUDGET_EPISODES && solved_at < 0; ++episode) {
+    for (episode = 0; episode < budget && solved_at < 0; ++episode) {
         float obs[4], next[4], episode_return = 0.0f;
         int terminated = 0, truncated = 0;
         cartpole_reset(&env, &rng);
@@ -114,15 +191,25 @@ int main(int argc, char **argv) {
             }
         }
     }
+    if (!smoke || out_dir != NULL) {
+        float greedy = check_policy(agent);
+        printf("greedy policy, loaded into an rlc_mlp: mean return %.1f over 20 episodes\n",
+               (double)greedy);
+    }
     heap_watching = 0;
     printf("episodes run: %d, steps: %lu, best 100-episode mean: %.1f, wall time %.2f s\n", episode,
            total_steps, (double)best_mean, seconds() - start);
+    if (out_dir != NULL && policy_len > 0) {
+        write_file(out_dir, "cartpole_policy.rlc", policy_bytes, policy_len);
+        write_file(out_dir, "cartpole_policy.c", policy_source, source_len);
+    }
     if (solved_at > 0) {
         printf("solved: mean of episodes %d..%d >= 195\n", solved_at - WINDOW + 1, solved_at);
     }
-    CHECK(solved_at > 0);
+    CHECK(smoke || solved_at > 0);
     if (heap_hooks_active()) {
-        printf("allocator calls by the library from init through training: %lu\n", heap_calls);
+        printf("allocator calls by the library from init through training and export: %lu\n",
+               heap_calls);
         CHECK(heap_calls == 0);
     }
     return checks_finish();

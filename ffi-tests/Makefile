@@ -1,0 +1,114 @@
+# The C and C++ tests of the C API (docs/c-api.md): builds the release
+# static library, compiles every program with the strict flags, runs them,
+# then runs them again under AddressSanitizer + UndefinedBehaviorSanitizer
+# and under Valgrind.
+#
+#   make            everything (what scripts/test-all runs)
+#   make plain      the plain build only (heap hooks, the full CartPole run)
+#   make sanitize   ASan + UBSan
+#   make valgrind   Valgrind (skipped with a message if not installed)
+
+ROOT     := ..
+BUILD    := $(ROOT)/target/ffi-tests
+LIB      := $(ROOT)/target/release/librlcore.a
+# Valgrind 3.19 does not decode AVX-512, which the host build may use.
+VG_DIR   := $(ROOT)/target/ffi-valgrind
+VG_LIB   := $(VG_DIR)/release/librlcore.a
+
+CC       ?= cc
+CXX      ?= c++
+WARN     := -std=c99 -Wall -Wextra -Wpedantic -Werror
+CFLAGS   := $(WARN) -O2 -D_POSIX_C_SOURCE=200112L -I$(ROOT)/include
+SANFLAGS := $(WARN) -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined \
+            -fno-sanitize-recover=all -D_POSIX_C_SOURCE=200112L -I$(ROOT)/include
+LDLIBS   := -lm
+# The generated sources are compiled with the same flags and no contraction
+# of a*b+c into fused operations other than the explicit fmaf calls.
+GENFLAGS := -ffp-contract=off
+
+PROGRAMS := test_api dqn_cartpole export_gen example
+HEADERS  := check.h cartpole.h heap_hooks.h $(ROOT)/include/rlcore.h
+
+.PHONY: all plain sanitize valgrind lib vglib symbols
+all: plain sanitize valgrind
+
+lib:
+	cd $(ROOT) && cargo build -p rlcore --release --quiet
+
+vglib:
+	cd $(ROOT) && RUSTFLAGS="-C target-cpu=x86-64-v3" CARGO_TARGET_DIR=target/ffi-valgrind \
+	  cargo build -p rlcore --release --quiet
+
+$(BUILD)/plain $(BUILD)/san $(BUILD)/vg $(BUILD)/out:
+	mkdir -p $@
+
+# The documentation's example, extracted so that it is compiled as written.
+$(BUILD)/example.c: $(ROOT)/docs/c-api.md | $(BUILD)/out
+	sed -n '/<!-- example:begin -->/,/<!-- example:end -->/p' $< | sed '1,2d;$$d' | sed '$$d' > $@
+
+src = $(if $(filter example,$(1)),$(BUILD)/example.c,$(1).c)
+
+# Three builds of each program: plain with the allocator interposed, with
+# sanitizers, and plain (not interposed) against the Valgrind library.
+$(BUILD)/plain/%: lib $(HEADERS) $(BUILD)/example.c | $(BUILD)/plain
+	$(CC) $(CFLAGS) -DRLC_TEST_HEAP_HOOKS -I. -o $@ $(call src,$*) $(LIB) $(LDLIBS)
+$(BUILD)/san/%: lib $(HEADERS) $(BUILD)/example.c | $(BUILD)/san
+	$(CC) $(SANFLAGS) -I. -o $@ $(call src,$*) $(LIB) $(LDLIBS)
+$(BUILD)/vg/%: vglib $(HEADERS) $(BUILD)/example.c | $(BUILD)/vg
+	$(CC) $(CFLAGS) -g -I. -o $@ $(call src,$*) $(VG_LIB) $(LDLIBS)
+
+# export_check links the C source that the other programs exported:
+# $(call export_check,DIR,FLAGS,LIBRARY).
+export_check = \
+	$(CC) $(2) $(GENFLAGS) -c -o $(1)/cartpole_policy.o $(1)/cartpole_policy.c && \
+	$(CC) $(2) $(GENFLAGS) -c -o $(1)/mixed_policy.o $(1)/mixed_policy.c && \
+	$(CC) $(2) -I. -o $(1)/export_check export_check.c $(1)/cartpole_policy.o \
+	  $(1)/mixed_policy.o $(3) $(LDLIBS)
+
+symbols: lib
+	@# A link-time check: the library references no allocator symbol at all.
+	@if nm -u $(LIB) 2>/dev/null | grep -E ' U (malloc|calloc|realloc|free|posix_memalign|aligned_alloc|memalign|__rust_alloc)$$'; then \
+	  echo "librlcore.a references an allocator" >&2; exit 1; \
+	else echo "librlcore.a: no undefined reference to malloc, calloc, realloc, free, posix_memalign, aligned_alloc, memalign"; fi
+
+plain: symbols $(addprefix $(BUILD)/plain/,$(PROGRAMS)) $(BUILD)/plain/header_cpp
+	@echo "== plain build (allocator interposed)"
+	$(BUILD)/plain/test_api
+	$(BUILD)/plain/dqn_cartpole --out $(BUILD)/plain
+	$(BUILD)/plain/export_gen $(BUILD)/plain
+	$(call export_check,$(BUILD)/plain,$(CFLAGS),$(LIB))
+	$(BUILD)/plain/export_check $(BUILD)/plain
+	$(BUILD)/plain/example
+	$(BUILD)/plain/header_cpp
+
+$(BUILD)/plain/header_cpp: header_cpp.cpp $(HEADERS) lib | $(BUILD)/plain
+	$(CXX) -std=c++17 -Wall -Wextra -Werror -O2 -I$(ROOT)/include -o $@ header_cpp.cpp $(LIB) $(LDLIBS)
+	@# The header alone, as C99 and as C++17 (and with clang if present).
+	$(CC) $(WARN) -I$(ROOT)/include -x c -fsyntax-only $(ROOT)/include/rlcore.h
+	$(CXX) -std=c++17 -Wall -Wextra -Wpedantic -Werror -I$(ROOT)/include -x c++ -fsyntax-only $(ROOT)/include/rlcore.h
+	if command -v clang >/dev/null 2>&1; then \
+	  clang $(WARN) -x c -fsyntax-only $(ROOT)/include/rlcore.h && \
+	  clang++ -std=c++17 -Wall -Wextra -Wpedantic -Werror -x c++ -fsyntax-only $(ROOT)/include/rlcore.h; fi
+
+
+sanitize: $(addprefix $(BUILD)/san/,$(PROGRAMS))
+	@echo "== AddressSanitizer + UndefinedBehaviorSanitizer"
+	$(BUILD)/san/test_api
+	$(BUILD)/san/dqn_cartpole --out $(BUILD)/san
+	$(BUILD)/san/export_gen $(BUILD)/san
+	$(call export_check,$(BUILD)/san,$(SANFLAGS),$(LIB))
+	$(BUILD)/san/export_check $(BUILD)/san
+	$(BUILD)/san/example
+
+VALGRIND := valgrind --quiet --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite
+
+valgrind:
+	@if ! command -v valgrind >/dev/null 2>&1; then echo "== Valgrind not installed: skipped"; exit 0; fi; \
+	$(MAKE) --no-print-directory $(addprefix $(BUILD)/vg/,$(PROGRAMS)) && \
+	echo "== Valgrind (memcheck)" && \
+	$(VALGRIND) $(BUILD)/vg/test_api && \
+	$(VALGRIND) $(BUILD)/vg/dqn_cartpole --episodes 60 --out $(BUILD)/vg && \
+	$(VALGRIND) $(BUILD)/vg/export_gen $(BUILD)/vg && \
+	$(VALGRIND) $(BUILD)/vg/example
+
+.SECONDARY:
