@@ -486,3 +486,84 @@ pub unsafe extern "C" fn rlc_mlp_export_c(
         Ok(())
     })())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use core::ptr;
+    use std::vec;
+
+    /// The object protocol from Rust (so that Miri can check the pointer
+    /// handling): a failed init leaves memory that is refused, a good one
+    /// acts, a copy is detected as moved, another type's tag is refused.
+    #[test]
+    fn object_life_cycle() {
+        let mut config = rlc_mlp_config::from_shape(&MlpShape::new(1));
+        // Safety (all calls below): every pointer is to a live local or
+        // to `mem`, which outlives the handle and is not otherwise used.
+        unsafe {
+            assert_eq!(rlc_mlp_config_default(&mut config), rlc_status::RLC_OK);
+            let (mut size, mut align) = (0usize, 0usize);
+            assert_eq!(
+                rlc_mlp_mem_size(&config, &mut size, &mut align),
+                rlc_status::RLC_OK
+            );
+            assert_eq!(align, 8);
+            let mut mem = vec![u64::MAX; size.div_ceil(8) + 1];
+            let base = mem.as_mut_ptr().cast::<c_void>();
+            let mut handle: *mut rlc_mlp = ptr::null_mut();
+            assert_eq!(
+                rlc_mlp_init(&config, 1, base, size - 1, &mut handle),
+                rlc_status::RLC_ERR_BUFFER_TOO_SMALL
+            );
+            assert!(handle.is_null());
+            let obs = [0.1f32, 0.2, 0.3, 0.4];
+            let mut action = 7u32;
+            assert_eq!(
+                rlc_mlp_act(base.cast(), obs.as_ptr(), 4, &mut action),
+                rlc_status::RLC_ERR_NOT_INITIALIZED
+            );
+            assert_eq!(
+                rlc_mlp_init(&config, 1, base, size, &mut handle),
+                rlc_status::RLC_OK
+            );
+            assert_eq!(handle.cast::<c_void>(), base);
+            assert_eq!(
+                rlc_mlp_act(handle, obs.as_ptr(), 4, &mut action),
+                rlc_status::RLC_OK
+            );
+            assert!(action < 2);
+            let mut q = [0.0f32; 2];
+            assert_eq!(
+                rlc_mlp_predict(handle, obs.as_ptr(), 4, q.as_mut_ptr(), 2),
+                rlc_status::RLC_OK
+            );
+            assert_eq!(action, argmax(&q));
+
+            let mut copy = vec![0u64; mem.len()];
+            ptr::copy_nonoverlapping(mem.as_ptr(), copy.as_mut_ptr(), mem.len());
+            assert_eq!(
+                rlc_mlp_act(copy.as_mut_ptr().cast(), obs.as_ptr(), 4, &mut action),
+                rlc_status::RLC_ERR_MOVED
+            );
+            let dqn_like = [u64::from_le_bytes(*b"RLC_DQN\x01"), 0, 0, 0];
+            assert_eq!(
+                rlc_mlp_act(
+                    dqn_like.as_ptr().cast_mut().cast(),
+                    obs.as_ptr(),
+                    4,
+                    &mut action
+                ),
+                rlc_status::RLC_ERR_NOT_INITIALIZED
+            );
+        }
+    }
+
+    #[test]
+    fn argmax_takes_the_first_largest_and_skips_nan() {
+        assert_eq!(argmax(&[1.0, 3.0, 3.0]), 1);
+        assert_eq!(argmax(&[1.0, f32::NAN, 2.0]), 2);
+        assert_eq!(argmax(&[f32::NAN, 5.0]), 0); // as DQN's: the first stays
+        assert_eq!(argmax(&[]), 0);
+    }
+}
