@@ -65,11 +65,10 @@ export_check = \
 	$(CC) $(2) -I. -o $(1)/export_check export_check.c $(1)/cartpole_policy.o \
 	  $(1)/mixed_policy.o $(3) $(LDLIBS)
 
+# No allocator referenced (fails), and which entry points can reach a
+# panic (a report); see the script.
 symbols: lib
-	@# A link-time check: the library references no allocator symbol at all.
-	@if nm -u $(LIB) 2>/dev/null | grep -E ' U (malloc|calloc|realloc|free|posix_memalign|aligned_alloc|memalign|__rust_alloc)$$'; then \
-	  echo "librlcore.a references an allocator" >&2; exit 1; \
-	else echo "librlcore.a: no undefined reference to malloc, calloc, realloc, free, posix_memalign, aligned_alloc, memalign"; fi
+	$(ROOT)/scripts/check-lib $(LIB)
 
 plain: symbols $(addprefix $(BUILD)/plain/,$(PROGRAMS)) $(BUILD)/plain/header_cpp
 	@echo "== plain build (allocator interposed)"
