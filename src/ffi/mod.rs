@@ -20,11 +20,14 @@
 //!   object: calls on that memory are refused.
 //! - Threads: objects are not thread-safe; one call at a time per object.
 //!   Distinct objects share nothing.
-//! - Panics: inputs are validated at this edge, this module and the saved
+//! - Panics: inputs are validated at this edge; this module and the saved
 //!   format's parser are written without panicking operations (the lints
-//!   below forbid indexing, `unwrap`, `expect` and `panic!`), and the static
-//!   library is built with `panic = "abort"`, so even a bug cannot unwind
-//!   into C.
+//!   below forbid indexing, `unwrap`, `expect`, `panic!` and unchecked
+//!   arithmetic); the core's kernels index slices whose sizes the
+//!   validation fixed (`scripts/check-lib` lists which entry points can
+//!   reach such a bounds check in the machine code); and the static library
+//!   is built with `panic = "abort"`, so even a bug aborts instead of
+//!   unwinding into C.
 
 #![cfg_attr(
     not(test),
@@ -70,6 +73,6 @@ pub use version::*;
 /// defines it and a C program linking the static library would fail to
 /// link; since no frame ever unwinds, it is never called. Targets whose
 /// `core` is built for abort (the Cortex-M4F's) do not refer to it.
-#[cfg(not(any(test, feature = "std")))]
+#[cfg(all(not(any(test, feature = "std")), not(target_os = "none")))]
 #[no_mangle]
 pub extern "C" fn rust_eh_personality() {}
