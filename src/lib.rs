@@ -13,7 +13,10 @@
 //! - [`Rng`]: the one seeded generator every random draw comes from;
 //! - [`Schedule`]: exploration and learning-rate schedules;
 //! - [`features`]: radial basis functions and tile coding for linear agents;
-//! - [`agents`]: SARSA(λ) and the random baseline.
+//! - [`agents`]: DQN, SARSA(λ) and the random baseline;
+//! - [`ffi`]: the C API (`include/rlcore.h`);
+//! - [`persist`]: saved policies and agents (one byte format on every
+//!   target) and export of a policy as C source.
 //!
 //! Every size is fixed when a value is built (const generics for Rust users,
 //! a validating `init` for C users) and nothing allocates afterwards.
@@ -24,9 +27,11 @@ extern crate std;
 pub mod agents;
 mod error;
 pub mod features;
+pub mod ffi;
 pub mod linalg;
 pub mod nn;
 pub mod optim;
+pub mod persist;
 pub mod replay;
 mod rng;
 mod schedule;
