@@ -4,7 +4,7 @@
 
 use super::{Counters, Transition};
 use crate::error::{check_len, check_min_len};
-use crate::features::{Features, Rbf, StateBox, TileCoder, MAX_DIMS};
+use crate::features::{Features, Rbf, StateBox, TileCoder, MAX_DIMS, MAX_TILINGS};
 use crate::{Error, Rng, Schedule};
 
 /// Most actions.
@@ -272,7 +272,7 @@ pub struct Sarsa<'a> {
     /// Two dense feature vectors (RBF), slot after slot; empty for tiles.
     dense: &'a mut [f32],
     /// Two sets of active tiles (tile coding).
-    sparse: [[u32; TileCoder::MAX_TILINGS]; 2],
+    sparse: [[u32; MAX_TILINGS]; 2],
     /// The observation whose features each slot holds.
     slot_obs: [Option<ObsKey>; 2],
     /// The slot used last (the other is overwritten next).
@@ -328,7 +328,7 @@ impl<'a> Sarsa<'a> {
             weights,
             traces,
             dense,
-            sparse: [[0; TileCoder::MAX_TILINGS]; 2],
+            sparse: [[0; MAX_TILINGS]; 2],
             slot_obs: [None; 2],
             recent: 0,
             pending: None,

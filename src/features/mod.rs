@@ -17,8 +17,8 @@
 mod rbf;
 mod tile;
 
-pub use rbf::Rbf;
-pub use tile::TileCoder;
+pub use rbf::{Rbf, MAX_RBF_PER_DIM};
+pub use tile::{TileCoder, MAX_TILINGS};
 
 use crate::Error;
 

@@ -5,6 +5,9 @@ use super::{StateBox, MAX_FEATURES};
 use crate::error::check_len;
 use crate::Error;
 
+/// Most centres per dimension of [`Rbf`].
+pub const MAX_RBF_PER_DIM: usize = 32;
+
 /// `n` evenly spaced centres per dimension over the unit box (0, 1/(n−1),
 /// …, 1), so `nᵈ` features; feature `i` of a normalised observation `u` is
 ///
@@ -49,17 +52,14 @@ pub struct Rbf {
 }
 
 impl Rbf {
-    /// Most centres per dimension.
-    pub const MAX_PER_DIM: usize = 32;
-
     /// `per_dim` centres per dimension over `bounds`, variance 2/(n−1).
-    /// Fails unless `2 ≤ per_dim ≤ MAX_PER_DIM` and `per_dimᵈ ≤
+    /// Fails unless `2 ≤ per_dim ≤ MAX_RBF_PER_DIM` and `per_dimᵈ ≤
     /// MAX_FEATURES`.
     pub const fn new(bounds: StateBox, per_dim: usize) -> Result<Self, Error> {
-        if per_dim < 2 || per_dim > Self::MAX_PER_DIM {
+        if per_dim < 2 || per_dim > MAX_RBF_PER_DIM {
             return Err(Error::InvalidConfig {
                 field: "per_dim",
-                reason: "must be in 2..=Rbf::MAX_PER_DIM",
+                reason: "must be in 2..=MAX_RBF_PER_DIM",
             });
         }
         let mut count = 1usize;
@@ -127,7 +127,7 @@ impl Rbf {
         let n = self.per_dim;
         let spacing = 1.0 / (n - 1) as f32;
         let inv_two_var = 1.0 / (2.0 * self.variance);
-        let mut factor = [0.0f32; Self::MAX_PER_DIM];
+        let mut factor = [0.0f32; MAX_RBF_PER_DIM];
         out[0] = 1.0;
         let mut len = 1;
         for (dim, &value) in obs.iter().enumerate() {
@@ -310,7 +310,7 @@ mod tests {
         assert!(x.iter().all(|&v| v == 7.0), "refused calls wrote features");
 
         assert!(Rbf::new(StateBox::MOUNTAIN_CAR, 1).is_err());
-        assert!(Rbf::new(StateBox::MOUNTAIN_CAR, Rbf::MAX_PER_DIM + 1).is_err());
+        assert!(Rbf::new(StateBox::MOUNTAIN_CAR, MAX_RBF_PER_DIM + 1).is_err());
         let eight = StateBox::new(&[0.0; 8], &[1.0; 8]).unwrap();
         // 8⁸ = 2²⁴ is the limit; 9⁸ exceeds it.
         assert_eq!(Rbf::new(eight, 8).unwrap().feature_count(), MAX_FEATURES);

@@ -4,6 +4,9 @@ use super::{StateBox, MAX_FEATURES};
 use crate::error::check_len;
 use crate::Error;
 
+/// Most tilings of a [`TileCoder`].
+pub const MAX_TILINGS: usize = 64;
+
 /// `k` tilings of the normalised box, each a grid of `T` tiles per
 /// dimension, offset from one another asymmetrically; an observation
 /// activates exactly one tile in each tiling, so its feature vector is `k`
@@ -50,9 +53,6 @@ pub struct TileCoder {
 }
 
 impl TileCoder {
-    /// Most tilings.
-    pub const MAX_TILINGS: usize = 64;
-
     /// `tilings` tilings of `tiles_per_dim` tiles per dimension over
     /// `bounds`, indexed directly. Fails unless `1 ≤ tilings ≤
     /// MAX_TILINGS`, `tiles_per_dim ≥ 1`, `tilings · tiles_per_dim < 2²⁴`
@@ -116,10 +116,10 @@ impl TileCoder {
     }
 
     const fn check(tilings: usize, tiles_per_dim: usize) -> Result<(), Error> {
-        if tilings == 0 || tilings > Self::MAX_TILINGS {
+        if tilings == 0 || tilings > MAX_TILINGS {
             return Err(Error::InvalidConfig {
                 field: "tilings",
-                reason: "must be in 1..=TileCoder::MAX_TILINGS",
+                reason: "must be in 1..=MAX_TILINGS",
             });
         }
         if tiles_per_dim == 0 || tiles_per_dim.saturating_mul(tilings) >= 1 << 24 {
@@ -398,7 +398,7 @@ mod tests {
 
         let b = StateBox::MOUNTAIN_CAR;
         assert!(TileCoder::new(b, 0, 8).is_err());
-        assert!(TileCoder::new(b, TileCoder::MAX_TILINGS + 1, 8).is_err());
+        assert!(TileCoder::new(b, MAX_TILINGS + 1, 8).is_err());
         assert!(TileCoder::new(b, 8, 0).is_err());
         assert!(TileCoder::new(b, 64, 1 << 18).is_err());
         let eight = StateBox::new(&[0.0; 8], &[1.0; 8]).unwrap();
