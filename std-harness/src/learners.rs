@@ -185,3 +185,90 @@ impl Learner for RandomLearner {
         Ok(None)
     }
 }
+
+/// A saved policy network acting greedily: the argmax output for a discrete
+/// space, or the outputs mapped from `[-1, 1]` onto the box's bounds for a
+/// continuous one (the convention of tanh actors). Learns nothing.
+#[derive(Clone, Debug)]
+pub struct PolicyLearner {
+    shape: rlcore::nn::MlpShape,
+    params: Vec<f32>,
+    scratch: Vec<f32>,
+    out: Vec<f32>,
+    space: Space,
+}
+
+impl PolicyLearner {
+    /// Loads the policy of saved bytes (any saved kind) for `space`.
+    pub fn load(bytes: &[u8], space: Space) -> Result<Self, String> {
+        let info =
+            rlcore::persist::inspect(bytes).map_err(|e| format!("not a loadable agent: {e}"))?;
+        let shape = info.shape;
+        let mut params = vec![0.0; shape.param_count()];
+        rlcore::persist::load_policy(bytes, &shape, &mut params)
+            .map_err(|e| format!("loading the policy: {e}"))?;
+        let expected = match &space {
+            Space::Discrete { n } => *n,
+            Space::Box { low, .. } => low.len(),
+        };
+        if shape.outputs() != expected {
+            return Err(format!(
+                "the saved policy has {} outputs; the environment's action space needs {expected}",
+                shape.outputs()
+            ));
+        }
+        Ok(Self {
+            scratch: vec![0.0; shape.scratch_len(1)],
+            out: vec![0.0; shape.outputs()],
+            shape,
+            params,
+            space,
+        })
+    }
+
+    /// Inputs the policy expects.
+    pub fn inputs(&self) -> usize {
+        self.shape.inputs()
+    }
+}
+
+impl Learner for PolicyLearner {
+    fn act(&mut self, obs: &[f32], _: bool, action: &mut ActionBuf) -> Result<(), Error> {
+        let net = rlcore::nn::MlpRef::new(&self.shape, &self.params)?;
+        net.predict(obs, 1, &mut self.out, &mut self.scratch)?;
+        match (&self.space, action) {
+            (Space::Discrete { .. }, ActionBuf::Discrete(a)) => {
+                let mut best = 0;
+                for (i, &v) in self.out.iter().enumerate() {
+                    if v > self.out[best] {
+                        best = i;
+                    }
+                }
+                *a = best as u32;
+            }
+            (Space::Box { low, high }, ActionBuf::Continuous(v)) => {
+                for (((x, &o), &lo), &hi) in v.iter_mut().zip(&self.out).zip(low).zip(high) {
+                    *x = (lo + (f64::from(o.clamp(-1.0, 1.0)) + 1.0) * 0.5 * (hi - lo)) as f32;
+                }
+            }
+            _ => return Err(Error::InvalidAction),
+        }
+        Ok(())
+    }
+
+    fn observe(
+        &mut self,
+        _: &[f32],
+        _: &ActionBuf,
+        _: f32,
+        _: &[f32],
+        _: bool,
+        _: bool,
+    ) -> Result<(), Error> {
+        Ok(())
+    }
+
+    fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
+        Ok(None)
+    }
+}

@@ -19,6 +19,8 @@ enum Command {
     Version,
     /// Train one agent on one environment (writes a run directory).
     Train(rlcore_harness::commands::train::TrainArgs),
+    /// A saved agent's greedy returns on an environment.
+    Eval(rlcore_harness::commands::eval::EvalArgs),
     /// The random agent's returns on an environment.
     Random(rlcore_harness::commands::random::RandomArgs),
     /// Run the seed project's experiments over several seeds; write a report.
@@ -42,6 +44,7 @@ fn main() {
     match cli.command {
         Command::Version => println!("rlcore {}", rlcore::VERSION),
         Command::Train(args) => std::process::exit(rlcore_harness::commands::train::main(&args)),
+        Command::Eval(args) => std::process::exit(rlcore_harness::commands::eval::main(&args)),
         Command::Random(args) => std::process::exit(rlcore_harness::commands::random::main(&args)),
         Command::Reproduce(args) => {
             std::process::exit(rlcore_harness::commands::reproduce::main(&args))

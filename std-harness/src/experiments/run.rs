@@ -130,7 +130,9 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
             let mut mem = vec![0.0f32; Dqn::mem_len(cfg)];
             let mut agent = Dqn::new(*cfg, &mut mem, spec.seed)
                 .map_err(|e| format!("invalid DQN configuration: {e}"))?;
-            finish(&mut agent, &mut *env)
+            let mut result = finish(&mut agent, &mut *env)?;
+            result.saved_agent = Some(saved_policy(&cfg.network, agent.params())?);
+            Ok(result)
         }
         AgentConfig::Sarsa(cfg) => {
             let obs_dim = cfg.features.bounds().dims();
@@ -150,6 +152,17 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
             finish(&mut agent, &mut *env)
         }
     }
+}
+
+/// The policy network in the saved format (loadable by `eval`, the C API
+/// and the firmware).
+fn saved_policy(shape: &rlcore::nn::MlpShape, params: &[f32]) -> Result<Vec<u8>, String> {
+    let net = rlcore::nn::MlpRef::new(shape, params).map_err(|e| e.to_string())?;
+    let mut bytes = vec![0u8; rlcore::persist::policy_saved_len(shape)];
+    let len = rlcore::persist::save_policy(net, &mut bytes)
+        .map_err(|e| format!("saving the policy: {e}"))?;
+    bytes.truncate(len);
+    Ok(bytes)
 }
 
 fn check_discrete(
