@@ -456,14 +456,15 @@ impl<'a> Dqn<'a> {
 
     /// An ε-greedy action (Mnih et al. 2015): a uniform random action with
     /// probability ε, else the greedy one. One uniform draw is made whatever
-    /// the outcome, so the stream of draws does not depend on ε.
+    /// the outcome (and a second for the random action), so the stream of
+    /// draws does not depend on the network.
     pub fn act(&mut self, obs: &[f32]) -> Result<u32, Error> {
-        let greedy = self.act_greedy(obs)?;
-        let explore = self.rng.uniform() < self.epsilon();
-        if explore {
+        check_len("obs", self.cfg.obs_dim(), obs.len())?;
+        check_finite("obs", obs)?;
+        if self.rng.uniform() < self.epsilon() {
             Ok(self.rng.below(self.cfg.actions() as u32))
         } else {
-            Ok(greedy)
+            self.act_greedy(obs)
         }
     }
 

@@ -32,6 +32,9 @@ pub(crate) trait Vector: Copy {
     fn sub(self, b: Self) -> Self;
     /// Correctly rounded square root.
     fn sqrt(self) -> Self;
+    /// Lanes whose magnitude is below `f32::MIN_POSITIVE` (subnormals)
+    /// become zero; others, NaN included, are kept.
+    fn flush_subnormal(self) -> Self;
 }
 
 /// One lane: the fallback of every kernel, and their tails.
@@ -81,6 +84,14 @@ impl Vector for Scalar {
     #[inline(always)]
     fn sqrt(self) -> Self {
         Scalar(sqrtf(self.0))
+    }
+    #[inline(always)]
+    fn flush_subnormal(self) -> Self {
+        Scalar(if self.0.abs() < f32::MIN_POSITIVE {
+            0.0
+        } else {
+            self.0
+        })
     }
 }
 
@@ -218,6 +229,15 @@ mod x86 {
         fn sqrt(self) -> Self {
             unsafe { F32x8(_mm256_sqrt_ps(self.0)) }
         }
+        #[inline(always)]
+        fn flush_subnormal(self) -> Self {
+            unsafe {
+                let magnitude = _mm256_andnot_ps(_mm256_set1_ps(-0.0), self.0);
+                let tiny =
+                    _mm256_cmp_ps::<_CMP_LT_OQ>(magnitude, _mm256_set1_ps(f32::MIN_POSITIVE));
+                F32x8(_mm256_andnot_ps(tiny, self.0))
+            }
+        }
     }
 
     /// Sixteen lanes (AVX-512F).
@@ -280,6 +300,15 @@ mod x86 {
         #[inline(always)]
         fn sqrt(self) -> Self {
             unsafe { F32x16(_mm512_sqrt_ps(self.0)) }
+        }
+        #[inline(always)]
+        fn flush_subnormal(self) -> Self {
+            unsafe {
+                let magnitude = _mm512_abs_ps(self.0);
+                let tiny =
+                    _mm512_cmp_ps_mask::<_CMP_LT_OQ>(magnitude, _mm512_set1_ps(f32::MIN_POSITIVE));
+                F32x16(_mm512_mask_mov_ps(self.0, tiny, _mm512_setzero_ps()))
+            }
         }
     }
 }
@@ -403,6 +432,42 @@ mod tests {
                 assert_eq!(out[i].to_bits(), want.to_bits());
             }
         }
+        fn flush<V: Vector>() {
+            let x = [
+                1e-39f32,
+                -1e-40,
+                f32::MIN_POSITIVE,
+                -2.0,
+                f32::NAN,
+                0.0,
+                1e-38,
+                -1e-38,
+                3.0,
+                1e-45,
+                5.0,
+                6.0,
+                7.0,
+                8.0,
+                9.0,
+                10.0,
+            ];
+            let mut out = [0.0f32; 16];
+            V::load(&x).flush_subnormal().store(&mut out);
+            for i in 0..V::LANES {
+                let want = if x[i].abs() < f32::MIN_POSITIVE {
+                    0.0
+                } else {
+                    x[i]
+                };
+                assert!(
+                    out[i].to_bits() == want.to_bits() || (out[i].is_nan() && want.is_nan()),
+                    "lane {i}"
+                );
+            }
+        }
+        flush::<Scalar>();
+        flush::<Wide>();
+        flush::<Half>();
         check::<Scalar>();
         check::<Wide>();
         check::<Half>();

@@ -68,9 +68,8 @@ pub(super) fn step(
     v: &mut [f32],
     t: u32,
 ) {
-    let t = t as f32;
-    let correction1 = 1.0 - libm::powf(c.beta1, t);
-    let correction2_sqrt = libm::sqrtf(1.0 - libm::powf(c.beta2, t));
+    let correction1 = 1.0 - pow(c.beta1, t);
+    let correction2_sqrt = libm::sqrtf(1.0 - pow(c.beta2, t));
     let k = Constants {
         beta1: c.beta1,
         beta2: c.beta2,
@@ -91,6 +90,20 @@ pub(super) fn step(
     let (g_body, g_tail) = grads.split_at(body);
     lanes::<Wide>(&k, p_body, g_body, m_body, v_body);
     lanes::<Scalar>(&k, p_tail, g_tail, m_tail, v_tail);
+}
+
+/// `base^exp` by binary exponentiation: about 2·log₂(exp) multiplies, a
+/// fraction of `powf`'s cost, and the same bits on every target.
+fn pow(base: f32, mut exp: u32) -> f32 {
+    let (mut result, mut square) = (1.0f32, base);
+    while exp > 0 {
+        if exp & 1 == 1 {
+            result *= square;
+        }
+        square *= square;
+        exp >>= 1;
+    }
+    result
 }
 
 struct Constants {
@@ -138,8 +151,12 @@ fn lanes<V: Vector>(
             pv = pv.mul(decay);
         }
         let gv = V::load(g);
-        let mv = b1.mul(V::load(m)).add(c1.mul(gv));
-        let vv = b2.mul(V::load(v)).add(c2.mul(gv.mul(gv)));
+        // Moments of parameters whose gradients stay at zero decay into
+        // subnormal numbers, which cost x86 a microcode assist on every
+        // operation; below f32::MIN_POSITIVE they no longer change the
+        // step, so they are flushed to zero (the same on every target).
+        let mv = b1.mul(V::load(m)).add(c1.mul(gv)).flush_subnormal();
+        let vv = b2.mul(V::load(v)).add(c2.mul(gv.mul(gv))).flush_subnormal();
         let denom = vv.sqrt().mul(inv_c2).add(eps);
         pv = pv.sub(step.mul(mv.div(denom)));
         pv.store(p);
@@ -239,6 +256,25 @@ mod tests {
         let want = 0.9 - 0.1 * (0.5 / 0.875) / (1.0f64 / 0.578_125).sqrt();
         assert!((f64::from(p[0]) - want).abs() < 1e-6, "{} vs {want}", p[0]);
         assert_eq!(opt.steps(), 3);
+    }
+
+    /// The bias corrections `1 − βᵗ` from the binary power stay within
+    /// 10⁻⁴ (relative; f32 `powf` does no better at small t, where `1 − βᵗ`
+    /// cancels) of the exact values: rounding accumulates in `βᵗ` only where
+    /// `βᵗ` is already too small to matter against 1.
+    #[test]
+    fn bias_corrections_are_accurate() {
+        for t in [1u32, 2, 3, 10, 100, 1000, 12_345, 1_000_000] {
+            for base in [0.9f32, 0.999, 0.5] {
+                let want = 1.0 - f64::from(base).powi(t as i32);
+                let got = 1.0 - f64::from(pow(base, t));
+                assert!(
+                    (got - want).abs() <= 1e-4 * want,
+                    "1 - {base}^{t}: {got} vs {want}"
+                );
+            }
+        }
+        assert_eq!(pow(0.9, 0), 1.0);
     }
 
     /// Without bias correction (the seed's version) the first step would be
