@@ -37,7 +37,14 @@ pub struct Transition<'a, A> {
     pub truncated: bool,
 }
 
+pub mod actor;
+pub mod ddpg;
 pub mod dqn;
+pub mod noise;
+mod off_policy;
+// pub mod sac;
+pub mod squashed_gaussian;
+// pub mod td3;
 
 /// Counters every agent keeps.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -1,0 +1,406 @@
+//! What DDPG, TD3 and SAC share: experience collected into a replay in
+//! normalised action units, the training schedule, and a network trained
+//! with its optional target and its optimizer state, all over caller memory.
+
+use super::actor::{invalid, ActionBounds, MAX_ACTION_DIM};
+use super::{Counters, Transition};
+use crate::error::{check_finite, check_len};
+use crate::nn::soft_update;
+use crate::optim::{clip_global_norm, Optimizer};
+use crate::replay::{Batch, Replay, ReplayShape};
+use crate::{Clock, Error, Rng};
+
+/// Takes the first `len` floats of `*rest`.
+pub(super) fn take<'a>(rest: &mut &'a mut [f32], len: usize) -> &'a mut [f32] {
+    let (head, tail) = core::mem::take(rest).split_at_mut(len);
+    *rest = tail;
+    head
+}
+
+/// The value of a counter for a schedule.
+pub(super) fn clock(counters: &Counters, clock: Clock) -> u32 {
+    let count = match clock {
+        Clock::Steps => counters.steps,
+        Clock::Episodes => counters.episodes,
+    };
+    u32::try_from(count).unwrap_or(u32::MAX)
+}
+
+/// The checks every off-policy configuration shares.
+pub(super) struct Common {
+    pub replay_capacity: usize,
+    pub batch_size: usize,
+    pub gamma: f32,
+    pub tau: f32,
+    pub train_every: u32,
+    pub gradient_steps: u32,
+    pub max_grad_norm: f32,
+}
+
+impl Common {
+    pub(super) fn validate(&self) -> Result<(), Error> {
+        if self.replay_capacity == 0 {
+            return Err(invalid("replay_capacity", "must be > 0"));
+        }
+        if self.batch_size == 0 {
+            return Err(invalid("batch_size", "must be > 0"));
+        }
+        if self.batch_size > self.replay_capacity {
+            return Err(invalid("batch_size", "must not exceed replay_capacity"));
+        }
+        if !(0.0..=1.0).contains(&self.gamma) {
+            return Err(invalid("gamma", "must be in [0, 1]"));
+        }
+        if !(self.tau > 0.0 && self.tau <= 1.0) {
+            return Err(invalid("tau", "must be in (0, 1]"));
+        }
+        if self.train_every == 0 {
+            return Err(invalid("train_every", "must be > 0"));
+        }
+        if self.gradient_steps == 0 {
+            return Err(invalid("gradient_steps", "must be > 0"));
+        }
+        if !(self.max_grad_norm.is_finite() && self.max_grad_norm >= 0.0) {
+            return Err(invalid("max_grad_norm", "must be finite and >= 0"));
+        }
+        Ok(())
+    }
+}
+
+/// When updates are due.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct TrainSchedule {
+    pub batch_size: usize,
+    pub learning_starts: u64,
+    pub random_steps: u64,
+    pub train_every: u32,
+    pub gradient_steps: u32,
+}
+
+/// Floats of the replay and the sampled batch.
+pub(super) const fn experience_len(shape: ReplayShape, batch: usize) -> usize {
+    shape.mem_len() + batch * (2 * shape.obs_dim + shape.action_dim + 2)
+}
+
+/// The replay, the batch it is sampled into, the counters and the
+/// training schedule.
+#[derive(Debug)]
+pub(super) struct Experience<'a> {
+    pub bounds: ActionBounds,
+    pub replay: Replay<'a>,
+    pub batch: Batch<'a>,
+    pub counters: Counters,
+    schedule: TrainSchedule,
+    pending: u32,
+}
+
+impl<'a> Experience<'a> {
+    /// Carves the replay and the batch out of `rest`
+    /// ([`experience_len`] floats).
+    pub(super) fn new(
+        obs_dim: usize,
+        bounds: ActionBounds,
+        replay_capacity: usize,
+        schedule: TrainSchedule,
+        rest: &mut &'a mut [f32],
+    ) -> Result<Self, Error> {
+        let shape = ReplayShape {
+            capacity: replay_capacity,
+            obs_dim,
+            action_dim: bounds.dim(),
+        };
+        let b = schedule.batch_size;
+        let batch = Batch {
+            obs: take(rest, b * obs_dim),
+            actions: take(rest, b * bounds.dim()),
+            rewards: take(rest, b),
+            next_obs: take(rest, b * obs_dim),
+            not_done: take(rest, b),
+        };
+        let replay = Replay::new(shape, take(rest, shape.mem_len()))?;
+        Ok(Self {
+            bounds,
+            replay,
+            batch,
+            counters: Counters::default(),
+            schedule,
+            pending: 0,
+        })
+    }
+
+    /// `true` while actions are drawn uniformly from the bounds.
+    pub(super) fn in_random_phase(&self) -> bool {
+        self.counters.steps < self.schedule.random_steps
+    }
+
+    /// Checks an observation handed to `act`.
+    pub(super) fn check_act(&self, obs: &[f32], action: &[f32]) -> Result<(), Error> {
+        check_len("obs", self.replay.shape().obs_dim, obs.len())?;
+        check_finite("obs", obs)?;
+        check_len("action", self.bounds.dim(), action.len())
+    }
+
+    /// A uniform action in the bounds (SB3's `action_space.sample()`
+    /// during `learning_starts`).
+    pub(super) fn random_action(&self, rng: &mut Rng, action: &mut [f32]) {
+        let mut unit = [0.0; MAX_ACTION_DIM];
+        let unit = &mut unit[..self.bounds.dim()];
+        for u in unit.iter_mut() {
+            *u = rng.uniform_in(-1.0, 1.0);
+        }
+        self.bounds.to_env(unit, action);
+    }
+
+    /// Stores a transition (its action mapped to `[−1, 1]`), counts it and
+    /// any updates it makes due; returns `true` if it ended the episode.
+    /// Refused, changing nothing: wrong lengths, NaN or infinite values, an
+    /// action outside the bounds.
+    pub(super) fn observe(&mut self, t: &Transition<'_, &[f32]>) -> Result<bool, Error> {
+        let dim = self.bounds.dim();
+        check_len("action", dim, t.action.len())?;
+        check_finite("action", t.action)?;
+        if !self.bounds.contains(t.action) {
+            return Err(Error::InvalidAction);
+        }
+        let mut unit = [0.0; MAX_ACTION_DIM];
+        self.bounds.to_unit(t.action, &mut unit[..dim]);
+        self.replay.push(
+            t.obs,
+            &unit[..dim],
+            t.reward,
+            t.next_obs,
+            t.terminated,
+            t.truncated,
+        )?;
+        self.counters.steps += 1;
+        let steps = self.counters.steps;
+        let s = &self.schedule;
+        if steps >= s.learning_starts
+            && self.replay.len() >= s.batch_size
+            && steps.is_multiple_of(u64::from(s.train_every))
+        {
+            self.pending = self.pending.saturating_add(s.gradient_steps);
+        }
+        let ended = t.terminated || t.truncated;
+        if ended {
+            self.counters.episodes += 1;
+        }
+        Ok(ended)
+    }
+
+    /// The updates due now; the count restarts at 0.
+    pub(super) fn take_due(&mut self) -> u32 {
+        core::mem::take(&mut self.pending)
+    }
+
+    /// Draws a batch uniformly with replacement.
+    pub(super) fn sample(&mut self, rng: &mut Rng) -> Result<(), Error> {
+        self.replay
+            .sample(rng, self.schedule.batch_size, &mut self.batch)
+    }
+}
+
+/// A network's parameters with its target copy (empty if it has none), its
+/// gradient and its optimizer state.
+#[derive(Debug)]
+pub(super) struct Trained<'a> {
+    pub params: &'a mut [f32],
+    pub target: &'a mut [f32],
+    pub grads: &'a mut [f32],
+    state: &'a mut [f32],
+    steps: u32,
+}
+
+impl<'a> Trained<'a> {
+    pub(super) const fn mem_len(params: usize, target: bool, optimizer: &Optimizer) -> usize {
+        let copies = if target { 3 } else { 2 };
+        copies * params + optimizer.state_len(params)
+    }
+
+    /// Carves the buffers out of `rest`; parameters, target and state are
+    /// zero until [`Trained::init`].
+    pub(super) fn carve(
+        rest: &mut &'a mut [f32],
+        params: usize,
+        target: bool,
+        optimizer: &Optimizer,
+    ) -> Self {
+        let p = take(rest, params);
+        let t = take(rest, if target { params } else { 0 });
+        let grads = take(rest, params);
+        let state = take(rest, optimizer.state_len(params));
+        Self {
+            params: p,
+            target: t,
+            grads,
+            state,
+            steps: 0,
+        }
+    }
+
+    /// Copies the freshly drawn parameters to the target, zeroes the state.
+    pub(super) fn init(&mut self) {
+        if !self.target.is_empty() {
+            self.target.copy_from_slice(self.params);
+        }
+        self.state.fill(0.0);
+        self.grads.fill(0.0);
+    }
+
+    /// Clips the gradient (if `max_grad_norm > 0`) and takes one optimizer
+    /// step at `learning_rate`; a non-finite gradient is refused with
+    /// [`Error::Diverged`], changing nothing.
+    pub(super) fn step(
+        &mut self,
+        optimizer: &Optimizer,
+        learning_rate: f32,
+        max_grad_norm: f32,
+    ) -> Result<(), Error> {
+        if max_grad_norm > 0.0 {
+            clip_global_norm(self.grads, max_grad_norm);
+        }
+        let mut optimizer = *optimizer;
+        optimizer.set_learning_rate(learning_rate);
+        optimizer.step(self.params, self.grads, self.state, &mut self.steps)
+    }
+
+    /// `θ' ← τθ + (1 − τ)θ'` (Lillicrap et al. 2015, Algorithm 1).
+    pub(super) fn soft_update(&mut self, tau: f32) {
+        soft_update(self.target, self.params, tau);
+    }
+}
+
+/// `true` if every gradient is finite.
+pub(super) fn finite(grads: &[f32]) -> bool {
+    crate::linalg::all_finite(grads)
+}
+
+/// A one-dimensional control problem for the agents' learning tests:
+/// drive a point to the origin.
+#[cfg(test)]
+pub(super) mod point {
+    use super::super::Transition;
+    use crate::Rng;
+    use std::vec::Vec;
+
+    /// Action bound: the action is a velocity command in `[−LIMIT, LIMIT]`,
+    /// deliberately not `[−1, 1]` so that the scaling is exercised.
+    pub const LIMIT: f32 = 2.0;
+    /// Position change per unit of action.
+    const GAIN: f32 = 0.125;
+    /// Episodes are truncated after this many steps.
+    pub const HORIZON: u32 = 25;
+    /// Within this distance of the origin the episode terminates.
+    const GOAL: f32 = 0.05;
+
+    /// Position `x` in `[−1.5, 1.5]`, start uniform in `[−1, 1]`;
+    /// `x ← clamp(x + GAIN·a)`, reward `−|x|`; reaching `|x| < GOAL`
+    /// terminates (reward 0 from then on, so no bootstrap), else the time
+    /// limit truncates. The best policy moves at full speed towards 0 and
+    /// then holds; doing nothing from `|x| = 0.5` returns about −12.5.
+    pub struct Point {
+        pub x: f32,
+        t: u32,
+    }
+
+    impl Point {
+        pub fn new(x: f32) -> Self {
+            Self { x, t: 0 }
+        }
+        pub fn random(rng: &mut Rng) -> Self {
+            Self::new(rng.uniform_in(-1.0, 1.0))
+        }
+        pub fn obs(&self) -> [f32; 1] {
+            [self.x]
+        }
+        /// Returns (reward, terminated, truncated).
+        pub fn step(&mut self, action: f32) -> (f32, bool, bool) {
+            self.t += 1;
+            self.x = (self.x + GAIN * action).clamp(-1.5, 1.5);
+            if self.x.abs() < GOAL {
+                return (0.0, true, false);
+            }
+            (-self.x.abs(), false, self.t >= HORIZON)
+        }
+    }
+
+    /// The verbs the learning tests drive.
+    pub trait Agent {
+        fn act(&mut self, obs: &[f32], action: &mut [f32]);
+        fn act_greedy(&mut self, obs: &[f32], action: &mut [f32]);
+        fn observe(&mut self, t: &Transition<'_, &[f32]>);
+        fn train_when_due(&mut self) -> Option<f32>;
+    }
+
+    /// Trains for `steps` environment steps; returns the losses seen.
+    pub fn train(agent: &mut impl Agent, steps: usize, seed: u64) -> Vec<f32> {
+        let mut rng = Rng::new(seed);
+        let mut env = Point::random(&mut rng);
+        let mut losses = Vec::new();
+        for _ in 0..steps {
+            let obs = env.obs();
+            let mut action = [0.0];
+            agent.act(&obs, &mut action);
+            let (reward, terminated, truncated) = env.step(action[0]);
+            let next = env.obs();
+            agent.observe(&Transition {
+                obs: &obs,
+                action: &action,
+                reward,
+                next_obs: &next,
+                terminated,
+                truncated,
+            });
+            if let Some(loss) = agent.train_when_due() {
+                losses.push(loss);
+            }
+            if terminated || truncated {
+                env = Point::random(&mut rng);
+            }
+        }
+        losses
+    }
+
+    /// Mean return of `policy` from 21 starts evenly spread over `[−1, 1]`.
+    pub fn mean_return(mut policy: impl FnMut(f32) -> f32) -> f32 {
+        let mut total = 0.0;
+        for k in 0..21 {
+            let mut env = Point::new(-1.0 + 0.1 * k as f32);
+            if env.x.abs() < GOAL {
+                continue;
+            }
+            loop {
+                let (reward, terminated, truncated) = env.step(policy(env.x));
+                total += reward;
+                if terminated || truncated {
+                    break;
+                }
+            }
+        }
+        total / 21.0
+    }
+
+    /// The learning criterion every agent must meet: a greedy return
+    /// within 0.25 of the best policy's and far above doing nothing or
+    /// acting at random, and greedy actions that point to the origin.
+    pub fn assert_learned(agent: &mut impl Agent, name: &str) {
+        let mut greedy = |x: f32| {
+            let mut a = [0.0];
+            agent.act_greedy(&[x], &mut a);
+            a[0]
+        };
+        let learned = mean_return(&mut greedy);
+        let best = mean_return(|x| (-x / GAIN).clamp(-LIMIT, LIMIT));
+        let idle = mean_return(|_| 0.0);
+        let mut rng = Rng::new(99);
+        let random = mean_return(|_| rng.uniform_in(-LIMIT, LIMIT));
+        assert!(
+            learned > best - 0.25 && learned > 0.3 * idle && learned > 0.3 * random,
+            "{name}: greedy return {learned}, best {best}, idle {idle}, random {random}"
+        );
+        for x in [-0.8f32, -0.4, 0.4, 0.8] {
+            let a = greedy(x);
+            assert!(a * x < 0.0, "{name}: action {a} at x = {x}");
+        }
+    }
+}
