@@ -44,7 +44,7 @@ pub mod noise;
 mod off_policy;
 // pub mod sac;
 pub mod squashed_gaussian;
-// pub mod td3;
+pub mod td3;
 
 /// Counters every agent keeps.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -1,0 +1,786 @@
+//! Twin Delayed DDPG (Fujimoto et al. 2018, Algorithm 1): DDPG with two
+//! critics whose minimum forms the target (clipped double Q-learning),
+//! actor and target updates every `policy_delay` critic updates, and
+//! clipped Gaussian noise on the target action (target policy smoothing).
+
+use super::actor::{
+    check_deterministic_actor, deterministic_policy_gradient, invalid, ActionBounds, DpgScratch,
+    MAX_ACTION_DIM,
+};
+use super::noise::{Exploration, Noise};
+use super::off_policy::{
+    clock, experience_len, finite, take, Common, Experience, TrainSchedule, Trained,
+};
+use super::{Counters, Transition};
+use crate::error::check_len;
+use crate::nn::loss::Regression;
+use crate::nn::{Activation, CriticShape, MlpRef, MlpShape};
+use crate::optim::{AdamConfig, Optimizer};
+use crate::replay::ReplayShape;
+use crate::{Clock, Error, Rng, Schedule};
+
+/// Hyperparameters of [`Td3`].
+///
+/// `Default` is RL-Zoo's Pendulum preset for TD3 and DDPG (actor and
+/// critic [400, 300] ReLU, γ = 0.98, replay 200,000, learning and uniform
+/// random actions for the first 10,000 steps, Gaussian exploration noise
+/// 0.1, learning rate 10⁻³), with Stable-Baselines3's defaults for the rest
+/// (batch 256, τ = 0.005, one update per step) and Fujimoto et al.'s
+/// policy delay 2, target noise 0.2 clipped at 0.5. Networks take
+/// Pendulum-v1's 3 observations and its torque in `[−2, 2]`; the critic is
+/// the concatenated form, as in Fujimoto et al.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Td3Config {
+    /// The actor `μ(s)`: observation inputs, one tanh output per action
+    /// dimension.
+    pub actor: MlpShape,
+    /// The shape of each of the two critics, over normalised actions.
+    pub critic: CriticShape,
+    /// The action space.
+    pub action_bounds: ActionBounds,
+    /// Transitions the replay holds.
+    pub replay_capacity: usize,
+    /// Transitions per update.
+    pub batch_size: usize,
+    /// Discount γ in `[0, 1]`.
+    pub gamma: f32,
+    /// Soft target update rate τ in `(0, 1]`.
+    pub tau: f32,
+    /// The optimizer of every network; its learning rate is replaced by
+    /// the schedules below before every step.
+    pub optimizer: Optimizer,
+    /// The actor's learning rate.
+    pub actor_learning_rate: Schedule,
+    /// The critics' learning rate.
+    pub critic_learning_rate: Schedule,
+    /// What the learning-rate schedules count.
+    pub learning_rate_clock: Clock,
+    /// Exploration noise of [`Td3::act`].
+    pub exploration: Exploration,
+    /// Transitions observed before the first update.
+    pub learning_starts: u64,
+    /// Environment steps at the start whose actions are drawn uniformly
+    /// from the bounds (Fujimoto et al.'s `start_timesteps`).
+    pub random_steps: u64,
+    /// Environment steps between training rounds.
+    pub train_every: u32,
+    /// Critic updates per training round.
+    pub gradient_steps: u32,
+    /// The actor and all targets are updated every `policy_delay` critic
+    /// updates (Fujimoto et al.'s d).
+    pub policy_delay: u32,
+    /// Standard deviation σ̃ of the target policy noise, in units of the
+    /// half-range.
+    pub target_noise: f32,
+    /// The target policy noise is clipped to `[−c, c]`.
+    pub target_noise_clip: f32,
+    /// Regression loss of each critic on the shared target.
+    pub loss: Regression,
+    /// Clip each network's gradient to this global norm; 0 disables it.
+    pub max_grad_norm: f32,
+}
+
+impl Default for Td3Config {
+    fn default() -> Self {
+        Self {
+            actor: MlpShape::new(3)
+                .dense(400, Activation::Relu)
+                .dense(300, Activation::Relu)
+                .dense(1, Activation::Tanh),
+            critic: CriticShape::Concat {
+                state_dim: 3,
+                trunk: MlpShape::new(4)
+                    .dense(400, Activation::Relu)
+                    .dense(300, Activation::Relu)
+                    .dense(1, Activation::Linear),
+            },
+            action_bounds: ActionBounds::symmetric(1, 2.0),
+            replay_capacity: 200_000,
+            batch_size: 256,
+            gamma: 0.98,
+            tau: 0.005,
+            optimizer: Optimizer::Adam(AdamConfig::default()),
+            actor_learning_rate: Schedule::Constant(1e-3),
+            critic_learning_rate: Schedule::Constant(1e-3),
+            learning_rate_clock: Clock::Steps,
+            exploration: Exploration::gaussian(0.1),
+            learning_starts: 10_000,
+            random_steps: 10_000,
+            train_every: 1,
+            gradient_steps: 1,
+            policy_delay: 2,
+            target_noise: 0.2,
+            target_noise_clip: 0.5,
+            loss: Regression::Mse,
+            max_grad_norm: 0.0,
+        }
+    }
+}
+
+impl Td3Config {
+    /// Checks every value and that the sizes fit together.
+    pub fn validate(&self) -> Result<(), Error> {
+        self.action_bounds.validate()?;
+        self.critic.validate()?;
+        if self.critic.action_dim() != self.action_bounds.dim() {
+            return Err(invalid("critic", "action inputs must equal the action dimension"));
+        }
+        check_deterministic_actor(&self.actor, self.critic.state_dim(), self.action_bounds.dim())?;
+        Common {
+            replay_capacity: self.replay_capacity,
+            batch_size: self.batch_size,
+            gamma: self.gamma,
+            tau: self.tau,
+            train_every: self.train_every,
+            gradient_steps: self.gradient_steps,
+            max_grad_norm: self.max_grad_norm,
+        }
+        .validate()?;
+        if self.policy_delay == 0 {
+            return Err(invalid("policy_delay", "must be > 0"));
+        }
+        let nonnegative = |v: f32| v.is_finite() && v >= 0.0;
+        if !nonnegative(self.target_noise) {
+            return Err(invalid("target_noise", "must be finite and >= 0"));
+        }
+        if !nonnegative(self.target_noise_clip) {
+            return Err(invalid("target_noise_clip", "must be finite and >= 0"));
+        }
+        self.optimizer.validate()?;
+        self.actor_learning_rate
+            .validate("actor_learning_rate", 0.0, f32::MAX)?;
+        self.critic_learning_rate
+            .validate("critic_learning_rate", 0.0, f32::MAX)?;
+        self.exploration.validate()?;
+        if let Regression::Huber { delta } = self.loss {
+            if !(delta.is_finite() && delta > 0.0) {
+                return Err(invalid("loss", "Huber delta must be finite and > 0"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Observation length.
+    pub const fn obs_dim(&self) -> usize {
+        self.actor.inputs()
+    }
+
+    /// Action length.
+    pub const fn action_dim(&self) -> usize {
+        self.action_bounds.dim()
+    }
+}
+
+/// Lengths of the buffers carved out of the caller's memory, in order.
+struct Layout {
+    actor: usize,
+    critic: usize,
+    actor_tape: usize,
+    critic_tape: usize,
+    scratch: usize,
+    batch_actions: usize,
+    batch: usize,
+    experience: usize,
+}
+
+impl Layout {
+    const fn of(cfg: &Td3Config) -> Self {
+        let b = cfg.batch_size;
+        let (a, c) = (&cfg.actor, &cfg.critic);
+        let scratch = if a.scratch_len(b) > c.scratch_len(b) {
+            a.scratch_len(b)
+        } else {
+            c.scratch_len(b)
+        };
+        let replay = ReplayShape {
+            capacity: cfg.replay_capacity,
+            obs_dim: cfg.obs_dim(),
+            action_dim: cfg.action_dim(),
+        };
+        Layout {
+            actor: Trained::mem_len(a.param_count(), true, &cfg.optimizer),
+            critic: Trained::mem_len(c.param_count(), true, &cfg.optimizer),
+            actor_tape: a.tape_len(b),
+            critic_tape: c.tape_len(b),
+            scratch,
+            batch_actions: b * cfg.action_dim(),
+            batch: b,
+            experience: experience_len(replay, b),
+        }
+    }
+
+    const fn total(&self) -> usize {
+        // The actor and two critics; two tapes (one shared by the critics,
+        // which train one after the other) and a prediction scratch; next
+        // actions and dL/da; the two target critics' values (the first
+        // then holds the targets) and dL/dQ; replay and batch.
+        self.actor
+            + 2 * self.critic
+            + self.actor_tape
+            + self.critic_tape
+            + self.scratch
+            + 2 * self.batch_actions
+            + 3 * self.batch
+            + self.experience
+    }
+}
+
+/// Working buffers of an update.
+#[derive(Debug)]
+struct Work<'a> {
+    actor_tape: &'a mut [f32],
+    critic_tape: &'a mut [f32],
+    scratch: &'a mut [f32],
+    next_actions: &'a mut [f32],
+    grad_actions: &'a mut [f32],
+    targets: &'a mut [f32],
+    next_q2: &'a mut [f32],
+    grad_q: &'a mut [f32],
+}
+
+/// A TD3 agent over caller memory.
+///
+/// Actions handed to and taken from the agent are in environment units;
+/// the networks and the replay work in `[−1, 1]`. A terminated transition
+/// cuts the bootstrap; a truncated one does not.
+///
+/// ```
+/// use rlcore::agents::td3::{Td3, Td3Config};
+/// use rlcore::agents::Transition;
+/// use rlcore::nn::{Activation::*, CriticShape, MlpShape};
+/// // RLtools' Pendulum configuration: 64-64 networks, batch 100, replay 10,000.
+/// let cfg = Td3Config {
+///     actor: MlpShape::new(3).dense(64, Relu).dense(64, Relu).dense(1, Tanh),
+///     critic: CriticShape::Concat {
+///         state_dim: 3,
+///         trunk: MlpShape::new(4).dense(64, Relu).dense(64, Relu).dense(1, Linear),
+///     },
+///     replay_capacity: 10_000,
+///     batch_size: 100,
+///     gamma: 0.99,
+///     learning_starts: 100,
+///     random_steps: 0,
+///     ..Td3Config::default()
+/// };
+/// let mut mem = vec![0.0f32; Td3::mem_len(&cfg)];
+/// let mut agent = Td3::new(cfg, &mut mem, 6).unwrap();
+/// let obs = [1.0, 0.0, 0.0];
+/// let mut torque = [0.0];
+/// agent.act(&obs, &mut torque).unwrap();
+/// let t = Transition { obs: &obs, action: &torque[..], reward: -0.1, next_obs: &obs, terminated: false, truncated: false };
+/// agent.observe(&t).unwrap();
+/// assert_eq!(agent.train_when_due().unwrap(), None);
+/// ```
+#[derive(Debug)]
+pub struct Td3<'a> {
+    cfg: Td3Config,
+    rng: Rng,
+    noise: Noise,
+    actor: Trained<'a>,
+    critic1: Trained<'a>,
+    critic2: Trained<'a>,
+    work: Work<'a>,
+    experience: Experience<'a>,
+    actor_loss: Option<f32>,
+}
+
+impl<'a> Td3<'a> {
+    /// Floats of memory an agent with `cfg` needs (assuming `cfg` is valid;
+    /// [`Td3::new`] checks).
+    pub const fn mem_len(cfg: &Td3Config) -> usize {
+        Layout::of(cfg).total()
+    }
+
+    /// An agent with freshly initialised networks (targets equal to them),
+    /// an empty replay and a generator seeded from `seed`. `mem` must have
+    /// exactly [`Td3::mem_len`] floats; its contents are overwritten.
+    pub fn new(cfg: Td3Config, mem: &'a mut [f32], seed: u64) -> Result<Self, Error> {
+        cfg.validate()?;
+        let layout = Layout::of(&cfg);
+        check_len("agent memory", layout.total(), mem.len())?;
+        let mut rest = mem;
+        let opt = &cfg.optimizer;
+        let mut actor = Trained::carve(&mut rest, cfg.actor.param_count(), true, opt);
+        let mut critic1 = Trained::carve(&mut rest, cfg.critic.param_count(), true, opt);
+        let mut critic2 = Trained::carve(&mut rest, cfg.critic.param_count(), true, opt);
+        let work = Work {
+            actor_tape: take(&mut rest, layout.actor_tape),
+            critic_tape: take(&mut rest, layout.critic_tape),
+            scratch: take(&mut rest, layout.scratch),
+            next_actions: take(&mut rest, layout.batch_actions),
+            grad_actions: take(&mut rest, layout.batch_actions),
+            targets: take(&mut rest, layout.batch),
+            next_q2: take(&mut rest, layout.batch),
+            grad_q: take(&mut rest, layout.batch),
+        };
+        let schedule = TrainSchedule {
+            batch_size: cfg.batch_size,
+            learning_starts: cfg.learning_starts,
+            random_steps: cfg.random_steps,
+            train_every: cfg.train_every,
+            gradient_steps: cfg.gradient_steps,
+        };
+        let experience = Experience::new(
+            cfg.obs_dim(),
+            cfg.action_bounds,
+            cfg.replay_capacity,
+            schedule,
+            &mut rest,
+        )?;
+        let mut rng = Rng::new(seed);
+        cfg.actor.init_params(actor.params, &mut rng)?;
+        cfg.critic.init_params(critic1.params, &mut rng)?;
+        cfg.critic.init_params(critic2.params, &mut rng)?;
+        actor.init();
+        critic1.init();
+        critic2.init();
+        Ok(Self {
+            cfg,
+            rng,
+            noise: Noise::new(cfg.exploration, cfg.action_dim())?,
+            actor,
+            critic1,
+            critic2,
+            work,
+            experience,
+            actor_loss: None,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &Td3Config {
+        &self.cfg
+    }
+
+    /// Steps, episodes and (critic) updates so far.
+    pub fn counters(&self) -> Counters {
+        self.experience.counters
+    }
+
+    /// The actor's parameters.
+    pub fn actor_params(&self) -> &[f32] {
+        self.actor.params
+    }
+
+    /// The target actor's parameters.
+    pub fn target_actor_params(&self) -> &[f32] {
+        self.actor.target
+    }
+
+    /// Critic `index` (0 or 1)'s parameters.
+    pub fn critic_params(&self, index: usize) -> &[f32] {
+        if index == 0 {
+            self.critic1.params
+        } else {
+            self.critic2.params
+        }
+    }
+
+    /// Target critic `index` (0 or 1)'s parameters.
+    pub fn target_critic_params(&self, index: usize) -> &[f32] {
+        if index == 0 {
+            self.critic1.target
+        } else {
+            self.critic2.target
+        }
+    }
+
+    /// The replay buffer (actions in `[−1, 1]`).
+    pub fn replay(&self) -> &crate::replay::Replay<'a> {
+        &self.experience.replay
+    }
+
+    /// The actor's loss `−mean Q₁(s, μ(s))` of the last actor update.
+    pub fn actor_loss(&self) -> Option<f32> {
+        self.actor_loss
+    }
+
+    /// The exploration rate now.
+    pub fn epsilon(&self) -> f32 {
+        let e = &self.cfg.exploration;
+        e.epsilon
+            .value(clock(&self.experience.counters, e.epsilon_clock))
+    }
+
+    fn unit_action(&mut self, obs: &[f32], unit: &mut [f32]) -> Result<(), Error> {
+        let net = MlpRef::new(&self.cfg.actor, self.actor.params)?;
+        let len = self.cfg.actor.scratch_len(1);
+        net.predict(obs, 1, unit, &mut self.work.scratch[..len])?;
+        if crate::linalg::all_finite(unit) {
+            Ok(())
+        } else {
+            Err(Error::Diverged)
+        }
+    }
+
+    /// The greedy action `μ(s)` in environment units, into `action`.
+    pub fn act_greedy(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), Error> {
+        self.experience.check_act(obs, action)?;
+        let mut unit = [0.0; MAX_ACTION_DIM];
+        let unit = &mut unit[..self.cfg.action_dim()];
+        self.unit_action(obs, unit)?;
+        self.experience.bounds.to_env(unit, action);
+        Ok(())
+    }
+
+    /// An exploratory action into `action`: uniform in the bounds during
+    /// [`Td3Config::random_steps`], else `μ(s)` plus noise, clipped to the
+    /// bounds (Fujimoto et al. 2018, Algorithm 1: `a ~ π(s) + ε`).
+    pub fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), Error> {
+        self.experience.check_act(obs, action)?;
+        if self.experience.in_random_phase() {
+            self.experience.random_action(&mut self.rng, action);
+            return Ok(());
+        }
+        let mut unit = [0.0; MAX_ACTION_DIM];
+        let unit = &mut unit[..self.cfg.action_dim()];
+        self.unit_action(obs, unit)?;
+        let epsilon = self.epsilon();
+        self.noise.perturb(epsilon, &mut self.rng, unit);
+        self.experience.bounds.to_env(unit, action);
+        Ok(())
+    }
+
+    /// Stores a transition. A terminated or truncated transition ends the
+    /// episode (the noise process restarts). Refused, changing nothing:
+    /// wrong lengths, NaN or infinite values, an action outside the bounds.
+    pub fn observe(&mut self, t: &Transition<'_, &[f32]>) -> Result<(), Error> {
+        if self.experience.observe(t)? {
+            self.noise.reset();
+        }
+        Ok(())
+    }
+
+    /// Ends an episode that the caller abandons without a terminated or
+    /// truncated transition.
+    pub fn end_episode(&mut self) {
+        self.experience.counters.episodes += 1;
+        self.noise.reset();
+    }
+
+    /// Runs the updates due now and returns their mean critic loss (the sum
+    /// over both critics, as SB3 reports it), or `None` if none was due.
+    /// On [`Error::Diverged`] no non-finite value has entered a network, a
+    /// target or an optimizer state; both critics step together or not at
+    /// all, and the critic step of the diverging update stays applied if
+    /// only the actor's gradient was non-finite.
+    pub fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
+        let due = self.experience.take_due();
+        if due == 0 {
+            return Ok(None);
+        }
+        let mut total = 0.0;
+        for _ in 0..due {
+            total += self.update()?;
+        }
+        Ok(Some(total / due as f32))
+    }
+
+    /// One critic update, and an actor and target update every
+    /// `policy_delay` of them (Fujimoto et al. 2018, Algorithm 1).
+    fn update(&mut self) -> Result<f32, Error> {
+        let t = clock(&self.experience.counters, self.cfg.learning_rate_clock);
+        let (actor_lr, critic_lr) = (
+            self.cfg.actor_learning_rate.value(t),
+            self.cfg.critic_learning_rate.value(t),
+        );
+        self.experience.sample(&mut self.rng)?;
+        let cfg = &self.cfg;
+        let b = cfg.batch_size;
+        let batch = &self.experience.batch;
+        let w = &mut self.work;
+        let rng = &mut self.rng;
+        let (actor, critic1, critic2) = (&mut self.actor, &mut self.critic1, &mut self.critic2);
+
+        // Target policy smoothing: ã = clip(μ'(s') + clip(N(0, σ̃), −c, c)),
+        // clipped to the normalised bounds.
+        MlpRef::new(&cfg.actor, actor.target)?.predict(
+            batch.next_obs,
+            b,
+            w.next_actions,
+            w.scratch,
+        )?;
+        let c = cfg.target_noise_clip;
+        for a in w.next_actions.iter_mut() {
+            let noise = (cfg.target_noise * rng.normal()).clamp(-c, c);
+            *a = (*a + noise).clamp(-1.0, 1.0);
+        }
+        // Clipped double Q-learning: y = r + γ·(1 − terminated)·min_j Q'_j(s', ã).
+        let critic = &cfg.critic;
+        critic.predict(
+            critic1.target,
+            batch.next_obs,
+            w.next_actions,
+            b,
+            w.targets,
+            w.scratch,
+        )?;
+        critic.predict(
+            critic2.target,
+            batch.next_obs,
+            w.next_actions,
+            b,
+            w.next_q2,
+            w.scratch,
+        )?;
+        for (((y, &q2), &r), &nd) in w
+            .targets
+            .iter_mut()
+            .zip(&*w.next_q2)
+            .zip(&*batch.rewards)
+            .zip(&*batch.not_done)
+        {
+            let next = if *y < q2 { *y } else { q2 };
+            *y = r + cfg.gamma * nd * next;
+        }
+
+        // Both critics regress to the same targets; they step together.
+        let mut loss = 0.0;
+        for net in [&mut *critic1, &mut *critic2] {
+            let q = critic.forward_train(net.params, batch.obs, batch.actions, b, w.critic_tape)?;
+            let scale = 1.0 / b as f32;
+            let mut total = 0.0;
+            for ((g, &q), &y) in w.grad_q.iter_mut().zip(q).zip(&*w.targets) {
+                let (value, slope) = cfg.loss.eval(q, y);
+                total += value;
+                *g = slope * scale;
+            }
+            loss += total * scale;
+            net.grads.fill(0.0);
+            critic.backward(
+                net.params,
+                batch.obs,
+                batch.actions,
+                b,
+                w.critic_tape,
+                w.grad_q,
+                Some(net.grads),
+                None,
+            )?;
+        }
+        if !(loss.is_finite() && finite(critic1.grads) && finite(critic2.grads)) {
+            return Err(Error::Diverged);
+        }
+        critic1.step(&cfg.optimizer, critic_lr, cfg.max_grad_norm)?;
+        critic2.step(&cfg.optimizer, critic_lr, cfg.max_grad_norm)?;
+        self.experience.counters.updates += 1;
+
+        // Delayed policy updates: the actor follows Q₁ only.
+        if self
+            .experience
+            .counters
+            .updates
+            .is_multiple_of(u64::from(cfg.policy_delay))
+        {
+            actor.grads.fill(0.0);
+            let mean_q = deterministic_policy_gradient(
+                MlpRef::new(&cfg.actor, actor.params)?,
+                critic,
+                critic1.params,
+                batch.obs,
+                b,
+                DpgScratch {
+                    actor_tape: w.actor_tape,
+                    critic_tape: w.critic_tape,
+                    grad_q: w.grad_q,
+                    grad_actions: w.grad_actions,
+                },
+                actor.grads,
+            )?;
+            actor.step(&cfg.optimizer, actor_lr, cfg.max_grad_norm)?;
+            self.actor_loss = Some(-mean_q);
+            actor.soft_update(cfg.tau);
+            critic1.soft_update(cfg.tau);
+            critic2.soft_update(cfg.tau);
+        }
+        Ok(loss)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::off_policy::point::{self, LIMIT};
+    use super::*;
+    use std::vec;
+    use std::vec::Vec;
+
+    impl point::Agent for Td3<'_> {
+        fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+            Td3::act(self, obs, action).unwrap()
+        }
+        fn act_greedy(&mut self, obs: &[f32], action: &mut [f32]) {
+            Td3::act_greedy(self, obs, action).unwrap()
+        }
+        fn observe(&mut self, t: &Transition<'_, &[f32]>) {
+            Td3::observe(self, t).unwrap()
+        }
+        fn train_when_due(&mut self) -> Option<f32> {
+            Td3::train_when_due(self).unwrap()
+        }
+    }
+
+    fn point_config() -> Td3Config {
+        Td3Config {
+            actor: MlpShape::new(1)
+                .dense(32, Activation::Relu)
+                .dense(32, Activation::Relu)
+                .dense(1, Activation::Tanh),
+            critic: CriticShape::Concat {
+                state_dim: 1,
+                trunk: MlpShape::new(2)
+                    .dense(32, Activation::Relu)
+                    .dense(32, Activation::Relu)
+                    .dense(1, Activation::Linear),
+            },
+            action_bounds: ActionBounds::symmetric(1, LIMIT),
+            replay_capacity: 5000,
+            batch_size: 64,
+            gamma: 0.9,
+            tau: 0.02,
+            actor_learning_rate: Schedule::Constant(1e-3),
+            critic_learning_rate: Schedule::Constant(2e-3),
+            exploration: Exploration::gaussian(0.3),
+            learning_starts: 200,
+            random_steps: 200,
+            ..Td3Config::default()
+        }
+    }
+
+    /// Within 3,000 steps and a fixed seed the greedy policy drives the
+    /// point to the origin (see [`point::assert_learned`]).
+    #[test]
+    fn learns_to_drive_a_point_to_the_target() {
+        let cfg = point_config();
+        let mut mem = vec![0.0; Td3::mem_len(&cfg)];
+        let mut agent = Td3::new(cfg, &mut mem, 1).unwrap();
+        let losses = point::train(&mut agent, 3000, 2);
+        assert!(!losses.is_empty() && losses.iter().all(|l| l.is_finite()));
+        point::assert_learned(&mut agent, "td3");
+    }
+
+    /// The actor and every target move only on every `policy_delay`-th
+    /// update; the critics on every update.
+    #[test]
+    fn policy_and_targets_are_delayed() {
+        let cfg = Td3Config {
+            policy_delay: 3,
+            ..point_config()
+        };
+        let mut mem = vec![0.0; Td3::mem_len(&cfg)];
+        let mut agent = Td3::new(cfg, &mut mem, 5).unwrap();
+        point::train(&mut agent, 199, 1);
+        assert_eq!(agent.counters().updates, 0);
+        assert_ne!(agent.critic_params(0), agent.critic_params(1));
+        for step in 1..=9u64 {
+            let actor: Vec<f32> = agent.actor_params().to_vec();
+            let target: Vec<f32> = agent.target_critic_params(1).to_vec();
+            let critic: Vec<f32> = agent.critic_params(1).to_vec();
+            point::train(&mut agent, 1, 100 + step);
+            assert_eq!(agent.counters().updates, step);
+            assert_ne!(agent.critic_params(1), &critic[..], "update {step}");
+            let delayed = step % 3 == 0;
+            assert_eq!(agent.actor_params() != &actor[..], delayed, "update {step}");
+            assert_eq!(
+                agent.target_critic_params(1) != &target[..],
+                delayed,
+                "update {step}"
+            );
+        }
+        assert!(agent.actor_loss().is_some());
+    }
+
+    #[test]
+    fn same_seed_same_bits() {
+        let cfg = point_config();
+        let run = |seed| {
+            let mut mem = vec![0.0; Td3::mem_len(&cfg)];
+            let mut agent = Td3::new(cfg, &mut mem, seed).unwrap();
+            let losses = point::train(&mut agent, 600, 3);
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            (
+                bits(&losses),
+                bits(agent.actor_params()),
+                bits(agent.target_critic_params(1)),
+            )
+        };
+        let (a, b, c) = (run(7), run(7), run(8));
+        assert!(!a.0.is_empty());
+        assert_eq!(a, b);
+        assert_ne!(a.1, c.1);
+    }
+
+    #[test]
+    fn bad_inputs_are_refused_and_change_nothing() {
+        let cfg = point_config();
+        let mut mem = vec![0.0; Td3::mem_len(&cfg)];
+        let mut agent = Td3::new(cfg, &mut mem, 4).unwrap();
+        let mut action = [7.0];
+        assert_eq!(
+            agent.act(&[f32::INFINITY], &mut action),
+            Err(Error::NonFinite("obs"))
+        );
+        assert!(agent.act(&[], &mut action).is_err());
+        assert_eq!(action, [7.0]);
+        let t = |action: &'static [f32], reward| Transition {
+            obs: &[0.0],
+            action,
+            reward,
+            next_obs: &[0.0],
+            terminated: true,
+            truncated: false,
+        };
+        assert_eq!(agent.observe(&t(&[-2.01], 0.0)), Err(Error::InvalidAction));
+        assert_eq!(
+            agent.observe(&t(&[0.0], f32::NAN)),
+            Err(Error::NonFinite("reward"))
+        );
+        assert_eq!(agent.counters(), Counters::default());
+        assert_eq!(agent.replay().len(), 0);
+    }
+
+    #[test]
+    fn invalid_configs_are_refused() {
+        let ok = point_config();
+        assert!(ok.validate().is_ok());
+        assert!(Td3Config::default().validate().is_ok());
+        let cases = [
+            Td3Config {
+                policy_delay: 0,
+                ..ok
+            },
+            Td3Config {
+                target_noise: -0.1,
+                ..ok
+            },
+            Td3Config {
+                target_noise_clip: f32::NAN,
+                ..ok
+            },
+            Td3Config {
+                batch_size: 0,
+                ..ok
+            },
+            Td3Config { tau: 1.5, ..ok },
+            Td3Config {
+                gradient_steps: 0,
+                ..ok
+            },
+            Td3Config {
+                actor: MlpShape::new(1).dense(2, Activation::Tanh),
+                ..ok
+            },
+            Td3Config {
+                critic: CriticShape::Concat {
+                    state_dim: 1,
+                    trunk: MlpShape::new(3).dense(1, Activation::Linear),
+                },
+                ..ok
+            },
+        ];
+        for cfg in cases {
+            assert!(cfg.validate().is_err(), "{cfg:?}");
+            let mut mem = vec![0.0; Td3::mem_len(&cfg)];
+            assert!(Td3::new(cfg, &mut mem, 0).is_err());
+        }
+    }
+}
