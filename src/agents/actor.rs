@@ -56,7 +56,10 @@ impl ActionBounds {
     pub fn new(low: &[f32], high: &[f32]) -> Result<Self, Error> {
         check_len("high", low.len(), high.len())?;
         if low.is_empty() || low.len() > MAX_ACTION_DIM {
-            return Err(invalid("action_bounds", "need 1 to MAX_ACTION_DIM dimensions"));
+            return Err(invalid(
+                "action_bounds",
+                "need 1 to MAX_ACTION_DIM dimensions",
+            ));
         }
         let mut bounds = Self::symmetric(low.len(), 0.0);
         bounds.low[..low.len()].copy_from_slice(low);
@@ -69,7 +72,10 @@ impl ActionBounds {
     /// dimension.
     pub fn validate(&self) -> Result<(), Error> {
         if self.dim == 0 || self.dim > MAX_ACTION_DIM {
-            return Err(invalid("action_bounds", "need 1 to MAX_ACTION_DIM dimensions"));
+            return Err(invalid(
+                "action_bounds",
+                "need 1 to MAX_ACTION_DIM dimensions",
+            ));
         }
         for (&lo, &hi) in self.low().iter().zip(self.high()) {
             if !(lo.is_finite() && hi.is_finite() && lo < hi) {
@@ -208,7 +214,11 @@ pub fn deterministic_policy_gradient(
     let action_dim = critic.action_dim();
     check_len("actor outputs", action_dim, actor.shape().outputs())?;
     check_min_len("grad_q", batch, scratch.grad_q.len())?;
-    check_min_len("grad_actions", batch * action_dim, scratch.grad_actions.len())?;
+    check_min_len(
+        "grad_actions",
+        batch * action_dim,
+        scratch.grad_actions.len(),
+    )?;
     let grad_q = &mut scratch.grad_q[..batch];
     let grad_actions = &mut scratch.grad_actions[..batch * action_dim];
     let actions = actor.forward_train(obs, batch, scratch.actor_tape, None)?;

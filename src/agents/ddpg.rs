@@ -148,9 +148,16 @@ impl DdpgConfig {
         self.action_bounds.validate()?;
         self.critic.validate()?;
         if self.critic.action_dim() != self.action_bounds.dim() {
-            return Err(invalid("critic", "action inputs must equal the action dimension"));
+            return Err(invalid(
+                "critic",
+                "action inputs must equal the action dimension",
+            ));
         }
-        check_deterministic_actor(&self.actor, self.critic.state_dim(), self.action_bounds.dim())?;
+        check_deterministic_actor(
+            &self.actor,
+            self.critic.state_dim(),
+            self.action_bounds.dim(),
+        )?;
         self.common().validate()?;
         self.optimizer.validate()?;
         self.actor_learning_rate
@@ -498,14 +505,19 @@ impl<'a> Ddpg<'a> {
             w.targets,
             w.scratch,
         )?;
-        for ((y, &r), &nd) in w.targets.iter_mut().zip(&*batch.rewards).zip(&*batch.not_done) {
+        for ((y, &r), &nd) in w
+            .targets
+            .iter_mut()
+            .zip(&*batch.rewards)
+            .zip(&*batch.not_done)
+        {
             *y = r + cfg.gamma * nd * *y;
         }
 
         // Critic: minimise mean L(Q(s, a), y).
-        let q = cfg
-            .critic
-            .forward_train(critic.params, batch.obs, batch.actions, b, w.critic_tape)?;
+        let q =
+            cfg.critic
+                .forward_train(critic.params, batch.obs, batch.actions, b, w.critic_tape)?;
         let scale = 1.0 / b as f32;
         let mut total = 0.0;
         for ((g, &q), &y) in w.grad_q.iter_mut().zip(q).zip(&*w.targets) {

@@ -42,7 +42,7 @@ pub mod ddpg;
 pub mod dqn;
 pub mod noise;
 mod off_policy;
-// pub mod sac;
+pub mod sac;
 pub mod squashed_gaussian;
 pub mod td3;
 

@@ -127,7 +127,10 @@ impl Noise {
     pub fn new(cfg: Exploration, dim: usize) -> Result<Self, Error> {
         cfg.validate()?;
         if dim == 0 || dim > MAX_ACTION_DIM {
-            return Err(invalid("exploration", "need 1 to MAX_ACTION_DIM dimensions"));
+            return Err(invalid(
+                "exploration",
+                "need 1 to MAX_ACTION_DIM dimensions",
+            ));
         }
         Ok(Self {
             cfg,

@@ -1,0 +1,1044 @@
+//! Soft Actor-Critic (Haarnoja et al. 2018a, Algorithm 1, in the form of
+//! Haarnoja et al. 2018b, "Soft Actor-Critic Algorithms and Applications":
+//! two critics and their soft targets, no value network, and automatic
+//! tuning of the entropy coefficient α, §5).
+//!
+//! The policy is a tanh-squashed Gaussian ([`super::squashed_gaussian`]).
+//! The order of one update follows Stable-Baselines3's: the policy is
+//! sampled on the batch, the critics regress to the soft targets (with α
+//! as it was before this update), then the actor descends
+//! `mean(α·log π(ã|s) − min_j Q_j(s, ã))` through the updated critics, and
+//! the targets move by τ.
+
+use super::actor::{invalid, ActionBounds, MAX_ACTION_DIM};
+use super::off_policy::{
+    clock, experience_len, finite, take, Common, Experience, TrainSchedule, Trained,
+};
+use super::squashed_gaussian;
+use super::{Counters, Transition};
+use crate::error::check_len;
+use crate::nn::{Activation, CriticShape, MlpRef, MlpShape};
+use crate::optim::{AdamConfig, Optimizer};
+use crate::replay::ReplayShape;
+use crate::{Clock, Error, Rng, Schedule};
+
+/// The entropy coefficient α of the soft objective.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum EntropyCoefficient {
+    /// A constant α ≥ 0 (Haarnoja et al. 2018a).
+    Fixed(f32),
+    /// α learned by gradient steps on `ln α` to hold the policy's entropy
+    /// at a target (Haarnoja et al. 2018b, eq. 18; SB3's `ent_coef="auto"`).
+    Auto {
+        /// α at the start, > 0 (SB3: 1).
+        initial: f32,
+        /// The entropy target H̄; `None` gives `−action_dim`
+        /// (Haarnoja et al. 2018b, §5).
+        target_entropy: Option<f32>,
+    },
+}
+
+/// Hyperparameters of [`Sac`].
+///
+/// `Default` is RL-Zoo's Pendulum-v1 row for SAC (learning rate 10⁻³) over
+/// Stable-Baselines3's defaults: policy and critics [256, 256] ReLU (the
+/// critics over `[s, a]`), replay 10⁶, batch 256, γ = 0.99, τ = 0.005,
+/// uniform random actions and no learning for the first 100 steps, one
+/// update per step, α learned from 1 towards the entropy target
+/// `−action_dim`. Networks take Pendulum-v1's 3 observations and its torque
+/// in `[−2, 2]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SacConfig {
+    /// The policy network: observation inputs, `2·action_dim` linear
+    /// outputs (the means, then the log standard deviations).
+    pub actor: MlpShape,
+    /// The shape of each of the two critics, over normalised actions.
+    pub critic: CriticShape,
+    /// The action space.
+    pub action_bounds: ActionBounds,
+    /// Transitions the replay holds.
+    pub replay_capacity: usize,
+    /// Transitions per update.
+    pub batch_size: usize,
+    /// Discount γ in `[0, 1]`.
+    pub gamma: f32,
+    /// Soft target update rate τ in `(0, 1]`.
+    pub tau: f32,
+    /// The optimizer of the networks and of `ln α`; its learning rate is
+    /// replaced by the schedules below before every step.
+    pub optimizer: Optimizer,
+    /// The policy's learning rate.
+    pub actor_learning_rate: Schedule,
+    /// The critics' learning rate.
+    pub critic_learning_rate: Schedule,
+    /// The learning rate of `ln α` (with [`EntropyCoefficient::Auto`]).
+    pub alpha_learning_rate: Schedule,
+    /// What the learning-rate schedules count.
+    pub learning_rate_clock: Clock,
+    /// The entropy coefficient.
+    pub entropy: EntropyCoefficient,
+    /// Transitions observed before the first update.
+    pub learning_starts: u64,
+    /// Environment steps at the start whose actions are drawn uniformly
+    /// from the bounds.
+    pub random_steps: u64,
+    /// Environment steps between training rounds.
+    pub train_every: u32,
+    /// Updates per training round.
+    pub gradient_steps: u32,
+    /// The target critics move every this many updates.
+    pub target_update_every: u32,
+    /// Clip each network's gradient to this global norm; 0 disables it.
+    pub max_grad_norm: f32,
+}
+
+impl Default for SacConfig {
+    fn default() -> Self {
+        Self {
+            actor: MlpShape::new(3)
+                .dense(256, Activation::Relu)
+                .dense(256, Activation::Relu)
+                .dense(2, Activation::Linear),
+            critic: CriticShape::Concat {
+                state_dim: 3,
+                trunk: MlpShape::new(4)
+                    .dense(256, Activation::Relu)
+                    .dense(256, Activation::Relu)
+                    .dense(1, Activation::Linear),
+            },
+            action_bounds: ActionBounds::symmetric(1, 2.0),
+            replay_capacity: 1_000_000,
+            batch_size: 256,
+            gamma: 0.99,
+            tau: 0.005,
+            optimizer: Optimizer::Adam(AdamConfig::default()),
+            actor_learning_rate: Schedule::Constant(1e-3),
+            critic_learning_rate: Schedule::Constant(1e-3),
+            alpha_learning_rate: Schedule::Constant(1e-3),
+            learning_rate_clock: Clock::Steps,
+            entropy: EntropyCoefficient::Auto {
+                initial: 1.0,
+                target_entropy: None,
+            },
+            learning_starts: 100,
+            random_steps: 100,
+            train_every: 1,
+            gradient_steps: 1,
+            target_update_every: 1,
+            max_grad_norm: 0.0,
+        }
+    }
+}
+
+impl SacConfig {
+    /// Checks every value and that the sizes fit together.
+    pub fn validate(&self) -> Result<(), Error> {
+        self.action_bounds.validate()?;
+        self.critic.validate()?;
+        let dim = self.action_bounds.dim();
+        if self.critic.action_dim() != dim {
+            return Err(invalid(
+                "critic",
+                "action inputs must equal the action dimension",
+            ));
+        }
+        self.actor.validate()?;
+        if self.actor.inputs() != self.critic.state_dim() {
+            return Err(invalid("actor", "inputs must equal the critic's state_dim"));
+        }
+        if self.actor.outputs() != 2 * dim {
+            return Err(invalid(
+                "actor",
+                "needs 2 outputs per action dimension (mean, log std)",
+            ));
+        }
+        if self.actor.layers()[self.actor.depth() - 1].activation != Activation::Linear {
+            return Err(invalid("actor", "the output layer must be linear"));
+        }
+        Common {
+            replay_capacity: self.replay_capacity,
+            batch_size: self.batch_size,
+            gamma: self.gamma,
+            tau: self.tau,
+            train_every: self.train_every,
+            gradient_steps: self.gradient_steps,
+            max_grad_norm: self.max_grad_norm,
+        }
+        .validate()?;
+        if self.target_update_every == 0 {
+            return Err(invalid("target_update_every", "must be > 0"));
+        }
+        match self.entropy {
+            EntropyCoefficient::Fixed(alpha) if !(alpha.is_finite() && alpha >= 0.0) => {
+                return Err(invalid("entropy", "a fixed alpha must be finite and >= 0"));
+            }
+            EntropyCoefficient::Auto {
+                initial,
+                target_entropy,
+            } => {
+                if !(initial.is_finite() && initial > 0.0) {
+                    return Err(invalid(
+                        "entropy",
+                        "the initial alpha must be finite and > 0",
+                    ));
+                }
+                if target_entropy.is_some_and(|h| !h.is_finite()) {
+                    return Err(invalid("entropy", "the target entropy must be finite"));
+                }
+            }
+            _ => {}
+        }
+        self.optimizer.validate()?;
+        for (field, schedule) in [
+            ("actor_learning_rate", self.actor_learning_rate),
+            ("critic_learning_rate", self.critic_learning_rate),
+            ("alpha_learning_rate", self.alpha_learning_rate),
+        ] {
+            schedule.validate(field, 0.0, f32::MAX)?;
+        }
+        Ok(())
+    }
+
+    /// Observation length.
+    pub const fn obs_dim(&self) -> usize {
+        self.actor.inputs()
+    }
+
+    /// Action length.
+    pub const fn action_dim(&self) -> usize {
+        self.action_bounds.dim()
+    }
+}
+
+/// Lengths of the buffers carved out of the caller's memory, in order.
+struct Layout {
+    actor: usize,
+    critic: usize,
+    actor_tape: usize,
+    critic_tape: usize,
+    scratch: usize,
+    batch_rows: usize,
+    batch_actions: usize,
+    batch: usize,
+    experience: usize,
+}
+
+impl Layout {
+    const fn of(cfg: &SacConfig) -> Self {
+        let b = cfg.batch_size;
+        let (a, c) = (&cfg.actor, &cfg.critic);
+        let scratch = if a.scratch_len(b) > c.scratch_len(b) {
+            a.scratch_len(b)
+        } else {
+            c.scratch_len(b)
+        };
+        let replay = ReplayShape {
+            capacity: cfg.replay_capacity,
+            obs_dim: cfg.obs_dim(),
+            action_dim: cfg.action_dim(),
+        };
+        Layout {
+            actor: Trained::mem_len(a.param_count(), false, &cfg.optimizer),
+            critic: Trained::mem_len(c.param_count(), true, &cfg.optimizer),
+            actor_tape: a.tape_len(b),
+            critic_tape: c.tape_len(b),
+            scratch,
+            batch_rows: 2 * b * cfg.action_dim(),
+            batch_actions: b * cfg.action_dim(),
+            batch: b,
+            experience: experience_len(replay, b),
+        }
+    }
+
+    const fn total(&self) -> usize {
+        // The policy (no target) and two critics; two tapes and a
+        // prediction scratch; the policy's rows on s and on s' (the latter
+        // then holds dL/d row); ε, ã, a', and dQ₁/da, dQ₂/da; log π(ã|s),
+        // log π(a'|s'), the two target values, dL/dQ, Q₁ and Q₂ at ã;
+        // replay and batch.
+        self.actor
+            + 2 * self.critic
+            + self.actor_tape
+            + self.critic_tape
+            + self.scratch
+            + 2 * self.batch_rows
+            + 5 * self.batch_actions
+            + 7 * self.batch
+            + self.experience
+    }
+}
+
+/// Working buffers of an update.
+#[derive(Debug)]
+struct Work<'a> {
+    actor_tape: &'a mut [f32],
+    critic_tape: &'a mut [f32],
+    scratch: &'a mut [f32],
+    pi_rows: &'a mut [f32],
+    next_rows: &'a mut [f32],
+    pi_eps: &'a mut [f32],
+    pi_actions: &'a mut [f32],
+    next_actions: &'a mut [f32],
+    grad_actions1: &'a mut [f32],
+    grad_actions2: &'a mut [f32],
+    pi_log_prob: &'a mut [f32],
+    next_log_prob: &'a mut [f32],
+    targets: &'a mut [f32],
+    next_q2: &'a mut [f32],
+    grad_q: &'a mut [f32],
+    q_pi1: &'a mut [f32],
+    q_pi2: &'a mut [f32],
+}
+
+/// A SAC agent over caller memory.
+///
+/// Actions handed to and taken from the agent are in environment units;
+/// the networks and the replay work in `[−1, 1]`. A terminated transition
+/// cuts the bootstrap; a truncated one does not. [`Sac::act`] samples the
+/// policy; [`Sac::act_greedy`] is `tanh(mean)`, the deterministic action
+/// used for evaluation.
+///
+/// ```
+/// use rlcore::agents::sac::{Sac, SacConfig};
+/// use rlcore::agents::Transition;
+/// let cfg = SacConfig { replay_capacity: 1000, ..SacConfig::default() };
+/// let mut mem = vec![0.0f32; Sac::mem_len(&cfg)];
+/// let mut agent = Sac::new(cfg, &mut mem, 1).unwrap();
+/// let obs = [1.0, 0.0, 0.0];
+/// let mut torque = [0.0];
+/// agent.act(&obs, &mut torque).unwrap();
+/// assert!((-2.0..=2.0).contains(&torque[0]));
+/// let t = Transition { obs: &obs, action: &torque[..], reward: -0.1, next_obs: &obs, terminated: false, truncated: false };
+/// agent.observe(&t).unwrap();
+/// assert_eq!(agent.alpha(), 1.0);
+/// ```
+#[derive(Debug)]
+pub struct Sac<'a> {
+    cfg: SacConfig,
+    rng: Rng,
+    actor: Trained<'a>,
+    critic1: Trained<'a>,
+    critic2: Trained<'a>,
+    log_alpha: f32,
+    alpha_state: [f32; 2],
+    alpha_steps: u32,
+    work: Work<'a>,
+    experience: Experience<'a>,
+    actor_loss: Option<f32>,
+}
+
+impl<'a> Sac<'a> {
+    /// Floats of memory an agent with `cfg` needs (assuming `cfg` is valid;
+    /// [`Sac::new`] checks).
+    pub const fn mem_len(cfg: &SacConfig) -> usize {
+        Layout::of(cfg).total()
+    }
+
+    /// An agent with freshly initialised networks (critic targets equal to
+    /// the critics), an empty replay and a generator seeded from `seed`.
+    /// `mem` must have exactly [`Sac::mem_len`] floats; its contents are
+    /// overwritten.
+    pub fn new(cfg: SacConfig, mem: &'a mut [f32], seed: u64) -> Result<Self, Error> {
+        cfg.validate()?;
+        let layout = Layout::of(&cfg);
+        check_len("agent memory", layout.total(), mem.len())?;
+        let mut rest = mem;
+        let opt = &cfg.optimizer;
+        let mut actor = Trained::carve(&mut rest, cfg.actor.param_count(), false, opt);
+        let mut critic1 = Trained::carve(&mut rest, cfg.critic.param_count(), true, opt);
+        let mut critic2 = Trained::carve(&mut rest, cfg.critic.param_count(), true, opt);
+        let mut t = |len| take(&mut rest, len);
+        let work = Work {
+            actor_tape: t(layout.actor_tape),
+            critic_tape: t(layout.critic_tape),
+            scratch: t(layout.scratch),
+            pi_rows: t(layout.batch_rows),
+            next_rows: t(layout.batch_rows),
+            pi_eps: t(layout.batch_actions),
+            pi_actions: t(layout.batch_actions),
+            next_actions: t(layout.batch_actions),
+            grad_actions1: t(layout.batch_actions),
+            grad_actions2: t(layout.batch_actions),
+            pi_log_prob: t(layout.batch),
+            next_log_prob: t(layout.batch),
+            targets: t(layout.batch),
+            next_q2: t(layout.batch),
+            grad_q: t(layout.batch),
+            q_pi1: t(layout.batch),
+            q_pi2: t(layout.batch),
+        };
+        let schedule = TrainSchedule {
+            batch_size: cfg.batch_size,
+            learning_starts: cfg.learning_starts,
+            random_steps: cfg.random_steps,
+            train_every: cfg.train_every,
+            gradient_steps: cfg.gradient_steps,
+        };
+        let experience = Experience::new(
+            cfg.obs_dim(),
+            cfg.action_bounds,
+            cfg.replay_capacity,
+            schedule,
+            &mut rest,
+        )?;
+        let mut rng = Rng::new(seed);
+        cfg.actor.init_params(actor.params, &mut rng)?;
+        cfg.critic.init_params(critic1.params, &mut rng)?;
+        cfg.critic.init_params(critic2.params, &mut rng)?;
+        actor.init();
+        critic1.init();
+        critic2.init();
+        let log_alpha = match cfg.entropy {
+            EntropyCoefficient::Fixed(alpha) => libm::logf(alpha),
+            EntropyCoefficient::Auto { initial, .. } => libm::logf(initial),
+        };
+        Ok(Self {
+            cfg,
+            rng,
+            actor,
+            critic1,
+            critic2,
+            log_alpha,
+            alpha_state: [0.0; 2],
+            alpha_steps: 0,
+            work,
+            experience,
+            actor_loss: None,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SacConfig {
+        &self.cfg
+    }
+
+    /// Steps, episodes and updates so far.
+    pub fn counters(&self) -> Counters {
+        self.experience.counters
+    }
+
+    /// The policy network's parameters.
+    pub fn actor_params(&self) -> &[f32] {
+        self.actor.params
+    }
+
+    /// Critic `index` (0 or 1)'s parameters.
+    pub fn critic_params(&self, index: usize) -> &[f32] {
+        if index == 0 {
+            self.critic1.params
+        } else {
+            self.critic2.params
+        }
+    }
+
+    /// Target critic `index` (0 or 1)'s parameters.
+    pub fn target_critic_params(&self, index: usize) -> &[f32] {
+        if index == 0 {
+            self.critic1.target
+        } else {
+            self.critic2.target
+        }
+    }
+
+    /// The replay buffer (actions in `[−1, 1]`).
+    pub fn replay(&self) -> &crate::replay::Replay<'a> {
+        &self.experience.replay
+    }
+
+    /// The entropy coefficient α now.
+    pub fn alpha(&self) -> f32 {
+        match self.cfg.entropy {
+            EntropyCoefficient::Fixed(alpha) => alpha,
+            EntropyCoefficient::Auto { .. } => libm::expf(self.log_alpha),
+        }
+    }
+
+    /// The entropy target H̄ (automatic tuning only).
+    pub fn target_entropy(&self) -> Option<f32> {
+        match self.cfg.entropy {
+            EntropyCoefficient::Fixed(_) => None,
+            EntropyCoefficient::Auto { target_entropy, .. } => {
+                Some(target_entropy.unwrap_or(-(self.cfg.action_dim() as f32)))
+            }
+        }
+    }
+
+    /// The policy's loss `mean(α·log π(ã|s) − min_j Q_j(s, ã))` of the last
+    /// update.
+    pub fn actor_loss(&self) -> Option<f32> {
+        self.actor_loss
+    }
+
+    /// The policy network's output row for one observation.
+    fn row(&mut self, obs: &[f32], row: &mut [f32]) -> Result<(), Error> {
+        let net = MlpRef::new(&self.cfg.actor, self.actor.params)?;
+        let len = self.cfg.actor.scratch_len(1);
+        net.predict(obs, 1, row, &mut self.work.scratch[..len])?;
+        if crate::linalg::all_finite(row) {
+            Ok(())
+        } else {
+            Err(Error::Diverged)
+        }
+    }
+
+    /// The deterministic action `tanh(mean(s))` in environment units.
+    pub fn act_greedy(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), Error> {
+        self.experience.check_act(obs, action)?;
+        let dim = self.cfg.action_dim();
+        let mut row = [0.0; 2 * MAX_ACTION_DIM];
+        self.row(obs, &mut row[..2 * dim])?;
+        let mut unit = [0.0; MAX_ACTION_DIM];
+        squashed_gaussian::mode(&row[..2 * dim], &mut unit[..dim]);
+        self.experience.bounds.to_env(&unit[..dim], action);
+        Ok(())
+    }
+
+    /// A sampled action `tanh(mean + σ·ε)` in environment units (uniform in
+    /// the bounds during [`SacConfig::random_steps`]).
+    pub fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), Error> {
+        self.experience.check_act(obs, action)?;
+        if self.experience.in_random_phase() {
+            self.experience.random_action(&mut self.rng, action);
+            return Ok(());
+        }
+        let dim = self.cfg.action_dim();
+        let mut row = [0.0; 2 * MAX_ACTION_DIM];
+        self.row(obs, &mut row[..2 * dim])?;
+        let mut eps = [0.0; MAX_ACTION_DIM];
+        for e in &mut eps[..dim] {
+            *e = self.rng.normal();
+        }
+        let mut unit = [0.0; MAX_ACTION_DIM];
+        squashed_gaussian::sample(&row[..2 * dim], &eps[..dim], &mut unit[..dim]);
+        self.experience.bounds.to_env(&unit[..dim], action);
+        Ok(())
+    }
+
+    /// Stores a transition; a terminated or truncated one ends the episode.
+    /// Refused, changing nothing: wrong lengths, NaN or infinite values, an
+    /// action outside the bounds.
+    pub fn observe(&mut self, t: &Transition<'_, &[f32]>) -> Result<(), Error> {
+        self.experience.observe(t).map(|_| ())
+    }
+
+    /// Ends an episode that the caller abandons without a terminated or
+    /// truncated transition.
+    pub fn end_episode(&mut self) {
+        self.experience.counters.episodes += 1;
+    }
+
+    /// Runs the updates due now and returns their mean critic loss (the sum
+    /// over both critics of `½·mean (Q − y)²`, Haarnoja et al. 2018a eq. 5,
+    /// as SB3 reports it), or `None` if none was due. On [`Error::Diverged`]
+    /// no non-finite value has entered a network, a target, α or an
+    /// optimizer state; the critics and α step together or not at all, and
+    /// stay stepped if only the policy's gradient was non-finite.
+    pub fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
+        let due = self.experience.take_due();
+        if due == 0 {
+            return Ok(None);
+        }
+        let mut total = 0.0;
+        for _ in 0..due {
+            total += self.update()?;
+        }
+        Ok(Some(total / due as f32))
+    }
+
+    /// One update; returns the critic loss.
+    fn update(&mut self) -> Result<f32, Error> {
+        let t = clock(&self.experience.counters, self.cfg.learning_rate_clock);
+        let (actor_lr, critic_lr, alpha_lr) = (
+            self.cfg.actor_learning_rate.value(t),
+            self.cfg.critic_learning_rate.value(t),
+            self.cfg.alpha_learning_rate.value(t),
+        );
+        let alpha = self.alpha();
+        let target_entropy = self.target_entropy();
+        self.experience.sample(&mut self.rng)?;
+        let cfg = &self.cfg;
+        let (b, dim) = (cfg.batch_size, cfg.action_dim());
+        let batch = &self.experience.batch;
+        let w = &mut self.work;
+        let rng = &mut self.rng;
+        let (actor, critic1, critic2) = (&mut self.actor, &mut self.critic1, &mut self.critic2);
+        let policy = MlpRef::new(&cfg.actor, actor.params)?;
+
+        // ã ~ π(·|s), reparameterised (Haarnoja et al. 2018a, eq. 11).
+        let rows = policy.forward_train(batch.obs, b, w.actor_tape, None)?;
+        w.pi_rows.copy_from_slice(rows);
+        for e in w.pi_eps.iter_mut() {
+            *e = rng.normal();
+        }
+        for (((row, eps), a), lp) in w
+            .pi_rows
+            .chunks_exact(2 * dim)
+            .zip(w.pi_eps.chunks_exact(dim))
+            .zip(w.pi_actions.chunks_exact_mut(dim))
+            .zip(w.pi_log_prob.iter_mut())
+        {
+            *lp = squashed_gaussian::sample(row, eps, a);
+        }
+
+        // Soft targets y = r + γ·(1 − terminated)·(min_j Q'_j(s', a') −
+        // α·log π(a'|s')), a' ~ π(·|s') (Haarnoja et al. 2018b, eq. 3 and 5).
+        policy.predict(batch.next_obs, b, w.next_rows, w.scratch)?;
+        for ((row, a), lp) in w
+            .next_rows
+            .chunks_exact(2 * dim)
+            .zip(w.next_actions.chunks_exact_mut(dim))
+            .zip(w.next_log_prob.iter_mut())
+        {
+            let mut eps = [0.0; MAX_ACTION_DIM];
+            for e in &mut eps[..dim] {
+                *e = rng.normal();
+            }
+            *lp = squashed_gaussian::sample(row, &eps[..dim], a);
+        }
+        let critic = &cfg.critic;
+        critic.predict(
+            critic1.target,
+            batch.next_obs,
+            w.next_actions,
+            b,
+            w.targets,
+            w.scratch,
+        )?;
+        critic.predict(
+            critic2.target,
+            batch.next_obs,
+            w.next_actions,
+            b,
+            w.next_q2,
+            w.scratch,
+        )?;
+        for ((((y, &q2), &lp), &r), &nd) in w
+            .targets
+            .iter_mut()
+            .zip(&*w.next_q2)
+            .zip(&*w.next_log_prob)
+            .zip(&*batch.rewards)
+            .zip(&*batch.not_done)
+        {
+            let next = if *y < q2 { *y } else { q2 };
+            *y = r + cfg.gamma * nd * (next - alpha * lp);
+        }
+
+        // Critics: J_Q = ½·mean (Q(s, a) − y)² each (Haarnoja et al. 2018a, eq. 5).
+        let scale = 1.0 / b as f32;
+        let mut loss = 0.0;
+        for net in [&mut *critic1, &mut *critic2] {
+            let q = critic.forward_train(net.params, batch.obs, batch.actions, b, w.critic_tape)?;
+            let mut total = 0.0;
+            for ((g, &q), &y) in w.grad_q.iter_mut().zip(q).zip(&*w.targets) {
+                let d = q - y;
+                total += 0.5 * d * d;
+                *g = d * scale;
+            }
+            loss += total * scale;
+            net.grads.fill(0.0);
+            critic.backward(
+                net.params,
+                batch.obs,
+                batch.actions,
+                b,
+                w.critic_tape,
+                w.grad_q,
+                Some(net.grads),
+                None,
+            )?;
+        }
+        // α: J(α) = mean(−α·(log π(ã|s) + H̄)) (Haarnoja et al. 2018b,
+        // eq. 18), descended in ln α as SB3 does, so α stays positive:
+        // ∂J/∂ ln α = −mean(log π + H̄) with α's factor dropped.
+        let alpha_grad = target_entropy.map(|h| {
+            let mut total = 0.0;
+            for &lp in w.pi_log_prob.iter() {
+                total += lp + h;
+            }
+            -total * scale
+        });
+        if !(loss.is_finite()
+            && finite(critic1.grads)
+            && finite(critic2.grads)
+            && alpha_grad.is_none_or(f32::is_finite))
+        {
+            return Err(Error::Diverged);
+        }
+        critic1.step(&cfg.optimizer, critic_lr, cfg.max_grad_norm)?;
+        critic2.step(&cfg.optimizer, critic_lr, cfg.max_grad_norm)?;
+        if let Some(grad) = alpha_grad {
+            let mut opt = cfg.optimizer;
+            opt.set_learning_rate(alpha_lr);
+            let state_len = opt.state_len(1);
+            let mut log_alpha = [self.log_alpha];
+            opt.step(
+                &mut log_alpha,
+                &[grad],
+                &mut self.alpha_state[..state_len],
+                &mut self.alpha_steps,
+            )?;
+            self.log_alpha = log_alpha[0];
+        }
+        self.experience.counters.updates += 1;
+
+        // Policy: J_π = mean(α·log π(ã|s) − min_j Q_j(s, ã)) through the
+        // updated critics (Haarnoja et al. 2018b, eq. 7), differentiated
+        // along ã = tanh(mean + σ·ε).
+        w.grad_q.fill(1.0);
+        for (net, q_pi, grad_a) in [
+            (&*critic1, &mut *w.q_pi1, &mut *w.grad_actions1),
+            (&*critic2, &mut *w.q_pi2, &mut *w.grad_actions2),
+        ] {
+            let q = critic.forward_train(net.params, batch.obs, w.pi_actions, b, w.critic_tape)?;
+            q_pi.copy_from_slice(q);
+            // With dL/dQ = 1 each row's dQ/da comes out on its own.
+            critic.backward(
+                net.params,
+                batch.obs,
+                w.pi_actions,
+                b,
+                w.critic_tape,
+                w.grad_q,
+                None,
+                Some(grad_a),
+            )?;
+        }
+        let mut objective = 0.0;
+        let grad_rows = &mut *w.next_rows;
+        for i in 0..b {
+            let (row, eps, a) = (
+                &w.pi_rows[i * 2 * dim..(i + 1) * 2 * dim],
+                &w.pi_eps[i * dim..(i + 1) * dim],
+                &w.pi_actions[i * dim..(i + 1) * dim],
+            );
+            // The gradient of a minimum flows to the smaller critic (Q₁ on ties).
+            let (q_min, dq) = if w.q_pi1[i] <= w.q_pi2[i] {
+                (w.q_pi1[i], &w.grad_actions1[i * dim..(i + 1) * dim])
+            } else {
+                (w.q_pi2[i], &w.grad_actions2[i * dim..(i + 1) * dim])
+            };
+            objective += alpha * w.pi_log_prob[i] - q_min;
+            let mut grad_a = [0.0; MAX_ACTION_DIM];
+            for (g, &d) in grad_a[..dim].iter_mut().zip(dq) {
+                *g = -d * scale;
+            }
+            squashed_gaussian::backward(
+                row,
+                eps,
+                a,
+                &grad_a[..dim],
+                alpha * scale,
+                &mut grad_rows[i * 2 * dim..(i + 1) * 2 * dim],
+            );
+        }
+        actor.grads.fill(0.0);
+        MlpRef::new(&cfg.actor, actor.params)?.backward(
+            batch.obs,
+            b,
+            w.actor_tape,
+            grad_rows,
+            Some(actor.grads),
+            None,
+        )?;
+        actor.step(&cfg.optimizer, actor_lr, cfg.max_grad_norm)?;
+        self.actor_loss = Some(objective * scale);
+
+        if self
+            .experience
+            .counters
+            .updates
+            .is_multiple_of(u64::from(cfg.target_update_every))
+        {
+            critic1.soft_update(cfg.tau);
+            critic2.soft_update(cfg.tau);
+        }
+        Ok(loss)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::off_policy::point::{self, LIMIT};
+    use super::*;
+    use std::vec;
+    use std::vec::Vec;
+
+    impl point::Agent for Sac<'_> {
+        fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+            Sac::act(self, obs, action).unwrap()
+        }
+        fn act_greedy(&mut self, obs: &[f32], action: &mut [f32]) {
+            Sac::act_greedy(self, obs, action).unwrap()
+        }
+        fn observe(&mut self, t: &Transition<'_, &[f32]>) {
+            Sac::observe(self, t).unwrap()
+        }
+        fn train_when_due(&mut self) -> Option<f32> {
+            Sac::train_when_due(self).unwrap()
+        }
+    }
+
+    fn point_config() -> SacConfig {
+        SacConfig {
+            actor: MlpShape::new(1)
+                .dense(32, Activation::Relu)
+                .dense(32, Activation::Relu)
+                .dense(2, Activation::Linear),
+            critic: CriticShape::Concat {
+                state_dim: 1,
+                trunk: MlpShape::new(2)
+                    .dense(32, Activation::Relu)
+                    .dense(32, Activation::Relu)
+                    .dense(1, Activation::Linear),
+            },
+            action_bounds: ActionBounds::symmetric(1, LIMIT),
+            replay_capacity: 5000,
+            batch_size: 64,
+            gamma: 0.9,
+            tau: 0.02,
+            actor_learning_rate: Schedule::Constant(1e-3),
+            critic_learning_rate: Schedule::Constant(2e-3),
+            alpha_learning_rate: Schedule::Constant(3e-3),
+            learning_starts: 200,
+            random_steps: 200,
+            ..SacConfig::default()
+        }
+    }
+
+    /// Within 3,000 steps and a fixed seed the deterministic policy drives
+    /// the point to the origin (see [`point::assert_learned`]), and the
+    /// learned α has fallen from 1 (the entropy target pulls it down once
+    /// the policy concentrates).
+    #[test]
+    fn learns_to_drive_a_point_to_the_target() {
+        let cfg = point_config();
+        let mut mem = vec![0.0; Sac::mem_len(&cfg)];
+        let mut agent = Sac::new(cfg, &mut mem, 1).unwrap();
+        let losses = point::train(&mut agent, 3000, 2);
+        assert!(!losses.is_empty() && losses.iter().all(|l| l.is_finite()));
+        point::assert_learned(&mut agent, "sac");
+        assert!(agent.alpha() < 0.5, "alpha {}", agent.alpha());
+    }
+
+    /// α moves in the direction of eq. 18: up while the policy's entropy is
+    /// below the target, down while above. A target far above any entropy
+    /// the policy can reach makes α grow; one far below makes it shrink.
+    #[test]
+    fn alpha_follows_the_entropy_target() {
+        for (target, grows) in [(50.0f32, true), (-50.0, false)] {
+            let cfg = SacConfig {
+                entropy: EntropyCoefficient::Auto {
+                    initial: 1.0,
+                    target_entropy: Some(target),
+                },
+                ..point_config()
+            };
+            let mut mem = vec![0.0; Sac::mem_len(&cfg)];
+            let mut agent = Sac::new(cfg, &mut mem, 2).unwrap();
+            point::train(&mut agent, 300, 1);
+            assert_eq!(agent.counters().updates, 101);
+            assert_eq!(
+                agent.alpha() > 1.0,
+                grows,
+                "target {target}: alpha {}",
+                agent.alpha()
+            );
+        }
+        let cfg = SacConfig {
+            entropy: EntropyCoefficient::Fixed(0.2),
+            ..point_config()
+        };
+        let mut mem = vec![0.0; Sac::mem_len(&cfg)];
+        let mut agent = Sac::new(cfg, &mut mem, 2).unwrap();
+        point::train(&mut agent, 300, 1);
+        assert_eq!(agent.alpha(), 0.2);
+        assert_eq!(agent.target_entropy(), None);
+    }
+
+    /// The gradient one update hands the policy network equals central
+    /// differences of `J_π(θ) = mean_i(α·log π(ãᵢ|sᵢ) − min_j Q_j(sᵢ, ãᵢ))`
+    /// with ε fixed, at the policy's parameters before the update, α before
+    /// the update and the critics after it (the order of the update). Tanh
+    /// networks keep the differences smooth.
+    #[test]
+    fn policy_gradient_matches_finite_differences_of_the_objective() {
+        let cfg = SacConfig {
+            actor: MlpShape::new(1)
+                .dense(8, Activation::Tanh)
+                .dense(2, Activation::Linear),
+            critic: CriticShape::Concat {
+                state_dim: 1,
+                trunk: MlpShape::new(2)
+                    .dense(8, Activation::Tanh)
+                    .dense(1, Activation::Linear),
+            },
+            batch_size: 16,
+            learning_starts: 50,
+            random_steps: 50,
+            entropy: EntropyCoefficient::Auto {
+                initial: 0.7,
+                target_entropy: None,
+            },
+            ..point_config()
+        };
+        let mut mem = vec![0.0; Sac::mem_len(&cfg)];
+        let mut agent = Sac::new(cfg, &mut mem, 12).unwrap();
+        point::train(&mut agent, 49, 4);
+        let theta: Vec<f32> = agent.actor_params().to_vec();
+        let alpha = agent.alpha();
+        point::train(&mut agent, 1, 5);
+        assert_eq!(agent.counters().updates, 1);
+        assert!(agent.alpha() != alpha, "alpha was tuned in the update");
+        let obs: Vec<f32> = agent.experience.batch.obs.to_vec();
+        let eps: Vec<f32> = agent.work.pi_eps.to_vec();
+        let grads: Vec<f32> = agent.actor.grads.to_vec();
+        let (c1, c2) = (
+            agent.critic_params(0).to_vec(),
+            agent.critic_params(1).to_vec(),
+        );
+        let b = cfg.batch_size;
+        let objective = |theta: &[f32]| -> f64 {
+            let mut rows = vec![0.0; 2 * b];
+            let mut scratch = vec![0.0; cfg.actor.scratch_len(b)];
+            MlpRef::new(&cfg.actor, theta)
+                .unwrap()
+                .predict(&obs, b, &mut rows, &mut scratch)
+                .unwrap();
+            let mut actions = vec![0.0; b];
+            let mut log_probs = vec![0.0; b];
+            for i in 0..b {
+                log_probs[i] = squashed_gaussian::sample(
+                    &rows[2 * i..2 * i + 2],
+                    &eps[i..i + 1],
+                    &mut actions[i..i + 1],
+                );
+            }
+            let mut scratch = vec![0.0; cfg.critic.scratch_len(b)];
+            let (mut q1, mut q2) = (vec![0.0; b], vec![0.0; b]);
+            cfg.critic
+                .predict(&c1, &obs, &actions, b, &mut q1, &mut scratch)
+                .unwrap();
+            cfg.critic
+                .predict(&c2, &obs, &actions, b, &mut q2, &mut scratch)
+                .unwrap();
+            (0..b)
+                .map(|i| f64::from(alpha * log_probs[i] - q1[i].min(q2[i])))
+                .sum::<f64>()
+                / b as f64
+        };
+        let h = 1e-3;
+        for i in 0..theta.len() {
+            let (mut p, mut m) = (theta.clone(), theta.clone());
+            p[i] += h;
+            m[i] -= h;
+            let numeric = (objective(&p) - objective(&m)) / f64::from(2.0 * h);
+            assert!(
+                (f64::from(grads[i]) - numeric).abs() < 1e-3 + 1e-2 * numeric.abs(),
+                "param {i}: analytic {} numeric {numeric}",
+                grads[i]
+            );
+        }
+        assert!(grads.iter().filter(|g| g.abs() > 1e-3).count() > theta.len() / 2);
+    }
+
+    #[test]
+    fn same_seed_same_bits() {
+        let cfg = point_config();
+        let run = |seed| {
+            let mut mem = vec![0.0; Sac::mem_len(&cfg)];
+            let mut agent = Sac::new(cfg, &mut mem, seed).unwrap();
+            let losses = point::train(&mut agent, 600, 3);
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            (
+                bits(&losses),
+                bits(agent.actor_params()),
+                bits(agent.target_critic_params(0)),
+                agent.alpha().to_bits(),
+            )
+        };
+        let (a, b, c) = (run(7), run(7), run(8));
+        assert!(!a.0.is_empty());
+        assert_eq!(a, b);
+        assert_ne!(a.1, c.1);
+    }
+
+    #[test]
+    fn bad_inputs_are_refused_and_change_nothing() {
+        let cfg = point_config();
+        let mut mem = vec![0.0; Sac::mem_len(&cfg)];
+        let mut agent = Sac::new(cfg, &mut mem, 4).unwrap();
+        let mut action = [7.0];
+        assert_eq!(
+            agent.act_greedy(&[f32::NAN], &mut action),
+            Err(Error::NonFinite("obs"))
+        );
+        assert!(agent.act(&[0.0], &mut []).is_err());
+        assert_eq!(action, [7.0]);
+        let t = |action: &'static [f32], next: &'static [f32]| Transition {
+            obs: &[0.0],
+            action,
+            reward: 0.0,
+            next_obs: next,
+            terminated: false,
+            truncated: true,
+        };
+        assert_eq!(agent.observe(&t(&[3.0], &[0.0])), Err(Error::InvalidAction));
+        assert!(agent.observe(&t(&[0.0], &[])).is_err());
+        assert_eq!(agent.counters(), Counters::default());
+        assert_eq!(agent.replay().len(), 0);
+    }
+
+    #[test]
+    fn invalid_configs_are_refused() {
+        let ok = point_config();
+        assert!(ok.validate().is_ok());
+        assert!(SacConfig::default().validate().is_ok());
+        let cases = [
+            SacConfig {
+                entropy: EntropyCoefficient::Fixed(-0.1),
+                ..ok
+            },
+            SacConfig {
+                entropy: EntropyCoefficient::Auto {
+                    initial: 0.0,
+                    target_entropy: None,
+                },
+                ..ok
+            },
+            SacConfig {
+                entropy: EntropyCoefficient::Auto {
+                    initial: 1.0,
+                    target_entropy: Some(f32::NAN),
+                },
+                ..ok
+            },
+            SacConfig {
+                target_update_every: 0,
+                ..ok
+            },
+            SacConfig {
+                alpha_learning_rate: Schedule::Constant(f32::NAN),
+                ..ok
+            },
+            // One output per action is DDPG's actor, not SAC's.
+            SacConfig {
+                actor: MlpShape::new(1).dense(1, Activation::Linear),
+                ..ok
+            },
+            SacConfig {
+                actor: MlpShape::new(1).dense(2, Activation::Tanh),
+                ..ok
+            },
+            SacConfig {
+                batch_size: 10_000,
+                ..ok
+            },
+        ];
+        for cfg in cases {
+            assert!(cfg.validate().is_err(), "{cfg:?}");
+            let mut mem = vec![0.0; Sac::mem_len(&cfg)];
+            assert!(Sac::new(cfg, &mut mem, 0).is_err());
+        }
+    }
+}

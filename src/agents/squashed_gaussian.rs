@@ -154,7 +154,8 @@ mod tests {
                 let sigma = f64::from(row[2 + i]).exp();
                 let u = f64::from(row[i]) + sigma * f64::from(eps[i]);
                 let z = (u - f64::from(row[i])) / sigma;
-                let log_normal = -0.5 * z * z - sigma.ln() - 0.5 * (2.0 * core::f64::consts::PI).ln();
+                let log_normal =
+                    -0.5 * z * z - sigma.ln() - 0.5 * (2.0 * core::f64::consts::PI).ln();
                 let h = 1e-5;
                 let slope = ((u + h).tanh() - (u - h).tanh()) / (2.0 * h);
                 want += log_normal - slope.ln();

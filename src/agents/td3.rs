@@ -123,9 +123,16 @@ impl Td3Config {
         self.action_bounds.validate()?;
         self.critic.validate()?;
         if self.critic.action_dim() != self.action_bounds.dim() {
-            return Err(invalid("critic", "action inputs must equal the action dimension"));
+            return Err(invalid(
+                "critic",
+                "action inputs must equal the action dimension",
+            ));
         }
-        check_deterministic_actor(&self.actor, self.critic.state_dim(), self.action_bounds.dim())?;
+        check_deterministic_actor(
+            &self.actor,
+            self.critic.state_dim(),
+            self.action_bounds.dim(),
+        )?;
         Common {
             replay_capacity: self.replay_capacity,
             batch_size: self.batch_size,
