@@ -21,6 +21,8 @@ enum Command {
     Replay(rlcore_harness::commands::replay::ReplayArgs),
     /// Print environment steps per second (single thread).
     BenchEnvs(rlcore_harness::bench::envs::BenchEnvsArgs),
+    /// Time DDPG, TD3 or SAC training runs and evaluate the policies.
+    BenchAc(rlcore_harness::bench::actor_critic::BenchAcArgs),
 }
 
 fn main() {
@@ -29,5 +31,8 @@ fn main() {
         Command::Version => println!("rlcore {}", rlcore::VERSION),
         Command::Replay(args) => std::process::exit(rlcore_harness::commands::replay::run(&args)),
         Command::BenchEnvs(args) => std::process::exit(rlcore_harness::bench::envs::run(&args)),
+        Command::BenchAc(args) => {
+            std::process::exit(rlcore_harness::bench::actor_critic::run(&args))
+        }
     }
 }

@@ -1,3 +1,4 @@
 //! Benchmarks that print figures. Nothing here asserts a time.
 
+pub mod actor_critic;
 pub mod envs;
