@@ -72,6 +72,10 @@ pub struct BenchAcArgs {
     /// Training steps; the preset's if not given.
     #[arg(long)]
     pub steps: Option<u64>,
+    /// Transitions per update; the preset's if not given (SB3 ≥ 2.3 uses
+    /// 256 for DDPG and TD3, earlier versions 100).
+    #[arg(long)]
+    pub batch_size: Option<usize>,
     /// Seed of the first run (agent and environment); run k uses seed + k.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -135,7 +139,11 @@ const fn concat_critic(obs: usize, act: usize, hidden: [usize; 2]) -> CriticShap
 /// RLtools' TD3 for Pendulum (`td3/cpu/training.h` and the library's
 /// `td3::DefaultParameters`): γ 0.99, τ 0.005, Adam 10⁻³, delay 2, target
 /// noise 0.2 clipped at 0.5, exploration noise 0.1 from the first step,
-/// updates once more than 100 steps are stored.
+/// updates from loop index 101 on (`step_i > N_WARMUP_STEPS`), that is
+/// from the 102nd transition: 9,900 critic and 4,950 actor updates in
+/// 10,001 steps. Unlike Fujimoto et al.'s TD3 (and this one), RLtools
+/// samples a separate batch, and computes a separate target, for each
+/// critic: about a quarter more arithmetic per step.
 fn rltools_td3(obs: usize, act: usize) -> Td3Config {
     Td3Config {
         actor: mlp(obs, [64, 64], act, Activation::Tanh),
@@ -144,7 +152,7 @@ fn rltools_td3(obs: usize, act: usize) -> Td3Config {
         batch_size: 100,
         gamma: 0.99,
         tau: 0.005,
-        learning_starts: 101,
+        learning_starts: 102,
         random_steps: 0,
         ..Td3Config::default()
     }
@@ -365,14 +373,17 @@ fn run_inner(args: &BenchAcArgs) -> Result<(), String> {
     };
     let ddpg = DdpgConfig {
         action_bounds: bounds,
+        batch_size: args.batch_size.unwrap_or(ddpg.batch_size),
         ..ddpg
     };
     let td3 = Td3Config {
         action_bounds: bounds,
+        batch_size: args.batch_size.unwrap_or(td3.batch_size),
         ..td3
     };
     let sac = SacConfig {
         action_bounds: bounds,
+        batch_size: args.batch_size.unwrap_or(sac.batch_size),
         ..sac
     };
     let steps = args.steps.unwrap_or(default_steps);
