@@ -335,6 +335,7 @@ impl<'a> Ddpg<'a> {
             schedule,
             &mut rest,
         )?;
+        debug_assert!(rest.is_empty(), "Layout::total counts every buffer once");
         let mut rng = Rng::new(seed);
         cfg.actor.init_params(actor.params, &mut rng)?;
         cfg.critic.init_params(critic.params, &mut rng)?;

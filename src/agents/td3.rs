@@ -334,6 +334,7 @@ impl<'a> Td3<'a> {
             schedule,
             &mut rest,
         )?;
+        debug_assert!(rest.is_empty(), "Layout::total counts every buffer once");
         let mut rng = Rng::new(seed);
         cfg.actor.init_params(actor.params, &mut rng)?;
         cfg.critic.init_params(critic1.params, &mut rng)?;
