@@ -158,7 +158,8 @@ pub(crate) fn check_deterministic_actor(
     Ok(())
 }
 
-/// Scratch of [`deterministic_policy_gradient`] for `batch` rows.
+/// Scratch of [`deterministic_policy_gradient`] for `batch` rows (its
+/// example builds one).
 #[derive(Debug)]
 pub struct DpgScratch<'s> {
     /// The actor's training tape ([`MlpShape::tape_len`]`(batch)`).

@@ -111,7 +111,8 @@ impl Exploration {
     }
 }
 
-/// The running state of an [`Exploration`] over `dim` action dimensions.
+/// The running state of an [`Exploration`] over `dim` action dimensions
+/// (the example of [`Exploration`] uses one).
 ///
 /// The process advances on every [`Noise::perturb`] whatever ε decides, so
 /// that the stream of random draws does not depend on ε.

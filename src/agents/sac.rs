@@ -23,6 +23,18 @@ use crate::replay::ReplayShape;
 use crate::{Clock, Error, Rng, Schedule};
 
 /// The entropy coefficient α of the soft objective.
+///
+/// ```
+/// use rlcore::agents::sac::{EntropyCoefficient, Sac, SacConfig};
+/// let fixed = SacConfig { entropy: EntropyCoefficient::Fixed(0.2), replay_capacity: 500, ..SacConfig::default() };
+/// let mut mem = vec![0.0f32; Sac::mem_len(&fixed)];
+/// let agent = Sac::new(fixed, &mut mem, 0).unwrap();
+/// assert_eq!((agent.alpha(), agent.target_entropy()), (0.2, None));
+/// let auto = SacConfig { replay_capacity: 500, ..SacConfig::default() };
+/// let mut mem = vec![0.0f32; Sac::mem_len(&auto)];
+/// let agent = Sac::new(auto, &mut mem, 0).unwrap();
+/// assert_eq!((agent.alpha(), agent.target_entropy()), (1.0, Some(-1.0)));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum EntropyCoefficient {
     /// A constant α ≥ 0 (Haarnoja et al. 2018a).
