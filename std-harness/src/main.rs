@@ -37,6 +37,8 @@ enum Command {
         #[arg(long, default_value_t = 200_000)]
         steps: usize,
     },
+    /// Time DDPG, TD3 or SAC training runs and evaluate the policies.
+    BenchAc(rlcore_harness::bench::actor_critic::BenchAcArgs),
 }
 
 fn main() {
@@ -58,6 +60,9 @@ fn main() {
         Command::BenchEnvs(args) => std::process::exit(rlcore_harness::bench::envs::run(&args)),
         Command::BenchBox2d { steps } => {
             rlcore_harness::bench::box2d::print(&rlcore_harness::bench::box2d::run(steps))
+        }
+        Command::BenchAc(args) => {
+            std::process::exit(rlcore_harness::bench::actor_critic::run(&args))
         }
     }
 }
