@@ -5,10 +5,19 @@
 //! fused multiply-add (one rounding). Blocking into register tiles only
 //! changes which elements are computed together, so tile and vector widths
 //! differ between targets without changing a bit of the result.
+//!
+//! The public functions check every slice length once; the tiles then read
+//! `A` and `B` through raw pointers whose offsets those checks bound, so the
+//! inner loops carry no bounds checks.
 
 use super::simd::{transpose8x8, Half, Scalar, Vector, Wide};
 
+/// Rows of `C` computed together by one tile when `m > 1`: 6 rows of four
+/// 16-lane vectors keep 24 of AVX-512's 32 registers as accumulators.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+const ROWS: usize = 6;
 /// Rows of `C` computed together by one tile when `m > 1`.
+#[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
 const ROWS: usize = 4;
 
 /// `C (m×n) += A (m×k) · B (k×n)`, all row-major and dense.
@@ -18,7 +27,18 @@ const ROWS: usize = 4;
 /// shapes first.
 pub fn gemm_nn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
     let (a, b, c) = (&a[..m * k], &b[..k * n], &mut c[..m * n]);
-    gemm(m, n, k, RowMajor { a, k }, b, c);
+    gemm(
+        m,
+        n,
+        k,
+        Strided {
+            a,
+            row_stride: k,
+            col_stride: 1,
+        },
+        b,
+        c,
+    );
 }
 
 /// `C (m×n) += Aᵀ · B` where `A` is stored row-major as `k×m` and `B` as
@@ -29,72 +49,60 @@ pub fn gemm_nn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]
 /// If a slice is shorter than its dimensions require.
 pub fn gemm_tn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
     let (a, b, c) = (&a[..k * m], &b[..k * n], &mut c[..m * n]);
-    gemm(m, n, k, Transposed { a, m }, b, c);
+    gemm(
+        m,
+        n,
+        k,
+        Strided {
+            a,
+            row_stride: 1,
+            col_stride: m,
+        },
+        b,
+        c,
+    );
 }
 
-/// How the kernels read `A`, whichever way it is stored.
-trait Layout: Copy {
-    /// `out[r] = A[r0 + r][kk]` for `r < out.len()`.
-    fn column(&self, r0: usize, kk: usize, out: &mut [f32]);
+/// `A` as the kernels see it: element `(r, kk)` is
+/// `a[r·row_stride + kk·col_stride]`. Row-major `m×k` has strides `(k, 1)`;
+/// `Aᵀ` stored `k×m` has `(1, m)`. Either way the largest offset,
+/// `(m − 1)·row_stride + (k − 1)·col_stride`, is `m·k − 1`, inside `a`.
+#[derive(Clone, Copy)]
+struct Strided<'a> {
+    a: &'a [f32],
+    row_stride: usize,
+    col_stride: usize,
+}
+
+impl Strided<'_> {
     /// `panel[j·rows + r] = A[r0 + r][k0 + j]` for `r < rows`, `j < depth`.
-    fn panel(&self, r0: usize, rows: usize, k0: usize, depth: usize, panel: &mut [f32]);
-}
-
-/// `A` stored row-major, `m×k`.
-#[derive(Clone, Copy)]
-struct RowMajor<'a> {
-    a: &'a [f32],
-    k: usize,
-}
-
-impl Layout for RowMajor<'_> {
-    #[inline(always)]
-    fn column(&self, r0: usize, kk: usize, out: &mut [f32]) {
-        for (r, o) in out.iter_mut().enumerate() {
-            *o = self.a[(r0 + r) * self.k + kk];
-        }
-    }
-
     fn panel(&self, r0: usize, rows: usize, k0: usize, depth: usize, panel: &mut [f32]) {
-        let (k, a) = (self.k, self.a);
-        let (full_rows, full_depth) = (rows / 8 * 8, depth / 8 * 8);
-        for r in (0..full_rows).step_by(8) {
-            for j in (0..full_depth).step_by(8) {
-                transpose8x8(
-                    &a[(r0 + r) * k + k0 + j..],
-                    k,
-                    &mut panel[j * rows + r..],
-                    rows,
-                );
+        let (a, rs, cs) = (self.a, self.row_stride, self.col_stride);
+        if cs == 1 {
+            // Row-major: transpose 8×8 blocks in registers, then the edges.
+            let (full_rows, full_depth) = (rows / 8 * 8, depth / 8 * 8);
+            for r in (0..full_rows).step_by(8) {
+                for j in (0..full_depth).step_by(8) {
+                    transpose8x8(
+                        &a[(r0 + r) * rs + k0 + j..],
+                        rs,
+                        &mut panel[j * rows + r..],
+                        rows,
+                    );
+                }
             }
-        }
-        for r in 0..rows {
-            let first = if r < full_rows { full_depth } else { 0 };
-            for j in first..depth {
-                panel[j * rows + r] = a[(r0 + r) * k + k0 + j];
+            for r in 0..rows {
+                let first = if r < full_rows { full_depth } else { 0 };
+                for j in first..depth {
+                    panel[j * rows + r] = a[(r0 + r) * rs + k0 + j];
+                }
             }
-        }
-    }
-}
-
-/// `A` stored transposed: row-major `k×m`.
-#[derive(Clone, Copy)]
-struct Transposed<'a> {
-    a: &'a [f32],
-    m: usize,
-}
-
-impl Layout for Transposed<'_> {
-    #[inline(always)]
-    fn column(&self, r0: usize, kk: usize, out: &mut [f32]) {
-        let len = out.len();
-        out.copy_from_slice(&self.a[kk * self.m + r0..][..len]);
-    }
-
-    fn panel(&self, r0: usize, rows: usize, k0: usize, depth: usize, panel: &mut [f32]) {
-        for j in 0..depth {
-            panel[j * rows..(j + 1) * rows]
-                .copy_from_slice(&self.a[(k0 + j) * self.m + r0..][..rows]);
+        } else {
+            // Transposed: each column of A is already contiguous.
+            for j in 0..depth {
+                let start = (k0 + j) * cs + r0 * rs;
+                panel[j * rows..(j + 1) * rows].copy_from_slice(&a[start..start + rows]);
+            }
         }
     }
 }
@@ -140,12 +148,14 @@ pub fn transpose(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]) {
 /// of the additions is unchanged.
 const KC: usize = 128;
 
-/// The blocking shared by both layouts.
+/// The blocking shared by both layouts; `a`, `b` and `c` hold exactly
+/// `m·k`, `k·n` and `m·n` floats (the public functions sliced them).
 #[inline(always)]
-fn gemm<A: Layout>(m: usize, n: usize, k: usize, a: A, b: &[f32], c: &mut [f32]) {
+fn gemm(m: usize, n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32]) {
     if m == 0 || n == 0 || k == 0 {
         return;
     }
+    debug_assert!(a.a.len() == m * k && b.len() == k * n && c.len() == m * n);
     let mut k0 = 0;
     while k0 < k {
         let depth = KC.min(k - k0);
@@ -181,11 +191,8 @@ fn gemm<A: Layout>(m: usize, n: usize, k: usize, a: A, b: &[f32], c: &mut [f32])
         let rest = n - c0;
         if rest > 0 && Wide::LANES > 1 {
             // A few columns: vectorise across rows instead.
-            let lanes = Wide::LANES;
-            let grouped = m / lanes * lanes;
-            for r0 in (0..grouped).step_by(lanes) {
-                pass.narrow(r0, c0, c);
-            }
+            let grouped = m / Wide::LANES * Wide::LANES;
+            pass.narrow(grouped, c0, c);
             pass.rows = grouped..m;
         }
         c0 = pass.columns::<Half, 1>(c0, c);
@@ -201,16 +208,16 @@ fn gemm<A: Layout>(m: usize, n: usize, k: usize, a: A, b: &[f32], c: &mut [f32])
 const NARROW: usize = 4;
 
 /// One pass of `depth` values of `k` from `k0` over the given rows of `C`.
-struct Pass<'b, A> {
+struct Pass<'b> {
     rows: core::ops::Range<usize>,
     n: usize,
     k0: usize,
     depth: usize,
-    a: A,
+    a: Strided<'b>,
     b: &'b [f32],
 }
 
-impl<A: Layout> Pass<'_, A> {
+impl Pass<'_> {
     /// Column tiles of `NV` vectors of type `V` from column `c0` while
     /// they fit, each over every row; returns the first column not done.
     #[inline(always)]
@@ -219,11 +226,11 @@ impl<A: Layout> Pass<'_, A> {
         while self.n - c0 >= width {
             let mut r0 = self.rows.start;
             while self.rows.end - r0 >= ROWS {
-                tile::<V, ROWS, NV, A>(self, r0, c0, c);
+                self.tile::<V, ROWS, NV>(r0, c0, c);
                 r0 += ROWS;
             }
             while r0 < self.rows.end {
-                tile::<V, 1, NV, A>(self, r0, c0, c);
+                self.tile::<V, 1, NV>(r0, c0, c);
                 r0 += 1;
             }
             c0 += width;
@@ -236,156 +243,233 @@ impl<A: Layout> Pass<'_, A> {
     fn masked_columns<const NV: usize>(&self, c0: usize, tail: usize, c: &mut [f32]) {
         let mut r0 = self.rows.start;
         while self.rows.end - r0 >= ROWS {
-            masked_tile::<ROWS, NV, A>(self, r0, c0, tail, c);
+            self.masked_tile::<ROWS, NV>(r0, c0, tail, c);
             r0 += ROWS;
         }
         while r0 < self.rows.end {
-            masked_tile::<1, NV, A>(self, r0, c0, tail, c);
+            self.masked_tile::<1, NV>(r0, c0, tail, c);
             r0 += 1;
         }
     }
 
-    /// Columns `c0..n` (fewer than a vector) of `Wide::LANES` rows from
-    /// `r0`, with a vector over rows per column.
-    fn narrow(&self, r0: usize, mut c0: usize, c: &mut [f32]) {
-        while c0 < self.n {
-            c0 = match self.n - c0 {
-                1 => self.narrow_tile::<1>(r0, c0, c),
-                2 => self.narrow_tile::<2>(r0, c0, c),
-                3 => self.narrow_tile::<3>(r0, c0, c),
-                _ => self.narrow_tile::<4>(r0, c0, c),
+    /// `A[r0 + r][k0 + j]` for the tile's rows, as broadcast vectors.
+    ///
+    /// # Safety
+    /// `r0 + R ≤ m` and `k0 + j < k`, so the offset is at most `m·k − 1`
+    /// (see [`Strided`]) and in bounds.
+    #[inline(always)]
+    unsafe fn a_column<V: Vector, const R: usize>(&self, a: *const f32, j: usize) -> [V; R] {
+        let (rs, cs) = (self.a.row_stride, self.a.col_stride);
+        // Safety: guaranteed by the caller (see above).
+        core::array::from_fn(|r| V::splat(unsafe { *a.add(r * rs + j * cs) }))
+    }
+
+    /// One tile of `R` rows by `NV` vectors of `C`, held in registers while
+    /// the pass's `k` values run.
+    #[inline(always)]
+    fn tile<V: Vector, const R: usize, const NV: usize>(
+        &self,
+        r0: usize,
+        c0: usize,
+        c: &mut [f32],
+    ) {
+        let (n, width) = (self.n, NV * V::LANES);
+        let mut acc = [[V::splat(0.0); NV]; R];
+        for (r, row) in acc.iter_mut().enumerate() {
+            let c_row = &c[(r0 + r) * n + c0..][..width];
+            for (v, lane) in row.iter_mut().enumerate() {
+                *lane = V::load(&c_row[v * V::LANES..]);
+            }
+        }
+        // The last element either pointer reaches, checked once.
+        let a_last =
+            (r0 + R - 1) * self.a.row_stride + (self.k0 + self.depth - 1) * self.a.col_stride;
+        let b_last = (self.k0 + self.depth - 1) * n + c0 + width - 1;
+        assert!(a_last < self.a.a.len() && b_last < self.b.len());
+        let a = self.a.a[r0 * self.a.row_stride + self.k0 * self.a.col_stride..].as_ptr();
+        let b = self.b[self.k0 * n + c0..].as_ptr();
+        for j in 0..self.depth {
+            // Safety: j < depth, so every offset is at most `a_last` or
+            // `b_last` relative to the slices, both checked above.
+            let (av, bv): ([V; R], [V; NV]) = unsafe {
+                let b_row = b.add(j * n);
+                (
+                    self.a_column::<V, R>(a, j),
+                    core::array::from_fn(|v| {
+                        V::load(core::slice::from_raw_parts(
+                            b_row.add(v * V::LANES),
+                            V::LANES,
+                        ))
+                    }),
+                )
+            };
+            for (row, a) in acc.iter_mut().zip(av.iter()) {
+                for (lane, &b) in row.iter_mut().zip(bv.iter()) {
+                    *lane = a.mul_add(b, *lane);
+                }
+            }
+        }
+        for (r, row) in acc.iter().enumerate() {
+            let c_row = &mut c[(r0 + r) * n + c0..][..width];
+            for (v, lane) in row.iter().enumerate() {
+                lane.store(&mut c_row[v * V::LANES..]);
+            }
+        }
+    }
+
+    /// One tile of `R` rows by `NV` whole vectors and one masked vector of
+    /// `tail` columns.
+    #[inline(always)]
+    fn masked_tile<const R: usize, const NV: usize>(
+        &self,
+        r0: usize,
+        c0: usize,
+        tail: usize,
+        c: &mut [f32],
+    ) {
+        const LANES: usize = Wide::LANES;
+        let n = self.n;
+        let mut acc = [[Wide::splat(0.0); NV]; R];
+        let mut last = [Wide::splat(0.0); R];
+        for r in 0..R {
+            let c_row = &c[(r0 + r) * n + c0..];
+            for (v, lane) in acc[r].iter_mut().enumerate() {
+                *lane = Wide::load(&c_row[v * LANES..]);
+            }
+            last[r] = Wide::load_partial(&c_row[NV * LANES..], tail);
+        }
+        let width = NV * LANES + tail;
+        let a_last =
+            (r0 + R - 1) * self.a.row_stride + (self.k0 + self.depth - 1) * self.a.col_stride;
+        let b_last = (self.k0 + self.depth - 1) * n + c0 + width - 1;
+        assert!(a_last < self.a.a.len() && b_last < self.b.len());
+        let a = self.a.a[r0 * self.a.row_stride + self.k0 * self.a.col_stride..].as_ptr();
+        let b = self.b[self.k0 * n + c0..].as_ptr();
+        for j in 0..self.depth {
+            // Safety: as in `tile`; the masked load reads `tail` floats
+            // ending at most at `b_last`.
+            let (av, bv, b_tail): ([Wide; R], [Wide; NV], Wide) = unsafe {
+                let b_row = b.add(j * n);
+                (
+                    self.a_column::<Wide, R>(a, j),
+                    core::array::from_fn(|v| {
+                        Wide::load(core::slice::from_raw_parts(b_row.add(v * LANES), LANES))
+                    }),
+                    Wide::load_partial(
+                        core::slice::from_raw_parts(b_row.add(NV * LANES), tail),
+                        tail,
+                    ),
+                )
+            };
+            for r in 0..R {
+                for (lane, &b) in acc[r].iter_mut().zip(bv.iter()) {
+                    *lane = av[r].mul_add(b, *lane);
+                }
+                last[r] = av[r].mul_add(b_tail, last[r]);
+            }
+        }
+        for r in 0..R {
+            let c_row = &mut c[(r0 + r) * n + c0..];
+            for (v, lane) in acc[r].iter().enumerate() {
+                lane.store(&mut c_row[v * LANES..]);
+            }
+            last[r].store_partial(&mut c_row[NV * LANES..], tail);
+        }
+    }
+
+    /// Columns `c0..n` (fewer than a vector) of rows `0..grouped` (a
+    /// multiple of `Wide::LANES`), with vectors over rows: each element's
+    /// chain of multiply-adds is as long as `k`, so up to four groups of rows
+    /// run together to keep that many more chains in flight.
+    fn narrow(&self, grouped: usize, c0: usize, c: &mut [f32]) {
+        const LANES: usize = Wide::LANES;
+        let mut r0 = 0;
+        while r0 < grouped {
+            r0 = match (grouped - r0) / LANES {
+                1 => self.narrow_columns::<1>(r0, c0, c),
+                2 | 3 => self.narrow_columns::<2>(r0, c0, c),
+                _ => self.narrow_columns::<4>(r0, c0, c),
             };
         }
     }
 
-    /// `NJ` columns from `c0` of the rows `r0..r0 + Wide::LANES`. `A` is
-    /// copied eight values of `k` at a time into a small panel with the
-    /// rows side by side, so that each `k` is one vector load.
+    /// [`Pass::narrow`] for `G` groups of rows from `r0`; returns the next
+    /// row.
+    fn narrow_columns<const G: usize>(&self, r0: usize, mut c0: usize, c: &mut [f32]) -> usize {
+        while c0 < self.n {
+            c0 = match self.n - c0 {
+                1 => self.narrow_tile::<1, G>(r0, c0, c),
+                2 => self.narrow_tile::<2, G>(r0, c0, c),
+                3 => self.narrow_tile::<3, G>(r0, c0, c),
+                _ => self.narrow_tile::<4, G>(r0, c0, c),
+            };
+        }
+        r0 + G * Wide::LANES
+    }
+
+    /// `NJ` columns from `c0` of `G` groups of `Wide::LANES` rows from `r0`.
+    /// A transposed `A` is read in place (its columns are contiguous); a
+    /// row-major one is copied eight values of `k` at a time into panels
+    /// with the rows side by side, so that each `k` is one vector load.
     #[inline(always)]
-    fn narrow_tile<const NJ: usize>(&self, r0: usize, c0: usize, c: &mut [f32]) -> usize {
+    fn narrow_tile<const NJ: usize, const G: usize>(
+        &self,
+        r0: usize,
+        c0: usize,
+        c: &mut [f32],
+    ) -> usize {
         const LANES: usize = Wide::LANES;
         const STEP: usize = 8;
         let n = self.n;
-        let mut acc = [Wide::splat(0.0); NJ];
+        let mut acc = [[Wide::splat(0.0); NJ]; G];
         let mut lanes = [0.0f32; LANES];
-        for (j, acc_j) in acc.iter_mut().enumerate() {
-            for (r, lane) in lanes.iter_mut().enumerate() {
-                *lane = c[(r0 + r) * n + c0 + j];
+        for (g, acc_g) in acc.iter_mut().enumerate() {
+            for (j, acc_j) in acc_g.iter_mut().enumerate() {
+                for (r, lane) in lanes.iter_mut().enumerate() {
+                    *lane = c[(r0 + g * LANES + r) * n + c0 + j];
+                }
+                *acc_j = Wide::load(&lanes);
             }
-            *acc_j = Wide::load(&lanes);
         }
         let end = self.k0 + self.depth;
+        let contiguous = self.a.row_stride == 1;
         let mut k0 = self.k0;
         while k0 < end {
             let step = STEP.min(end - k0);
-            let mut panel = [0.0f32; LANES * STEP];
-            self.a.panel(r0, LANES, k0, step, &mut panel);
-            let rows = self.b[k0 * n..].chunks_exact(n).take(step);
-            for (a_col, b_row) in panel.chunks_exact(LANES).zip(rows) {
-                let av = Wide::load(a_col);
-                let b_tile = &b_row[c0..c0 + NJ];
-                for (acc_j, &b) in acc.iter_mut().zip(b_tile) {
-                    *acc_j = av.mul_add(Wide::splat(b), *acc_j);
+            let mut panels = [[0.0f32; LANES * STEP]; G];
+            if !contiguous {
+                for (g, panel) in panels.iter_mut().enumerate() {
+                    self.a.panel(r0 + g * LANES, LANES, k0, step, panel);
+                }
+            }
+            for kk in 0..step {
+                let b_tile = &self.b[(k0 + kk) * n + c0..][..NJ];
+                let mut av = [Wide::splat(0.0); G];
+                for (g, a) in av.iter_mut().enumerate() {
+                    *a = if contiguous {
+                        let start = (k0 + kk) * self.a.col_stride + r0 + g * LANES;
+                        Wide::load(&self.a.a[start..start + LANES])
+                    } else {
+                        Wide::load(&panels[g][kk * LANES..])
+                    };
+                }
+                for (acc_g, a) in acc.iter_mut().zip(av.iter()) {
+                    for (acc_j, &b) in acc_g.iter_mut().zip(b_tile) {
+                        *acc_j = a.mul_add(Wide::splat(b), *acc_j);
+                    }
                 }
             }
             k0 += step;
         }
-        for (j, acc_j) in acc.iter().enumerate() {
-            acc_j.store(&mut lanes);
-            for (r, &lane) in lanes.iter().enumerate() {
-                c[(r0 + r) * n + c0 + j] = lane;
+        for (g, acc_g) in acc.iter().enumerate() {
+            for (j, acc_j) in acc_g.iter().enumerate() {
+                acc_j.store(&mut lanes);
+                for (r, &lane) in lanes.iter().enumerate() {
+                    c[(r0 + g * LANES + r) * n + c0 + j] = lane;
+                }
             }
         }
         c0 + NJ
-    }
-}
-
-/// One tile of `R` rows by `NV` vectors of `C`, held in registers while
-/// the pass's `k` values run.
-#[inline(always)]
-fn tile<V: Vector, const R: usize, const NV: usize, A: Layout>(
-    pass: &Pass<'_, A>,
-    r0: usize,
-    c0: usize,
-    c: &mut [f32],
-) {
-    let (n, width) = (pass.n, NV * V::LANES);
-    let mut acc = [[V::splat(0.0); NV]; R];
-    for (r, row) in acc.iter_mut().enumerate() {
-        let c_row = &c[(r0 + r) * n + c0..][..width];
-        for (v, lane) in row.iter_mut().enumerate() {
-            *lane = V::load(&c_row[v * V::LANES..]);
-        }
-    }
-    let mut a_col = [0.0f32; R];
-    let rows = pass.b[pass.k0 * n..].chunks_exact(n).take(pass.depth);
-    for (kk, b_row) in (pass.k0..).zip(rows) {
-        pass.a.column(r0, kk, &mut a_col);
-        let b_tile = &b_row[c0..c0 + width];
-        let mut bv = [V::splat(0.0); NV];
-        for (v, lane) in bv.iter_mut().enumerate() {
-            *lane = V::load(&b_tile[v * V::LANES..]);
-        }
-        for (row, &a) in acc.iter_mut().zip(a_col.iter()) {
-            let av = V::splat(a);
-            for (lane, &b) in row.iter_mut().zip(bv.iter()) {
-                *lane = av.mul_add(b, *lane);
-            }
-        }
-    }
-    for (r, row) in acc.iter().enumerate() {
-        let c_row = &mut c[(r0 + r) * n + c0..][..width];
-        for (v, lane) in row.iter().enumerate() {
-            lane.store(&mut c_row[v * V::LANES..]);
-        }
-    }
-}
-
-/// One tile of `R` rows by `NV` whole vectors and one masked vector of
-/// `tail` columns.
-#[inline(always)]
-fn masked_tile<const R: usize, const NV: usize, A: Layout>(
-    pass: &Pass<'_, A>,
-    r0: usize,
-    c0: usize,
-    tail: usize,
-    c: &mut [f32],
-) {
-    const LANES: usize = Wide::LANES;
-    let n = pass.n;
-    let mut acc = [[Wide::splat(0.0); NV]; R];
-    let mut last = [Wide::splat(0.0); R];
-    for r in 0..R {
-        let c_row = &c[(r0 + r) * n + c0..];
-        for (v, lane) in acc[r].iter_mut().enumerate() {
-            *lane = Wide::load(&c_row[v * LANES..]);
-        }
-        last[r] = Wide::load_partial(&c_row[NV * LANES..], tail);
-    }
-    let mut a_col = [0.0f32; R];
-    let rows = pass.b[pass.k0 * n..].chunks_exact(n).take(pass.depth);
-    for (kk, b_row) in (pass.k0..).zip(rows) {
-        pass.a.column(r0, kk, &mut a_col);
-        let b_tile = &b_row[c0..];
-        let mut bv = [Wide::splat(0.0); NV];
-        for (v, lane) in bv.iter_mut().enumerate() {
-            *lane = Wide::load(&b_tile[v * LANES..]);
-        }
-        let b_last = Wide::load_partial(&b_tile[NV * LANES..], tail);
-        for r in 0..R {
-            let av = Wide::splat(a_col[r]);
-            for (lane, &b) in acc[r].iter_mut().zip(bv.iter()) {
-                *lane = av.mul_add(b, *lane);
-            }
-            last[r] = av.mul_add(b_last, last[r]);
-        }
-    }
-    for r in 0..R {
-        let c_row = &mut c[(r0 + r) * n + c0..];
-        for (v, lane) in acc[r].iter().enumerate() {
-            lane.store(&mut c_row[v * LANES..]);
-        }
-        last[r].store_partial(&mut c_row[NV * LANES..], tail);
     }
 }
 
@@ -449,6 +533,12 @@ mod tests {
             (20, 4, 9),
             (9, 40, 6),
             (9, 61, 6),
+            (13, 64, 70),
+            (100, 64, 3),
+            (64, 2, 32),
+            (80, 3, 17),
+            (48, 1, 40),
+            (7, 37, 129),
             (1, 57, 20),
         ] {
             let a = random(&mut rng, m * k);
