@@ -167,6 +167,16 @@ impl ContinuousRandomConfig {
         self.dims
     }
 
+    /// Lower corner of the box.
+    pub fn low(&self) -> &[f32] {
+        &self.low[..self.dims]
+    }
+
+    /// Upper corner of the box.
+    pub fn high(&self) -> &[f32] {
+        &self.high[..self.dims]
+    }
+
     /// Checks the box (always valid when built by [`Self::new`]).
     pub fn validate(&self) -> Result<(), Error> {
         Self::new(&self.low[..self.dims], &self.high[..self.dims]).map(|_| ())

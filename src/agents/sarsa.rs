@@ -199,9 +199,9 @@ impl SarsaConfig {
 
 /// An observation's identity: its bits, so that −0.0 and 0.0 differ and a
 /// NaN is never equal to anything (NaN observations are refused anyway).
-type ObsKey = [u32; MAX_DIMS];
+pub(crate) type ObsKey = [u32; MAX_DIMS];
 
-fn key(obs: &[f32]) -> ObsKey {
+pub(crate) fn key(obs: &[f32]) -> ObsKey {
     let mut k = [0u32; MAX_DIMS];
     for (k, v) in k.iter_mut().zip(obs) {
         *k = v.to_bits();
@@ -262,31 +262,34 @@ fn key(obs: &[f32]) -> ObsKey {
 /// # Ok(())
 /// # }
 /// ```
+// The fields that a checkpoint saves or restores are visible to
+// `persist::sarsa`.
 pub struct Sarsa<'a> {
     cfg: SarsaConfig,
     /// Features per action, d.
     features: usize,
-    weights: &'a mut [f32],
+    pub(crate) weights: &'a mut [f32],
     /// Eligibility traces, the shape of `weights`; empty when λ = 0.
-    traces: &'a mut [f32],
+    pub(crate) traces: &'a mut [f32],
     /// Two dense feature vectors (RBF), slot after slot; empty for tiles.
     dense: &'a mut [f32],
     /// Two sets of active tiles (tile coding).
     sparse: [[u32; MAX_TILINGS]; 2],
-    /// The observation whose features each slot holds.
-    slot_obs: [Option<ObsKey>; 2],
+    /// The observation whose features each slot holds (a cache: clearing
+    /// it changes no result).
+    pub(crate) slot_obs: [Option<ObsKey>; 2],
     /// The slot used last (the other is overwritten next).
     recent: usize,
     /// A′ chosen by the last `observe`, for its next observation.
-    pending: Option<(ObsKey, u32)>,
+    pub(crate) pending: Option<(ObsKey, u32)>,
     /// Some trace may be non-zero.
-    traces_live: bool,
+    pub(crate) traces_live: bool,
     /// 1 / max ‖x‖² (see [`SarsaConfig`]).
     step_scale: f32,
-    alpha: f32,
-    epsilon: f32,
-    rng: Rng,
-    counters: Counters,
+    pub(crate) alpha: f32,
+    pub(crate) epsilon: f32,
+    pub(crate) rng: Rng,
+    pub(crate) counters: Counters,
 }
 
 /// The active features of one slot.
@@ -351,14 +354,14 @@ impl<'a> Sarsa<'a> {
                 return Ok(a);
             }
         }
-        let slot = self.load(obs, None);
+        let slot = self.featurize(obs, None);
         Ok(self.select(slot, true).0)
     }
 
     /// The greedy action at `obs` (lowest index among ties; no draw).
     pub fn act_greedy(&mut self, obs: &[f32]) -> Result<u32, Error> {
         self.cfg.features.bounds().check_obs("observation", obs)?;
-        let slot = self.load(obs, None);
+        let slot = self.featurize(obs, None);
         Ok(self.select(slot, false).0)
     }
 
@@ -366,7 +369,7 @@ impl<'a> Sarsa<'a> {
     pub fn q_values(&mut self, obs: &[f32], out: &mut [f32]) -> Result<(), Error> {
         self.cfg.features.bounds().check_obs("observation", obs)?;
         check_len("q values", self.cfg.actions as usize, out.len())?;
-        let slot = self.load(obs, None);
+        let slot = self.featurize(obs, None);
         for (a, q) in out.iter_mut().enumerate() {
             *q = self.q(slot, a as u32);
         }
@@ -389,12 +392,12 @@ impl<'a> Sarsa<'a> {
             return Err(Error::InvalidAction);
         }
         let rng_before = self.rng.clone();
-        let s = self.load(t.obs, None);
+        let s = self.featurize(t.obs, None);
         let q_sa = self.q(s, t.action);
         let (target, next_action) = if t.terminated {
             (t.reward, None)
         } else {
-            let s_next = self.load(t.next_obs, Some(s));
+            let s_next = self.featurize(t.next_obs, Some(s));
             let (a_next, q_next) = self.select(s_next, true);
             (t.reward + self.cfg.gamma * q_next, Some(a_next))
         };
@@ -427,6 +430,11 @@ impl<'a> Sarsa<'a> {
         self.clear_traces();
         self.pending = None;
         self.counters.episodes += 1;
+        self.follow_schedules();
+    }
+
+    /// Sets α and ε to their schedules' values at the episode count.
+    pub(crate) fn follow_schedules(&mut self) {
         let t = u32::try_from(self.counters.episodes).unwrap_or(u32::MAX);
         self.alpha = self.cfg.alpha.value(t);
         self.epsilon = self.cfg.epsilon.value(t);
@@ -454,7 +462,7 @@ impl<'a> Sarsa<'a> {
 
     /// The slot holding x(`obs`), computing it unless a slot other than
     /// `keep` already holds it.
-    fn load(&mut self, obs: &[f32], keep: Option<usize>) -> usize {
+    fn featurize(&mut self, obs: &[f32], keep: Option<usize>) -> usize {
         let k = key(obs);
         for slot in 0..2 {
             if Some(slot) != keep && self.slot_obs[slot] == Some(k) {

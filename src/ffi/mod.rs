@@ -48,14 +48,18 @@
 mod args;
 mod config;
 mod dqn;
+mod features;
 mod mlp;
 mod object;
 mod persist;
+mod random;
+mod sarsa;
 mod status;
 mod version;
 
 pub use config::*;
 pub use dqn::*;
+pub use features::*;
 pub use mlp::{
     rlc_mlp, rlc_mlp_act, rlc_mlp_config_default, rlc_mlp_config_of, rlc_mlp_export_c,
     rlc_mlp_export_c_size, rlc_mlp_init, rlc_mlp_load, rlc_mlp_mem_size, rlc_mlp_param_count,
@@ -63,6 +67,8 @@ pub use mlp::{
 };
 pub use object::RLC_MEM_ALIGN;
 pub use persist::*;
+pub use random::*;
+pub use sarsa::*;
 pub(crate) use status::status_of;
 pub use status::{rlc_status, rlc_status_str, RLC_STATUS_COUNT};
 pub use version::*;

@@ -35,6 +35,9 @@ pub(crate) struct Object<T> {
 pub(crate) mod tag {
     pub(crate) const MLP: u64 = u64::from_le_bytes(*b"RLC_MLP\x01");
     pub(crate) const DQN: u64 = u64::from_le_bytes(*b"RLC_DQN\x01");
+    pub(crate) const SARSA: u64 = u64::from_le_bytes(*b"RLC_SRS\x01");
+    pub(crate) const RANDOM_DISCRETE: u64 = u64::from_le_bytes(*b"RLC_RDD\x01");
+    pub(crate) const RANDOM_CONTINUOUS: u64 = u64::from_le_bytes(*b"RLC_RDC\x01");
 }
 
 impl<T> Object<T> {

@@ -10,23 +10,29 @@ use crate::persist::{self, SavedKind};
 pub const RLC_SAVED_POLICY: u32 = 1;
 /// Saved bytes hold a DQN checkpoint.
 pub const RLC_SAVED_DQN_CHECKPOINT: u32 = 2;
+/// Saved bytes hold a SARSA checkpoint (no network).
+pub const RLC_SAVED_SARSA_CHECKPOINT: u32 = 3;
 const _: () = assert!(
     RLC_SAVED_POLICY == SavedKind::Policy as u32
         && RLC_SAVED_DQN_CHECKPOINT == SavedKind::DqnCheckpoint as u32
+        && RLC_SAVED_SARSA_CHECKPOINT == SavedKind::SarsaCheckpoint as u32
 );
 
 /// What saved bytes hold.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct rlc_saved_info {
-    /// `RLC_SAVED_POLICY` or `RLC_SAVED_DQN_CHECKPOINT`.
+    /// `RLC_SAVED_POLICY`, `RLC_SAVED_DQN_CHECKPOINT` or
+    /// `RLC_SAVED_SARSA_CHECKPOINT`.
     pub kind: u32,
     /// The format version (`RLC_SAVE_FORMAT_VERSION`).
     pub version: u32,
     /// Bytes the saved object occupies.
     pub size: usize,
-    /// The policy's architecture (every kind has one): pass it to
-    /// `rlc_mlp_mem_size` and `rlc_mlp_init`, then `rlc_mlp_load`.
+    /// The policy's architecture, for the kinds that hold a network: pass
+    /// it to `rlc_mlp_mem_size` and `rlc_mlp_init`, then `rlc_mlp_load`. A
+    /// SARSA checkpoint holds none: `inputs` and `layer_count` are 0 (load
+    /// it with `rlc_sarsa_load` into an agent of its configuration).
     pub network: rlc_mlp_config,
 }
 

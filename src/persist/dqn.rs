@@ -15,20 +15,17 @@
 use super::bytes::{check_f32s, read_f32s, Reader, Writer};
 use super::policy::{self, PolicySection};
 use super::{
-    check_room, container_len, open, section, tag, write_crc, write_header, write_section_header,
-    SavedKind,
+    check_room, container_len, open, read_rng, section, tag, write_crc, write_header, write_rng,
+    write_section_header, SavedKind, RNG_STATE_PADDED,
 };
 use crate::agents::dqn::Dqn;
 use crate::nn::{MlpRef, MlpShape};
 use crate::optim::Optimizer;
 use crate::replay::{TERMINATED, TRUNCATED};
-use crate::{Error, Rng, RNG_STATE_BYTES};
+use crate::{Error, Rng};
 
 /// Bytes of the counters section's payload.
 const STATE_PAYLOAD: usize = 3 * 8 + 4 + 4 + RNG_STATE_PADDED;
-
-/// The generator's state padded to a multiple of 4.
-const RNG_STATE_PADDED: usize = RNG_STATE_BYTES.div_ceil(4) * 4;
 
 /// The optimizer's code in the format.
 const fn optimizer_code(optimizer: &Optimizer) -> u32 {
@@ -106,15 +103,7 @@ impl<'a> Checkpoint<'a> {
         let updates = r.u64()?;
         let pending_updates = r.u32()?;
         let capacity = r.size()?;
-        let mut rng_state = [0u8; RNG_STATE_BYTES];
-        rng_state.copy_from_slice(r.take(RNG_STATE_BYTES)?);
-        let rng = Rng::from_state(&rng_state).ok_or(Error::Corrupt("generator state"))?;
-        if r.take(RNG_STATE_PADDED - RNG_STATE_BYTES)?
-            .iter()
-            .any(|&b| b != 0)
-        {
-            return Err(Error::Corrupt("padding"));
-        }
+        let rng = read_rng(&mut r)?;
         r.finish("state section length")?;
 
         let mut r = section(body, tag::REPLAY)?;
@@ -259,8 +248,7 @@ impl Dqn<'_> {
         w.u64(self.counters.updates)?;
         w.u32(self.pending_updates)?;
         w.size(cfg.replay_capacity)?;
-        w.bytes(&self.rng.state())?;
-        w.bytes(&[0u8; RNG_STATE_PADDED - RNG_STATE_BYTES])?;
+        write_rng(&mut w, &self.rng)?;
 
         let replay = &self.replay;
         let (n, od) = (replay.len, cfg.obs_dim());

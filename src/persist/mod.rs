@@ -12,14 +12,15 @@
 //! |---|---|---|
 //! | 0 | 8 | magic `52 4C 43 53 41 56 45 1A` (`"RLCSAVE"`, then 0x1A) |
 //! | 8 | 4 | format version, [`FORMAT_VERSION`] |
-//! | 12 | 4 | kind: 1 policy, 2 DQN checkpoint ([`SavedKind`]) |
+//! | 12 | 4 | kind: 1 policy, 2 DQN checkpoint, 3 SARSA checkpoint ([`SavedKind`]) |
 //! | 16 | 4 | total length in bytes, this header and the CRC included |
 //! | 20 | 4 | number of sections |
 //! | 24 | … | sections, each: tag, payload length in bytes, payload |
 //! | total − 4 | 4 | CRC-32 (IEEE, as zlib) of bytes `0 .. total − 4` |
 //!
-//! The first section of every kind is the **policy** (tag 1), so that any
-//! saved agent loads as an inference-only network:
+//! The first section of every kind that holds a network is the **policy**
+//! (tag 1), so that any saved network agent loads as an inference-only
+//! network:
 //!
 //! | bytes | field |
 //! |---|---|
@@ -38,6 +39,19 @@
 //! length, action length, transitions held `n`, next slot, then the first
 //! `n` slots of each column: observations, next observations, actions,
 //! rewards, flags).
+//!
+//! A SARSA checkpoint ([`Sarsa::save`](crate::agents::sarsa::Sarsa::save))
+//! holds no network; its four sections are: the features (tag 6: feature
+//! kind 0 RBF / 1 tiles, actions, observation dimensions `d`, the box's
+//! `d` low and `d` high bounds (`f32`), three words — RBF: centres per
+//! dimension, the variance's `f32` bits, 0; tiles: tilings, tiles per
+//! dimension, hash table size or 0 for direct indexing — and the feature
+//! count `F`); the weights (tag 7: `W = F·actions`, then `W` floats, action
+//! by action); the traces (tag 8: `T`, 0 when λ = 0 else `W`, then `T`
+//! floats); the state (tag 9: steps, episodes, updates as `u64`; 1 if an
+//! A′ is pending for the next observation, else 0; that action; the
+//! pending observation's `d` `f32` bit patterns; the generator's 21 state
+//! bytes padded with zeros to 24).
 //!
 //! # Checks on load
 //!
@@ -73,12 +87,14 @@ pub mod c_source;
 mod crc32;
 mod dqn;
 mod policy;
+mod sarsa;
 
 pub use crc32::crc32;
 pub use policy::{load_policy, policy_saved_len, save_policy};
+pub use sarsa::SarsaShape;
 
 use crate::nn::MlpShape;
-use crate::Error;
+use crate::{Error, Rng, RNG_STATE_BYTES};
 use bytes::{Reader, Writer};
 
 /// The first eight bytes of every saved object.
@@ -105,6 +121,9 @@ pub enum SavedKind {
     /// A DQN agent's whole training state (networks, optimizer, counters,
     /// generator, replay), for bit-exact resumption.
     DqnCheckpoint = 2,
+    /// A SARSA agent's whole training state (features, weights, traces,
+    /// counters, pending action, generator), for bit-exact resumption.
+    SarsaCheckpoint = 3,
 }
 
 impl SavedKind {
@@ -113,6 +132,7 @@ impl SavedKind {
         match code {
             1 => Some(SavedKind::Policy),
             2 => Some(SavedKind::DqnCheckpoint),
+            3 => Some(SavedKind::SarsaCheckpoint),
             _ => None,
         }
     }
@@ -125,6 +145,10 @@ mod tag {
     pub(super) const OPTIMIZER: u32 = 3;
     pub(super) const DQN_STATE: u32 = 4;
     pub(super) const REPLAY: u32 = 5;
+    pub(super) const FEATURES: u32 = 6;
+    pub(super) const WEIGHTS: u32 = 7;
+    pub(super) const TRACES: u32 = 8;
+    pub(super) const SARSA_STATE: u32 = 9;
 }
 
 /// What [`inspect`] finds in saved bytes.
@@ -136,8 +160,11 @@ pub struct SavedInfo {
     pub version: u32,
     /// Bytes the object occupies (the input may be longer).
     pub len: usize,
-    /// The policy's architecture (present in every kind).
+    /// The policy's architecture, for the kinds that hold a network; an
+    /// empty shape (no inputs, no layers) for a SARSA checkpoint.
     pub shape: MlpShape,
+    /// A SARSA checkpoint's features and sizes; `None` for the other kinds.
+    pub sarsa: Option<SarsaShape>,
 }
 
 /// Checks saved bytes completely (header, length, CRC, every section) and
@@ -160,19 +187,25 @@ pub struct SavedInfo {
 /// ```
 pub fn inspect(bytes: &[u8]) -> Result<SavedInfo, Error> {
     let mut saved = open(bytes)?;
-    let policy = policy::read_section(&mut saved.body)?;
-    match saved.kind {
-        SavedKind::Policy => {}
+    let (shape, sarsa) = match saved.kind {
+        SavedKind::Policy => (policy::read_section(&mut saved.body)?.shape, None),
         SavedKind::DqnCheckpoint => {
+            let policy = policy::read_section(&mut saved.body)?;
             dqn::Checkpoint::parse(&mut saved.body, &policy.shape)?;
+            (policy.shape, None)
         }
-    }
+        SavedKind::SarsaCheckpoint => {
+            let c = sarsa::Checkpoint::parse(&mut saved.body)?;
+            (MlpShape::new(0), Some(c.shape))
+        }
+    };
     saved.body.finish("bytes after the last section")?;
     Ok(SavedInfo {
         kind: saved.kind,
         version: FORMAT_VERSION,
         len: saved.len,
-        shape: policy.shape,
+        shape,
+        sarsa,
     })
 }
 
@@ -216,6 +249,7 @@ fn open(bytes: &[u8]) -> Result<Opened<'_>, Error> {
     let expected_sections = match kind {
         SavedKind::Policy => 1,
         SavedKind::DqnCheckpoint => 5,
+        SavedKind::SarsaCheckpoint => sarsa::SECTIONS,
     };
     if sections != expected_sections {
         return Err(Error::Corrupt("section count"));
@@ -278,6 +312,30 @@ fn write_crc(w: &mut Writer<'_>) -> Result<usize, Error> {
     let crc = crc32(w.written());
     w.u32(crc)?;
     Ok(w.position())
+}
+
+/// The generator's state padded to a multiple of 4.
+const RNG_STATE_PADDED: usize = RNG_STATE_BYTES.div_ceil(4) * 4;
+
+/// Writes the generator's state, zero-padded to [`RNG_STATE_PADDED`].
+fn write_rng(w: &mut Writer<'_>, rng: &Rng) -> Result<(), Error> {
+    w.bytes(&rng.state())?;
+    w.bytes(&[0u8; RNG_STATE_PADDED - RNG_STATE_BYTES])
+}
+
+/// Reads a generator written by [`write_rng`], refusing a state the
+/// generator cannot have and non-zero padding.
+fn read_rng(r: &mut Reader<'_>) -> Result<Rng, Error> {
+    let mut state = [0u8; RNG_STATE_BYTES];
+    state.copy_from_slice(r.take(RNG_STATE_BYTES)?);
+    let rng = Rng::from_state(&state).ok_or(Error::Corrupt("generator state"))?;
+    if r.take(RNG_STATE_PADDED - RNG_STATE_BYTES)?
+        .iter()
+        .any(|&b| b != 0)
+    {
+        return Err(Error::Corrupt("padding"));
+    }
+    Ok(rng)
 }
 
 /// `Err(BufferSize)` unless `out` can hold `needed` bytes.

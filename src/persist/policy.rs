@@ -121,7 +121,8 @@ pub fn save_policy(net: MlpRef<'_>, out: &mut [u8]) -> Result<usize, Error> {
 /// Loads the policy of any saved object (a policy, or an agent's
 /// checkpoint) into `params`, which must have `shape`'s parameter count.
 /// The saved architecture must be `shape`'s (inputs, units, activations),
-/// else [`Error::ShapeMismatch`]. `params` is written only on success.
+/// else [`Error::ShapeMismatch`]; a SARSA checkpoint, which holds no
+/// network, gives [`Error::WrongKind`]. `params` is written only on success.
 ///
 /// ```
 /// use rlcore::nn::{Activation::*, MlpRef, MlpShape};
@@ -142,6 +143,9 @@ pub fn load_policy(bytes: &[u8], shape: &MlpShape, params: &mut [f32]) -> Result
     shape.validate()?;
     crate::error::check_len("params", shape.param_count(), params.len())?;
     let mut saved = open(bytes)?;
+    if saved.kind == SavedKind::SarsaCheckpoint {
+        return Err(Error::WrongKind); // it holds no network
+    }
     let policy = read_section(&mut saved.body)?;
     // The rest of a checkpoint is covered by the CRC already; it is not
     // needed to act, so it is not parsed here.
