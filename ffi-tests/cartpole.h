@@ -1,31 +1,15 @@
 /* Gymnasium's CartPole (classic_control/cartpole.py) in float, with v0's
- * 200-step limit, and a small seeded generator for the resets. Header-only
- * so each test program carries its own copy with no shared state. */
+ * 200-step limit; resets from test_rng.h. Header-only so each test program
+ * carries its own copy with no shared state. */
 #ifndef FFI_TESTS_CARTPOLE_H
 #define FFI_TESTS_CARTPOLE_H
 
 #include <math.h>
 #include <stdint.h>
 
+#include "test_rng.h"
+
 #define CARTPOLE_MAX_STEPS 200
-
-typedef struct {
-    uint64_t state;
-} test_rng;
-
-/* SplitMix64 (Vigna). */
-static uint64_t test_rng_next(test_rng *r) {
-    uint64_t z = (r->state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-}
-
-/* Uniform in [lo, hi): the top 24 bits as a float in [0, 1). */
-static float test_rng_uniform(test_rng *r, float lo, float hi) {
-    float u = (float)(test_rng_next(r) >> 40) * (1.0f / 16777216.0f);
-    return lo + (hi - lo) * u;
-}
 
 typedef struct {
     float x, x_dot, theta, theta_dot;

@@ -10,44 +10,13 @@
 #include "check.h"
 #include "heap_hooks.h"
 #include "rlcore.h"
+#include "test_util.h"
 
 #define MEM_WORDS (1u << 17) /* 1 MiB per buffer */
 
 static uint64_t mem_a[MEM_WORDS], mem_b[MEM_WORDS], mem_c[MEM_WORDS];
 static uint8_t bytes_a[1u << 20], bytes_b[1u << 20];
 static char text[1u << 16];
-
-/* A pointer `offset` bytes past `p`, for misaligned arguments (made through
- * an integer, so that no misaligned pointer is dereferenced by this code). */
-static void *offset_ptr(void *p, size_t offset) {
-    return (void *)((uintptr_t)p + offset);
-}
-
-/* CRC-32 (IEEE), bitwise, to reseal deliberately edited saved bytes. */
-static uint32_t crc32(const uint8_t *data, size_t len) {
-    uint32_t crc = 0xffffffffu;
-    size_t i;
-    int bit;
-    for (i = 0; i < len; ++i) {
-        crc ^= data[i];
-        for (bit = 0; bit < 8; ++bit) {
-            crc = (crc & 1u) ? 0xedb88320u ^ (crc >> 1) : crc >> 1;
-        }
-    }
-    return ~crc;
-}
-
-static uint32_t read_u32(const uint8_t *p) {
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
-static void reseal(uint8_t *saved, size_t len) {
-    uint32_t crc = crc32(saved, len - 4);
-    saved[len - 4] = (uint8_t)crc;
-    saved[len - 3] = (uint8_t)(crc >> 8);
-    saved[len - 2] = (uint8_t)(crc >> 16);
-    saved[len - 1] = (uint8_t)(crc >> 24);
-}
 
 /* Equal architectures: the layers past layer_count are ignored. */
 static int same_network(const rlc_mlp_config *a, const rlc_mlp_config *b) {

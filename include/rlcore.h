@@ -76,6 +76,22 @@
 // Loss: Huber with threshold `huber_delta`.
 #define RLC_LOSS_HUBER 1
 
+// Most observation dimensions of a feature constructor (the length of
+// `rlc_features.low` and `.high`).
+#define RLC_MAX_OBS_DIMS 8
+
+// Most RBF centres per dimension.
+#define RLC_MAX_RBF_PER_DIM 32
+
+// Most tilings of a tile coder.
+#define RLC_MAX_TILINGS 64
+
+// Features: Gaussian radial basis functions on a grid of centres (dense).
+#define RLC_FEATURES_RBF 0
+
+// Features: tile coding (sparse, one active tile per tiling).
+#define RLC_FEATURES_TILES 1
+
 // The alignment that object memory needs, in bytes (a `uint64_t` array,
 // or `malloc`, gives it). Stable across targets.
 #define RLC_MEM_ALIGN 8
@@ -85,6 +101,37 @@
 
 // Saved bytes hold a DQN checkpoint.
 #define RLC_SAVED_DQN_CHECKPOINT 2
+
+// Saved bytes hold a SARSA checkpoint (no network).
+#define RLC_SAVED_SARSA_CHECKPOINT 3
+
+// Most action dimensions of a continuous random agent (the length of
+// `rlc_random_continuous_config.low` and `.high`).
+#define RLC_MAX_ACTION_DIMS 8
+
+// Traces `z ← γλz + ∇q̂`: valid for either feature kind.
+#define RLC_TRACES_ACCUMULATING 0
+
+// Traces set to 1 for the active tiles: tile coding only.
+#define RLC_TRACES_REPLACING 1
+
+// Preset: the seed's Table I for MountainCar-v0 (RBF, n = 6 per dimension
+// over the MountainCar box, σ² = 0.4, α = 0.05, γ = 1, ε from 1 times 0.995
+// per episode down to 0.1, one-step SARSA). What
+// [`rlc_sarsa_config_default`] fills.
+#define RLC_SARSA_PRESET_SEED_MOUNTAIN_CAR 0
+
+// Preset: the seed's Table I for CartPole-v1 (as the MountainCar row with
+// 6⁴ RBF features over the CartPole box, 2 actions).
+#define RLC_SARSA_PRESET_SEED_CARTPOLE 1
+
+// Preset: tile coding for MountainCar-v0 (Sutton & Barto's Example 10.1:
+// 8 tilings of 8 × 8 tiles, α = 0.5, γ = 1, ε = 0, one-step SARSA).
+#define RLC_SARSA_PRESET_MOUNTAIN_CAR_TILES 2
+
+// Preset: SARSA(λ) with tile coding for CartPole-v1 (16 tilings of 4⁴
+// tiles, λ = 0.8 replacing traces, α = 0.7, γ = 0.99, ε = 0.03).
+#define RLC_SARSA_PRESET_CARTPOLE_TILES 3
 
 // The number of status values (one more than the largest).
 #define RLC_STATUS_COUNT 18
@@ -180,6 +227,17 @@ typedef struct rlc_dqn rlc_dqn;
 // An inference-only network living in caller memory (opaque; a pointer to
 // the start of that memory). Not thread-safe: one call at a time.
 typedef struct rlc_mlp rlc_mlp;
+
+// A continuous random agent in caller memory (opaque). Not thread-safe.
+typedef struct rlc_random_continuous rlc_random_continuous;
+
+// A discrete random agent in caller memory (opaque). Not thread-safe.
+typedef struct rlc_random_discrete rlc_random_discrete;
+
+// A SARSA agent living in caller memory (opaque; a pointer to the start of
+// that memory). Not thread-safe: one call at a time per agent; distinct
+// agents are independent.
+typedef struct rlc_sarsa rlc_sarsa;
 
 // One dense layer.
 typedef struct rlc_layer {
@@ -296,16 +354,93 @@ typedef struct rlc_counters {
 
 // What saved bytes hold.
 typedef struct rlc_saved_info {
-    // `RLC_SAVED_POLICY` or `RLC_SAVED_DQN_CHECKPOINT`.
+    // `RLC_SAVED_POLICY`, `RLC_SAVED_DQN_CHECKPOINT` or
+    // `RLC_SAVED_SARSA_CHECKPOINT`.
     uint32_t kind;
     // The format version (`RLC_SAVE_FORMAT_VERSION`).
     uint32_t version;
     // Bytes the saved object occupies.
     size_t size;
-    // The policy's architecture (every kind has one): pass it to
-    // `rlc_mlp_mem_size` and `rlc_mlp_init`, then `rlc_mlp_load`.
+    // The policy's architecture, for the kinds that hold a network: pass
+    // it to `rlc_mlp_mem_size` and `rlc_mlp_init`, then `rlc_mlp_load`. A
+    // SARSA checkpoint holds none: `inputs` and `layer_count` are 0 (load
+    // it with `rlc_sarsa_load` into an agent of its configuration).
     struct rlc_mlp_config network;
 } rlc_saved_info;
+
+// Configuration of a discrete random agent.
+typedef struct rlc_random_discrete_config {
+    // Actions, at least 1; each act draws uniformly from `0 .. actions`.
+    uint32_t actions;
+} rlc_random_discrete_config;
+
+// Configuration of a continuous random agent: the action box.
+typedef struct rlc_random_continuous_config {
+    // Action dimensions, 1 to `RLC_MAX_ACTION_DIMS`.
+    uint32_t dims;
+    // Lower bounds, `low[0 .. dims]` (the rest is ignored); finite.
+    float low[RLC_MAX_ACTION_DIMS];
+    // Upper bounds, each finite and above its lower bound; actions are
+    // drawn uniformly in `[low, high)`.
+    float high[RLC_MAX_ACTION_DIMS];
+} rlc_random_continuous_config;
+
+// A feature constructor over the box `[low, high]` of observations, which
+// are normalised into the unit box and clipped to it. `kind` selects which
+// of the two groups of parameters is used; the other group is ignored.
+typedef struct rlc_features {
+    // `RLC_FEATURES_RBF` or `RLC_FEATURES_TILES`.
+    uint32_t kind;
+    // Observation dimensions d, 1 to `RLC_MAX_OBS_DIMS` (the observation
+    // length every call takes).
+    uint32_t dims;
+    // Lower bounds, `low[0 .. dims]` (the rest is ignored); finite.
+    float low[RLC_MAX_OBS_DIMS];
+    // Upper bounds, each finite and above its lower bound.
+    float high[RLC_MAX_OBS_DIMS];
+    // RBF: centres per dimension n, 2 to `RLC_MAX_RBF_PER_DIM` (nᵈ
+    // features, at most 2²⁴).
+    uint32_t rbf_per_dim;
+    // RBF: the Gaussians' variance σ² in units of the normalised box,
+    // finite and > 0; 0 selects the seed's 2/(n−1).
+    float rbf_variance;
+    // Tiles: tilings k, 1 to `RLC_MAX_TILINGS`.
+    uint32_t tilings;
+    // Tiles: tiles per dimension T ≥ 1 (each tiling has (T+1)ᵈ tiles;
+    // k·(T+1)ᵈ at most 2²⁴ unless hashed).
+    uint32_t tiles_per_dim;
+    // Tiles: size of the hash table the tiles are hashed into, 1 to 2²⁴;
+    // 0 indexes them directly.
+    uint32_t tile_table;
+} rlc_features;
+
+// Hyperparameters of a SARSA agent. [`rlc_sarsa_config_default`] and
+// [`rlc_sarsa_config_preset`] fill them; every field is validated by
+// [`rlc_sarsa_mem_size`] and [`rlc_sarsa_init`].
+//
+// The step size is normalised by the features (each of the k active tile
+// weights moves by α/k; RBF weights by α/max‖x‖²), so α ∈ `[0, 1]` is the
+// fraction of the TD error one update removes at most.
+typedef struct rlc_sarsa_config {
+    // The feature constructor x(s); its `dims` is the observation length.
+    struct rlc_features features;
+    // Actions |A|, 1 to 65536.
+    uint32_t actions;
+    // Discount γ in `[0, 1]`.
+    float gamma;
+    // Trace decay λ in `[0, 1]`; 0 is one-step SARSA and keeps no traces
+    // (no memory for them either).
+    float lambda;
+    // `RLC_TRACES_ACCUMULATING` or `RLC_TRACES_REPLACING` (tiles only,
+    // when λ > 0).
+    uint32_t traces;
+    // Step size α, values in `[0, 1]`; its clock must be
+    // `RLC_CLOCK_EPISODES` (SARSA's schedules move once per episode).
+    struct rlc_schedule alpha;
+    // ε-greedy exploration, values in `[0, 1]`; clock
+    // `RLC_CLOCK_EPISODES`.
+    struct rlc_schedule epsilon;
+} rlc_sarsa_config;
 
 #ifdef __cplusplus
 extern "C" {
@@ -641,6 +776,392 @@ rlc_status rlc_mlp_export_c(const struct rlc_mlp *mlp,
 rlc_status rlc_saved_inspect(const uint8_t *bytes,
                              size_t bytes_len,
                              struct rlc_saved_info *out_info);
+
+// Fills `*out_config` with the defaults: 2 actions (CartPole, the seed's
+// baseline).
+//
+// # Safety
+// `out_config` must be NULL or valid for writing.
+rlc_status rlc_random_discrete_config_default(struct rlc_random_discrete_config *out_config);
+
+// Validates `config` (`RLC_ERR_INVALID_CONFIG` for 0 actions) and writes
+// the bytes (`*out_size`) and alignment (`*out_align`, `RLC_MEM_ALIGN`)
+// an agent needs.
+//
+// # Safety
+// Each pointer must be NULL or valid for its type.
+rlc_status rlc_random_discrete_mem_size(const struct rlc_random_discrete_config *config,
+                                        size_t *out_size,
+                                        size_t *out_align);
+
+// Makes an agent of `config` in `mem` (at least
+// [`rlc_random_discrete_mem_size`] bytes, aligned to `RLC_MEM_ALIGN`),
+// drawing from a generator seeded by `seed`; writes the handle to
+// `*out_agent`. Ownership and failure as for `rlc_dqn_init`.
+//
+// # Safety
+// As `rlc_dqn_init`.
+rlc_status rlc_random_discrete_init(const struct rlc_random_discrete_config *config,
+                                    uint64_t seed,
+                                    void *mem,
+                                    size_t mem_len,
+                                    struct rlc_random_discrete **out_agent);
+
+// Writes a uniform action to `*out_action`, whatever the observation
+// (`obs_len` finite floats, any length; `RLC_ERR_NON_FINITE` otherwise).
+//
+// # Safety
+// `agent` NULL or a handle from [`rlc_random_discrete_init`] (or any
+// memory of at least 8 bytes, then refused); `obs` NULL or `obs_len`
+// readable floats; `out_action` NULL or valid.
+rlc_status rlc_random_discrete_act(struct rlc_random_discrete *agent,
+                                   const float *obs,
+                                   size_t obs_len,
+                                   uint32_t *out_action);
+
+// The same as [`rlc_random_discrete_act`] (a random policy is its own
+// evaluation policy): it draws from the generator too.
+//
+// # Safety
+// As [`rlc_random_discrete_act`].
+rlc_status rlc_random_discrete_act_greedy(struct rlc_random_discrete *agent,
+                                          const float *obs,
+                                          size_t obs_len,
+                                          uint32_t *out_action);
+
+// Checks and counts a transition (arguments as `rlc_sarsa_observe`); a
+// terminated or truncated one counts an episode. Refused: NaN or infinite
+// values, an action out of range, flags other than 0 or 1.
+//
+// # Safety
+// As [`rlc_random_discrete_act`]; `next_obs` NULL or `next_obs_len`
+// readable floats.
+rlc_status rlc_random_discrete_observe(struct rlc_random_discrete *agent,
+                                       const float *obs,
+                                       size_t obs_len,
+                                       uint32_t action,
+                                       float reward,
+                                       const float *next_obs,
+                                       size_t next_obs_len,
+                                       uint32_t terminated,
+                                       uint32_t truncated);
+
+// Nothing is ever due: writes 0 to `*out_updates` and `*out_loss`.
+//
+// # Safety
+// As [`rlc_random_discrete_act`]; both outputs NULL or valid.
+rlc_status rlc_random_discrete_train_when_due(struct rlc_random_discrete *agent,
+                                              uint32_t *out_updates,
+                                              float *out_loss);
+
+// Counts an episode abandoned without a terminated or truncated
+// transition.
+//
+// # Safety
+// As [`rlc_random_discrete_act`].
+rlc_status rlc_random_discrete_end_episode(struct rlc_random_discrete *agent);
+
+// Writes the steps and episodes so far (updates: always 0) to
+// `*out_counters`.
+//
+// # Safety
+// As [`rlc_random_discrete_act`]; `out_counters` NULL or valid.
+rlc_status rlc_random_discrete_counters(const struct rlc_random_discrete *agent,
+                                        struct rlc_counters *out_counters);
+
+// Fills `*out_config` with the defaults: one action in `[−1, 1]`
+// (MountainCarContinuous-v0).
+//
+// # Safety
+// `out_config` must be NULL or valid for writing.
+rlc_status rlc_random_continuous_config_default(struct rlc_random_continuous_config *out_config);
+
+// Validates `config` (`RLC_ERR_INVALID_CONFIG` for dims outside 1 to
+// `RLC_MAX_ACTION_DIMS` or bounds that are not finite with `low < high`)
+// and writes the bytes and alignment an agent needs.
+//
+// # Safety
+// Each pointer must be NULL or valid for its type.
+rlc_status rlc_random_continuous_mem_size(const struct rlc_random_continuous_config *config,
+                                          size_t *out_size,
+                                          size_t *out_align);
+
+// Makes an agent of `config` in `mem`, drawing from a generator seeded by
+// `seed`; writes the handle to `*out_agent`. As
+// [`rlc_random_discrete_init`].
+//
+// # Safety
+// As `rlc_dqn_init`.
+rlc_status rlc_random_continuous_init(const struct rlc_random_continuous_config *config,
+                                      uint64_t seed,
+                                      void *mem,
+                                      size_t mem_len,
+                                      struct rlc_random_continuous **out_agent);
+
+// Writes a uniform action in the box to `out_action` (`action_len` must be
+// the config's `dims`), whatever the observation (`obs_len` finite
+// floats, any length).
+//
+// # Safety
+// As [`rlc_random_discrete_act`]; `out_action` NULL or `action_len`
+// writable floats.
+rlc_status rlc_random_continuous_act(struct rlc_random_continuous *agent,
+                                     const float *obs,
+                                     size_t obs_len,
+                                     float *out_action,
+                                     size_t action_len);
+
+// The same as [`rlc_random_continuous_act`].
+//
+// # Safety
+// As [`rlc_random_continuous_act`].
+rlc_status rlc_random_continuous_act_greedy(struct rlc_random_continuous *agent,
+                                            const float *obs,
+                                            size_t obs_len,
+                                            float *out_action,
+                                            size_t action_len);
+
+// Checks and counts a transition whose action is `action` (`action_len`
+// floats, the config's `dims`, each within `[low, high]`, else
+// `RLC_ERR_INVALID_ACTION`; NaN is outside). Other arguments as
+// [`rlc_random_discrete_observe`].
+//
+// # Safety
+// As [`rlc_random_discrete_observe`]; `action` NULL or `action_len`
+// readable floats.
+rlc_status rlc_random_continuous_observe(struct rlc_random_continuous *agent,
+                                         const float *obs,
+                                         size_t obs_len,
+                                         const float *action,
+                                         size_t action_len,
+                                         float reward,
+                                         const float *next_obs,
+                                         size_t next_obs_len,
+                                         uint32_t terminated,
+                                         uint32_t truncated);
+
+// Nothing is ever due: writes 0 to `*out_updates` and `*out_loss`.
+//
+// # Safety
+// As [`rlc_random_continuous_act`]; both outputs NULL or valid.
+rlc_status rlc_random_continuous_train_when_due(struct rlc_random_continuous *agent,
+                                                uint32_t *out_updates,
+                                                float *out_loss);
+
+// Counts an episode abandoned without a terminated or truncated
+// transition.
+//
+// # Safety
+// As [`rlc_random_continuous_act`].
+rlc_status rlc_random_continuous_end_episode(struct rlc_random_continuous *agent);
+
+// Writes the steps and episodes so far (updates: always 0) to
+// `*out_counters`.
+//
+// # Safety
+// As [`rlc_random_continuous_act`]; `out_counters` NULL or valid.
+rlc_status rlc_random_continuous_counters(const struct rlc_random_continuous *agent,
+                                          struct rlc_counters *out_counters);
+
+// Fills `*out_config` with the defaults: the preset
+// `RLC_SARSA_PRESET_SEED_MOUNTAIN_CAR` (the seed project's Table I row,
+// which barely learns; `RLC_SARSA_PRESET_MOUNTAIN_CAR_TILES` is the one
+// that solves MountainCar).
+//
+// # Safety
+// `out_config` must be NULL or valid for writing an `rlc_sarsa_config`.
+rlc_status rlc_sarsa_config_default(struct rlc_sarsa_config *out_config);
+
+// Fills `*out_config` with a preset, an `RLC_SARSA_PRESET_*` code
+// (`RLC_ERR_UNKNOWN_CODE` for any other value).
+//
+// # Safety
+// `out_config` must be NULL or valid for writing an `rlc_sarsa_config`.
+rlc_status rlc_sarsa_config_preset(uint32_t preset, struct rlc_sarsa_config *out_config);
+
+// Validates `config` and writes the bytes (`*out_size`) and alignment
+// (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs: the
+// weights (features × actions floats), the traces when λ > 0, two feature
+// vectors for RBF, and a header.
+//
+// # Safety
+// Each pointer must be NULL or valid for its type.
+rlc_status rlc_sarsa_mem_size(const struct rlc_sarsa_config *config,
+                              size_t *out_size,
+                              size_t *out_align);
+
+// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
+// [`rlc_sarsa_mem_size`] said, aligned to `RLC_MEM_ALIGN`): zero weights,
+// a generator seeded by `seed` (every random draw comes from it). Writes
+// the handle (`mem` itself) to `*out_agent`.
+//
+// The caller owns `mem`; it must stay valid and unmoved, and be used for
+// nothing else, while the agent is in use. After init no call allocates.
+// On failure `*out_agent` is untouched and `mem` holds no agent (calls on
+// it are refused with `RLC_ERR_NOT_INITIALIZED`).
+//
+// # Safety
+// `config` and `out_agent` must be NULL or valid for their types; `mem`
+// NULL or valid for reads and writes of `mem_len` bytes.
+rlc_status rlc_sarsa_init(const struct rlc_sarsa_config *config,
+                          uint64_t seed,
+                          void *mem,
+                          size_t mem_len,
+                          struct rlc_sarsa **out_agent);
+
+// Writes an ε-greedy action for one observation (`obs_len` floats, the
+// features' `dims`) to `*out_action`: the A′ that the last
+// [`rlc_sarsa_observe`] chose if `obs` is its next observation (SARSA is
+// on-policy), else a new draw; greedy ties are broken at random. Refused:
+// lengths (`RLC_ERR_LENGTH`), NaN or infinite values
+// (`RLC_ERR_NON_FINITE`). Values outside the box are clipped to it.
+//
+// # Safety
+// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+// of at least 8 bytes, which is then refused); `obs` NULL or `obs_len`
+// readable floats; `out_action` NULL or valid.
+rlc_status rlc_sarsa_act(struct rlc_sarsa *agent,
+                         const float *obs,
+                         size_t obs_len,
+                         uint32_t *out_action);
+
+// Writes the greedy action (lowest index among the largest Q-values) for
+// one observation to `*out_action`; draws nothing from the generator.
+//
+// # Safety
+// As [`rlc_sarsa_act`].
+rlc_status rlc_sarsa_act_greedy(struct rlc_sarsa *agent,
+                                const float *obs,
+                                size_t obs_len,
+                                uint32_t *out_action);
+
+// Writes q̂(obs, a) for every action to `out_q` (`q_len` must be the
+// number of actions).
+//
+// # Safety
+// As [`rlc_sarsa_act`]; `out_q` NULL or `q_len` writable floats.
+rlc_status rlc_sarsa_q_values(struct rlc_sarsa *agent,
+                              const float *obs,
+                              size_t obs_len,
+                              float *out_q,
+                              size_t q_len);
+
+// Learns from a transition: `obs` (`obs_len` floats), the `action` taken
+// (below the number of actions), the `reward`, `next_obs`
+// (`next_obs_len` floats), `terminated` (1: `next_obs` is terminal, no
+// bootstrap) and `truncated` (1: a time limit cut the episode; the update
+// bootstraps from `next_obs`). Unless terminated, it chooses A′ at
+// `next_obs`, which the next [`rlc_sarsa_act`] on `next_obs` returns, and
+// updates toward R + γ q̂(S′, A′). Either flag ends the episode (traces
+// cleared, α and ε move along their schedules). Refused, changing
+// nothing: lengths, NaN or infinite values, an action out of range
+// (`RLC_ERR_INVALID_ACTION`), flags other than 0 or 1
+// (`RLC_ERR_INVALID_ARGUMENT`), a TD error that is not finite
+// (`RLC_ERR_DIVERGED`).
+//
+// # Safety
+// As [`rlc_sarsa_act`]; `next_obs` NULL or `next_obs_len` readable floats.
+rlc_status rlc_sarsa_observe(struct rlc_sarsa *agent,
+                             const float *obs,
+                             size_t obs_len,
+                             uint32_t action,
+                             float reward,
+                             const float *next_obs,
+                             size_t next_obs_len,
+                             uint32_t terminated,
+                             uint32_t truncated);
+
+// For loops written for replay agents: SARSA learns in
+// [`rlc_sarsa_observe`], so nothing is ever due; writes 0 to
+// `*out_updates` and `*out_loss`.
+//
+// # Safety
+// As [`rlc_sarsa_act`]; `out_updates` and `out_loss` NULL or valid.
+rlc_status rlc_sarsa_train_when_due(struct rlc_sarsa *agent,
+                                    uint32_t *out_updates,
+                                    float *out_loss);
+
+// Ends an episode that was abandoned without a terminated or truncated
+// transition: clears the traces and the pending A′, counts the episode,
+// moves α and ε along their schedules.
+//
+// # Safety
+// As [`rlc_sarsa_act`].
+rlc_status rlc_sarsa_end_episode(struct rlc_sarsa *agent);
+
+// Writes the steps, episodes and updates (one per observed transition) so
+// far to `*out_counters`.
+//
+// # Safety
+// As [`rlc_sarsa_act`]; `out_counters` NULL or valid.
+rlc_status rlc_sarsa_counters(const struct rlc_sarsa *agent, struct rlc_counters *out_counters);
+
+// Writes the exploration rate ε now to `*out_epsilon`.
+//
+// # Safety
+// As [`rlc_sarsa_act`]; `out_epsilon` NULL or valid.
+rlc_status rlc_sarsa_epsilon(const struct rlc_sarsa *agent, float *out_epsilon);
+
+// Writes the step size α now (before the feature normalisation) to
+// `*out_alpha`.
+//
+// # Safety
+// As [`rlc_sarsa_act`]; `out_alpha` NULL or valid.
+rlc_status rlc_sarsa_alpha(const struct rlc_sarsa *agent, float *out_alpha);
+
+// Writes the agent's configuration to `*out_config`.
+//
+// # Safety
+// As [`rlc_sarsa_act`]; `out_config` NULL or valid.
+rlc_status rlc_sarsa_config_of(const struct rlc_sarsa *agent, struct rlc_sarsa_config *out_config);
+
+// Writes the number of weights (features × actions) to `*out_count`.
+//
+// # Safety
+// As [`rlc_sarsa_act`]; `out_count` NULL or valid.
+rlc_status rlc_sarsa_weight_count(const struct rlc_sarsa *agent, size_t *out_count);
+
+// Copies the weights to `out` (`out_len` must be
+// [`rlc_sarsa_weight_count`]), action by action: `out[a·F + i]` is the
+// weight of feature `i` for action `a`, F the feature count.
+//
+// # Safety
+// As [`rlc_sarsa_act`]; `out` NULL or `out_len` writable floats.
+rlc_status rlc_sarsa_weights(const struct rlc_sarsa *agent, float *out, size_t out_len);
+
+// Writes the bytes of a checkpoint ([`rlc_sarsa_save`]) to `*out_size`;
+// it depends only on the configuration.
+//
+// # Safety
+// As [`rlc_sarsa_act`]; `out_size` NULL or valid.
+rlc_status rlc_sarsa_saved_size(const struct rlc_sarsa *agent, size_t *out_size);
+
+// Saves a checkpoint (the features' description, the weights, the traces,
+// the counters, the pending A′ and the generator: everything an exact
+// resumption needs, mid-episode too; not the hyperparameters) to `out`
+// (`out_len` bytes, at least [`rlc_sarsa_saved_size`]); writes the bytes
+// used to `*out_written`. `out` is untouched on failure.
+//
+// # Safety
+// As [`rlc_sarsa_act`]; `out` NULL or `out_len` writable bytes;
+// `out_written` NULL or valid.
+rlc_status rlc_sarsa_save(const struct rlc_sarsa *agent,
+                          uint8_t *out,
+                          size_t out_len,
+                          size_t *out_written);
+
+// Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
+// than the checkpoint). The agent's configuration must have the saved
+// features (kind, dims, bounds, sizes, RBF variance), action count and
+// trace storage (λ > 0 or not), else `RLC_ERR_SHAPE_MISMATCH`; another
+// kind of saved object gives `RLC_ERR_WRONG_KIND`. The agent is unchanged
+// on failure; on success it continues exactly as the saved agent would
+// have (given the same configuration; α and ε are this agent's schedules
+// at the loaded episode count).
+//
+// # Safety
+// As [`rlc_sarsa_act`]; `bytes` NULL or `bytes_len` readable bytes.
+rlc_status rlc_sarsa_load(struct rlc_sarsa *agent, const uint8_t *bytes, size_t bytes_len);
 
 // A static, NUL-terminated English description of a status code;
 // `"unknown status"` for a value that is not one. Never NULL.
