@@ -26,8 +26,9 @@ LDLIBS   := -lm
 # of a*b+c into fused operations other than the explicit fmaf calls.
 GENFLAGS := -ffp-contract=off
 
-PROGRAMS := test_api dqn_cartpole export_gen example
-HEADERS  := check.h cartpole.h heap_hooks.h $(ROOT)/include/rlcore.h
+PROGRAMS := test_api test_sarsa_api dqn_cartpole sarsa_mountain_car export_gen example
+HEADERS  := check.h cartpole.h mountain_car.h test_rng.h test_util.h heap_hooks.h \
+            $(ROOT)/include/rlcore.h
 
 .PHONY: all plain sanitize valgrind lib vglib symbols
 all: plain sanitize valgrind
@@ -73,7 +74,9 @@ symbols: lib
 plain: symbols $(addprefix $(BUILD)/plain/,$(PROGRAMS)) $(BUILD)/plain/header_cpp
 	@echo "== plain build (allocator interposed)"
 	$(BUILD)/plain/test_api
+	$(BUILD)/plain/test_sarsa_api
 	$(BUILD)/plain/dqn_cartpole --out $(BUILD)/plain
+	$(BUILD)/plain/sarsa_mountain_car
 	$(BUILD)/plain/export_gen $(BUILD)/plain
 	$(call export_check,$(BUILD)/plain,$(CFLAGS),$(LIB))
 	$(BUILD)/plain/export_check $(BUILD)/plain
@@ -93,7 +96,9 @@ $(BUILD)/plain/header_cpp: header_cpp.cpp $(HEADERS) lib | $(BUILD)/plain
 sanitize: $(addprefix $(BUILD)/san/,$(PROGRAMS))
 	@echo "== AddressSanitizer + UndefinedBehaviorSanitizer"
 	$(BUILD)/san/test_api
+	$(BUILD)/san/test_sarsa_api
 	$(BUILD)/san/dqn_cartpole --out $(BUILD)/san
+	$(BUILD)/san/sarsa_mountain_car
 	$(BUILD)/san/export_gen $(BUILD)/san
 	$(call export_check,$(BUILD)/san,$(SANFLAGS),$(LIB))
 	$(BUILD)/san/export_check $(BUILD)/san
@@ -106,7 +111,9 @@ valgrind:
 	$(MAKE) --no-print-directory $(addprefix $(BUILD)/vg/,$(PROGRAMS)) && \
 	echo "== Valgrind (memcheck)" && \
 	$(VALGRIND) $(BUILD)/vg/test_api && \
+	$(VALGRIND) $(BUILD)/vg/test_sarsa_api && \
 	$(VALGRIND) $(BUILD)/vg/dqn_cartpole --episodes 60 --out $(BUILD)/vg && \
+	$(VALGRIND) $(BUILD)/vg/sarsa_mountain_car && \
 	$(VALGRIND) $(BUILD)/vg/export_gen $(BUILD)/vg && \
 	$(VALGRIND) $(BUILD)/vg/example
 

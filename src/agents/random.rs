@@ -221,8 +221,10 @@ impl ContinuousRandom {
     pub fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), Error> {
         check_finite("observation", obs)?;
         check_len("action", self.cfg.dims, action.len())?;
-        for (j, a) in action.iter_mut().enumerate() {
-            *a = self.rng.uniform_in(self.cfg.low[j], self.cfg.high[j]);
+        // Zipped rather than indexed: no bounds check on the C API's path.
+        let bounds = self.cfg.low.iter().zip(&self.cfg.high);
+        for (a, (&low, &high)) in action.iter_mut().zip(bounds) {
+            *a = self.rng.uniform_in(low, high);
         }
         Ok(())
     }
@@ -237,11 +239,12 @@ impl ContinuousRandom {
     pub fn observe(&mut self, t: &Transition<'_, &[f32]>) -> Result<(), Error> {
         check_transition(t.obs, t.next_obs, t.reward)?;
         check_len("action", self.cfg.dims, t.action.len())?;
+        let bounds = self.cfg.low.iter().zip(&self.cfg.high);
         let inside = t
             .action
             .iter()
-            .enumerate()
-            .all(|(j, &a)| a >= self.cfg.low[j] && a <= self.cfg.high[j]);
+            .zip(bounds)
+            .all(|(&a, (&low, &high))| a >= low && a <= high);
         if !inside {
             return Err(Error::InvalidAction);
         }
