@@ -258,6 +258,10 @@ static void sarsa_agents(void) {
     EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_sarsa_act((rlc_sarsa *)mem_a, obs, 2, &action));
     OK(rlc_sarsa_init(&c, 1, mem_a, size, &agent));
     CHECK((void *)agent == (void *)mem_a);
+    /* The checkpoint's size, from the layout in docs/c-api.md: header and
+     * CRC, 4 section headers, features (d = 2), weights, no traces, state. */
+    OK(rlc_sarsa_saved_size(agent, &count));
+    CHECK(count == 24 + 4 + 4 * 8 + (28 + 8 * 2) + (4 + 4 * 1944) + 4 + (56 + 4 * 2));
 
     /* act, act_greedy, q_values: pointers, lengths, non-finite values. */
     OK(rlc_sarsa_act(agent, obs, 2, &action));

@@ -180,7 +180,8 @@ enum rlc_status
     // than `RLC_MAX_LAYERS` layers, a size too large, bad dropout.
     RLC_ERR_INVALID_SHAPE = 5,
     // A code (activation, initialiser, schedule, clock, optimizer, target
-    // update, loss) is not one the library knows.
+    // update, loss, feature kind, trace kind, SARSA preset) is not one the
+    // library knows.
     RLC_ERR_UNKNOWN_CODE = 6,
     // A configuration value is out of its domain (NaN or negative
     // learning rate, capacity 0, batch larger than the capacity, …).
@@ -208,7 +209,7 @@ enum rlc_status
     // Saved bytes hold an architecture (or sizes) other than the object's.
     RLC_ERR_SHAPE_MISMATCH = 16,
     // Saved bytes hold another kind of object (a policy where a checkpoint
-    // is expected).
+    // is expected, a SARSA checkpoint where a network is).
     RLC_ERR_WRONG_KIND = 17,
 };
 #ifndef __cplusplus

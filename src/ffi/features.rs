@@ -126,3 +126,48 @@ impl rlc_features {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::agents::sarsa::SarsaConfig;
+
+    /// C form and back gives the same features, for the presets and for an
+    /// explicit RBF variance and a hashed tile coder; the default variance
+    /// is written as 0.
+    #[test]
+    fn features_round_trip() {
+        let narrow = Rbf::new(StateBox::MOUNTAIN_CAR, 10)
+            .unwrap()
+            .with_variance(0.01)
+            .unwrap();
+        let hashed = TileCoder::hashed(StateBox::CARTPOLE, 8, 6, 4096).unwrap();
+        for features in [
+            SarsaConfig::SEED_MOUNTAIN_CAR.features,
+            SarsaConfig::SEED_CARTPOLE.features,
+            SarsaConfig::MOUNTAIN_CAR_TILES.features,
+            SarsaConfig::CARTPOLE_TILES.features,
+            Features::Rbf(narrow),
+            Features::Tiles(hashed),
+        ] {
+            let c = rlc_features::from_core(&features);
+            assert_eq!(c.to_core(), Ok(features));
+        }
+        let seed = rlc_features::from_core(&SarsaConfig::SEED_MOUNTAIN_CAR.features);
+        assert_eq!((seed.rbf_per_dim, seed.rbf_variance), (6, 0.0));
+        assert_eq!(
+            rlc_features::from_core(&Features::Rbf(narrow)).rbf_variance,
+            0.01
+        );
+        assert_eq!(
+            rlc_features::from_core(&Features::Tiles(hashed)).tile_table,
+            4096
+        );
+        let bad_kind = rlc_features { kind: 2, ..seed };
+        assert_eq!(bad_kind.to_core(), Err(rlc_status::RLC_ERR_UNKNOWN_CODE));
+        for dims in [0, 9, u32::MAX] {
+            let bad = rlc_features { dims, ..seed };
+            assert_eq!(bad.to_core(), Err(rlc_status::RLC_ERR_INVALID_CONFIG));
+        }
+    }
+}
