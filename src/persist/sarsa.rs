@@ -29,7 +29,22 @@ const RBF: u32 = 0;
 const TILES: u32 = 1;
 
 /// What a SARSA checkpoint was saved from: the sizes an agent must have to
-/// load it.
+/// load it ([`inspect`](super::inspect) reports it).
+///
+/// ```
+/// use rlcore::agents::sarsa::{Sarsa, SarsaConfig};
+/// use rlcore::persist::{inspect, SarsaShape, SavedKind};
+/// const CFG: SarsaConfig = SarsaConfig::CARTPOLE_TILES;
+/// let mut mem = vec![0.0f32; Sarsa::mem_len(&CFG)];
+/// let agent = Sarsa::new(CFG, &mut mem, 7)?;
+/// let mut bytes = vec![0u8; agent.saved_len()?];
+/// agent.save(&mut bytes)?;
+/// let info = inspect(&bytes)?;
+/// assert_eq!(info.kind, SavedKind::SarsaCheckpoint);
+/// let shape = SarsaShape { features: CFG.features, actions: 2, traces: true }; // λ = 0.8
+/// assert_eq!(info.sarsa, Some(shape));
+/// # Ok::<(), rlcore::Error>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SarsaShape {
     /// The feature constructor x(s) (kind, box, sizes, RBF variance).
