@@ -110,8 +110,7 @@ fn main() {
     step_ns("CartPole 16 tilings of 4^4, λ=0.8 (preset)", cp_preset);
 
     // The seed's SARSA did as well as the random agent on CartPole, about
-    // 22 steps an episode (the random agent's mean in
-    // examples/sarsa_classic_control.rs).
+    // 22 steps an episode (`rlcore-harness random --env CartPole-v1`).
     let seconds = cp_rbf * 1e-9 * 22.0 * 1000.0;
     println!(
         "1000 CartPole episodes of 22 steps with RBF n=6: {seconds:.3} s of agent time \

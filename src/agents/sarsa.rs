@@ -93,9 +93,10 @@ const SEED_EPSILON: Schedule = Schedule::Exponential {
 impl SarsaConfig {
     /// The seed's Table I for MountainCar-v0: RBF with n = 6 per
     /// dimension, α = 0.05 (constant: its learning-rate decay was commented
-    /// out), γ = 1, ε from 1 to 0.1, one-step SARSA. On the port in
-    /// `examples/sarsa_classic_control.rs` it barely learns (episodes
-    /// 901–1000: −195.6, 5 seeds); see [`Rbf`] for narrower Gaussians.
+    /// out), γ = 1, ε from 1 to 0.1, one-step SARSA. On the harness's
+    /// MountainCar-v0 it barely learns: mean return over episodes 901–1000
+    /// −195.9 ± 2.1 over 20 seeds (`rlcore-harness reproduce --full --only sarsa --seeds 20`); see [`Rbf`] for narrower
+    /// Gaussians.
     pub const SEED_MOUNTAIN_CAR: SarsaConfig = SarsaConfig {
         features: Features::Rbf(unwrap(Rbf::new(StateBox::MOUNTAIN_CAR, 6))),
         actions: 3,
@@ -108,8 +109,9 @@ impl SarsaConfig {
 
     /// The seed's Table I for CartPole-v1: as [`Self::SEED_MOUNTAIN_CAR`]
     /// with 6⁴ = 1296 features over [`StateBox::CARTPOLE`] and 2 actions.
-    /// Like the seed's, it does no better than the random agent (episodes
-    /// 301–400: 12.1 against the random agent's 22, 5 seeds).
+    /// Like the seed's, it does no better than the random agent: mean
+    /// return over episodes 301–400 11.3 ± 1.1 against the random agent's
+    /// 21.8, 20 seeds on the harness's CartPole-v1 (`rlcore-harness reproduce --full --only sarsa --seeds 20`).
     pub const SEED_CARTPOLE: SarsaConfig = SarsaConfig {
         features: Features::Rbf(unwrap(Rbf::new(StateBox::CARTPOLE, 6))),
         actions: 2,
@@ -120,9 +122,8 @@ impl SarsaConfig {
     /// 8 tilings of 8 × 8 tiles, α = 0.5 (0.5/8 per weight, their fastest
     /// curve in Figure 10.2), γ = 1, ε = 0 (zero weights are optimistic
     /// when every reward is −1, which explores), one-step SARSA. On the
-    /// port of the dynamics in `examples/sarsa_classic_control.rs` its mean
-    /// return over episodes 901–1000 was −115.0 over 20 seeds (each seed
-    /// between −118.8 and −110.1); the random agent's is −200.
+    /// harness's MountainCar-v0 its mean return over episodes 901–1000 is
+    /// −114.8 ± 2.3 over 20 seeds (`rlcore-harness reproduce --full --only sarsa --seeds 20`); the random agent's is −200.
     pub const MOUNTAIN_CAR_TILES: SarsaConfig = SarsaConfig {
         features: Features::Tiles(unwrap(TileCoder::new(StateBox::MOUNTAIN_CAR, 8, 8))),
         actions: 3,
@@ -137,12 +138,12 @@ impl SarsaConfig {
     /// Barto's k ≥ 4d) of 4⁴ tiles over [`StateBox::CARTPOLE`], indexed
     /// directly (16·5⁴ = 10 000 weights per action; 160 KB of memory with
     /// the traces), λ = 0.8 with replacing traces, α = 0.7, γ = 0.99, ε =
-    /// 0.03. Chosen by a sweep on the port of the dynamics in
-    /// `examples/sarsa_classic_control.rs` (8 seeds, 1000 episodes; α from
-    /// 0.05 to 1, λ ∈ {0.6, 0.8, 0.9}, ε ∈ {0, 0.01, 0.03}, 3 to 8 tiles,
-    /// 8 or 16 tilings, hashed or not). There its mean return over
-    /// episodes 901–1000 was 492.5 over 20 seeds (each between 484.5 and
-    /// 499.3, the time limit being 500); the random agent's is 22.
+    /// 0.03. Chosen by a sweep on a port of the dynamics (8 seeds, 1000
+    /// episodes; α from 0.05 to 1, λ ∈ {0.6, 0.8, 0.9}, ε ∈ {0, 0.01,
+    /// 0.03}, 3 to 8 tiles, 8 or 16 tilings, hashed or not). On the
+    /// harness's CartPole-v1 its mean return over episodes 901–1000 is
+    /// 491.0 ± 8.9 over 20 seeds (`rlcore-harness reproduce --full --only sarsa --seeds 20`; the time limit is 500); the
+    /// random agent's is 22.
     pub const CARTPOLE_TILES: SarsaConfig = SarsaConfig {
         features: Features::Tiles(unwrap(TileCoder::new(StateBox::CARTPOLE, 16, 4))),
         actions: 2,

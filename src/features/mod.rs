@@ -88,8 +88,7 @@ impl StateBox {
     /// in its observation space: cart position `±2.4` and pole angle
     /// `±0.2095` rad (12°) are where an episode terminates; cart velocity
     /// `±3` m/s and pole angular velocity `±3.5` rad/s are named here.
-    /// On a port of Gymnasium's dynamics (`examples/sarsa_classic_control.rs`)
-    /// the random agent stayed within |ẋ| < 2.9 and |θ̇| < 3.4 over 5000
+    /// On a port of Gymnasium's dynamics the random agent stayed within |ẋ| < 2.9 and |θ̇| < 3.4 over 5000
     /// episodes; learning agents went up to 4.9 and 3.8 in rare moments,
     /// which are clipped to the box's faces (bounds of ±4 for both gave
     /// the same returns in our tuning of [`SarsaConfig::CARTPOLE_TILES`]).

@@ -22,7 +22,7 @@ pub const MAX_RBF_PER_DIM: usize = 32;
 ///
 /// That variance is wide (σ ≈ 0.63 of the box for n = 6, three times the
 /// centre spacing), so neighbouring features are nearly collinear. On
-/// MountainCar with the seed's ε schedule (`examples/sarsa_classic_control.rs`,
+/// MountainCar with the seed's ε schedule (a port of Gymnasium's dynamics,
 /// 5 seeds, mean return of episodes 901–1000) we measured −195.6 for
 /// n = 6, σ² = 0.4 (α = 0.05), −139.5 for n = 6, σ² = 0.02 and −128.3 for
 /// n = 10, σ² = 0.01 (α = 0.1): [`Rbf::with_variance`] sets a narrower one.

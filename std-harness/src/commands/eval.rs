@@ -4,7 +4,10 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use crate::envs::make;
+use rlcore::agents::sarsa::{Sarsa, SarsaConfig, Traces};
+use rlcore::persist::SavedKind;
+
+use crate::envs::{make, Space};
 use crate::experiments::{evaluate, mean, std_dev};
 use crate::learners::PolicyLearner;
 
@@ -37,22 +40,54 @@ pub fn main(args: &EvalArgs) -> i32 {
 }
 
 fn eval(args: &EvalArgs) -> Result<(), String> {
-    let bytes = std::fs::read(&args.agent_file)
-        .map_err(|e| format!("{}: {e}", args.agent_file.display()))?;
+    let file = args.agent_file.display();
+    let bytes = std::fs::read(&args.agent_file).map_err(|e| format!("{file}: {e}"))?;
     let mut env = make(&args.env).map_err(|e| e.to_string())?;
-    let mut policy = PolicyLearner::load(&bytes, env.action_space())
-        .map_err(|e| format!("{}: {e}", args.agent_file.display()))?;
     let dim = env.observation_space().dim();
-    if policy.inputs() != dim {
-        return Err(format!(
-            "{}: the saved policy takes {} inputs; {} observations have {dim}",
-            args.agent_file.display(),
-            policy.inputs(),
-            args.env
-        ));
-    }
-    let returns =
-        evaluate(&mut *env, &mut policy, args.seed, args.episodes).map_err(|e| e.to_string())?;
+    let info = rlcore::persist::inspect(&bytes)
+        .map_err(|e| format!("{file}: not a loadable agent: {e}"))?;
+    let returns = match (info.kind, info.sarsa) {
+        (SavedKind::SarsaCheckpoint, Some(shape)) => {
+            // A linear agent: rebuild it from the saved features and load
+            // its weights (hyperparameters do not matter to act greedily).
+            let cfg = SarsaConfig {
+                features: shape.features,
+                actions: shape.actions,
+                lambda: if shape.traces { 0.5 } else { 0.0 },
+                traces: match shape.features {
+                    rlcore::features::Features::Tiles(_) => Traces::Replacing,
+                    _ => Traces::Accumulating,
+                },
+                ..SarsaConfig::default()
+            };
+            check_io(
+                &env.action_space(),
+                shape.actions as usize,
+                shape.features.bounds().dims(),
+                dim,
+                &args.agent_file,
+            )?;
+            let mut mem = vec![0.0f32; Sarsa::mem_len(&cfg)];
+            let mut agent =
+                Sarsa::new(cfg, &mut mem, args.seed).map_err(|e| format!("{file}: {e}"))?;
+            agent
+                .load(&bytes)
+                .map_err(|e| format!("{file}: loading the agent: {e}"))?;
+            evaluate(&mut *env, &mut agent, args.seed, args.episodes).map_err(|e| e.to_string())?
+        }
+        _ => {
+            let mut policy = PolicyLearner::load(&bytes, env.action_space())
+                .map_err(|e| format!("{file}: {e}"))?;
+            if policy.inputs() != dim {
+                return Err(format!(
+                    "{file}: the saved policy takes {} inputs; {} observations have {dim}",
+                    policy.inputs(),
+                    args.env
+                ));
+            }
+            evaluate(&mut *env, &mut policy, args.seed, args.episodes).map_err(|e| e.to_string())?
+        }
+    };
     println!(
         "{} on {}: {:.2} ± {:.2} over {} episodes (min {:.1}, max {:.1})",
         args.agent_file.display(),
@@ -64,4 +99,20 @@ fn eval(args: &EvalArgs) -> Result<(), String> {
         returns.iter().copied().fold(f64::NEG_INFINITY, f64::max),
     );
     Ok(())
+}
+
+fn check_io(
+    space: &Space,
+    actions: usize,
+    agent_obs: usize,
+    env_obs: usize,
+    file: &std::path::Path,
+) -> Result<(), String> {
+    match space {
+        Space::Discrete { n } if *n == actions && agent_obs == env_obs => Ok(()),
+        _ => Err(format!(
+            "{}: the saved agent has {agent_obs} inputs and {actions} actions; the environment has {env_obs} observations and {space:?}",
+            file.display()
+        )),
+    }
 }

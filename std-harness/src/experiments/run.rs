@@ -145,7 +145,14 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
             let mut mem = vec![0.0f32; Sarsa::mem_len(cfg)];
             let mut agent = Sarsa::new(*cfg, &mut mem, spec.seed)
                 .map_err(|e| format!("invalid SARSA configuration: {e}"))?;
-            finish(&mut agent, &mut *env)
+            let mut result = finish(&mut agent, &mut *env)?;
+            let mut bytes = vec![0u8; agent.saved_len().map_err(|e| e.to_string())?];
+            let len = agent
+                .save(&mut bytes)
+                .map_err(|e| format!("saving the agent: {e}"))?;
+            bytes.truncate(len);
+            result.saved_agent = Some(bytes);
+            Ok(result)
         }
         AgentConfig::Random => {
             let mut agent = RandomLearner::new(env.action_space(), spec.seed);
