@@ -4,10 +4,16 @@
 //! trait hides both so that one loop (see [`crate::experiments`]) trains and
 //! evaluates any of them on any environment.
 
+use rlcore::agents::ddpg::Ddpg;
 use rlcore::agents::dqn::Dqn;
+use rlcore::agents::random::{
+    ContinuousRandom, ContinuousRandomConfig, DiscreteRandom, DiscreteRandomConfig,
+};
+use rlcore::agents::sac::Sac;
 use rlcore::agents::sarsa::Sarsa;
+use rlcore::agents::td3::Td3;
 use rlcore::agents::Transition;
-use rlcore::{Error, Rng};
+use rlcore::Error;
 
 use crate::envs::{Action, Space};
 
@@ -137,33 +143,101 @@ impl Learner for Sarsa<'_> {
     }
 }
 
-/// The seed project's baseline: uniform random actions (discrete, or
-/// uniform in a box's bounds), learning nothing.
+/// [`Learner`] for the core's continuous-action agents (DDPG, TD3, SAC).
+macro_rules! continuous_learner {
+    ($agent:ty) => {
+        impl Learner for $agent {
+            fn act(
+                &mut self,
+                obs: &[f32],
+                explore: bool,
+                action: &mut ActionBuf,
+            ) -> Result<(), Error> {
+                let ActionBuf::Continuous(a) = action else {
+                    return Err(Error::InvalidAction);
+                };
+                if explore {
+                    <$agent>::act(self, obs, a)
+                } else {
+                    <$agent>::act_greedy(self, obs, a)
+                }
+            }
+
+            fn observe(
+                &mut self,
+                obs: &[f32],
+                action: &ActionBuf,
+                reward: f32,
+                next_obs: &[f32],
+                terminated: bool,
+                truncated: bool,
+            ) -> Result<(), Error> {
+                let ActionBuf::Continuous(action) = action else {
+                    return Err(Error::InvalidAction);
+                };
+                <$agent>::observe(
+                    self,
+                    &Transition {
+                        obs,
+                        action,
+                        reward,
+                        next_obs,
+                        terminated,
+                        truncated,
+                    },
+                )
+            }
+
+            fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
+                <$agent>::train_when_due(self)
+            }
+        }
+    };
+}
+
+continuous_learner!(Ddpg<'_>);
+continuous_learner!(Td3<'_>);
+continuous_learner!(Sac<'_>);
+
+/// The seed project's baseline, the core's random agents: uniform random
+/// actions (discrete, or uniform in a box's bounds), learning nothing.
 #[derive(Clone, Debug)]
-pub struct RandomLearner {
-    rng: Rng,
-    space: Space,
+pub enum RandomLearner {
+    /// Over a discrete space.
+    Discrete(DiscreteRandom),
+    /// Over a box.
+    Continuous(ContinuousRandom),
 }
 
 impl RandomLearner {
     /// A random agent over `space`, seeded from `seed`.
-    pub fn new(space: Space, seed: u64) -> Self {
-        Self {
-            rng: Rng::new(seed),
-            space,
-        }
+    pub fn new(space: Space, seed: u64) -> Result<Self, Error> {
+        Ok(match space {
+            Space::Discrete { n } => RandomLearner::Discrete(DiscreteRandom::new(
+                DiscreteRandomConfig {
+                    actions: u32::try_from(n).map_err(|_| Error::InvalidAction)?,
+                },
+                &mut [],
+                seed,
+            )?),
+            Space::Box { low, high } => {
+                let low: Vec<f32> = low.iter().map(|&v| v as f32).collect();
+                let high: Vec<f32> = high.iter().map(|&v| v as f32).collect();
+                RandomLearner::Continuous(ContinuousRandom::new(
+                    ContinuousRandomConfig::new(&low, &high)?,
+                    &mut [],
+                    seed,
+                )?)
+            }
+        })
     }
 }
 
 impl Learner for RandomLearner {
-    fn act(&mut self, _: &[f32], _: bool, action: &mut ActionBuf) -> Result<(), Error> {
-        match (&self.space, action) {
-            (Space::Discrete { n }, ActionBuf::Discrete(a)) => *a = self.rng.below(*n as u32),
-            (Space::Box { low, high }, ActionBuf::Continuous(v)) => {
-                for ((x, &lo), &hi) in v.iter_mut().zip(low).zip(high) {
-                    *x = self.rng.uniform_in(lo as f32, hi as f32);
-                }
-            }
+    fn act(&mut self, obs: &[f32], _: bool, action: &mut ActionBuf) -> Result<(), Error> {
+        match (self, action) {
+            (RandomLearner::Discrete(agent), ActionBuf::Discrete(a)) => *a = agent.act(obs)?,
+            (RandomLearner::Continuous(agent), ActionBuf::Continuous(v)) => agent.act(obs, v)?,
             _ => return Err(Error::InvalidAction),
         }
         Ok(())
@@ -187,8 +261,11 @@ impl Learner for RandomLearner {
 }
 
 /// A saved policy network acting greedily: the argmax output for a discrete
-/// space, or the outputs mapped from `[-1, 1]` onto the box's bounds for a
-/// continuous one (the convention of tanh actors). Learns nothing.
+/// space; for a box of `d` dimensions, the outputs mapped from `[-1, 1]`
+/// onto the box's bounds (the convention of DDPG's and TD3's tanh actors),
+/// or, for a network with `2d` outputs (SAC's mean and log standard
+/// deviation), `tanh` of the mean so mapped (SAC's deterministic action).
+/// Learns nothing.
 #[derive(Clone, Debug)]
 pub struct PolicyLearner {
     shape: rlcore::nn::MlpShape,
@@ -196,6 +273,7 @@ pub struct PolicyLearner {
     scratch: Vec<f32>,
     out: Vec<f32>,
     space: Space,
+    bounds: Option<rlcore::agents::actor::ActionBounds>,
 }
 
 impl PolicyLearner {
@@ -209,6 +287,7 @@ impl PolicyLearner {
             .map_err(|e| format!("loading the policy: {e}"))?;
         let expected = match &space {
             Space::Discrete { n } => *n,
+            Space::Box { low, .. } if shape.outputs() == 2 * low.len() => 2 * low.len(),
             Space::Box { low, .. } => low.len(),
         };
         if shape.outputs() != expected {
@@ -217,12 +296,23 @@ impl PolicyLearner {
                 shape.outputs()
             ));
         }
+        let bounds = match &space {
+            Space::Box { low, high } => {
+                let low: Vec<f32> = low.iter().map(|&v| v as f32).collect();
+                let high: Vec<f32> = high.iter().map(|&v| v as f32).collect();
+                let bounds = rlcore::agents::actor::ActionBounds::new(&low, &high)
+                    .map_err(|e| format!("action bounds: {e}"))?;
+                Some(bounds)
+            }
+            Space::Discrete { .. } => None,
+        };
         Ok(Self {
             scratch: vec![0.0; shape.scratch_len(1)],
             out: vec![0.0; shape.outputs()],
             shape,
             params,
             space,
+            bounds,
         })
     }
 
@@ -246,9 +336,19 @@ impl Learner for PolicyLearner {
                 }
                 *a = best as u32;
             }
-            (Space::Box { low, high }, ActionBuf::Continuous(v)) => {
-                for (((x, &o), &lo), &hi) in v.iter_mut().zip(&self.out).zip(low).zip(high) {
-                    *x = (lo + (f64::from(o.clamp(-1.0, 1.0)) + 1.0) * 0.5 * (hi - lo)) as f32;
+            (Space::Box { low, .. }, ActionBuf::Continuous(v)) => {
+                let squashed = self.out.len() == 2 * low.len();
+                let unit = &mut self.out[..low.len()];
+                for u in unit.iter_mut() {
+                    *u = if squashed {
+                        libm::tanhf(*u)
+                    } else {
+                        u.clamp(-1.0, 1.0)
+                    };
+                }
+                match &self.bounds {
+                    Some(bounds) => bounds.to_env(unit, v),
+                    None => return Err(Error::InvalidAction),
                 }
             }
             _ => return Err(Error::InvalidAction),

@@ -20,14 +20,13 @@ use std::time::Instant;
 use clap::{Args, ValueEnum};
 
 use rlcore::agents::ddpg::{Ddpg, DdpgConfig};
-use rlcore::agents::noise::Exploration;
 use rlcore::agents::sac::{Sac, SacConfig};
 use rlcore::agents::td3::{Td3, Td3Config};
 use rlcore::agents::{Counters, Transition};
-use rlcore::nn::{Activation, CriticShape, MlpShape};
-use rlcore::{Clock, Error, Schedule};
+use rlcore::Error;
 
 use crate::envs::{make, Action, Env, Space};
+use crate::experiments::presets;
 use crate::np_random::NumpyGenerator;
 
 /// Which agent.
@@ -120,65 +119,6 @@ macro_rules! impl_agent {
 impl_agent!(Ddpg<'_>);
 impl_agent!(Td3<'_>);
 impl_agent!(Sac<'_>);
-
-/// A two-hidden-layer ReLU network.
-const fn mlp(inputs: usize, hidden: [usize; 2], outputs: usize, out: Activation) -> MlpShape {
-    MlpShape::new(inputs)
-        .dense(hidden[0], Activation::Relu)
-        .dense(hidden[1], Activation::Relu)
-        .dense(outputs, out)
-}
-
-const fn concat_critic(obs: usize, act: usize, hidden: [usize; 2]) -> CriticShape {
-    CriticShape::Concat {
-        state_dim: obs,
-        trunk: mlp(obs + act, hidden, 1, Activation::Linear),
-    }
-}
-
-/// RLtools' TD3 for Pendulum (`td3/cpu/training.h` and the library's
-/// `td3::DefaultParameters`): γ 0.99, τ 0.005, Adam 10⁻³, delay 2, target
-/// noise 0.2 clipped at 0.5, exploration noise 0.1 from the first step,
-/// updates from loop index 101 on (`step_i > N_WARMUP_STEPS`), that is
-/// from the 102nd transition: 9,900 critic and 4,950 actor updates in
-/// 10,001 steps. Unlike Fujimoto et al.'s TD3 (and this one), RLtools
-/// samples a separate batch, and computes a separate target, for each
-/// critic: about a quarter more arithmetic per step.
-fn rltools_td3(obs: usize, act: usize) -> Td3Config {
-    Td3Config {
-        actor: mlp(obs, [64, 64], act, Activation::Tanh),
-        critic: concat_critic(obs, act, [64, 64]),
-        replay_capacity: 10_000,
-        batch_size: 100,
-        gamma: 0.99,
-        tau: 0.005,
-        learning_starts: 102,
-        random_steps: 0,
-        ..Td3Config::default()
-    }
-}
-
-/// RL-Zoo's Pendulum DDPG preset: TD3's without the twin, the delay and the
-/// target smoothing.
-fn zoo_ddpg(obs: usize, act: usize) -> DdpgConfig {
-    let td3 = Td3Config::default();
-    DdpgConfig {
-        actor: mlp(obs, [400, 300], act, Activation::Tanh),
-        critic: concat_critic(obs, act, [400, 300]),
-        replay_capacity: td3.replay_capacity,
-        batch_size: td3.batch_size,
-        gamma: td3.gamma,
-        tau: td3.tau,
-        optimizer: td3.optimizer,
-        actor_learning_rate: Schedule::Constant(1e-3),
-        critic_learning_rate: Schedule::Constant(1e-3),
-        learning_rate_clock: Clock::Steps,
-        exploration: Exploration::gaussian(0.1),
-        learning_starts: td3.learning_starts,
-        random_steps: td3.random_steps,
-        ..DdpgConfig::default()
-    }
-}
 
 /// CPU time of the calling thread in seconds (Linux), if readable.
 fn cpu_seconds() -> Option<f64> {
@@ -323,45 +263,18 @@ fn run_inner(args: &BenchAcArgs) -> Result<(), String> {
     let bounds =
         rlcore::agents::actor::ActionBounds::new(&low, &high).map_err(|e| e.to_string())?;
     let (ddpg, td3, sac, default_steps) = match args.preset {
-        Preset::Rltools => {
-            let td3 = rltools_td3(obs, act);
-            let ddpg = DdpgConfig {
-                actor: td3.actor,
-                critic: td3.critic,
-                replay_capacity: td3.replay_capacity,
-                batch_size: td3.batch_size,
-                gamma: td3.gamma,
-                tau: td3.tau,
-                ..zoo_ddpg(obs, act)
-            };
-            let ddpg = DdpgConfig {
-                learning_starts: td3.learning_starts,
-                random_steps: 0,
-                ..ddpg
-            };
-            let sac = SacConfig {
-                actor: mlp(obs, [64, 64], 2 * act, Activation::Linear),
-                critic: td3.critic,
-                replay_capacity: td3.replay_capacity,
-                batch_size: td3.batch_size,
-                learning_starts: td3.learning_starts,
-                ..SacConfig::default()
-            };
-            (ddpg, td3, sac, 10_001)
-        }
-        Preset::Zoo => {
-            let td3 = Td3Config {
-                actor: mlp(obs, [400, 300], act, Activation::Tanh),
-                critic: concat_critic(obs, act, [400, 300]),
-                ..Td3Config::default()
-            };
-            let sac = SacConfig {
-                actor: mlp(obs, [256, 256], 2 * act, Activation::Linear),
-                critic: concat_critic(obs, act, [256, 256]),
-                ..SacConfig::default()
-            };
-            (zoo_ddpg(obs, act), td3, sac, 20_000)
-        }
+        Preset::Rltools => (
+            presets::small_ddpg(obs, act, bounds),
+            presets::rltools_td3(obs, act, bounds),
+            presets::small_sac(obs, act, bounds),
+            10_001,
+        ),
+        Preset::Zoo => (
+            presets::zoo_ddpg(obs, act, bounds),
+            presets::zoo_td3(obs, act, bounds),
+            presets::zoo_sac(obs, act, bounds),
+            20_000,
+        ),
         Preset::Seed => {
             if args.agent != AgentKind::Ddpg {
                 return Err("the seed preset exists for DDPG only".into());

@@ -4,10 +4,15 @@
 //! Each preset fixes the environment, the agent's configuration and the
 //! budget, and says how `reproduce` scores it and what the seed reported.
 
+use rlcore::agents::actor::ActionBounds;
+use rlcore::agents::ddpg::DdpgConfig;
 use rlcore::agents::dqn::{DqnConfig, TargetUpdate};
+use rlcore::agents::noise::{EpsilonUse, Exploration, NoiseProcess};
+use rlcore::agents::sac::SacConfig;
 use rlcore::agents::sarsa::SarsaConfig;
+use rlcore::agents::td3::Td3Config;
 use rlcore::nn::loss::Regression;
-use rlcore::nn::{Activation::*, Dense, Init, MlpShape};
+use rlcore::nn::{Activation, Activation::*, CriticShape, Dense, Init, MlpShape};
 use rlcore::optim::{AdamConfig, Optimizer};
 use rlcore::{Clock, Schedule};
 
@@ -22,6 +27,12 @@ pub enum AgentConfig {
     Dqn(DqnConfig),
     /// Semi-gradient SARSA(λ) over RBF or tile features.
     Sarsa(SarsaConfig),
+    /// Deep deterministic policy gradient.
+    Ddpg(DdpgConfig),
+    /// Twin delayed DDPG.
+    Td3(Td3Config),
+    /// Soft actor-critic.
+    Sac(SacConfig),
     /// Uniform random actions.
     Random,
 }
@@ -32,6 +43,9 @@ impl AgentConfig {
         match self {
             AgentConfig::Dqn(_) => "dqn",
             AgentConfig::Sarsa(_) => "sarsa",
+            AgentConfig::Ddpg(_) => "ddpg",
+            AgentConfig::Td3(_) => "td3",
+            AgentConfig::Sac(_) => "sac",
             AgentConfig::Random => "random",
         }
     }
@@ -225,9 +239,262 @@ pub fn best_lunarlander_dqn() -> DqnConfig {
     }
 }
 
+/// A two-hidden-layer ReLU network.
+pub const fn mlp(inputs: usize, hidden: [usize; 2], outputs: usize, out: Activation) -> MlpShape {
+    MlpShape::new(inputs)
+        .dense(hidden[0], Relu)
+        .dense(hidden[1], Relu)
+        .dense(outputs, out)
+}
+
+/// A critic over the concatenated `[s, a]` with two hidden ReLU layers.
+pub const fn concat_critic(obs: usize, act: usize, hidden: [usize; 2]) -> CriticShape {
+    CriticShape::Concat {
+        state_dim: obs,
+        trunk: mlp(obs + act, hidden, 1, Linear),
+    }
+}
+
+/// Symmetric bounds `±bound` in `dims` dimensions.
+fn bounds(dims: usize, bound: f32) -> ActionBounds {
+    ActionBounds::symmetric(dims, bound)
+}
+
+/// RLtools' TD3 for Pendulum (`td3/cpu/training.h` and the library's
+/// `td3::DefaultParameters`): 64-64 ReLU actor and critics, γ 0.99, τ 0.005,
+/// Adam 10⁻³, delay 2, target noise 0.2 clipped at 0.5, exploration noise
+/// 0.1 from the first step, batch 100, replay 10,000, updates from the
+/// 102nd transition. (RLtools samples a separate batch for each critic;
+/// this TD3, as Fujimoto et al.'s, shares one.)
+pub fn rltools_td3(obs: usize, act: usize, action_bounds: ActionBounds) -> Td3Config {
+    Td3Config {
+        actor: mlp(obs, [64, 64], act, Tanh),
+        critic: concat_critic(obs, act, [64, 64]),
+        action_bounds,
+        replay_capacity: 10_000,
+        batch_size: 100,
+        gamma: 0.99,
+        tau: 0.005,
+        learning_starts: 102,
+        random_steps: 0,
+        ..Td3Config::default()
+    }
+}
+
+/// RL-Zoo's Pendulum TD3 (SB3 defaults, [400, 300]): the agent's `Default`.
+pub fn zoo_td3(obs: usize, act: usize, action_bounds: ActionBounds) -> Td3Config {
+    Td3Config {
+        actor: mlp(obs, [400, 300], act, Tanh),
+        critic: concat_critic(obs, act, [400, 300]),
+        action_bounds,
+        ..Td3Config::default()
+    }
+}
+
+/// RL-Zoo's Pendulum DDPG preset: TD3's without the twin, the delay and the
+/// target smoothing.
+pub fn zoo_ddpg(obs: usize, act: usize, action_bounds: ActionBounds) -> DdpgConfig {
+    let td3 = Td3Config::default();
+    DdpgConfig {
+        actor: mlp(obs, [400, 300], act, Tanh),
+        critic: concat_critic(obs, act, [400, 300]),
+        action_bounds,
+        replay_capacity: td3.replay_capacity,
+        batch_size: td3.batch_size,
+        gamma: td3.gamma,
+        tau: td3.tau,
+        optimizer: td3.optimizer,
+        actor_learning_rate: Schedule::Constant(1e-3),
+        critic_learning_rate: Schedule::Constant(1e-3),
+        learning_rate_clock: Clock::Steps,
+        exploration: Exploration::gaussian(0.1),
+        learning_starts: td3.learning_starts,
+        random_steps: td3.random_steps,
+        ..DdpgConfig::default()
+    }
+}
+
+/// RL-Zoo's Pendulum SAC ([256, 256], SB3 defaults): the agent's `Default`.
+pub fn zoo_sac(obs: usize, act: usize, action_bounds: ActionBounds) -> SacConfig {
+    SacConfig {
+        actor: mlp(obs, [256, 256], 2 * act, Linear),
+        critic: concat_critic(obs, act, [256, 256]),
+        action_bounds,
+        ..SacConfig::default()
+    }
+}
+
+/// DDPG at RLtools' sizes: 64-64 networks, batch 100, replay 10,000.
+pub fn small_ddpg(obs: usize, act: usize, action_bounds: ActionBounds) -> DdpgConfig {
+    let td3 = rltools_td3(obs, act, action_bounds);
+    DdpgConfig {
+        actor: td3.actor,
+        critic: td3.critic,
+        replay_capacity: td3.replay_capacity,
+        batch_size: td3.batch_size,
+        gamma: td3.gamma,
+        tau: td3.tau,
+        learning_starts: td3.learning_starts,
+        random_steps: 0,
+        ..zoo_ddpg(obs, act, action_bounds)
+    }
+}
+
+/// SAC at RLtools' sizes: 64-64 networks, batch 100, replay 10,000.
+pub fn small_sac(obs: usize, act: usize, action_bounds: ActionBounds) -> SacConfig {
+    let td3 = rltools_td3(obs, act, action_bounds);
+    SacConfig {
+        actor: mlp(obs, [64, 64], 2 * act, Linear),
+        critic: td3.critic,
+        action_bounds,
+        replay_capacity: td3.replay_capacity,
+        batch_size: td3.batch_size,
+        learning_starts: td3.learning_starts,
+        ..SacConfig::default()
+    }
+}
+
+/// The seed's Table III BipedalWalker row (critic α 0.001, actor α 0.0001,
+/// γ 0.99, batch 128, τ 0.001, ε 1 →ᴸ 0.01) with the networks of its DDPG
+/// script (appendix T, the uncommented set): actor 320-640 ReLU with a tanh
+/// output; critic with a state branch 320 ReLU → 640 linear, an action
+/// branch 640 linear and a trunk 640 ReLU → 1. The noise is zero-mean (the
+/// seed's was not) and gated by ε, decayed linearly over the 2000 episodes.
+pub fn seed_bipedal_ddpg() -> DdpgConfig {
+    let (obs, act) = (24, 4);
+    DdpgConfig {
+        actor: MlpShape::new(obs)
+            .dense(320, Relu)
+            .dense(640, Relu)
+            .dense(act, Tanh)
+            .init(Init::DDPG_OUTPUT),
+        critic: CriticShape::Branched {
+            state: MlpShape::new(obs).dense(320, Relu).dense(640, Linear),
+            action: MlpShape::new(act).dense(640, Linear),
+            trunk: MlpShape::new(1280)
+                .dense(640, Relu)
+                .dense(1, Linear)
+                .init(Init::DDPG_OUTPUT),
+        },
+        action_bounds: bounds(act, 1.0),
+        replay_capacity: 1_000_000,
+        batch_size: 128,
+        exploration: Exploration {
+            noise: NoiseProcess::Gaussian { std_dev: 1.0 },
+            epsilon: Schedule::Linear {
+                start: 1.0,
+                end: 0.01,
+                steps: 2000,
+            },
+            epsilon_clock: Clock::Episodes,
+            epsilon_use: EpsilonUse::Gate,
+        },
+        ..DdpgConfig::default()
+    }
+}
+
 /// Every preset.
 pub fn all() -> Vec<Preset> {
+    let pendulum = || bounds(1, 2.0);
     vec![
+        Preset {
+            name: "seed-pendulum-ddpg",
+            env: "Pendulum-v1",
+            agent: AgentConfig::Ddpg(DdpgConfig::default()),
+            budget: Budget::Episodes(120),
+            quick_budget: Budget::Episodes(120),
+            eval_episodes: 100,
+            metric: Metric::Evaluation,
+            solve_threshold: None,
+            solve: None,
+            seed_figure: Some(SeedFigure { value: -384.0, what: "average reward over 100 episodes (§III.D.1)" }),
+            target: Some(-200.0),
+            description: "Table III Pendulum row: actor 256-256 tanh, branched critic (16-32 | 32 | 256-256), critic α 0.001, actor α 0.0001, γ 0.99, τ 0.001, batch 64, ε-gated unit noise (zero-mean)",
+        },
+        Preset {
+            name: "rltools-pendulum-ddpg",
+            env: "Pendulum-v1",
+            agent: AgentConfig::Ddpg(small_ddpg(3, 1, pendulum())),
+            budget: Budget::Steps(10_001),
+            quick_budget: Budget::Steps(10_001),
+            eval_episodes: 100,
+            metric: Metric::Evaluation,
+            solve_threshold: None,
+            solve: None,
+            seed_figure: None,
+            target: Some(-200.0),
+            description: "DDPG at RLtools' TD3 sizes: 64-64, batch 100, replay 10,000, Gaussian noise 0.1, 10,001 steps",
+        },
+        Preset {
+            name: "rltools-pendulum-td3",
+            env: "Pendulum-v1",
+            agent: AgentConfig::Td3(rltools_td3(3, 1, pendulum())),
+            budget: Budget::Steps(10_001),
+            quick_budget: Budget::Steps(10_001),
+            eval_episodes: 100,
+            metric: Metric::Evaluation,
+            solve_threshold: None,
+            solve: None,
+            seed_figure: None,
+            target: Some(-170.0),
+            description: "RLtools' TD3 Pendulum configuration: 64-64, batch 100, replay 10,000, delay 2, noise 0.1, target noise 0.2 clipped at 0.5, 10,001 steps",
+        },
+        Preset {
+            name: "rltools-pendulum-sac",
+            env: "Pendulum-v1",
+            agent: AgentConfig::Sac(small_sac(3, 1, pendulum())),
+            budget: Budget::Steps(10_001),
+            quick_budget: Budget::Steps(10_001),
+            eval_episodes: 100,
+            metric: Metric::Evaluation,
+            solve_threshold: None,
+            solve: None,
+            seed_figure: None,
+            target: Some(-170.0),
+            description: "SAC with automatic entropy tuning at RLtools' sizes: 64-64, batch 100, replay 10,000, 10,001 steps",
+        },
+        Preset {
+            name: "zoo-pendulum-td3",
+            env: "Pendulum-v1",
+            agent: AgentConfig::Td3(zoo_td3(3, 1, pendulum())),
+            budget: Budget::Steps(20_000),
+            quick_budget: Budget::Steps(20_000),
+            eval_episodes: 100,
+            metric: Metric::Evaluation,
+            solve_threshold: None,
+            solve: None,
+            seed_figure: None,
+            target: Some(-170.0),
+            description: "RL-Zoo's Pendulum TD3: [400, 300], batch 256, 10,000 random steps first, 20,000 steps",
+        },
+        Preset {
+            name: "zoo-pendulum-sac",
+            env: "Pendulum-v1",
+            agent: AgentConfig::Sac(zoo_sac(3, 1, pendulum())),
+            budget: Budget::Steps(20_000),
+            quick_budget: Budget::Steps(20_000),
+            eval_episodes: 100,
+            metric: Metric::Evaluation,
+            solve_threshold: None,
+            solve: None,
+            seed_figure: None,
+            target: Some(-170.0),
+            description: "RL-Zoo's Pendulum SAC: [256, 256], batch 256, 20,000 steps",
+        },
+        Preset {
+            name: "seed-bipedalwalker-ddpg",
+            env: "BipedalWalker-v3",
+            agent: AgentConfig::Ddpg(seed_bipedal_ddpg()),
+            budget: Budget::Episodes(2000),
+            quick_budget: Budget::Episodes(10),
+            eval_episodes: 10,
+            metric: Metric::Evaluation,
+            solve_threshold: Some(300.0),
+            solve: None,
+            seed_figure: Some(SeedFigure { value: -104.0, what: "average reward over 100 episodes (§III.D.2)" }),
+            target: None,
+            description: "Table III BipedalWalker row with the seed's DDPG script networks (appendix T), zero-mean noise",
+        },
         Preset {
             name: "seed-mountaincar-sarsa",
             env: "MountainCar-v0",
@@ -358,6 +625,43 @@ mod tests {
     use super::*;
     use crate::envs::make;
 
+    fn check_continuous(
+        p: &Preset,
+        env: &Box<dyn crate::envs::Env>,
+        valid: Result<(), rlcore::Error>,
+        obs: usize,
+        act: usize,
+    ) {
+        valid.unwrap_or_else(|e| panic!("{}: {e}", p.name));
+        assert_eq!(obs, env.observation_space().dim(), "{}", p.name);
+        let crate::envs::Space::Box { low, high } = env.action_space() else {
+            panic!("{}: needs a box action space", p.name)
+        };
+        assert_eq!(act, low.len(), "{}", p.name);
+        let (low32, high32) = match &p.agent {
+            AgentConfig::Ddpg(c) => (
+                c.action_bounds.low().to_vec(),
+                c.action_bounds.high().to_vec(),
+            ),
+            AgentConfig::Td3(c) => (
+                c.action_bounds.low().to_vec(),
+                c.action_bounds.high().to_vec(),
+            ),
+            AgentConfig::Sac(c) => (
+                c.action_bounds.low().to_vec(),
+                c.action_bounds.high().to_vec(),
+            ),
+            _ => unreachable!(),
+        };
+        let widen = |v: &[f32]| v.iter().map(|&x| f64::from(x)).collect::<Vec<f64>>();
+        assert_eq!(
+            (widen(&low32), widen(&high32)),
+            (low, high),
+            "{}: action bounds",
+            p.name
+        );
+    }
+
     /// Every preset's configuration is valid and fits its environment.
     #[test]
     fn presets_are_valid_for_their_environments() {
@@ -391,6 +695,27 @@ mod tests {
                         p.name
                     );
                 }
+                AgentConfig::Ddpg(cfg) => check_continuous(
+                    &p,
+                    &env,
+                    cfg.validate(),
+                    cfg.actor.inputs(),
+                    cfg.action_bounds.dim(),
+                ),
+                AgentConfig::Td3(cfg) => check_continuous(
+                    &p,
+                    &env,
+                    cfg.validate(),
+                    cfg.actor.inputs(),
+                    cfg.action_bounds.dim(),
+                ),
+                AgentConfig::Sac(cfg) => check_continuous(
+                    &p,
+                    &env,
+                    cfg.validate(),
+                    cfg.actor.inputs(),
+                    cfg.action_bounds.dim(),
+                ),
                 AgentConfig::Random => {}
             }
         }

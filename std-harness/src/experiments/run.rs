@@ -2,8 +2,11 @@
 //! evaluate, and hand back what happened.
 
 use indicatif::ProgressBar;
+use rlcore::agents::ddpg::Ddpg;
 use rlcore::agents::dqn::Dqn;
+use rlcore::agents::sac::Sac;
 use rlcore::agents::sarsa::Sarsa;
+use rlcore::agents::td3::Td3;
 
 use super::presets::AgentConfig;
 use super::{evaluate, train, Budget, EpisodeRecord, SolveCheck, Solved};
@@ -154,8 +157,51 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
             result.saved_agent = Some(bytes);
             Ok(result)
         }
+        AgentConfig::Ddpg(cfg) => {
+            check_continuous(
+                &env.action_space(),
+                env.observation_space().dim(),
+                cfg.actor.inputs(),
+                cfg.action_bounds.dim(),
+            )?;
+            let mut mem = vec![0.0f32; Ddpg::mem_len(cfg)];
+            let mut agent = Ddpg::new(*cfg, &mut mem, spec.seed)
+                .map_err(|e| format!("invalid DDPG configuration: {e}"))?;
+            let mut result = finish(&mut agent, &mut *env)?;
+            result.saved_agent = Some(saved_policy(&cfg.actor, agent.actor_params())?);
+            Ok(result)
+        }
+        AgentConfig::Td3(cfg) => {
+            check_continuous(
+                &env.action_space(),
+                env.observation_space().dim(),
+                cfg.actor.inputs(),
+                cfg.action_bounds.dim(),
+            )?;
+            let mut mem = vec![0.0f32; Td3::mem_len(cfg)];
+            let mut agent = Td3::new(*cfg, &mut mem, spec.seed)
+                .map_err(|e| format!("invalid TD3 configuration: {e}"))?;
+            let mut result = finish(&mut agent, &mut *env)?;
+            result.saved_agent = Some(saved_policy(&cfg.actor, agent.actor_params())?);
+            Ok(result)
+        }
+        AgentConfig::Sac(cfg) => {
+            check_continuous(
+                &env.action_space(),
+                env.observation_space().dim(),
+                cfg.actor.inputs(),
+                cfg.action_bounds.dim(),
+            )?;
+            let mut mem = vec![0.0f32; Sac::mem_len(cfg)];
+            let mut agent = Sac::new(*cfg, &mut mem, spec.seed)
+                .map_err(|e| format!("invalid SAC configuration: {e}"))?;
+            let mut result = finish(&mut agent, &mut *env)?;
+            result.saved_agent = Some(saved_policy(&cfg.actor, agent.actor_params())?);
+            Ok(result)
+        }
         AgentConfig::Random => {
-            let mut agent = RandomLearner::new(env.action_space(), spec.seed);
+            let mut agent = RandomLearner::new(env.action_space(), spec.seed)
+                .map_err(|e| format!("random agent for {}: {e}", spec.env))?;
             finish(&mut agent, &mut *env)
         }
     }
@@ -170,6 +216,22 @@ fn saved_policy(shape: &rlcore::nn::MlpShape, params: &[f32]) -> Result<Vec<u8>,
         .map_err(|e| format!("saving the policy: {e}"))?;
     bytes.truncate(len);
     Ok(bytes)
+}
+
+fn check_continuous(
+    space: &Space,
+    env_obs: usize,
+    agent_obs: usize,
+    dims: usize,
+) -> Result<(), String> {
+    match space {
+        Space::Box { low, .. } if low.len() == dims && env_obs == agent_obs => Ok(()),
+        Space::Box { low, .. } => Err(format!(
+            "the agent expects {agent_obs} observations and {dims} action dimensions; the environment has {env_obs} and {}",
+            low.len()
+        )),
+        Space::Discrete { .. } => Err("this agent needs a continuous (box) action space".into()),
+    }
 }
 
 fn check_discrete(
