@@ -627,7 +627,7 @@ mod tests {
 
     fn check_continuous(
         p: &Preset,
-        env: &Box<dyn crate::envs::Env>,
+        env: &dyn crate::envs::Env,
         valid: Result<(), rlcore::Error>,
         obs: usize,
         act: usize,
