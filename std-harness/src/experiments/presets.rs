@@ -697,21 +697,21 @@ mod tests {
                 }
                 AgentConfig::Ddpg(cfg) => check_continuous(
                     &p,
-                    &env,
+                    &*env,
                     cfg.validate(),
                     cfg.actor.inputs(),
                     cfg.action_bounds.dim(),
                 ),
                 AgentConfig::Td3(cfg) => check_continuous(
                     &p,
-                    &env,
+                    &*env,
                     cfg.validate(),
                     cfg.actor.inputs(),
                     cfg.action_bounds.dim(),
                 ),
                 AgentConfig::Sac(cfg) => check_continuous(
                     &p,
-                    &env,
+                    &*env,
                     cfg.validate(),
                     cfg.actor.inputs(),
                     cfg.action_bounds.dim(),
