@@ -199,7 +199,7 @@ pub fn fast_cartpole_dqn() -> DqnConfig {
         learning_starts: 1_000,
         train_every: 4,
         gradient_steps: 2,
-        target_update: TargetUpdate::Hard { every: 100 },
+        target_update: TargetUpdate::Hard { every: 20 },
         loss: Regression::Mse,
         max_grad_norm: 10.0,
         double_dqn: true,
@@ -577,7 +577,7 @@ pub fn all() -> Vec<Preset> {
             solve: Some(SolveCheck { every_steps: 1_000, episodes: 20, threshold: 475.0, seed: 10_000 }),
             seed_figure: None,
             target: Some(1.0),
-            description: "Double DQN, 64-64 ReLU, batch 64, 2 updates every 4 steps, target every 100 updates",
+            description: "Double DQN, 64-64 ReLU, batch 64, 2 updates every 4 steps, target copied every 20 updates; stops at the first greedy evaluation (every 1,000 steps, 20 episodes) ≥ 475",
         },
         Preset {
             name: "seed-lunarlander-dqn",

@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use super::presets::Preset;
+use super::presets::{Metric, Preset};
 use super::{mean, std_dev};
 
 /// One row of the report: a preset over several seeds.
@@ -53,8 +53,16 @@ pub fn markdown(rows: &[Row], command: &str) -> String {
             p.seed_figure
                 .map_or("–".into(), |f| format!("{} ({})", f.value, f.what)),
             fmt_mean_std(&row.scores),
-            p.target.map_or("–".into(), |t| format!("≥ {t}")),
-            fmt_mean_std(&row.random_scores),
+            match (p.target, p.metric) {
+                (None, _) => "–".into(),
+                (Some(t), Metric::TimeToSolve) => format!("≤ {t} s"),
+                (Some(t), _) => format!("≥ {t}"),
+            },
+            if p.metric == Metric::TimeToSolve {
+                "–".into()
+            } else {
+                fmt_mean_std(&row.random_scores)
+            },
             fmt_mean_std(&row.eval_means),
             median_wall,
             steps,
