@@ -207,6 +207,16 @@ pub fn fast_cartpole_dqn() -> DqnConfig {
     }
 }
 
+/// The seed's CartPole-v0 protocol (400 episodes, scored over episodes
+/// 250–350) with [`fast_cartpole_dqn`]'s hyperparameters and a target
+/// network copied every 100 updates.
+pub fn tuned_cartpole_v0_dqn() -> DqnConfig {
+    DqnConfig {
+        target_update: TargetUpdate::Hard { every: 100 },
+        ..fast_cartpole_dqn()
+    }
+}
+
 /// LunarLander-v3 tuned for the evaluation target.
 pub fn best_lunarlander_dqn() -> DqnConfig {
     DqnConfig {
@@ -564,6 +574,20 @@ pub fn all() -> Vec<Preset> {
             seed_figure: Some(SeedFigure { value: 174.0, what: "mean reward, episodes 250–350 (Table II)" }),
             target: Some(174.0),
             description: "Table II CartPole row: 4-12-24-2 ReLU, Adam 0.002, γ 0.95, ε 1→0.01 over 300 episodes, batch 32, C = 4",
+        },
+        Preset {
+            name: "tuned-cartpole-dqn",
+            env: "CartPole-v0",
+            agent: AgentConfig::Dqn(tuned_cartpole_v0_dqn()),
+            budget: Budget::Episodes(400),
+            quick_budget: Budget::Episodes(400),
+            eval_episodes: 20,
+            metric: Metric::TrainingWindow { from: 250, to: 350 },
+            solve_threshold: Some(195.0),
+            solve: None,
+            seed_figure: Some(SeedFigure { value: 174.0, what: "mean reward, episodes 250–350 (Table II)" }),
+            target: Some(174.0),
+            description: "The seed's CartPole protocol with tuned hyperparameters: Double DQN, 64-64 ReLU, γ 0.99, batch 64, 2 updates every 4 steps, target every 100 updates",
         },
         Preset {
             name: "fast-cartpole-v1-dqn",
