@@ -12,22 +12,34 @@ use rlcore::Rng;
 use std::hint::black_box;
 use std::time::Instant;
 
-/// Median over `rounds` of the mean time per call of `f` over `iters` calls.
-fn median_ns(rounds: usize, iters: usize, mut f: impl FnMut()) -> f64 {
+/// CPU time of the calling thread in nanoseconds (Linux's
+/// `/proc/thread-self/schedstat`), which stays meaningful when other jobs
+/// share the cores; `None` elsewhere.
+fn cpu_ns() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    text.split_whitespace().next()?.parse().ok()
+}
+
+/// Medians over `rounds` of the mean wall and CPU time per call of `f` over
+/// `iters` calls, in nanoseconds (CPU time falls back to wall time).
+fn median_ns(rounds: usize, iters: usize, mut f: impl FnMut()) -> (f64, f64) {
     for _ in 0..iters {
         f();
     }
-    let mut samples: Vec<f64> = (0..rounds)
+    let (mut wall, mut cpu): (Vec<f64>, Vec<f64>) = (0..rounds)
         .map(|_| {
-            let start = Instant::now();
+            let (start, cpu_start) = (Instant::now(), cpu_ns());
             for _ in 0..iters {
                 f();
             }
-            start.elapsed().as_nanos() as f64 / iters as f64
+            let w = start.elapsed().as_nanos() as f64 / iters as f64;
+            let c = cpu_ns().zip(cpu_start).map_or(w, |(end, start)| (end - start) / iters as f64);
+            (w, c)
         })
-        .collect();
-    samples.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    samples[rounds / 2]
+        .unzip();
+    wall.sort_by(f64::total_cmp);
+    cpu.sort_by(f64::total_cmp);
+    (wall[rounds / 2], cpu[rounds / 2])
 }
 
 fn macs(shape: &MlpShape) -> usize {
@@ -46,16 +58,17 @@ fn forward(name: &str, shape: MlpShape) {
         .collect();
     let mut out = vec![0.0; shape.outputs()];
     let mut scratch = vec![0.0; shape.scratch_len(1)];
-    let ns = median_ns(31, 20_000, || {
+    let (wall, cpu) = median_ns(31, 20_000, || {
         net.predict(black_box(&x), 1, &mut out, &mut scratch)
             .unwrap();
         black_box(&out);
     });
     let flops = 2 * macs(&shape);
     println!(
-        "forward  batch 1   {name:<14} {:>9.3} us  {:>6.1} GFLOP/s",
-        ns / 1e3,
-        flops as f64 / ns
+        "forward  batch 1   {name:<14} {:>9.3} us wall {:>9.3} us cpu {:>6.1} GFLOP/s (cpu)",
+        wall / 1e3,
+        cpu / 1e3,
+        flops as f64 / cpu
     );
 }
 
@@ -75,7 +88,7 @@ fn train_step(name: &str, shape: MlpShape, batch: usize) {
     let opt = Optimizer::Adam(AdamConfig::default());
     let mut state = vec![0.0; opt.state_len(shape.param_count())];
     let mut steps = 0;
-    let ns = median_ns(31, 2_000, || {
+    let (wall, cpu) = median_ns(31, 2_000, || {
         let net = MlpRef::new(&shape, &params).unwrap();
         let out = net.forward_train(&x, batch, &mut tape, None).unwrap();
         loss::mse(out, &y, &mut grad_out).unwrap();
@@ -88,9 +101,10 @@ fn train_step(name: &str, shape: MlpShape, batch: usize) {
     let first = shape.inputs() * shape.layers()[0].units;
     let flops = 2 * batch * (3 * macs(&shape) - first);
     println!(
-        "train    batch {batch:<3} {name:<14} {:>9.3} us  {:>6.1} GFLOP/s",
-        ns / 1e3,
-        flops as f64 / ns
+        "train    batch {batch:<3} {name:<14} {:>9.3} us wall {:>9.3} us cpu {:>6.1} GFLOP/s (cpu)",
+        wall / 1e3,
+        cpu / 1e3,
+        flops as f64 / cpu
     );
 }
 

@@ -364,6 +364,28 @@ pub fn small_sac(obs: usize, act: usize, action_bounds: ActionBounds) -> SacConf
     }
 }
 
+/// SAC for LunarLanderContinuous-v3, after RL-Zoo's preset (lr 7.3·10⁻⁴,
+/// batch 256, τ 0.01, γ 0.99, 10,000 random steps first) with 256-256
+/// networks instead of 400-300.
+pub fn lunarlander_continuous_sac() -> SacConfig {
+    let lr = Schedule::Constant(7.3e-4);
+    SacConfig {
+        actor: mlp(8, [256, 256], 4, Linear),
+        critic: concat_critic(8, 2, [256, 256]),
+        action_bounds: bounds(2, 1.0),
+        replay_capacity: 300_000,
+        batch_size: 256,
+        gamma: 0.99,
+        tau: 0.01,
+        actor_learning_rate: lr,
+        critic_learning_rate: lr,
+        alpha_learning_rate: lr,
+        learning_starts: 10_000,
+        random_steps: 10_000,
+        ..SacConfig::default()
+    }
+}
+
 /// The seed's Table III BipedalWalker row (critic α 0.001, actor α 0.0001,
 /// γ 0.99, batch 128, τ 0.001, ε 1 →ᴸ 0.01) with the networks of its DDPG
 /// script (appendix T, the uncommented set): actor 320-640 ReLU with a tanh
@@ -490,6 +512,20 @@ pub fn all() -> Vec<Preset> {
             seed_figure: None,
             target: Some(-170.0),
             description: "RL-Zoo's Pendulum SAC: [256, 256], batch 256, 20,000 steps",
+        },
+        Preset {
+            name: "best-lunarlandercontinuous-sac",
+            env: "LunarLanderContinuous-v3",
+            agent: AgentConfig::Sac(lunarlander_continuous_sac()),
+            budget: Budget::Steps(300_000),
+            quick_budget: Budget::Steps(20_000),
+            eval_episodes: 100,
+            metric: Metric::Evaluation,
+            solve_threshold: Some(200.0),
+            solve: None,
+            seed_figure: None,
+            target: Some(200.0),
+            description: "SAC after RL-Zoo's preset with 256-256 networks, 300,000 steps",
         },
         Preset {
             name: "seed-bipedalwalker-ddpg",
