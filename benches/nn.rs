@@ -33,7 +33,9 @@ fn median_ns(rounds: usize, iters: usize, mut f: impl FnMut()) -> (f64, f64) {
                 f();
             }
             let w = start.elapsed().as_nanos() as f64 / iters as f64;
-            let c = cpu_ns().zip(cpu_start).map_or(w, |(end, start)| (end - start) / iters as f64);
+            let c = cpu_ns()
+                .zip(cpu_start)
+                .map_or(w, |(end, start)| (end - start) / iters as f64);
             (w, c)
         })
         .unzip();

@@ -1,0 +1,152 @@
+//! DQN: gradient updates per second, replay bytes per transition, and the
+//! agent's whole memory at the seed's and at a microcontroller
+//! configuration.
+//!
+//! Run with `cargo bench -p rlcore --bench dqn`. An update is one sampled
+//! batch: target-network forward pass, online forward and backward passes,
+//! Adam step and target bookkeeping (what `train_when_due` runs per due
+//! update). Times are per update: the median of 11 rounds, wall and thread
+//! CPU time.
+
+use rlcore::agents::dqn::{Dqn, DqnConfig};
+use rlcore::agents::Transition;
+use rlcore::nn::{Activation::*, MlpShape};
+use rlcore::Rng;
+use std::time::Instant;
+
+fn cpu_ns() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    text.split_whitespace().next()?.parse().ok()
+}
+
+/// An agent whose replay holds `fill` random transitions and which runs
+/// `per_call` updates per `train_when_due`.
+fn updates_per_second(name: &str, cfg: DqnConfig, fill: usize, per_call: u32) {
+    let cfg = DqnConfig {
+        learning_starts: u64::MAX,
+        ..cfg
+    };
+    let mut mem = vec![0.0f32; Dqn::mem_len(&cfg)];
+    let mut agent = Dqn::new(cfg, &mut mem, 1).unwrap();
+    let mut rng = Rng::new(2);
+    let dim = cfg.obs_dim();
+    let mut obs = vec![0.0f32; dim];
+    let mut next = vec![0.0f32; dim];
+    for _ in 0..fill {
+        obs.iter_mut().for_each(|v| *v = rng.uniform_in(-1.0, 1.0));
+        next.iter_mut().for_each(|v| *v = rng.uniform_in(-1.0, 1.0));
+        let action = rng.below(cfg.actions() as u32);
+        let t = Transition {
+            obs: &obs,
+            action,
+            reward: 1.0,
+            next_obs: &next,
+            terminated: rng.bernoulli(0.05),
+            truncated: false,
+        };
+        agent.observe(&t).unwrap();
+    }
+    // From here on every observed transition makes `per_call` updates due.
+    drop(agent);
+    let cfg = DqnConfig {
+        learning_starts: 0,
+        gradient_steps: per_call,
+        ..cfg
+    };
+    let mut agent = Dqn::new(cfg, &mut mem, 1).unwrap();
+    for _ in 0..fill.max(cfg.batch_size) {
+        obs.iter_mut().for_each(|v| *v = rng.uniform_in(-1.0, 1.0));
+        let action = rng.below(cfg.actions() as u32);
+        let t = Transition {
+            obs: &obs,
+            action,
+            reward: 1.0,
+            next_obs: &obs,
+            terminated: false,
+            truncated: false,
+        };
+        agent.observe(&t).unwrap();
+        // Discard the updates due while filling.
+        let _ = agent.train_when_due();
+        if agent.counters().updates > 0 {
+            break;
+        }
+    }
+    let t = Transition {
+        obs: &obs,
+        action: 0,
+        reward: 1.0,
+        next_obs: &next,
+        terminated: false,
+        truncated: false,
+    };
+    let mut wall = Vec::new();
+    let mut cpu = Vec::new();
+    for _ in 0..11 {
+        agent.observe(&t).unwrap();
+        let (start, cpu_start) = (Instant::now(), cpu_ns());
+        agent.train_when_due().unwrap();
+        let w = start.elapsed().as_secs_f64() / f64::from(per_call);
+        wall.push(w);
+        cpu.push(
+            cpu_ns()
+                .zip(cpu_start)
+                .map_or(w, |(e, s)| (e - s) * 1e-9 / f64::from(per_call)),
+        );
+    }
+    wall.sort_by(f64::total_cmp);
+    cpu.sort_by(f64::total_cmp);
+    println!(
+        "{name:<40} batch {:>3}: {:>8.2} us/update wall, {:>8.2} us cpu ({:>7.0} updates/s by cpu)",
+        cfg.batch_size,
+        wall[5] * 1e6,
+        cpu[5] * 1e6,
+        1.0 / cpu[5]
+    );
+}
+
+fn memory(name: &str, cfg: &DqnConfig) {
+    let floats = Dqn::mem_len(cfg);
+    let replay = cfg.replay_capacity * (2 * cfg.obs_dim() + 1 + 2);
+    println!(
+        "{name:<40} {:>10} bytes of agent memory ({} in the replay: {} bytes per transition) + {} bytes of agent struct",
+        4 * floats,
+        4 * replay,
+        4 * (2 * cfg.obs_dim() + 3),
+        core::mem::size_of::<Dqn<'static>>()
+    );
+}
+
+fn main() {
+    println!("rlcore {} DQN", rlcore::VERSION);
+    let seed = DqnConfig::default();
+    updates_per_second(
+        "seed 4-12-24-2",
+        DqnConfig {
+            replay_capacity: 10_000,
+            ..seed
+        },
+        10_000,
+        10_000,
+    );
+    let zoo = DqnConfig {
+        network: MlpShape::new(4)
+            .dense(256, Relu)
+            .dense(256, Relu)
+            .dense(2, Linear),
+        batch_size: 64,
+        replay_capacity: 10_000,
+        ..seed
+    };
+    updates_per_second("RL-Zoo [256, 256]", zoo, 10_000, 200);
+    memory("seed (N = 80,000, 4-12-24-2)", &seed);
+    let mcu = DqnConfig {
+        network: MlpShape::new(4)
+            .dense(32, Relu)
+            .dense(32, Relu)
+            .dense(2, Linear),
+        replay_capacity: 1_000,
+        ..seed
+    };
+    memory("microcontroller (N = 1,000, 4-32-32-2)", &mcu);
+}
