@@ -40,6 +40,11 @@ pub use error::Error;
 pub use rng::{Rng, RNG_STATE_BYTES};
 pub use schedule::{Clock, Schedule};
 
+/// The README's Rust examples, compiled and run by `cargo test --doc`.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
+
 /// The crate version.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
