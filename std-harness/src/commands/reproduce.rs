@@ -74,6 +74,7 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
     let chosen: Vec<Preset> = presets::all()
         .into_iter()
         .filter(|p| args.only.as_deref().is_none_or(|o| p.name.contains(o)))
+        .filter(|p| !quick || p.quick_budget.is_some())
         .collect();
     if chosen.is_empty() {
         return Err(format!(
@@ -84,10 +85,9 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
     fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let mut rows = Vec::new();
     for preset in chosen {
-        let budget = if quick {
-            preset.quick_budget
-        } else {
-            preset.budget
+        let budget = match (quick, preset.quick_budget) {
+            (true, Some(b)) => b,
+            _ => preset.budget,
         };
         let mut row = Row {
             preset: preset.clone(),
@@ -97,7 +97,7 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
             env_steps: vec![],
             eval_means: vec![],
             run_dirs: vec![],
-            quick: quick && preset.quick_budget != preset.budget,
+            quick: quick && preset.quick_budget != Some(preset.budget),
         };
         for seed in 0..seeds {
             let spec = RunSpec {
@@ -173,7 +173,23 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
             .map_or(String::new(), |o| format!(" --only {o}"))
     );
     let path = args.out.join("report.md");
-    fs::write(&path, markdown(&rows, &command)).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut report = markdown(&rows, &command);
+    if quick {
+        let left_out: Vec<&str> = presets::all()
+            .iter()
+            .filter(|p| {
+                p.quick_budget.is_none() && args.only.as_deref().is_none_or(|o| p.name.contains(o))
+            })
+            .map(|p| p.name)
+            .collect();
+        if !left_out.is_empty() {
+            report.push_str(&format!(
+                "\nLeft out of `--quick` (their budgets take longer; run `--full`): {}.\n",
+                left_out.join(", ")
+            ));
+        }
+    }
+    fs::write(&path, &report).map_err(|e| format!("{}: {e}", path.display()))?;
     print!(
         "{}",
         markdown(&rows, &command)
