@@ -20,10 +20,12 @@ fn cpu_ns() -> Option<f64> {
 }
 
 /// An agent whose replay holds `fill` random transitions and which runs
-/// `per_call` updates per `train_when_due`.
+/// `per_call` updates per `train_when_due`: learning starts once the replay
+/// is filled, then every observed transition makes `per_call` updates due.
 fn updates_per_second(name: &str, cfg: DqnConfig, fill: usize, per_call: u32) {
     let cfg = DqnConfig {
-        learning_starts: u64::MAX,
+        learning_starts: fill as u64 + 1,
+        gradient_steps: per_call,
         ..cfg
     };
     let mut mem = vec![0.0f32; Dqn::mem_len(&cfg)];
@@ -46,32 +48,7 @@ fn updates_per_second(name: &str, cfg: DqnConfig, fill: usize, per_call: u32) {
         };
         agent.observe(&t).unwrap();
     }
-    // From here on every observed transition makes `per_call` updates due.
-    drop(agent);
-    let cfg = DqnConfig {
-        learning_starts: 0,
-        gradient_steps: per_call,
-        ..cfg
-    };
-    let mut agent = Dqn::new(cfg, &mut mem, 1).unwrap();
-    for _ in 0..fill.max(cfg.batch_size) {
-        obs.iter_mut().for_each(|v| *v = rng.uniform_in(-1.0, 1.0));
-        let action = rng.below(cfg.actions() as u32);
-        let t = Transition {
-            obs: &obs,
-            action,
-            reward: 1.0,
-            next_obs: &obs,
-            terminated: false,
-            truncated: false,
-        };
-        agent.observe(&t).unwrap();
-        // Discard the updates due while filling.
-        let _ = agent.train_when_due();
-        if agent.counters().updates > 0 {
-            break;
-        }
-    }
+    assert_eq!(agent.train_when_due().unwrap(), None);
     let t = Transition {
         obs: &obs,
         action: 0,
@@ -85,7 +62,7 @@ fn updates_per_second(name: &str, cfg: DqnConfig, fill: usize, per_call: u32) {
     for _ in 0..11 {
         agent.observe(&t).unwrap();
         let (start, cpu_start) = (Instant::now(), cpu_ns());
-        agent.train_when_due().unwrap();
+        assert!(agent.train_when_due().unwrap().is_some());
         let w = start.elapsed().as_secs_f64() / f64::from(per_call);
         wall.push(w);
         cpu.push(
