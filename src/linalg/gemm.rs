@@ -18,6 +18,14 @@ const ROWS: usize = 4;
 /// shapes first.
 pub fn gemm_nn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
     let (a, b, c) = (&a[..m * k], &b[..k * n], &mut c[..m * n]);
+    #[cfg(rlcore_vfp_asm)]
+    if n > 0 && k > 0 {
+        // Each row of C is one row of A times B (see vfp.rs).
+        for (a_row, c_row) in a.chunks_exact(k).zip(c.chunks_exact_mut(n)) {
+            super::vfp::gemv(n, k, a_row, b, c_row);
+        }
+        return;
+    }
     gemm(m, n, k, RowMajor { a, k }, b, c);
 }
 
@@ -29,6 +37,25 @@ pub fn gemm_nn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]
 /// If a slice is shorter than its dimensions require.
 pub fn gemm_tn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
     let (a, b, c) = (&a[..k * m], &b[..k * n], &mut c[..m * n]);
+    #[cfg(rlcore_vfp_asm)]
+    if n > 0 && k > 0 {
+        // Row r of Aᵀ is column r of the stored A: gathered KC values of k
+        // at a time into a contiguous row for the row kernel (see vfp.rs);
+        // the passes over k run in ascending order.
+        let mut row = [0.0f32; KC];
+        for (r, c_row) in c.chunks_exact_mut(n).enumerate() {
+            let mut k0 = 0;
+            while k0 < k {
+                let depth = KC.min(k - k0);
+                for (kk, v) in row[..depth].iter_mut().enumerate() {
+                    *v = a[(k0 + kk) * m + r];
+                }
+                super::vfp::gemv(n, depth, &row[..depth], &b[k0 * n..], c_row);
+                k0 += depth;
+            }
+        }
+        return;
+    }
     gemm(m, n, k, Transposed { a, m }, b, c);
 }
 

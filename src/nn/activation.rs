@@ -51,9 +51,10 @@ impl Activation {
     pub(crate) fn forward_in_place(self, cols: usize, x: &mut [f32]) {
         match self {
             Activation::Linear => {}
-            Activation::Relu => x
-                .iter_mut()
-                .for_each(|v| *v = if *v > 0.0 { *v } else { 0.0 }),
+            #[cfg(rlcore_vfp_asm)]
+            Activation::Relu => crate::linalg::relu_in_place(x),
+            #[cfg(not(rlcore_vfp_asm))]
+            Activation::Relu => x.iter_mut().for_each(|v| *v = relu(*v)),
             Activation::LeakyRelu => x.iter_mut().for_each(|v| {
                 if *v <= 0.0 {
                     *v *= LEAKY_SLOPE;
@@ -136,6 +137,22 @@ fn map2(x: &[f32], g: &[f32], y: &mut [f32], f: impl Fn(f32, f32) -> f32) {
     }
 }
 
+/// `max(z, 0)`, with NaN and −0 giving +0: exactly `if z > 0.0 { z } else
+/// { 0.0 }`, written on the bits. `z > 0` holds precisely for the bit
+/// patterns 1 … 0x7f80_0000 (the positive subnormals, normals and +∞), and
+/// +0 is its own result, so one unsigned comparison decides; cores without
+/// a vector unit (the Cortex-M4F) then need no floating-point compare and
+/// flag transfer per element.
+#[inline(always)]
+#[cfg_attr(rlcore_vfp_asm, allow(dead_code))]
+fn relu(z: f32) -> f32 {
+    if z.to_bits() <= f32::INFINITY.to_bits() {
+        z
+    } else {
+        0.0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -149,6 +166,40 @@ mod tests {
         Activation::Sigmoid,
         Activation::Softmax,
     ];
+
+    /// The bit-level ReLU is the comparison `if z > 0 { z } else { 0 }` on
+    /// every class of value (both zeros, subnormals, the largest finite
+    /// values, both infinities, quiet and signalling NaNs of both signs) and
+    /// on a sweep of bit patterns.
+    #[test]
+    fn relu_on_bits_is_the_comparison() {
+        let reference = |z: f32| if z > 0.0 { z } else { 0.0 };
+        let special = [
+            0x0000_0000u32,
+            0x8000_0000,
+            0x0000_0001,
+            0x8000_0001,
+            0x007f_ffff,
+            0x0080_0000,
+            0x3f80_0000,
+            0xbf80_0000,
+            0x7f7f_ffff,
+            0xff7f_ffff,
+            0x7f80_0000,
+            0xff80_0000,
+            0x7f80_0001,
+            0x7fc0_0000,
+            0xffc0_0000,
+            0xff80_0001,
+            0x7fff_ffff,
+            0xffff_ffff,
+        ];
+        let sweep = (0..1u64 << 16).map(|i| (i * 65_537 + 12_345) as u32);
+        for bits in special.into_iter().chain(sweep) {
+            let z = f32::from_bits(bits);
+            assert_eq!(relu(z).to_bits(), reference(z).to_bits(), "{bits:#010x}");
+        }
+    }
 
     /// Finite-difference check of `backward` for every activation: the
     /// scalar loss `L = Σ w_i a_i` with fixed random weights `w`, so that the
