@@ -9,6 +9,16 @@
 
 #define CARTPOLE_MAX_STEPS 200
 
+/* The sine and cosine the step uses: the C library's unless the program
+ * names others (the firmware does, so that the host and the Cortex-M4F,
+ * whose C libraries differ in the last bits, compute the same episodes). */
+#ifndef CARTPOLE_SINF
+#define CARTPOLE_SINF sinf
+#endif
+#ifndef CARTPOLE_COSF
+#define CARTPOLE_COSF cosf
+#endif
+
 typedef struct {
     uint64_t state;
 } test_rng;
@@ -54,7 +64,7 @@ static float cartpole_step(cartpole *env, uint32_t action, int *terminated, int 
     const float polemass_length = masspole * length, force_mag = 10.0f, tau = 0.02f;
     const float theta_threshold = 12.0f * 2.0f * 3.14159265358979f / 360.0f, x_threshold = 2.4f;
     float force = action == 1 ? force_mag : -force_mag;
-    float costheta = cosf(env->theta), sintheta = sinf(env->theta);
+    float costheta = CARTPOLE_COSF(env->theta), sintheta = CARTPOLE_SINF(env->theta);
     float temp = (force + polemass_length * env->theta_dot * env->theta_dot * sintheta) / total_mass;
     float thetaacc = (gravity * sintheta - costheta * temp) /
                      (length * (4.0f / 3.0f - masspole * costheta * costheta / total_mass));

@@ -1,0 +1,240 @@
+/* On-device learning: a DQN (through the C API) learns the CartPole of
+ * env.h from scratch until the mean return of 100 consecutive episodes
+ * reaches 195 (CartPole-v0's criterion), within a budget of episodes. The
+ * agent lives in one static array; nothing allocates.
+ *
+ * The same file is built for the host (board_host.c), whose run is the
+ * reference: the firmware must print the same "digest" line (every
+ * episode's return, the final policy's bytes), which holds only if the
+ * library computes the same bits on both machines through thousands of
+ * training updates. Exit status 0 when the criterion is met. */
+#include <string.h>
+
+#include "board.h"
+#include "env.h"
+#include "rlcore.h"
+#include "util.h"
+
+/* Hyperparameters, tuned on the host build of this file (each may be
+ * overridden with -D for such a sweep). */
+#ifndef HIDDEN
+#define HIDDEN 32u
+#endif
+#ifndef REPLAY_CAPACITY
+#define REPLAY_CAPACITY 2000u
+#endif
+#ifndef BATCH_SIZE
+#define BATCH_SIZE 32u
+#endif
+#ifndef GAMMA
+#define GAMMA 0.995f
+#endif
+#ifndef LEARNING_RATE
+#define LEARNING_RATE 2e-3f
+#endif
+#ifndef LEARNING_RATE_END
+#define LEARNING_RATE_END 1e-5f
+#endif
+#ifndef LEARNING_RATE_STEPS
+#define LEARNING_RATE_STEPS 60000u
+#endif
+#ifndef EPSILON_STEPS
+#define EPSILON_STEPS 6000u
+#endif
+#ifndef EPSILON_END
+#define EPSILON_END 0.0f
+#endif
+#ifndef LEARNING_STARTS
+#define LEARNING_STARTS 500u
+#endif
+#ifndef TRAIN_EVERY
+#define TRAIN_EVERY 4u
+#endif
+#ifndef TARGET_UPDATE_EVERY
+#define TARGET_UPDATE_EVERY 200u
+#endif
+#ifndef TAU_X1000
+#define TAU_X1000 0
+#endif
+#ifndef MAX_GRAD_NORM
+#define MAX_GRAD_NORM 10.0f
+#endif
+#ifndef AGENT_SEED
+#define AGENT_SEED 11u
+#endif
+#ifndef ENV_SEED
+#define ENV_SEED 12u
+#endif
+#ifndef BUDGET_EPISODES
+#define BUDGET_EPISODES 1000
+#endif
+#define WINDOW 100
+#define CRITERION 195.0f
+
+/* The agent's memory: sized for the configuration above (checked). */
+#ifndef AGENT_BYTES
+#define AGENT_BYTES (156u * 1024u)
+#endif
+static uint64_t agent_mem[AGENT_BYTES / 8];
+static uint8_t policy_bytes[6144];
+
+static void configure(rlc_dqn_config *cfg) {
+    unsigned i;
+    require_ok(rlc_dqn_config_default(cfg), "rlc_dqn_config_default");
+    cfg->network.inputs = 4;
+    cfg->network.layer_count = 3;
+    for (i = 0; i < 3; ++i) {
+        cfg->network.layers[i].units = i < 2 ? HIDDEN : 2u;
+        cfg->network.layers[i].activation = i < 2 ? RLC_ACTIVATION_RELU : RLC_ACTIVATION_LINEAR;
+        cfg->network.layers[i].init = i < 2 ? RLC_INIT_HE_UNIFORM : RLC_INIT_XAVIER_UNIFORM;
+        cfg->network.layers[i].dropout = 0.0f;
+    }
+    cfg->replay_capacity = REPLAY_CAPACITY;
+    cfg->batch_size = BATCH_SIZE;
+    cfg->gamma = GAMMA;
+    cfg->optimizer.kind = RLC_OPTIMIZER_ADAM;
+    cfg->learning_rate.kind = LEARNING_RATE_STEPS > 0 ? RLC_SCHEDULE_LINEAR : RLC_SCHEDULE_CONSTANT;
+    cfg->learning_rate.clock = RLC_CLOCK_STEPS;
+    cfg->learning_rate.start = LEARNING_RATE;
+    cfg->learning_rate.end = LEARNING_RATE_END;
+    cfg->learning_rate.steps = LEARNING_RATE_STEPS;
+    cfg->epsilon.kind = RLC_SCHEDULE_LINEAR;
+    cfg->epsilon.clock = RLC_CLOCK_STEPS;
+    cfg->epsilon.start = 1.0f;
+    cfg->epsilon.end = EPSILON_END;
+    cfg->epsilon.steps = EPSILON_STEPS;
+    cfg->learning_starts = LEARNING_STARTS;
+    cfg->train_every = TRAIN_EVERY;
+    cfg->gradient_steps = 1;
+#if TAU_X1000 > 0
+    cfg->target_update = RLC_TARGET_UPDATE_POLYAK;
+    cfg->tau = (float)TAU_X1000 / 1000.0f;
+#else
+    cfg->target_update = RLC_TARGET_UPDATE_HARD;
+#endif
+    cfg->target_update_every = TARGET_UPDATE_EVERY;
+    cfg->loss = RLC_LOSS_HUBER;
+    cfg->huber_delta = 1.0f;
+    cfg->max_grad_norm = MAX_GRAD_NORM;
+    cfg->double_dqn = 1;
+    cfg->seed_blended_target = 0;
+}
+
+int main(void) {
+    rlc_dqn_config cfg;
+    rlc_dqn *agent = 0;
+    rlc_counters counters;
+    size_t size = 0, align = 0, policy_len = 0;
+    test_rng rng = {ENV_SEED};
+    cartpole env;
+    float returns[WINDOW], window_sum = 0.0f, best_mean = 0.0f;
+    uint32_t returns_crc = 0;
+    int episode, solved_at = -1;
+
+    configure(&cfg);
+    require_ok(rlc_dqn_mem_size(&cfg, &size, &align), "rlc_dqn_mem_size");
+    print_str("DQN on CartPole-v0 (float, 200 steps): 4-");
+    print_u64(HIDDEN);
+    print_str("-");
+    print_u64(HIDDEN);
+    print_str("-2 relu, replay ");
+    print_u64(REPLAY_CAPACITY);
+    print_str(", batch ");
+    print_u64(BATCH_SIZE);
+    print_str(", train every ");
+    print_u64(TRAIN_EVERY);
+    print_str(" steps, Adam ");
+    print_fixed(LEARNING_RATE, 4);
+    print_str(", agent memory ");
+    print_u64(size);
+    print_str(" bytes (static array of ");
+    print_u64(sizeof agent_mem);
+    print_str(")\n");
+    if (size > sizeof agent_mem) {
+        print_str("agent memory too small\n");
+        return 1;
+    }
+    require_ok(rlc_dqn_init(&cfg, AGENT_SEED, agent_mem, sizeof agent_mem, &agent), "rlc_dqn_init");
+
+    for (episode = 0; episode < BUDGET_EPISODES && solved_at < 0; ++episode) {
+        float obs[4], next[4], episode_return = 0.0f;
+        int terminated = 0, truncated = 0;
+        cartpole_reset(&env, &rng);
+        cartpole_obs(&env, obs);
+        while (!terminated && !truncated) {
+            uint32_t action = 0, updates = 0;
+            float reward, loss = 0.0f;
+            require_ok(rlc_dqn_act(agent, obs, 4, &action), "rlc_dqn_act");
+            reward = cartpole_step(&env, action, &terminated, &truncated);
+            cartpole_obs(&env, next);
+            require_ok(rlc_dqn_observe(agent, obs, 4, action, reward, next, 4, (uint32_t)terminated,
+                                       (uint32_t)truncated),
+                       "rlc_dqn_observe");
+            require_ok(rlc_dqn_train_when_due(agent, &updates, &loss), "rlc_dqn_train_when_due");
+            episode_return += reward;
+            memcpy(obs, next, sizeof obs);
+        }
+        {
+            uint32_t bits = float_bits(episode_return);
+            returns_crc = crc32_update(returns_crc, &bits, sizeof bits);
+        }
+        if (episode >= WINDOW) {
+            window_sum -= returns[episode % WINDOW];
+        }
+        returns[episode % WINDOW] = episode_return;
+        window_sum += episode_return;
+        if (episode + 1 >= WINDOW) {
+            float mean = window_sum / (float)WINDOW;
+            best_mean = mean > best_mean ? mean : best_mean;
+            if (mean >= CRITERION) {
+                solved_at = episode + 1;
+            }
+        }
+        if ((episode + 1) % 50 == 0) {
+            print_str("episode ");
+            print_u64((uint64_t)episode + 1);
+            print_str(": return ");
+            print_fixed(episode_return, 0);
+            print_str(", best 100-episode mean so far ");
+            print_fixed(best_mean, 1);
+            print_nl();
+        }
+    }
+    require_ok(rlc_dqn_counters(agent, &counters), "rlc_dqn_counters");
+    require_ok(rlc_dqn_save_policy(agent, policy_bytes, sizeof policy_bytes, &policy_len),
+               "rlc_dqn_save_policy");
+    if (solved_at > 0) {
+        print_str("solved: mean return of episodes ");
+        print_u64((uint64_t)(solved_at - WINDOW + 1));
+        print_str("..");
+        print_u64((uint64_t)solved_at);
+        print_str(" is ");
+        print_fixed(window_sum / (float)WINDOW, 2);
+        print_str(" >= 195\n");
+    } else {
+        print_str("NOT solved within ");
+        print_u64(BUDGET_EPISODES);
+        print_str(" episodes (best 100-episode mean ");
+        print_fixed(best_mean, 1);
+        print_str(")\n");
+    }
+    print_str("digest: episodes ");
+    print_u64(counters.episodes);
+    print_str(", steps ");
+    print_u64(counters.steps);
+    print_str(", updates ");
+    print_u64(counters.updates);
+    print_str(", returns crc32 ");
+    print_hex32(returns_crc);
+    print_str(", policy crc32 ");
+    print_hex32(crc32_update(0, policy_bytes, policy_len - 4u)); /* the saved CRC */
+    print_nl();
+    if (board_stack_size() > 0) {
+        print_str("stack: ");
+        print_u64(board_stack_used());
+        print_str(" of ");
+        print_u64(board_stack_size());
+        print_str(" bytes used\n");
+    }
+    return solved_at > 0 ? 0 : 1;
+}
