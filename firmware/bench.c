@@ -10,11 +10,16 @@
 #include <string.h>
 
 #include "board.h"
+#include "env.h"
+#include "gen_data.h"
 #include "rlcore.h"
+#include "train_config.h"
 
 #define REPEAT 200u
+#define MEASURED_UPDATES 100u
 
-static uint64_t mlp_mem[4096];
+static uint64_t mlp_mem[2400];
+static uint64_t agent_mem[(156u * 1024u) / 8];
 
 /* `iterations` passes of a two-instruction loop (subs, bne). */
 static void __attribute__((noinline)) spin(uint32_t iterations) {
@@ -85,10 +90,81 @@ static void bench_inference(void) {
     print_str("inference 4-64-64-2 relu, rlc_mlp_act: ");
     print_u64(total / REPEAT);
     print_str(" instructions per call\n");
+    start = board_instructions();
+    for (i = 0; i < REPEAT; ++i) {
+        exported_policy_predict(obs, out);
+    }
+    total = board_instructions() - start;
+    print_str("inference 4-64-64-2 relu, exported C source (exported_policy_predict, gcc -O2): ");
+    print_u64(total / REPEAT);
+    print_str(" instructions per call\n");
+}
+
+/* Steps CartPole with the agent until MEASURED_UPDATES updates have run,
+ * counting the instructions of the calls that made them. */
+static void bench_training(void) {
+    rlc_dqn_config cfg;
+    rlc_dqn *agent = 0;
+    size_t size = 0, align = 0;
+    test_rng rng = {5};
+    cartpole env;
+    uint64_t update_total = 0, act_total = 0, observe_total = 0, steps = 0, t0;
+    uint32_t updates_done = 0;
+    train_configure(&cfg);
+    require_ok(rlc_dqn_mem_size(&cfg, &size, &align), "rlc_dqn_mem_size");
+    if (size > sizeof agent_mem) {
+        print_str("training: agent memory too small\n");
+        board_exit(1);
+    }
+    require_ok(rlc_dqn_init(&cfg, AGENT_SEED, agent_mem, sizeof agent_mem, &agent), "rlc_dqn_init");
+    while (updates_done < MEASURED_UPDATES) {
+        float obs[4], next[4];
+        int terminated = 0, truncated = 0;
+        cartpole_reset(&env, &rng);
+        cartpole_obs(&env, obs);
+        while (!terminated && !truncated && updates_done < MEASURED_UPDATES) {
+            uint32_t action = 0, updates = 0;
+            float reward, loss = 0.0f;
+            t0 = board_instructions();
+            require_ok(rlc_dqn_act(agent, obs, 4, &action), "rlc_dqn_act");
+            act_total += board_instructions() - t0;
+            reward = cartpole_step(&env, action, &terminated, &truncated);
+            cartpole_obs(&env, next);
+            t0 = board_instructions();
+            require_ok(rlc_dqn_observe(agent, obs, 4, action, reward, next, 4,
+                                       (uint32_t)terminated, (uint32_t)truncated),
+                       "rlc_dqn_observe");
+            observe_total += board_instructions() - t0;
+            t0 = board_instructions();
+            require_ok(rlc_dqn_train_when_due(agent, &updates, &loss), "rlc_dqn_train_when_due");
+            if (updates > 0) {
+                update_total += board_instructions() - t0;
+                updates_done += updates;
+            }
+            steps += 1;
+            memcpy(obs, next, sizeof obs);
+        }
+    }
+    print_str("DQN 4-");
+    print_u64(HIDDEN);
+    print_str("-");
+    print_u64(HIDDEN);
+    print_str("-2, batch ");
+    print_u64(BATCH_SIZE);
+    print_str(", double DQN, Adam (train.c): ");
+    print_u64(update_total / updates_done);
+    print_str(" instructions per training update (mean of ");
+    print_u64(updates_done);
+    print_str("); rlc_dqn_act ");
+    print_u64(act_total / steps);
+    print_str(", rlc_dqn_observe ");
+    print_u64(observe_total / steps);
+    print_str(" per environment step\n");
 }
 
 int main(void) {
     int ok = check_clock();
     bench_inference();
+    bench_training();
     return ok ? 0 : 1;
 }
