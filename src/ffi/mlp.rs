@@ -189,13 +189,14 @@ pub unsafe extern "C" fn rlc_mlp_config_of(
 /// Runs the network on `obs`; returns the outputs (inside the object's
 /// scratch).
 fn predict<'m>(m: &'m mut MlpState, obs: &[f32]) -> Result<&'m [f32], rlc_status> {
-    let shape = m.shape;
+    let shape = &m.shape;
     if obs.len() != shape.inputs() {
         return Err(rlc_status::RLC_ERR_LENGTH);
     }
     crate::error::check_finite("obs", obs)?;
     let (scratch, outputs) = m.scratch.split_at_mut(shape.scratch_len(1));
-    MlpRef::new(&shape, m.params)?.predict(obs, 1, outputs, scratch)?;
+    // The shape was validated and the parameters sized by init.
+    MlpRef::trusted(shape, m.params).predict(obs, 1, outputs, scratch)?;
     Ok(outputs)
 }
 

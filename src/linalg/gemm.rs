@@ -6,6 +6,10 @@
 //! changes which elements are computed together, so tile and vector widths
 //! differ between targets without changing a bit of the result.
 
+// On hard-float Arm the products run on the row kernel of vfp.rs, and the
+// generic tiles below are not compiled into the library.
+#![cfg_attr(rlcore_vfp_asm, allow(dead_code, unused_imports, clippy::modulo_one))]
+
 use super::simd::{transpose8x8, Half, Scalar, Vector, Wide};
 
 /// Rows of `C` computed together by one tile when `m > 1`.
@@ -22,11 +26,47 @@ pub fn gemm_nn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]
     if n > 0 && k > 0 {
         // Each row of C is one row of A times B (see vfp.rs).
         for (a_row, c_row) in a.chunks_exact(k).zip(c.chunks_exact_mut(n)) {
-            super::vfp::gemv(n, k, a_row, b, c_row);
+            super::vfp::gemv(n, k, a_row, b, None, c_row);
         }
-        return;
     }
+    #[cfg(not(rlcore_vfp_asm))]
     gemm(m, n, k, RowMajor { a, k }, b, c);
+}
+
+/// `C (m×n) = 1·biasᵀ + A (m×k) · B (k×n)`: every row of `C` starts from
+/// `bias` (`n` values) and receives `A·B` as [`gemm_nn`] adds it. The same
+/// bits as filling the rows with `bias` and calling [`gemm_nn`], which is
+/// what it does except on hard-float Arm, whose kernel loads the bias into
+/// its accumulators directly (a dense layer's forward pass).
+///
+/// # Panics
+/// If a slice is shorter than its dimensions require.
+pub fn gemm_nn_bias(
+    m: usize,
+    n: usize,
+    k: usize,
+    a: &[f32],
+    b: &[f32],
+    bias: &[f32],
+    c: &mut [f32],
+) {
+    let (a, b, bias, c) = (&a[..m * k], &b[..k * n], &bias[..n], &mut c[..m * n]);
+    #[cfg(rlcore_vfp_asm)]
+    if n > 0 {
+        for r in 0..m {
+            let c_row = &mut c[r * n..(r + 1) * n];
+            super::vfp::gemv(n, k, &a[r * k..(r + 1) * k], b, Some(bias), c_row);
+        }
+    }
+    #[cfg(not(rlcore_vfp_asm))]
+    {
+        if n > 0 {
+            for row in c.chunks_exact_mut(n) {
+                row.copy_from_slice(bias);
+            }
+        }
+        gemm(m, n, k, RowMajor { a, k }, b, c);
+    }
 }
 
 /// `C (m×n) += Aᵀ · B` where `A` is stored row-major as `k×m` and `B` as
@@ -47,15 +87,16 @@ pub fn gemm_tn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]
             let mut k0 = 0;
             while k0 < k {
                 let depth = KC.min(k - k0);
-                for (kk, v) in row[..depth].iter_mut().enumerate() {
-                    *v = a[(k0 + kk) * m + r];
+                let column = a[k0 * m + r..].iter().step_by(m);
+                for (v, &value) in row[..depth].iter_mut().zip(column) {
+                    *v = value;
                 }
-                super::vfp::gemv(n, depth, &row[..depth], &b[k0 * n..], c_row);
+                super::vfp::gemv(n, depth, &row[..depth], &b[k0 * n..], None, c_row);
                 k0 += depth;
             }
         }
-        return;
     }
+    #[cfg(not(rlcore_vfp_asm))]
     gemm(m, n, k, Transposed { a, m }, b, c);
 }
 

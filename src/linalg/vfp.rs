@@ -66,22 +66,30 @@ macro_rules! k_step {
     };
 }
 
-/// One tile: `c[0..W] += Σ_k x[k]·w[k·n + 0..W]`, `k` ascending. The
-/// accumulators are loaded from and stored to `c` with one `VLDM`/`VSTM`;
-/// `k` runs in blocks of eight (one `VLDM` of `x` each), then one by one.
+/// One tile: `c[0..W] = init[0..W] + Σ_k x[k]·w[k·n + 0..W]`, `k`
+/// ascending (`init` may be `c` itself). The accumulators are loaded from
+/// `init` and stored to `c` with one `VLDM`/`VSTM`; `k` runs in blocks of
+/// eight (one `VLDM` of `x` each), then one by one.
 macro_rules! tile_fn {
     ($name:ident, $width:tt, $accs:literal) => {
         /// # Safety
-        /// `c` must be valid for reads and writes of the tile's width in
-        /// floats, `x` for reads of `k` floats, and `w` for reads of
-        /// `(k − 1)·n + width` floats, where `skip = 4·(n − width)`.
+        /// `init` must be valid for reads and `c` for writes of the tile's
+        /// width in floats, `x` for reads of `k` floats, and `w` for reads
+        /// of `(k − 1)·n + width` floats, where `skip = 4·(n − width)`.
         #[inline(always)]
-        unsafe fn $name(c: *mut f32, x: *const f32, w: *const f32, skip: usize, k: usize) {
+        unsafe fn $name(
+            init: *const f32,
+            c: *mut f32,
+            x: *const f32,
+            w: *const f32,
+            skip: usize,
+            k: usize,
+        ) {
             // Safety: the caller's contract bounds every access; the
             // registers written are declared clobbered; no stack is used.
             unsafe {
                 asm!(
-                    concat!("vldmia {c}, {{", $accs, "}}"),
+                    concat!("vldmia {init}, {{", $accs, "}}"),
                     "lsrs {blocks}, {k}, #3",
                     "beq 3f",
                     "2:",
@@ -106,6 +114,7 @@ macro_rules! tile_fn {
                     "bne 4b",
                     "5:",
                     concat!("vstmia {c}, {{", $accs, "}}"),
+                    init = in(reg) init,
                     c = in(reg) c,
                     x = inout(reg) x => _,
                     w = inout(reg) w => _,
@@ -129,20 +138,20 @@ tile_fn!(tile4, 4, "s0-s3");
 tile_fn!(tile2, 2, "s0-s1");
 tile_fn!(tile1, 1, "s0");
 
-/// `c[0..2] += Σ_k x[k]·w[2k..2k + 2]` for a matrix of exactly two columns
+/// `c[0..2] = init[0..2] + Σ_k x[k]·w[2k..2k + 2]` for a matrix of exactly two columns
 /// (a two-action output layer), whose rows are contiguous: eight rows of
 /// `B` come with one `VLDM`, and no pointer moves between rows.
 ///
 /// # Safety
-/// `c` must be valid for reads and writes of 2 floats, `x` for reads of `k`
-/// floats and `w` of `2k` floats.
+/// `init` must be valid for reads and `c` for writes of 2 floats, `x` for
+/// reads of `k` floats and `w` of `2k` floats.
 #[inline(always)]
-unsafe fn two_columns(c: *mut f32, x: *const f32, w: *const f32, k: usize) {
+unsafe fn two_columns(init: *const f32, c: *mut f32, x: *const f32, w: *const f32, k: usize) {
     // Safety: the caller's contract bounds every access; the registers
     // written are declared clobbered; no stack is used.
     unsafe {
         asm!(
-            "vldmia {c}, {{s0-s1}}",
+            "vldmia {init}, {{s0-s1}}",
             "lsrs {blocks}, {k}, #3",
             "beq 3f",
             "2:",
@@ -169,6 +178,7 @@ unsafe fn two_columns(c: *mut f32, x: *const f32, w: *const f32, k: usize) {
             "bne 4b",
             "5:",
             "vstmia {c}, {{s0-s1}}",
+            init = in(reg) init,
             c = in(reg) c,
             x = inout(reg) x => _,
             w = inout(reg) w => _,
@@ -183,20 +193,28 @@ unsafe fn two_columns(c: *mut f32, x: *const f32, w: *const f32, k: usize) {
     }
 }
 
-/// `c (1×n) += x (1×k) · b (k×n)`, `b` row-major: column tiles of 16, then
-/// 8, 4, 2 and 1 for the last columns (two columns alone take a kernel of
-/// their own).
+/// `c (1×n) = init + x (1×k) · b (k×n)`, `b` row-major, where `init` is
+/// `Some(row)` (a bias) or `None` (start from `c`'s own values): column
+/// tiles of 16, then 8, 4, 2 and 1 for the last columns (two columns alone
+/// take a kernel of their own).
 ///
 /// # Panics
 /// If a slice is shorter than its dimensions require.
-pub(crate) fn gemv(n: usize, k: usize, x: &[f32], b: &[f32], c: &mut [f32]) {
-    if n == 0 || k == 0 {
+pub(crate) fn gemv(n: usize, k: usize, x: &[f32], b: &[f32], init: Option<&[f32]>, c: &mut [f32]) {
+    let (x, b, c) = (&x[..k], &b[..k * n], &mut c[..n]);
+    let from: *const f32 = match init {
+        Some(row) => row[..n].as_ptr(),
+        None => c.as_ptr(),
+    };
+    if k == 0 {
+        // Safety: `from` points to n floats (a bias row or `c` itself).
+        unsafe { core::ptr::copy(from, c.as_mut_ptr(), n) };
         return;
     }
-    let (x, b, c) = (&x[..k], &b[..k * n], &mut c[..n]);
+    let (cp, xp, wp) = (c.as_mut_ptr(), x.as_ptr(), b.as_ptr());
     if n == 2 {
-        // Safety: `c` holds 2 floats, `x` k and `b` 2k.
-        unsafe { two_columns(c.as_mut_ptr(), x.as_ptr(), b.as_ptr(), k) };
+        // Safety: `from` and `c` hold 2 floats, `x` k and `b` 2k.
+        unsafe { two_columns(from, cp, xp, wp, k) };
         return;
     }
     let mut j = 0;
@@ -209,58 +227,72 @@ pub(crate) fn gemv(n: usize, k: usize, x: &[f32], b: &[f32], c: &mut [f32]) {
             _ => 1,
         };
         let skip = 4 * (n - width);
-        let (cp, xp, wp) = (c[j..].as_mut_ptr(), x.as_ptr(), b[j..].as_ptr());
-        // Safety: `c[j..j + width]` exists (width ≤ n − j); `x` holds `k`
-        // floats; the last row of the tile ends at `(k − 1)·n + j + width ≤
-        // k·n`, inside `b`.
+        // Safety: `from[j..j + width]` and `c[j..j + width]` exist (width ≤
+        // n − j); `x` holds `k` floats; the last row of the tile ends at
+        // `(k − 1)·n + j + width ≤ k·n`, inside `b`.
         unsafe {
+            let (from, cp, wp) = (from.add(j), cp.add(j), wp.add(j));
             match width {
-                16 => tile16(cp, xp, wp, skip, k),
-                8 => tile8(cp, xp, wp, skip, k),
-                4 => tile4(cp, xp, wp, skip, k),
-                2 => tile2(cp, xp, wp, skip, k),
-                _ => tile1(cp, xp, wp, skip, k),
+                16 => tile16(from, cp, xp, wp, skip, k),
+                8 => tile8(from, cp, xp, wp, skip, k),
+                4 => tile4(from, cp, xp, wp, skip, k),
+                2 => tile2(from, cp, xp, wp, skip, k),
+                _ => tile1(from, cp, xp, wp, skip, k),
             }
         }
         j += width;
     }
 }
 
+/// ReLU of the four floats at `{p}`, advancing it.
+macro_rules! relu_four {
+    () => {
+        concat!(
+            "ldm {p}, {{r0-r3}}\n",
+            "cmp r0, {inf}\n",
+            "it hi\n",
+            "movhi r0, #0\n",
+            "cmp r1, {inf}\n",
+            "it hi\n",
+            "movhi r1, #0\n",
+            "cmp r2, {inf}\n",
+            "it hi\n",
+            "movhi r2, #0\n",
+            "cmp r3, {inf}\n",
+            "it hi\n",
+            "movhi r3, #0\n",
+            "stm {p}!, {{r0-r3}}\n",
+        )
+    };
+}
+
 /// ReLU in place, with the semantics of
 /// [`Activation::Relu`](crate::nn::Activation::Relu) (`z > 0 ? z : +0`, so
 /// NaN and −0 give +0): on the bits, `z` stays exactly when its pattern is
-/// at most that of +∞. Four values per `LDM`/`STM` and three instructions
-/// each (compare, `IT`, conditional move), against seven for the compiled
-/// loop, which moves every value through a VFP register.
+/// at most that of +∞. Eight values per pass (two `LDM`/`STM` of four) and
+/// three instructions each (compare, `IT`, conditional move), against seven
+/// for the compiled loop, which moves every value through a VFP register.
 pub(crate) fn relu_in_place(x: &mut [f32]) {
-    let mut groups = x.chunks_exact_mut(4);
-    for group in &mut groups {
-        // Safety: `group` is four floats, read and written in place; r0–r3
-        // are declared clobbered.
+    let passes = x.len() / 8;
+    if passes > 0 {
+        // Safety: the loop reads and writes `8·passes ≤ x.len()` floats
+        // from the start of `x`; r0–r3 are declared clobbered.
         unsafe {
             asm!(
-                "ldm {p}, {{r0-r3}}",
-                "cmp r0, {inf}",
-                "it hi",
-                "movhi r0, #0",
-                "cmp r1, {inf}",
-                "it hi",
-                "movhi r1, #0",
-                "cmp r2, {inf}",
-                "it hi",
-                "movhi r2, #0",
-                "cmp r3, {inf}",
-                "it hi",
-                "movhi r3, #0",
-                "stm {p}, {{r0-r3}}",
-                p = in(reg) group.as_mut_ptr(),
+                "2:",
+                relu_four!(),
+                relu_four!(),
+                "subs {n}, {n}, #1",
+                "bne 2b",
+                p = inout(reg) x.as_mut_ptr() => _,
+                n = inout(reg) passes => _,
                 inf = in(reg) f32::INFINITY.to_bits(),
                 out("r0") _, out("r1") _, out("r2") _, out("r3") _,
                 options(nostack),
             );
         }
     }
-    for v in groups.into_remainder() {
+    for v in &mut x[passes * 8..] {
         if v.to_bits() > f32::INFINITY.to_bits() {
             *v = 0.0;
         }

@@ -3,7 +3,7 @@
 
 use super::{Activation, MlpShape};
 use crate::error::{check_len, check_min_len};
-use crate::linalg::{gemm_nn, gemm_tn, transpose};
+use crate::linalg::{gemm_nn, gemm_nn_bias, gemm_tn, transpose};
 use crate::{Error, Rng};
 
 /// A network's weights, borrowed: a validated shape and parameter slice.
@@ -59,19 +59,21 @@ fn layer_params<'p>(shape: &MlpShape, params: &'p [f32], index: usize) -> (&'p [
     (weights, biases)
 }
 
-/// Fills each of the `rows` rows of `out` with `bias`.
-fn broadcast_rows(bias: &[f32], out: &mut [f32]) {
-    for row in out.chunks_exact_mut(bias.len()) {
-        row.copy_from_slice(bias);
-    }
-}
-
 impl<'a> MlpRef<'a> {
     /// Borrows `params` as the weights of `shape`, after checking both.
     pub fn new(shape: &'a MlpShape, params: &'a [f32]) -> Result<Self, Error> {
         shape.validate()?;
         check_len("params", shape.param_count(), params.len())?;
         Ok(Self { shape, params })
+    }
+
+    /// Borrows `params` as the weights of `shape` without checking them
+    /// again, for callers that checked both when they were made (the C
+    /// API's objects, whose shapes and parameter buffers are fixed at init):
+    /// validating a shape on every call costs more than a small layer.
+    pub(crate) fn trusted(shape: &'a MlpShape, params: &'a [f32]) -> Self {
+        debug_assert!(shape.validate().is_ok() && params.len() == shape.param_count());
+        Self { shape, params }
     }
 
     /// The shape.
@@ -101,9 +103,12 @@ impl<'a> MlpRef<'a> {
         let half = batch * shape.max_width();
         let (mut from, mut to) = scratch[..2 * half].split_at_mut(half);
         let depth = shape.depth();
+        let mut rest = self.params;
         for (index, layer) in shape.layers().iter().enumerate() {
             let fan_in = shape.layer_inputs(index);
-            let (weights, biases) = layer_params(shape, self.params, index);
+            let (weights, tail) = rest.split_at(fan_in * layer.units);
+            let (biases, tail) = tail.split_at(layer.units);
+            rest = tail;
             let x: &[f32] = if index == 0 {
                 inputs
             } else {
@@ -114,8 +119,7 @@ impl<'a> MlpRef<'a> {
             } else {
                 &mut to[..batch * layer.units]
             };
-            broadcast_rows(biases, y);
-            gemm_nn(batch, layer.units, fan_in, x, weights, y);
+            gemm_nn_bias(batch, layer.units, fan_in, x, weights, biases, y);
             layer.activation.forward_in_place(layer.units, y);
             core::mem::swap(&mut from, &mut to);
         }
@@ -150,8 +154,7 @@ impl<'a> MlpRef<'a> {
             let n = batch * layer.units;
             let (z, rest) = rest.split_at_mut(n);
             let (a, rest) = rest.split_at_mut(n);
-            broadcast_rows(biases, z);
-            gemm_nn(batch, layer.units, fan_in, x, weights, z);
+            gemm_nn_bias(batch, layer.units, fan_in, x, weights, biases, z);
             layer.activation.forward(layer.units, z, a);
             let mut output_offset = offset + n;
             if layer.dropout > 0.0 {
