@@ -70,14 +70,24 @@ $(OUT)/bench.elf: bench.c train_config.h $(GEN)/exported_policy.c
 $(OUT)/infer_only.elf: infer_only.c $(GEN)/policy_data.c
 $(OUT)/infer_only_export.elf: infer_only_export.c $(GEN)/exported_policy.c
 
-# Images whose RAM must fit in the issue's 192 KiB (mps2_an386.ld checks).
-$(OUT)/%.elf: $(BOARD) $(HEADERS) $(LIB_M4) | $(OUT)
-	$(M4CC) $(M4CFLAGS) $(M4LDFLAGS) -o $@ $(filter %.c,$^) $(LIB_M4)
+# Stack reserved per image (bytes): a little over twice the high-water mark
+# each test prints (and checks).
+STACK_test_infer := 4096
+STACK_test_loop := 4096
+STACK_train := 8192
+STACK_bench := 8192
+STACK_infer_only := 3072
+STACK_infer_only_export := 1536
+stack = -Wl,--defsym=STACK_SIZE=$(STACK_$(basename $(notdir $@)))
+
+# Every image's RAM must fit in the issue's 192 KiB (mps2_an386.ld checks).
+$(OUT)/%.elf: $(BOARD) $(HEADERS) $(LIB_M4) Makefile | $(OUT)
+	$(M4CC) $(M4CFLAGS) $(M4LDFLAGS) $(stack) -o $@ $(filter %.c,$^) $(LIB_M4)
 
 # The inference-only images carry no training code: the exported one does
 # not even link the library.
-$(OUT)/infer_only_export.elf: infer_only_export.c $(GEN)/exported_policy.c board_mps2.c print.c $(HEADERS) | $(OUT)
-	$(M4CC) $(M4CFLAGS) $(M4LDFLAGS) -o $@ $(filter %.c,$^)
+$(OUT)/infer_only_export.elf: infer_only_export.c $(GEN)/exported_policy.c board_mps2.c print.c $(HEADERS) Makefile | $(OUT)
+	$(M4CC) $(M4CFLAGS) $(M4LDFLAGS) $(stack) -o $@ $(filter %.c,$^)
 
 footprint: all
 	./footprint

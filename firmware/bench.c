@@ -166,5 +166,5 @@ int main(void) {
     int ok = check_clock();
     bench_inference();
     bench_training();
-    return ok ? 0 : 1;
+    return report_stack() && ok ? 0 : 1;
 }

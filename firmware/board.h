@@ -37,6 +37,11 @@ uint32_t board_semihost_clock(void);
 uint32_t board_stack_used(void);
 uint32_t board_stack_size(void);
 
+/* Prints the stack's high-water mark (on the M4F); returns 0 if it came
+ * within 256 bytes of the reservation's end (an overflow would run into
+ * the unmapped space below RAM, whose writes QEMU ignores), else 1. */
+int report_stack(void);
+
 /* Formatting helpers (no printf: newlib's pulls in malloc). */
 void print_str(const char *s);
 void print_u64(uint64_t v);

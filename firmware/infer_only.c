@@ -6,6 +6,7 @@
 #include "board.h"
 #include "gen_data.h"
 #include "rlcore.h"
+#include "util.h"
 
 /* 19,160 bytes: what rlc_mlp_mem_size asks for a 4-64-64-2 policy on this
  * target (checked at start-up). */
@@ -34,5 +35,5 @@ int main(void) {
         print_u64(action);
     }
     print_nl();
-    return 0;
+    return report_stack() ? 0 : 1;
 }

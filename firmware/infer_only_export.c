@@ -14,5 +14,5 @@ int main(void) {
         print_u64(exported_policy_act(states[i]));
     }
     print_nl();
-    return 0;
+    return report_stack() ? 0 : 1;
 }

@@ -70,3 +70,20 @@ void print_fixed(float v, unsigned decimals) {
         board_puts(buf);
     }
 }
+
+int report_stack(void) {
+    uint32_t used = board_stack_used(), size = board_stack_size();
+    if (size == 0) {
+        return 1;
+    }
+    print_str("stack: ");
+    print_u64(used);
+    print_str(" of ");
+    print_u64(size);
+    print_str(" bytes used (high-water mark)\n");
+    if (used + 256u > size) {
+        print_str("stack: reservation nearly or wholly used: possible overflow\n");
+        return 0;
+    }
+    return 1;
+}

@@ -96,5 +96,5 @@ int main(void) {
     print_str("greedy actions of the library and the exported source differ on ");
     print_u64(actions_differ);
     print_str(" observations\n");
-    return ok && actions_differ == 0 ? 0 : 1;
+    return report_stack() && ok && actions_differ == 0 ? 0 : 1;
 }

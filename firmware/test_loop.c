@@ -74,5 +74,5 @@ int main(void) {
     differ += compare("trained policy, exported C", act_exported, 0, trained_episodes);
     differ += compare("episode-150 policy, library", act_mlp,
                       load(early_policy, early_policy_len), early_episodes);
-    return differ == 0 ? 0 : 1;
+    return report_stack() && differ == 0 ? 0 : 1;
 }

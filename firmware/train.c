@@ -138,12 +138,5 @@ int main(void) {
     print_str(", policy crc32 ");
     print_hex32(crc32_update(0, policy_bytes, policy_len - 4u)); /* the saved CRC */
     print_nl();
-    if (board_stack_size() > 0) {
-        print_str("stack: ");
-        print_u64(board_stack_used());
-        print_str(" of ");
-        print_u64(board_stack_size());
-        print_str(" bytes used\n");
-    }
-    return solved_at > 0 ? 0 : 1;
+    return report_stack() && solved_at > 0 ? 0 : 1;
 }
