@@ -547,6 +547,27 @@ mod tests {
         assert_eq!(fmaf(2.0, 3.0, 1.0), 7.0);
     }
 
+    /// `gemm_nn_bias` is filling each row with the bias, then `gemm_nn`.
+    #[test]
+    fn gemm_with_bias_is_fill_then_gemm() {
+        let mut rng = Rng::new(3);
+        for &(m, n, k) in &[(1, 64, 4), (1, 2, 64), (3, 17, 9), (32, 32, 32), (2, 5, 0)] {
+            let a = random(&mut rng, m * k);
+            let b = random(&mut rng, k * n);
+            let bias = random(&mut rng, n);
+            let mut want: std::vec::Vec<f32> = bias.iter().copied().cycle().take(m * n).collect();
+            gemm_nn(m, n, k, &a, &b, &mut want);
+            let mut got = std::vec![f32::NAN; m * n];
+            gemm_nn_bias(m, n, k, &a, &b, &bias, &mut got);
+            assert!(
+                want.iter()
+                    .zip(&got)
+                    .all(|(x, y)| x.to_bits() == y.to_bits()),
+                "gemm_nn_bias {m}x{n}x{k}"
+            );
+        }
+    }
+
     #[test]
     fn transpose_round_trip() {
         for (rows, cols) in [(3, 4), (9, 17), (16, 8), (1, 5), (64, 64), (24, 40), (8, 8)] {
