@@ -37,7 +37,7 @@ GENERATED := $(GEN)/policy_data.c $(GEN)/vectors.c $(GEN)/episodes.c $(GEN)/expo
 HEADERS  := board.h util.h env.h episode.h gen_data.h portable_math.h $(ROOT)/ffi-tests/cartpole.h \
             $(ROOT)/include/rlcore.h mps2_an386.ld
 
-IMAGES   := test_infer test_loop train bench infer_only infer_only_export
+IMAGES   := test_kernels test_infer test_loop train bench infer_only infer_only_export
 
 .PHONY: all footprint clean FORCE
 all: $(addprefix $(OUT)/,$(addsuffix .elf,$(IMAGES))) $(HOST)/train
@@ -63,6 +63,7 @@ $(GENERATED) &: $(HOST)/gen_data | $(GEN)
 $(HOST)/train: train.c train_config.h board_host.c print.c util.c $(HEADERS) $(LIB_HOST) | $(HOST)
 	$(HOSTCC) $(HOSTCFLAGS) -o $@ train.c board_host.c print.c util.c $(LIB_HOST) -lm
 
+$(OUT)/test_kernels.elf: test_kernels.c
 $(OUT)/test_infer.elf: test_infer.c $(GEN)/policy_data.c $(GEN)/vectors.c $(GEN)/exported_policy.c
 $(OUT)/test_loop.elf: test_loop.c $(GEN)/policy_data.c $(GEN)/episodes.c $(GEN)/exported_policy.c
 $(OUT)/train.elf: train.c train_config.h
@@ -72,6 +73,7 @@ $(OUT)/infer_only_export.elf: infer_only_export.c $(GEN)/exported_policy.c
 
 # Stack reserved per image (bytes): a little over twice the high-water mark
 # each test prints (and checks).
+STACK_test_kernels := 4096
 STACK_test_infer := 4096
 STACK_test_loop := 4096
 STACK_train := 8192

@@ -19,7 +19,7 @@
 #define MEASURED_UPDATES 100u
 
 static uint64_t mlp_mem[2400];
-static uint64_t agent_mem[(156u * 1024u) / 8];
+static uint64_t agent_mem[AGENT_BYTES / 8];
 
 /* `iterations` passes of a two-instruction loop (subs, bne). */
 static void __attribute__((noinline)) spin(uint32_t iterations) {

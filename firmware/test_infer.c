@@ -16,6 +16,7 @@ typedef struct {
     uint32_t equal, total, max_ulp, first_bad;
 } tally;
 
+/* Compares the two outputs for observation `index` with the host's bits. */
 static void count(tally *t, uint32_t index, const float *got, const uint32_t *want_bits) {
     unsigned j;
     for (j = 0; j < 2; ++j) {
@@ -27,11 +28,11 @@ static void count(tally *t, uint32_t index, const float *got, const uint32_t *wa
             t->equal += 1;
             continue;
         }
+        if (t->equal + 1 == t->total) {
+            t->first_bad = index; /* every output before this one was equal */
+        }
         d = ulp_distance(got[j], want);
         t->max_ulp = d > t->max_ulp ? d : t->max_ulp;
-        if (t->equal + 1 == t->total) {
-            t->first_bad = index;
-        }
     }
 }
 

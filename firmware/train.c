@@ -22,10 +22,6 @@
 #define WINDOW 100
 #define CRITERION 195.0f
 
-/* The agent's memory: sized for the configuration above (checked). */
-#ifndef AGENT_BYTES
-#define AGENT_BYTES (156u * 1024u)
-#endif
 static uint64_t agent_mem[AGENT_BYTES / 8];
 static uint8_t policy_bytes[6144];
 

@@ -50,6 +50,11 @@
 #ifndef MAX_GRAD_NORM
 #define MAX_GRAD_NORM 10.0f
 #endif
+/* The agent's memory, a static array: enough for this configuration on the
+ * M4F (rlc_dqn_mem_size says 154,016 bytes; checked before init). */
+#ifndef AGENT_BYTES
+#define AGENT_BYTES (156u * 1024u)
+#endif
 #ifndef AGENT_SEED
 #define AGENT_SEED 11u
 #endif
