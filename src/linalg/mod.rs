@@ -9,6 +9,10 @@
 //! and in release builds. The price is that one output element is a serial
 //! chain of multiply-adds (the kernels hide that latency by computing many
 //! elements at once), and that a target without hardware FMA is slow.
+//!
+//! On hard-float Arm (`cfg(rlcore_vfp_asm)`, see build.rs) the products run
+//! on a row kernel in VFP assembly (`vfp.rs`) instead of the generic tiles,
+//! with the same order of additions.
 
 mod gemm;
 mod reduce;

@@ -202,16 +202,19 @@ unsafe fn two_columns(init: *const f32, c: *mut f32, x: *const f32, w: *const f3
 /// If a slice is shorter than its dimensions require.
 pub(crate) fn gemv(n: usize, k: usize, x: &[f32], b: &[f32], init: Option<&[f32]>, c: &mut [f32]) {
     let (x, b, c) = (&x[..k], &b[..k * n], &mut c[..n]);
+    let cp = c.as_mut_ptr();
+    // The starting values: a bias row, or `c` itself (then through the same
+    // pointer the kernel writes with).
     let from: *const f32 = match init {
         Some(row) => row[..n].as_ptr(),
-        None => c.as_ptr(),
+        None => cp,
     };
     if k == 0 {
-        // Safety: `from` points to n floats (a bias row or `c` itself).
-        unsafe { core::ptr::copy(from, c.as_mut_ptr(), n) };
+        // Safety: `from` and `cp` point to n floats (they may be equal).
+        unsafe { core::ptr::copy(from, cp, n) };
         return;
     }
-    let (cp, xp, wp) = (c.as_mut_ptr(), x.as_ptr(), b.as_ptr());
+    let (xp, wp) = (x.as_ptr(), b.as_ptr());
     if n == 2 {
         // Safety: `from` and `c` hold 2 floats, `x` k and `b` 2k.
         unsafe { two_columns(from, cp, xp, wp, k) };
