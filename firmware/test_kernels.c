@@ -63,6 +63,23 @@ static uint64_t next(uint64_t *state) {
     return z ^ (z >> 31);
 }
 
+/* Which paths of the Arm kernel (src/linalg/vfp.rs) a layer of `units`
+ * outputs and `fan_in` inputs takes: bits 0-4 the column tiles of 16, 8,
+ * 4, 2 and 1, bit 5 the two-column kernel, bits 8-15 the remainder of
+ * `fan_in` modulo 8 (0 to 7), bit 16 at least one block of eight inputs. */
+static uint32_t kernel_paths(uint32_t units, uint32_t fan_in) {
+    uint32_t paths = (1u << (8 + fan_in % 8)) | (fan_in >= 8 ? 1u << 16 : 0u), j = 0;
+    if (units == 2) {
+        return paths | 1u << 5;
+    }
+    while (j < units) {
+        uint32_t left = units - j, bit = left >= 16 ? 0 : left >= 8 ? 1 : left >= 4 ? 2 : left >= 2 ? 3 : 4;
+        paths |= 1u << bit;
+        j += 16u >> bit;
+    }
+    return paths;
+}
+
 static uint32_t draw(uint64_t *rng, uint32_t below) { return (uint32_t)(next(rng) % below); }
 
 /* Uniform in [-2, 2). */
@@ -74,7 +91,8 @@ int main(void) {
     static const uint32_t activations[3] = {RLC_ACTIVATION_RELU, RLC_ACTIVATION_LEAKY_RELU,
                                             RLC_ACTIVATION_LINEAR};
     uint64_t rng = 2718;
-    uint32_t net_index, compared = 0, differ = 0;
+    uint32_t net_index, compared = 0, differ = 0, paths = 0;
+    const uint32_t all_paths = 0x1FF3Fu;
     for (net_index = 0; net_index < NETWORKS; ++net_index) {
         rlc_mlp_config cfg;
         rlc_mlp *net = 0;
@@ -92,6 +110,7 @@ int main(void) {
             cfg.layers[i].activation = activations[draw(&rng, 3)];
             cfg.layers[i].init = RLC_INIT_UNIFORM;
             cfg.layers[i].init_limit = 1.0f;
+            paths |= kernel_paths(cfg.layers[i].units, i == 0 ? cfg.inputs : cfg.layers[i - 1].units);
         }
         require_ok(rlc_mlp_mem_size(&cfg, &size, &align), "rlc_mlp_mem_size");
         if (size > sizeof mem) {
@@ -129,6 +148,8 @@ int main(void) {
     print_u64(compared - differ);
     print_str(" of ");
     print_u64(compared);
-    print_str(" outputs equal to the C reference bit for bit\n");
-    return report_stack() && differ == 0 && compared > 0 ? 0 : 1;
+    print_str(" outputs equal to the C reference bit for bit; kernel paths covered: ");
+    print_hex32(paths);
+    print_str(paths == all_paths ? " (all)\n" : " (NOT all)\n");
+    return report_stack() && differ == 0 && compared > 0 && paths == all_paths ? 0 : 1;
 }
