@@ -10,6 +10,10 @@
 //! `A` and `B` through raw pointers whose offsets those checks bound, so the
 //! inner loops carry no bounds checks.
 
+// On hard-float Arm the products run on the row kernel of vfp.rs, and the
+// generic tiles below are not compiled into the library.
+#![cfg_attr(rlcore_vfp_asm, allow(dead_code, unused_imports, clippy::modulo_one))]
+
 use super::simd::{transpose8x8, Half, Scalar, Vector, Wide};
 
 /// Rows of `C` computed together by one tile when `m > 1`: 6 rows of four
@@ -27,18 +31,51 @@ const ROWS: usize = 4;
 /// shapes first.
 pub fn gemm_nn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
     let (a, b, c) = (&a[..m * k], &b[..k * n], &mut c[..m * n]);
-    gemm(
-        m,
-        n,
-        k,
-        Strided {
-            a,
-            row_stride: k,
-            col_stride: 1,
-        },
-        b,
-        c,
-    );
+    #[cfg(rlcore_vfp_asm)]
+    if n > 0 && k > 0 {
+        // Each row of C is one row of A times B (see vfp.rs).
+        for (a_row, c_row) in a.chunks_exact(k).zip(c.chunks_exact_mut(n)) {
+            super::vfp::gemv(n, k, a_row, b, None, c_row);
+        }
+    }
+    #[cfg(not(rlcore_vfp_asm))]
+    gemm(m, n, k, Strided { a, row_stride: k, col_stride: 1 }, b, c);
+}
+
+/// `C (m×n) = 1·biasᵀ + A (m×k) · B (k×n)`: every row of `C` starts from
+/// `bias` (`n` values) and receives `A·B` as [`gemm_nn`] adds it. The same
+/// bits as filling the rows with `bias` and calling [`gemm_nn`], which is
+/// what it does except on hard-float Arm, whose kernel loads the bias into
+/// its accumulators directly (a dense layer's forward pass).
+///
+/// # Panics
+/// If a slice is shorter than its dimensions require.
+pub fn gemm_nn_bias(
+    m: usize,
+    n: usize,
+    k: usize,
+    a: &[f32],
+    b: &[f32],
+    bias: &[f32],
+    c: &mut [f32],
+) {
+    let (a, b, bias, c) = (&a[..m * k], &b[..k * n], &bias[..n], &mut c[..m * n]);
+    #[cfg(rlcore_vfp_asm)]
+    if n > 0 {
+        for r in 0..m {
+            let c_row = &mut c[r * n..(r + 1) * n];
+            super::vfp::gemv(n, k, &a[r * k..(r + 1) * k], b, Some(bias), c_row);
+        }
+    }
+    #[cfg(not(rlcore_vfp_asm))]
+    {
+        if n > 0 {
+            for row in c.chunks_exact_mut(n) {
+                row.copy_from_slice(bias);
+            }
+        }
+        gemm(m, n, k, Strided { a, row_stride: k, col_stride: 1 }, b, c);
+    }
 }
 
 /// `C (m×n) += Aᵀ · B` where `A` is stored row-major as `k×m` and `B` as
@@ -49,18 +86,27 @@ pub fn gemm_nn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]
 /// If a slice is shorter than its dimensions require.
 pub fn gemm_tn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
     let (a, b, c) = (&a[..k * m], &b[..k * n], &mut c[..m * n]);
-    gemm(
-        m,
-        n,
-        k,
-        Strided {
-            a,
-            row_stride: 1,
-            col_stride: m,
-        },
-        b,
-        c,
-    );
+    #[cfg(rlcore_vfp_asm)]
+    if n > 0 && k > 0 {
+        // Row r of Aᵀ is column r of the stored A: gathered KC values of k
+        // at a time into a contiguous row for the row kernel (see vfp.rs);
+        // the passes over k run in ascending order.
+        let mut row = [0.0f32; KC];
+        for (r, c_row) in c.chunks_exact_mut(n).enumerate() {
+            let mut k0 = 0;
+            while k0 < k {
+                let depth = KC.min(k - k0);
+                let column = a[k0 * m + r..].iter().step_by(m);
+                for (v, &value) in row[..depth].iter_mut().zip(column) {
+                    *v = value;
+                }
+                super::vfp::gemv(n, depth, &row[..depth], &b[k0 * n..], None, c_row);
+                k0 += depth;
+            }
+        }
+    }
+    #[cfg(not(rlcore_vfp_asm))]
+    gemm(m, n, k, Strided { a, row_stride: 1, col_stride: m }, b, c);
 }
 
 /// `A` as the kernels see it: element `(r, kk)` is
@@ -567,6 +613,27 @@ mod tests {
             );
         }
         assert_eq!(fmaf(2.0, 3.0, 1.0), 7.0);
+    }
+
+    /// `gemm_nn_bias` is filling each row with the bias, then `gemm_nn`.
+    #[test]
+    fn gemm_with_bias_is_fill_then_gemm() {
+        let mut rng = Rng::new(3);
+        for &(m, n, k) in &[(1, 64, 4), (1, 2, 64), (3, 17, 9), (32, 32, 32), (2, 5, 0)] {
+            let a = random(&mut rng, m * k);
+            let b = random(&mut rng, k * n);
+            let bias = random(&mut rng, n);
+            let mut want: std::vec::Vec<f32> = bias.iter().copied().cycle().take(m * n).collect();
+            gemm_nn(m, n, k, &a, &b, &mut want);
+            let mut got = std::vec![f32::NAN; m * n];
+            gemm_nn_bias(m, n, k, &a, &b, &bias, &mut got);
+            assert!(
+                want.iter()
+                    .zip(&got)
+                    .all(|(x, y)| x.to_bits() == y.to_bits()),
+                "gemm_nn_bias {m}x{n}x{k}"
+            );
+        }
     }
 
     #[test]

@@ -9,10 +9,18 @@
 //! and in release builds. The price is that one output element is a serial
 //! chain of multiply-adds (the kernels hide that latency by computing many
 //! elements at once), and that a target without hardware FMA is slow.
+//!
+//! On hard-float Arm (`cfg(rlcore_vfp_asm)`, see build.rs) the products run
+//! on a row kernel in VFP assembly (`vfp.rs`) instead of the generic tiles,
+//! with the same order of additions.
 
 mod gemm;
 mod reduce;
 pub(crate) mod simd;
+#[cfg(rlcore_vfp_asm)]
+mod vfp;
 
-pub use gemm::{gemm_nn, gemm_tn, transpose};
+pub use gemm::{gemm_nn, gemm_nn_bias, gemm_tn, transpose};
 pub use reduce::{all_finite, dot, sum, sum_sq};
+#[cfg(rlcore_vfp_asm)]
+pub(crate) use vfp::relu_in_place;
