@@ -10,6 +10,35 @@
 #include <stddef.h>
 #include <stdint.h>
 
+// Most action dimensions of a DDPG, TD3 or SAC agent (the length of
+// `rlc_action_bounds.low` and `.high`).
+#define RLC_MAX_ACTOR_ACTION_DIMS 32
+
+// Critic form: `Q = trunk([s, a])`, one network over the observation and
+// the (normalised) action concatenated.
+#define RLC_CRITIC_CONCAT 0
+
+// Critic form: `Q = trunk([state(s), action(a)])`, a state branch and an
+// action branch whose outputs the trunk takes concatenated.
+#define RLC_CRITIC_BRANCHED 1
+
+// Exploration noise: none (the actor's action as it is).
+#define RLC_NOISE_NONE 0
+
+// Exploration noise: independent `N(0, std_dev²)` per dimension and step.
+#define RLC_NOISE_GAUSSIAN 1
+
+// Exploration noise: Ornstein–Uhlenbeck, `x ← x − θ·x·dt + σ·√dt·N(0, 1)`,
+// restarted at 0 with every episode.
+#define RLC_NOISE_ORNSTEIN_UHLENBECK 2
+
+// ε multiplies the noise (ε constant at 1: plain noise).
+#define RLC_EPSILON_SCALE 0
+
+// With probability ε the noise is added, else the actor's action is taken
+// (the seed project's DDPG).
+#define RLC_EPSILON_GATE 1
+
 // Most layers one network can have (the length of `rlc_mlp_config.layers`).
 #define RLC_MAX_LAYERS 8
 
@@ -108,6 +137,13 @@
 // Most action dimensions of a continuous random agent (the length of
 // `rlc_random_continuous_config.low` and `.high`).
 #define RLC_MAX_ACTION_DIMS 8
+
+// The entropy coefficient α is constant, `alpha`.
+#define RLC_ENTROPY_FIXED 0
+
+// α is learned (by gradient steps on `ln α`, from `alpha`) to hold the
+// policy's entropy at a target (Haarnoja et al. 2018b, eq. 18).
+#define RLC_ENTROPY_AUTO 1
 
 // Traces `z ← γλz + ∇q̂`: valid for either feature kind.
 #define RLC_TRACES_ACCUMULATING 0
@@ -220,6 +256,11 @@ typedef uint32_t rlc_status;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
+// A DDPG agent living in caller memory (opaque; a pointer to the start of
+// that memory). Not thread-safe: one call at a time per agent; distinct
+// agents are independent.
+typedef struct rlc_ddpg rlc_ddpg;
+
 // A DQN agent living in caller memory (opaque; a pointer to the start of
 // that memory). Not thread-safe: one call at a time per agent; distinct
 // agents are independent (the library has no global state).
@@ -235,10 +276,20 @@ typedef struct rlc_random_continuous rlc_random_continuous;
 // A discrete random agent in caller memory (opaque). Not thread-safe.
 typedef struct rlc_random_discrete rlc_random_discrete;
 
+// A SAC agent living in caller memory (opaque; a pointer to the start of
+// that memory). Not thread-safe: one call at a time per agent; distinct
+// agents are independent.
+typedef struct rlc_sac rlc_sac;
+
 // A SARSA agent living in caller memory (opaque; a pointer to the start of
 // that memory). Not thread-safe: one call at a time per agent; distinct
 // agents are independent.
 typedef struct rlc_sarsa rlc_sarsa;
+
+// A TD3 agent living in caller memory (opaque; a pointer to the start of
+// that memory). Not thread-safe: one call at a time per agent; distinct
+// agents are independent.
+typedef struct rlc_td3 rlc_td3;
 
 // One dense layer.
 typedef struct rlc_layer {
@@ -264,6 +315,35 @@ typedef struct rlc_mlp_config {
     // The layers, first to last.
     struct rlc_layer layers[RLC_MAX_LAYERS];
 } rlc_mlp_config;
+
+// A critic `Q(s, a)` over normalised actions in `[−1, 1]`, in one of two
+// forms; the fields the form does not use are ignored.
+typedef struct rlc_critic_config {
+    // `RLC_CRITIC_CONCAT` or `RLC_CRITIC_BRANCHED`.
+    uint32_t form;
+    // Concatenated form: the observation length, the first `state_dim` of
+    // the trunk's inputs (the other `trunk.inputs − state_dim` are the
+    // action). Filled with the state branch's inputs for the branched form
+    // by `_config_default` and `_config_of`, and ignored there.
+    uint32_t state_dim;
+    // The network with the single linear output: over `[s, a]`
+    // (concatenated) or over both branches' outputs (branched).
+    struct rlc_mlp_config trunk;
+    // Branched form: the state branch (observation inputs).
+    struct rlc_mlp_config state;
+    // Branched form: the action branch (action inputs).
+    struct rlc_mlp_config action;
+} rlc_critic_config;
+
+// A box action space: `low[i] ≤ a[i] ≤ high[i]` for `i < dims`.
+typedef struct rlc_action_bounds {
+    // Action dimensions, 1 to `RLC_MAX_ACTOR_ACTION_DIMS`.
+    uint32_t dims;
+    // Lower bounds, `low[0 .. dims]` (the rest is ignored); finite.
+    float low[RLC_MAX_ACTOR_ACTION_DIMS];
+    // Upper bounds, each finite and above its lower bound.
+    float high[RLC_MAX_ACTOR_ACTION_DIMS];
+} rlc_action_bounds;
 
 // An optimizer. The learning rate is not here: it is the agent's
 // `learning_rate` schedule.
@@ -299,6 +379,82 @@ typedef struct rlc_schedule {
     // Factor per count of the exponential kind, in `(0, 1]`.
     float decay;
 } rlc_schedule;
+
+// Exploration of a deterministic actor (DDPG, TD3): a noise process added
+// to the actor's action in the normalised space (a `std_dev` of 0.1 is a
+// tenth of each dimension's half-range), then clipped to `[−1, 1]`, and an
+// ε schedule acting on it.
+typedef struct rlc_exploration {
+    // `RLC_NOISE_NONE`, `RLC_NOISE_GAUSSIAN` or
+    // `RLC_NOISE_ORNSTEIN_UHLENBECK`.
+    uint32_t noise;
+    // Gaussian: the standard deviation; Ornstein–Uhlenbeck: σ. Finite, ≥ 0.
+    float std_dev;
+    // Ornstein–Uhlenbeck: the mean reversion rate θ, finite and ≥ 0.
+    float theta;
+    // Ornstein–Uhlenbeck: the time step, finite and > 0.
+    float dt;
+    // The exploration rate ε, values in `[0, 1]`, with its own clock.
+    struct rlc_schedule epsilon;
+    // How ε acts: `RLC_EPSILON_SCALE` or `RLC_EPSILON_GATE`.
+    uint32_t epsilon_use;
+} rlc_exploration;
+
+// Hyperparameters of a DDPG agent. [`rlc_ddpg_config_default`] fills the
+// core's `DdpgConfig::default()`; every field is validated by
+// [`rlc_ddpg_mem_size`] and [`rlc_ddpg_init`].
+typedef struct rlc_ddpg_config {
+    // The actor `μ(s)`: observation inputs, one `RLC_ACTIVATION_TANH`
+    // output per action dimension (in `[−1, 1]`, mapped onto the bounds).
+    struct rlc_mlp_config actor;
+    // The critic `Q(s, a)`: its state inputs the observation length, its
+    // action inputs the action dimensions.
+    struct rlc_critic_config critic;
+    // The action space.
+    struct rlc_action_bounds action_bounds;
+    // Transitions the replay holds, > 0.
+    uint32_t replay_capacity;
+    // Transitions per update, 1 to `replay_capacity`.
+    uint32_t batch_size;
+    // Discount γ in `[0, 1]`.
+    float gamma;
+    // Soft target update rate τ in `(0, 1]`.
+    float tau;
+    // The optimizer of both networks (its learning rates are the
+    // schedules below).
+    struct rlc_optimizer optimizer;
+    // The actor's learning rate; values finite and ≥ 0.
+    struct rlc_schedule actor_learning_rate;
+    // The critic's learning rate; values finite and ≥ 0, the same clock as
+    // `actor_learning_rate`.
+    struct rlc_schedule critic_learning_rate;
+    // Exploration noise of [`rlc_ddpg_act`].
+    struct rlc_exploration exploration;
+    // Transitions observed before the first update.
+    uint32_t learning_starts;
+    // Steps at the start whose actions are drawn uniformly from the bounds.
+    uint32_t random_steps;
+    // Environment steps between training rounds, > 0.
+    uint32_t train_every;
+    // Updates per training round, > 0.
+    uint32_t gradient_steps;
+    // The critic's loss: `RLC_LOSS_MSE` or `RLC_LOSS_HUBER`.
+    uint32_t loss;
+    // Huber threshold δ, finite and > 0 (Huber loss).
+    float huber_delta;
+    // Clip each network's gradient to this global norm; 0 disables it.
+    float max_grad_norm;
+} rlc_ddpg_config;
+
+// Counters every agent keeps.
+typedef struct rlc_counters {
+    // Transitions observed.
+    uint64_t steps;
+    // Episodes ended.
+    uint64_t episodes;
+    // Gradient (or TD) updates made.
+    uint64_t updates;
+} rlc_counters;
 
 // Hyperparameters of a DQN agent. [`rlc_dqn_config_default`] fills the
 // seed project's CartPole values; every field is validated by
@@ -343,16 +499,6 @@ typedef struct rlc_dqn_config {
     uint32_t seed_blended_target;
 } rlc_dqn_config;
 
-// Counters every agent keeps.
-typedef struct rlc_counters {
-    // Transitions observed.
-    uint64_t steps;
-    // Episodes ended.
-    uint64_t episodes;
-    // Gradient (or TD) updates made.
-    uint64_t updates;
-} rlc_counters;
-
 // What saved bytes hold.
 typedef struct rlc_saved_info {
     // `RLC_SAVED_POLICY`, `RLC_SAVED_DQN_CHECKPOINT` or
@@ -385,6 +531,62 @@ typedef struct rlc_random_continuous_config {
     // drawn uniformly in `[low, high)`.
     float high[RLC_MAX_ACTION_DIMS];
 } rlc_random_continuous_config;
+
+// Hyperparameters of a SAC agent. [`rlc_sac_config_default`] fills the
+// core's `SacConfig::default()`; every field is validated by
+// [`rlc_sac_mem_size`] and [`rlc_sac_init`].
+typedef struct rlc_sac_config {
+    // The policy network: observation inputs, `2·dims` outputs with
+    // `RLC_ACTIVATION_LINEAR`: the means of the Gaussian before squashing,
+    // then the log standard deviations (clamped to `[−20, 2]`).
+    struct rlc_mlp_config actor;
+    // The shape of each of the two critics `Q₁, Q₂(s, a)`: its state
+    // inputs the observation length, its action inputs the action
+    // dimensions.
+    struct rlc_critic_config critic;
+    // The action space.
+    struct rlc_action_bounds action_bounds;
+    // Transitions the replay holds, > 0.
+    uint32_t replay_capacity;
+    // Transitions per update, 1 to `replay_capacity`.
+    uint32_t batch_size;
+    // Discount γ in `[0, 1]`.
+    float gamma;
+    // Soft target update rate τ in `(0, 1]`.
+    float tau;
+    // The optimizer of the networks and of `ln α` (its learning rates are
+    // the schedules below).
+    struct rlc_optimizer optimizer;
+    // The policy's learning rate; values finite and ≥ 0.
+    struct rlc_schedule actor_learning_rate;
+    // The critics' learning rate; values finite and ≥ 0, the same clock as
+    // `actor_learning_rate`.
+    struct rlc_schedule critic_learning_rate;
+    // The learning rate of `ln α` (`RLC_ENTROPY_AUTO`); values finite and
+    // ≥ 0, the same clock as `actor_learning_rate`.
+    struct rlc_schedule alpha_learning_rate;
+    // `RLC_ENTROPY_FIXED` or `RLC_ENTROPY_AUTO`.
+    uint32_t entropy;
+    // Fixed: α, finite and ≥ 0. Auto: α at the start, finite and > 0.
+    float alpha;
+    // Auto: 1 for the target entropy `−dims` (Haarnoja et al. 2018b, §5),
+    // 0 for `target_entropy`. Ignored when fixed.
+    uint32_t auto_target_entropy;
+    // Auto, with `auto_target_entropy` 0: the entropy target H̄, finite.
+    float target_entropy;
+    // Transitions observed before the first update.
+    uint32_t learning_starts;
+    // Steps at the start whose actions are drawn uniformly from the bounds.
+    uint32_t random_steps;
+    // Environment steps between training rounds, > 0.
+    uint32_t train_every;
+    // Updates per training round, > 0.
+    uint32_t gradient_steps;
+    // The target critics move every this many updates, > 0.
+    uint32_t target_update_every;
+    // Clip each network's gradient to this global norm; 0 disables it.
+    float max_grad_norm;
+} rlc_sac_config;
 
 // A feature constructor over the box `[low, high]` of observations, which
 // are normalised into the unit box and clipped to it. `kind` selects which
@@ -443,9 +645,215 @@ typedef struct rlc_sarsa_config {
     struct rlc_schedule epsilon;
 } rlc_sarsa_config;
 
+// Hyperparameters of a TD3 agent. [`rlc_td3_config_default`] fills the
+// core's `Td3Config::default()`; every field is validated by
+// [`rlc_td3_mem_size`] and [`rlc_td3_init`].
+typedef struct rlc_td3_config {
+    // The actor `μ(s)`: observation inputs, one `RLC_ACTIVATION_TANH`
+    // output per action dimension (in `[−1, 1]`, mapped onto the bounds).
+    struct rlc_mlp_config actor;
+    // The shape of each of the two critics `Q₁, Q₂(s, a)`: its state
+    // inputs the observation length, its action inputs the action
+    // dimensions.
+    struct rlc_critic_config critic;
+    // The action space.
+    struct rlc_action_bounds action_bounds;
+    // Transitions the replay holds, > 0.
+    uint32_t replay_capacity;
+    // Transitions per update, 1 to `replay_capacity`.
+    uint32_t batch_size;
+    // Discount γ in `[0, 1]`.
+    float gamma;
+    // Soft target update rate τ in `(0, 1]`.
+    float tau;
+    // The optimizer of every network (its learning rates are the
+    // schedules below).
+    struct rlc_optimizer optimizer;
+    // The actor's learning rate; values finite and ≥ 0.
+    struct rlc_schedule actor_learning_rate;
+    // The critics' learning rate; values finite and ≥ 0, the same clock as
+    // `actor_learning_rate`.
+    struct rlc_schedule critic_learning_rate;
+    // Exploration noise of [`rlc_td3_act`].
+    struct rlc_exploration exploration;
+    // Transitions observed before the first update.
+    uint32_t learning_starts;
+    // Steps at the start whose actions are drawn uniformly from the bounds.
+    uint32_t random_steps;
+    // Environment steps between training rounds, > 0.
+    uint32_t train_every;
+    // Critic updates per training round, > 0.
+    uint32_t gradient_steps;
+    // The actor and every target are updated every `policy_delay` critic
+    // updates (Fujimoto et al.'s d), > 0.
+    uint32_t policy_delay;
+    // Standard deviation σ̃ of the noise on the target action, in units of
+    // the half-range; finite and ≥ 0.
+    float target_noise;
+    // The target noise is clipped to `[−c, c]`; finite and ≥ 0.
+    float target_noise_clip;
+    // Each critic's loss: `RLC_LOSS_MSE` or `RLC_LOSS_HUBER`.
+    uint32_t loss;
+    // Huber threshold δ, finite and > 0 (Huber loss).
+    float huber_delta;
+    // Clip each network's gradient to this global norm; 0 disables it.
+    float max_grad_norm;
+} rlc_td3_config;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
+
+// Fills `*out_config` with the defaults, the core's `DdpgConfig::default()`:
+// the seed project's Table III Pendulum row (3 observations, one torque in
+// `[−2, 2]`; actor 3 → 256 → 256 → 1 tanh; branched critic with a state
+// branch 16 → 32, an action branch 32 and a trunk 256 → 256 → 1; output
+// layers drawn from ±3·10⁻³; Adam, actor α = 10⁻⁴, critic α = 10⁻³, both
+// × 0.99995 per episode; γ = 0.99, τ = 0.001, batch 64, replay 10⁶;
+// learning from 65 transitions, one update per step; unit Gaussian noise
+// gated by ε from 1, × 0.993 per episode, floor 0.01; MSE). Its replay
+// needs about 36 MB; the tests use 64-64 networks and a replay of 10,000.
+//
+// # Safety
+// `out_config` must be NULL or valid for writing an `rlc_ddpg_config`.
+rlc_status rlc_ddpg_config_default(struct rlc_ddpg_config *out_config);
+
+// Validates `config` and writes the bytes (`*out_size`) and alignment
+// (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs.
+//
+// # Safety
+// Each pointer must be NULL or valid for its type.
+rlc_status rlc_ddpg_mem_size(const struct rlc_ddpg_config *config,
+                             size_t *out_size,
+                             size_t *out_align);
+
+// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
+// [`rlc_ddpg_mem_size`] said, aligned to `RLC_MEM_ALIGN`): actor and
+// critic drawn from a generator seeded by `seed` (every later random draw
+// comes from it too), targets equal to them, an empty replay. Writes the
+// handle (`mem` itself) to `*out_agent`. Ownership and failure as for
+// `rlc_dqn_init`: `mem` must stay valid and unmoved while the agent is in
+// use; on failure `*out_agent` is untouched and `mem` holds no agent.
+//
+// # Safety
+// `config` and `out_agent` must be NULL or valid for their types; `mem`
+// NULL or valid for reads and writes of `mem_len` bytes.
+rlc_status rlc_ddpg_init(const struct rlc_ddpg_config *config,
+                         uint64_t seed,
+                         void *mem,
+                         size_t mem_len,
+                         struct rlc_ddpg **out_agent);
+
+// Writes an exploratory action for one observation (`obs_len` floats, the
+// actor's inputs) to `out_action` (`action_len` floats, the bounds'
+// `dims`): uniform in the bounds during the first `random_steps` steps,
+// else `μ(s)` plus the exploration noise, within the bounds. Refused:
+// lengths (`RLC_ERR_LENGTH`), NaN or infinite observations
+// (`RLC_ERR_NON_FINITE`), an actor whose output is not finite
+// (`RLC_ERR_DIVERGED`).
+//
+// # Safety
+// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory of
+// at least 8 bytes, which is then refused); `obs` NULL or `obs_len`
+// readable floats; `out_action` NULL or `action_len` writable floats.
+rlc_status rlc_ddpg_act(struct rlc_ddpg *agent,
+                        const float *obs,
+                        size_t obs_len,
+                        float *out_action,
+                        size_t action_len);
+
+// Writes the greedy action `μ(s)`, mapped onto the bounds, to `out_action`;
+// draws nothing from the generator.
+//
+// # Safety
+// As [`rlc_ddpg_act`].
+rlc_status rlc_ddpg_act_greedy(struct rlc_ddpg *agent,
+                               const float *obs,
+                               size_t obs_len,
+                               float *out_action,
+                               size_t action_len);
+
+// Records a transition: `obs` (`obs_len` floats), the `action` taken
+// (`action_len` floats, each within its bounds), the `reward`, `next_obs`
+// (`next_obs_len` floats), `terminated` (1 if `next_obs` is terminal: no
+// bootstrap) and `truncated` (1 if a time limit cut the episode: the
+// bootstrap is kept). Either flag ends the episode (and restarts the
+// noise process). Refused, changing nothing: lengths, NaN or infinite
+// values, an action outside the bounds (`RLC_ERR_INVALID_ACTION`), flags
+// other than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`).
+//
+// # Safety
+// As [`rlc_ddpg_act`]; `action` NULL or `action_len` readable floats,
+// `next_obs` NULL or `next_obs_len` readable floats.
+rlc_status rlc_ddpg_observe(struct rlc_ddpg *agent,
+                            const float *obs,
+                            size_t obs_len,
+                            const float *action,
+                            size_t action_len,
+                            float reward,
+                            const float *next_obs,
+                            size_t next_obs_len,
+                            uint32_t terminated,
+                            uint32_t truncated);
+
+// Runs the updates the schedule calls for now (each: the critic, then the
+// actor through the updated critic, then both targets by τ); writes how
+// many ran to `*out_updates` and their mean critic loss to `*out_loss` (0
+// when none ran). On `RLC_ERR_DIVERGED` no non-finite value has entered a
+// network, target or optimizer state, and the outputs are untouched.
+//
+// # Safety
+// As [`rlc_ddpg_act`]; `out_updates` and `out_loss` NULL or valid.
+rlc_status rlc_ddpg_train_when_due(struct rlc_ddpg *agent, uint32_t *out_updates, float *out_loss);
+
+// Ends an episode abandoned without a terminated or truncated transition:
+// the episode counter and per-episode schedules advance, the noise
+// process restarts.
+//
+// # Safety
+// As [`rlc_ddpg_act`].
+rlc_status rlc_ddpg_end_episode(struct rlc_ddpg *agent);
+
+// Writes the steps, episodes and updates so far to `*out_counters`.
+//
+// # Safety
+// As [`rlc_ddpg_act`]; `out_counters` NULL or valid.
+rlc_status rlc_ddpg_counters(const struct rlc_ddpg *agent, struct rlc_counters *out_counters);
+
+// Writes the exploration rate ε now to `*out_epsilon`.
+//
+// # Safety
+// As [`rlc_ddpg_act`]; `out_epsilon` NULL or valid.
+rlc_status rlc_ddpg_epsilon(const struct rlc_ddpg *agent, float *out_epsilon);
+
+// Writes the agent's configuration to `*out_config`.
+//
+// # Safety
+// As [`rlc_ddpg_act`]; `out_config` NULL or valid.
+rlc_status rlc_ddpg_config_of(const struct rlc_ddpg *agent, struct rlc_ddpg_config *out_config);
+
+// Writes the bytes of the actor saved as a policy
+// ([`rlc_ddpg_save_policy`]) to `*out_size`.
+//
+// # Safety
+// As [`rlc_ddpg_act`]; `out_size` NULL or valid.
+rlc_status rlc_ddpg_policy_saved_size(const struct rlc_ddpg *agent, size_t *out_size);
+
+// Saves the actor alone as a policy (loadable by `rlc_mlp_load` on any
+// target) to `out` (`out_len` bytes, at least
+// [`rlc_ddpg_policy_saved_size`]); writes the bytes used to
+// `*out_written`. `rlc_mlp_predict` on it gives the actor's outputs
+// `u[i]` in `[−1, 1]`; the action is
+// `low[i] + (u[i] + 1)·(high[i] − low[i])/2`, what [`rlc_ddpg_act_greedy`]
+// returns. `out` is untouched on failure.
+//
+// # Safety
+// As [`rlc_ddpg_act`]; `out` NULL or `out_len` writable bytes;
+// `out_written` NULL or valid.
+rlc_status rlc_ddpg_save_policy(const struct rlc_ddpg *agent,
+                                uint8_t *out,
+                                size_t out_len,
+                                size_t *out_written);
 
 // Fills `*out_config` with the defaults: the seed project's CartPole row
 // (4 → 12 → 24 → 2 ReLU, Adam at 0.002 decayed linearly to 0.00185 over
@@ -964,6 +1372,159 @@ rlc_status rlc_random_continuous_end_episode(struct rlc_random_continuous *agent
 rlc_status rlc_random_continuous_counters(const struct rlc_random_continuous *agent,
                                           struct rlc_counters *out_counters);
 
+// Fills `*out_config` with the defaults, the core's `SacConfig::default()`:
+// RL-Zoo's Pendulum-v1 row over Stable-Baselines3's defaults (3
+// observations, one torque in `[−2, 2]`; policy 256 → 256 → 2 and
+// concatenated critics 256 → 256 → 1, ReLU; Adam at 10⁻³ for the networks
+// and `ln α`; γ = 0.99, τ = 0.005, batch 256, replay 10⁶; the first 100
+// steps uniform random actions and no learning, then one update per step,
+// targets every update; α learned from 1 towards the target entropy
+// −1). Its replay needs about 36 MB; the tests use 64-64 networks and a
+// replay of 10,000.
+//
+// # Safety
+// `out_config` must be NULL or valid for writing an `rlc_sac_config`.
+rlc_status rlc_sac_config_default(struct rlc_sac_config *out_config);
+
+// Validates `config` and writes the bytes (`*out_size`) and alignment
+// (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs.
+//
+// # Safety
+// Each pointer must be NULL or valid for its type.
+rlc_status rlc_sac_mem_size(const struct rlc_sac_config *config,
+                            size_t *out_size,
+                            size_t *out_align);
+
+// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
+// [`rlc_sac_mem_size`] said, aligned to `RLC_MEM_ALIGN`): the policy and
+// both critics drawn from a generator seeded by `seed` (every later random
+// draw comes from it too), the target critics equal to the critics, α at
+// its initial value, an empty replay. Writes the
+// handle (`mem` itself) to `*out_agent`. Ownership and failure as for
+// `rlc_dqn_init`: `mem` must stay valid and unmoved while the agent is in
+// use; on failure `*out_agent` is untouched and `mem` holds no agent.
+//
+// # Safety
+// `config` and `out_agent` must be NULL or valid for their types; `mem`
+// NULL or valid for reads and writes of `mem_len` bytes.
+rlc_status rlc_sac_init(const struct rlc_sac_config *config,
+                        uint64_t seed,
+                        void *mem,
+                        size_t mem_len,
+                        struct rlc_sac **out_agent);
+
+// Writes a sampled action for one observation (`obs_len` floats, the
+// policy's inputs) to `out_action` (`action_len` floats, the bounds'
+// `dims`): uniform in the bounds during the first `random_steps` steps,
+// else `tanh(mean + σ·ε)` with `ε ~ N(0, I)`, mapped onto the bounds. Refused:
+// lengths (`RLC_ERR_LENGTH`), NaN or infinite observations
+// (`RLC_ERR_NON_FINITE`), an actor whose output is not finite
+// (`RLC_ERR_DIVERGED`).
+//
+// # Safety
+// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+// at least 8 bytes, which is then refused); `obs` NULL or `obs_len`
+// readable floats; `out_action` NULL or `action_len` writable floats.
+rlc_status rlc_sac_act(struct rlc_sac *agent,
+                       const float *obs,
+                       size_t obs_len,
+                       float *out_action,
+                       size_t action_len);
+
+// Writes the deterministic action `tanh(mean(s))`, mapped onto the
+// bounds, to `out_action` (what SAC is evaluated with); draws nothing from
+// the generator.
+//
+// # Safety
+// As [`rlc_sac_act`].
+rlc_status rlc_sac_act_greedy(struct rlc_sac *agent,
+                              const float *obs,
+                              size_t obs_len,
+                              float *out_action,
+                              size_t action_len);
+
+// Records a transition: `obs` (`obs_len` floats), the `action` taken
+// (`action_len` floats, each within its bounds), the `reward`, `next_obs`
+// (`next_obs_len` floats), `terminated` (1 if `next_obs` is terminal: no
+// bootstrap) and `truncated` (1 if a time limit cut the episode: the
+// bootstrap is kept). Either flag ends the episode. Refused, changing nothing: lengths, NaN or infinite
+// values, an action outside the bounds (`RLC_ERR_INVALID_ACTION`), flags
+// other than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`).
+//
+// # Safety
+// As [`rlc_sac_act`]; `action` NULL or `action_len` readable floats,
+// `next_obs` NULL or `next_obs_len` readable floats.
+rlc_status rlc_sac_observe(struct rlc_sac *agent,
+                           const float *obs,
+                           size_t obs_len,
+                           const float *action,
+                           size_t action_len,
+                           float reward,
+                           const float *next_obs,
+                           size_t next_obs_len,
+                           uint32_t terminated,
+                           uint32_t truncated);
+
+// Runs the updates the schedule calls for now (each: both critics on the
+// soft target, then the policy through the updated critics, then α when
+// tuned, and the target critics by τ every `target_update_every`
+// updates); writes how many ran to `*out_updates` and their mean critic
+// loss (the two critics' `½·mean (Q − y)²` summed) to `*out_loss` (0 when
+// none ran). On `RLC_ERR_DIVERGED` no non-finite value has entered a
+// network, target, α or optimizer state, and the outputs are untouched.
+//
+// # Safety
+// As [`rlc_sac_act`]; `out_updates` and `out_loss` NULL or valid.
+rlc_status rlc_sac_train_when_due(struct rlc_sac *agent, uint32_t *out_updates, float *out_loss);
+
+// Ends an episode abandoned without a terminated or truncated transition:
+// the episode counter and per-episode schedules advance.
+//
+// # Safety
+// As [`rlc_sac_act`].
+rlc_status rlc_sac_end_episode(struct rlc_sac *agent);
+
+// Writes the steps, episodes and updates so far to `*out_counters`.
+//
+// # Safety
+// As [`rlc_sac_act`]; `out_counters` NULL or valid.
+rlc_status rlc_sac_counters(const struct rlc_sac *agent, struct rlc_counters *out_counters);
+
+// Writes the entropy coefficient α now to `*out_alpha`.
+//
+// # Safety
+// As [`rlc_sac_act`]; `out_alpha` NULL or valid.
+rlc_status rlc_sac_alpha(const struct rlc_sac *agent, float *out_alpha);
+
+// Writes the agent's configuration to `*out_config`.
+//
+// # Safety
+// As [`rlc_sac_act`]; `out_config` NULL or valid.
+rlc_status rlc_sac_config_of(const struct rlc_sac *agent, struct rlc_sac_config *out_config);
+
+// Writes the bytes of the policy network saved as a policy
+// ([`rlc_sac_save_policy`]) to `*out_size`.
+//
+// # Safety
+// As [`rlc_sac_act`]; `out_size` NULL or valid.
+rlc_status rlc_sac_policy_saved_size(const struct rlc_sac *agent, size_t *out_size);
+
+// Saves the policy network alone as a policy (loadable by `rlc_mlp_load`
+// on any target) to `out` (`out_len` bytes, at least
+// [`rlc_sac_policy_saved_size`]); writes the bytes used to
+// `*out_written`. `rlc_mlp_predict` on it gives `2·dims` outputs, the
+// means then the log standard deviations; with `u[i] = tanh(mean[i])`
+// the action is `low[i] + (u[i] + 1)·(high[i] − low[i])/2`, what
+// [`rlc_sac_act_greedy`] returns. `out` is untouched on failure.
+//
+// # Safety
+// As [`rlc_sac_act`]; `out` NULL or `out_len` writable bytes;
+// `out_written` NULL or valid.
+rlc_status rlc_sac_save_policy(const struct rlc_sac *agent,
+                               uint8_t *out,
+                               size_t out_len,
+                               size_t *out_written);
+
 // Fills `*out_config` with the defaults: the preset
 // `RLC_SARSA_PRESET_SEED_MOUNTAIN_CAR` (the seed project's Table I row,
 // which barely learns; `RLC_SARSA_PRESET_MOUNTAIN_CAR_TILES` is the one
@@ -1167,6 +1728,157 @@ rlc_status rlc_sarsa_load(struct rlc_sarsa *agent, const uint8_t *bytes, size_t 
 // A static, NUL-terminated English description of a status code;
 // `"unknown status"` for a value that is not one. Never NULL.
 const char *rlc_status_str(uint32_t code);
+
+// Fills `*out_config` with the defaults, the core's `Td3Config::default()`:
+// RL-Zoo's Pendulum preset (3 observations, one torque in `[−2, 2]`; actor
+// and concatenated critics 400 → 300 ReLU; Adam at 10⁻³ for all; γ = 0.98,
+// τ = 0.005, batch 256, replay 200,000; the first 10,000 steps uniform
+// random actions and no learning, then one update per step; Gaussian
+// noise 0.1; policy delay 2, target noise 0.2 clipped at 0.5; MSE). Its
+// replay needs about 7 MB; RLtools' smaller Pendulum configuration
+// (64-64, batch 100, replay 10,000) is what the tests train.
+//
+// # Safety
+// `out_config` must be NULL or valid for writing an `rlc_td3_config`.
+rlc_status rlc_td3_config_default(struct rlc_td3_config *out_config);
+
+// Validates `config` and writes the bytes (`*out_size`) and alignment
+// (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs.
+//
+// # Safety
+// Each pointer must be NULL or valid for its type.
+rlc_status rlc_td3_mem_size(const struct rlc_td3_config *config,
+                            size_t *out_size,
+                            size_t *out_align);
+
+// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
+// [`rlc_td3_mem_size`] said, aligned to `RLC_MEM_ALIGN`): the actor and
+// both critics drawn from a generator seeded by `seed` (every later random draw
+// comes from it too), targets equal to them, an empty replay. Writes the
+// handle (`mem` itself) to `*out_agent`. Ownership and failure as for
+// `rlc_dqn_init`: `mem` must stay valid and unmoved while the agent is in
+// use; on failure `*out_agent` is untouched and `mem` holds no agent.
+//
+// # Safety
+// `config` and `out_agent` must be NULL or valid for their types; `mem`
+// NULL or valid for reads and writes of `mem_len` bytes.
+rlc_status rlc_td3_init(const struct rlc_td3_config *config,
+                        uint64_t seed,
+                        void *mem,
+                        size_t mem_len,
+                        struct rlc_td3 **out_agent);
+
+// Writes an exploratory action for one observation (`obs_len` floats, the
+// actor's inputs) to `out_action` (`action_len` floats, the bounds'
+// `dims`): uniform in the bounds during the first `random_steps` steps,
+// else `μ(s)` plus the exploration noise, within the bounds. Refused:
+// lengths (`RLC_ERR_LENGTH`), NaN or infinite observations
+// (`RLC_ERR_NON_FINITE`), an actor whose output is not finite
+// (`RLC_ERR_DIVERGED`).
+//
+// # Safety
+// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+// at least 8 bytes, which is then refused); `obs` NULL or `obs_len`
+// readable floats; `out_action` NULL or `action_len` writable floats.
+rlc_status rlc_td3_act(struct rlc_td3 *agent,
+                       const float *obs,
+                       size_t obs_len,
+                       float *out_action,
+                       size_t action_len);
+
+// Writes the greedy action `μ(s)`, mapped onto the bounds, to `out_action`;
+// draws nothing from the generator.
+//
+// # Safety
+// As [`rlc_td3_act`].
+rlc_status rlc_td3_act_greedy(struct rlc_td3 *agent,
+                              const float *obs,
+                              size_t obs_len,
+                              float *out_action,
+                              size_t action_len);
+
+// Records a transition: `obs` (`obs_len` floats), the `action` taken
+// (`action_len` floats, each within its bounds), the `reward`, `next_obs`
+// (`next_obs_len` floats), `terminated` (1 if `next_obs` is terminal: no
+// bootstrap) and `truncated` (1 if a time limit cut the episode: the
+// bootstrap is kept). Either flag ends the episode (and restarts the
+// noise process). Refused, changing nothing: lengths, NaN or infinite
+// values, an action outside the bounds (`RLC_ERR_INVALID_ACTION`), flags
+// other than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`).
+//
+// # Safety
+// As [`rlc_td3_act`]; `action` NULL or `action_len` readable floats,
+// `next_obs` NULL or `next_obs_len` readable floats.
+rlc_status rlc_td3_observe(struct rlc_td3 *agent,
+                           const float *obs,
+                           size_t obs_len,
+                           const float *action,
+                           size_t action_len,
+                           float reward,
+                           const float *next_obs,
+                           size_t next_obs_len,
+                           uint32_t terminated,
+                           uint32_t truncated);
+
+// Runs the updates the schedule calls for now (each: both critics on the
+// clipped double-Q target; every `policy_delay`-th also the actor through
+// the first critic, and all targets by τ); writes how many critic updates
+// ran to `*out_updates` and their mean loss (the two critics' losses
+// summed) to `*out_loss` (0 when none ran). On `RLC_ERR_DIVERGED` no non-finite value has entered a
+// network, target or optimizer state, and the outputs are untouched.
+//
+// # Safety
+// As [`rlc_td3_act`]; `out_updates` and `out_loss` NULL or valid.
+rlc_status rlc_td3_train_when_due(struct rlc_td3 *agent, uint32_t *out_updates, float *out_loss);
+
+// Ends an episode abandoned without a terminated or truncated transition:
+// the episode counter and per-episode schedules advance, the noise
+// process restarts.
+//
+// # Safety
+// As [`rlc_td3_act`].
+rlc_status rlc_td3_end_episode(struct rlc_td3 *agent);
+
+// Writes the steps, episodes and updates so far to `*out_counters`.
+//
+// # Safety
+// As [`rlc_td3_act`]; `out_counters` NULL or valid.
+rlc_status rlc_td3_counters(const struct rlc_td3 *agent, struct rlc_counters *out_counters);
+
+// Writes the exploration rate ε now to `*out_epsilon`.
+//
+// # Safety
+// As [`rlc_td3_act`]; `out_epsilon` NULL or valid.
+rlc_status rlc_td3_epsilon(const struct rlc_td3 *agent, float *out_epsilon);
+
+// Writes the agent's configuration to `*out_config`.
+//
+// # Safety
+// As [`rlc_td3_act`]; `out_config` NULL or valid.
+rlc_status rlc_td3_config_of(const struct rlc_td3 *agent, struct rlc_td3_config *out_config);
+
+// Writes the bytes of the actor saved as a policy
+// ([`rlc_td3_save_policy`]) to `*out_size`.
+//
+// # Safety
+// As [`rlc_td3_act`]; `out_size` NULL or valid.
+rlc_status rlc_td3_policy_saved_size(const struct rlc_td3 *agent, size_t *out_size);
+
+// Saves the actor alone as a policy (loadable by `rlc_mlp_load` on any
+// target) to `out` (`out_len` bytes, at least
+// [`rlc_td3_policy_saved_size`]); writes the bytes used to
+// `*out_written`. `rlc_mlp_predict` on it gives the actor's outputs
+// `u[i]` in `[−1, 1]`; the action is
+// `low[i] + (u[i] + 1)·(high[i] − low[i])/2`, what [`rlc_td3_act_greedy`]
+// returns. `out` is untouched on failure.
+//
+// # Safety
+// As [`rlc_td3_act`]; `out` NULL or `out_len` writable bytes;
+// `out_written` NULL or valid.
+rlc_status rlc_td3_save_policy(const struct rlc_td3 *agent,
+                               uint8_t *out,
+                               size_t out_len,
+                               size_t *out_written);
 
 // The library's version, `major << 16 | minor << 8 | patch`; equal to
 // `RLC_VERSION` when header and library agree.

@@ -45,19 +45,29 @@
 // The C names are the API.
 #![allow(non_camel_case_types)]
 
+mod actor_critic;
 mod args;
 mod config;
+mod ddpg;
 mod dqn;
 mod features;
 mod mlp;
 mod object;
 mod persist;
 mod random;
+mod sac;
 mod sarsa;
 mod status;
+mod td3;
 mod version;
 
+pub use actor_critic::{
+    rlc_action_bounds, rlc_critic_config, rlc_exploration, RLC_CRITIC_BRANCHED, RLC_CRITIC_CONCAT,
+    RLC_EPSILON_GATE, RLC_EPSILON_SCALE, RLC_MAX_ACTOR_ACTION_DIMS, RLC_NOISE_GAUSSIAN,
+    RLC_NOISE_NONE, RLC_NOISE_ORNSTEIN_UHLENBECK,
+};
 pub use config::*;
+pub use ddpg::*;
 pub use dqn::*;
 pub use features::*;
 pub use mlp::{
@@ -68,9 +78,11 @@ pub use mlp::{
 pub use object::RLC_MEM_ALIGN;
 pub use persist::*;
 pub use random::*;
+pub use sac::*;
 pub use sarsa::*;
 pub(crate) use status::status_of;
 pub use status::{rlc_status, rlc_status_str, RLC_STATUS_COUNT};
+pub use td3::*;
 pub use version::*;
 
 /// The unwinding personality routine that the host's precompiled `core`

@@ -38,6 +38,9 @@ pub(crate) mod tag {
     pub(crate) const SARSA: u64 = u64::from_le_bytes(*b"RLC_SRS\x01");
     pub(crate) const RANDOM_DISCRETE: u64 = u64::from_le_bytes(*b"RLC_RDD\x01");
     pub(crate) const RANDOM_CONTINUOUS: u64 = u64::from_le_bytes(*b"RLC_RDC\x01");
+    pub(crate) const DDPG: u64 = u64::from_le_bytes(*b"RLC_DDP\x01");
+    pub(crate) const TD3: u64 = u64::from_le_bytes(*b"RLC_TD3\x01");
+    pub(crate) const SAC: u64 = u64::from_le_bytes(*b"RLC_SAC\x01");
 }
 
 impl<T> Object<T> {
