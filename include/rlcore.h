@@ -134,6 +134,15 @@
 // Saved bytes hold a SARSA checkpoint (no network).
 #define RLC_SAVED_SARSA_CHECKPOINT 3
 
+// Saved bytes hold a DDPG checkpoint.
+#define RLC_SAVED_DDPG_CHECKPOINT 4
+
+// Saved bytes hold a TD3 checkpoint.
+#define RLC_SAVED_TD3_CHECKPOINT 5
+
+// Saved bytes hold a SAC checkpoint.
+#define RLC_SAVED_SAC_CHECKPOINT 6
+
 // Most action dimensions of a continuous random agent (the length of
 // `rlc_random_continuous_config.low` and `.high`).
 #define RLC_MAX_ACTION_DIMS 8
@@ -501,14 +510,16 @@ typedef struct rlc_dqn_config {
 
 // What saved bytes hold.
 typedef struct rlc_saved_info {
-    // `RLC_SAVED_POLICY`, `RLC_SAVED_DQN_CHECKPOINT` or
-    // `RLC_SAVED_SARSA_CHECKPOINT`.
+    // `RLC_SAVED_POLICY`, `RLC_SAVED_DQN_CHECKPOINT`,
+    // `RLC_SAVED_SARSA_CHECKPOINT`, `RLC_SAVED_DDPG_CHECKPOINT`,
+    // `RLC_SAVED_TD3_CHECKPOINT` or `RLC_SAVED_SAC_CHECKPOINT`.
     uint32_t kind;
     // The format version (`RLC_SAVE_FORMAT_VERSION`).
     uint32_t version;
     // Bytes the saved object occupies.
     size_t size;
-    // The policy's architecture, for the kinds that hold a network: pass
+    // The policy's architecture (for DDPG, TD3 and SAC checkpoints the
+    // actor's), for the kinds that hold a network: pass
     // it to `rlc_mlp_mem_size` and `rlc_mlp_init`, then `rlc_mlp_load`. A
     // SARSA checkpoint holds none: `inputs` and `layer_count` are 0 (load
     // it with `rlc_sarsa_load` into an agent of its configuration).
@@ -854,6 +865,39 @@ rlc_status rlc_ddpg_save_policy(const struct rlc_ddpg *agent,
                                 uint8_t *out,
                                 size_t out_len,
                                 size_t *out_written);
+
+// Writes the bytes of a checkpoint now ([`rlc_ddpg_save`]) to `*out_size`.
+// It grows with the replay until the replay is full.
+//
+// # Safety
+// As [`rlc_ddpg_act`]; `out_size` NULL or valid.
+rlc_status rlc_ddpg_saved_size(const struct rlc_ddpg *agent, size_t *out_size);
+
+// Saves a checkpoint (actor, critic, both targets, both optimizers, counters, generator, noise state, replay: everything an exact resumption needs; not the
+// hyperparameters) to `out` (`out_len` bytes, at least
+// [`rlc_ddpg_saved_size`]); writes the bytes used to `*out_written`. It
+// also loads as a policy (`rlc_mlp_load`: the actor). `out` is untouched
+// on failure.
+//
+// # Safety
+// As [`rlc_ddpg_act`]; `out` NULL or `out_len` writable bytes;
+// `out_written` NULL or valid.
+rlc_status rlc_ddpg_save(const struct rlc_ddpg *agent,
+                         uint8_t *out,
+                         size_t out_len,
+                         size_t *out_written);
+
+// Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
+// than the checkpoint). The agent's configuration must have the saved
+// actor and critic shapes, optimizer kind and replay capacity
+// (`RLC_ERR_SHAPE_MISMATCH`); any other kind of saved bytes (a policy,
+// another agent's checkpoint) gives `RLC_ERR_WRONG_KIND`. The agent is
+// unchanged on failure; on success it continues exactly as the saved
+// agent would have (given the same configuration).
+//
+// # Safety
+// As [`rlc_ddpg_act`]; `bytes` NULL or `bytes_len` readable bytes.
+rlc_status rlc_ddpg_load(struct rlc_ddpg *agent, const uint8_t *bytes, size_t bytes_len);
 
 // Fills `*out_config` with the defaults: the seed project's CartPole row
 // (4 → 12 → 24 → 2 ReLU, Adam at 0.002 decayed linearly to 0.00185 over
@@ -1525,6 +1569,39 @@ rlc_status rlc_sac_save_policy(const struct rlc_sac *agent,
                                size_t out_len,
                                size_t *out_written);
 
+// Writes the bytes of a checkpoint now ([`rlc_sac_save`]) to `*out_size`.
+// It grows with the replay until the replay is full.
+//
+// # Safety
+// As [`rlc_sac_act`]; `out_size` NULL or valid.
+rlc_status rlc_sac_saved_size(const struct rlc_sac *agent, size_t *out_size);
+
+// Saves a checkpoint (policy, both critics and their targets, every optimizer, ln α and its optimizer, counters, generator, replay: everything an exact resumption needs; not the
+// hyperparameters) to `out` (`out_len` bytes, at least
+// [`rlc_sac_saved_size`]); writes the bytes used to `*out_written`. It
+// also loads as a policy (`rlc_mlp_load`: the actor). `out` is untouched
+// on failure.
+//
+// # Safety
+// As [`rlc_sac_act`]; `out` NULL or `out_len` writable bytes;
+// `out_written` NULL or valid.
+rlc_status rlc_sac_save(const struct rlc_sac *agent,
+                        uint8_t *out,
+                        size_t out_len,
+                        size_t *out_written);
+
+// Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
+// than the checkpoint). The agent's configuration must have the saved
+// actor and critic shapes, optimizer kind and replay capacity
+// (`RLC_ERR_SHAPE_MISMATCH`); any other kind of saved bytes (a policy,
+// another agent's checkpoint) gives `RLC_ERR_WRONG_KIND`. The agent is
+// unchanged on failure; on success it continues exactly as the saved
+// agent would have (given the same configuration).
+//
+// # Safety
+// As [`rlc_sac_act`]; `bytes` NULL or `bytes_len` readable bytes.
+rlc_status rlc_sac_load(struct rlc_sac *agent, const uint8_t *bytes, size_t bytes_len);
+
 // Fills `*out_config` with the defaults: the preset
 // `RLC_SARSA_PRESET_SEED_MOUNTAIN_CAR` (the seed project's Table I row,
 // which barely learns; `RLC_SARSA_PRESET_MOUNTAIN_CAR_TILES` is the one
@@ -1879,6 +1956,39 @@ rlc_status rlc_td3_save_policy(const struct rlc_td3 *agent,
                                uint8_t *out,
                                size_t out_len,
                                size_t *out_written);
+
+// Writes the bytes of a checkpoint now ([`rlc_td3_save`]) to `*out_size`.
+// It grows with the replay until the replay is full.
+//
+// # Safety
+// As [`rlc_td3_act`]; `out_size` NULL or valid.
+rlc_status rlc_td3_saved_size(const struct rlc_td3 *agent, size_t *out_size);
+
+// Saves a checkpoint (actor, both critics, every target and optimizer, counters, generator, noise state, replay: everything an exact resumption needs; not the
+// hyperparameters) to `out` (`out_len` bytes, at least
+// [`rlc_td3_saved_size`]); writes the bytes used to `*out_written`. It
+// also loads as a policy (`rlc_mlp_load`: the actor). `out` is untouched
+// on failure.
+//
+// # Safety
+// As [`rlc_td3_act`]; `out` NULL or `out_len` writable bytes;
+// `out_written` NULL or valid.
+rlc_status rlc_td3_save(const struct rlc_td3 *agent,
+                        uint8_t *out,
+                        size_t out_len,
+                        size_t *out_written);
+
+// Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
+// than the checkpoint). The agent's configuration must have the saved
+// actor and critic shapes, optimizer kind and replay capacity
+// (`RLC_ERR_SHAPE_MISMATCH`); any other kind of saved bytes (a policy,
+// another agent's checkpoint) gives `RLC_ERR_WRONG_KIND`. The agent is
+// unchanged on failure; on success it continues exactly as the saved
+// agent would have (given the same configuration).
+//
+// # Safety
+// As [`rlc_td3_act`]; `bytes` NULL or `bytes_len` readable bytes.
+rlc_status rlc_td3_load(struct rlc_td3 *agent, const uint8_t *bytes, size_t bytes_len);
 
 // The library's version, `major << 16 | minor << 8 | patch`; equal to
 // `RLC_VERSION` when header and library agree.

@@ -286,13 +286,14 @@ struct Work<'a> {
 #[derive(Debug)]
 pub struct Ddpg<'a> {
     cfg: DdpgConfig,
-    rng: Rng,
-    noise: Noise,
-    actor: Trained<'a>,
-    critic: Trained<'a>,
+    // The fields that a checkpoint saves are visible to `crate::persist`.
+    pub(crate) rng: Rng,
+    pub(crate) noise: Noise,
+    pub(crate) actor: Trained<'a>,
+    pub(crate) critic: Trained<'a>,
     work: Work<'a>,
-    experience: Experience<'a>,
-    actor_loss: Option<f32>,
+    pub(crate) experience: Experience<'a>,
+    pub(crate) actor_loss: Option<f32>,
 }
 
 impl<'a> Ddpg<'a> {

@@ -43,7 +43,7 @@ pub mod actor;
 pub mod ddpg;
 pub mod dqn;
 pub mod noise;
-mod off_policy;
+pub(crate) mod off_policy;
 pub mod sac;
 pub mod squashed_gaussian;
 pub mod td3;

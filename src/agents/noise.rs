@@ -120,7 +120,8 @@ impl Exploration {
 pub struct Noise {
     cfg: Exploration,
     dim: usize,
-    ou: [f32; MAX_ACTION_DIM],
+    // The Ornstein–Uhlenbeck state, saved by checkpoints (`crate::persist`).
+    pub(crate) ou: [f32; MAX_ACTION_DIM],
 }
 
 impl Noise {

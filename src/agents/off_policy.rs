@@ -85,13 +85,14 @@ pub(super) const fn experience_len(shape: ReplayShape, batch: usize) -> usize {
 /// The replay, the batch it is sampled into, the counters and the
 /// training schedule.
 #[derive(Debug)]
-pub(super) struct Experience<'a> {
+pub(crate) struct Experience<'a> {
     pub bounds: ActionBounds,
     pub replay: Replay<'a>,
     pub batch: Batch<'a>,
     pub counters: Counters,
     schedule: TrainSchedule,
-    pending: u32,
+    // Saved by checkpoints (`crate::persist`), as are the counters.
+    pub(crate) pending: u32,
 }
 
 impl<'a> Experience<'a> {
@@ -203,12 +204,14 @@ impl<'a> Experience<'a> {
 /// A network's parameters with its target copy (empty if it has none), its
 /// gradient and its optimizer state.
 #[derive(Debug)]
-pub(super) struct Trained<'a> {
+pub(crate) struct Trained<'a> {
     pub params: &'a mut [f32],
     pub target: &'a mut [f32],
     pub grads: &'a mut [f32],
-    state: &'a mut [f32],
-    steps: u32,
+    // The optimizer's state and step count, saved by checkpoints
+    // (`crate::persist`) with the parameters and the target.
+    pub(crate) state: &'a mut [f32],
+    pub(crate) steps: u32,
 }
 
 impl<'a> Trained<'a> {

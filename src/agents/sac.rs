@@ -327,16 +327,17 @@ struct Work<'a> {
 #[derive(Debug)]
 pub struct Sac<'a> {
     cfg: SacConfig,
-    rng: Rng,
-    actor: Trained<'a>,
-    critic1: Trained<'a>,
-    critic2: Trained<'a>,
-    log_alpha: f32,
-    alpha_state: [f32; 2],
-    alpha_steps: u32,
+    // The fields that a checkpoint saves are visible to `crate::persist`.
+    pub(crate) rng: Rng,
+    pub(crate) actor: Trained<'a>,
+    pub(crate) critic1: Trained<'a>,
+    pub(crate) critic2: Trained<'a>,
+    pub(crate) log_alpha: f32,
+    pub(crate) alpha_state: [f32; 2],
+    pub(crate) alpha_steps: u32,
     work: Work<'a>,
-    experience: Experience<'a>,
-    actor_loss: Option<f32>,
+    pub(crate) experience: Experience<'a>,
+    pub(crate) actor_loss: Option<f32>,
 }
 
 impl<'a> Sac<'a> {

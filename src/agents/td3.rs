@@ -281,14 +281,15 @@ struct Work<'a> {
 #[derive(Debug)]
 pub struct Td3<'a> {
     cfg: Td3Config,
-    rng: Rng,
-    noise: Noise,
-    actor: Trained<'a>,
-    critic1: Trained<'a>,
-    critic2: Trained<'a>,
+    // The fields that a checkpoint saves are visible to `crate::persist`.
+    pub(crate) rng: Rng,
+    pub(crate) noise: Noise,
+    pub(crate) actor: Trained<'a>,
+    pub(crate) critic1: Trained<'a>,
+    pub(crate) critic2: Trained<'a>,
     work: Work<'a>,
-    experience: Experience<'a>,
-    actor_loss: Option<f32>,
+    pub(crate) experience: Experience<'a>,
+    pub(crate) actor_loss: Option<f32>,
 }
 
 impl<'a> Td3<'a> {

@@ -252,6 +252,9 @@ pub(crate) trait ContinuousAgent {
     fn counters(&self) -> Counters;
     /// The actor's shape and parameters.
     fn actor(&self) -> (&MlpShape, &[f32]);
+    fn saved_len(&self) -> Result<usize, Error>;
+    fn save(&self, out: &mut [u8]) -> Result<usize, Error>;
+    fn load(&mut self, bytes: &[u8]) -> Result<(), Error>;
 }
 
 /// Writes an action (exploratory, or greedy if `greedy`) for `obs` to
@@ -363,6 +366,39 @@ pub(crate) unsafe fn save_policy(
     Ok(())
 }
 
+/// Saves a checkpoint to `out`; writes the bytes used.
+///
+/// # Safety
+/// `out` NULL or `out_len` writable bytes; `out_written` NULL or valid.
+pub(crate) unsafe fn save(
+    agent: &impl ContinuousAgent,
+    out: *mut u8,
+    out_len: usize,
+    out_written: *mut usize,
+) -> Result<(), rlc_status> {
+    // Safety: the caller's contract.
+    let (out, written) = unsafe { (array_mut(out, out_len)?, Out::new(out_written)?) };
+    if out.len() < agent.saved_len()? {
+        return Err(rlc_status::RLC_ERR_BUFFER_TOO_SMALL);
+    }
+    written.write(agent.save(out)?);
+    Ok(())
+}
+
+/// Restores a checkpoint from `bytes`.
+///
+/// # Safety
+/// `bytes` NULL or `bytes_len` readable bytes.
+pub(crate) unsafe fn load(
+    agent: &mut impl ContinuousAgent,
+    bytes: *const u8,
+    bytes_len: usize,
+) -> Result<(), rlc_status> {
+    // Safety: the caller's contract.
+    let bytes = unsafe { array(bytes, bytes_len)? };
+    Ok(agent.load(bytes)?)
+}
+
 macro_rules! impl_continuous_agent {
     ($agent:ty) => {
         impl ContinuousAgent for $agent {
@@ -383,6 +419,15 @@ macro_rules! impl_continuous_agent {
             }
             fn actor(&self) -> (&MlpShape, &[f32]) {
                 (&self.config().actor, self.actor_params())
+            }
+            fn saved_len(&self) -> Result<usize, Error> {
+                <$agent>::saved_len(self)
+            }
+            fn save(&self, out: &mut [u8]) -> Result<usize, Error> {
+                <$agent>::save(self, out)
+            }
+            fn load(&mut self, bytes: &[u8]) -> Result<(), Error> {
+                <$agent>::load(self, bytes)
             }
         }
     };

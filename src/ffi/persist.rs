@@ -12,24 +12,35 @@ pub const RLC_SAVED_POLICY: u32 = 1;
 pub const RLC_SAVED_DQN_CHECKPOINT: u32 = 2;
 /// Saved bytes hold a SARSA checkpoint (no network).
 pub const RLC_SAVED_SARSA_CHECKPOINT: u32 = 3;
+/// Saved bytes hold a DDPG checkpoint.
+pub const RLC_SAVED_DDPG_CHECKPOINT: u32 = 4;
+/// Saved bytes hold a TD3 checkpoint.
+pub const RLC_SAVED_TD3_CHECKPOINT: u32 = 5;
+/// Saved bytes hold a SAC checkpoint.
+pub const RLC_SAVED_SAC_CHECKPOINT: u32 = 6;
 const _: () = assert!(
     RLC_SAVED_POLICY == SavedKind::Policy as u32
         && RLC_SAVED_DQN_CHECKPOINT == SavedKind::DqnCheckpoint as u32
         && RLC_SAVED_SARSA_CHECKPOINT == SavedKind::SarsaCheckpoint as u32
+        && RLC_SAVED_DDPG_CHECKPOINT == SavedKind::DdpgCheckpoint as u32
+        && RLC_SAVED_TD3_CHECKPOINT == SavedKind::Td3Checkpoint as u32
+        && RLC_SAVED_SAC_CHECKPOINT == SavedKind::SacCheckpoint as u32
 );
 
 /// What saved bytes hold.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct rlc_saved_info {
-    /// `RLC_SAVED_POLICY`, `RLC_SAVED_DQN_CHECKPOINT` or
-    /// `RLC_SAVED_SARSA_CHECKPOINT`.
+    /// `RLC_SAVED_POLICY`, `RLC_SAVED_DQN_CHECKPOINT`,
+    /// `RLC_SAVED_SARSA_CHECKPOINT`, `RLC_SAVED_DDPG_CHECKPOINT`,
+    /// `RLC_SAVED_TD3_CHECKPOINT` or `RLC_SAVED_SAC_CHECKPOINT`.
     pub kind: u32,
     /// The format version (`RLC_SAVE_FORMAT_VERSION`).
     pub version: u32,
     /// Bytes the saved object occupies.
     pub size: usize,
-    /// The policy's architecture, for the kinds that hold a network: pass
+    /// The policy's architecture (for DDPG, TD3 and SAC checkpoints the
+    /// actor's), for the kinds that hold a network: pass
     /// it to `rlc_mlp_mem_size` and `rlc_mlp_init`, then `rlc_mlp_load`. A
     /// SARSA checkpoint holds none: `inputs` and `layer_count` are 0 (load
     /// it with `rlc_sarsa_load` into an agent of its configuration).

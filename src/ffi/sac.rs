@@ -495,3 +495,69 @@ pub unsafe extern "C" fn rlc_sac_save_policy(
         unsafe { ac::save_policy(a, out, out_len, out_written) }
     })())
 }
+
+/// Writes the bytes of a checkpoint now ([`rlc_sac_save`]) to `*out_size`.
+/// It grows with the replay until the replay is full.
+///
+/// # Safety
+/// As [`rlc_sac_act`]; `out_size` NULL or valid.
+#[no_mangle]
+pub unsafe extern "C" fn rlc_sac_saved_size(
+    agent: *const rlc_sac,
+    out_size: *mut usize,
+) -> rlc_status {
+    status_of((|| {
+        // Safety: the caller's contract.
+        let (a, out) = unsafe { (sac(agent)?, Out::new(out_size)?) };
+        out.write(a.saved_len()?);
+        Ok(())
+    })())
+}
+
+/// Saves a checkpoint (policy, both critics and their targets, every optimizer, ln α and its optimizer, counters, generator, replay: everything an exact resumption needs; not the
+/// hyperparameters) to `out` (`out_len` bytes, at least
+/// [`rlc_sac_saved_size`]); writes the bytes used to `*out_written`. It
+/// also loads as a policy (`rlc_mlp_load`: the actor). `out` is untouched
+/// on failure.
+///
+/// # Safety
+/// As [`rlc_sac_act`]; `out` NULL or `out_len` writable bytes;
+/// `out_written` NULL or valid.
+#[no_mangle]
+pub unsafe extern "C" fn rlc_sac_save(
+    agent: *const rlc_sac,
+    out: *mut u8,
+    out_len: usize,
+    out_written: *mut usize,
+) -> rlc_status {
+    status_of((|| {
+        // Safety: the caller's contract.
+        let a = unsafe { sac(agent)? };
+        // Safety: the caller's contract.
+        unsafe { ac::save(a, out, out_len, out_written) }
+    })())
+}
+
+/// Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
+/// than the checkpoint). The agent's configuration must have the saved
+/// actor and critic shapes, optimizer kind and replay capacity
+/// (`RLC_ERR_SHAPE_MISMATCH`); any other kind of saved bytes (a policy,
+/// another agent's checkpoint) gives `RLC_ERR_WRONG_KIND`. The agent is
+/// unchanged on failure; on success it continues exactly as the saved
+/// agent would have (given the same configuration).
+///
+/// # Safety
+/// As [`rlc_sac_act`]; `bytes` NULL or `bytes_len` readable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn rlc_sac_load(
+    agent: *mut rlc_sac,
+    bytes: *const u8,
+    bytes_len: usize,
+) -> rlc_status {
+    status_of((|| {
+        // Safety: the caller's contract.
+        let a = unsafe { sac(agent)? };
+        // Safety: the caller's contract.
+        unsafe { ac::load(a, bytes, bytes_len) }
+    })())
+}

@@ -28,7 +28,7 @@ use crate::{Error, Rng};
 const STATE_PAYLOAD: usize = 3 * 8 + 4 + 4 + RNG_STATE_PADDED;
 
 /// The optimizer's code in the format.
-const fn optimizer_code(optimizer: &Optimizer) -> u32 {
+pub(super) const fn optimizer_code(optimizer: &Optimizer) -> u32 {
     match optimizer {
         Optimizer::Sgd(_) => 0,
         Optimizer::Adam(_) => 1,
@@ -58,7 +58,11 @@ pub(super) struct Checkpoint<'a> {
 }
 
 /// A `u32` read as `usize`, refused as corrupt if not equal to `expected`.
-fn expect_size(r: &mut Reader<'_>, expected: usize, what: &'static str) -> Result<(), Error> {
+pub(super) fn expect_size(
+    r: &mut Reader<'_>,
+    expected: usize,
+    what: &'static str,
+) -> Result<(), Error> {
     if r.size()? == expected {
         Ok(())
     } else {
@@ -67,7 +71,7 @@ fn expect_size(r: &mut Reader<'_>, expected: usize, what: &'static str) -> Resul
 }
 
 /// Decodes the `f32` at index `i` of a float byte array.
-fn float_at(bytes: &[u8], i: usize) -> Option<f32> {
+pub(super) fn float_at(bytes: &[u8], i: usize) -> Option<f32> {
     let start = i.checked_mul(4)?;
     let word = bytes.get(start..start.checked_add(4)?)?;
     let mut b = [0u8; 4];
@@ -313,12 +317,12 @@ impl Dqn<'_> {
 }
 
 /// The first `floats` values of a replay column (all of them are held).
-fn column(values: &[f32], floats: usize) -> &[f32] {
+pub(super) fn column(values: &[f32], floats: usize) -> &[f32] {
     values.get(..floats).unwrap_or(values)
 }
 
 /// Decodes `floats` floats from `bytes` into the front of `column`.
-fn copy_prefix(bytes: &[u8], column: &mut [f32], floats: usize) -> Result<(), Error> {
+pub(super) fn copy_prefix(bytes: &[u8], column: &mut [f32], floats: usize) -> Result<(), Error> {
     let dst = column.get_mut(..floats).ok_or(Error::ShapeMismatch)?;
     read_f32s(bytes, dst)
 }

@@ -82,6 +82,7 @@
     )
 )]
 
+mod actor_critic;
 mod bytes;
 pub mod c_source;
 mod crc32;
@@ -124,6 +125,14 @@ pub enum SavedKind {
     /// A SARSA agent's whole training state (features, weights, traces,
     /// counters, pending action, generator), for bit-exact resumption.
     SarsaCheckpoint = 3,
+    /// A DDPG agent's whole training state (actor, critic, targets,
+    /// optimizers, counters, generator, noise, replay).
+    DdpgCheckpoint = 4,
+    /// A TD3 agent's whole training state (as DDPG's, with two critics).
+    Td3Checkpoint = 5,
+    /// A SAC agent's whole training state (policy, two critics and their
+    /// targets, optimizers, `ln α`, counters, generator, replay).
+    SacCheckpoint = 6,
 }
 
 impl SavedKind {
@@ -133,6 +142,9 @@ impl SavedKind {
             1 => Some(SavedKind::Policy),
             2 => Some(SavedKind::DqnCheckpoint),
             3 => Some(SavedKind::SarsaCheckpoint),
+            4 => Some(SavedKind::DdpgCheckpoint),
+            5 => Some(SavedKind::Td3Checkpoint),
+            6 => Some(SavedKind::SacCheckpoint),
             _ => None,
         }
     }
@@ -149,6 +161,8 @@ mod tag {
     pub(super) const WEIGHTS: u32 = 7;
     pub(super) const TRACES: u32 = 8;
     pub(super) const SARSA_STATE: u32 = 9;
+    pub(super) const CRITIC: u32 = 10;
+    pub(super) const AC_STATE: u32 = 11;
 }
 
 /// What [`inspect`] finds in saved bytes.
@@ -197,6 +211,12 @@ pub fn inspect(bytes: &[u8]) -> Result<SavedInfo, Error> {
         SavedKind::SarsaCheckpoint => {
             let c = sarsa::Checkpoint::parse(&mut saved.body)?;
             (MlpShape::new(0), Some(c.shape))
+        }
+        kind
+        @ (SavedKind::DdpgCheckpoint | SavedKind::Td3Checkpoint | SavedKind::SacCheckpoint) => {
+            let policy = policy::read_section(&mut saved.body)?;
+            actor_critic::Checkpoint::parse(&mut saved.body, kind, &policy)?;
+            (policy.shape, None)
         }
     };
     saved.body.finish("bytes after the last section")?;
@@ -250,6 +270,9 @@ fn open(bytes: &[u8]) -> Result<Opened<'_>, Error> {
         SavedKind::Policy => 1,
         SavedKind::DqnCheckpoint => 5,
         SavedKind::SarsaCheckpoint => sarsa::SECTIONS,
+        SavedKind::DdpgCheckpoint | SavedKind::Td3Checkpoint | SavedKind::SacCheckpoint => {
+            actor_critic::sections(kind)
+        }
     };
     if sections != expected_sections {
         return Err(Error::Corrupt("section count"));

@@ -12,9 +12,15 @@ use crate::Error;
 /// Bytes per layer in the architecture descriptor.
 const LAYER_BYTES: usize = 20;
 
+/// Bytes of the architecture descriptor of `shape`: inputs, layer count,
+/// the layers.
+pub(super) const fn shape_len(shape: &MlpShape) -> usize {
+    8 + LAYER_BYTES * shape.depth()
+}
+
 /// Bytes of the policy section's payload for `shape`.
 pub(super) const fn payload_len(shape: &MlpShape) -> usize {
-    8 + LAYER_BYTES * shape.depth() + 4 + 4 * shape.param_count()
+    shape_len(shape) + 4 + 4 * shape.param_count()
 }
 
 /// Bytes of a saved policy of `shape` (`shape` must be valid).
@@ -35,6 +41,13 @@ pub const fn policy_saved_len(shape: &MlpShape) -> usize {
 pub(super) fn write_section(w: &mut Writer<'_>, net: &MlpRef<'_>) -> Result<(), Error> {
     let shape = net.shape();
     write_section_header(w, tag::POLICY, payload_len(shape))?;
+    write_shape(w, shape)?;
+    w.size(shape.param_count())?;
+    w.f32s(net.params())
+}
+
+/// Writes the architecture descriptor ([`shape_len`] bytes).
+pub(super) fn write_shape(w: &mut Writer<'_>, shape: &MlpShape) -> Result<(), Error> {
     w.size(shape.inputs())?;
     w.size(shape.depth())?;
     for layer in shape.layers() {
@@ -44,8 +57,7 @@ pub(super) fn write_section(w: &mut Writer<'_>, net: &MlpRef<'_>) -> Result<(), 
         w.f32(layer.init.limit())?;
         w.f32(layer.dropout)?;
     }
-    w.size(shape.param_count())?;
-    w.f32s(net.params())
+    Ok(())
 }
 
 /// A parsed policy section: the architecture, and the parameters still
@@ -58,6 +70,19 @@ pub(super) struct PolicySection<'a> {
 /// Reads and checks the policy section at the front of `body`.
 pub(super) fn read_section<'a>(body: &mut Reader<'a>) -> Result<PolicySection<'a>, Error> {
     let mut r = section(body, tag::POLICY)?;
+    let shape = read_shape(&mut r)?;
+    if r.size()? != shape.param_count() {
+        return Err(Error::Corrupt("parameter count"));
+    }
+    let params = r.f32_bytes(shape.param_count())?;
+    r.finish("policy section length")?;
+    check_f32s(params)?;
+    Ok(PolicySection { shape, params })
+}
+
+/// Reads an architecture descriptor written by [`write_shape`]; the shape
+/// is valid.
+pub(super) fn read_shape(r: &mut Reader<'_>) -> Result<MlpShape, Error> {
     let mut shape = MlpShape::new(r.size()?);
     let depth = r.size()?;
     if depth == 0 || depth > crate::nn::MAX_LAYERS {
@@ -81,13 +106,7 @@ pub(super) fn read_section<'a>(body: &mut Reader<'a>) -> Result<PolicySection<'a
     shape
         .validate()
         .map_err(|_| Error::Corrupt("invalid network shape"))?;
-    if r.size()? != shape.param_count() {
-        return Err(Error::Corrupt("parameter count"));
-    }
-    let params = r.f32_bytes(shape.param_count())?;
-    r.finish("policy section length")?;
-    check_f32s(params)?;
-    Ok(PolicySection { shape, params })
+    Ok(shape)
 }
 
 /// `true` if two shapes compute the same function of the same parameters:
