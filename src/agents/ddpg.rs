@@ -8,7 +8,10 @@ use super::actor::{
     MAX_ACTION_DIM,
 };
 use super::noise::{EpsilonUse, Exploration, Noise, NoiseProcess};
-use super::off_policy::{clock, experience_len, take, Common, Experience, TrainSchedule, Trained};
+use super::off_policy::{
+    checked_batch_len, checked_experience_len, checked_sum, clock, experience_len, take, too_large,
+    Common, Experience, TrainSchedule, Trained,
+};
 use super::{Counters, Transition};
 use crate::error::check_len;
 use crate::nn::loss::Regression;
@@ -170,6 +173,7 @@ impl DdpgConfig {
                 return Err(invalid("loss", "Huber delta must be finite and > 0"));
             }
         }
+        Layout::checked_total(self).ok_or_else(too_large)?;
         Ok(())
     }
 
@@ -232,6 +236,27 @@ impl Layout {
             batch: b,
             experience: experience_len(replay, b),
         }
+    }
+
+    /// [`Layout::total`] with every product and sum checked (`None` if the
+    /// memory would not fit one slice: a large replay or batch on a 32-bit
+    /// target).
+    fn checked_total(cfg: &DdpgConfig) -> Option<usize> {
+        let (a, c, b) = (&cfg.actor, &cfg.critic, cfg.batch_size);
+        let replay = ReplayShape {
+            capacity: cfg.replay_capacity,
+            obs_dim: cfg.obs_dim(),
+            action_dim: cfg.action_dim(),
+        };
+        checked_sum(&[
+            Some(Trained::mem_len(a.param_count(), true, &cfg.optimizer)),
+            Some(Trained::mem_len(c.param_count(), true, &cfg.optimizer)),
+            checked_batch_len(|n| a.tape_len(n), b),
+            checked_batch_len(|n| c.tape_len(n), b),
+            checked_batch_len(|n| a.scratch_len(n).max(c.scratch_len(n)), b),
+            b.checked_mul(2 * cfg.action_dim() + 2),
+            checked_experience_len(replay, b),
+        ])
     }
 
     const fn total(&self) -> usize {
@@ -847,6 +872,32 @@ mod tests {
         assert!(matches!(
             Ddpg::new(ok, &mut short, 0),
             Err(Error::BufferSize { .. })
+        ));
+    }
+
+    /// The checked size agrees with the one `mem_len` computes, and a
+    /// memory larger than a slice can address is refused by `validate`
+    /// instead of wrapping around (which a 32-bit target would do with a
+    /// large C replay capacity).
+    #[test]
+    fn checked_size_is_the_size_and_too_large_is_refused() {
+        for cfg in [
+            point_config(concat()),
+            point_config(branched()),
+            DdpgConfig::default(),
+        ] {
+            assert_eq!(Layout::checked_total(&cfg), Some(Ddpg::mem_len(&cfg)));
+        }
+        let huge = DdpgConfig {
+            replay_capacity: usize::MAX / 8,
+            ..point_config(concat())
+        };
+        assert!(matches!(
+            huge.validate(),
+            Err(Error::InvalidConfig {
+                field: "replay_capacity",
+                ..
+            })
         ));
     }
 }

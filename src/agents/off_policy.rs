@@ -82,6 +82,43 @@ pub(super) const fn experience_len(shape: ReplayShape, batch: usize) -> usize {
     shape.mem_len() + batch * (2 * shape.obs_dim + shape.action_dim + 2)
 }
 
+/// [`experience_len`] with the products checked.
+pub(super) fn checked_experience_len(shape: ReplayShape, batch: usize) -> Option<usize> {
+    let row = shape.floats_per_transition();
+    shape.capacity.checked_add(batch)?.checked_mul(row)
+}
+
+/// `len(batch)` for a buffer whose length is affine in the batch size,
+/// `len(b) = len(0) + b·(len(1) − len(0))` (the networks' tapes and
+/// scratch, and their maximum), with the product checked; `len(0)` and
+/// `len(1)` are small for valid shapes.
+pub(super) fn checked_batch_len(len: impl Fn(usize) -> usize, batch: usize) -> Option<usize> {
+    let (fixed, one) = (len(0), len(1));
+    one.checked_sub(fixed)?
+        .checked_mul(batch)?
+        .checked_add(fixed)
+}
+
+/// The sum of buffer lengths, if it does not overflow and its bytes fit
+/// one slice. The agents' layouts are sums of nonnegative terms, so a
+/// total that passes this check was computed without overflow by their
+/// unchecked `const fn`s too.
+pub(super) fn checked_sum(parts: &[Option<usize>]) -> Option<usize> {
+    let mut total: usize = 0;
+    for &part in parts {
+        total = total.checked_add(part?)?;
+    }
+    (total <= isize::MAX as usize / core::mem::size_of::<f32>()).then_some(total)
+}
+
+/// The error of a configuration whose memory [`checked_sum`] refused.
+pub(super) fn too_large() -> Error {
+    invalid(
+        "replay_capacity",
+        "the agent's memory would exceed what one f32 slice can address",
+    )
+}
+
 /// The replay, the batch it is sampled into, the counters and the
 /// training schedule.
 #[derive(Debug)]

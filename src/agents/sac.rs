@@ -12,7 +12,8 @@
 
 use super::actor::{invalid, ActionBounds, MAX_ACTION_DIM};
 use super::off_policy::{
-    clock, experience_len, finite, take, Common, Experience, TrainSchedule, Trained,
+    checked_batch_len, checked_experience_len, checked_sum, clock, experience_len, finite, take,
+    too_large, Common, Experience, TrainSchedule, Trained,
 };
 use super::squashed_gaussian;
 use super::{Counters, Transition};
@@ -208,6 +209,7 @@ impl SacConfig {
         ] {
             schedule.validate(field, 0.0, f32::MAX)?;
         }
+        Layout::checked_total(self).ok_or_else(too_large)?;
         Ok(())
     }
 
@@ -260,6 +262,30 @@ impl Layout {
             batch: b,
             experience: experience_len(replay, b),
         }
+    }
+
+    /// [`Layout::total`] with every product and sum checked (`None` if the
+    /// memory would not fit one slice: a large replay or batch on a 32-bit
+    /// target).
+    fn checked_total(cfg: &SacConfig) -> Option<usize> {
+        let (a, c, b) = (&cfg.actor, &cfg.critic, cfg.batch_size);
+        let replay = ReplayShape {
+            capacity: cfg.replay_capacity,
+            obs_dim: cfg.obs_dim(),
+            action_dim: cfg.action_dim(),
+        };
+        let critic = Trained::mem_len(c.param_count(), true, &cfg.optimizer);
+        checked_sum(&[
+            Some(Trained::mem_len(a.param_count(), false, &cfg.optimizer)),
+            Some(critic),
+            Some(critic),
+            checked_batch_len(|n| a.tape_len(n), b),
+            checked_batch_len(|n| c.tape_len(n), b),
+            checked_batch_len(|n| a.scratch_len(n).max(c.scratch_len(n)), b),
+            // 2 rows of 2·d, 5 of d, 7 single values per batch row.
+            b.checked_mul(9 * cfg.action_dim() + 7),
+            checked_experience_len(replay, b),
+        ])
     }
 
     const fn total(&self) -> usize {
@@ -1054,5 +1080,27 @@ mod tests {
             let mut mem = vec![0.0; Sac::mem_len(&cfg)];
             assert!(Sac::new(cfg, &mut mem, 0).is_err());
         }
+    }
+
+    /// The checked size agrees with the one `mem_len` computes, and a
+    /// memory larger than a slice can address is refused by `validate`
+    /// instead of wrapping around (which a 32-bit target would do with a
+    /// large C replay capacity).
+    #[test]
+    fn checked_size_is_the_size_and_too_large_is_refused() {
+        for cfg in [point_config(), SacConfig::default()] {
+            assert_eq!(Layout::checked_total(&cfg), Some(Sac::mem_len(&cfg)));
+        }
+        let huge = SacConfig {
+            replay_capacity: usize::MAX / 8,
+            ..point_config()
+        };
+        assert!(matches!(
+            huge.validate(),
+            Err(Error::InvalidConfig {
+                field: "replay_capacity",
+                ..
+            })
+        ));
     }
 }
