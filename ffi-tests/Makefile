@@ -4,7 +4,7 @@
 # and under Valgrind.
 #
 #   make            everything (what scripts/test-all runs)
-#   make plain      the plain build only (heap hooks, the full CartPole run)
+#   make plain      the plain build only (heap hooks, the full CartPole and Pendulum runs)
 #   make sanitize   ASan + UBSan
 #   make valgrind   Valgrind (skipped with a message if not installed)
 
@@ -26,8 +26,9 @@ LDLIBS   := -lm
 # of a*b+c into fused operations other than the explicit fmaf calls.
 GENFLAGS := -ffp-contract=off
 
-PROGRAMS := test_api test_sarsa_api dqn_cartpole sarsa_mountain_car export_gen example
-HEADERS  := check.h cartpole.h mountain_car.h test_rng.h test_util.h heap_hooks.h \
+PROGRAMS := test_api test_sarsa_api test_ac_api dqn_cartpole sarsa_mountain_car ac_pendulum \
+            export_gen example
+HEADERS  := check.h cartpole.h mountain_car.h pendulum.h test_rng.h test_util.h heap_hooks.h \
             $(ROOT)/include/rlcore.h
 
 .PHONY: all plain sanitize valgrind lib vglib symbols
@@ -75,8 +76,12 @@ plain: symbols $(addprefix $(BUILD)/plain/,$(PROGRAMS)) $(BUILD)/plain/header_cp
 	@echo "== plain build (allocator interposed)"
 	$(BUILD)/plain/test_api
 	$(BUILD)/plain/test_sarsa_api
+	$(BUILD)/plain/test_ac_api
 	$(BUILD)/plain/dqn_cartpole --out $(BUILD)/plain
 	$(BUILD)/plain/sarsa_mountain_car
+	$(BUILD)/plain/ac_pendulum --agent td3
+	$(BUILD)/plain/ac_pendulum --agent ddpg
+	$(BUILD)/plain/ac_pendulum --agent sac
 	$(BUILD)/plain/export_gen $(BUILD)/plain
 	$(call export_check,$(BUILD)/plain,$(CFLAGS),$(LIB))
 	$(BUILD)/plain/export_check $(BUILD)/plain
@@ -97,8 +102,12 @@ sanitize: $(addprefix $(BUILD)/san/,$(PROGRAMS))
 	@echo "== AddressSanitizer + UndefinedBehaviorSanitizer"
 	$(BUILD)/san/test_api
 	$(BUILD)/san/test_sarsa_api
+	$(BUILD)/san/test_ac_api
 	$(BUILD)/san/dqn_cartpole --out $(BUILD)/san
 	$(BUILD)/san/sarsa_mountain_car
+	$(BUILD)/san/ac_pendulum --agent td3
+	$(BUILD)/san/ac_pendulum --agent ddpg
+	$(BUILD)/san/ac_pendulum --agent sac
 	$(BUILD)/san/export_gen $(BUILD)/san
 	$(call export_check,$(BUILD)/san,$(SANFLAGS),$(LIB))
 	$(BUILD)/san/export_check $(BUILD)/san
@@ -112,8 +121,12 @@ valgrind:
 	echo "== Valgrind (memcheck)" && \
 	$(VALGRIND) $(BUILD)/vg/test_api && \
 	$(VALGRIND) $(BUILD)/vg/test_sarsa_api && \
+	$(VALGRIND) $(BUILD)/vg/test_ac_api && \
 	$(VALGRIND) $(BUILD)/vg/dqn_cartpole --episodes 60 --out $(BUILD)/vg && \
 	$(VALGRIND) $(BUILD)/vg/sarsa_mountain_car && \
+	$(VALGRIND) $(BUILD)/vg/ac_pendulum --agent td3 --steps 150 && \
+	$(VALGRIND) $(BUILD)/vg/ac_pendulum --agent ddpg --steps 150 && \
+	$(VALGRIND) $(BUILD)/vg/ac_pendulum --agent sac --steps 150 && \
 	$(VALGRIND) $(BUILD)/vg/export_gen $(BUILD)/vg && \
 	$(VALGRIND) $(BUILD)/vg/example
 

@@ -451,12 +451,12 @@ impl<'b> Checkpoint<'b> {
         let rewards = r.f32_bytes(len)?;
         let flags = r.f32_bytes(len)?;
         r.finish("replay section length")?;
-        for bytes in [obs, next_obs, rewards] {
+        for bytes in [obs, next_obs, actions, rewards] {
             check_f32s(bytes)?;
         }
         for i in 0..action_floats {
             let a = float_at(actions, i).ok_or(Error::Corrupt("actions"))?;
-            // Stored normalised; also refuses NaN.
+            // Stored normalised.
             if !(-1.0..=1.0).contains(&a) {
                 return Err(Error::Corrupt("replay action"));
             }
