@@ -27,8 +27,8 @@ pub enum rlc_status {
     /// than `RLC_MAX_LAYERS` layers, a size too large, bad dropout.
     RLC_ERR_INVALID_SHAPE = 5,
     /// A code (activation, initialiser, schedule, clock, optimizer, target
-    /// update, loss, feature kind, trace kind, SARSA preset) is not one the
-    /// library knows.
+    /// update, loss, feature kind, trace kind, SARSA preset, critic form,
+    /// noise, ε use, entropy coefficient) is not one the library knows.
     RLC_ERR_UNKNOWN_CODE = 6,
     /// A configuration value is out of its domain (NaN or negative
     /// learning rate, capacity 0, batch larger than the capacity, …).

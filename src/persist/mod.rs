@@ -12,7 +12,7 @@
 //! |---|---|---|
 //! | 0 | 8 | magic `52 4C 43 53 41 56 45 1A` (`"RLCSAVE"`, then 0x1A) |
 //! | 8 | 4 | format version, [`FORMAT_VERSION`] |
-//! | 12 | 4 | kind: 1 policy, 2 DQN checkpoint, 3 SARSA checkpoint ([`SavedKind`]) |
+//! | 12 | 4 | kind: 1 policy, 2 DQN, 3 SARSA, 4 DDPG, 5 TD3, 6 SAC checkpoint ([`SavedKind`]) |
 //! | 16 | 4 | total length in bytes, this header and the CRC included |
 //! | 20 | 4 | number of sections |
 //! | 24 | … | sections, each: tag, payload length in bytes, payload |
@@ -52,6 +52,23 @@
 //! A′ is pending for the next observation, else 0; that action; the
 //! pending observation's `d` `f32` bit patterns; the generator's 21 state
 //! bytes padded with zeros to 24).
+//!
+//! A DDPG, TD3 or SAC checkpoint ([`Ddpg::save`](crate::agents::ddpg::Ddpg::save),
+//! [`Td3::save`](crate::agents::td3::Td3::save),
+//! [`Sac::save`](crate::agents::sac::Sac::save)) holds, in this order: the
+//! actor as the policy section; its target (tag 2; DDPG and TD3 only) and
+//! its optimizer (tag 3); then for each critic (one for DDPG, two for TD3
+//! and SAC) the critic section (tag 10: form 0 concatenated / 1 branched,
+//! the state dimension, the parts' descriptors as in the policy section —
+//! the trunk, or the state branch, the action branch and the trunk — the
+//! parameter count `C` and `C` floats), its target (tag 2) and its
+//! optimizer (tag 3); the state (tag 11: steps, episodes, updates as
+//! `u64`, pending updates, replay capacity, the generator's 24 bytes; then
+//! for DDPG and TD3 the action dimension `d` and the `d` floats of the
+//! Ornstein–Uhlenbeck noise state, for SAC the step count of `ln α`'s
+//! optimizer, `ln α` and that optimizer's 2 state floats); the replay (tag
+//! 5, as DQN's, with `d` floats per action, stored in `[−1, 1]`). That is 8
+//! sections for DDPG, 11 for TD3, 10 for SAC.
 //!
 //! # Checks on load
 //!
