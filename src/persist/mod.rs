@@ -12,7 +12,7 @@
 //! |---|---|---|
 //! | 0 | 8 | magic `52 4C 43 53 41 56 45 1A` (`"RLCSAVE"`, then 0x1A) |
 //! | 8 | 4 | format version, [`FORMAT_VERSION`] |
-//! | 12 | 4 | kind: 1 policy, 2 DQN checkpoint, 3 SARSA checkpoint ([`SavedKind`]) |
+//! | 12 | 4 | kind: 1 policy, 2 DQN, 3 SARSA, 4 DDPG, 5 TD3, 6 SAC checkpoint ([`SavedKind`]) |
 //! | 16 | 4 | total length in bytes, this header and the CRC included |
 //! | 20 | 4 | number of sections |
 //! | 24 | … | sections, each: tag, payload length in bytes, payload |
@@ -53,6 +53,23 @@
 //! pending observation's `d` `f32` bit patterns; the generator's 21 state
 //! bytes padded with zeros to 24).
 //!
+//! A DDPG, TD3 or SAC checkpoint ([`Ddpg::save`](crate::agents::ddpg::Ddpg::save),
+//! [`Td3::save`](crate::agents::td3::Td3::save),
+//! [`Sac::save`](crate::agents::sac::Sac::save)) holds, in this order: the
+//! actor as the policy section; its target (tag 2; DDPG and TD3 only) and
+//! its optimizer (tag 3); then for each critic (one for DDPG, two for TD3
+//! and SAC) the critic section (tag 10: form 0 concatenated / 1 branched,
+//! the state dimension, the parts' descriptors as in the policy section —
+//! the trunk, or the state branch, the action branch and the trunk — the
+//! parameter count `C` and `C` floats), its target (tag 2) and its
+//! optimizer (tag 3); the state (tag 11: steps, episodes, updates as
+//! `u64`, pending updates, replay capacity, the generator's 24 bytes; then
+//! for DDPG and TD3 the action dimension `d` and the `d` floats of the
+//! Ornstein–Uhlenbeck noise state, for SAC the step count of `ln α`'s
+//! optimizer, `ln α` and that optimizer's 2 state floats); the replay (tag
+//! 5, as DQN's, with `d` floats per action, stored in `[−1, 1]`). That is 8
+//! sections for DDPG, 11 for TD3, 10 for SAC.
+//!
 //! # Checks on load
 //!
 //! In this order, so each fault gets its own error: fewer bytes than a
@@ -82,6 +99,7 @@
     )
 )]
 
+mod actor_critic;
 mod bytes;
 pub mod c_source;
 mod crc32;
@@ -124,6 +142,14 @@ pub enum SavedKind {
     /// A SARSA agent's whole training state (features, weights, traces,
     /// counters, pending action, generator), for bit-exact resumption.
     SarsaCheckpoint = 3,
+    /// A DDPG agent's whole training state (actor, critic, targets,
+    /// optimizers, counters, generator, noise, replay).
+    DdpgCheckpoint = 4,
+    /// A TD3 agent's whole training state (as DDPG's, with two critics).
+    Td3Checkpoint = 5,
+    /// A SAC agent's whole training state (policy, two critics and their
+    /// targets, optimizers, `ln α`, counters, generator, replay).
+    SacCheckpoint = 6,
 }
 
 impl SavedKind {
@@ -133,6 +159,9 @@ impl SavedKind {
             1 => Some(SavedKind::Policy),
             2 => Some(SavedKind::DqnCheckpoint),
             3 => Some(SavedKind::SarsaCheckpoint),
+            4 => Some(SavedKind::DdpgCheckpoint),
+            5 => Some(SavedKind::Td3Checkpoint),
+            6 => Some(SavedKind::SacCheckpoint),
             _ => None,
         }
     }
@@ -149,6 +178,8 @@ mod tag {
     pub(super) const WEIGHTS: u32 = 7;
     pub(super) const TRACES: u32 = 8;
     pub(super) const SARSA_STATE: u32 = 9;
+    pub(super) const CRITIC: u32 = 10;
+    pub(super) const AC_STATE: u32 = 11;
 }
 
 /// What [`inspect`] finds in saved bytes.
@@ -197,6 +228,12 @@ pub fn inspect(bytes: &[u8]) -> Result<SavedInfo, Error> {
         SavedKind::SarsaCheckpoint => {
             let c = sarsa::Checkpoint::parse(&mut saved.body)?;
             (MlpShape::new(0), Some(c.shape))
+        }
+        kind
+        @ (SavedKind::DdpgCheckpoint | SavedKind::Td3Checkpoint | SavedKind::SacCheckpoint) => {
+            let policy = policy::read_section(&mut saved.body)?;
+            actor_critic::Checkpoint::parse(&mut saved.body, kind, &policy)?;
+            (policy.shape, None)
         }
     };
     saved.body.finish("bytes after the last section")?;
@@ -250,6 +287,9 @@ fn open(bytes: &[u8]) -> Result<Opened<'_>, Error> {
         SavedKind::Policy => 1,
         SavedKind::DqnCheckpoint => 5,
         SavedKind::SarsaCheckpoint => sarsa::SECTIONS,
+        SavedKind::DdpgCheckpoint | SavedKind::Td3Checkpoint | SavedKind::SacCheckpoint => {
+            actor_critic::sections(kind)
+        }
     };
     if sections != expected_sections {
         return Err(Error::Corrupt("section count"));
