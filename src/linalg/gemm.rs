@@ -39,7 +39,18 @@ pub fn gemm_nn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]
         }
     }
     #[cfg(not(rlcore_vfp_asm))]
-    gemm(m, n, k, Strided { a, row_stride: k, col_stride: 1 }, b, c);
+    gemm(
+        m,
+        n,
+        k,
+        Strided {
+            a,
+            row_stride: k,
+            col_stride: 1,
+        },
+        b,
+        c,
+    );
 }
 
 /// `C (m×n) = 1·biasᵀ + A (m×k) · B (k×n)`: every row of `C` starts from
@@ -74,7 +85,18 @@ pub fn gemm_nn_bias(
                 row.copy_from_slice(bias);
             }
         }
-        gemm(m, n, k, Strided { a, row_stride: k, col_stride: 1 }, b, c);
+        gemm(
+            m,
+            n,
+            k,
+            Strided {
+                a,
+                row_stride: k,
+                col_stride: 1,
+            },
+            b,
+            c,
+        );
     }
 }
 
@@ -106,7 +128,18 @@ pub fn gemm_tn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]
         }
     }
     #[cfg(not(rlcore_vfp_asm))]
-    gemm(m, n, k, Strided { a, row_stride: 1, col_stride: m }, b, c);
+    gemm(
+        m,
+        n,
+        k,
+        Strided {
+            a,
+            row_stride: 1,
+            col_stride: m,
+        },
+        b,
+        c,
+    );
 }
 
 /// `A` as the kernels see it: element `(r, kk)` is
