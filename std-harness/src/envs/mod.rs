@@ -12,11 +12,13 @@
 //! into `obs` is Gymnasium's float32 observation, widened exactly to `f64`,
 //! so `obs[i] as f32` loses nothing.
 //!
-//! [`make`] builds an environment from its Gymnasium id.
+//! [`make`] builds an environment from its Gymnasium id; `gym:ID[,key=value...]`
+//! runs any Gymnasium environment in a Python subprocess ([`gym_bridge`]).
 
 mod acrobot;
 mod cartpole;
 mod continuous_mountain_car;
+pub mod gym_bridge;
 mod mountain_car;
 pub mod numpy_ops;
 mod pendulum;
@@ -28,7 +30,9 @@ pub use cartpole::CartPole;
 pub use continuous_mountain_car::MountainCarContinuous;
 pub use mountain_car::MountainCar;
 pub use pendulum::Pendulum;
-pub use registry::{ids, make, max_episode_steps, Registration, UnknownEnv, REGISTRY};
+pub use registry::{
+    ids, make, max_episode_steps, MakeError, Registration, UnknownEnv, REGISTRY,
+};
 pub use time_limit::TimeLimit;
 
 /// A space of observations or actions, as Gymnasium describes it.

@@ -2,11 +2,13 @@
 //!
 //! Time limits are those of `gymnasium/envs/__init__.py` (`register(...,
 //! max_episode_steps=...)`). To add an environment, add a row to
-//! [`REGISTRY`].
+//! [`REGISTRY`]. Ids that start with `gym:` are not looked up here: they
+//! name a Gymnasium environment run through [`GymBridge`].
 
 use std::fmt;
 
 use super::bipedal_walker::{self, BipedalWalker};
+use super::gym_bridge::{BridgeError, GymBridge, GYM_PREFIX};
 use super::lunar_lander::{self, LunarLander, LunarLanderConfig};
 use super::{Acrobot, CartPole, Env, MountainCar, MountainCarContinuous, Pendulum};
 
@@ -109,13 +111,38 @@ impl fmt::Display for UnknownEnv {
             }
             f.write_str(id)?;
         }
-        Ok(())
+        write!(
+            f,
+            "; or `{GYM_PREFIX}ID[,key=value...]` for any Gymnasium environment through the bridge"
+        )
     }
 }
 
 impl std::error::Error for UnknownEnv {}
 
-/// `gymnasium.make(id)`: the environment with its registered time limit.
+/// Why [`make`] built no environment.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum MakeError {
+    /// Neither a registered id nor a `gym:` spec.
+    Unknown(UnknownEnv),
+    /// A `gym:` spec whose bridge did not start.
+    Bridge(BridgeError),
+}
+
+impl fmt::Display for MakeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            MakeError::Unknown(e) => e.fmt(f),
+            MakeError::Bridge(e) => e.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for MakeError {}
+
+/// `gymnasium.make(id)`: the environment with its registered time limit;
+/// for `gym:ID[,key=value...]`, Gymnasium's own environment through
+/// [`GymBridge`].
 ///
 /// ```
 /// use rlcore_harness::envs::{make, Space};
@@ -124,12 +151,18 @@ impl std::error::Error for UnknownEnv {}
 /// let err = make("CartPole-v9").err().unwrap();
 /// assert!(err.to_string().contains("known ids: CartPole-v0, CartPole-v1"));
 /// ```
-pub fn make(id: &str) -> Result<Box<dyn Env>, UnknownEnv> {
+pub fn make(id: &str) -> Result<Box<dyn Env>, MakeError> {
+    if id.starts_with(GYM_PREFIX) {
+        return match GymBridge::new(id) {
+            Ok(bridge) => Ok(Box::new(bridge)),
+            Err(e) => Err(MakeError::Bridge(e)),
+        };
+    }
     REGISTRY
         .iter()
         .find(|r| r.id == id)
         .map(|r| (r.make)())
-        .ok_or_else(|| UnknownEnv { id: id.to_string() })
+        .ok_or_else(|| MakeError::Unknown(UnknownEnv { id: id.to_string() }))
 }
 
 #[cfg(test)]
