@@ -29,6 +29,8 @@ enum Command {
     Replay(rlcore_harness::commands::replay::ReplayArgs),
     /// Print environment steps per second (single thread).
     BenchEnvs(rlcore_harness::bench::envs::BenchEnvsArgs),
+    /// Steps per second through the Gymnasium bridge against Gymnasium alone.
+    BenchBridge(rlcore_harness::bench::bridge::BenchBridgeArgs),
     /// Steps per second of the Box2D environments (build with --release).
     BenchBox2d {
         /// Steps per environment.
@@ -53,6 +55,7 @@ fn main() {
         }
         Command::Replay(args) => std::process::exit(rlcore_harness::commands::replay::run(&args)),
         Command::BenchEnvs(args) => std::process::exit(rlcore_harness::bench::envs::run(&args)),
+        Command::BenchBridge(args) => std::process::exit(rlcore_harness::bench::bridge::run(&args)),
         Command::BenchBox2d { steps } => {
             rlcore_harness::bench::box2d::print(&rlcore_harness::bench::box2d::run(steps))
         }

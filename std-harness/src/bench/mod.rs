@@ -1,4 +1,5 @@
 //! Benchmarks that print figures. Nothing here asserts a time.
 
 pub mod box2d;
+pub mod bridge;
 pub mod envs;

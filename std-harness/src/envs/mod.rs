@@ -30,9 +30,7 @@ pub use cartpole::CartPole;
 pub use continuous_mountain_car::MountainCarContinuous;
 pub use mountain_car::MountainCar;
 pub use pendulum::Pendulum;
-pub use registry::{
-    ids, make, max_episode_steps, MakeError, Registration, UnknownEnv, REGISTRY,
-};
+pub use registry::{ids, make, max_episode_steps, MakeError, Registration, UnknownEnv, REGISTRY};
 pub use time_limit::TimeLimit;
 
 /// A space of observations or actions, as Gymnasium describes it.

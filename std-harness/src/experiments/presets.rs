@@ -161,6 +161,53 @@ pub fn seed_lunarlander_dqn() -> DqnConfig {
     }
 }
 
+/// The environment of the seed's Breakout row: Breakout's RAM through the
+/// Gymnasium bridge. Gymnasium 1.4 with ale-py 0.12 no longer registers
+/// `Breakout-ram-v0`; `Breakout-v0` with `obs_type="ram"` is the same
+/// environment (frame skip 2–4, sticky actions 0.25, game over ends it).
+pub const BREAKOUT_RAM: &str = "gym:Breakout-v0,obs_type=ram";
+
+/// The seed's Table II Breakout row as its code (appendix Q) ran it: 4 ×
+/// 128 ReLU on the raw RAM bytes, MSE, Adam, γ 0.99, batch 32 (the table
+/// says 128; the script passes 32), an update every step once 32
+/// transitions are stored, a target copy every 100 updates (the script's
+/// C = 100 counts steps, which differ from updates only by those first 32),
+/// replay of 10⁶ transitions, and, per episode, ε 1 → 0.01 and α 2·10⁻⁴ →
+/// 5·10⁻⁵ linearly over 300 episodes (`epsilon -= 0.99 / 300`,
+/// `learning_rate -= 0.00015 / 300` while above `lr_low`).
+pub fn seed_breakout_ram_dqn() -> DqnConfig {
+    DqnConfig {
+        network: MlpShape::new(128)
+            .layer(xavier_relu(128))
+            .layer(xavier_relu(128))
+            .layer(xavier_relu(128))
+            .layer(xavier_relu(128))
+            .dense(4, Linear),
+        replay_capacity: 1_000_000,
+        batch_size: 32,
+        gamma: 0.99,
+        optimizer: Optimizer::Adam(AdamConfig {
+            learning_rate: 2e-4,
+            ..AdamConfig::default()
+        }),
+        learning_rate: Schedule::Linear {
+            start: 2e-4,
+            end: 5e-5,
+            steps: 300,
+        },
+        learning_rate_clock: Clock::Episodes,
+        epsilon: Schedule::Linear {
+            start: 1.0,
+            end: 0.01,
+            steps: 300,
+        },
+        epsilon_clock: Clock::Episodes,
+        learning_starts: 32,
+        target_update: TargetUpdate::Hard { every: 100 },
+        ..DqnConfig::default()
+    }
+}
+
 /// CartPole-v1 tuned for wall time to a solved greedy policy.
 pub fn fast_cartpole_dqn() -> DqnConfig {
     DqnConfig {
@@ -339,6 +386,20 @@ pub fn all() -> Vec<Preset> {
             seed_figure: None,
             target: Some(200.0),
             description: "Double DQN, 256-256 ReLU, Huber, batch 128, γ 0.99, target every 250 updates",
+        },
+        Preset {
+            name: "seed-breakout-ram-dqn",
+            env: BREAKOUT_RAM,
+            agent: AgentConfig::Dqn(seed_breakout_ram_dqn()),
+            budget: Budget::Episodes(1500),
+            quick_budget: Budget::Episodes(400),
+            eval_episodes: 10,
+            metric: Metric::LastEpisodes(100),
+            solve_threshold: None,
+            solve: None,
+            seed_figure: None,
+            target: None,
+            description: "Table II Breakout-ram row as its code ran it: 4 × 128 ReLU on raw RAM, α 2e-4→5e-5, γ 0.99, ε 1→0.01 over 300 episodes, batch 32, C = 100 (needs Python, gymnasium, ale-py)",
         },
     ]
 }

@@ -63,8 +63,8 @@
 //! subprocess sees its input close and exits.
 
 mod error;
-pub mod protocol;
 mod process;
+pub mod protocol;
 mod spec;
 
 use std::path::PathBuf;
@@ -282,7 +282,10 @@ impl GymBridge {
             return Err(BridgeError::new(
                 &self.spec,
                 BridgeErrorKind::Closed,
-                format!("the subprocess ended after an earlier failure: {}", failure.detail),
+                format!(
+                    "the subprocess ended after an earlier failure: {}",
+                    failure.detail
+                ),
             ));
         }
         let Some(child) = self.process.as_mut() else {
@@ -487,9 +490,7 @@ impl Drop for GymBridge {
     fn drop(&mut self) {
         if let Some(process) = self.process.take() {
             let mut goodbye = Vec::new();
-            let goodbye = protocol::close_request(&mut goodbye)
-                .ok()
-                .map(|()| goodbye);
+            let goodbye = protocol::close_request(&mut goodbye).ok().map(|()| goodbye);
             process.finish(goodbye.as_deref(), CLOSE_GRACE);
         }
     }
