@@ -162,13 +162,9 @@ fn ports_match_live_gymnasium_for_fresh_seeds() {
         "LunarLanderContinuous-v3",
         "BipedalWalker-v3",
     ] {
-        if id.contains("Lunar") || id.contains("Bipedal") {
-            if !box2d {
-                println!(
-                    "skipped: {id}: no Box2D in Python (pip install \"gymnasium[box2d]==1.4.0\")"
-                );
-                continue;
-            }
+        if (id.contains("Lunar") || id.contains("Bipedal")) && !box2d {
+            println!("skipped: {id}: no Box2D in Python (pip install \"gymnasium[box2d]==1.4.0\")");
+            continue;
         }
         let mut bridge = GymBridge::new(&format!("gym:{id}")).unwrap();
         let mut port = make(id).unwrap();

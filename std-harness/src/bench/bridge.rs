@@ -103,7 +103,7 @@ pub fn run(args: &BenchBridgeArgs) -> i32 {
         args.steps
     );
     println!(
-        "{:<32}{:>14}{:>14}{:>16}{:>14}",
+        "{:<32}{:>12}{:>14}{:>19}{:>14}",
         "environment", "bridge/s", "gymnasium/s", "overhead µs/step", "rust port/s"
     );
     let mut status = 0;
@@ -112,7 +112,7 @@ pub fn run(args: &BenchBridgeArgs) -> i32 {
             Ok((bridge, gym, port)) => {
                 let overhead_us = 1e6 * (1.0 / bridge - 1.0 / gym);
                 let port = port.map_or("-".to_string(), |p| format!("{p:.0}"));
-                println!("{spec:<32}{bridge:>14.0}{gym:>14.0}{overhead_us:>16.1}{port:>14}");
+                println!("{spec:<32}{bridge:>12.0}{gym:>14.0}{overhead_us:>19.1}{port:>14}");
             }
             Err(e) => {
                 eprintln!("error: {e}");
