@@ -339,27 +339,44 @@ fn dropping_the_bridge_ends_the_subprocess() {
     assert!(!cfg!(target_os = "linux") || !process_exists(pid));
 }
 
-/// A shell script that runs `python` with `dir` first on `PYTHONPATH`, so
-/// that the modules in `dir` shadow or add to the installed ones.
-fn python_with_modules(name: &str, python: &Path, modules: &[(&str, &str)]) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rlcore-bridge-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    for (module, source) in modules {
-        std::fs::write(dir.join(format!("{module}.py")), source).unwrap();
+/// A shell script that runs `python` with its own folder first on
+/// `PYTHONPATH`, so that the modules written there shadow or add to the
+/// installed ones. The folder goes when this is dropped.
+struct ScratchPython {
+    dir: PathBuf,
+    python: PathBuf,
+}
+
+impl ScratchPython {
+    fn new(name: &str, python: &Path, modules: &[(&str, &str)]) -> ScratchPython {
+        let dir = std::env::temp_dir().join(format!("rlcore-bridge-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for (module, source) in modules {
+            std::fs::write(dir.join(format!("{module}.py")), source).unwrap();
+        }
+        let wrapper = dir.join("python");
+        let mut file = std::fs::File::create(&wrapper).unwrap();
+        writeln!(
+            file,
+            "#!/bin/sh\nPYTHONPATH='{}' exec '{}' \"$@\"",
+            dir.display(),
+            python.display()
+        )
+        .unwrap();
+        drop(file);
+        let made_executable = Command::new("chmod").arg("+x").arg(&wrapper).status();
+        assert!(made_executable.is_ok_and(|s| s.success()));
+        ScratchPython {
+            dir,
+            python: wrapper,
+        }
     }
-    let wrapper = dir.join("python");
-    let mut file = std::fs::File::create(&wrapper).unwrap();
-    writeln!(
-        file,
-        "#!/bin/sh\nPYTHONPATH='{}' exec '{}' \"$@\"",
-        dir.display(),
-        python.display()
-    )
-    .unwrap();
-    drop(file);
-    let made_executable = Command::new("chmod").arg("+x").arg(&wrapper).status();
-    assert!(made_executable.is_ok_and(|s| s.success()));
-    wrapper
+}
+
+impl Drop for ScratchPython {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
 }
 
 fn options_for(python: PathBuf) -> BridgeOptions {
@@ -394,7 +411,7 @@ fn missing_python_and_packages_say_what_to_install() {
         return;
     }
     // Gymnasium missing (shadowed by a module that fails to import).
-    let no_gym = python_with_modules(
+    let no_gym = ScratchPython::new(
         "no-gymnasium",
         &python,
         &[(
@@ -402,7 +419,8 @@ fn missing_python_and_packages_say_what_to_install() {
             "raise ImportError(\"No module named 'gymnasium'\", name='gymnasium')",
         )],
     );
-    let e = GymBridge::with_options("gym:CartPole-v1", options_for(no_gym)).unwrap_err();
+    let e =
+        GymBridge::with_options("gym:CartPole-v1", options_for(no_gym.python.clone())).unwrap_err();
     assert_eq!(e.kind, BridgeErrorKind::MissingPackage, "{e}");
     assert!(
         e.to_string()
@@ -418,7 +436,7 @@ fn missing_python_and_packages_say_what_to_install() {
         return;
     }
     // ale-py missing: Breakout is unknown, and the message says why.
-    let no_ale = python_with_modules(
+    let no_ale = ScratchPython::new(
         "no-ale",
         &python,
         &[(
@@ -426,8 +444,11 @@ fn missing_python_and_packages_say_what_to_install() {
             "raise ImportError(\"No module named 'ale_py'\", name='ale_py')",
         )],
     );
-    let e =
-        GymBridge::with_options("gym:Breakout-v0,obs_type=ram", options_for(no_ale)).unwrap_err();
+    let e = GymBridge::with_options(
+        "gym:Breakout-v0,obs_type=ram",
+        options_for(no_ale.python.clone()),
+    )
+    .unwrap_err();
     assert_eq!(e.kind, BridgeErrorKind::UnknownEnv, "{e}");
     assert!(
         e.to_string().contains("pip install \"ale-py==0.12.1\""),
@@ -460,7 +481,7 @@ fn python_errors_are_reported_with_their_traceback() {
 
     // An environment whose step raises (`module:Id` makes Gymnasium import
     // the module, which registers it).
-    let boom = python_with_modules(
+    let boom = ScratchPython::new(
         "boom",
         &python,
         &[(
@@ -478,7 +499,8 @@ fn python_errors_are_reported_with_their_traceback() {
              gym.register('Boom-v0', entry_point=Boom)\n",
         )],
     );
-    let mut bridge = GymBridge::with_options("gym:boom_env:Boom-v0", options_for(boom)).unwrap();
+    let mut bridge =
+        GymBridge::with_options("gym:boom_env:Boom-v0", options_for(boom.python.clone())).unwrap();
     let mut obs = [0.0; 2];
     bridge.try_reset(Some(0), &mut obs).unwrap();
     let pid = bridge.pid().unwrap();
