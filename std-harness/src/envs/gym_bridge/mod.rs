@@ -185,6 +185,10 @@ impl GymBridge {
     pub fn with_options(spec: &str, options: BridgeOptions) -> Result<GymBridge, BridgeError> {
         let parsed = GymSpec::parse(spec)
             .map_err(|e| BridgeError::new(spec, BridgeErrorKind::InvalidSpec, e))?;
+        let mut frame = Vec::new();
+        let mut payload = Vec::new();
+        protocol::make_request(&mut frame, &parsed)
+            .map_err(|e| BridgeError::new(spec, BridgeErrorKind::InvalidSpec, e))?;
         let python = options.python.display().to_string();
         let mut process = Subprocess::spawn(&options.python, SCRIPT).map_err(|e| {
             BridgeError::new(
@@ -196,10 +200,6 @@ impl GymBridge {
                 ),
             )
         })?;
-        let mut frame = Vec::new();
-        let mut payload = Vec::new();
-        protocol::make_request(&mut frame, &parsed)
-            .map_err(|e| BridgeError::new(spec, BridgeErrorKind::InvalidSpec, e))?;
         let tag = process.round_trip(&frame, options.startup_timeout, &mut payload);
         let ready = match tag {
             Ok(reply::READY) => protocol::parse_ready(&payload)

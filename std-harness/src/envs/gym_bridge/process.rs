@@ -71,6 +71,8 @@ pub(super) struct Subprocess {
     watchdog: Option<JoinHandle<()>>,
     stderr_tail: Arc<Mutex<VecDeque<u8>>>,
     stderr_done: Arc<AtomicBool>,
+    /// Set by [`Subprocess::finish`], so that `Drop` does not end it twice.
+    finished: bool,
 }
 
 impl Subprocess {
@@ -94,28 +96,9 @@ impl Subprocess {
             return Err(io::Error::other("the subprocess has no pipes"));
         };
 
-        // Standard error is drained all the time, so that a chatty library
-        // cannot fill the pipe and stall the process; only the end is kept.
+        let child = Arc::new(Mutex::new(child));
         let stderr_tail = Arc::new(Mutex::new(VecDeque::with_capacity(STDERR_TAIL)));
         let stderr_done = Arc::new(AtomicBool::new(false));
-        {
-            let tail = Arc::clone(&stderr_tail);
-            let done = Arc::clone(&stderr_done);
-            thread::Builder::new()
-                .name(format!("gym-bridge-stderr-{pid}"))
-                .spawn(move || {
-                    let mut chunk = [0u8; 4096];
-                    while let Ok(n @ 1..) = stderr.read(&mut chunk) {
-                        let mut tail = lock(&tail);
-                        tail.extend(&chunk[..n]);
-                        let excess = tail.len().saturating_sub(STDERR_TAIL);
-                        tail.drain(..excess);
-                    }
-                    done.store(true, Ordering::Release);
-                })?;
-        }
-
-        let child = Arc::new(Mutex::new(child));
         let watch = Arc::new(WatchState {
             epoch: Instant::now(),
             armed_at: AtomicU64::new(0),
@@ -123,32 +106,39 @@ impl Subprocess {
             fired: AtomicBool::new(false),
             stop: AtomicBool::new(false),
         });
-        let watchdog = {
-            let watch = Arc::clone(&watch);
-            let child = Arc::clone(&child);
-            thread::Builder::new()
-                .name(format!("gym-bridge-watchdog-{pid}"))
-                .spawn(move || watchdog(&watch, &child))
-        };
-        let watchdog = match watchdog {
-            Ok(handle) => handle,
-            Err(e) => {
-                let mut child = lock(&child);
-                let _ = child.kill();
-                let _ = child.wait();
-                return Err(e);
-            }
-        };
-        Ok(Subprocess {
-            child,
+        // From here on the process is ours to end: dropping `process` on an
+        // early return kills and reaps it.
+        let mut process = Subprocess {
+            child: Arc::clone(&child),
             pid,
             stdin: Some(stdin),
             stdout,
-            watch,
-            watchdog: Some(watchdog),
-            stderr_tail,
-            stderr_done,
-        })
+            watch: Arc::clone(&watch),
+            watchdog: None,
+            stderr_tail: Arc::clone(&stderr_tail),
+            stderr_done: Arc::clone(&stderr_done),
+            finished: false,
+        };
+        // Standard error is drained all the time, so that a chatty library
+        // cannot fill the pipe and stall the process; only the end is kept.
+        thread::Builder::new()
+            .name(format!("gym-bridge-stderr-{pid}"))
+            .spawn(move || {
+                let mut chunk = [0u8; 4096];
+                while let Ok(n @ 1..) = stderr.read(&mut chunk) {
+                    let mut tail = lock(&stderr_tail);
+                    tail.extend(&chunk[..n]);
+                    let excess = tail.len().saturating_sub(STDERR_TAIL);
+                    tail.drain(..excess);
+                }
+                stderr_done.store(true, Ordering::Release);
+            })?;
+        process.watchdog = Some(
+            thread::Builder::new()
+                .name(format!("gym-bridge-watchdog-{pid}"))
+                .spawn(move || watchdog(&watch, &child))?,
+        );
+        Ok(process)
     }
 
     /// The process id.
@@ -210,6 +200,11 @@ impl Subprocess {
     /// `gym_bridge.py` takes as the end), waits up to `grace` for it to
     /// exit, kills it if it has not, and reaps it.
     pub fn finish(mut self, goodbye: Option<&[u8]>, grace: Duration) -> Finished {
+        self.end(goodbye, grace)
+    }
+
+    fn end(&mut self, goodbye: Option<&[u8]>, grace: Duration) -> Finished {
+        self.finished = true;
         if let (Some(frame), Some(stdin)) = (goodbye, self.stdin.as_mut()) {
             // A process that has already gone cannot be told; killing it
             // below covers that case.
@@ -248,6 +243,16 @@ impl Subprocess {
         let (a, b) = tail.as_slices();
         let stderr = String::from_utf8_lossy(&[a, b].concat()).into_owned();
         Finished { status, stderr }
+    }
+}
+
+impl Drop for Subprocess {
+    /// Kills and reaps a process that [`Subprocess::finish`] did not end,
+    /// whatever the path that dropped it.
+    fn drop(&mut self) {
+        if !self.finished {
+            self.end(None, Duration::ZERO);
+        }
     }
 }
 
