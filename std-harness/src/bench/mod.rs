@@ -2,4 +2,5 @@
 
 pub mod actor_critic;
 pub mod box2d;
+pub mod bridge;
 pub mod envs;
