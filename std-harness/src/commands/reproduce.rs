@@ -84,7 +84,15 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
     }
     fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let mut rows = Vec::new();
+    let mut skipped = Vec::new();
     for preset in chosen {
+        // An environment that cannot be made here (a bridged one without
+        // Python and Gymnasium) skips its preset, said in the report.
+        if let Err(e) = crate::envs::make(preset.env) {
+            println!("skipping {}: {e}", preset.name);
+            skipped.push(format!("{} ({e})", preset.name));
+            continue;
+        }
         let budget = match (quick, preset.quick_budget) {
             (true, Some(b)) => b,
             _ => preset.budget,
@@ -188,6 +196,12 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
                 left_out.join(", ")
             ));
         }
+    }
+    if !skipped.is_empty() {
+        report.push_str(&format!(
+            "\nSkipped, their environment being unavailable here: {}.\n",
+            skipped.join("; ")
+        ));
     }
     fs::write(&path, &report).map_err(|e| format!("{}: {e}", path.display()))?;
     print!(

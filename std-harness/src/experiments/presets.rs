@@ -720,7 +720,7 @@ pub fn all() -> Vec<Preset> {
             env: BREAKOUT_RAM,
             agent: AgentConfig::Dqn(seed_breakout_ram_dqn()),
             budget: Budget::Episodes(1500),
-            quick_budget: Budget::Episodes(300),
+            quick_budget: None,
             eval_episodes: 10,
             metric: Metric::LastEpisodes(100),
             solve_threshold: None,
