@@ -9,7 +9,7 @@ use rlcore::persist::SavedKind;
 
 use crate::envs::{make, Space};
 use crate::experiments::{evaluate, mean, std_dev};
-use crate::learners::PolicyLearner;
+use crate::learners::{ActionBuf, Learner, PolicyLearner};
 
 /// Arguments of `eval`.
 #[derive(Args, Debug, Clone)]
@@ -26,6 +26,11 @@ pub struct EvalArgs {
     /// Seed of the environment's resets.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Also record one greedy episode (from `--seed`) as an animated GIF
+    /// (`.gif`) or a PNG strip (any other name); the Box2D environments
+    /// only.
+    #[arg(long)]
+    pub render: Option<std::path::PathBuf>,
 }
 
 /// Runs `eval`; returns the process exit status.
@@ -73,7 +78,12 @@ fn eval(args: &EvalArgs) -> Result<(), String> {
             agent
                 .load(&bytes)
                 .map_err(|e| format!("{file}: loading the agent: {e}"))?;
-            evaluate(&mut *env, &mut agent, args.seed, args.episodes).map_err(|e| e.to_string())?
+            let returns = evaluate(&mut *env, &mut agent, args.seed, args.episodes)
+                .map_err(|e| e.to_string())?;
+            if let Some(path) = &args.render {
+                render(&args.env, &mut agent, args.seed, path)?;
+            }
+            returns
         }
         _ => {
             let mut policy = PolicyLearner::load(&bytes, env.action_space())
@@ -85,7 +95,12 @@ fn eval(args: &EvalArgs) -> Result<(), String> {
                     args.env
                 ));
             }
-            evaluate(&mut *env, &mut policy, args.seed, args.episodes).map_err(|e| e.to_string())?
+            let returns = evaluate(&mut *env, &mut policy, args.seed, args.episodes)
+                .map_err(|e| e.to_string())?;
+            if let Some(path) = &args.render {
+                render(&args.env, &mut policy, args.seed, path)?;
+            }
+            returns
         }
     };
     println!(
@@ -116,3 +131,56 @@ fn check_io(
         )),
     }
 }
+
+/// Records one greedy episode of `learner` on the Box2D environment `id`
+/// and writes it to `path`.
+fn render(
+    id: &str,
+    learner: &mut dyn Learner,
+    seed: u64,
+    path: &std::path::Path,
+) -> Result<(), String> {
+    use crate::envs::bipedal_walker::BipedalWalker;
+    use crate::envs::lunar_lander::{LunarLander, LunarLanderConfig};
+    use crate::render::{record_episode, save_frames, OwnedAction};
+    let lander = |config| LunarLander::new(config).map_err(|e| format!("{e:?}"));
+    let mut env: Box<dyn RenderEnv> =
+        match id {
+            "LunarLander-v3" => Box::new(lander(LunarLanderConfig::discrete())?),
+            "LunarLanderContinuous-v3" => Box::new(lander(LunarLanderConfig::continuous())?),
+            "BipedalWalker-v3" => Box::new(BipedalWalker::new(false)),
+            "BipedalWalkerHardcore-v3" => Box::new(BipedalWalker::new(true)),
+            other => return Err(format!(
+                "--render draws the Box2D environments (LunarLander, BipedalWalker), not {other}"
+            )),
+        };
+    let mut action = ActionBuf::for_space(&env.action_space());
+    let mut obs32 = Vec::new();
+    let mut failure = None;
+    let mut rng = crate::np_random::NumpyGenerator::new(seed);
+    let (frames, total) = record_episode(&mut *env, &mut rng, 2_000, |obs: &[f64]| {
+        obs32.clear();
+        obs32.extend(obs.iter().map(|&v| v as f32));
+        if let Err(e) = learner.act(&obs32, false, &mut action) {
+            failure.get_or_insert(e);
+        }
+        match &action {
+            ActionBuf::Discrete(a) => OwnedAction::Discrete(*a as usize),
+            ActionBuf::Continuous(v) => OwnedAction::Continuous(v.clone()),
+        }
+    });
+    if let Some(e) = failure {
+        return Err(format!("acting while rendering: {e}"));
+    }
+    save_frames(&frames, path, 50).map_err(|e| format!("{}: {e}", path.display()))?;
+    println!(
+        "rendered one episode ({} frames, return {total:.1}) to {}",
+        frames.len(),
+        path.display()
+    );
+    Ok(())
+}
+
+/// An environment that can also draw itself.
+trait RenderEnv: crate::envs::Env + crate::render::Render {}
+impl<T: crate::envs::Env + crate::render::Render> RenderEnv for T {}
