@@ -86,7 +86,7 @@ STACK_test_loop := 4096
 STACK_train := 8192
 STACK_train_sarsa := 4096
 STACK_bench := 8192
-STACK_infer_only := 3072
+STACK_infer_only := 6144
 STACK_infer_only_export := 1536
 stack = -Wl,--defsym=STACK_SIZE=$(STACK_$(basename $(notdir $@)))
 
