@@ -20,12 +20,18 @@ fn cpu_ns() -> Option<f64> {
     text.split_whitespace().next()?.parse().ok()
 }
 
-/// Medians over `rounds` of the mean wall and CPU time per call of `f` over
-/// `iters` calls, in nanoseconds (CPU time falls back to wall time).
-fn median_ns(rounds: usize, iters: usize, mut f: impl FnMut()) -> (f64, f64) {
-    for _ in 0..iters {
+/// Medians over `rounds` rounds of the mean wall and CPU time per call of
+/// `f`, in nanoseconds. Each round runs long enough (about 200 ms) for the
+/// kernel's CPU accounting, which advances in scheduler ticks, to resolve it;
+/// CPU time falls back to wall time where it cannot be read.
+fn median_ns(rounds: usize, mut f: impl FnMut()) -> (f64, f64) {
+    let probe = Instant::now();
+    let mut calls = 0u64;
+    while probe.elapsed().as_millis() < 20 {
         f();
+        calls += 1;
     }
+    let iters = (calls * 10).max(1);
     let (mut wall, mut cpu): (Vec<f64>, Vec<f64>) = (0..rounds)
         .map(|_| {
             let (start, cpu_start) = (Instant::now(), cpu_ns());
@@ -60,7 +66,7 @@ fn forward(name: &str, shape: MlpShape) {
         .collect();
     let mut out = vec![0.0; shape.outputs()];
     let mut scratch = vec![0.0; shape.scratch_len(1)];
-    let (wall, cpu) = median_ns(31, 20_000, || {
+    let (wall, cpu) = median_ns(15, || {
         net.predict(black_box(&x), 1, &mut out, &mut scratch)
             .unwrap();
         black_box(&out);
@@ -90,7 +96,7 @@ fn train_step(name: &str, shape: MlpShape, batch: usize) {
     let opt = Optimizer::Adam(AdamConfig::default());
     let mut state = vec![0.0; opt.state_len(shape.param_count())];
     let mut steps = 0;
-    let (wall, cpu) = median_ns(31, 2_000, || {
+    let (wall, cpu) = median_ns(15, || {
         let net = MlpRef::new(&shape, &params).unwrap();
         let out = net.forward_train(&x, batch, &mut tape, None).unwrap();
         loss::mse(out, &y, &mut grad_out).unwrap();
@@ -124,7 +130,7 @@ fn main() {
         .dense(256, Relu)
         .dense(4, Linear);
     println!(
-        "rlcore {} network kernels (median of 31 rounds)",
+        "rlcore {} network kernels (median of 15 rounds of about 200 ms)",
         rlcore::VERSION
     );
     forward("4-64-64-2", MID);

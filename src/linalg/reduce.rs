@@ -60,7 +60,7 @@ pub fn dot(x: &[f32], y: &[f32]) -> f32 {
 pub fn all_finite(x: &[f32]) -> bool {
     const EXPONENT: u32 = 0x7f80_0000;
     let mut bad = 0u32;
-    for chunk in x.chunks(64) {
+    for chunk in x.chunks(1024) {
         for &v in chunk {
             bad |= u32::from(v.to_bits() & EXPONENT == EXPONENT);
         }

@@ -144,16 +144,17 @@ fn render(
     use crate::envs::lunar_lander::{LunarLander, LunarLanderConfig};
     use crate::render::{record_episode, save_frames, OwnedAction};
     let lander = |config| LunarLander::new(config).map_err(|e| format!("{e:?}"));
-    let mut env: Box<dyn RenderEnv> =
-        match id {
-            "LunarLander-v3" => Box::new(lander(LunarLanderConfig::discrete())?),
-            "LunarLanderContinuous-v3" => Box::new(lander(LunarLanderConfig::continuous())?),
-            "BipedalWalker-v3" => Box::new(BipedalWalker::new(false)),
-            "BipedalWalkerHardcore-v3" => Box::new(BipedalWalker::new(true)),
-            other => return Err(format!(
+    let mut env: Box<dyn RenderEnv> = match id {
+        "LunarLander-v3" => Box::new(lander(LunarLanderConfig::discrete())?),
+        "LunarLanderContinuous-v3" => Box::new(lander(LunarLanderConfig::continuous())?),
+        "BipedalWalker-v3" => Box::new(BipedalWalker::new(false)),
+        "BipedalWalkerHardcore-v3" => Box::new(BipedalWalker::new(true)),
+        other => {
+            return Err(format!(
                 "--render draws the Box2D environments (LunarLander, BipedalWalker), not {other}"
-            )),
-        };
+            ))
+        }
+    };
     let mut action = ActionBuf::for_space(&env.action_space());
     let mut obs32 = Vec::new();
     let mut failure = None;
