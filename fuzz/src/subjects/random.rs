@@ -1,0 +1,314 @@
+//! `rlc_random_discrete` and `rlc_random_continuous`. The continuous one
+//! shows the verbs of a continuous-action agent (actions written to and
+//! read from float arrays, checked against the box), which DDPG, TD3 and
+//! SAC share.
+
+use core::ffi::c_void;
+
+use rlcore::ffi::*;
+
+use super::small;
+use crate::call::{floats, read_out, Call};
+use crate::driver::Subject;
+use crate::input::Input;
+
+/// The model of a live discrete random agent.
+pub struct Discrete {
+    actions: u32,
+    counters: rlc_counters,
+}
+
+/// The model of a live continuous random agent.
+pub struct Continuous {
+    low: Vec<f32>,
+    high: Vec<f32>,
+    counters: rlc_counters,
+}
+
+fn counter_bytes(c: rlc_counters) -> Vec<u8> {
+    [c.steps, c.episodes, c.updates]
+        .iter()
+        .flat_map(|v| v.to_le_bytes())
+        .collect()
+}
+
+impl Subject for Discrete {
+    type Config = rlc_random_discrete_config;
+    type Handle = rlc_random_discrete;
+
+    fn config(inp: &mut Input<'_>) -> rlc_random_discrete_config {
+        rlc_random_discrete_config {
+            actions: inp.u32_in(0, 6),
+        }
+    }
+
+    unsafe fn mem_size(
+        c: *const rlc_random_discrete_config,
+        size: *mut usize,
+        align: *mut usize,
+    ) -> rlc_status {
+        // Safety: forwarded.
+        unsafe { rlc_random_discrete_mem_size(c, size, align) }
+    }
+
+    unsafe fn init(
+        c: *const rlc_random_discrete_config,
+        seed: u64,
+        mem: *mut c_void,
+        len: usize,
+        out: *mut *mut rlc_random_discrete,
+    ) -> rlc_status {
+        // Safety: forwarded.
+        unsafe { rlc_random_discrete_init(c, seed, mem, len, out) }
+    }
+
+    fn new(c: &rlc_random_discrete_config) -> Self {
+        Self {
+            actions: c.actions,
+            counters: rlc_counters::default(),
+        }
+    }
+
+    const OPS: u32 = 7;
+
+    fn mutates(op: u32) -> bool {
+        matches!(op, 0..=2 | 4)
+    }
+
+    unsafe fn op(
+        &mut self,
+        op: u32,
+        h: *mut rlc_random_discrete,
+        real: bool,
+        inp: &mut Input<'_>,
+        call: &mut Call,
+    ) -> rlc_status {
+        // Safety (every call below): the handle is the driver's, each
+        // pointer from `call` is NULL, misaligned or valid for its length.
+        unsafe {
+            match op {
+                0 | 1 => {
+                    let len = inp.below(6) as usize;
+                    let (obs, len) = call.floats(inp, len);
+                    let out = call.out::<u32>(inp);
+                    let s = if op == 0 {
+                        rlc_random_discrete_act(h, obs, len, out)
+                    } else {
+                        rlc_random_discrete_act_greedy(h, obs, len, out)
+                    };
+                    if real && s == rlc_status::RLC_OK {
+                        if let Some(a) = read_out(out) {
+                            assert!(a < self.actions);
+                        }
+                    }
+                    s
+                }
+                2 => {
+                    let len = inp.below(6) as usize;
+                    let (obs, obs_len) = call.floats(inp, len);
+                    let (next, next_len) = call.floats(inp, len);
+                    let action = inp.u32_in(0, self.actions);
+                    let reward = inp.float_in(-1.0, 1.0);
+                    let (terminated, truncated) = (inp.flag(), inp.flag());
+                    let s = rlc_random_discrete_observe(
+                        h, obs, obs_len, action, reward, next, next_len, terminated, truncated,
+                    );
+                    if real && s == rlc_status::RLC_OK {
+                        assert!(action < self.actions);
+                        self.counters.steps += 1;
+                        self.counters.episodes += u64::from(terminated == 1 || truncated == 1);
+                    }
+                    s
+                }
+                3 => {
+                    let updates = call.out::<u32>(inp);
+                    let loss = call.out::<f32>(inp);
+                    rlc_random_discrete_train_when_due(h, updates, loss)
+                }
+                4 => {
+                    let s = rlc_random_discrete_end_episode(h);
+                    if real && s == rlc_status::RLC_OK {
+                        self.counters.episodes += 1;
+                    }
+                    s
+                }
+                _ => {
+                    let out = call.out::<rlc_counters>(inp);
+                    let s = rlc_random_discrete_counters(h, out);
+                    if real && s == rlc_status::RLC_OK {
+                        if let Some(c) = read_out(out) {
+                            assert_eq!(c, self.counters);
+                        }
+                    }
+                    s
+                }
+            }
+        }
+    }
+
+    unsafe fn state(&mut self, h: *mut rlc_random_discrete) -> Vec<u8> {
+        let mut c = rlc_counters::default();
+        // Safety: the live agent; a live local.
+        assert_eq!(
+            unsafe { rlc_random_discrete_counters(h, &mut c) },
+            rlc_status::RLC_OK
+        );
+        counter_bytes(c)
+    }
+
+    unsafe fn check(&mut self, h: *mut rlc_random_discrete) {
+        // Safety: forwarded.
+        let now = unsafe { self.state(h) };
+        assert_eq!(now, counter_bytes(self.counters));
+    }
+}
+
+impl Subject for Continuous {
+    type Config = rlc_random_continuous_config;
+    type Handle = rlc_random_continuous;
+
+    fn config(inp: &mut Input<'_>) -> rlc_random_continuous_config {
+        let mut c = rlc_random_continuous_config {
+            dims: inp.u32_in(1, 4),
+            low: [0.0; RLC_MAX_ACTION_DIMS],
+            high: [0.0; RLC_MAX_ACTION_DIMS],
+        };
+        for d in 0..RLC_MAX_ACTION_DIMS {
+            c.low[d] = inp.float_in(-3.0, 0.0);
+            c.high[d] = inp.float_in(0.0, 3.0);
+        }
+        c
+    }
+
+    unsafe fn mem_size(
+        c: *const rlc_random_continuous_config,
+        size: *mut usize,
+        align: *mut usize,
+    ) -> rlc_status {
+        // Safety: forwarded.
+        unsafe { rlc_random_continuous_mem_size(c, size, align) }
+    }
+
+    unsafe fn init(
+        c: *const rlc_random_continuous_config,
+        seed: u64,
+        mem: *mut c_void,
+        len: usize,
+        out: *mut *mut rlc_random_continuous,
+    ) -> rlc_status {
+        // Safety: forwarded.
+        unsafe { rlc_random_continuous_init(c, seed, mem, len, out) }
+    }
+
+    fn new(c: &rlc_random_continuous_config) -> Self {
+        let dims = small(c.dims).min(RLC_MAX_ACTION_DIMS);
+        Self {
+            low: c.low[..dims].to_vec(),
+            high: c.high[..dims].to_vec(),
+            counters: rlc_counters::default(),
+        }
+    }
+
+    const OPS: u32 = 7;
+
+    fn mutates(op: u32) -> bool {
+        matches!(op, 0..=2 | 4)
+    }
+
+    unsafe fn op(
+        &mut self,
+        op: u32,
+        h: *mut rlc_random_continuous,
+        real: bool,
+        inp: &mut Input<'_>,
+        call: &mut Call,
+    ) -> rlc_status {
+        let dims = self.low.len();
+        // Safety (every call below): the handle is the driver's, each
+        // pointer from `call` is NULL, misaligned or valid for its length.
+        unsafe {
+            match op {
+                0 | 1 => {
+                    let len = inp.below(6) as usize;
+                    let (obs, len) = call.floats(inp, len);
+                    let (out, out_len) = call.out_near::<f32>(inp, dims);
+                    let s = if op == 0 {
+                        rlc_random_continuous_act(h, obs, len, out, out_len)
+                    } else {
+                        rlc_random_continuous_act_greedy(h, obs, len, out, out_len)
+                    };
+                    if real && s == rlc_status::RLC_OK {
+                        assert_eq!(out_len, dims);
+                        let a = core::slice::from_raw_parts(out, dims);
+                        for ((&a, &lo), &hi) in a.iter().zip(&self.low).zip(&self.high) {
+                            assert!(lo <= a && a < hi, "{a} outside [{lo}, {hi})");
+                        }
+                    }
+                    s
+                }
+                2 => {
+                    let len = inp.below(6) as usize;
+                    let (obs, obs_len) = call.floats(inp, len);
+                    let (next, next_len) = call.floats(inp, len);
+                    // Actions inside the box mostly, else anything.
+                    let action_len = inp.len_near(dims);
+                    let mut action = floats(inp, action_len);
+                    if inp.chance(7, 8) {
+                        for ((a, &lo), &hi) in action.iter_mut().zip(&self.low).zip(&self.high) {
+                            *a = lo + (hi - lo) * inp.finite_in(0.0, 1.0);
+                        }
+                    }
+                    let (a, a_len) = call.input(inp, &action);
+                    let reward = inp.float_in(-1.0, 1.0);
+                    let (terminated, truncated) = (inp.flag(), inp.flag());
+                    let s = rlc_random_continuous_observe(
+                        h, obs, obs_len, a, a_len, reward, next, next_len, terminated, truncated,
+                    );
+                    if real && s == rlc_status::RLC_OK {
+                        self.counters.steps += 1;
+                        self.counters.episodes += u64::from(terminated == 1 || truncated == 1);
+                    }
+                    s
+                }
+                3 => {
+                    let updates = call.out::<u32>(inp);
+                    let loss = call.out::<f32>(inp);
+                    rlc_random_continuous_train_when_due(h, updates, loss)
+                }
+                4 => {
+                    let s = rlc_random_continuous_end_episode(h);
+                    if real && s == rlc_status::RLC_OK {
+                        self.counters.episodes += 1;
+                    }
+                    s
+                }
+                _ => {
+                    let out = call.out::<rlc_counters>(inp);
+                    let s = rlc_random_continuous_counters(h, out);
+                    if real && s == rlc_status::RLC_OK {
+                        if let Some(c) = read_out(out) {
+                            assert_eq!(c, self.counters);
+                        }
+                    }
+                    s
+                }
+            }
+        }
+    }
+
+    unsafe fn state(&mut self, h: *mut rlc_random_continuous) -> Vec<u8> {
+        let mut c = rlc_counters::default();
+        // Safety: the live agent; a live local.
+        assert_eq!(
+            unsafe { rlc_random_continuous_counters(h, &mut c) },
+            rlc_status::RLC_OK
+        );
+        counter_bytes(c)
+    }
+
+    unsafe fn check(&mut self, h: *mut rlc_random_continuous) {
+        // Safety: forwarded.
+        let now = unsafe { self.state(h) };
+        assert_eq!(now, counter_bytes(self.counters));
+    }
+}

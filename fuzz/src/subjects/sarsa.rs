@@ -1,0 +1,264 @@
+//! `rlc_sarsa`: every entry point, RBF and tile features, with and without
+//! traces.
+
+use core::ffi::c_void;
+
+use rlcore::ffi::*;
+
+use super::small;
+use crate::call::{read_out, Call};
+use crate::driver::Subject;
+use crate::input::Input;
+use crate::saved;
+
+/// The model of a live SARSA agent.
+pub struct Sarsa {
+    dims: usize,
+    actions: u32,
+    counters: rlc_counters,
+    saved: Vec<u8>,
+}
+
+fn counters(handle: *mut rlc_sarsa) -> rlc_counters {
+    let mut c = rlc_counters::default();
+    // Safety: the live agent; a live local.
+    assert_eq!(unsafe { rlc_sarsa_counters(handle, &mut c) }, rlc_status::RLC_OK);
+    c
+}
+
+fn checkpoint(handle: *mut rlc_sarsa) -> Vec<u8> {
+    let mut size = 0;
+    // Safety: the live agent; live buffers.
+    unsafe {
+        assert_eq!(rlc_sarsa_saved_size(handle, &mut size), rlc_status::RLC_OK);
+        let mut bytes = vec![0u8; size];
+        let mut written = 0;
+        assert_eq!(
+            rlc_sarsa_save(handle, bytes.as_mut_ptr(), size, &mut written),
+            rlc_status::RLC_OK
+        );
+        assert_eq!(written, size);
+        bytes
+    }
+}
+
+impl Subject for Sarsa {
+    type Config = rlc_sarsa_config;
+    type Handle = rlc_sarsa;
+
+    fn config(inp: &mut Input<'_>) -> rlc_sarsa_config {
+        let mut c = unsafe {
+            let mut c = core::mem::MaybeUninit::<rlc_sarsa_config>::zeroed();
+            // Safety: a live local.
+            let preset = inp.u32_in(0, 3);
+            let s = rlc_sarsa_config_preset(preset, c.as_mut_ptr());
+            if s != rlc_status::RLC_OK {
+                assert_eq!(s, rlc_status::RLC_ERR_UNKNOWN_CODE);
+                assert_eq!(rlc_sarsa_config_default(c.as_mut_ptr()), rlc_status::RLC_OK);
+            }
+            c.assume_init()
+        };
+        if inp.chance(3, 4) {
+            // Small features, so that every call is fast.
+            let f = &mut c.features;
+            f.kind = inp.u32_in(0, 1);
+            f.dims = inp.u32_in(1, 3);
+            for d in 0..RLC_MAX_OBS_DIMS {
+                f.low[d] = inp.float_in(-2.0, 0.0);
+                f.high[d] = inp.float_in(0.5, 2.0);
+            }
+            f.rbf_per_dim = inp.u32_in(2, 4);
+            f.rbf_variance = if inp.chance(1, 2) {
+                0.0
+            } else {
+                inp.float_in(0.01, 1.0)
+            };
+            f.tilings = inp.u32_in(1, 4);
+            f.tiles_per_dim = inp.u32_in(1, 4);
+            f.tile_table = if inp.chance(1, 2) {
+                0
+            } else {
+                inp.u32_in(1, 64)
+            };
+        }
+        c.actions = inp.u32_in(1, 4);
+        c.gamma = inp.float_in(0.0, 1.0);
+        c.lambda = if inp.chance(1, 2) {
+            0.0
+        } else {
+            inp.float_in(0.0, 1.0)
+        };
+        c.traces = inp.u32_in(0, 1);
+        c.alpha = super::schedule(inp, c.alpha, 0.0, 1.0);
+        c.epsilon = super::schedule(inp, c.epsilon, 0.0, 1.0);
+        if !inp.chance(1, 8) {
+            c.alpha.clock = RLC_CLOCK_EPISODES;
+            c.epsilon.clock = RLC_CLOCK_EPISODES;
+        }
+        c
+    }
+
+    unsafe fn mem_size(
+        c: *const rlc_sarsa_config,
+        size: *mut usize,
+        align: *mut usize,
+    ) -> rlc_status {
+        // Safety: forwarded.
+        unsafe { rlc_sarsa_mem_size(c, size, align) }
+    }
+
+    unsafe fn init(
+        c: *const rlc_sarsa_config,
+        seed: u64,
+        mem: *mut c_void,
+        len: usize,
+        out: *mut *mut rlc_sarsa,
+    ) -> rlc_status {
+        // Safety: forwarded.
+        unsafe { rlc_sarsa_init(c, seed, mem, len, out) }
+    }
+
+    fn new(c: &rlc_sarsa_config) -> Self {
+        Self {
+            dims: small(c.features.dims),
+            actions: c.actions.min(1 << 12),
+            counters: rlc_counters::default(),
+            saved: Vec::new(),
+        }
+    }
+
+    const OPS: u32 = 18;
+
+    fn mutates(op: u32) -> bool {
+        matches!(op, 0 | 3..=8 | 17)
+    }
+
+    unsafe fn op(
+        &mut self,
+        op: u32,
+        h: *mut rlc_sarsa,
+        real: bool,
+        inp: &mut Input<'_>,
+        call: &mut Call,
+    ) -> rlc_status {
+        let actions = self.actions;
+        // Safety (every call below): the handle is the driver's, each
+        // pointer from `call` is NULL, misaligned or valid for its length.
+        unsafe {
+            match op {
+                0 | 1 => {
+                    let (obs, len) = call.floats(inp, self.dims);
+                    let out = call.out::<u32>(inp);
+                    let s = if op == 0 {
+                        rlc_sarsa_act(h, obs, len, out)
+                    } else {
+                        rlc_sarsa_act_greedy(h, obs, len, out)
+                    };
+                    if real && s == rlc_status::RLC_OK {
+                        if let Some(a) = read_out(out) {
+                            assert!(a < actions);
+                        }
+                    }
+                    s
+                }
+                2 => {
+                    let (obs, len) = call.floats(inp, self.dims);
+                    let (q, q_len) = call.out_near::<f32>(inp, actions as usize);
+                    rlc_sarsa_q_values(h, obs, len, q, q_len)
+                }
+                3..=6 => {
+                    let (obs, obs_len) = call.floats(inp, self.dims);
+                    let (next, next_len) = call.floats(inp, self.dims);
+                    let action = inp.u32_in(0, actions.saturating_sub(1));
+                    let reward = inp.float_in(-1.0, 1.0);
+                    let (terminated, truncated) = (inp.flag(), inp.flag());
+                    let s = rlc_sarsa_observe(
+                        h, obs, obs_len, action, reward, next, next_len, terminated, truncated,
+                    );
+                    if real && s == rlc_status::RLC_OK {
+                        self.counters.steps += 1;
+                        self.counters.updates += 1;
+                        self.counters.episodes += u64::from(terminated == 1 || truncated == 1);
+                        assert_eq!(counters(h), self.counters);
+                    }
+                    s
+                }
+                7 => {
+                    let updates = call.out::<u32>(inp);
+                    let loss = call.out::<f32>(inp);
+                    let s = rlc_sarsa_train_when_due(h, updates, loss);
+                    if real && s == rlc_status::RLC_OK {
+                        assert_eq!(read_out(updates), Some(0));
+                    }
+                    s
+                }
+                8 => {
+                    let s = rlc_sarsa_end_episode(h);
+                    if real && s == rlc_status::RLC_OK {
+                        self.counters.episodes += 1;
+                        assert_eq!(counters(h), self.counters);
+                    }
+                    s
+                }
+                9 => rlc_sarsa_counters(h, call.out(inp)),
+                10 => rlc_sarsa_epsilon(h, call.out(inp)),
+                11 => rlc_sarsa_alpha(h, call.out(inp)),
+                12 => rlc_sarsa_config_of(h, call.out(inp)),
+                13 => rlc_sarsa_weight_count(h, call.out(inp)),
+                14 => {
+                    let mut count = 0usize;
+                    let expected = if real && rlc_sarsa_weight_count(h, &mut count) == rlc_status::RLC_OK
+                    {
+                        count
+                    } else {
+                        16
+                    };
+                    let (out, len) = call.out_near::<f32>(inp, expected);
+                    rlc_sarsa_weights(h, out, len)
+                }
+                15 => rlc_sarsa_saved_size(h, call.out(inp)),
+                16 => {
+                    let expected = if real { checkpoint(h).len() } else { 64 };
+                    let (out, out_len) = call.out_near::<u8>(inp, expected);
+                    let written = call.out::<usize>(inp);
+                    let s = rlc_sarsa_save(h, out, out_len, written);
+                    if real && s == rlc_status::RLC_OK {
+                        let n = read_out(written).expect("valid on success");
+                        assert_eq!(n, expected);
+                        let bytes = core::slice::from_raw_parts(out, n).to_vec();
+                        saved::assert_valid(&bytes, RLC_SAVED_SARSA_CHECKPOINT);
+                        self.saved = bytes;
+                    }
+                    s
+                }
+                _ => {
+                    let (bytes, must_fail) = saved::damaged(inp, &self.saved, &[]);
+                    let (p, len) = call.input(inp, &bytes);
+                    let s = rlc_sarsa_load(h, p, len);
+                    if real {
+                        if must_fail {
+                            assert_ne!(s, rlc_status::RLC_OK, "damaged checkpoint loaded");
+                        }
+                        if s == rlc_status::RLC_OK {
+                            self.counters = counters(h);
+                        }
+                    }
+                    s
+                }
+            }
+        }
+    }
+
+    unsafe fn state(&mut self, h: *mut rlc_sarsa) -> Vec<u8> {
+        checkpoint(h)
+    }
+
+    unsafe fn check(&mut self, h: *mut rlc_sarsa) {
+        let bytes = checkpoint(h);
+        saved::assert_valid(&bytes, RLC_SAVED_SARSA_CHECKPOINT);
+        // Safety: the live agent and a live buffer.
+        let s = unsafe { rlc_sarsa_load(h, bytes.as_ptr(), bytes.len()) };
+        assert_eq!(s, rlc_status::RLC_OK, "its own checkpoint");
+        assert!(checkpoint(h) == bytes, "a reloaded checkpoint changed the agent");
+    }
+}
