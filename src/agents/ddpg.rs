@@ -9,7 +9,7 @@ use super::actor::{
 };
 use super::noise::{EpsilonUse, Exploration, Noise, NoiseProcess};
 use super::off_policy::{clock, experience_len, take, Common, Experience, TrainSchedule, Trained};
-use super::{Counters, Transition};
+use super::{Counters, MeanLoss, Transition};
 use crate::error::check_len;
 use crate::nn::loss::Regression;
 use crate::nn::{Activation, CriticShape, Init, MlpRef, MlpShape};
@@ -223,8 +223,10 @@ impl Layout {
             action_dim: cfg.action_dim(),
         };
         Layout {
-            actor: Trained::mem_len(a.param_count(), true, &cfg.optimizer),
-            critic: Trained::mem_len(c.param_count(), true, &cfg.optimizer),
+            actor: Trained::mem_len(a.param_count(), true, false, &cfg.optimizer),
+            // The critic's step is staged: the actor learns through it
+            // before it is taken.
+            critic: Trained::mem_len(c.param_count(), true, true, &cfg.optimizer),
             actor_tape: a.tape_len(b),
             critic_tape: c.tape_len(b),
             scratch,
@@ -310,8 +312,9 @@ impl<'a> Ddpg<'a> {
         let layout = Layout::of(&cfg);
         check_len("agent memory", layout.total(), mem.len())?;
         let mut rest = mem;
-        let mut actor = Trained::carve(&mut rest, cfg.actor.param_count(), true, &cfg.optimizer);
-        let mut critic = Trained::carve(&mut rest, cfg.critic.param_count(), true, &cfg.optimizer);
+        let opt = &cfg.optimizer;
+        let mut actor = Trained::carve(&mut rest, cfg.actor.param_count(), true, false, opt);
+        let mut critic = Trained::carve(&mut rest, cfg.critic.param_count(), true, true, opt);
         let work = Work {
             actor_tape: take(&mut rest, layout.actor_tape),
             critic_tape: take(&mut rest, layout.critic_tape),
@@ -467,21 +470,31 @@ impl<'a> Ddpg<'a> {
     }
 
     /// Runs the updates due now and returns their mean critic loss, or
-    /// `None` if none was due. On [`Error::Diverged`] no non-finite value
-    /// has entered a network, a target or an optimizer state; the critic
-    /// step of the diverging update stays applied if only the actor's
-    /// gradient was non-finite (the actor learns from the updated critic,
-    /// as in Lillicrap et al.'s Algorithm 1), and the targets are not moved.
+    /// `None` if none was due. An update whose losses, gradients, or new
+    /// parameters or optimizer moments (actor's or critic's) would not be
+    /// finite is refused with [`Error::Diverged`]: the agent is then exactly
+    /// as before that update (networks, targets, optimizers, counters,
+    /// generator; it and the updates after it stay due), the updates before
+    /// it in the round stay applied.
     pub fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
-        let due = self.experience.take_due();
+        let due = self.experience.due();
         if due == 0 {
             return Ok(None);
         }
-        let mut total = 0.0;
-        for _ in 0..due {
-            total += self.update()?;
+        let mut loss = MeanLoss::default();
+        for done in 0..due {
+            let rng = self.rng.clone();
+            match self.update() {
+                Ok(l) => loss.add(l),
+                Err(e) => {
+                    self.rng = rng;
+                    self.experience.set_due(due - done);
+                    return Err(e);
+                }
+            }
         }
-        Ok(Some(total / due as f32))
+        self.experience.set_due(0);
+        Ok(Some(loss.mean()))
     }
 
     /// One update (Lillicrap et al. 2015, Algorithm 1, inner loop); returns
@@ -541,15 +554,17 @@ impl<'a> Ddpg<'a> {
             Some(critic.grads),
             None,
         )?;
-        critic.step(&cfg.optimizer, critic_lr, cfg.max_grad_norm)?;
-        self.experience.counters.updates += 1;
+        // The critic's step is checked and staged, not taken: if the
+        // actor's diverges, neither is.
+        critic.check(&cfg.optimizer, critic_lr, cfg.max_grad_norm, true)?;
 
-        // Actor: the deterministic policy gradient through the updated critic.
+        // Actor: the deterministic policy gradient through the updated
+        // critic (its staged parameters).
         actor.grads.fill(0.0);
         let mean_q = deterministic_policy_gradient(
             MlpRef::new(&cfg.actor, actor.params)?,
             &cfg.critic,
-            critic.params,
+            critic.staged(),
             batch.obs,
             b,
             DpgScratch {
@@ -561,6 +576,8 @@ impl<'a> Ddpg<'a> {
             actor.grads,
         )?;
         actor.step(&cfg.optimizer, actor_lr, cfg.max_grad_norm)?;
+        critic.commit(&cfg.optimizer, critic_lr);
+        self.experience.counters.updates += 1;
         self.actor_loss = Some(-mean_q);
 
         actor.soft_update(cfg.tau);
@@ -847,5 +864,66 @@ mod tests {
             Ddpg::new(ok, &mut short, 0),
             Err(Error::BufferSize { .. })
         ));
+    }
+
+    /// Every bit of the agent's state but scratch buffers.
+    fn state_bits(a: &Ddpg<'_>) -> Vec<u32> {
+        let mut out: Vec<u32> = a.rng.state().iter().map(|&b| u32::from(b)).collect();
+        a.actor.bits(&mut out);
+        a.critic.bits(&mut out);
+        a.experience.bits(&mut out);
+        out.push(a.actor_loss.map_or(u32::MAX, f32::to_bits));
+        out
+    }
+
+    /// An update that diverges (a reward of f32::MAX, whose loss overflows;
+    /// a critic weight of f32::MAX, whose Q overflows; an actor gradient
+    /// whose square overflows Adam's moment after the critic's step was
+    /// checked and staged) is refused, and changes no bit of the agent:
+    /// networks, targets, optimizer moments and step counts, replay,
+    /// counters, the update still due, the generator. Asked again, it is
+    /// refused again the same way.
+    #[test]
+    fn a_diverged_update_changes_nothing() {
+        use super::super::off_policy::divergence::{poison_action_input, transition};
+        for case in 0..3 {
+            let cfg = DdpgConfig {
+                learning_starts: 8,
+                random_steps: 0,
+                batch_size: 4,
+                replay_capacity: 16,
+                ..point_config(concat())
+            };
+            let mut mem = vec![0.0; Ddpg::mem_len(&cfg)];
+            let mut agent = Ddpg::new(cfg, &mut mem, 5).unwrap();
+            let reward = if case == 0 { f32::MAX } else { -0.5 };
+            for _ in 0..8 {
+                agent.observe(&transition(reward)).unwrap();
+            }
+            assert_eq!(agent.experience.due(), 1);
+            match case {
+                1 => agent.critic.params[0] = f32::MAX,
+                2 => {
+                    poison_action_input(agent.critic.params);
+                }
+                _ => {}
+            }
+            let before = state_bits(&agent);
+            for _ in 0..2 {
+                assert_eq!(agent.train_when_due(), Err(Error::Diverged), "case {case}");
+                assert!(
+                    state_bits(&agent) == before,
+                    "case {case}: the agent changed"
+                );
+                assert_eq!(agent.experience.due(), 1);
+            }
+            if case == 2 {
+                assert_ne!(
+                    agent.critic.staged(),
+                    &*agent.critic.params,
+                    "staged, then dropped"
+                );
+            }
+        }
     }
 }

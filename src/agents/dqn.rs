@@ -2,7 +2,7 @@
 //! Algorithm 1; the seed's Algorithm 3), with Double DQN (van Hasselt et
 //! al. 2016), Huber loss and gradient clipping as options.
 
-use super::{Counters, Transition};
+use super::{Counters, MeanLoss, Transition};
 use crate::error::{check_finite, check_len};
 use crate::nn::loss::Regression;
 use crate::nn::{soft_update, Activation, MlpRef, MlpShape};
@@ -505,22 +505,37 @@ impl<'a> Dqn<'a> {
     }
 
     /// Runs the gradient updates due now and returns their mean loss, or
-    /// `None` if none was due. On [`Error::Diverged`] (a non-finite loss or
-    /// gradient) the networks and optimizer keep their last good state.
+    /// `None` if none was due. An update whose loss, gradient, new
+    /// parameters or optimizer moments would not be finite is refused with
+    /// [`Error::Diverged`]: the agent is then exactly as before that update
+    /// (networks, optimizer, counters, generator; it and the updates after
+    /// it stay due), the updates before it in the round stay applied.
     pub fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
         let due = self.pending_updates;
         if due == 0 {
             return Ok(None);
         }
-        self.pending_updates = 0;
-        let mut total = 0.0;
-        for _ in 0..due {
-            total += self.update()?;
+        let mut loss = MeanLoss::default();
+        for done in 0..due {
+            let rng = self.rng.clone();
+            match self.update() {
+                Ok(l) => loss.add(l),
+                Err(e) => {
+                    self.rng = rng;
+                    self.pending_updates = due - done;
+                    return Err(e);
+                }
+            }
         }
-        Ok(Some(total / due as f32))
+        self.pending_updates = 0;
+        Ok(Some(loss.mean()))
     }
 
     /// One gradient update on a uniformly sampled batch; returns its loss.
+    /// Changes nothing but the generator and scratch buffers unless it
+    /// succeeds: the loss is checked before the backward pass, the
+    /// optimizer checks the step before taking it, and the target follows
+    /// only a finite step (a Polyak average of finite values is finite).
     fn update(&mut self) -> Result<f32, Error> {
         let cfg = self.cfg;
         let (batch, actions) = (cfg.batch_size, cfg.actions());
@@ -942,5 +957,81 @@ mod tests {
                 ..
             })
         ));
+    }
+
+    fn checkpoint(agent: &Dqn<'_>) -> Vec<u8> {
+        let mut bytes = vec![0u8; agent.saved_len().unwrap()];
+        let len = agent.save(&mut bytes).unwrap();
+        bytes.truncate(len);
+        bytes
+    }
+
+    /// An update that diverges is refused and changes no bit of the agent
+    /// (its checkpoint: both networks, the optimizer's moments and step
+    /// count, counters, the update still due, the generator, the replay),
+    /// and is refused again the same way when asked again. Three causes: a
+    /// reward of f32::MAX (the loss overflows); a weight of f32::MAX (Q
+    /// overflows); a reward of 1.5·10¹⁹, whose loss (2.25·10³⁸) is finite
+    /// but whose gradient (3·10¹⁹) squared overflows Adam's second moment.
+    /// Before, that last update was taken and left an infinite moment,
+    /// which froze its parameter for good (its steps became m/∞ = 0).
+    #[test]
+    fn a_diverged_update_changes_nothing() {
+        for (case, target_update) in [
+            (0, TargetUpdate::Hard { every: 1 }),
+            (1, TargetUpdate::Polyak { tau: 0.5 }),
+            (2, TargetUpdate::Hard { every: 1 }),
+            (2, TargetUpdate::Polyak { tau: 0.5 }),
+        ] {
+            let cfg = DqnConfig {
+                replay_capacity: 8,
+                batch_size: 1,
+                learning_starts: 1,
+                target_update,
+                ..corridor_config()
+            };
+            let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
+            let mut agent = Dqn::new(cfg, &mut mem, 6).unwrap();
+            let mut obs = [0.0; LEN];
+            obs[0] = 1.0;
+            let reward = [f32::MAX, -0.01, 1.5e19][case];
+            agent
+                .observe(&Transition {
+                    obs: &obs,
+                    action: 1,
+                    reward,
+                    next_obs: &obs,
+                    terminated: true,
+                    truncated: false,
+                })
+                .unwrap();
+            if case == 1 {
+                agent.buffers.online[0] = f32::MAX;
+            }
+            let before = checkpoint(&agent);
+            for _ in 0..2 {
+                assert_eq!(agent.train_when_due(), Err(Error::Diverged), "case {case}");
+                assert!(
+                    checkpoint(&agent) == before,
+                    "case {case}: the agent changed"
+                );
+                assert_eq!(agent.pending_updates, 1);
+            }
+        }
+    }
+
+    /// Losses that are each finite but whose sum overflows still report a
+    /// finite mean.
+    #[test]
+    fn the_mean_loss_of_a_round_is_finite() {
+        let mut mean = MeanLoss::default();
+        for _ in 0..4 {
+            mean.add(3e38);
+        }
+        assert!((mean.mean() / 3e38 - 1.0).abs() < 1e-6, "{}", mean.mean());
+        let mut mean = MeanLoss::default();
+        mean.add(1.0);
+        mean.add(2.0);
+        assert_eq!(mean.mean(), 1.5);
     }
 }

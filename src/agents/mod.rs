@@ -17,6 +17,21 @@
 //! - `end_episode()`: ends an episode the caller abandons without a
 //!   terminated or truncated transition;
 //! - counters: environment steps, episodes, updates.
+//!
+//! # Non-finite values
+//!
+//! Observations, actions and rewards that are NaN or infinite are refused
+//! with [`Error::NonFinite`](crate::Error::NonFinite), changing nothing.
+//! An update is computed before anything is written: if its loss, a
+//! gradient, or any parameter, optimizer moment or target value it would
+//! write is not finite, it is refused with
+//! [`Error::Diverged`](crate::Error::Diverged) and the agent is left as it
+//! was before that update, bit for bit (parameters, targets, optimizer
+//! moments and step counts, counters, generator, replay, the updates still
+//! due). When several updates are due, those before the refused one stay
+//! applied (each left a finite state) and the rest stay due. So no NaN or
+//! infinity ever enters an agent's state, and a checkpoint saved after a
+//! refusal loads.
 
 /// One environment transition, as an agent observes it.
 ///
@@ -62,3 +77,29 @@ pub struct Counters {
 
 pub mod random;
 pub mod sarsa;
+
+/// The mean loss of a training round: summed in `f32` as the losses come,
+/// or, if that sum overflows, in `f64`, so that a round of finite losses
+/// never reports an infinite mean.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct MeanLoss {
+    sum: f32,
+    wide: f64,
+    count: u32,
+}
+
+impl MeanLoss {
+    pub(crate) fn add(&mut self, loss: f32) {
+        self.sum += loss;
+        self.wide += f64::from(loss);
+        self.count += 1;
+    }
+
+    pub(crate) fn mean(&self) -> f32 {
+        if self.sum.is_finite() {
+            self.sum / self.count as f32
+        } else {
+            (self.wide / f64::from(self.count)) as f32
+        }
+    }
+}

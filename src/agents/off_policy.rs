@@ -188,9 +188,15 @@ impl<'a> Experience<'a> {
         Ok(ended)
     }
 
-    /// The updates due now; the count restarts at 0.
-    pub(super) fn take_due(&mut self) -> u32 {
-        core::mem::take(&mut self.pending)
+    /// The updates due now.
+    pub(super) fn due(&self) -> u32 {
+        self.pending
+    }
+
+    /// Sets the updates still due (after a training round: 0, or those
+    /// left when one diverged).
+    pub(super) fn set_due(&mut self, due: u32) {
+        self.pending = due;
     }
 
     /// Draws a batch uniformly with replacement.
@@ -201,19 +207,27 @@ impl<'a> Experience<'a> {
 }
 
 /// A network's parameters with its target copy (empty if it has none), its
-/// gradient and its optimizer state.
+/// gradient, its optimizer state, and the parameters of the step being
+/// taken (empty unless the network is read between its step's check and
+/// its commit: a critic the actor learns through).
 #[derive(Debug)]
 pub(super) struct Trained<'a> {
     pub params: &'a mut [f32],
     pub target: &'a mut [f32],
     pub grads: &'a mut [f32],
     state: &'a mut [f32],
+    staged: &'a mut [f32],
     steps: u32,
 }
 
 impl<'a> Trained<'a> {
-    pub(super) const fn mem_len(params: usize, target: bool, optimizer: &Optimizer) -> usize {
-        let copies = if target { 3 } else { 2 };
+    pub(super) const fn mem_len(
+        params: usize,
+        target: bool,
+        staged: bool,
+        optimizer: &Optimizer,
+    ) -> usize {
+        let copies = 2 + target as usize + staged as usize;
         copies * params + optimizer.state_len(params)
     }
 
@@ -223,17 +237,20 @@ impl<'a> Trained<'a> {
         rest: &mut &'a mut [f32],
         params: usize,
         target: bool,
+        staged: bool,
         optimizer: &Optimizer,
     ) -> Self {
         let p = take(rest, params);
         let t = take(rest, if target { params } else { 0 });
         let grads = take(rest, params);
         let state = take(rest, optimizer.state_len(params));
+        let staged = take(rest, if staged { params } else { 0 });
         Self {
             params: p,
             target: t,
             grads,
             state,
+            staged,
             steps: 0,
         }
     }
@@ -247,21 +264,58 @@ impl<'a> Trained<'a> {
         self.grads.fill(0.0);
     }
 
-    /// Clips the gradient (if `max_grad_norm > 0`) and takes one optimizer
-    /// step at `learning_rate`; a non-finite gradient is refused with
-    /// [`Error::Diverged`], changing nothing.
+    /// Clips the gradient (if `max_grad_norm > 0`) and checks the optimizer
+    /// step at `learning_rate` without taking it: [`Error::Diverged`] if a
+    /// parameter or state value would not be finite. With `stage`, the new
+    /// parameters are written to the staging buffer ([`Trained::staged`]).
+    /// Nothing but the gradient changes; [`Trained::commit`] takes the step.
+    pub(super) fn check(
+        &mut self,
+        optimizer: &Optimizer,
+        learning_rate: f32,
+        max_grad_norm: f32,
+        stage: bool,
+    ) -> Result<(), Error> {
+        if max_grad_norm > 0.0 {
+            clip_global_norm(self.grads, max_grad_norm);
+        }
+        let out = if stage { Some(&mut *self.staged) } else { None };
+        with_rate(optimizer, learning_rate).stage(
+            self.params,
+            self.grads,
+            self.state,
+            self.steps,
+            out,
+        )
+    }
+
+    /// The parameters the checked step gives (after `check` with `stage`).
+    pub(super) fn staged(&self) -> &[f32] {
+        self.staged
+    }
+
+    /// Takes the step [`Trained::check`] accepted (same optimizer and
+    /// learning rate; the gradient as `check` left it).
+    pub(super) fn commit(&mut self, optimizer: &Optimizer, learning_rate: f32) {
+        with_rate(optimizer, learning_rate).apply(
+            self.params,
+            self.grads,
+            self.state,
+            &mut self.steps,
+        );
+    }
+
+    /// [`Trained::check`] then [`Trained::commit`]: one optimizer step, or
+    /// [`Error::Diverged`] and nothing changed but the gradient.
     pub(super) fn step(
         &mut self,
         optimizer: &Optimizer,
         learning_rate: f32,
         max_grad_norm: f32,
     ) -> Result<(), Error> {
-        if max_grad_norm > 0.0 {
-            clip_global_norm(self.grads, max_grad_norm);
-        }
-        let mut optimizer = *optimizer;
-        optimizer.set_learning_rate(learning_rate);
-        optimizer.step(self.params, self.grads, self.state, &mut self.steps)
+        self.check(optimizer, learning_rate, max_grad_norm, false)?;
+        self.commit(optimizer, learning_rate);
+        Ok(())
     }
 
     /// `θ' ← τθ + (1 − τ)θ'` (Lillicrap et al. 2015, Algorithm 1).
@@ -270,9 +324,79 @@ impl<'a> Trained<'a> {
     }
 }
 
-/// `true` if every gradient is finite.
-pub(super) fn finite(grads: &[f32]) -> bool {
-    crate::linalg::all_finite(grads)
+#[cfg(test)]
+impl Trained<'_> {
+    /// Every bit of the network's state (parameters, target, optimizer
+    /// moments and step count; not the gradient or staging scratch).
+    pub(super) fn bits(&self, out: &mut std::vec::Vec<u32>) {
+        let values = self.params.iter().chain(&*self.target).chain(&*self.state);
+        out.extend(values.map(|v| v.to_bits()));
+        out.push(self.steps);
+    }
+}
+
+#[cfg(test)]
+impl Experience<'_> {
+    /// Every bit of the replay, the counters and the updates due.
+    pub(super) fn bits(&self, out: &mut std::vec::Vec<u32>) {
+        let r = &self.replay;
+        let columns = r.obs.iter().chain(&*r.next_obs).chain(&*r.actions);
+        out.extend(
+            columns
+                .chain(&*r.rewards)
+                .chain(&*r.flags)
+                .map(|v| v.to_bits()),
+        );
+        for v in [
+            r.len as u64,
+            r.head as u64,
+            self.counters.steps,
+            self.counters.episodes,
+        ] {
+            out.extend([v as u32, (v >> 32) as u32]);
+        }
+        out.extend([
+            self.counters.updates as u32,
+            (self.counters.updates >> 32) as u32,
+        ]);
+        out.push(self.pending);
+    }
+}
+
+fn with_rate(optimizer: &Optimizer, learning_rate: f32) -> Optimizer {
+    let mut optimizer = *optimizer;
+    optimizer.set_learning_rate(learning_rate);
+    optimizer
+}
+
+/// What the agents' tests of refused updates share.
+#[cfg(test)]
+pub(super) mod divergence {
+    /// Sets the weights from the action input of a concatenated critic with
+    /// one state input and 32 first-layer units (the second row of its
+    /// first layer) to 10³⁰. With replayed actions of 0 the critic's loss
+    /// and step stay finite; through the actor's actions, which are not 0,
+    /// dQ/da and the actor's gradient become so large that their squares
+    /// overflow Adam's second moment: the actor's step is refused after the
+    /// critic's was checked.
+    pub fn poison_action_input(critic: &mut [f32]) {
+        for w in &mut critic[32..64] {
+            *w = 1e30;
+        }
+    }
+
+    /// The transition every case observes (action 0, the middle of the
+    /// bounds).
+    pub fn transition(reward: f32) -> super::Transition<'static, &'static [f32]> {
+        super::Transition {
+            obs: &[0.5],
+            action: &[0.0],
+            reward,
+            next_obs: &[0.4],
+            terminated: false,
+            truncated: false,
+        }
+    }
 }
 
 /// A one-dimensional control problem for the agents' learning tests:

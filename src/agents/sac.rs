@@ -11,11 +11,9 @@
 //! the targets move by τ.
 
 use super::actor::{invalid, ActionBounds, MAX_ACTION_DIM};
-use super::off_policy::{
-    clock, experience_len, finite, take, Common, Experience, TrainSchedule, Trained,
-};
+use super::off_policy::{clock, experience_len, take, Common, Experience, TrainSchedule, Trained};
 use super::squashed_gaussian;
-use super::{Counters, Transition};
+use super::{Counters, MeanLoss, Transition};
 use crate::error::check_len;
 use crate::nn::{Activation, CriticShape, MlpRef, MlpShape};
 use crate::optim::{AdamConfig, Optimizer};
@@ -250,8 +248,10 @@ impl Layout {
             action_dim: cfg.action_dim(),
         };
         Layout {
-            actor: Trained::mem_len(a.param_count(), false, &cfg.optimizer),
-            critic: Trained::mem_len(c.param_count(), true, &cfg.optimizer),
+            actor: Trained::mem_len(a.param_count(), false, false, &cfg.optimizer),
+            // The critics' steps are staged: the policy learns through
+            // them before they are taken.
+            critic: Trained::mem_len(c.param_count(), true, true, &cfg.optimizer),
             actor_tape: a.tape_len(b),
             critic_tape: c.tape_len(b),
             scratch,
@@ -356,9 +356,9 @@ impl<'a> Sac<'a> {
         check_len("agent memory", layout.total(), mem.len())?;
         let mut rest = mem;
         let opt = &cfg.optimizer;
-        let mut actor = Trained::carve(&mut rest, cfg.actor.param_count(), false, opt);
-        let mut critic1 = Trained::carve(&mut rest, cfg.critic.param_count(), true, opt);
-        let mut critic2 = Trained::carve(&mut rest, cfg.critic.param_count(), true, opt);
+        let mut actor = Trained::carve(&mut rest, cfg.actor.param_count(), false, false, opt);
+        let mut critic1 = Trained::carve(&mut rest, cfg.critic.param_count(), true, true, opt);
+        let mut critic2 = Trained::carve(&mut rest, cfg.critic.param_count(), true, true, opt);
         let mut t = |len| take(&mut rest, len);
         let work = Work {
             actor_tape: t(layout.actor_tape),
@@ -542,20 +542,32 @@ impl<'a> Sac<'a> {
 
     /// Runs the updates due now and returns their mean critic loss (the sum
     /// over both critics of `½·mean (Q − y)²`, Haarnoja et al. 2018a eq. 5,
-    /// as SB3 reports it), or `None` if none was due. On [`Error::Diverged`]
-    /// no non-finite value has entered a network, a target, α or an
-    /// optimizer state; the critics and α step together or not at all, and
-    /// stay stepped if only the policy's gradient was non-finite.
+    /// as SB3 reports it), or `None` if none was due. An update whose
+    /// losses, gradients, α, or new parameters or optimizer moments
+    /// (critics', α's or the policy's) would not be finite is refused with
+    /// [`Error::Diverged`]: the agent is then exactly as before that update
+    /// (networks, targets, α, optimizers, counters, generator; it and the
+    /// updates after it stay due), the updates before it in the round stay
+    /// applied.
     pub fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
-        let due = self.experience.take_due();
+        let due = self.experience.due();
         if due == 0 {
             return Ok(None);
         }
-        let mut total = 0.0;
-        for _ in 0..due {
-            total += self.update()?;
+        let mut loss = MeanLoss::default();
+        for done in 0..due {
+            let rng = self.rng.clone();
+            match self.update() {
+                Ok(l) => loss.add(l),
+                Err(e) => {
+                    self.rng = rng;
+                    self.experience.set_due(due - done);
+                    return Err(e);
+                }
+            }
         }
-        Ok(Some(total / due as f32))
+        self.experience.set_due(0);
+        Ok(Some(loss.mean()))
     }
 
     /// One update; returns the critic loss.
@@ -671,29 +683,21 @@ impl<'a> Sac<'a> {
             }
             -total * scale
         });
-        if !(loss.is_finite()
-            && finite(critic1.grads)
-            && finite(critic2.grads)
-            && alpha_grad.is_none_or(f32::is_finite))
-        {
+        if !(loss.is_finite() && alpha_grad.is_none_or(f32::is_finite)) {
             return Err(Error::Diverged);
         }
-        critic1.step(&cfg.optimizer, critic_lr, cfg.max_grad_norm)?;
-        critic2.step(&cfg.optimizer, critic_lr, cfg.max_grad_norm)?;
+        // The critics' and α's steps are checked (the critics' staged, α's
+        // on a copy) and taken only once the policy's is accepted too.
+        critic1.check(&cfg.optimizer, critic_lr, cfg.max_grad_norm, true)?;
+        critic2.check(&cfg.optimizer, critic_lr, cfg.max_grad_norm, true)?;
+        let mut alpha_opt = cfg.optimizer;
+        alpha_opt.set_learning_rate(alpha_lr);
+        let alpha_state_len = alpha_opt.state_len(1);
+        let mut new_alpha = ([self.log_alpha], self.alpha_state, self.alpha_steps);
         if let Some(grad) = alpha_grad {
-            let mut opt = cfg.optimizer;
-            opt.set_learning_rate(alpha_lr);
-            let state_len = opt.state_len(1);
-            let mut log_alpha = [self.log_alpha];
-            opt.step(
-                &mut log_alpha,
-                &[grad],
-                &mut self.alpha_state[..state_len],
-                &mut self.alpha_steps,
-            )?;
-            self.log_alpha = log_alpha[0];
+            let (log_alpha, state, steps) = &mut new_alpha;
+            alpha_opt.step(log_alpha, &[grad], &mut state[..alpha_state_len], steps)?;
         }
-        self.experience.counters.updates += 1;
 
         // Policy: J_π = mean(α·log π(ã|s) − min_j Q_j(s, ã)) through the
         // updated critics (Haarnoja et al. 2018b, eq. 7), differentiated
@@ -703,11 +707,12 @@ impl<'a> Sac<'a> {
             (&*critic1, &mut *w.q_pi1, &mut *w.grad_actions1),
             (&*critic2, &mut *w.q_pi2, &mut *w.grad_actions2),
         ] {
-            let q = critic.forward_train(net.params, batch.obs, w.pi_actions, b, w.critic_tape)?;
+            let params = net.staged();
+            let q = critic.forward_train(params, batch.obs, w.pi_actions, b, w.critic_tape)?;
             q_pi.copy_from_slice(q);
             // With dL/dQ = 1 each row's dQ/da comes out on its own.
             critic.backward(
-                net.params,
+                params,
                 batch.obs,
                 w.pi_actions,
                 b,
@@ -755,6 +760,13 @@ impl<'a> Sac<'a> {
             None,
         )?;
         actor.step(&cfg.optimizer, actor_lr, cfg.max_grad_norm)?;
+        critic1.commit(&cfg.optimizer, critic_lr);
+        critic2.commit(&cfg.optimizer, critic_lr);
+        if alpha_grad.is_some() {
+            let ([log_alpha], state, steps) = new_alpha;
+            (self.log_alpha, self.alpha_state, self.alpha_steps) = (log_alpha, state, steps);
+        }
+        self.experience.counters.updates += 1;
         self.actor_loss = Some(objective * scale);
 
         if self
@@ -1052,6 +1064,72 @@ mod tests {
             assert!(cfg.validate().is_err(), "{cfg:?}");
             let mut mem = vec![0.0; Sac::mem_len(&cfg)];
             assert!(Sac::new(cfg, &mut mem, 0).is_err());
+        }
+    }
+
+    /// Every bit of the agent's state but scratch buffers.
+    fn state_bits(a: &Sac<'_>) -> Vec<u32> {
+        let mut out: Vec<u32> = a.rng.state().iter().map(|&b| u32::from(b)).collect();
+        a.actor.bits(&mut out);
+        a.critic1.bits(&mut out);
+        a.critic2.bits(&mut out);
+        a.experience.bits(&mut out);
+        out.push(a.actor_loss.map_or(u32::MAX, f32::to_bits));
+        out.push(a.log_alpha.to_bits());
+        out.extend(a.alpha_state.iter().map(|v| v.to_bits()));
+        out.push(a.alpha_steps);
+        out
+    }
+
+    /// An update that diverges (a reward of f32::MAX, whose loss overflows;
+    /// a critic weight of f32::MAX, whose Q overflows; an actor gradient
+    /// whose square overflows Adam's moment after the critic's step was
+    /// checked and staged) is refused, and changes no bit of the agent:
+    /// networks, targets, optimizer moments and step counts, replay,
+    /// counters, the update still due, the generator. Asked again, it is
+    /// refused again the same way.
+    #[test]
+    fn a_diverged_update_changes_nothing() {
+        use super::super::off_policy::divergence::{poison_action_input, transition};
+        for case in 0..3 {
+            let cfg = SacConfig {
+                learning_starts: 8,
+                random_steps: 0,
+                batch_size: 4,
+                replay_capacity: 16,
+                ..point_config()
+            };
+            let mut mem = vec![0.0; Sac::mem_len(&cfg)];
+            let mut agent = Sac::new(cfg, &mut mem, 5).unwrap();
+            let reward = if case == 0 { f32::MAX } else { -0.5 };
+            for _ in 0..8 {
+                agent.observe(&transition(reward)).unwrap();
+            }
+            assert_eq!(agent.experience.due(), 1);
+            match case {
+                1 => agent.critic1.params[0] = f32::MAX,
+                2 => {
+                    poison_action_input(agent.critic1.params);
+                    poison_action_input(agent.critic2.params);
+                }
+                _ => {}
+            }
+            let before = state_bits(&agent);
+            for _ in 0..2 {
+                assert_eq!(agent.train_when_due(), Err(Error::Diverged), "case {case}");
+                assert!(
+                    state_bits(&agent) == before,
+                    "case {case}: the agent changed"
+                );
+                assert_eq!(agent.experience.due(), 1);
+            }
+            if case == 2 {
+                assert_ne!(
+                    agent.critic1.staged(),
+                    &*agent.critic1.params,
+                    "staged, then dropped"
+                );
+            }
         }
     }
 }

@@ -403,7 +403,7 @@ impl<'a> Sarsa<'a> {
             (t.reward + self.cfg.gamma * q_next, Some(a_next))
         };
         let delta = target - q_sa;
-        if !delta.is_finite() {
+        if !(delta.is_finite() && self.update_stays_finite(s, t.action, delta)) {
             self.rng = rng_before;
             return Err(Error::Diverged);
         }
@@ -594,6 +594,78 @@ impl<'a> Sarsa<'a> {
             *w += step * z;
         }
         self.traces_live = true;
+    }
+
+    /// `true` if every weight and trace [`Sarsa::update`] would write is
+    /// finite: the same operations in the same order, nothing written. (The
+    /// TD error can be finite while `w + α·δ·z` overflows, for weights near
+    /// `f32::MAX` whose values cancel in q̂.)
+    fn update_stays_finite(&self, slot: usize, action: u32, delta: f32) -> bool {
+        let step = self.alpha * self.step_scale * delta;
+        let n = self.features;
+        let (start, end) = (action as usize * n, (action as usize + 1) * n);
+        let (tiles, x): (Option<&[u32]>, &[f32]) = match self.cfg.features {
+            Features::Rbf(_) => (None, &self.dense[slot * n..(slot + 1) * n]),
+            Features::Tiles(t) => (Some(&self.sparse[slot][..t.tilings()]), &[]),
+        };
+        let w = &self.weights[start..end];
+        if self.traces.is_empty() {
+            return match tiles {
+                None => w.iter().zip(x).all(|(&w, &x)| (w + step * x).is_finite()),
+                // Each active weight gains `step` once per tiling that hit
+                // it (hashed tilings can collide), in order.
+                Some(active) => active.iter().enumerate().all(|(j, &i)| {
+                    let repeats = active[j..].iter().filter(|&&k| k == i).count();
+                    let mut v = w[i as usize];
+                    for _ in 0..repeats {
+                        v += step;
+                    }
+                    v.is_finite()
+                }),
+            };
+        }
+        // With traces every weight moves: z ← γλz (+ ∇q̂ for the action
+        // taken), then w ← w + α δ z. A non-finite value times 0 is NaN.
+        let decay = self.cfg.gamma * self.cfg.lambda;
+        let moved = |w: f32, z: f32| (w + step * z) * 0.0 + z * 0.0;
+        let mut acc = 0.0f32;
+        for (&w, &z) in self.weights[..start]
+            .iter()
+            .chain(&self.weights[end..])
+            .zip(self.traces[..start].iter().chain(&self.traces[end..]))
+        {
+            acc += moved(w, z * decay);
+        }
+        let z = &self.traces[start..end];
+        match tiles {
+            None => {
+                for ((&w, &z), &x) in w.iter().zip(z).zip(x) {
+                    acc += moved(w, z * decay + x);
+                }
+            }
+            Some(active) => {
+                for (i, (&w, &z)) in w.iter().zip(z).enumerate() {
+                    // Active tiles are checked below with their increments.
+                    if !moved(w, z * decay).is_finite() && !active.contains(&(i as u32)) {
+                        return false;
+                    }
+                }
+                for (j, &i) in active.iter().enumerate() {
+                    if active[..j].contains(&i) {
+                        continue;
+                    }
+                    let mut zi = z[i as usize] * decay;
+                    for _ in active[j..].iter().filter(|&&k| k == i) {
+                        zi = match self.cfg.traces {
+                            Traces::Accumulating => zi + 1.0,
+                            Traces::Replacing => 1.0,
+                        };
+                    }
+                    acc += moved(w[i as usize], zi);
+                }
+            }
+        }
+        acc == 0.0
     }
 
     fn clear_traces(&mut self) {
@@ -1253,5 +1325,98 @@ mod tests {
         let mut q = [0.0; 3];
         agent.q_values(&obs, &mut q).unwrap();
         assert_eq!(q, [0.0, 0.0, -4.0]);
+    }
+
+    fn checkpoint(agent: &Sarsa<'_>) -> Vec<u8> {
+        let mut bytes = vec![0u8; agent.saved_len().unwrap()];
+        let len = agent.save(&mut bytes).unwrap();
+        bytes.truncate(len);
+        bytes
+    }
+
+    /// A TD error can be finite while the step it drives overflows a weight
+    /// (weights near f32::MAX whose values cancel in q̂). Such an update is
+    /// refused with `Diverged` and changes no bit of the agent (its
+    /// checkpoint: weights, traces, counters, the pending A′, the
+    /// generator), for tiles and RBF, one-step and with either trace;
+    /// before, the TD error was the only check and the weight became
+    /// infinite.
+    #[test]
+    fn an_update_that_overflows_a_weight_changes_nothing() {
+        let square = StateBox::new(&[0.0, 0.0], &[1.0, 1.0]).unwrap();
+        let tiles = Features::Tiles(TileCoder::new(square, 2, 4).unwrap());
+        let rbf = Features::Rbf(Rbf::new(square, 3).unwrap());
+        for (features, lambda, traces) in [
+            (tiles, 0.0, Traces::Accumulating),
+            (tiles, 0.7, Traces::Accumulating),
+            (tiles, 0.7, Traces::Replacing),
+            (rbf, 0.0, Traces::Accumulating),
+            (rbf, 0.7, Traces::Accumulating),
+        ] {
+            let cfg = SarsaConfig {
+                features,
+                actions: 2,
+                gamma: 1.0,
+                lambda,
+                traces,
+                alpha: Schedule::Constant(1.0),
+                epsilon: Schedule::Constant(0.0),
+            };
+            let mut mem = vec![0.0; Sarsa::mem_len(&cfg)];
+            let mut agent = Sarsa::new(cfg, &mut mem, 3).unwrap();
+            let (o, next) = ([0.3f32, 0.6], [0.35f32, 0.6]);
+            // One ordinary step first, so that traces are live.
+            let step = Transition {
+                obs: &o[..],
+                action: 0,
+                reward: -1.0,
+                next_obs: &next[..],
+                terminated: false,
+                truncated: false,
+            };
+            agent.observe(&step).unwrap();
+            // Two weights of action 0 at o that cancel in q̂(o, 0).
+            let slot = agent.featurize(&o, None);
+            let (i, j, xi, xj) = match features {
+                Features::Tiles(_) => {
+                    let a = &agent.sparse[slot];
+                    (a[0] as usize, a[1] as usize, 1.0, 1.0)
+                }
+                Features::Rbf(_) => {
+                    let x = &agent.dense[slot * agent.features..(slot + 1) * agent.features];
+                    let mut order: Vec<usize> = (0..x.len()).collect();
+                    order.sort_by(|&a, &b| x[b].total_cmp(&x[a]));
+                    (order[1], order[0], x[order[1]], x[order[0]])
+                }
+            };
+            agent.weights[i] = 3.3e38;
+            agent.weights[j] = -3.3e38 * xi / xj;
+            let q = agent.q(slot, 0);
+            let reward = 3e38;
+            let delta = reward - q;
+            let step_size = agent.alpha * agent.step_scale * delta;
+            assert!(delta.is_finite(), "the TD error is finite");
+            assert!(
+                (agent.weights[i] + step_size * xi).is_infinite(),
+                "the step would overflow w[{i}]"
+            );
+            let before = checkpoint(&agent);
+            let t = Transition {
+                reward,
+                terminated: true,
+                ..step
+            };
+            for _ in 0..2 {
+                assert_eq!(
+                    agent.observe(&t),
+                    Err(Error::Diverged),
+                    "{features:?} λ {lambda}"
+                );
+                assert!(
+                    checkpoint(&agent) == before,
+                    "{features:?} λ {lambda}: changed"
+                );
+            }
+        }
     }
 }

@@ -8,10 +8,8 @@ use super::actor::{
     MAX_ACTION_DIM,
 };
 use super::noise::{Exploration, Noise};
-use super::off_policy::{
-    clock, experience_len, finite, take, Common, Experience, TrainSchedule, Trained,
-};
-use super::{Counters, Transition};
+use super::off_policy::{clock, experience_len, take, Common, Experience, TrainSchedule, Trained};
+use super::{Counters, MeanLoss, Transition};
 use crate::error::check_len;
 use crate::nn::loss::Regression;
 use crate::nn::{Activation, CriticShape, MlpRef, MlpShape};
@@ -181,7 +179,8 @@ impl Td3Config {
 /// Lengths of the buffers carved out of the caller's memory, in order.
 struct Layout {
     actor: usize,
-    critic: usize,
+    critic1: usize,
+    critic2: usize,
     actor_tape: usize,
     critic_tape: usize,
     scratch: usize,
@@ -205,8 +204,11 @@ impl Layout {
             action_dim: cfg.action_dim(),
         };
         Layout {
-            actor: Trained::mem_len(a.param_count(), true, &cfg.optimizer),
-            critic: Trained::mem_len(c.param_count(), true, &cfg.optimizer),
+            actor: Trained::mem_len(a.param_count(), true, false, &cfg.optimizer),
+            // The first critic's step is staged: the actor learns through
+            // it before it is taken.
+            critic1: Trained::mem_len(c.param_count(), true, true, &cfg.optimizer),
+            critic2: Trained::mem_len(c.param_count(), true, false, &cfg.optimizer),
             actor_tape: a.tape_len(b),
             critic_tape: c.tape_len(b),
             scratch,
@@ -222,7 +224,8 @@ impl Layout {
         // actions and dL/da; the two target critics' values (the first
         // then holds the targets) and dL/dQ; replay and batch.
         self.actor
-            + 2 * self.critic
+            + self.critic1
+            + self.critic2
             + self.actor_tape
             + self.critic_tape
             + self.scratch
@@ -307,9 +310,9 @@ impl<'a> Td3<'a> {
         check_len("agent memory", layout.total(), mem.len())?;
         let mut rest = mem;
         let opt = &cfg.optimizer;
-        let mut actor = Trained::carve(&mut rest, cfg.actor.param_count(), true, opt);
-        let mut critic1 = Trained::carve(&mut rest, cfg.critic.param_count(), true, opt);
-        let mut critic2 = Trained::carve(&mut rest, cfg.critic.param_count(), true, opt);
+        let mut actor = Trained::carve(&mut rest, cfg.actor.param_count(), true, false, opt);
+        let mut critic1 = Trained::carve(&mut rest, cfg.critic.param_count(), true, true, opt);
+        let mut critic2 = Trained::carve(&mut rest, cfg.critic.param_count(), true, false, opt);
         let work = Work {
             actor_tape: take(&mut rest, layout.actor_tape),
             critic_tape: take(&mut rest, layout.critic_tape),
@@ -467,21 +470,32 @@ impl<'a> Td3<'a> {
     }
 
     /// Runs the updates due now and returns their mean critic loss (the sum
-    /// over both critics, as SB3 reports it), or `None` if none was due.
-    /// On [`Error::Diverged`] no non-finite value has entered a network, a
-    /// target or an optimizer state; both critics step together or not at
-    /// all, and the critic step of the diverging update stays applied if
-    /// only the actor's gradient was non-finite.
+    /// over both critics, as SB3 reports it), or `None` if none was due. An
+    /// update whose losses, gradients, or new parameters or optimizer
+    /// moments (of either critic, or of the actor when it is due) would not
+    /// be finite is refused with [`Error::Diverged`]: the agent is then
+    /// exactly as before that update (networks, targets, optimizers,
+    /// counters, generator; it and the updates after it stay due), the
+    /// updates before it in the round stay applied.
     pub fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
-        let due = self.experience.take_due();
+        let due = self.experience.due();
         if due == 0 {
             return Ok(None);
         }
-        let mut total = 0.0;
-        for _ in 0..due {
-            total += self.update()?;
+        let mut loss = MeanLoss::default();
+        for done in 0..due {
+            let rng = self.rng.clone();
+            match self.update() {
+                Ok(l) => loss.add(l),
+                Err(e) => {
+                    self.rng = rng;
+                    self.experience.set_due(due - done);
+                    return Err(e);
+                }
+            }
         }
-        Ok(Some(total / due as f32))
+        self.experience.set_due(0);
+        Ok(Some(loss.mean()))
     }
 
     /// One critic update, and an actor and target update every
@@ -566,25 +580,26 @@ impl<'a> Td3<'a> {
                 None,
             )?;
         }
-        if !(loss.is_finite() && finite(critic1.grads) && finite(critic2.grads)) {
+        if !loss.is_finite() {
             return Err(Error::Diverged);
         }
-        critic1.step(&cfg.optimizer, critic_lr, cfg.max_grad_norm)?;
-        critic2.step(&cfg.optimizer, critic_lr, cfg.max_grad_norm)?;
-        self.experience.counters.updates += 1;
+        // Both critics' steps are checked before either is taken (the
+        // first staged when the actor learns through it this time), and
+        // taken only once the actor's, if due, is accepted too.
+        let updates = self.experience.counters.updates + 1;
+        let policy_update = updates.is_multiple_of(u64::from(cfg.policy_delay));
+        critic1.check(&cfg.optimizer, critic_lr, cfg.max_grad_norm, policy_update)?;
+        critic2.check(&cfg.optimizer, critic_lr, cfg.max_grad_norm, false)?;
 
-        // Delayed policy updates: the actor follows Q₁ only.
-        if self
-            .experience
-            .counters
-            .updates
-            .is_multiple_of(u64::from(cfg.policy_delay))
-        {
+        // Delayed policy updates: the actor follows Q₁ only, through its
+        // updated (staged) parameters.
+        let mut actor_loss = None;
+        if policy_update {
             actor.grads.fill(0.0);
             let mean_q = deterministic_policy_gradient(
                 MlpRef::new(&cfg.actor, actor.params)?,
                 critic,
-                critic1.params,
+                critic1.staged(),
                 batch.obs,
                 b,
                 DpgScratch {
@@ -596,7 +611,13 @@ impl<'a> Td3<'a> {
                 actor.grads,
             )?;
             actor.step(&cfg.optimizer, actor_lr, cfg.max_grad_norm)?;
-            self.actor_loss = Some(-mean_q);
+            actor_loss = Some(-mean_q);
+        }
+        critic1.commit(&cfg.optimizer, critic_lr);
+        critic2.commit(&cfg.optimizer, critic_lr);
+        self.experience.counters.updates = updates;
+        if policy_update {
+            self.actor_loss = actor_loss;
             actor.soft_update(cfg.tau);
             critic1.soft_update(cfg.tau);
             critic2.soft_update(cfg.tau);
@@ -789,6 +810,69 @@ mod tests {
             assert!(cfg.validate().is_err(), "{cfg:?}");
             let mut mem = vec![0.0; Td3::mem_len(&cfg)];
             assert!(Td3::new(cfg, &mut mem, 0).is_err());
+        }
+    }
+
+    /// Every bit of the agent's state but scratch buffers.
+    fn state_bits(a: &Td3<'_>) -> Vec<u32> {
+        let mut out: Vec<u32> = a.rng.state().iter().map(|&b| u32::from(b)).collect();
+        a.actor.bits(&mut out);
+        a.critic1.bits(&mut out);
+        a.critic2.bits(&mut out);
+        a.experience.bits(&mut out);
+        out.push(a.actor_loss.map_or(u32::MAX, f32::to_bits));
+        out
+    }
+
+    /// An update that diverges (a reward of f32::MAX, whose loss overflows;
+    /// a critic weight of f32::MAX, whose Q overflows; an actor gradient
+    /// whose square overflows Adam's moment after the critic's step was
+    /// checked and staged) is refused, and changes no bit of the agent:
+    /// networks, targets, optimizer moments and step counts, replay,
+    /// counters, the update still due, the generator. Asked again, it is
+    /// refused again the same way.
+    #[test]
+    fn a_diverged_update_changes_nothing() {
+        use super::super::off_policy::divergence::{poison_action_input, transition};
+        for case in 0..3 {
+            let cfg = Td3Config {
+                learning_starts: 8,
+                random_steps: 0,
+                batch_size: 4,
+                replay_capacity: 16,
+                policy_delay: 1,
+                ..point_config()
+            };
+            let mut mem = vec![0.0; Td3::mem_len(&cfg)];
+            let mut agent = Td3::new(cfg, &mut mem, 5).unwrap();
+            let reward = if case == 0 { f32::MAX } else { -0.5 };
+            for _ in 0..8 {
+                agent.observe(&transition(reward)).unwrap();
+            }
+            assert_eq!(agent.experience.due(), 1);
+            match case {
+                1 => agent.critic1.params[0] = f32::MAX,
+                2 => {
+                    poison_action_input(agent.critic1.params);
+                }
+                _ => {}
+            }
+            let before = state_bits(&agent);
+            for _ in 0..2 {
+                assert_eq!(agent.train_when_due(), Err(Error::Diverged), "case {case}");
+                assert!(
+                    state_bits(&agent) == before,
+                    "case {case}: the agent changed"
+                );
+                assert_eq!(agent.experience.due(), 1);
+            }
+            if case == 2 {
+                assert_ne!(
+                    agent.critic1.staged(),
+                    &*agent.critic1.params,
+                    "staged, then dropped"
+                );
+            }
         }
     }
 }

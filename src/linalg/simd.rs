@@ -95,6 +95,15 @@ impl Vector for Scalar {
     }
 }
 
+/// `true` if every lane is zero (of either sign): with a sum of products
+/// by zero, whether every value summed was finite.
+#[inline(always)]
+pub(crate) fn all_zero<V: Vector>(v: V) -> bool {
+    let mut lanes = [1.0f32; 16];
+    v.store(&mut lanes);
+    lanes[..V::LANES].iter().all(|&x| x == 0.0)
+}
+
 /// `a·b + c` rounded once: the hardware instruction where the target has
 /// one, else `libm`'s exact software version (slow, but the same bits).
 #[inline(always)]

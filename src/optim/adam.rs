@@ -57,20 +57,14 @@ impl AdamConfig {
     }
 }
 
-/// Update number `t` (1 for the first): Kingma & Ba (2015), Algorithm 1,
-/// with the bias corrections folded into the step size as PyTorch does:
+/// The constants of update number `t` (1 for the first): Kingma & Ba
+/// (2015), Algorithm 1, with the bias corrections folded into the step
+/// size as PyTorch does:
 /// `θ ← θ − (α / (1 − β₁ᵗ)) · m / (√v / √(1 − β₂ᵗ) + ε)`.
-pub(super) fn step(
-    c: &AdamConfig,
-    params: &mut [f32],
-    grads: &[f32],
-    m: &mut [f32],
-    v: &mut [f32],
-    t: u32,
-) {
+fn constants(c: &AdamConfig, t: u32) -> Constants {
     let correction1 = 1.0 - pow(c.beta1, t);
     let correction2_sqrt = libm::sqrtf(1.0 - pow(c.beta2, t));
-    let k = Constants {
+    Constants {
         beta1: c.beta1,
         beta2: c.beta2,
         one_minus_beta1: 1.0 - c.beta1,
@@ -80,7 +74,19 @@ pub(super) fn step(
         eps: c.eps,
         decay: 1.0 - c.learning_rate * c.weight_decay,
         weight_decay: c.weight_decay != 0.0,
-    };
+    }
+}
+
+/// Update number `t` in place.
+pub(super) fn step(
+    c: &AdamConfig,
+    params: &mut [f32],
+    grads: &[f32],
+    m: &mut [f32],
+    v: &mut [f32],
+    t: u32,
+) {
+    let k = constants(c, t);
     // The same operations in the same order for the vector body and the
     // scalar tail, so the bits do not depend on the vector width.
     let body = params.len() / Wide::LANES * Wide::LANES;
@@ -88,8 +94,38 @@ pub(super) fn step(
     let (m_body, m_tail) = m.split_at_mut(body);
     let (v_body, v_tail) = v.split_at_mut(body);
     let (g_body, g_tail) = grads.split_at(body);
-    lanes::<Wide>(&k, p_body, g_body, m_body, v_body);
-    lanes::<Scalar>(&k, p_tail, g_tail, m_tail, v_tail);
+    commit::<Wide>(&k, p_body, g_body, m_body, v_body);
+    commit::<Scalar>(&k, p_tail, g_tail, m_tail, v_tail);
+}
+
+/// Computes update number `t` without applying it: `true` if every new
+/// parameter and moment would be finite; the new parameters go to `out`
+/// if given. The values are those [`step`] writes, bit for bit.
+pub(super) fn preview(
+    c: &AdamConfig,
+    params: &[f32],
+    grads: &[f32],
+    m: &[f32],
+    v: &[f32],
+    t: u32,
+    out: Option<&mut [f32]>,
+) -> bool {
+    let k = constants(c, t);
+    let body = params.len() / Wide::LANES * Wide::LANES;
+    let (p_body, p_tail) = params.split_at(body);
+    let (m_body, m_tail) = m.split_at(body);
+    let (v_body, v_tail) = v.split_at(body);
+    let (g_body, g_tail) = grads.split_at(body);
+    let (o_body, o_tail) = match out {
+        Some(out) => {
+            let (a, b) = out.split_at_mut(body);
+            (Some(a), Some(b))
+        }
+        None => (None, None),
+    };
+    let body_finite = check::<Wide>(&k, p_body, g_body, m_body, v_body, o_body);
+    let tail_finite = check::<Scalar>(&k, p_tail, g_tail, m_tail, v_tail, o_tail);
+    body_finite && tail_finite
 }
 
 /// `base^exp` by binary exponentiation: about 2·log₂(exp) multiplies, a
@@ -118,8 +154,37 @@ struct Constants {
     weight_decay: bool,
 }
 
+/// One vector of the update: the new parameters and moments from the old
+/// ones and the gradient. Every pass calls this, so they agree bit for bit.
 #[inline(always)]
-fn lanes<V: Vector>(
+fn update<V: Vector>(k: &Constants, p: V, g: V, m: V, v: V) -> (V, V, V) {
+    let splat = V::splat;
+    let mut p = p;
+    if k.weight_decay {
+        p = p.mul(splat(k.decay));
+    }
+    // Moments of parameters whose gradients stay at zero decay into
+    // subnormal numbers, which cost x86 a microcode assist on every
+    // operation; below f32::MIN_POSITIVE they no longer change the
+    // step, so they are flushed to zero (the same on every target).
+    let m = splat(k.beta1)
+        .mul(m)
+        .add(splat(k.one_minus_beta1).mul(g))
+        .flush_subnormal();
+    let v = splat(k.beta2)
+        .mul(v)
+        .add(splat(k.one_minus_beta2).mul(g.mul(g)))
+        .flush_subnormal();
+    let denom = v
+        .sqrt()
+        .mul(splat(k.inv_correction2_sqrt))
+        .add(splat(k.eps));
+    let p = p.sub(splat(k.step_size).mul(m.div(denom)));
+    (p, m, v)
+}
+
+#[inline(always)]
+fn commit<V: Vector>(
     k: &Constants,
     params: &mut [f32],
     grads: &[f32],
@@ -127,42 +192,48 @@ fn lanes<V: Vector>(
     v: &mut [f32],
 ) {
     let n = V::LANES;
-    let splat = V::splat;
-    let (b1, b2, c1, c2) = (
-        splat(k.beta1),
-        splat(k.beta2),
-        splat(k.one_minus_beta1),
-        splat(k.one_minus_beta2),
-    );
-    let (step, inv_c2, eps, decay) = (
-        splat(k.step_size),
-        splat(k.inv_correction2_sqrt),
-        splat(k.eps),
-        splat(k.decay),
-    );
     for (((p, g), m), v) in params
         .chunks_exact_mut(n)
         .zip(grads.chunks_exact(n))
         .zip(m.chunks_exact_mut(n))
         .zip(v.chunks_exact_mut(n))
     {
-        let mut pv = V::load(p);
-        if k.weight_decay {
-            pv = pv.mul(decay);
-        }
-        let gv = V::load(g);
-        // Moments of parameters whose gradients stay at zero decay into
-        // subnormal numbers, which cost x86 a microcode assist on every
-        // operation; below f32::MIN_POSITIVE they no longer change the
-        // step, so they are flushed to zero (the same on every target).
-        let mv = b1.mul(V::load(m)).add(c1.mul(gv)).flush_subnormal();
-        let vv = b2.mul(V::load(v)).add(c2.mul(gv.mul(gv))).flush_subnormal();
-        let denom = vv.sqrt().mul(inv_c2).add(eps);
-        pv = pv.sub(step.mul(mv.div(denom)));
+        let (pv, mv, vv) = update(k, V::load(p), V::load(g), V::load(m), V::load(v));
         pv.store(p);
         mv.store(m);
         vv.store(v);
     }
+}
+
+/// `true` if every value `commit` would write is finite (a non-finite
+/// value times zero is NaN, a finite one ±0); writes the new parameters to
+/// `out` if given.
+#[inline(always)]
+fn check<V: Vector>(
+    k: &Constants,
+    params: &[f32],
+    grads: &[f32],
+    m: &[f32],
+    v: &[f32],
+    mut out: Option<&mut [f32]>,
+) -> bool {
+    let n = V::LANES;
+    let zero = V::splat(0.0);
+    let mut acc = zero;
+    for (i, (((p, g), m), v)) in params
+        .chunks_exact(n)
+        .zip(grads.chunks_exact(n))
+        .zip(m.chunks_exact(n))
+        .zip(v.chunks_exact(n))
+        .enumerate()
+    {
+        let (pv, mv, vv) = update(k, V::load(p), V::load(g), V::load(m), V::load(v));
+        acc = acc.add(pv.mul(zero)).add(mv.mul(zero)).add(vv.mul(zero));
+        if let Some(out) = out.as_deref_mut() {
+            pv.store(&mut out[i * n..]);
+        }
+    }
+    crate::linalg::simd::all_zero(acc)
 }
 
 /// Adam with fixed-size moment state for `PARAMS` parameters.
@@ -205,23 +276,18 @@ impl<const PARAMS: usize> Adam<PARAMS> {
         self.steps
     }
 
-    /// One update; non-finite gradients are refused with
-    /// [`Error::Diverged`] and change nothing.
+    /// One update; an update that would leave a non-finite parameter or
+    /// moment (non-finite gradients, or finite ones whose square
+    /// overflows) is refused with [`Error::Diverged`] and changes nothing.
     pub fn step(&mut self, params: &mut [f32], grads: &[f32]) -> Result<(), Error> {
         check_len("params", PARAMS, params.len())?;
         check_len("grads", PARAMS, grads.len())?;
-        if !crate::linalg::all_finite(grads) {
+        let t = self.steps.saturating_add(1);
+        if !preview(&self.config, params, grads, &self.m, &self.v, t, None) {
             return Err(Error::Diverged);
         }
-        self.steps = self.steps.saturating_add(1);
-        step(
-            &self.config,
-            params,
-            grads,
-            &mut self.m,
-            &mut self.v,
-            self.steps,
-        );
+        self.steps = t;
+        step(&self.config, params, grads, &mut self.m, &mut self.v, t);
         Ok(())
     }
 }
@@ -230,6 +296,8 @@ impl<const PARAMS: usize> Adam<PARAMS> {
 mod tests {
     use super::*;
     use crate::optim::Optimizer;
+    use std::vec;
+    use std::vec::Vec;
 
     /// Two steps worked out by hand with α = 0.1, β = (0.5, 0.75), ε = 0,
     /// g = 2 then −1:
@@ -316,5 +384,58 @@ mod tests {
         let mut opt = Adam::<1>::new(c).unwrap();
         assert_eq!(opt.step(&mut p, &[f32::NAN]), Err(Error::Diverged));
         assert_eq!((p[0], opt.steps()), (1.0, 0));
+    }
+
+    /// A finite gradient whose square overflows (3·10¹⁹) would leave an
+    /// infinite second moment, and with it a parameter that never moves
+    /// again (m/∞ = 0); a step past f32::MAX (α = 10³⁸) would leave an infinite
+    /// parameter. Both are refused, changing nothing. A staged step writes
+    /// the parameters the step then writes, bit for bit, over a length with
+    /// a vector body and a scalar tail.
+    #[test]
+    fn overflowing_steps_are_refused_and_staging_matches() {
+        let opt = Optimizer::Adam(AdamConfig {
+            learning_rate: 0.1,
+            ..AdamConfig::default()
+        });
+        let mut p = [0.5f32, -0.25];
+        let mut state = [0.0f32; 4];
+        let mut steps = 0;
+        assert_eq!(
+            opt.step(&mut p, &[3e19, 1.0], &mut state, &mut steps),
+            Err(Error::Diverged)
+        );
+        assert_eq!((p, state, steps), ([0.5, -0.25], [0.0; 4], 0));
+        // Adam's steps are about α long: past f32::MAX only with a huge α.
+        let huge = Optimizer::Adam(AdamConfig {
+            learning_rate: 1e38,
+            ..AdamConfig::default()
+        });
+        let mut big = [f32::MAX, 0.0];
+        assert_eq!(
+            huge.step(&mut big, &[-1.0, 1.0], &mut state, &mut steps),
+            Err(Error::Diverged)
+        );
+        assert_eq!((big, state, steps), ([f32::MAX, 0.0], [0.0; 4], 0));
+        let mut typed = Adam::<2>::new(AdamConfig::default()).unwrap();
+        assert_eq!(typed.step(&mut p, &[3e19, 1.0]), Err(Error::Diverged));
+        assert_eq!((p, typed.steps()), ([0.5, -0.25], 0));
+
+        let n = 37;
+        let mut params: Vec<f32> = (0..n).map(|i| (i as f32 * 0.37).sin()).collect();
+        let grads: Vec<f32> = (0..n).map(|i| (i as f32 * 1.3).cos()).collect();
+        let mut state = vec![0.0f32; 2 * n];
+        let mut steps = 0;
+        for _ in 0..3 {
+            let mut staged = vec![0.0f32; n];
+            opt.stage(&params, &grads, &state, steps, Some(&mut staged))
+                .unwrap();
+            opt.step(&mut params, &grads, &mut state, &mut steps)
+                .unwrap();
+            assert!(staged
+                .iter()
+                .zip(&params)
+                .all(|(a, b)| a.to_bits() == b.to_bits()));
+        }
     }
 }

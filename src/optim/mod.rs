@@ -62,7 +62,10 @@ impl Optimizer {
     /// One update of `params` from `grads`; `steps` counts updates made
     /// with this state (Adam's bias correction uses it) and is incremented.
     ///
-    /// Refuses non-finite gradients with [`Error::Diverged`], leaving the
+    /// The update is computed first and applied only if every new parameter
+    /// and state value is finite: non-finite gradients, and finite ones
+    /// that would overflow a moment (a squared gradient above `f32::MAX`)
+    /// or a parameter, are refused with [`Error::Diverged`], leaving the
     /// parameters, the state and `steps` unchanged.
     pub fn step(
         &self,
@@ -71,11 +74,66 @@ impl Optimizer {
         state: &mut [f32],
         steps: &mut u32,
     ) -> Result<(), Error> {
+        self.preview(params, grads, state, *steps, None)?;
+        self.apply(params, grads, state, steps);
+        Ok(())
+    }
+
+    /// Checks the step [`Optimizer::step`] would take, changing nothing:
+    /// [`Error::Diverged`] if it would be refused. The parameters it would
+    /// give are written to `out` if given. [`Optimizer::apply`] then takes
+    /// that step.
+    pub(crate) fn stage(
+        &self,
+        params: &[f32],
+        grads: &[f32],
+        state: &[f32],
+        steps: u32,
+        out: Option<&mut [f32]>,
+    ) -> Result<(), Error> {
+        if let Some(out) = &out {
+            check_len("staged parameters", params.len(), out.len())?;
+        }
+        self.preview(params, grads, state, steps, out)
+    }
+
+    /// Checks the lengths and computes the update without applying it.
+    fn preview(
+        &self,
+        params: &[f32],
+        grads: &[f32],
+        state: &[f32],
+        steps: u32,
+        out: Option<&mut [f32]>,
+    ) -> Result<(), Error> {
         check_len("grads", params.len(), grads.len())?;
         check_len("optimizer state", self.state_len(params.len()), state.len())?;
-        if !crate::linalg::all_finite(grads) {
-            return Err(Error::Diverged);
+        let finite = match self {
+            Optimizer::Sgd(c) => sgd::preview(c, params, grads, state, out),
+            Optimizer::Adam(c) => {
+                let (m, v) = state.split_at(params.len());
+                adam::preview(c, params, grads, m, v, steps.saturating_add(1), out)
+            }
+        };
+        if finite {
+            Ok(())
+        } else {
+            Err(Error::Diverged)
         }
+    }
+
+    /// The step [`Optimizer::step`] takes, without its check: for an update
+    /// that [`Optimizer::stage`] accepted (same arguments), whose new
+    /// parameters it writes bit for bit.
+    pub(crate) fn apply(
+        &self,
+        params: &mut [f32],
+        grads: &[f32],
+        state: &mut [f32],
+        steps: &mut u32,
+    ) {
+        debug_assert_eq!(grads.len(), params.len());
+        debug_assert_eq!(state.len(), self.state_len(params.len()));
         match self {
             Optimizer::Sgd(c) => sgd::step(c, params, grads, state),
             Optimizer::Adam(c) => {
@@ -84,7 +142,6 @@ impl Optimizer {
             }
         }
         *steps = steps.saturating_add(1);
-        Ok(())
     }
 }
 

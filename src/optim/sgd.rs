@@ -48,17 +48,44 @@ impl SgdConfig {
     }
 }
 
+/// One parameter's update: the new parameter and velocity. Both passes
+/// call this, so they agree bit for bit.
+#[inline(always)]
+fn update(c: &SgdConfig, decay: f32, p: f32, g: f32, v: f32) -> (f32, f32) {
+    let p = if c.weight_decay != 0.0 { p * decay } else { p };
+    let v = c.momentum * v + g;
+    let direction = if c.nesterov { g + c.momentum * v } else { v };
+    (p - c.learning_rate * direction, v)
+}
+
+/// One update in place.
 pub(super) fn step(c: &SgdConfig, params: &mut [f32], grads: &[f32], velocity: &mut [f32]) {
-    let (lr, mu) = (c.learning_rate, c.momentum);
-    let decay = 1.0 - lr * c.weight_decay;
+    let decay = 1.0 - c.learning_rate * c.weight_decay;
     for ((p, &g), v) in params.iter_mut().zip(grads).zip(velocity.iter_mut()) {
-        if c.weight_decay != 0.0 {
-            *p *= decay;
-        }
-        *v = mu * *v + g;
-        let direction = if c.nesterov { g + mu * *v } else { *v };
-        *p -= lr * direction;
+        (*p, *v) = update(c, decay, *p, g, *v);
     }
+}
+
+/// Computes the update without applying it: `true` if every new parameter
+/// and velocity would be finite; the new parameters go to `out` if given.
+pub(super) fn preview(
+    c: &SgdConfig,
+    params: &[f32],
+    grads: &[f32],
+    velocity: &[f32],
+    mut out: Option<&mut [f32]>,
+) -> bool {
+    let decay = 1.0 - c.learning_rate * c.weight_decay;
+    // A non-finite value times zero is NaN, a finite one ±0.
+    let mut acc = 0.0f32;
+    for (i, ((&p, &g), &v)) in params.iter().zip(grads).zip(velocity).enumerate() {
+        let (p, v) = update(c, decay, p, g, v);
+        acc += p * 0.0 + v * 0.0;
+        if let Some(out) = out.as_deref_mut() {
+            out[i] = p;
+        }
+    }
+    acc == 0.0
 }
 
 /// SGD with fixed-size momentum state for a buffer of `PARAMS` parameters.
@@ -91,8 +118,8 @@ impl<const PARAMS: usize> Sgd<PARAMS> {
         &mut self.config
     }
 
-    /// One update; non-finite gradients are refused with
-    /// [`Error::Diverged`] and change nothing.
+    /// One update; an update that would leave a non-finite parameter or
+    /// velocity is refused with [`Error::Diverged`] and changes nothing.
     pub fn step(&mut self, params: &mut [f32], grads: &[f32]) -> Result<(), Error> {
         check_len("params", PARAMS, params.len())?;
         let mut steps = 0;
@@ -150,5 +177,39 @@ mod tests {
         .is_err());
         assert_eq!(opt.step(&mut p, &[f32::INFINITY]), Err(Error::Diverged));
         assert!((p[0] - 1.9).abs() < 1e-6);
+    }
+
+    /// A step that would carry a parameter or a velocity past f32::MAX is
+    /// refused, changing nothing; a staged step is the step, bit for bit.
+    #[test]
+    fn overflowing_steps_are_refused_and_staging_matches() {
+        let opt = crate::optim::Optimizer::Sgd(SgdConfig {
+            learning_rate: 1.0,
+            momentum: 0.9,
+            nesterov: true,
+            weight_decay: 0.01,
+        });
+        let mut p = [f32::MAX, 1.0];
+        let mut v = [0.0f32, 0.0];
+        let mut steps = 0;
+        assert_eq!(
+            opt.step(&mut p, &[-f32::MAX, 0.0], &mut v, &mut steps),
+            Err(Error::Diverged)
+        );
+        assert_eq!((p, v, steps), ([f32::MAX, 1.0], [0.0, 0.0], 0));
+        let mut v = [f32::MAX, 0.0];
+        let mut p = [0.0f32, 1.0];
+        assert_eq!(
+            opt.step(&mut p, &[f32::MAX, 0.0], &mut v, &mut steps),
+            Err(Error::Diverged)
+        );
+        assert_eq!((p, v), ([0.0, 1.0], [f32::MAX, 0.0]));
+        let mut p = [0.3f32, -0.7, 2.0];
+        let mut v = [0.1f32, 0.0, -0.2];
+        let g = [0.5f32, -1.5, 0.25];
+        let mut staged = [0.0f32; 3];
+        opt.stage(&p, &g, &v, 0, Some(&mut staged)).unwrap();
+        opt.step(&mut p, &g, &mut v, &mut steps).unwrap();
+        assert_eq!(staged.map(f32::to_bits), p.map(f32::to_bits));
     }
 }
