@@ -1,0 +1,351 @@
+//! Trains every learning agent of the core from fixed seeds on small
+//! built-in problems and prints, per agent, a hash of every bit it produced:
+//! each update's loss, each action, the final parameters.
+//!
+//! `scripts/check-determinism` runs it in a debug build (no optimisation)
+//! and a release build (LTO, one codegen unit) and requires the two outputs
+//! to be identical: the library's results must not depend on how it was
+//! compiled. Each agent's unit tests check the same seed twice in one
+//! build (`same_seed_same_bits`, `determinism`).
+//!
+//! ```sh
+//! cargo run --example determinism            # debug
+//! cargo run --example determinism --release  # release
+//! ```
+
+use rlcore::agents::ddpg::{Ddpg, DdpgConfig};
+use rlcore::agents::dqn::{Dqn, DqnConfig};
+use rlcore::agents::noise::Exploration;
+use rlcore::agents::sac::{Sac, SacConfig};
+use rlcore::agents::sarsa::{Sarsa, SarsaConfig};
+use rlcore::agents::td3::{Td3, Td3Config};
+use rlcore::agents::Transition;
+use rlcore::features::{Features, Rbf, StateBox};
+use rlcore::nn::{Activation, CriticShape, MlpShape};
+use rlcore::{Rng, Schedule};
+
+/// FNV-1a over the bits of everything an agent produced.
+struct Hash {
+    state: u64,
+    words: u64,
+}
+
+impl Hash {
+    fn new() -> Self {
+        Self {
+            state: 0xcbf2_9ce4_8422_2325,
+            words: 0,
+        }
+    }
+    fn word(&mut self, w: u32) {
+        for b in w.to_le_bytes() {
+            self.state = (self.state ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+        }
+        self.words += 1;
+    }
+    fn floats(&mut self, values: &[f32]) {
+        values.iter().for_each(|v| self.word(v.to_bits()));
+    }
+}
+
+/// Gymnasium's CartPole-v1 (Euler integration, 500-step limit), in `f32`.
+struct CartPole {
+    s: [f32; 4],
+    t: u32,
+}
+
+impl CartPole {
+    fn reset(rng: &mut Rng) -> Self {
+        Self {
+            s: core::array::from_fn(|_| rng.uniform_in(-0.05, 0.05)),
+            t: 0,
+        }
+    }
+    /// Returns (reward, terminated, truncated).
+    fn step(&mut self, action: u32) -> (f32, bool, bool) {
+        let [x, x_dot, theta, theta_dot] = self.s;
+        let force = if action == 1 { 10.0 } else { -10.0 };
+        let (cos, sin) = (libm::cosf(theta), libm::sinf(theta));
+        let (total_mass, pole_mass_length, length) = (1.1f32, 0.05f32, 0.5f32);
+        let temp = (force + pole_mass_length * theta_dot * theta_dot * sin) / total_mass;
+        let theta_acc =
+            (9.8 * sin - cos * temp) / (length * (4.0 / 3.0 - 0.1 * cos * cos / total_mass));
+        let x_acc = temp - pole_mass_length * theta_acc * cos / total_mass;
+        let tau = 0.02;
+        self.s = [
+            x + tau * x_dot,
+            x_dot + tau * x_acc,
+            theta + tau * theta_dot,
+            theta_dot + tau * theta_acc,
+        ];
+        self.t += 1;
+        let terminated = self.s[0].abs() > 2.4 || self.s[2].abs() > 0.2095;
+        (1.0, terminated, self.t >= 500)
+    }
+}
+
+/// Gymnasium's Pendulum-v1 (200-step limit), in `f32`.
+struct Pendulum {
+    theta: f32,
+    theta_dot: f32,
+    t: u32,
+}
+
+impl Pendulum {
+    fn reset(rng: &mut Rng) -> Self {
+        Self {
+            theta: rng.uniform_in(-core::f32::consts::PI, core::f32::consts::PI),
+            theta_dot: rng.uniform_in(-1.0, 1.0),
+            t: 0,
+        }
+    }
+    fn obs(&self) -> [f32; 3] {
+        [
+            libm::cosf(self.theta),
+            libm::sinf(self.theta),
+            self.theta_dot,
+        ]
+    }
+    fn step(&mut self, torque: f32) -> (f32, bool, bool) {
+        let u = torque.clamp(-2.0, 2.0);
+        let pi = core::f32::consts::PI;
+        let angle = (self.theta + pi).rem_euclid(2.0 * pi) - pi;
+        let cost = angle * angle + 0.1 * self.theta_dot * self.theta_dot + 0.001 * u * u;
+        let dt = 0.05;
+        self.theta_dot = (self.theta_dot
+            + (3.0 * 10.0 / 2.0 * libm::sinf(self.theta) + 3.0 * u) * dt)
+            .clamp(-8.0, 8.0);
+        self.theta += self.theta_dot * dt;
+        self.t += 1;
+        (-cost, false, self.t >= 200)
+    }
+}
+
+/// A discrete agent's verbs.
+trait Discrete {
+    fn act(&mut self, obs: &[f32]) -> u32;
+    fn observe(&mut self, t: &Transition<'_, u32>);
+    fn train(&mut self) -> Option<f32>;
+}
+
+impl Discrete for Dqn<'_> {
+    fn act(&mut self, obs: &[f32]) -> u32 {
+        Dqn::act(self, obs).unwrap()
+    }
+    fn observe(&mut self, t: &Transition<'_, u32>) {
+        Dqn::observe(self, t).unwrap()
+    }
+    fn train(&mut self) -> Option<f32> {
+        self.train_when_due().unwrap()
+    }
+}
+
+impl Discrete for Sarsa<'_> {
+    fn act(&mut self, obs: &[f32]) -> u32 {
+        Sarsa::act(self, obs).unwrap()
+    }
+    fn observe(&mut self, t: &Transition<'_, u32>) {
+        Sarsa::observe(self, t).unwrap()
+    }
+    fn train(&mut self) -> Option<f32> {
+        self.train_when_due()
+    }
+}
+
+/// Runs `steps` CartPole steps; hashes actions, losses and returns.
+fn cartpole(agent: &mut impl Discrete, steps: usize, seed: u64, hash: &mut Hash) -> f32 {
+    let mut rng = Rng::new(seed);
+    let mut env = CartPole::reset(&mut rng);
+    let (mut episode, mut last) = (0.0, 0.0);
+    for _ in 0..steps {
+        let obs = env.s;
+        let action = agent.act(&obs);
+        let (reward, terminated, truncated) = env.step(action);
+        agent.observe(&Transition {
+            obs: &obs,
+            action,
+            reward,
+            next_obs: &env.s,
+            terminated,
+            truncated,
+        });
+        hash.word(action);
+        if let Some(loss) = agent.train() {
+            hash.word(loss.to_bits());
+        }
+        episode += reward;
+        if terminated || truncated {
+            hash.word(f32::to_bits(episode));
+            (last, episode) = (episode, 0.0);
+            env = CartPole::reset(&mut rng);
+        }
+    }
+    last
+}
+
+/// A continuous agent's verbs.
+trait Continuous {
+    fn act(&mut self, obs: &[f32], action: &mut [f32]);
+    fn observe(&mut self, t: &Transition<'_, &[f32]>);
+    fn train(&mut self) -> Option<f32>;
+}
+
+macro_rules! continuous {
+    ($agent:ty) => {
+        impl Continuous for $agent {
+            fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+                <$agent>::act(self, obs, action).unwrap()
+            }
+            fn observe(&mut self, t: &Transition<'_, &[f32]>) {
+                <$agent>::observe(self, t).unwrap()
+            }
+            fn train(&mut self) -> Option<f32> {
+                self.train_when_due().unwrap()
+            }
+        }
+    };
+}
+continuous!(Ddpg<'_>);
+continuous!(Td3<'_>);
+continuous!(Sac<'_>);
+
+fn pendulum(agent: &mut impl Continuous, steps: usize, seed: u64, hash: &mut Hash) -> f32 {
+    let mut rng = Rng::new(seed);
+    let mut env = Pendulum::reset(&mut rng);
+    let (mut episode, mut last) = (0.0, 0.0);
+    for _ in 0..steps {
+        let obs = env.obs();
+        let mut action = [0.0];
+        agent.act(&obs, &mut action);
+        let (reward, terminated, truncated) = env.step(action[0]);
+        let next = env.obs();
+        agent.observe(&Transition {
+            obs: &obs,
+            action: &action,
+            reward,
+            next_obs: &next,
+            terminated,
+            truncated,
+        });
+        hash.floats(&action);
+        if let Some(loss) = agent.train() {
+            hash.word(loss.to_bits());
+        }
+        episode += reward;
+        if terminated || truncated {
+            hash.word(f32::to_bits(episode));
+            (last, episode) = (episode, 0.0);
+            env = Pendulum::reset(&mut rng);
+        }
+    }
+    last
+}
+
+fn report(name: &str, hash: &Hash, last_return: f32) {
+    println!(
+        "{name:<22} {:016x}  ({} words hashed, last episode's return {last_return:.3})",
+        hash.state, hash.words
+    );
+}
+
+fn small_actor(outputs: usize, last: Activation) -> MlpShape {
+    MlpShape::new(3)
+        .dense(32, Activation::Relu)
+        .dense(32, Activation::Relu)
+        .dense(outputs, last)
+}
+
+fn small_critic() -> CriticShape {
+    CriticShape::Concat {
+        state_dim: 3,
+        trunk: MlpShape::new(4)
+            .dense(32, Activation::Relu)
+            .dense(32, Activation::Relu)
+            .dense(1, Activation::Linear),
+    }
+}
+
+fn main() {
+    let seed = 7;
+
+    let cfg = DqnConfig {
+        replay_capacity: 10_000,
+        ..DqnConfig::default()
+    };
+    let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
+    let mut agent = Dqn::new(cfg, &mut mem, seed).unwrap();
+    let mut hash = Hash::new();
+    let last = cartpole(&mut agent, 3_000, seed, &mut hash);
+    hash.floats(agent.params());
+    hash.floats(agent.target_params());
+    report("dqn cartpole", &hash, last);
+
+    for (name, cfg) in [
+        ("sarsa(λ) tiles cartpole", SarsaConfig::CARTPOLE_TILES),
+        (
+            "sarsa rbf cartpole",
+            SarsaConfig {
+                features: Features::Rbf(Rbf::new(StateBox::CARTPOLE, 4).unwrap()),
+                ..SarsaConfig::SEED_CARTPOLE
+            },
+        ),
+    ] {
+        let mut mem = vec![0.0; Sarsa::mem_len(&cfg)];
+        let mut agent = Sarsa::new(cfg, &mut mem, seed).unwrap();
+        let mut hash = Hash::new();
+        let last = cartpole(&mut agent, 5_000, seed, &mut hash);
+        hash.floats(agent.weights());
+        report(name, &hash, last);
+    }
+
+    let steps = 1_500;
+    let cfg = DdpgConfig {
+        actor: small_actor(1, Activation::Tanh),
+        critic: small_critic(),
+        replay_capacity: steps,
+        learning_starts: 200,
+        random_steps: 200,
+        exploration: Exploration::gaussian(0.2),
+        ..DdpgConfig::default()
+    };
+    let mut mem = vec![0.0; Ddpg::mem_len(&cfg)];
+    let mut agent = Ddpg::new(cfg, &mut mem, seed).unwrap();
+    let mut hash = Hash::new();
+    let last = pendulum(&mut agent, steps, seed, &mut hash);
+    hash.floats(agent.actor_params());
+    hash.floats(agent.critic_params());
+    report("ddpg pendulum", &hash, last);
+
+    let cfg = Td3Config {
+        actor: small_actor(1, Activation::Tanh),
+        critic: small_critic(),
+        replay_capacity: steps,
+        batch_size: 64,
+        learning_starts: 200,
+        random_steps: 200,
+        ..Td3Config::default()
+    };
+    let mut mem = vec![0.0; Td3::mem_len(&cfg)];
+    let mut agent = Td3::new(cfg, &mut mem, seed).unwrap();
+    let mut hash = Hash::new();
+    let last = pendulum(&mut agent, steps, seed, &mut hash);
+    hash.floats(agent.actor_params());
+    report("td3 pendulum", &hash, last);
+
+    let cfg = SacConfig {
+        actor: small_actor(2, Activation::Linear),
+        critic: small_critic(),
+        replay_capacity: steps,
+        batch_size: 64,
+        learning_starts: 200,
+        random_steps: 200,
+        actor_learning_rate: Schedule::Constant(1e-3),
+        ..SacConfig::default()
+    };
+    let mut mem = vec![0.0; Sac::mem_len(&cfg)];
+    let mut agent = Sac::new(cfg, &mut mem, seed).unwrap();
+    let mut hash = Hash::new();
+    let last = pendulum(&mut agent, steps, seed, &mut hash);
+    hash.floats(agent.actor_params());
+    report("sac pendulum", &hash, last);
+}
