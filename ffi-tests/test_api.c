@@ -599,29 +599,58 @@ static void dqn_agents(void) {
     EXPECT(RLC_ERR_MOVED, rlc_dqn_observe((rlc_dqn *)mem_b, obs, 3, 0, 0.0f, next, 3, 0, 0));
 }
 
-/* Rewards so large that the squared error overflows: the update is
- * refused with RLC_ERR_DIVERGED and the networks keep their state. */
+/* Saves the agent's whole checkpoint to `out` (networks, optimizer
+ * moments and step count, counters, updates due, generator, replay). */
+static size_t checkpoint(const rlc_dqn *agent, uint8_t *out, size_t len) {
+    size_t size = 0, written = 0;
+    OK(rlc_dqn_saved_size(agent, &size));
+    CHECK(size <= len);
+    OK(rlc_dqn_save(agent, out, len, &written));
+    CHECK(written == size);
+    return written;
+}
+
+/* An update that diverges is refused with RLC_ERR_DIVERGED, writes no
+ * output, and leaves every byte of the agent's checkpoint as it was; asked
+ * again, it is refused again the same way. Two causes: rewards so large
+ * that the squared error overflows; and, with one transition per batch, a
+ * reward of 1.5e19, whose squared error (2.25e38) is finite but whose
+ * gradient (3e19) squared overflows Adam's second moment (an update the
+ * library used to take, leaving an infinite moment). */
 static void divergence(void) {
-    rlc_dqn_config c = small_dqn();
-    rlc_dqn *agent = NULL;
-    float obs[3] = {0.5f, -0.5f, 0.25f}, q[2], q_after[2], loss = 123.0f;
-    uint32_t updates = 77;
-    size_t policy_len = 0, len2 = 0;
+    const float rewards[2] = {3.0e38f, 1.5e19f};
+    float obs[3] = {0.5f, -0.5f, 0.25f}, loss = 123.0f;
+    unsigned k;
     int i;
 
-    c.learning_starts = 8;
-    OK(rlc_dqn_init(&c, 9, mem_a, sizeof mem_a, &agent));
-    for (i = 0; i < 8; ++i) {
-        OK(rlc_dqn_observe(agent, obs, 3, (uint32_t)(i % 2), 3.0e38f, obs, 3, 1, 0));
+    for (k = 0; k < 2; ++k) {
+        rlc_dqn_config c = small_dqn();
+        rlc_dqn *agent = NULL;
+        uint32_t updates = 77;
+        size_t len, len2;
+        int attempt;
+        c.learning_starts = 8;
+        c.batch_size = k == 0 ? 8 : 1;
+        OK(rlc_dqn_init(&c, 9, mem_a, sizeof mem_a, &agent));
+        for (i = 0; i < 8; ++i) {
+            uint32_t action = 0;
+            OK(rlc_dqn_act(agent, obs, 3, &action));
+            OK(rlc_dqn_observe(agent, obs, 3, action, rewards[k], obs, 3, 1, 0));
+            if (i < 7) {
+                OK(rlc_dqn_train_when_due(agent, &updates, &loss));
+                CHECK(updates == 0);
+            }
+        }
+        updates = 77;
+        loss = 123.0f;
+        len = checkpoint(agent, bytes_a, sizeof bytes_a);
+        for (attempt = 0; attempt < 2; ++attempt) {
+            EXPECT(RLC_ERR_DIVERGED, rlc_dqn_train_when_due(agent, &updates, &loss));
+            CHECK(updates == 77 && loss == 123.0f);
+            len2 = checkpoint(agent, bytes_b, sizeof bytes_b);
+            CHECK(len2 == len && memcmp(bytes_a, bytes_b, len) == 0);
+        }
     }
-    OK(rlc_dqn_q_values(agent, obs, 3, q, 2));
-    OK(rlc_dqn_save_policy(agent, bytes_a, sizeof bytes_a, &policy_len));
-    EXPECT(RLC_ERR_DIVERGED, rlc_dqn_train_when_due(agent, &updates, &loss));
-    CHECK(updates == 77 && loss == 123.0f);
-    OK(rlc_dqn_q_values(agent, obs, 3, q_after, 2));
-    CHECK(memcmp(q, q_after, sizeof q) == 0);
-    OK(rlc_dqn_save_policy(agent, bytes_b, sizeof bytes_b, &len2));
-    CHECK(len2 == policy_len && memcmp(bytes_a, bytes_b, policy_len) == 0);
 }
 
 int main(void) {

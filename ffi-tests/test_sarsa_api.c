@@ -433,14 +433,14 @@ static void sarsa_agents(void) {
     EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_sarsa_end_episode((rlc_sarsa *)mem_b));
 }
 
-/* A TD error that overflows is refused with RLC_ERR_DIVERGED, the weights
- * kept: alpha = 1 puts q(A, 0) = 3e38 (each of 8 tiles 3e38/8), then a
+/* A TD error that overflows is refused with RLC_ERR_DIVERGED, the agent
+ * unchanged: alpha = 1 puts q(A, 0) = 3e38 (each of 8 tiles 3e38/8), then a
  * non-terminal transition into A with reward 3e38 has R + q(A, A') = inf. */
 static void divergence(void) {
     rlc_sarsa_config c = tiles_preset();
     rlc_sarsa *agent = NULL;
     float a[2] = {-0.5f, 0.0f}, b[2] = {0.2f, 0.03f}, q[3];
-    size_t count = 0;
+    size_t count = 0, len = 0, len2 = 0;
     rlc_counters counters;
 
     c.alpha.start = 1.0f;
@@ -450,11 +450,16 @@ static void divergence(void) {
     CHECK(q[0] > 2.9e38f && isfinite(q[0]));
     OK(rlc_sarsa_weight_count(agent, &count));
     OK(rlc_sarsa_weights(agent, weights_a, count));
+    OK(rlc_sarsa_saved_size(agent, &len));
+    OK(rlc_sarsa_save(agent, bytes_a, sizeof bytes_a, &len));
     EXPECT(RLC_ERR_DIVERGED, rlc_sarsa_observe(agent, b, 2, 1, 3.0e38f, a, 2, 0, 0));
     OK(rlc_sarsa_weights(agent, weights_b, count));
     CHECK(memcmp(weights_a, weights_b, count * sizeof(float)) == 0);
     OK(rlc_sarsa_counters(agent, &counters));
     CHECK(counters.updates == 1 && counters.steps == 1);
+    /* Every byte of the checkpoint (weights, counters, generator). */
+    OK(rlc_sarsa_save(agent, bytes_b, sizeof bytes_b, &len2));
+    CHECK(len2 == len && memcmp(bytes_a, bytes_b, len) == 0);
 }
 
 /* Checkpoints: saved mid-episode (traces live, an A' pending), loaded into

@@ -1132,4 +1132,31 @@ mod tests {
             }
         }
     }
+
+    /// An actor whose output is not finite (finite weights whose sums
+    /// overflow and cancel into NaN) gives no action: `Diverged`, the output
+    /// untouched.
+    #[test]
+    fn a_non_finite_action_is_refused() {
+        let cfg = SacConfig {
+            random_steps: 0,
+            ..point_config()
+        };
+        let mut mem = vec![0.0; Sac::mem_len(&cfg)];
+        let mut agent = Sac::new(cfg, &mut mem, 5).unwrap();
+        // Hidden weights of f32::MAX make every ReLU unit infinite (ReLU
+        // maps NaN to 0, so they must all be positive); output weights of
+        // alternating sign then add +∞ and −∞.
+        let n = agent.actor.params.len();
+        let outputs = agent.cfg.actor.outputs();
+        let (hidden, last) = agent.actor.params.split_at_mut(n - 33 * outputs);
+        hidden.fill(f32::MAX);
+        for (i, w) in last.iter_mut().enumerate() {
+            *w = if i % 2 == 0 { f32::MAX } else { -f32::MAX };
+        }
+        let mut action = [7.0];
+        assert_eq!(agent.act_greedy(&[0.5], &mut action), Err(Error::Diverged));
+        assert_eq!(agent.act(&[0.5], &mut action), Err(Error::Diverged));
+        assert_eq!(action, [7.0]);
+    }
 }
