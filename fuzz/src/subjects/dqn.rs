@@ -103,7 +103,7 @@ impl Subject for Dqn {
         let count = (c.network.layer_count as usize).clamp(1, RLC_MAX_LAYERS);
         Self {
             obs_dim: small(c.network.inputs),
-            actions: c.network.layers[count - 1].units.min(1 << 12),
+            actions: c.network.layers[count - 1].units.min(1 << 20),
             counters: rlc_counters::default(),
             saved: Vec::new(),
             policy: Vec::new(),

@@ -109,6 +109,8 @@ impl Subject for Mlp {
             params += fan_in * units + units;
             fan_in = units;
         }
+        // A live network fits in `driver::MAX_MEM` bytes.
+        let params = params.min(crate::driver::MAX_MEM / 4);
         Self {
             inputs: small(c.inputs),
             outputs: fan_in,
@@ -146,7 +148,7 @@ impl Subject for Mlp {
                     let s = rlc_mlp_act(h, obs, len, out);
                     if real && s == rlc_status::RLC_OK {
                         if let Some(a) = read_out(out) {
-                            assert!((a as usize) < self.outputs);
+                            assert!((a as usize) < self.outputs, "action {a} of {} outputs", self.outputs);
                         }
                     }
                     s

@@ -86,9 +86,10 @@ pub fn optimizer(inp: &mut Input<'_>, base: rlc_optimizer) -> rlc_optimizer {
     o
 }
 
-/// A bounded count from a config field, for sizing model buffers from a
-/// config that may be invalid (the driver only builds models of valid
-/// ones, but calls on memory without an object use one too).
+/// A count from a config field, for sizing the model's buffers: exact for
+/// the valid configs that live objects have (every size is at most 2¹⁶,
+/// and the objects fit in `driver::MAX_MEM`), bounded for the invalid
+/// ones that calls on memory without an object use.
 pub fn small(value: u32) -> usize {
-    (value as usize).min(1 << 12)
+    (value as usize).min(1 << 20)
 }

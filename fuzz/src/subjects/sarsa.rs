@@ -121,7 +121,7 @@ impl Subject for Sarsa {
     fn new(c: &rlc_sarsa_config) -> Self {
         Self {
             dims: small(c.features.dims),
-            actions: c.actions.min(1 << 12),
+            actions: c.actions.min(1 << 20),
             counters: rlc_counters::default(),
             saved: Vec::new(),
         }
