@@ -193,8 +193,9 @@ enum rlc_status
     RLC_ERR_NON_FINITE = 9,
     // An action outside the action space.
     RLC_ERR_INVALID_ACTION = 10,
-    // An update produced a non-finite loss or gradient; the object kept
-    // its last good state.
+    // An update would have produced a non-finite loss, gradient, weight or
+    // optimizer moment (or an action would not be finite); it was not
+    // made, and the object is exactly as before it.
     RLC_ERR_DIVERGED = 11,
     // The pointer does not point to an object of this type whose init
     // succeeded (init failed, was never called, or another type's object).
@@ -543,8 +544,12 @@ rlc_status rlc_dqn_observe(struct rlc_dqn *agent,
 
 // Runs the updates the schedule calls for now; writes how many ran to
 // `*out_updates` and their mean loss to `*out_loss` (0 when none ran).
-// On `RLC_ERR_DIVERGED` (a non-finite loss or gradient) the networks and
-// optimizer keep their last good state and the outputs are untouched.
+// An update whose loss, gradient, or any weight, optimizer moment or
+// target value it would write is not finite is refused with
+// `RLC_ERR_DIVERGED`: the agent is then exactly as before that update
+// (networks, optimizer, counters, generator, replay; it stays due), the
+// updates before it in this call stay applied, and the outputs are
+// untouched.
 //
 // # Safety
 // As [`rlc_dqn_act`]; `out_updates` and `out_loss` NULL or valid.
@@ -1057,8 +1062,9 @@ rlc_status rlc_sarsa_q_values(struct rlc_sarsa *agent,
 // cleared, α and ε move along their schedules). Refused, changing
 // nothing: lengths, NaN or infinite values, an action out of range
 // (`RLC_ERR_INVALID_ACTION`), flags other than 0 or 1
-// (`RLC_ERR_INVALID_ARGUMENT`), a TD error that is not finite
-// (`RLC_ERR_DIVERGED`).
+// (`RLC_ERR_INVALID_ARGUMENT`), an update whose TD error, or any weight
+// or trace it would write, is not finite (`RLC_ERR_DIVERGED`: the agent
+// exactly as before, generator included).
 //
 // # Safety
 // As [`rlc_sarsa_act`]; `next_obs` NULL or `next_obs_len` readable floats.

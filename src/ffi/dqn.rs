@@ -366,8 +366,12 @@ pub unsafe extern "C" fn rlc_dqn_observe(
 
 /// Runs the updates the schedule calls for now; writes how many ran to
 /// `*out_updates` and their mean loss to `*out_loss` (0 when none ran).
-/// On `RLC_ERR_DIVERGED` (a non-finite loss or gradient) the networks and
-/// optimizer keep their last good state and the outputs are untouched.
+/// An update whose loss, gradient, or any weight, optimizer moment or
+/// target value it would write is not finite is refused with
+/// `RLC_ERR_DIVERGED`: the agent is then exactly as before that update
+/// (networks, optimizer, counters, generator, replay; it stays due), the
+/// updates before it in this call stay applied, and the outputs are
+/// untouched.
 ///
 /// # Safety
 /// As [`rlc_dqn_act`]; `out_updates` and `out_loss` NULL or valid.

@@ -319,8 +319,9 @@ pub unsafe extern "C" fn rlc_sarsa_q_values(
 /// cleared, α and ε move along their schedules). Refused, changing
 /// nothing: lengths, NaN or infinite values, an action out of range
 /// (`RLC_ERR_INVALID_ACTION`), flags other than 0 or 1
-/// (`RLC_ERR_INVALID_ARGUMENT`), a TD error that is not finite
-/// (`RLC_ERR_DIVERGED`).
+/// (`RLC_ERR_INVALID_ARGUMENT`), an update whose TD error, or any weight
+/// or trace it would write, is not finite (`RLC_ERR_DIVERGED`: the agent
+/// exactly as before, generator included).
 ///
 /// # Safety
 /// As [`rlc_sarsa_act`]; `next_obs` NULL or `next_obs_len` readable floats.

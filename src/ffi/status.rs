@@ -40,8 +40,9 @@ pub enum rlc_status {
     RLC_ERR_NON_FINITE = 9,
     /// An action outside the action space.
     RLC_ERR_INVALID_ACTION = 10,
-    /// An update produced a non-finite loss or gradient; the object kept
-    /// its last good state.
+    /// An update would have produced a non-finite loss, gradient, weight or
+    /// optimizer moment (or an action would not be finite); it was not
+    /// made, and the object is exactly as before it.
     RLC_ERR_DIVERGED = 11,
     /// The pointer does not point to an object of this type whose init
     /// succeeded (init failed, was never called, or another type's object).
