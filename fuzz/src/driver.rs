@@ -27,8 +27,13 @@ use crate::call::Call;
 use crate::input::Input;
 
 /// Largest object memory a target allocates (configs asking more are
-/// checked by the size query only).
-pub const MAX_MEM: usize = 1 << 22;
+/// checked by the size query only): 1 MiB, a quarter-million parameters,
+/// so that even an input that re-initialises such an object several times
+/// runs in well under a second.
+pub const MAX_MEM: usize = 1 << 20;
+
+/// Re-initialisations (pseudo-operations) per input, at most.
+const MAX_REINITS: u32 = 4;
 
 /// Calls per input, at most.
 pub const MAX_CALLS: usize = 256;
@@ -236,6 +241,7 @@ fn run_sized<S: Subject>(
         foreign[0] = 0; // a forged tag would break the handle's contract
     }
 
+    let mut reinits = 0;
     for _ in 0..MAX_CALLS {
         if inp.is_empty() {
             break;
@@ -243,7 +249,9 @@ fn run_sized<S: Subject>(
         // Pseudo-operations on the memory: re-init (with another config),
         // or build another type's object over it.
         match inp.below(64) {
+            62 | 63 if reinits == MAX_REINITS => {}
             62 => {
+                reinits += 1;
                 inp.begin_config();
                 config = S::config(inp);
                 inp.end_config();
@@ -256,6 +264,7 @@ fn run_sized<S: Subject>(
                 continue;
             }
             63 if !null_mem && arena.offset == 0 => {
+                reinits += 1;
                 overwrite_with_other_type(&mut arena, S::IS_MLP);
                 live = false;
                 model = None;
