@@ -343,6 +343,10 @@ mod tests {
     }
 
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "statistics over many draws or points of safe code: hours under Miri"
+    )]
     fn sampling_is_uniform_over_held_transitions() {
         let mut mem = vec![0.0; shape(10).mem_len()];
         let mut r = Replay::new(shape(10), &mut mem).unwrap();

@@ -254,6 +254,10 @@ mod tests {
     }
 
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "statistics over many draws or points of safe code: hours under Miri"
+    )]
     fn below_is_unbiased() {
         // 7 does not divide 2^32: a biased `(x * n) >> 32` without rejection
         // would still pass a loose test, so check counts with a chi-square
@@ -273,6 +277,10 @@ mod tests {
     }
 
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "statistics over many draws or points of safe code: hours under Miri"
+    )]
     fn normal_moments() {
         let mut rng = Rng::new(5);
         let n = 200_000;

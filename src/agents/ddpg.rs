@@ -657,6 +657,10 @@ mod tests {
     /// greedy policy drives the point to the origin (see
     /// [`point::assert_learned`]).
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "a learning run of thousands of updates: hours under Miri; the same code runs in the small tests"
+    )]
     fn learns_to_drive_a_point_to_the_target() {
         for (name, critic) in [("concat", concat()), ("branched", branched())] {
             let cfg = point_config(critic);
@@ -670,11 +674,24 @@ mod tests {
 
     #[test]
     fn same_seed_same_bits() {
-        let cfg = point_config(branched());
+        // Under Miri: a few updates on a small batch (minutes, not days).
+        let (cfg, steps) = if cfg!(miri) {
+            (
+                DdpgConfig {
+                    learning_starts: 16,
+                    random_steps: 16,
+                    batch_size: 4,
+                    ..point_config(branched())
+                },
+                40,
+            )
+        } else {
+            (point_config(branched()), 600)
+        };
         let run = |seed| {
             let mut mem = vec![0.0; Ddpg::mem_len(&cfg)];
             let mut agent = Ddpg::new(cfg, &mut mem, seed).unwrap();
-            let losses = point::train(&mut agent, 600, 3);
+            let losses = point::train(&mut agent, steps, 3);
             let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             (
                 bits(&losses),

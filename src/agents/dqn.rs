@@ -711,6 +711,10 @@ mod tests {
     /// every non-terminal cell, and Q(s, right) approaches the discounted
     /// return −0.01·(1 − γᵏ⁻¹)/(1 − γ) + γᵏ⁻¹ for k steps to the goal.
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "a learning run of thousands of updates: hours under Miri; the same code runs in the small tests"
+    )]
     fn learns_the_optimal_policy_on_a_corridor() {
         for double_dqn in [false, true] {
             let cfg = DqnConfig {
@@ -800,13 +804,25 @@ mod tests {
 
     #[test]
     fn same_seed_same_bits() {
-        let cfg = corridor_config();
+        // Under Miri: a few updates on a small batch (minutes, not hours).
+        let (cfg, steps) = if cfg!(miri) {
+            let small = DqnConfig {
+                learning_starts: 16,
+                batch_size: 4,
+                replay_capacity: 64,
+                ..corridor_config()
+            };
+            (small, 40)
+        } else {
+            (corridor_config(), 500)
+        };
         let mut mem_a = vec![0.0; Dqn::mem_len(&cfg)];
         let mut mem_b = vec![0.0; Dqn::mem_len(&cfg)];
         let mut a = Dqn::new(cfg, &mut mem_a, 7).unwrap();
         let mut b = Dqn::new(cfg, &mut mem_b, 7).unwrap();
-        let la = train(&mut a, 500);
-        let lb = train(&mut b, 500);
+        let la = train(&mut a, steps);
+        let lb = train(&mut b, steps);
+        assert!(!la.is_empty() && la.len() == lb.len());
         assert!(la.iter().zip(&lb).all(|(x, y)| x.to_bits() == y.to_bits()));
         assert!(a
             .params()
@@ -815,7 +831,7 @@ mod tests {
             .all(|(x, y)| x.to_bits() == y.to_bits()));
         let mut mem_c = vec![0.0; Dqn::mem_len(&cfg)];
         let mut c = Dqn::new(cfg, &mut mem_c, 8).unwrap();
-        train(&mut c, 500);
+        train(&mut c, steps);
         assert_ne!(a.params(), c.params());
     }
 

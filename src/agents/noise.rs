@@ -195,6 +195,10 @@ mod tests {
     /// Zero mean (the seed's noise had mean `action_dim`) and the stated
     /// deviation, measured on 20,000 draws around an action of 0.
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "statistics over many draws or points of safe code: hours under Miri"
+    )]
     fn gaussian_noise_has_zero_mean_and_the_stated_deviation() {
         let mut noise = Noise::new(Exploration::gaussian(0.2), 1).unwrap();
         let mut rng = Rng::new(5);
@@ -223,6 +227,10 @@ mod tests {
     /// The stationary deviation of the discretised OU process is
     /// `σ·√(dt / (1 − (1 − θdt)²))`; its lag-1 correlation is `1 − θ·dt`.
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "statistics over many draws or points of safe code: hours under Miri"
+    )]
     fn ornstein_uhlenbeck_is_zero_mean_correlated_and_resets() {
         // σ small enough that clipping at ±1 (over 5 deviations) never bites.
         let (theta, sigma, dt) = (0.15f32, 0.1f32, 1.0f32);
@@ -260,6 +268,10 @@ mod tests {
 
     /// With the seed's gate, the fraction of perturbed actions is ε.
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "statistics over many draws or points of safe code: hours under Miri"
+    )]
     fn gate_perturbs_with_probability_epsilon() {
         let cfg = Exploration {
             epsilon_use: EpsilonUse::Gate,

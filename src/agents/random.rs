@@ -286,6 +286,10 @@ mod tests {
     use super::*;
 
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "statistics over many draws or points of safe code: hours under Miri"
+    )]
     fn discrete_is_uniform_and_deterministic() {
         let cfg = DiscreteRandomConfig { actions: 3 };
         let mut a = DiscreteRandom::new(cfg, &mut [], 5).unwrap();
@@ -304,6 +308,10 @@ mod tests {
     }
 
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "statistics over many draws or points of safe code: hours under Miri"
+    )]
     fn continuous_stays_in_the_box_and_covers_it() {
         let cfg = ContinuousRandomConfig::new(&[-2.0, 0.0], &[2.0, 0.5]).unwrap();
         let mut agent = ContinuousRandom::new(cfg, &mut [], 9).unwrap();

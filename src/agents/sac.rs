@@ -836,6 +836,10 @@ mod tests {
     /// learned α has fallen from 1 (the entropy target pulls it down once
     /// the policy concentrates).
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "a learning run of thousands of updates: hours under Miri; the same code runs in the small tests"
+    )]
     fn learns_to_drive_a_point_to_the_target() {
         let cfg = point_config();
         let mut mem = vec![0.0; Sac::mem_len(&cfg)];
@@ -850,6 +854,10 @@ mod tests {
     /// below the target, down while above. A target far above any entropy
     /// the policy can reach makes α grow; one far below makes it shrink.
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "a learning run of thousands of updates: hours under Miri; the same code runs in the small tests"
+    )]
     fn alpha_follows_the_entropy_target() {
         for (target, grows) in [(50.0f32, true), (-50.0, false)] {
             let cfg = SacConfig {
@@ -969,11 +977,24 @@ mod tests {
 
     #[test]
     fn same_seed_same_bits() {
-        let cfg = point_config();
+        // Under Miri: a few updates on a small batch (minutes, not days).
+        let (cfg, steps) = if cfg!(miri) {
+            (
+                SacConfig {
+                    learning_starts: 16,
+                    random_steps: 16,
+                    batch_size: 4,
+                    ..point_config()
+                },
+                40,
+            )
+        } else {
+            (point_config(), 600)
+        };
         let run = |seed| {
             let mut mem = vec![0.0; Sac::mem_len(&cfg)];
             let mut agent = Sac::new(cfg, &mut mem, seed).unwrap();
-            let losses = point::train(&mut agent, 600, 3);
+            let losses = point::train(&mut agent, steps, 3);
             let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             (
                 bits(&losses),

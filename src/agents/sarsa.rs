@@ -784,6 +784,10 @@ mod tests {
     }
 
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "a learning run of thousands of updates: hours under Miri; the same code runs in the small tests"
+    )]
     fn converges_to_q_epsilon_on_a_corridor() {
         let q = q_epsilon(0.1);
         // Hand check of the fixed point's shape: right from the last cell
@@ -812,6 +816,10 @@ mod tests {
     /// weights against q_ε after 5 episodes, averaged over 20 seeds (we
     /// measured 2.38 for λ = 0 and 1.24 for λ = 0.9).
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "a learning run of thousands of updates: hours under Miri; the same code runs in the small tests"
+    )]
     fn sarsa_lambda_converges_faster() {
         let q = q_epsilon(0.1);
         let mean_rms_error = |lambda: f32| {
@@ -1262,6 +1270,10 @@ mod tests {
     /// (a reflected random walk); SARSA's last 50 of 200 episodes take
     /// about CELLS / (1 − ε)-ish steps.
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "a learning run of thousands of updates: hours under Miri; the same code runs in the small tests"
+    )]
     fn beats_the_random_agent() {
         use crate::agents::random::{DiscreteRandom, DiscreteRandomConfig};
         let cfg = corridor_config(0.0, 0.1);

@@ -112,6 +112,10 @@ mod tests {
     /// 200,000 cells, for several means and deviations, including one
     /// whose mass sits near the edge ±1.
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "statistics over many draws or points of safe code: hours under Miri"
+    )]
     fn squashed_density_integrates_to_one() {
         for (mean, log_std) in [(0.0f32, 0.0f32), (0.7, -0.5), (-1.2, 0.3), (2.0, -1.0)] {
             let cells = 200_000;

@@ -678,6 +678,10 @@ mod tests {
     /// Within 3,000 steps and a fixed seed the greedy policy drives the
     /// point to the origin (see [`point::assert_learned`]).
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "a learning run of thousands of updates: hours under Miri; the same code runs in the small tests"
+    )]
     fn learns_to_drive_a_point_to_the_target() {
         let cfg = point_config();
         let mut mem = vec![0.0; Td3::mem_len(&cfg)];
@@ -720,11 +724,24 @@ mod tests {
 
     #[test]
     fn same_seed_same_bits() {
-        let cfg = point_config();
+        // Under Miri: a few updates on a small batch (minutes, not days).
+        let (cfg, steps) = if cfg!(miri) {
+            (
+                Td3Config {
+                    learning_starts: 16,
+                    random_steps: 16,
+                    batch_size: 4,
+                    ..point_config()
+                },
+                40,
+            )
+        } else {
+            (point_config(), 600)
+        };
         let run = |seed| {
             let mut mem = vec![0.0; Td3::mem_len(&cfg)];
             let mut agent = Td3::new(cfg, &mut mem, seed).unwrap();
-            let losses = point::train(&mut agent, 600, 3);
+            let losses = point::train(&mut agent, steps, 3);
             let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             (
                 bits(&losses),

@@ -263,6 +263,10 @@ mod tests {
     }
 
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "statistics over many draws or points of safe code: hours under Miri"
+    )]
     fn max_sq_norm_bounds_every_state() {
         for (per_dim, variance) in [(6, None), (3, None), (4, Some(0.01))] {
             let mut rbf = Rbf::new(StateBox::MOUNTAIN_CAR, per_dim).unwrap();

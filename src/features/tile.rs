@@ -265,6 +265,10 @@ mod tests {
     }
 
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "statistics over many draws or points of safe code: hours under Miri"
+    )]
     fn every_point_activates_exactly_k_distinct_tiles() {
         let mut rng = Rng::new(1);
         for (bounds, k, t) in [
@@ -298,6 +302,10 @@ mod tests {
     /// whose offsets repeated modulo k, would share all or none.) The
     /// asymmetric pattern itself is pinned by `indices_by_hand`.
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "statistics over many draws or points of safe code: hours under Miri"
+    )]
     fn nearby_points_share_tiles_distant_ones_do_not() {
         let k = 8;
         let t = 8;
@@ -336,6 +344,10 @@ mod tests {
     }
 
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "statistics over many draws or points of safe code: hours under Miri"
+    )]
     fn hashing_stays_in_range_and_spreads() {
         let table = 4096;
         let tiles = TileCoder::hashed(StateBox::MOUNTAIN_CAR, 8, 8, table).unwrap();

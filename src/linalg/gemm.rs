@@ -540,7 +540,15 @@ mod tests {
             (48, 1, 40),
             (7, 37, 129),
             (1, 57, 20),
+            (5, 9, 140),
         ] {
+            // Under Miri, the shapes small enough to interpret in minutes:
+            // every tile path (single row, row blocks and their tails,
+            // narrow and wide outputs, transposed panels) and a depth
+            // beyond two passes over k.
+            if cfg!(miri) && m * n * k > 6_500 && (m, n, k) != (1, 40, 260) {
+                continue;
+            }
             let a = random(&mut rng, m * k);
             let b = random(&mut rng, k * n);
             let c0 = random(&mut rng, m * n);
