@@ -127,6 +127,9 @@ static void mlp_configs(void) {
     refused_mlp_config(&c, RLC_ERR_INVALID_SHAPE, __LINE__);
     c = base, c.layers[1].init = RLC_INIT_UNIFORM, c.layers[1].init_limit = 0.0f;
     refused_mlp_config(&c, RLC_ERR_INVALID_SHAPE, __LINE__);
+    /* A limit whose interval 2*limit overflows (init used to draw for ever). */
+    c = base, c.layers[1].init = RLC_INIT_UNIFORM, c.layers[1].init_limit = 3.0e38f;
+    refused_mlp_config(&c, RLC_ERR_INVALID_SHAPE, __LINE__);
     c = base, c.layers[1].activation = 7;
     refused_mlp_config(&c, RLC_ERR_UNKNOWN_CODE, __LINE__); /* unknown activation */
     c = base, c.layers[0].activation = UINT32_MAX;

@@ -61,7 +61,8 @@ impl Rng {
         (self.next_u32() >> 8) as f32 * (1.0 / 16_777_216.0)
     }
 
-    /// Uniform in `[low, high)` (requires `low < high`, both finite).
+    /// Uniform in `[low, high)` (requires `low < high` and `high − low`
+    /// finite: with an infinite width every draw is rejected).
     ///
     /// `low + (high − low)·u` can round up to `high`; such draws are
     /// rejected and drawn again, which keeps the interval half-open.

@@ -83,10 +83,13 @@ impl Init {
     }
 
     /// `true` if the initialiser can be used (a uniform limit must be
-    /// positive and finite).
+    /// positive and at most `f32::MAX / 2`).
     pub(crate) fn is_valid(self) -> bool {
         match self {
-            Init::Uniform(limit) => limit.is_finite() && limit > 0.0,
+            // Draws span 2·limit, which must be finite: beyond f32::MAX / 2
+            // every draw would be infinite, and `Rng::uniform_in` would
+            // reject them for ever.
+            Init::Uniform(limit) => limit > 0.0 && limit <= f32::MAX / 2.0,
             _ => true,
         }
     }

@@ -650,4 +650,29 @@ mod tests {
         assert_eq!(out.len(), 62);
         assert!(out.iter().all(|w| w.abs() <= 3e-3) && out.iter().any(|&w| w != 0.0));
     }
+
+    /// A uniform limit whose interval 2·limit overflows f32 is refused (it
+    /// was accepted, and `init_params` then drew for ever: every draw was
+    /// infinite and rejected). The largest allowed limit draws finite
+    /// weights.
+    #[test]
+    fn uniform_limits_whose_width_overflows_are_refused() {
+        for limit in [f32::MAX, f32::MAX / 1.5, f32::INFINITY, f32::NAN, 0.0, -1.0] {
+            let shape = MlpShape::new(2)
+                .dense(3, Activation::Linear)
+                .init(Init::Uniform(limit));
+            assert!(
+                matches!(shape.validate(), Err(Error::InvalidShape(_))),
+                "{limit}"
+            );
+            let mut params = vec![0.0; shape.param_count()];
+            assert!(shape.init_params(&mut params, &mut Rng::new(1)).is_err());
+        }
+        let widest = MlpShape::new(2)
+            .dense(3, Activation::Linear)
+            .init(Init::Uniform(f32::MAX / 2.0));
+        let mut params = vec![0.0; widest.param_count()];
+        widest.init_params(&mut params, &mut Rng::new(1)).unwrap();
+        assert!(params.iter().all(|p| p.is_finite()));
+    }
 }

@@ -145,7 +145,9 @@ impl MlpShape {
                 return Err(Error::InvalidShape("a layer wider than MAX_WIDTH"));
             }
             if !layer.init.is_valid() {
-                return Err(Error::InvalidShape("uniform init limit must be positive"));
+                return Err(Error::InvalidShape(
+                    "uniform init limit must be in (0, f32::MAX / 2]",
+                ));
             }
             if !(0.0..1.0).contains(&layer.dropout) {
                 return Err(Error::InvalidShape("dropout must be in [0, 1)"));
