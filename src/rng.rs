@@ -61,7 +61,8 @@ impl Rng {
         (self.next_u32() >> 8) as f32 * (1.0 / 16_777_216.0)
     }
 
-    /// Uniform in `[low, high)` (requires `low < high`, both finite).
+    /// Uniform in `[low, high)` (requires `low < high` and `high − low`
+    /// finite: with an infinite width every draw is rejected).
     ///
     /// `low + (high − low)·u` can round up to `high`; such draws are
     /// rejected and drawn again, which keeps the interval half-open.
@@ -254,6 +255,10 @@ mod tests {
     }
 
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "statistics over many draws or points of safe code: hours under Miri"
+    )]
     fn below_is_unbiased() {
         // 7 does not divide 2^32: a biased `(x * n) >> 32` without rejection
         // would still pass a loose test, so check counts with a chi-square
@@ -273,6 +278,10 @@ mod tests {
     }
 
     #[test]
+    #[cfg_attr(
+        miri,
+        ignore = "statistics over many draws or points of safe code: hours under Miri"
+    )]
     fn normal_moments() {
         let mut rng = Rng::new(5);
         let n = 200_000;
