@@ -66,7 +66,12 @@ fn inspect(bytes: &[u8]) {
     assert!(found.len <= bytes.len() && found.len == info.size);
     assert_eq!(info.kind, found.kind as u32);
     match found.kind {
-        SavedKind::Policy | SavedKind::DqnCheckpoint => {
+        // Every kind but SARSA's leads with its policy, which loads alone.
+        SavedKind::Policy
+        | SavedKind::DqnCheckpoint
+        | SavedKind::DdpgCheckpoint
+        | SavedKind::Td3Checkpoint
+        | SavedKind::SacCheckpoint => {
             let count = found.shape.param_count();
             let mut params = vec![f32::NAN; count];
             persist::load_policy(bytes, &found.shape, &mut params)
@@ -94,11 +99,16 @@ fn inspect(bytes: &[u8]) {
                     rlc_mlp_params(mlp, loaded.as_mut_ptr(), count),
                     rlc_status::RLC_OK
                 );
-                assert!(loaded.iter().zip(&params).all(|(a, b)| a.to_bits() == b.to_bits()));
+                assert!(loaded
+                    .iter()
+                    .zip(&params)
+                    .all(|(a, b)| a.to_bits() == b.to_bits()));
             }
         }
         SavedKind::SarsaCheckpoint => {
-            let shape = found.sarsa.expect("a SARSA checkpoint describes its features");
+            let shape = found
+                .sarsa
+                .expect("a SARSA checkpoint describes its features");
             let cfg = SarsaConfig {
                 features: shape.features,
                 actions: shape.actions,
@@ -178,7 +188,13 @@ fn into_dqn(bytes: &[u8]) {
         let mut mem = memory(size);
         let mut agent = ptr::null_mut();
         assert_eq!(
-            rlc_dqn_init(&config, 5, mem.as_mut_ptr().cast::<c_void>(), size, &mut agent),
+            rlc_dqn_init(
+                &config,
+                5,
+                mem.as_mut_ptr().cast::<c_void>(),
+                size,
+                &mut agent
+            ),
             rlc_status::RLC_OK
         );
         let before = dqn_checkpoint(agent);
@@ -219,7 +235,13 @@ fn into_sarsa(bytes: &[u8]) {
             let mut mem = memory(size);
             let mut agent = ptr::null_mut();
             assert_eq!(
-                rlc_sarsa_init(&config, 5, mem.as_mut_ptr().cast::<c_void>(), size, &mut agent),
+                rlc_sarsa_init(
+                    &config,
+                    5,
+                    mem.as_mut_ptr().cast::<c_void>(),
+                    size,
+                    &mut agent
+                ),
                 rlc_status::RLC_OK
             );
             let before = sarsa_checkpoint(agent);
