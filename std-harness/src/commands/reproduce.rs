@@ -26,12 +26,20 @@ pub struct ReproduceArgs {
     /// Seeds per preset (default 3 with --quick, 5 with --full).
     #[arg(long)]
     pub seeds: Option<u64>,
-    /// Only presets whose name contains this.
+    /// Only presets whose name contains this (a comma-separated list: any
+    /// of these).
     #[arg(long)]
     pub only: Option<String>,
     /// Where runs and `report.md` go.
     #[arg(long, default_value = "runs/reproduce")]
     pub out: PathBuf,
+}
+
+/// `true` if `--only` is absent or names a part of `name`.
+fn selected(args: &ReproduceArgs, name: &str) -> bool {
+    args.only
+        .as_deref()
+        .is_none_or(|only| only.split(',').any(|o| !o.is_empty() && name.contains(o)))
 }
 
 fn score(preset: &Preset, result: &RunResult) -> f64 {
@@ -73,7 +81,7 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
     }
     let chosen: Vec<Preset> = presets::all()
         .into_iter()
-        .filter(|p| args.only.as_deref().is_none_or(|o| p.name.contains(o)))
+        .filter(|p| selected(args, p.name))
         .filter(|p| !quick || p.quick_budget.is_some())
         .collect();
     if chosen.is_empty() {
@@ -186,7 +194,7 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
         let left_out: Vec<&str> = presets::all()
             .iter()
             .filter(|p| {
-                p.quick_budget.is_none() && args.only.as_deref().is_none_or(|o| p.name.contains(o))
+                p.quick_budget.is_none() && selected(args, p.name)
             })
             .map(|p| p.name)
             .collect();
@@ -212,4 +220,31 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
             .unwrap_or_default()
     );
     Ok(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(only: Option<&str>) -> ReproduceArgs {
+        ReproduceArgs {
+            full: false,
+            quick: false,
+            seeds: None,
+            only: only.map(str::to_owned),
+            out: PathBuf::from("unused"),
+        }
+    }
+
+    #[test]
+    fn only_selects_any_of_a_comma_separated_list() {
+        assert!(selected(&args(None), "seed-cartpole-dqn"));
+        assert!(selected(&args(Some("cartpole")), "seed-cartpole-dqn"));
+        assert!(!selected(&args(Some("pendulum")), "seed-cartpole-dqn"));
+        let list = args(Some("sarsa,rltools"));
+        assert!(selected(&list, "tiles-mountaincar-sarsa"));
+        assert!(selected(&list, "rltools-pendulum-td3"));
+        assert!(!selected(&list, "best-lunarlander-dqn"));
+        assert!(!selected(&args(Some(",")), "best-lunarlander-dqn"));
+    }
 }
