@@ -66,7 +66,13 @@ fn inspect(bytes: &[u8]) {
     assert!(found.len <= bytes.len() && found.len == info.size);
     assert_eq!(info.kind, found.kind as u32);
     match found.kind {
-        SavedKind::Policy | SavedKind::DqnCheckpoint => {
+        // DDPG, TD3 and SAC checkpoints hold their actor as the policy
+        // section: they load as policies too.
+        SavedKind::Policy
+        | SavedKind::DqnCheckpoint
+        | SavedKind::DdpgCheckpoint
+        | SavedKind::Td3Checkpoint
+        | SavedKind::SacCheckpoint => {
             let count = found.shape.param_count();
             let mut params = vec![f32::NAN; count];
             persist::load_policy(bytes, &found.shape, &mut params)
