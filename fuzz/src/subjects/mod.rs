@@ -1,6 +1,6 @@
 //! One [`Subject`](crate::driver::Subject) per object type of the C API.
 //!
-//! To add an agent (DDPG, TD3, SAC): a file here with its config drawn
+//! To add an agent: a file here with its config drawn
 //! from the fuzzer (start from `rlc_<agent>_config_default`, then
 //! [`network`] for each network and small replay and batch sizes), its
 //! operations (the verbs, with arguments from [`Call`](crate::call::Call)),
@@ -8,7 +8,10 @@
 //! counters), then `fuzz_targets/ffi_<agent>.rs` calling
 //! `driver::run::<Agent>(data)` and a `[[bin]]` entry in `Cargo.toml`;
 //! [`random::Continuous`] shows the verbs of a continuous-action agent.
+//! DDPG, TD3 and SAC share one subject ([`actor_critic::ActorCritic`]) and
+//! one target (`ffi_actor_critic`, the first byte picks the agent).
 
+pub mod actor_critic;
 pub mod dqn;
 pub mod mlp;
 pub mod random;

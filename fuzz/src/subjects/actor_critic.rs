@@ -1,0 +1,679 @@
+//! `rlc_ddpg`, `rlc_td3` and `rlc_sac`: every entry point, with small
+//! actors, critics (concatenated and branched) and replays so that
+//! training, saving and loading happen within a few calls.
+//!
+//! The three agents share their verbs (`src/ffi/actor_critic.rs`), so one
+//! subject, [`ActorCritic`], drives them all; an [`Agent`] names one
+//! agent's entry points and draws the fields of its config that the others
+//! do not have.
+
+use core::ffi::c_void;
+use core::marker::PhantomData;
+
+use rlcore::ffi::*;
+
+use super::{network, optimizer, schedule, small};
+use crate::call::{floats, read_out, Call};
+use crate::driver::Subject;
+use crate::input::Input;
+use crate::saved;
+
+/// `act`, `act_greedy`.
+type ActFn<H> = unsafe extern "C" fn(*mut H, *const f32, usize, *mut f32, usize) -> rlc_status;
+/// `observe`.
+type ObserveFn<H> = unsafe extern "C" fn(
+    *mut H,
+    *const f32,
+    usize,
+    *const f32,
+    usize,
+    f32,
+    *const f32,
+    usize,
+    u32,
+    u32,
+) -> rlc_status;
+/// `save`, `save_policy`.
+type SaveFn<H> = unsafe extern "C" fn(*const H, *mut u8, usize, *mut usize) -> rlc_status;
+/// A query writing one value (`counters`, `epsilon`, `alpha`, sizes, …).
+type QueryFn<H, T> = unsafe extern "C" fn(*const H, *mut T) -> rlc_status;
+
+/// One agent of the three: its types, entry points and config fields.
+pub trait Agent {
+    /// Its `#[repr(C)]` config.
+    type Config: Copy;
+    /// Its opaque handle type.
+    type Handle;
+    /// `RLC_SAVED_<AGENT>_CHECKPOINT`.
+    const SAVED_KIND: u32;
+    /// The actor's outputs per action dimension (DDPG, TD3: 1, tanh; SAC:
+    /// 2, linear: means and log standard deviations).
+    const ACTOR_OUTPUTS_PER_DIM: u32;
+
+    const CONFIG_DEFAULT: unsafe extern "C" fn(*mut Self::Config) -> rlc_status;
+    const MEM_SIZE: unsafe extern "C" fn(
+        *const Self::Config,
+        *mut usize,
+        *mut usize,
+    ) -> rlc_status;
+    const INIT: unsafe extern "C" fn(
+        *const Self::Config,
+        u64,
+        *mut c_void,
+        usize,
+        *mut *mut Self::Handle,
+    ) -> rlc_status;
+    const ACT: ActFn<Self::Handle>;
+    const ACT_GREEDY: ActFn<Self::Handle>;
+    const OBSERVE: ObserveFn<Self::Handle>;
+    const TRAIN_WHEN_DUE: unsafe extern "C" fn(
+        *mut Self::Handle,
+        *mut u32,
+        *mut f32,
+    ) -> rlc_status;
+    const END_EPISODE: unsafe extern "C" fn(*mut Self::Handle) -> rlc_status;
+    const COUNTERS: QueryFn<Self::Handle, rlc_counters>;
+    /// DDPG, TD3: ε; SAC: α.
+    const RATE: QueryFn<Self::Handle, f32>;
+    const CONFIG_OF: QueryFn<Self::Handle, Self::Config>;
+    const SAVED_SIZE: QueryFn<Self::Handle, usize>;
+    const SAVE: SaveFn<Self::Handle>;
+    const LOAD: unsafe extern "C" fn(*mut Self::Handle, *const u8, usize) -> rlc_status;
+    const POLICY_SAVED_SIZE: QueryFn<Self::Handle, usize>;
+    const SAVE_POLICY: SaveFn<Self::Handle>;
+
+    /// The fields the three share.
+    fn common(c: &mut Self::Config) -> Common<'_>;
+    /// Draws the fields of this agent alone.
+    fn specific(inp: &mut Input<'_>, c: &mut Self::Config);
+    /// Checks the value `RATE` wrote.
+    fn check_rate(value: f32);
+}
+
+/// Mutable references to the config fields DDPG, TD3 and SAC share.
+pub struct Common<'a> {
+    pub actor: &'a mut rlc_mlp_config,
+    pub critic: &'a mut rlc_critic_config,
+    pub action_bounds: &'a mut rlc_action_bounds,
+    pub replay_capacity: &'a mut u32,
+    pub batch_size: &'a mut u32,
+    pub gamma: &'a mut f32,
+    pub tau: &'a mut f32,
+    pub optimizer: &'a mut rlc_optimizer,
+    pub actor_learning_rate: &'a mut rlc_schedule,
+    pub critic_learning_rate: &'a mut rlc_schedule,
+    pub learning_starts: &'a mut u32,
+    pub random_steps: &'a mut u32,
+    pub train_every: &'a mut u32,
+    pub gradient_steps: &'a mut u32,
+    pub max_grad_norm: &'a mut f32,
+}
+
+/// A learning-rate schedule on `clock` (mostly: the schedules of one agent
+/// must share their clock, so a different one is refused).
+fn learning_rate(inp: &mut Input<'_>, base: rlc_schedule, clock: u32) -> rlc_schedule {
+    let mut s = schedule(inp, base, 0.0, 0.1);
+    if !inp.chance(1, 16) {
+        s.clock = clock;
+    }
+    s
+}
+
+/// Draws the shared fields: `obs` observations, `dims` action dimensions
+/// (mostly), a concatenated or branched critic.
+fn draw_common<A: Agent>(inp: &mut Input<'_>, c: &mut A::Config) {
+    let f = A::common(c);
+    let obs = inp.range(1, 4);
+    let dims = inp.range(1, 3);
+
+    let outputs = dims * A::ACTOR_OUTPUTS_PER_DIM;
+    let deterministic = A::ACTOR_OUTPUTS_PER_DIM == 1;
+    *f.actor = network(inp, *f.actor, obs, outputs, !deterministic);
+    if deterministic {
+        // A tanh output layer, mostly.
+        let last = (f.actor.layer_count as usize).clamp(1, RLC_MAX_LAYERS) - 1;
+        if !inp.chance(1, 16) {
+            f.actor.layers[last].activation = RLC_ACTIVATION_TANH;
+        }
+    }
+
+    f.critic.form = inp.u32_in(0, 1);
+    if f.critic.form == RLC_CRITIC_BRANCHED {
+        let state_out = inp.range(1, 4);
+        let action_out = inp.range(1, 4);
+        f.critic.state = network(inp, f.critic.state, obs, state_out, false);
+        f.critic.action = network(inp, f.critic.action, dims, action_out, false);
+        f.critic.trunk = network(inp, f.critic.trunk, state_out + action_out, 1, true);
+        f.critic.state_dim = inp.u32_in(obs, obs); // ignored
+    } else {
+        f.critic.trunk = network(inp, f.critic.trunk, obs + dims, 1, true);
+        f.critic.state_dim = inp.u32_in(obs, obs);
+    }
+
+    f.action_bounds.dims = inp.u32_in(dims, dims);
+    for d in 0..RLC_MAX_ACTOR_ACTION_DIMS {
+        f.action_bounds.low[d] = inp.float_in(-3.0, -0.01);
+        f.action_bounds.high[d] = inp.float_in(0.01, 3.0);
+    }
+
+    *f.replay_capacity = inp.u32_in(1, 48);
+    *f.batch_size = inp.u32_in(1, (*f.replay_capacity).clamp(1, 16));
+    *f.gamma = inp.float_in(0.0, 1.0);
+    *f.tau = inp.float_in(0.0, 1.0);
+    *f.optimizer = optimizer(inp, *f.optimizer);
+    *f.actor_learning_rate = schedule(inp, *f.actor_learning_rate, 0.0, 0.1);
+    let clock = f.actor_learning_rate.clock;
+    *f.critic_learning_rate = learning_rate(inp, *f.critic_learning_rate, clock);
+    *f.learning_starts = inp.u32_in(0, 24);
+    *f.random_steps = inp.u32_in(0, 8);
+    *f.train_every = inp.u32_in(1, 3);
+    *f.gradient_steps = inp.u32_in(1, 3);
+    *f.max_grad_norm = if inp.chance(1, 2) {
+        0.0
+    } else {
+        inp.float_in(0.0, 5.0)
+    };
+}
+
+/// DDPG's and TD3's exploration.
+fn exploration(inp: &mut Input<'_>, base: rlc_exploration) -> rlc_exploration {
+    rlc_exploration {
+        noise: inp.u32_in(0, 2),
+        std_dev: inp.float_in(0.0, 1.0),
+        theta: inp.float_in(0.0, 1.0),
+        dt: inp.float_in(0.001, 0.1),
+        epsilon: schedule(inp, base.epsilon, 0.0, 1.0),
+        epsilon_use: inp.u32_in(0, 1),
+    }
+}
+
+/// ε is a probability.
+fn check_epsilon(e: f32) {
+    assert!((0.0..=1.0).contains(&e), "epsilon {e}");
+}
+
+macro_rules! common_fields {
+    ($c:expr) => {
+        Common {
+            actor: &mut $c.actor,
+            critic: &mut $c.critic,
+            action_bounds: &mut $c.action_bounds,
+            replay_capacity: &mut $c.replay_capacity,
+            batch_size: &mut $c.batch_size,
+            gamma: &mut $c.gamma,
+            tau: &mut $c.tau,
+            optimizer: &mut $c.optimizer,
+            actor_learning_rate: &mut $c.actor_learning_rate,
+            critic_learning_rate: &mut $c.critic_learning_rate,
+            learning_starts: &mut $c.learning_starts,
+            random_steps: &mut $c.random_steps,
+            train_every: &mut $c.train_every,
+            gradient_steps: &mut $c.gradient_steps,
+            max_grad_norm: &mut $c.max_grad_norm,
+        }
+    };
+}
+
+/// DDPG.
+pub struct DdpgApi;
+/// TD3.
+pub struct Td3Api;
+/// SAC.
+pub struct SacApi;
+
+impl Agent for DdpgApi {
+    type Config = rlc_ddpg_config;
+    type Handle = rlc_ddpg;
+    const SAVED_KIND: u32 = RLC_SAVED_DDPG_CHECKPOINT;
+    const ACTOR_OUTPUTS_PER_DIM: u32 = 1;
+    const CONFIG_DEFAULT: unsafe extern "C" fn(*mut rlc_ddpg_config) -> rlc_status =
+        rlc_ddpg_config_default;
+    const MEM_SIZE: unsafe extern "C" fn(
+        *const rlc_ddpg_config,
+        *mut usize,
+        *mut usize,
+    ) -> rlc_status = rlc_ddpg_mem_size;
+    const INIT: unsafe extern "C" fn(
+        *const rlc_ddpg_config,
+        u64,
+        *mut c_void,
+        usize,
+        *mut *mut rlc_ddpg,
+    ) -> rlc_status = rlc_ddpg_init;
+    const ACT: ActFn<rlc_ddpg> = rlc_ddpg_act;
+    const ACT_GREEDY: ActFn<rlc_ddpg> = rlc_ddpg_act_greedy;
+    const OBSERVE: ObserveFn<rlc_ddpg> = rlc_ddpg_observe;
+    const TRAIN_WHEN_DUE: unsafe extern "C" fn(*mut rlc_ddpg, *mut u32, *mut f32) -> rlc_status =
+        rlc_ddpg_train_when_due;
+    const END_EPISODE: unsafe extern "C" fn(*mut rlc_ddpg) -> rlc_status = rlc_ddpg_end_episode;
+    const COUNTERS: QueryFn<rlc_ddpg, rlc_counters> = rlc_ddpg_counters;
+    const RATE: QueryFn<rlc_ddpg, f32> = rlc_ddpg_epsilon;
+    const CONFIG_OF: QueryFn<rlc_ddpg, rlc_ddpg_config> = rlc_ddpg_config_of;
+    const SAVED_SIZE: QueryFn<rlc_ddpg, usize> = rlc_ddpg_saved_size;
+    const SAVE: SaveFn<rlc_ddpg> = rlc_ddpg_save;
+    const LOAD: unsafe extern "C" fn(*mut rlc_ddpg, *const u8, usize) -> rlc_status = rlc_ddpg_load;
+    const POLICY_SAVED_SIZE: QueryFn<rlc_ddpg, usize> = rlc_ddpg_policy_saved_size;
+    const SAVE_POLICY: SaveFn<rlc_ddpg> = rlc_ddpg_save_policy;
+
+    fn common(c: &mut rlc_ddpg_config) -> Common<'_> {
+        common_fields!(c)
+    }
+
+    fn specific(inp: &mut Input<'_>, c: &mut rlc_ddpg_config) {
+        c.exploration = exploration(inp, c.exploration);
+        c.loss = inp.u32_in(0, 1);
+        c.huber_delta = inp.float_in(0.1, 2.0);
+    }
+
+    fn check_rate(e: f32) {
+        check_epsilon(e);
+    }
+}
+
+impl Agent for Td3Api {
+    type Config = rlc_td3_config;
+    type Handle = rlc_td3;
+    const SAVED_KIND: u32 = RLC_SAVED_TD3_CHECKPOINT;
+    const ACTOR_OUTPUTS_PER_DIM: u32 = 1;
+    const CONFIG_DEFAULT: unsafe extern "C" fn(*mut rlc_td3_config) -> rlc_status =
+        rlc_td3_config_default;
+    const MEM_SIZE: unsafe extern "C" fn(
+        *const rlc_td3_config,
+        *mut usize,
+        *mut usize,
+    ) -> rlc_status = rlc_td3_mem_size;
+    const INIT: unsafe extern "C" fn(
+        *const rlc_td3_config,
+        u64,
+        *mut c_void,
+        usize,
+        *mut *mut rlc_td3,
+    ) -> rlc_status = rlc_td3_init;
+    const ACT: ActFn<rlc_td3> = rlc_td3_act;
+    const ACT_GREEDY: ActFn<rlc_td3> = rlc_td3_act_greedy;
+    const OBSERVE: ObserveFn<rlc_td3> = rlc_td3_observe;
+    const TRAIN_WHEN_DUE: unsafe extern "C" fn(*mut rlc_td3, *mut u32, *mut f32) -> rlc_status =
+        rlc_td3_train_when_due;
+    const END_EPISODE: unsafe extern "C" fn(*mut rlc_td3) -> rlc_status = rlc_td3_end_episode;
+    const COUNTERS: QueryFn<rlc_td3, rlc_counters> = rlc_td3_counters;
+    const RATE: QueryFn<rlc_td3, f32> = rlc_td3_epsilon;
+    const CONFIG_OF: QueryFn<rlc_td3, rlc_td3_config> = rlc_td3_config_of;
+    const SAVED_SIZE: QueryFn<rlc_td3, usize> = rlc_td3_saved_size;
+    const SAVE: SaveFn<rlc_td3> = rlc_td3_save;
+    const LOAD: unsafe extern "C" fn(*mut rlc_td3, *const u8, usize) -> rlc_status = rlc_td3_load;
+    const POLICY_SAVED_SIZE: QueryFn<rlc_td3, usize> = rlc_td3_policy_saved_size;
+    const SAVE_POLICY: SaveFn<rlc_td3> = rlc_td3_save_policy;
+
+    fn common(c: &mut rlc_td3_config) -> Common<'_> {
+        common_fields!(c)
+    }
+
+    fn specific(inp: &mut Input<'_>, c: &mut rlc_td3_config) {
+        c.exploration = exploration(inp, c.exploration);
+        c.policy_delay = inp.u32_in(1, 3);
+        c.target_noise = inp.float_in(0.0, 0.5);
+        c.target_noise_clip = inp.float_in(0.0, 1.0);
+        c.loss = inp.u32_in(0, 1);
+        c.huber_delta = inp.float_in(0.1, 2.0);
+    }
+
+    fn check_rate(e: f32) {
+        check_epsilon(e);
+    }
+}
+
+impl Agent for SacApi {
+    type Config = rlc_sac_config;
+    type Handle = rlc_sac;
+    const SAVED_KIND: u32 = RLC_SAVED_SAC_CHECKPOINT;
+    const ACTOR_OUTPUTS_PER_DIM: u32 = 2;
+    const CONFIG_DEFAULT: unsafe extern "C" fn(*mut rlc_sac_config) -> rlc_status =
+        rlc_sac_config_default;
+    const MEM_SIZE: unsafe extern "C" fn(
+        *const rlc_sac_config,
+        *mut usize,
+        *mut usize,
+    ) -> rlc_status = rlc_sac_mem_size;
+    const INIT: unsafe extern "C" fn(
+        *const rlc_sac_config,
+        u64,
+        *mut c_void,
+        usize,
+        *mut *mut rlc_sac,
+    ) -> rlc_status = rlc_sac_init;
+    const ACT: ActFn<rlc_sac> = rlc_sac_act;
+    const ACT_GREEDY: ActFn<rlc_sac> = rlc_sac_act_greedy;
+    const OBSERVE: ObserveFn<rlc_sac> = rlc_sac_observe;
+    const TRAIN_WHEN_DUE: unsafe extern "C" fn(*mut rlc_sac, *mut u32, *mut f32) -> rlc_status =
+        rlc_sac_train_when_due;
+    const END_EPISODE: unsafe extern "C" fn(*mut rlc_sac) -> rlc_status = rlc_sac_end_episode;
+    const COUNTERS: QueryFn<rlc_sac, rlc_counters> = rlc_sac_counters;
+    const RATE: QueryFn<rlc_sac, f32> = rlc_sac_alpha;
+    const CONFIG_OF: QueryFn<rlc_sac, rlc_sac_config> = rlc_sac_config_of;
+    const SAVED_SIZE: QueryFn<rlc_sac, usize> = rlc_sac_saved_size;
+    const SAVE: SaveFn<rlc_sac> = rlc_sac_save;
+    const LOAD: unsafe extern "C" fn(*mut rlc_sac, *const u8, usize) -> rlc_status = rlc_sac_load;
+    const POLICY_SAVED_SIZE: QueryFn<rlc_sac, usize> = rlc_sac_policy_saved_size;
+    const SAVE_POLICY: SaveFn<rlc_sac> = rlc_sac_save_policy;
+
+    fn common(c: &mut rlc_sac_config) -> Common<'_> {
+        common_fields!(c)
+    }
+
+    fn specific(inp: &mut Input<'_>, c: &mut rlc_sac_config) {
+        let clock = c.actor_learning_rate.clock;
+        c.alpha_learning_rate = learning_rate(inp, c.alpha_learning_rate, clock);
+        c.entropy = inp.u32_in(0, 1);
+        c.alpha = inp.float_in(0.01, 1.0);
+        c.auto_target_entropy = inp.flag();
+        c.target_entropy = inp.float_in(-3.0, 0.0);
+        c.target_update_every = inp.u32_in(1, 3);
+    }
+
+    fn check_rate(alpha: f32) {
+        assert!(alpha.is_finite() && alpha >= 0.0, "alpha {alpha}");
+    }
+}
+
+/// The model of a live DDPG, TD3 or SAC agent.
+pub struct ActorCritic<A: Agent> {
+    obs_dim: usize,
+    low: Vec<f32>,
+    high: Vec<f32>,
+    /// `mem_size` of its config (`None` for the calls on memory without an
+    /// object, whose config may be invalid).
+    mem_size: Option<usize>,
+    counters: rlc_counters,
+    /// The last checkpoint it saved (for loads, intact or damaged).
+    saved: Vec<u8>,
+    /// The last policy it saved (a kind `_load` must refuse).
+    policy: Vec<u8>,
+    agent: PhantomData<A>,
+}
+
+/// A DDPG subject.
+pub type Ddpg = ActorCritic<DdpgApi>;
+/// A TD3 subject.
+pub type Td3 = ActorCritic<Td3Api>;
+/// A SAC subject.
+pub type Sac = ActorCritic<SacApi>;
+
+fn counters<A: Agent>(handle: *mut A::Handle) -> rlc_counters {
+    let mut c = rlc_counters::default();
+    // Safety: `handle` is the live agent; `c` a live local.
+    assert_eq!(unsafe { (A::COUNTERS)(handle, &mut c) }, rlc_status::RLC_OK);
+    c
+}
+
+/// The agent's checkpoint.
+fn checkpoint<A: Agent>(handle: *mut A::Handle) -> Vec<u8> {
+    let mut size = 0;
+    // Safety: `handle` is the live agent; the buffers are live locals.
+    unsafe {
+        assert_eq!((A::SAVED_SIZE)(handle, &mut size), rlc_status::RLC_OK);
+        let mut bytes = vec![0u8; size];
+        let mut written = 0;
+        assert_eq!(
+            (A::SAVE)(handle, bytes.as_mut_ptr(), size, &mut written),
+            rlc_status::RLC_OK
+        );
+        assert_eq!(written, size);
+        bytes
+    }
+}
+
+fn mem_size_of<A: Agent>(c: &A::Config) -> Option<usize> {
+    let (mut size, mut align) = (0, 0);
+    // Safety: live locals.
+    let s = unsafe { (A::MEM_SIZE)(c, &mut size, &mut align) };
+    (s == rlc_status::RLC_OK).then_some(size)
+}
+
+impl<A: Agent> ActorCritic<A> {
+    /// An action the agent wrote: finite, within the bounds.
+    fn check_action(&self, action: &[f32]) {
+        assert_eq!(action.len(), self.low.len());
+        for ((&a, &lo), &hi) in action.iter().zip(&self.low).zip(&self.high) {
+            assert!(lo <= a && a <= hi, "action {a} outside [{lo}, {hi}]");
+        }
+    }
+}
+
+impl<A: Agent> Subject for ActorCritic<A> {
+    type Config = A::Config;
+    type Handle = A::Handle;
+
+    fn config(inp: &mut Input<'_>) -> A::Config {
+        let mut c = unsafe {
+            let mut c = core::mem::MaybeUninit::<A::Config>::zeroed();
+            // Safety: a live local.
+            assert_eq!((A::CONFIG_DEFAULT)(c.as_mut_ptr()), rlc_status::RLC_OK);
+            c.assume_init()
+        };
+        draw_common::<A>(inp, &mut c);
+        A::specific(inp, &mut c);
+        c
+    }
+
+    unsafe fn mem_size(c: *const A::Config, size: *mut usize, align: *mut usize) -> rlc_status {
+        // Safety: forwarded.
+        unsafe { (A::MEM_SIZE)(c, size, align) }
+    }
+
+    unsafe fn init(
+        c: *const A::Config,
+        seed: u64,
+        mem: *mut c_void,
+        len: usize,
+        out: *mut *mut A::Handle,
+    ) -> rlc_status {
+        // Safety: forwarded.
+        unsafe { (A::INIT)(c, seed, mem, len, out) }
+    }
+
+    fn new(c: &A::Config) -> Self {
+        let mut copy = *c;
+        let f = A::common(&mut copy);
+        let dims = small(f.action_bounds.dims).min(RLC_MAX_ACTOR_ACTION_DIMS);
+        Self {
+            obs_dim: small(f.actor.inputs),
+            low: f.action_bounds.low[..dims].to_vec(),
+            high: f.action_bounds.high[..dims].to_vec(),
+            mem_size: mem_size_of::<A>(c),
+            counters: rlc_counters::default(),
+            saved: Vec::new(),
+            policy: Vec::new(),
+            agent: PhantomData,
+        }
+    }
+
+    const OPS: u32 = 18;
+
+    fn mutates(op: u32) -> bool {
+        matches!(op, 0 | 3..=9 | 15)
+    }
+
+    unsafe fn op(
+        &mut self,
+        op: u32,
+        h: *mut A::Handle,
+        real: bool,
+        inp: &mut Input<'_>,
+        call: &mut Call,
+    ) -> rlc_status {
+        let dims = self.low.len();
+        // Safety (every call below): the handle is the driver's, each
+        // pointer from `call` is NULL, misaligned or valid for its length.
+        unsafe {
+            match op {
+                0..=2 => {
+                    let greedy = op != 0;
+                    let (obs, len) = call.floats(inp, self.obs_dim);
+                    let (out, out_len) = call.out_near::<f32>(inp, dims);
+                    // The greedy action draws nothing: the agent is unchanged.
+                    let before = (real && greedy).then(|| checkpoint::<A>(h));
+                    let s = if greedy {
+                        (A::ACT_GREEDY)(h, obs, len, out, out_len)
+                    } else {
+                        (A::ACT)(h, obs, len, out, out_len)
+                    };
+                    if real && s == rlc_status::RLC_OK {
+                        assert_eq!(out_len, dims);
+                        self.check_action(core::slice::from_raw_parts(out, dims));
+                    }
+                    if let Some(before) = before {
+                        assert!(checkpoint::<A>(h) == before, "act_greedy changed the agent");
+                    }
+                    s
+                }
+                3..=6 => {
+                    let (obs, obs_len) = call.floats(inp, self.obs_dim);
+                    let (next, next_len) = call.floats(inp, self.obs_dim);
+                    // Actions inside the box mostly (its corners sometimes),
+                    // else anything.
+                    let action_len = inp.len_near(dims);
+                    let mut action = floats(inp, action_len);
+                    if inp.chance(7, 8) {
+                        for ((a, &lo), &hi) in action.iter_mut().zip(&self.low).zip(&self.high) {
+                            *a = match inp.below(8) {
+                                0 => lo,
+                                1 => hi,
+                                _ => lo + (hi - lo) * inp.finite_in(0.0, 1.0),
+                            };
+                        }
+                    }
+                    let (a, a_len) = call.input(inp, &action);
+                    let reward = inp.float_in(-1.0, 1.0);
+                    let (terminated, truncated) = (inp.flag(), inp.flag());
+                    let s = (A::OBSERVE)(
+                        h, obs, obs_len, a, a_len, reward, next, next_len, terminated, truncated,
+                    );
+                    if real && s == rlc_status::RLC_OK {
+                        self.counters.steps += 1;
+                        self.counters.episodes += u64::from(terminated == 1 || truncated == 1);
+                        assert_eq!(counters::<A>(h), self.counters);
+                    }
+                    s
+                }
+                7 | 8 => {
+                    let updates = call.out::<u32>(inp);
+                    let loss = call.out::<f32>(inp);
+                    let s = (A::TRAIN_WHEN_DUE)(h, updates, loss);
+                    if real && s == rlc_status::RLC_OK {
+                        let n = read_out(updates).expect("valid on success");
+                        let l = read_out(loss).expect("valid on success");
+                        assert!(l.is_finite(), "loss {l}");
+                        if n == 0 {
+                            assert_eq!(l, 0.0);
+                        }
+                        self.counters.updates += u64::from(n);
+                        assert_eq!(counters::<A>(h), self.counters);
+                    }
+                    s
+                }
+                9 => {
+                    let s = (A::END_EPISODE)(h);
+                    if real && s == rlc_status::RLC_OK {
+                        self.counters.episodes += 1;
+                        assert_eq!(counters::<A>(h), self.counters);
+                    }
+                    s
+                }
+                10 => {
+                    let out = call.out::<rlc_counters>(inp);
+                    let s = (A::COUNTERS)(h, out);
+                    if real && s == rlc_status::RLC_OK {
+                        if let Some(c) = read_out(out) {
+                            assert_eq!(c, self.counters);
+                        }
+                    }
+                    s
+                }
+                11 => {
+                    let out = call.out::<f32>(inp);
+                    let s = (A::RATE)(h, out);
+                    if real && s == rlc_status::RLC_OK {
+                        A::check_rate(read_out(out).expect("valid on success"));
+                    }
+                    s
+                }
+                12 => {
+                    let out = call.out::<A::Config>(inp);
+                    let s = (A::CONFIG_OF)(h, out);
+                    if real && s == rlc_status::RLC_OK {
+                        // The config it reports makes an agent of its size.
+                        let c = read_out(out).expect("valid on success");
+                        assert_eq!(mem_size_of::<A>(&c), self.mem_size, "config_of");
+                    }
+                    s
+                }
+                13 => (A::SAVED_SIZE)(h, call.out(inp)),
+                14 => {
+                    let expected = if real { checkpoint::<A>(h).len() } else { 64 };
+                    let (out, out_len) = call.out_near::<u8>(inp, expected);
+                    let written = call.out::<usize>(inp);
+                    let s = (A::SAVE)(h, out, out_len, written);
+                    if real && s == rlc_status::RLC_OK {
+                        let n = read_out(written).expect("valid on success");
+                        assert_eq!(n, expected);
+                        let bytes = core::slice::from_raw_parts(out, n).to_vec();
+                        saved::assert_valid(&bytes, A::SAVED_KIND);
+                        self.saved = bytes;
+                    }
+                    s
+                }
+                15 => {
+                    let (bytes, must_fail) = saved::damaged(inp, &self.saved, &self.policy);
+                    let (p, len) = call.input(inp, &bytes);
+                    let s = (A::LOAD)(h, p, len);
+                    if real {
+                        if must_fail {
+                            assert_ne!(s, rlc_status::RLC_OK, "damaged checkpoint loaded");
+                        }
+                        if s == rlc_status::RLC_OK {
+                            self.counters = counters::<A>(h);
+                        }
+                    }
+                    s
+                }
+                16 => (A::POLICY_SAVED_SIZE)(h, call.out(inp)),
+                _ => {
+                    let expected = if real {
+                        let mut n = 0;
+                        assert_eq!((A::POLICY_SAVED_SIZE)(h, &mut n), rlc_status::RLC_OK);
+                        n
+                    } else {
+                        1024
+                    };
+                    let (out, out_len) = call.out_near::<u8>(inp, expected);
+                    let written = call.out::<usize>(inp);
+                    let s = (A::SAVE_POLICY)(h, out, out_len, written);
+                    if real && s == rlc_status::RLC_OK {
+                        let n = read_out(written).expect("valid on success");
+                        assert_eq!(n, expected);
+                        let bytes = core::slice::from_raw_parts(out, n).to_vec();
+                        saved::assert_valid(&bytes, RLC_SAVED_POLICY);
+                        self.policy = bytes;
+                    }
+                    s
+                }
+            }
+        }
+    }
+
+    unsafe fn state(&mut self, h: *mut A::Handle) -> Vec<u8> {
+        checkpoint::<A>(h)
+    }
+
+    unsafe fn check(&mut self, h: *mut A::Handle) {
+        let bytes = checkpoint::<A>(h);
+        saved::assert_valid(&bytes, A::SAVED_KIND);
+        // Safety: the live agent and a live buffer.
+        let s = unsafe { (A::LOAD)(h, bytes.as_ptr(), bytes.len()) };
+        assert_eq!(s, rlc_status::RLC_OK, "its own checkpoint");
+        assert!(
+            checkpoint::<A>(h) == bytes,
+            "a reloaded checkpoint changed the agent"
+        );
+    }
+}
