@@ -437,7 +437,10 @@ impl<'a> Sac<'a> {
         critic1.init();
         critic2.init();
         let log_alpha = match cfg.entropy {
-            EntropyCoefficient::Fixed(alpha) => libm::logf(alpha),
+            // Unused by a fixed α but saved: ln 0 = −∞ is clamped to the
+            // most negative finite value, so that the checkpoint of a
+            // fixed α of 0 holds only finite values (and loads).
+            EntropyCoefficient::Fixed(alpha) => libm::logf(alpha).max(f32::MIN),
             EntropyCoefficient::Auto { initial, .. } => libm::logf(initial),
         };
         Ok(Self {

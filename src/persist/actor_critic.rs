@@ -1094,4 +1094,30 @@ mod tests {
             assert_eq!(checkpoint(&b), before);
         }
     }
+
+    /// A fixed α of 0 (valid: no entropy bonus) saves, inspects and loads
+    /// like any other, and the loaded agent continues bit for bit (found by
+    /// the `ffi_actor_critic` fuzz target: ln 0 = −∞ went into the
+    /// checkpoint, which `inspect` and `load` then refused).
+    #[test]
+    fn a_fixed_alpha_of_zero_saves_and_loads() {
+        use crate::agents::sac::EntropyCoefficient;
+        let cfg = SacConfig {
+            entropy: EntropyCoefficient::Fixed(0.0),
+            ..sac_config()
+        };
+        let (mut m1, mut m2) = (vec![0.0; Sac::mem_len(&cfg)], vec![0.0; Sac::mem_len(&cfg)]);
+        let mut a = Sac::new(cfg, &mut m1, 4).unwrap();
+        let mut b = Sac::new(cfg, &mut m2, 5).unwrap();
+        for steps in [0, 20] {
+            run(&mut a, 0, steps);
+            let bytes = checkpoint(&a);
+            let info = inspect(&bytes).unwrap();
+            assert_eq!(info.kind, SavedKind::SacCheckpoint);
+            b.load(&bytes).unwrap();
+            assert_eq!(checkpoint(&b), bytes);
+            assert_eq!(run(&mut a, 20, 30), run(&mut b, 20, 30));
+            assert_eq!((a.alpha(), b.alpha()), (0.0, 0.0));
+        }
+    }
 }
