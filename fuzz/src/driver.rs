@@ -80,6 +80,12 @@ pub trait Subject: Sized {
     /// `true` if operation `op` may change the object when it succeeds
     /// (so a failed one must leave [`Subject::state`] as it was).
     fn mutates(op: u32) -> bool;
+    /// `true` if operation `op`, failing with `status`, may have changed
+    /// the object all the same (then the subject checks it itself; the
+    /// driver does not compare the state).
+    fn partial(_op: u32, _status: rlc_status) -> bool {
+        false
+    }
     /// Runs operation `op` on `handle`, arguments drawn from `inp` and
     /// kept in `call`. `real` says whether `handle` is the live object's
     /// (only then may the model be updated or its outputs checked).
@@ -327,7 +333,7 @@ fn run_sized<S: Subject>(
         drop(call);
         drop(moved);
         if let (Some(m), Some(before)) = (&mut model, before) {
-            if status != rlc_status::RLC_OK {
+            if status != rlc_status::RLC_OK && !S::partial(op, status) {
                 // Safety: `object` is the live object.
                 let after = unsafe { m.state(object) };
                 assert!(

@@ -735,6 +735,10 @@ impl<'a> Sac<'a> {
         if let Some(grad) = alpha_grad {
             let (log_alpha, state, steps) = &mut new_alpha;
             alpha_opt.step(log_alpha, &[grad], &mut state[..alpha_state_len], steps)?;
+            // α = exp(ln α) must be finite too (ln α above 88.7 overflows).
+            if !libm::expf(log_alpha[0]).is_finite() {
+                return Err(Error::Diverged);
+            }
         }
 
         // Policy: J_π = mean(α·log π(ã|s) − min_j Q_j(s, ã)) through the
@@ -1211,6 +1215,39 @@ mod tests {
                     "staged, then dropped"
                 );
             }
+        }
+    }
+
+    /// A step of ln α whose α = exp(ln α) overflows (ln α finite, above
+    /// 88.7) is refused like any other diverged update: α stays finite,
+    /// the agent unchanged (found by the `ffi_actor_critic` fuzz target,
+    /// where `rlc_sac_alpha` then reported an infinite α).
+    #[test]
+    fn an_alpha_step_that_overflows_alpha_changes_nothing() {
+        use super::super::off_policy::divergence::transition;
+        let cfg = SacConfig {
+            learning_starts: 8,
+            random_steps: 0,
+            batch_size: 4,
+            replay_capacity: 16,
+            entropy: EntropyCoefficient::Auto {
+                initial: 1.0,
+                target_entropy: Some(50.0),
+            },
+            alpha_learning_rate: Schedule::Constant(1000.0),
+            ..point_config()
+        };
+        let mut mem = vec![0.0; Sac::mem_len(&cfg)];
+        let mut agent = Sac::new(cfg, &mut mem, 5).unwrap();
+        for _ in 0..8 {
+            agent.observe(&transition(-0.5)).unwrap();
+        }
+        let before = state_bits(&agent);
+        for _ in 0..2 {
+            assert_eq!(agent.train_when_due(), Err(Error::Diverged));
+            assert!(state_bits(&agent) == before, "the agent changed");
+            assert_eq!(agent.experience.due(), 1);
+            assert_eq!(agent.alpha(), 1.0);
         }
     }
 
