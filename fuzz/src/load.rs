@@ -66,7 +66,8 @@ fn inspect(bytes: &[u8]) {
     assert!(found.len <= bytes.len() && found.len == info.size);
     assert_eq!(info.kind, found.kind as u32);
     match found.kind {
-        // Every kind but SARSA's leads with its policy, which loads alone.
+        // DDPG, TD3 and SAC checkpoints hold their actor as the policy
+        // section: they load as policies too.
         SavedKind::Policy
         | SavedKind::DqnCheckpoint
         | SavedKind::DdpgCheckpoint
@@ -99,16 +100,11 @@ fn inspect(bytes: &[u8]) {
                     rlc_mlp_params(mlp, loaded.as_mut_ptr(), count),
                     rlc_status::RLC_OK
                 );
-                assert!(loaded
-                    .iter()
-                    .zip(&params)
-                    .all(|(a, b)| a.to_bits() == b.to_bits()));
+                assert!(loaded.iter().zip(&params).all(|(a, b)| a.to_bits() == b.to_bits()));
             }
         }
         SavedKind::SarsaCheckpoint => {
-            let shape = found
-                .sarsa
-                .expect("a SARSA checkpoint describes its features");
+            let shape = found.sarsa.expect("a SARSA checkpoint describes its features");
             let cfg = SarsaConfig {
                 features: shape.features,
                 actions: shape.actions,
@@ -188,13 +184,7 @@ fn into_dqn(bytes: &[u8]) {
         let mut mem = memory(size);
         let mut agent = ptr::null_mut();
         assert_eq!(
-            rlc_dqn_init(
-                &config,
-                5,
-                mem.as_mut_ptr().cast::<c_void>(),
-                size,
-                &mut agent
-            ),
+            rlc_dqn_init(&config, 5, mem.as_mut_ptr().cast::<c_void>(), size, &mut agent),
             rlc_status::RLC_OK
         );
         let before = dqn_checkpoint(agent);
@@ -235,13 +225,7 @@ fn into_sarsa(bytes: &[u8]) {
             let mut mem = memory(size);
             let mut agent = ptr::null_mut();
             assert_eq!(
-                rlc_sarsa_init(
-                    &config,
-                    5,
-                    mem.as_mut_ptr().cast::<c_void>(),
-                    size,
-                    &mut agent
-                ),
+                rlc_sarsa_init(&config, 5, mem.as_mut_ptr().cast::<c_void>(), size, &mut agent),
                 rlc_status::RLC_OK
             );
             let before = sarsa_checkpoint(agent);
