@@ -116,6 +116,11 @@ impl Subject for Dqn {
         matches!(op, 0 | 3..=9 | 15)
     }
 
+    fn partial(op: u32, status: rlc_status) -> bool {
+        // Updates before a refused one stay applied (checked in `op`).
+        matches!(op, 7 | 8) && status == rlc_status::RLC_ERR_DIVERGED
+    }
+
     unsafe fn op(
         &mut self,
         op: u32,
@@ -168,7 +173,29 @@ impl Subject for Dqn {
                 7 | 8 => {
                     let updates = call.out::<u32>(inp);
                     let loss = call.out::<f32>(inp);
+                    let before = real.then(|| checkpoint(h));
                     let s = rlc_dqn_train_when_due(h, updates, loss);
+                    if let (Some(before), rlc_status::RLC_ERR_DIVERGED) = (before, s) {
+                        // The updates before the refused one stay applied
+                        // (the gradient steps of one call); the refused one
+                        // changed nothing and is still due, so asking again
+                        // is refused again, changing nothing.
+                        let now = counters(h);
+                        assert_eq!(
+                            (now.steps, now.episodes),
+                            (self.counters.steps, self.counters.episodes)
+                        );
+                        let after = checkpoint(h);
+                        if now.updates == self.counters.updates {
+                            assert!(after == before, "a refused first update changed the agent");
+                        }
+                        self.counters = now;
+                        let (mut n, mut l) = (u32::MAX, f32::NAN);
+                        let again = rlc_dqn_train_when_due(h, &mut n, &mut l);
+                        assert_eq!(again, rlc_status::RLC_ERR_DIVERGED, "asked again");
+                        assert_eq!((n, l.to_bits()), (u32::MAX, f32::NAN.to_bits()));
+                        assert!(checkpoint(h) == after, "a refused update changed the agent");
+                    }
                     if real && s == rlc_status::RLC_OK {
                         let n = read_out(updates).expect("valid on success");
                         let l = read_out(loss).expect("valid on success");
