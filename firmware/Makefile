@@ -6,7 +6,7 @@
 #
 # Outputs go to ../target/firmware/: *.elf (firmware), *.map, gen/ (the data
 # gen_data makes on the host: policies, 10,000 observations and outputs,
-# closed-loop episodes, exported C source), host/ (host builds).
+# closed-loop episodes, exported C sources), host/ (host builds).
 
 ROOT     := ..
 OUT      := $(ROOT)/target/firmware
@@ -33,7 +33,8 @@ BOARD    := board_mps2.c print.c util.c
 HOSTCC   := cc
 HOSTCFLAGS := $(COMMON) -D_POSIX_C_SOURCE=200112L
 
-GENERATED := $(GEN)/policy_data.c $(GEN)/vectors.c $(GEN)/episodes.c $(GEN)/exported_policy.c
+GENERATED := $(GEN)/policy_data.c $(GEN)/vectors.c $(GEN)/episodes.c $(GEN)/exported_policy.c \
+             $(GEN)/exported_shapes.c
 HEADERS  := board.h util.h env.h episode.h gen_data.h portable_math.h $(ROOT)/ffi-tests/cartpole.h \
             $(ROOT)/include/rlcore.h mps2_an386.ld
 
@@ -69,8 +70,10 @@ $(HOST)/train_sarsa: train_sarsa.c board_host.c print.c util.c $(HEADERS) $(LIB_
 	$(HOSTCC) $(HOSTCFLAGS) -o $@ train_sarsa.c board_host.c print.c util.c $(LIB_HOST) -lm
 
 $(OUT)/test_kernels.elf: test_kernels.c
-$(OUT)/test_infer.elf: test_infer.c $(GEN)/policy_data.c $(GEN)/vectors.c $(GEN)/exported_policy.c
-$(OUT)/test_loop.elf: test_loop.c $(GEN)/policy_data.c $(GEN)/episodes.c $(GEN)/exported_policy.c
+$(OUT)/test_infer.elf: test_infer.c $(GEN)/policy_data.c $(GEN)/vectors.c $(GEN)/exported_policy.c \
+                       $(GEN)/exported_shapes.c
+$(OUT)/test_loop.elf: test_loop.c $(GEN)/policy_data.c $(GEN)/episodes.c $(GEN)/exported_policy.c \
+             $(GEN)/exported_shapes.c
 $(OUT)/train.elf: train.c train_config.h
 $(OUT)/train.elf: M4CFLAGS += $(DQN_RUN)
 $(OUT)/train_sarsa.elf: train_sarsa.c

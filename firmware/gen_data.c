@@ -12,8 +12,11 @@
  *  3. Runs both policies greedily for LOOP_EPISODES episodes and records
  *     each return and trajectory CRC (episode.h).
  *  4. Exports the trained policy as C source (rlc_mlp_export_c).
+ *  5. Exports three networks of other shapes (gen_data.h) with their
+ *     initial weights and records the library's outputs for them.
  *
  * Usage: gen_data DIR */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -252,6 +255,69 @@ static void write_episodes(FILE *f, const char *name, rlc_mlp *net) {
            (double)(total / (float)LOOP_EPISODES), LOOP_EPISODES);
 }
 
+static uint32_t shape_obs_bits[SHAPE_COUNT * SHAPE_VECTORS * SHAPE_MAX_IN];
+static uint32_t shape_out_bits[SHAPE_COUNT * SHAPE_VECTORS * SHAPE_MAX_OUT];
+
+/* Step 5: writes exported_shapes.c. */
+static void export_shapes(void) {
+    static const uint32_t inputs[SHAPE_COUNT] = {13, 20, 1};
+    static const uint32_t units[SHAPE_COUNT][3] = {{15, 3, 1}, {17, 9, 6}, {7, 2, 5}};
+    static const uint32_t activation[SHAPE_COUNT][3] = {
+        {RLC_ACTIVATION_RELU, RLC_ACTIVATION_LEAKY_RELU, RLC_ACTIVATION_LINEAR},
+        {RLC_ACTIVATION_RELU, RLC_ACTIVATION_RELU, RLC_ACTIVATION_LINEAR},
+        {RLC_ACTIVATION_RELU, RLC_ACTIVATION_RELU, RLC_ACTIVATION_LINEAR}};
+    test_rng rng = {4242};
+    FILE *f = create("exported_shapes.c");
+    uint32_t s, i, v;
+    fprintf(f, "#include \"gen_data.h\"\n");
+    for (s = 0; s < SHAPE_COUNT; ++s) {
+        rlc_mlp_config cfg;
+        rlc_mlp *net = NULL;
+        size_t size = 0, align = 0, written = 0;
+        char prefix[8];
+        ok(rlc_mlp_config_default(&cfg), "shape config");
+        cfg.inputs = inputs[s];
+        cfg.layer_count = 3;
+        for (i = 0; i < 3; ++i) {
+            cfg.layers[i].units = units[s][i];
+            cfg.layers[i].activation = activation[s][i];
+            cfg.layers[i].init = RLC_INIT_HE_UNIFORM;
+            cfg.layers[i].dropout = 0.0f;
+        }
+        ok(rlc_mlp_mem_size(&cfg, &size, &align), "shape mem_size");
+        if (size > sizeof policy_mem) {
+            fail("shape memory too small");
+        }
+        ok(rlc_mlp_init(&cfg, 100 + s, policy_mem, sizeof policy_mem, &net), "shape init");
+        for (v = 0; v < SHAPE_VECTORS; ++v) {
+            float obs[SHAPE_MAX_IN] = {0}, out[SHAPE_MAX_OUT] = {0};
+            uint32_t base = s * SHAPE_VECTORS + v;
+            for (i = 0; i < inputs[s]; ++i) {
+                /* magnitudes from 1e-3 to 1e3 after the first 100 */
+                float scale = v < 100 ? 1.0f : powf(10.0f, test_rng_uniform(&rng, -3.0f, 3.0f));
+                obs[i] = scale * test_rng_uniform(&rng, -1.0f, 1.0f);
+            }
+            ok(rlc_mlp_predict(net, obs, inputs[s], out, units[s][2]), "shape predict");
+            memcpy(&shape_obs_bits[base * SHAPE_MAX_IN], obs, sizeof obs);
+            memcpy(&shape_out_bits[base * SHAPE_MAX_OUT], out, sizeof out);
+        }
+        snprintf(prefix, sizeof prefix, "shape%u", (unsigned)s);
+        ok(rlc_mlp_export_c(net, prefix, strlen(prefix), source, sizeof source, &written),
+           "shape export");
+        fwrite(source, 1, written, f);
+        fprintf(f, "\n\n");
+    }
+    fprintf(f, "const exported_predict_fn shape_predict[SHAPE_COUNT] = {shape0_predict, "
+               "shape1_predict, shape2_predict};\n");
+    fprintf(f, "const uint32_t shape_inputs[SHAPE_COUNT] = {%u, %u, %u};\n", (unsigned)inputs[0],
+            (unsigned)inputs[1], (unsigned)inputs[2]);
+    fprintf(f, "const uint32_t shape_outputs[SHAPE_COUNT] = {%u, %u, %u};\n",
+            (unsigned)units[0][2], (unsigned)units[1][2], (unsigned)units[2][2]);
+    write_words(f, "shape_obs", shape_obs_bits, SHAPE_COUNT * SHAPE_VECTORS * SHAPE_MAX_IN);
+    write_words(f, "shape_out", shape_out_bits, SHAPE_COUNT * SHAPE_VECTORS * SHAPE_MAX_OUT);
+    close_file(f);
+}
+
 int main(int argc, char **argv) {
     FILE *f;
     rlc_mlp *net;
@@ -292,7 +358,9 @@ int main(int argc, char **argv) {
     f = create("exported_policy.c");
     fwrite(source, 1, written, f);
     close_file(f);
-    printf("gen_data: wrote policy_data.c, vectors.c, episodes.c, exported_policy.c to %s\n",
+    export_shapes();
+    printf("gen_data: wrote policy_data.c, vectors.c, episodes.c, exported_policy.c, "
+           "exported_shapes.c to %s\n",
            out_dir);
     return 0;
 }

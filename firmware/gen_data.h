@@ -40,4 +40,22 @@ extern const episode_record early_episodes[LOOP_EPISODES];
 void exported_policy_predict(const float *obs, float *out);
 uint32_t exported_policy_act(const float *obs);
 
+/* Three more networks of other shapes, with the library's initial weights,
+ * exported as C (prefixes shape0, shape1, shape2) so that every column
+ * tile width (8, 4, 2, 1), a loop of tiles, and every count of inputs left
+ * over after blocks of eight (1 to 7, and none) of the exported Arm
+ * kernels run: 13-15-3-1, 20-17-9-6 and 1-7-2-5 (ReLU, leaky ReLU and
+ * linear layers). Per network SHAPE_VECTORS observations (SHAPE_MAX_IN
+ * floats each as bits, zero-padded) and the library's outputs on the host
+ * (SHAPE_MAX_OUT each). */
+#define SHAPE_COUNT 3u
+#define SHAPE_VECTORS 300u
+#define SHAPE_MAX_IN 20u
+#define SHAPE_MAX_OUT 6u
+typedef void (*exported_predict_fn)(const float *obs, float *out);
+extern const exported_predict_fn shape_predict[SHAPE_COUNT];
+extern const uint32_t shape_inputs[SHAPE_COUNT], shape_outputs[SHAPE_COUNT];
+extern const uint32_t shape_obs[SHAPE_COUNT * SHAPE_VECTORS * SHAPE_MAX_IN];
+extern const uint32_t shape_out[SHAPE_COUNT * SHAPE_VECTORS * SHAPE_MAX_OUT];
+
 #endif

@@ -1,7 +1,9 @@
 /* Inference test: the policy trained on the host, loaded from its saved
  * bytes (in flash) into an rlc_mlp, runs the 10,000 observations the host
  * recorded; every output must equal the host's bit for bit. The same check
- * for the policy exported as C source (compiled here by arm-none-eabi-gcc).
+ * for the policy exported as C source (compiled here by arm-none-eabi-gcc),
+ * and for three exported networks of other shapes against the library's
+ * outputs on the host (every path of the exported Arm kernels).
  * Prints how many outputs are equal and the largest difference in ulp. */
 #include <string.h>
 
@@ -93,6 +95,36 @@ int main(void) {
         print_str("first observation with a difference: ");
         print_u64(library.first_bad);
         print_nl();
+    }
+    for (i = 0; i < SHAPE_COUNT; ++i) {
+        tally shape = {0, 0, 0, 0};
+        uint32_t v, j, n_out = shape_outputs[i];
+        for (v = 0; v < SHAPE_VECTORS; ++v) {
+            uint32_t base = i * SHAPE_VECTORS + v;
+            float obs[SHAPE_MAX_IN], out_s[SHAPE_MAX_OUT];
+            memcpy(obs, &shape_obs[base * SHAPE_MAX_IN], sizeof obs);
+            shape_predict[i](obs, out_s);
+            for (j = 0; j < n_out; j += 2) {
+                /* count() compares two outputs; an odd last one is paired
+                 * with itself */
+                float pair[2];
+                uint32_t want[2];
+                uint32_t second = j + 1 < n_out ? j + 1 : j;
+                pair[0] = out_s[j];
+                pair[1] = out_s[second];
+                want[0] = shape_out[base * SHAPE_MAX_OUT + j];
+                want[1] = shape_out[base * SHAPE_MAX_OUT + second];
+                count(&shape, v, pair, want);
+            }
+        }
+        print_str("exported shape ");
+        print_u64(i);
+        print_str(" (");
+        print_u64(shape_inputs[i]);
+        print_str(" inputs, ");
+        print_u64(n_out);
+        print_str(" outputs)");
+        ok = report("", &shape) && ok;
     }
     print_str("greedy actions of the library and the exported source differ on ");
     print_u64(actions_differ);
