@@ -18,10 +18,11 @@ typedef struct {
     uint32_t equal, total, max_ulp, first_bad;
 } tally;
 
-/* Compares the two outputs for observation `index` with the host's bits. */
-static void count(tally *t, uint32_t index, const float *got, const uint32_t *want_bits) {
-    unsigned j;
-    for (j = 0; j < 2; ++j) {
+/* Compares the n outputs for observation `index` with the host's bits. */
+static void count(tally *t, uint32_t index, const float *got, const uint32_t *want_bits,
+                  uint32_t n) {
+    uint32_t j;
+    for (j = 0; j < n; ++j) {
         float want;
         uint32_t d;
         memcpy(&want, &want_bits[j], sizeof want);
@@ -83,10 +84,10 @@ int main(void) {
         uint32_t action = 2;
         memcpy(obs, &vector_obs[4 * i], sizeof obs);
         require_ok(rlc_mlp_predict(net, obs, 4, out, 2), "rlc_mlp_predict");
-        count(&library, i, out, &vector_out[2 * i]);
+        count(&library, i, out, &vector_out[2 * i], 2);
         require_ok(rlc_mlp_act(net, obs, 4, &action), "rlc_mlp_act");
         exported_policy_predict(obs, out_c);
-        count(&exported, i, out_c, &vector_out[2 * i]);
+        count(&exported, i, out_c, &vector_out[2 * i], 2);
         actions_differ += action != exported_policy_act(obs);
     }
     ok = report("library (rlc_mlp_predict)", &library);
@@ -98,24 +99,13 @@ int main(void) {
     }
     for (i = 0; i < SHAPE_COUNT; ++i) {
         tally shape = {0, 0, 0, 0};
-        uint32_t v, j, n_out = shape_outputs[i];
+        uint32_t v, n_out = shape_outputs[i];
         for (v = 0; v < SHAPE_VECTORS; ++v) {
             uint32_t base = i * SHAPE_VECTORS + v;
             float obs[SHAPE_MAX_IN], out_s[SHAPE_MAX_OUT];
             memcpy(obs, &shape_obs[base * SHAPE_MAX_IN], sizeof obs);
             shape_predict[i](obs, out_s);
-            for (j = 0; j < n_out; j += 2) {
-                /* count() compares two outputs; an odd last one is paired
-                 * with itself */
-                float pair[2];
-                uint32_t want[2];
-                uint32_t second = j + 1 < n_out ? j + 1 : j;
-                pair[0] = out_s[j];
-                pair[1] = out_s[second];
-                want[0] = shape_out[base * SHAPE_MAX_OUT + j];
-                want[1] = shape_out[base * SHAPE_MAX_OUT + second];
-                count(&shape, v, pair, want);
-            }
+            count(&shape, v, out_s, &shape_out[base * SHAPE_MAX_OUT], n_out);
         }
         print_str("exported shape ");
         print_u64(i);
