@@ -1,7 +1,9 @@
 /* Inference test: the policy trained on the host, loaded from its saved
  * bytes (in flash) into an rlc_mlp, runs the 10,000 observations the host
  * recorded; every output must equal the host's bit for bit. The same check
- * for the policy exported as C source (compiled here by arm-none-eabi-gcc).
+ * for the policy exported as C source (compiled here by arm-none-eabi-gcc),
+ * and for three exported networks of other shapes against the library's
+ * outputs on the host (every path of the exported Arm kernels).
  * Prints how many outputs are equal and the largest difference in ulp. */
 #include <string.h>
 
@@ -16,10 +18,11 @@ typedef struct {
     uint32_t equal, total, max_ulp, first_bad;
 } tally;
 
-/* Compares the two outputs for observation `index` with the host's bits. */
-static void count(tally *t, uint32_t index, const float *got, const uint32_t *want_bits) {
-    unsigned j;
-    for (j = 0; j < 2; ++j) {
+/* Compares the n outputs for observation `index` with the host's bits. */
+static void count(tally *t, uint32_t index, const float *got, const uint32_t *want_bits,
+                  uint32_t n) {
+    uint32_t j;
+    for (j = 0; j < n; ++j) {
         float want;
         uint32_t d;
         memcpy(&want, &want_bits[j], sizeof want);
@@ -81,10 +84,10 @@ int main(void) {
         uint32_t action = 2;
         memcpy(obs, &vector_obs[4 * i], sizeof obs);
         require_ok(rlc_mlp_predict(net, obs, 4, out, 2), "rlc_mlp_predict");
-        count(&library, i, out, &vector_out[2 * i]);
+        count(&library, i, out, &vector_out[2 * i], 2);
         require_ok(rlc_mlp_act(net, obs, 4, &action), "rlc_mlp_act");
         exported_policy_predict(obs, out_c);
-        count(&exported, i, out_c, &vector_out[2 * i]);
+        count(&exported, i, out_c, &vector_out[2 * i], 2);
         actions_differ += action != exported_policy_act(obs);
     }
     ok = report("library (rlc_mlp_predict)", &library);
@@ -93,6 +96,25 @@ int main(void) {
         print_str("first observation with a difference: ");
         print_u64(library.first_bad);
         print_nl();
+    }
+    for (i = 0; i < SHAPE_COUNT; ++i) {
+        tally shape = {0, 0, 0, 0};
+        uint32_t v, n_out = shape_outputs[i];
+        for (v = 0; v < SHAPE_VECTORS; ++v) {
+            uint32_t base = i * SHAPE_VECTORS + v;
+            float obs[SHAPE_MAX_IN], out_s[SHAPE_MAX_OUT];
+            memcpy(obs, &shape_obs[base * SHAPE_MAX_IN], sizeof obs);
+            shape_predict[i](obs, out_s);
+            count(&shape, v, out_s, &shape_out[base * SHAPE_MAX_OUT], n_out);
+        }
+        print_str("exported shape ");
+        print_u64(i);
+        print_str(" (");
+        print_u64(shape_inputs[i]);
+        print_str(" inputs, ");
+        print_u64(n_out);
+        print_str(" outputs)");
+        ok = report("", &shape) && ok;
     }
     print_str("greedy actions of the library and the exported source differ on ");
     print_u64(actions_differ);
