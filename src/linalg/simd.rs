@@ -35,6 +35,11 @@ pub(crate) trait Vector: Copy {
     /// Lanes whose magnitude is below `f32::MIN_POSITIVE` (subnormals)
     /// become zero; others, NaN included, are kept.
     fn flush_subnormal(self) -> Self;
+    /// `|self|` (the sign bit cleared).
+    fn abs(self) -> Self;
+    /// The larger of each pair of lanes; which one a NaN gives is not
+    /// specified (callers use it on finite values).
+    fn max(self, b: Self) -> Self;
 }
 
 /// One lane: the fallback of every kernel, and their tails.
@@ -92,6 +97,14 @@ impl Vector for Scalar {
         } else {
             self.0
         })
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        Scalar(f32::from_bits(self.0.to_bits() & 0x7fff_ffff))
+    }
+    #[inline(always)]
+    fn max(self, b: Self) -> Self {
+        Scalar(if self.0 > b.0 { self.0 } else { b.0 })
     }
 }
 
@@ -247,6 +260,14 @@ mod x86 {
                 F32x8(_mm256_andnot_ps(tiny, self.0))
             }
         }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            unsafe { F32x8(_mm256_andnot_ps(_mm256_set1_ps(-0.0), self.0)) }
+        }
+        #[inline(always)]
+        fn max(self, b: Self) -> Self {
+            unsafe { F32x8(_mm256_max_ps(self.0, b.0)) }
+        }
     }
 
     /// Sixteen lanes (AVX-512F).
@@ -318,6 +339,14 @@ mod x86 {
                     _mm512_cmp_ps_mask::<_CMP_LT_OQ>(magnitude, _mm512_set1_ps(f32::MIN_POSITIVE));
                 F32x16(_mm512_mask_mov_ps(self.0, tiny, _mm512_setzero_ps()))
             }
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            unsafe { F32x16(_mm512_abs_ps(self.0)) }
+        }
+        #[inline(always)]
+        fn max(self, b: Self) -> Self {
+            unsafe { F32x16(_mm512_max_ps(self.0, b.0)) }
         }
     }
 }

@@ -116,6 +116,13 @@ pub(super) fn preview(
     let (m_body, m_tail) = m.split_at(body);
     let (v_body, v_tail) = v.split_at(body);
     let (g_body, g_tail) = grads.split_at(body);
+    if out.is_none() {
+        let wide = scan::<Wide>(&k, p_body, g_body, m_body, v_body);
+        let tail = scan::<Scalar>(&k, p_tail, g_tail, m_tail, v_tail);
+        if wide.merge(tail).proves_finite(&k) {
+            return true;
+        }
+    }
     let (o_body, o_tail) = match out {
         Some(out) => {
             let (a, b) = out.split_at_mut(body);
@@ -154,10 +161,11 @@ struct Constants {
     weight_decay: bool,
 }
 
-/// One vector of the update: the new parameters and moments from the old
-/// ones and the gradient. Every pass calls this, so they agree bit for bit.
+/// The first half of one vector of the update: the decayed parameters and
+/// the new moments. [`update`] and [`scan`] both call this, so they agree
+/// bit for bit.
 #[inline(always)]
-fn update<V: Vector>(k: &Constants, p: V, g: V, m: V, v: V) -> (V, V, V) {
+fn moments<V: Vector>(k: &Constants, p: V, g: V, m: V, v: V) -> (V, V, V) {
     let splat = V::splat;
     let mut p = p;
     if k.weight_decay {
@@ -175,6 +183,15 @@ fn update<V: Vector>(k: &Constants, p: V, g: V, m: V, v: V) -> (V, V, V) {
         .mul(v)
         .add(splat(k.one_minus_beta2).mul(g.mul(g)))
         .flush_subnormal();
+    (p, m, v)
+}
+
+/// One vector of the update: the new parameters and moments from the old
+/// ones and the gradient. Every pass calls this, so they agree bit for bit.
+#[inline(always)]
+fn update<V: Vector>(k: &Constants, p: V, g: V, m: V, v: V) -> (V, V, V) {
+    let splat = V::splat;
+    let (p, m, v) = moments(k, p, g, m, v);
     let denom = v
         .sqrt()
         .mul(splat(k.inv_correction2_sqrt))
@@ -234,6 +251,86 @@ fn check<V: Vector>(
         }
     }
     crate::linalg::simd::all_zero(acc)
+}
+
+/// What [`scan`] found over some parameters: a sum of products by zero of
+/// every decayed parameter and new moment (±0 exactly when all are finite),
+/// the largest magnitudes of the decayed parameters and of the new first
+/// moments, and the largest negation of a new second moment.
+struct Scan {
+    zero: bool,
+    max_p: f32,
+    max_m: f32,
+    max_neg_v: f32,
+}
+
+impl Scan {
+    fn merge(self, other: Scan) -> Scan {
+        let max = |a: f32, b: f32| if a > b { a } else { b };
+        Scan {
+            zero: self.zero && other.zero,
+            max_p: max(self.max_p, other.max_p),
+            max_m: max(self.max_m, other.max_m),
+            max_neg_v: max(self.max_neg_v, other.max_neg_v),
+        }
+    }
+
+    /// `true` if every value the step writes is certainly finite; `false`
+    /// if that is not certain (the exact [`check`] then decides).
+    ///
+    /// The moments and decayed parameters are finite (`zero`). Each new
+    /// second moment is ≥ 0 or −0, so each denominator `√v·c + ε` rounds to
+    /// at least `ε > 0`; as correctly rounded operations are monotonic,
+    /// `|m / denom| ≤ fl(M / ε)`, the step's magnitude is at most
+    /// `T = fl(|s|·fl(M / ε))` and every new parameter's at most
+    /// `fl(P + T)`, where `M` and `P` are the largest `|m|` and decayed
+    /// `|p|`. That bound being finite proves every new parameter finite,
+    /// without the square roots and divisions of the step.
+    fn proves_finite(&self, k: &Constants) -> bool {
+        if !(self.zero && self.max_neg_v <= 0.0 && k.eps > 0.0) {
+            return false;
+        }
+        let step = Scalar(k.step_size).abs().0 * (self.max_m / k.eps);
+        (self.max_p + step).is_finite()
+    }
+}
+
+/// The largest lane of a vector of finite values.
+#[inline(always)]
+fn max_lane<V: Vector>(x: V) -> f32 {
+    let mut lanes = [0.0f32; 16];
+    x.store(&mut lanes);
+    lanes[..V::LANES]
+        .iter()
+        .fold(0.0, |a, &b| if b > a { b } else { a })
+}
+
+/// The cheap half of [`check`]: the moments and decayed parameters of the
+/// update and the magnitudes that bound the rest (see
+/// [`Scan::proves_finite`]).
+#[inline(always)]
+fn scan<V: Vector>(k: &Constants, params: &[f32], grads: &[f32], m: &[f32], v: &[f32]) -> Scan {
+    let n = V::LANES;
+    let zero = V::splat(0.0);
+    let (mut acc, mut max_p, mut max_m, mut max_neg_v) = (zero, zero, zero, zero);
+    for (((p, g), m), v) in params
+        .chunks_exact(n)
+        .zip(grads.chunks_exact(n))
+        .zip(m.chunks_exact(n))
+        .zip(v.chunks_exact(n))
+    {
+        let (pv, mv, vv) = moments(k, V::load(p), V::load(g), V::load(m), V::load(v));
+        acc = acc.add(pv.mul(zero)).add(mv.mul(zero)).add(vv.mul(zero));
+        max_p = max_p.max(pv.abs());
+        max_m = max_m.max(mv.abs());
+        max_neg_v = max_neg_v.max(zero.sub(vv));
+    }
+    Scan {
+        zero: crate::linalg::simd::all_zero(acc),
+        max_p: max_lane(max_p),
+        max_m: max_lane(max_m),
+        max_neg_v: max_lane(max_neg_v),
+    }
 }
 
 /// Adam with fixed-size moment state for `PARAMS` parameters.
@@ -420,6 +517,27 @@ mod tests {
         let mut typed = Adam::<2>::new(AdamConfig::default()).unwrap();
         assert_eq!(typed.step(&mut p, &[3e19, 1.0]), Err(Error::Diverged));
         assert_eq!((p, typed.steps()), ([0.5, -0.25], 0));
+
+        // The cheap bound (|step| ≤ |s|·max|m|/ε) overflows here although
+        // the step (about α = 10³⁵) does not: the exact check accepts it.
+        let large = Optimizer::Adam(AdamConfig {
+            learning_rate: 1e35,
+            ..AdamConfig::default()
+        });
+        let mut q = [0.0f32, 1.0];
+        let mut state = [0.0f32; 4];
+        let mut steps = 0;
+        large
+            .step(&mut q, &[1.0, -1.0], &mut state, &mut steps)
+            .unwrap();
+        assert!(q.iter().all(|x| x.is_finite() && x.abs() > 1e34), "{q:?}");
+        // A negative second moment (a corrupt state) gives NaN: refused.
+        let mut state = [0.0f32, 0.0, -1.0, 0.0];
+        let mut steps = 0;
+        assert_eq!(
+            opt.step(&mut p, &[0.0, 0.0], &mut state, &mut steps),
+            Err(Error::Diverged)
+        );
 
         let n = 37;
         let mut params: Vec<f32> = (0..n).map(|i| (i as f32 * 0.37).sin()).collect();
