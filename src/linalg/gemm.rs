@@ -50,7 +50,42 @@ pub fn gemm_nn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]
         },
         b,
         c,
+        Start::Load,
     );
+}
+
+/// `C (m×n) = A (m×k) · B (k×n)`: every element starts from +0 and
+/// receives `A·B` as [`gemm_nn`] adds it. The same bits as zeroing `C` and
+/// calling [`gemm_nn`], without reading `C` (a layer's input gradient).
+///
+/// # Panics
+/// If a slice is shorter than its dimensions require.
+pub fn gemm_nn_set(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
+    let (a, b, c) = (&a[..m * k], &b[..k * n], &mut c[..m * n]);
+    #[cfg(rlcore_vfp_asm)]
+    {
+        c.fill(0.0);
+        gemm_nn(m, n, k, a, b, c);
+    }
+    #[cfg(not(rlcore_vfp_asm))]
+    {
+        if k == 0 {
+            c.fill(0.0);
+        }
+        gemm(
+            m,
+            n,
+            k,
+            Strided {
+                a,
+                row_stride: k,
+                col_stride: 1,
+            },
+            b,
+            c,
+            Start::Zero,
+        );
+    }
 }
 
 /// `C (m×n) = 1·biasᵀ + A (m×k) · B (k×n)`: every row of `C` starts from
@@ -80,7 +115,9 @@ pub fn gemm_nn_bias(
     }
     #[cfg(not(rlcore_vfp_asm))]
     {
-        if n > 0 {
+        // The tiles start their accumulators from the bias; without
+        // products there are no tiles, and the rows are the bias.
+        if n > 0 && k == 0 {
             for row in c.chunks_exact_mut(n) {
                 row.copy_from_slice(bias);
             }
@@ -96,6 +133,7 @@ pub fn gemm_nn_bias(
             },
             b,
             c,
+            Start::Bias(bias),
         );
     }
 }
@@ -139,6 +177,7 @@ pub fn gemm_tn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]
         },
         b,
         c,
+        Start::Load,
     );
 }
 
@@ -230,11 +269,14 @@ const KC: usize = 128;
 /// The blocking shared by both layouts; `a`, `b` and `c` hold exactly
 /// `m·k`, `k·n` and `m·n` floats (the public functions sliced them).
 #[inline(always)]
-fn gemm(m: usize, n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32]) {
+fn gemm(m: usize, n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32], start: Start<'_>) {
     if m == 0 || n == 0 || k == 0 {
         return;
     }
     debug_assert!(a.a.len() == m * k && b.len() == k * n && c.len() == m * n);
+    if let Start::Bias(bias) = start {
+        debug_assert_eq!(bias.len(), n);
+    }
     let mut k0 = 0;
     while k0 < k {
         let depth = KC.min(k - k0);
@@ -245,6 +287,8 @@ fn gemm(m: usize, n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32]) 
             depth,
             a,
             b,
+            // Later passes over k continue from what the first stored.
+            start: if k0 == 0 { start } else { Start::Load },
         };
         let mut c0 = 0;
         if m == 1 {
@@ -286,6 +330,18 @@ fn gemm(m: usize, n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32]) 
 /// masked column tile.
 const NARROW: usize = 4;
 
+/// The value each element of `C` starts from before its products: its
+/// current value, `bias[j]` for column `j`, or +0. Starting the
+/// accumulators from the bias or zero in registers gives the bits of
+/// filling `C` first and loading it, without the stores and the reloads
+/// (which partly overlap them and so wait for them to retire).
+#[derive(Clone, Copy)]
+enum Start<'b> {
+    Load,
+    Bias(&'b [f32]),
+    Zero,
+}
+
 /// One pass of `depth` values of `k` from `k0` over the given rows of `C`.
 struct Pass<'b> {
     rows: core::ops::Range<usize>,
@@ -294,9 +350,30 @@ struct Pass<'b> {
     depth: usize,
     a: Strided<'b>,
     b: &'b [f32],
+    start: Start<'b>,
 }
 
 impl Pass<'_> {
+    /// The starting value of `V::LANES` columns of row `r` from `col`.
+    #[inline(always)]
+    fn start<V: Vector>(&self, c: &[f32], r: usize, col: usize) -> V {
+        match self.start {
+            Start::Load => V::load(&c[r * self.n + col..]),
+            Start::Bias(bias) => V::load(&bias[col..]),
+            Start::Zero => V::splat(0.0),
+        }
+    }
+
+    /// [`Pass::start`] for the first `len < Wide::LANES` columns.
+    #[inline(always)]
+    fn start_partial(&self, c: &[f32], r: usize, col: usize, len: usize) -> Wide {
+        match self.start {
+            Start::Load => Wide::load_partial(&c[r * self.n + col..], len),
+            Start::Bias(bias) => Wide::load_partial(&bias[col..], len),
+            Start::Zero => Wide::splat(0.0),
+        }
+    }
+
     /// Column tiles of `NV` vectors of type `V` from column `c0` while
     /// they fit, each over every row; returns the first column not done.
     #[inline(always)]
@@ -354,10 +431,10 @@ impl Pass<'_> {
     ) {
         let (n, width) = (self.n, NV * V::LANES);
         let mut acc = [[V::splat(0.0); NV]; R];
+        assert!((r0 + R - 1) * n + c0 + width <= c.len());
         for (r, row) in acc.iter_mut().enumerate() {
-            let c_row = &c[(r0 + r) * n + c0..][..width];
             for (v, lane) in row.iter_mut().enumerate() {
-                *lane = V::load(&c_row[v * V::LANES..]);
+                *lane = self.start::<V>(c, r0 + r, c0 + v * V::LANES);
             }
         }
         // The last element either pointer reaches, checked once.
@@ -410,14 +487,14 @@ impl Pass<'_> {
         let n = self.n;
         let mut acc = [[Wide::splat(0.0); NV]; R];
         let mut last = [Wide::splat(0.0); R];
-        for r in 0..R {
-            let c_row = &c[(r0 + r) * n + c0..];
-            for (v, lane) in acc[r].iter_mut().enumerate() {
-                *lane = Wide::load(&c_row[v * LANES..]);
-            }
-            last[r] = Wide::load_partial(&c_row[NV * LANES..], tail);
-        }
         let width = NV * LANES + tail;
+        assert!((r0 + R - 1) * n + c0 + width <= c.len());
+        for r in 0..R {
+            for (v, lane) in acc[r].iter_mut().enumerate() {
+                *lane = self.start::<Wide>(c, r0 + r, c0 + v * LANES);
+            }
+            last[r] = self.start_partial(c, r0 + r, c0 + NV * LANES, tail);
+        }
         let a_last =
             (r0 + R - 1) * self.a.row_stride + (self.k0 + self.depth - 1) * self.a.col_stride;
         let b_last = (self.k0 + self.depth - 1) * n + c0 + width - 1;
@@ -504,10 +581,16 @@ impl Pass<'_> {
         let mut lanes = [0.0f32; LANES];
         for (g, acc_g) in acc.iter_mut().enumerate() {
             for (j, acc_j) in acc_g.iter_mut().enumerate() {
-                for (r, lane) in lanes.iter_mut().enumerate() {
-                    *lane = c[(r0 + g * LANES + r) * n + c0 + j];
-                }
-                *acc_j = Wide::load(&lanes);
+                *acc_j = match self.start {
+                    Start::Load => {
+                        for (r, lane) in lanes.iter_mut().enumerate() {
+                            *lane = c[(r0 + g * LANES + r) * n + c0 + j];
+                        }
+                        Wide::load(&lanes)
+                    }
+                    Start::Bias(bias) => Wide::splat(bias[c0 + j]),
+                    Start::Zero => Wide::splat(0.0),
+                };
             }
         }
         let end = self.k0 + self.depth;
@@ -656,11 +739,56 @@ mod tests {
         assert_eq!(fmaf(2.0, 3.0, 1.0), 7.0);
     }
 
+    /// `gemm_nn_set` is zeroing `C`, then `gemm_nn`.
+    #[test]
+    fn gemm_set_is_zero_then_gemm() {
+        let mut rng = Rng::new(4);
+        for &(m, n, k) in &[
+            (1, 64, 4),
+            (32, 2, 24),
+            (32, 12, 24),
+            (32, 24, 2),
+            (3, 17, 9),
+            (37, 7, 150),
+            (2, 5, 0),
+        ] {
+            if cfg!(miri) && m * n * k > 6_500 {
+                continue;
+            }
+            let a = random(&mut rng, m * k);
+            let b = random(&mut rng, k * n);
+            let mut want = std::vec![0.0; m * n];
+            gemm_nn(m, n, k, &a, &b, &mut want);
+            let mut got = std::vec![f32::NAN; m * n];
+            gemm_nn_set(m, n, k, &a, &b, &mut got);
+            assert!(
+                want.iter()
+                    .zip(&got)
+                    .all(|(x, y)| x.to_bits() == y.to_bits()),
+                "gemm_nn_set {m}x{n}x{k}"
+            );
+        }
+    }
+
     /// `gemm_nn_bias` is filling each row with the bias, then `gemm_nn`.
     #[test]
     fn gemm_with_bias_is_fill_then_gemm() {
         let mut rng = Rng::new(3);
-        for &(m, n, k) in &[(1, 64, 4), (1, 2, 64), (3, 17, 9), (32, 32, 32), (2, 5, 0)] {
+        for &(m, n, k) in &[
+            (1, 64, 4),
+            (1, 2, 64),
+            (3, 17, 9),
+            (32, 32, 32),
+            (2, 5, 0),
+            (32, 12, 4),
+            (32, 24, 12),
+            (32, 2, 24),
+            (5, 70, 300),
+            (37, 7, 150),
+        ] {
+            if cfg!(miri) && m * n * k > 6_500 && (m, n, k) != (32, 32, 32) {
+                continue;
+            }
             let a = random(&mut rng, m * k);
             let b = random(&mut rng, k * n);
             let bias = random(&mut rng, n);

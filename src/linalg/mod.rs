@@ -20,7 +20,7 @@ pub(crate) mod simd;
 #[cfg(rlcore_vfp_asm)]
 mod vfp;
 
-pub use gemm::{gemm_nn, gemm_nn_bias, gemm_tn, transpose};
+pub use gemm::{gemm_nn, gemm_nn_bias, gemm_nn_set, gemm_tn, transpose};
 pub use reduce::{all_finite, dot, sum, sum_sq};
 #[cfg(rlcore_vfp_asm)]
 pub(crate) use vfp::relu_in_place;

@@ -3,7 +3,7 @@
 
 use super::{Activation, MlpShape};
 use crate::error::{check_len, check_min_len};
-use crate::linalg::{gemm_nn, gemm_nn_bias, gemm_tn, transpose};
+use crate::linalg::{gemm_nn_bias, gemm_nn_set, gemm_tn, transpose};
 use crate::{Error, Rng};
 
 /// A network's weights, borrowed: a validated shape and parameter slice.
@@ -267,8 +267,7 @@ impl<'a> MlpRef<'a> {
                 let wt = &mut weights_t[..fan_in * layer.units];
                 transpose(fan_in, layer.units, weights, wt);
                 let up = &mut upstream[..batch * fan_in];
-                up.fill(0.0);
-                gemm_nn(batch, fan_in, layer.units, d, wt, up);
+                gemm_nn_set(batch, fan_in, layer.units, d, wt, up);
             }
         }
         if let Some(g) = grad_inputs {
