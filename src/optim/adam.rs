@@ -61,7 +61,7 @@ impl AdamConfig {
 /// (2015), Algorithm 1, with the bias corrections folded into the step
 /// size as PyTorch does:
 /// `θ ← θ − (α / (1 − β₁ᵗ)) · m / (√v / √(1 − β₂ᵗ) + ε)`.
-fn constants(c: &AdamConfig, t: u32) -> Constants {
+pub(super) fn constants(c: &AdamConfig, t: u32) -> Constants {
     let correction1 = 1.0 - pow(c.beta1, t);
     let correction2_sqrt = libm::sqrtf(1.0 - pow(c.beta2, t));
     Constants {
@@ -78,15 +78,7 @@ fn constants(c: &AdamConfig, t: u32) -> Constants {
 }
 
 /// Update number `t` in place.
-pub(super) fn step(
-    c: &AdamConfig,
-    params: &mut [f32],
-    grads: &[f32],
-    m: &mut [f32],
-    v: &mut [f32],
-    t: u32,
-) {
-    let k = constants(c, t);
+pub(super) fn step(k: &Constants, params: &mut [f32], grads: &[f32], m: &mut [f32], v: &mut [f32]) {
     // The same operations in the same order for the vector body and the
     // scalar tail, so the bits do not depend on the vector width.
     let body = params.len() / Wide::LANES * Wide::LANES;
@@ -102,15 +94,13 @@ pub(super) fn step(
 /// parameter and moment would be finite; the new parameters go to `out`
 /// if given. The values are those [`step`] writes, bit for bit.
 pub(super) fn preview(
-    c: &AdamConfig,
+    k: &Constants,
     params: &[f32],
     grads: &[f32],
     m: &[f32],
     v: &[f32],
-    t: u32,
     out: Option<&mut [f32]>,
 ) -> bool {
-    let k = constants(c, t);
     let body = params.len() / Wide::LANES * Wide::LANES;
     let (p_body, p_tail) = params.split_at(body);
     let (m_body, m_tail) = m.split_at(body);
@@ -145,11 +135,19 @@ fn pow(base: f32, mut exp: u32) -> f32 {
         }
         square *= square;
         exp >>= 1;
+        if square == 0.0 && exp > 0 {
+            // A square is +0 (or NaN): the set bits left multiply the
+            // (finite) result by +0, which gives `result · 0` whatever
+            // follows; stopping here skips those multiplies, and the
+            // subnormal squares before them that x86 handles slowly.
+            return result * 0.0;
+        }
     }
     result
 }
 
-struct Constants {
+/// The values every parameter's update shares, computed once per step.
+pub(super) struct Constants {
     beta1: f32,
     beta2: f32,
     one_minus_beta1: f32,
@@ -380,11 +378,12 @@ impl<const PARAMS: usize> Adam<PARAMS> {
         check_len("params", PARAMS, params.len())?;
         check_len("grads", PARAMS, grads.len())?;
         let t = self.steps.saturating_add(1);
-        if !preview(&self.config, params, grads, &self.m, &self.v, t, None) {
+        let k = constants(&self.config, t);
+        if !preview(&k, params, grads, &self.m, &self.v, None) {
             return Err(Error::Diverged);
         }
         self.steps = t;
-        step(&self.config, params, grads, &mut self.m, &mut self.v, t);
+        step(&k, params, grads, &mut self.m, &mut self.v);
         Ok(())
     }
 }
@@ -440,6 +439,27 @@ mod tests {
             }
         }
         assert_eq!(pow(0.9, 0), 1.0);
+        // Stopping once the square underflows gives the full loop's bits.
+        let full = |base: f32, mut exp: u32| {
+            let (mut result, mut square) = (1.0f32, base);
+            while exp > 0 {
+                if exp & 1 == 1 {
+                    result *= square;
+                }
+                square *= square;
+                exp >>= 1;
+            }
+            result
+        };
+        for t in [1u32, 2, 3, 7, 64, 1000, 12_345, 1_000_000, u32::MAX] {
+            for base in [0.9f32, 0.999, 0.5, 0.0, -0.0, 1e-30, 0.999_999_94] {
+                assert_eq!(
+                    pow(base, t).to_bits(),
+                    full(base, t).to_bits(),
+                    "{base}^{t}"
+                );
+            }
+        }
     }
 
     /// Without bias correction (the seed's version) the first step would be

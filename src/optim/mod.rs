@@ -74,6 +74,20 @@ impl Optimizer {
         state: &mut [f32],
         steps: &mut u32,
     ) -> Result<(), Error> {
+        if let Optimizer::Adam(c) = self {
+            // The check and the step share the constants (powers of β).
+            check_len("grads", params.len(), grads.len())?;
+            check_len("optimizer state", self.state_len(params.len()), state.len())?;
+            let t = steps.saturating_add(1);
+            let k = adam::constants(c, t);
+            let (m, v) = state.split_at_mut(params.len());
+            if !adam::preview(&k, params, grads, m, v, None) {
+                return Err(Error::Diverged);
+            }
+            adam::step(&k, params, grads, m, v);
+            *steps = t;
+            return Ok(());
+        }
         self.preview(params, grads, state, *steps, None)?;
         self.apply(params, grads, state, steps);
         Ok(())
@@ -112,7 +126,8 @@ impl Optimizer {
             Optimizer::Sgd(c) => sgd::preview(c, params, grads, state, out),
             Optimizer::Adam(c) => {
                 let (m, v) = state.split_at(params.len());
-                adam::preview(c, params, grads, m, v, steps.saturating_add(1), out)
+                let k = adam::constants(c, steps.saturating_add(1));
+                adam::preview(&k, params, grads, m, v, out)
             }
         };
         if finite {
@@ -138,7 +153,8 @@ impl Optimizer {
             Optimizer::Sgd(c) => sgd::step(c, params, grads, state),
             Optimizer::Adam(c) => {
                 let (m, v) = state.split_at_mut(params.len());
-                adam::step(c, params, grads, m, v, steps.saturating_add(1));
+                let k = adam::constants(c, steps.saturating_add(1));
+                adam::step(&k, params, grads, m, v);
             }
         }
         *steps = steps.saturating_add(1);
