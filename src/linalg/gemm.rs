@@ -24,6 +24,14 @@ const ROWS: usize = 6;
 #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
 const ROWS: usize = 4;
 
+/// Widest masked tiles (in vectors) that take eight rows at once: 16
+/// accumulators of AVX-512's 32 registers.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+const NARROW_TILE_VECTORS: usize = 2;
+/// Widest masked tiles (in vectors) that take eight rows at once.
+#[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
+const NARROW_TILE_VECTORS: usize = 1;
+
 /// `C (m×n) += A (m×k) · B (k×n)`, all row-major and dense.
 ///
 /// # Panics
@@ -385,9 +393,15 @@ impl Pass<'_> {
                 self.tile::<V, ROWS, NV>(r0, c0, c);
                 r0 += ROWS;
             }
-            while r0 < self.rows.end {
-                self.tile::<V, 1, NV>(r0, c0, c);
-                r0 += 1;
+            // The last rows in one tile, so that their chains of
+            // multiply-adds run side by side rather than one after another.
+            match self.rows.end - r0 {
+                0 => {}
+                1 => self.tile::<V, 1, NV>(r0, c0, c),
+                2 => self.tile::<V, 2, NV>(r0, c0, c),
+                3 => self.tile::<V, 3, NV>(r0, c0, c),
+                4 => self.tile::<V, 4, NV>(r0, c0, c),
+                _ => self.tile::<V, 5, NV>(r0, c0, c),
             }
             c0 += width;
         }
@@ -398,13 +412,26 @@ impl Pass<'_> {
     /// one masked vector of `tail < Wide::LANES` columns.
     fn masked_columns<const NV: usize>(&self, c0: usize, tail: usize, c: &mut [f32]) {
         let mut r0 = self.rows.start;
+        if NV + 1 <= NARROW_TILE_VECTORS {
+            // Tiles one or two vectors wide: more rows at once fill the
+            // registers (and a batch of 32 splits evenly).
+            while self.rows.end - r0 >= 8 {
+                self.masked_tile::<8, NV>(r0, c0, tail, c);
+                r0 += 8;
+            }
+        }
         while self.rows.end - r0 >= ROWS {
             self.masked_tile::<ROWS, NV>(r0, c0, tail, c);
             r0 += ROWS;
         }
-        while r0 < self.rows.end {
-            self.masked_tile::<1, NV>(r0, c0, tail, c);
-            r0 += 1;
+        // The last rows in one tile (see `columns`).
+        match self.rows.end - r0 {
+            0 => {}
+            1 => self.masked_tile::<1, NV>(r0, c0, tail, c),
+            2 => self.masked_tile::<2, NV>(r0, c0, tail, c),
+            3 => self.masked_tile::<3, NV>(r0, c0, tail, c),
+            4 => self.masked_tile::<4, NV>(r0, c0, tail, c),
+            _ => self.masked_tile::<5, NV>(r0, c0, tail, c),
         }
     }
 
@@ -703,6 +730,15 @@ mod tests {
             (7, 37, 129),
             (1, 57, 20),
             (5, 9, 140),
+            (2, 13, 5),
+            (8, 12, 4),
+            (10, 24, 7),
+            (11, 12, 6),
+            (14, 28, 3),
+            (15, 40, 5),
+            (4, 12, 32),
+            (12, 24, 32),
+            (16, 2, 24),
         ] {
             // Under Miri, the shapes small enough to interpret in minutes:
             // every tile path (single row, row blocks and their tails,
