@@ -189,6 +189,37 @@ pub fn gemm_tn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]
     );
 }
 
+/// `c[j] += b[0][j] + b[1][j] + …` for the `n` columns of the row-major
+/// `k×n` matrix `b`, each sum from `c[j]` in ascending row order: a dense
+/// layer's bias gradient. On the tiles this is `1ᵀ·B` (a multiply-add by
+/// 1 rounds as the addition does), its chains held in registers.
+///
+/// # Panics
+/// If a slice is shorter than its dimensions require.
+pub(crate) fn column_sums(n: usize, k: usize, b: &[f32], c: &mut [f32]) {
+    let (b, c) = (&b[..k * n], &mut c[..n]);
+    #[cfg(rlcore_vfp_asm)]
+    if n > 0 {
+        for row in b.chunks_exact(n) {
+            c.iter_mut().zip(row).for_each(|(c, &v)| *c += v);
+        }
+    }
+    #[cfg(not(rlcore_vfp_asm))]
+    gemm(
+        1,
+        n,
+        k,
+        Strided {
+            a: &[1.0],
+            row_stride: 0,
+            col_stride: 0,
+        },
+        b,
+        c,
+        Start::Load,
+    );
+}
+
 /// `A` as the kernels see it: element `(r, kk)` is
 /// `a[r·row_stride + kk·col_stride]`. Row-major `m×k` has strides `(k, 1)`;
 /// `Aᵀ` stored `k×m` has `(1, m)`. Either way the largest offset,
@@ -281,7 +312,12 @@ fn gemm(m: usize, n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32], 
     if m == 0 || n == 0 || k == 0 {
         return;
     }
-    debug_assert!(a.a.len() == m * k && b.len() == k * n && c.len() == m * n);
+    // A matrix of ones is one value with strides 0.
+    debug_assert!(
+        (a.a.len() == m * k || (a.row_stride, a.col_stride) == (0, 0))
+            && b.len() == k * n
+            && c.len() == m * n
+    );
     if let Start::Bias(bias) = start {
         debug_assert_eq!(bias.len(), n);
     }
@@ -773,6 +809,36 @@ mod tests {
             );
         }
         assert_eq!(fmaf(2.0, 3.0, 1.0), 7.0);
+    }
+
+    /// `column_sums` adds the rows in ascending order with plain additions.
+    #[test]
+    fn column_sums_are_ascending_additions() {
+        let mut rng = Rng::new(5);
+        for &(n, k) in &[
+            (1, 1),
+            (2, 32),
+            (12, 32),
+            (24, 32),
+            (64, 32),
+            (200, 7),
+            (5, 0),
+        ] {
+            let b = random(&mut rng, k * n);
+            let c0 = random(&mut rng, n);
+            let mut want = c0.clone();
+            for row in b.chunks_exact(n) {
+                want.iter_mut().zip(row).for_each(|(c, &v)| *c += v);
+            }
+            let mut got = c0.clone();
+            column_sums(n, k, &b, &mut got);
+            assert!(
+                want.iter()
+                    .zip(&got)
+                    .all(|(x, y)| x.to_bits() == y.to_bits()),
+                "column_sums {n}x{k}"
+            );
+        }
     }
 
     /// `gemm_nn_set` is zeroing `C`, then `gemm_nn`.

@@ -20,6 +20,7 @@ pub(crate) mod simd;
 #[cfg(rlcore_vfp_asm)]
 mod vfp;
 
+pub(crate) use gemm::column_sums;
 pub use gemm::{gemm_nn, gemm_nn_bias, gemm_nn_set, gemm_tn, transpose};
 pub use reduce::{all_finite, dot, sum, sum_sq};
 #[cfg(rlcore_vfp_asm)]

@@ -3,7 +3,7 @@
 
 use super::{Activation, MlpShape};
 use crate::error::{check_len, check_min_len};
-use crate::linalg::{gemm_nn_bias, gemm_nn_set, gemm_tn, transpose};
+use crate::linalg::{column_sums, gemm_nn_bias, gemm_nn_set, gemm_tn, transpose};
 use crate::{Error, Rng};
 
 /// A network's weights, borrowed: a validated shape and parameter slice.
@@ -256,9 +256,7 @@ impl<'a> MlpRef<'a> {
                     &recorded[prev_base + out * prev_n..prev_base + (out + 1) * prev_n]
                 };
                 gemm_tn(fan_in, layer.units, batch, x, d, grad_w);
-                for row in d.chunks_exact(layer.units) {
-                    grad_b.iter_mut().zip(row).for_each(|(gb, &v)| *gb += v);
-                }
+                column_sums(layer.units, batch, d, grad_b);
             }
 
             let want_input_grad = index > 0 || grad_inputs.is_some();
