@@ -43,6 +43,13 @@ impl Activation {
 
     /// Applies the activation to each row (`cols` wide) of `z`, writing `a`.
     pub(crate) fn forward(self, cols: usize, z: &[f32], a: &mut [f32]) {
+        #[cfg(not(rlcore_vfp_asm))]
+        if self == Activation::Relu {
+            // One pass instead of a copy then a pass over the copy.
+            assert_eq!(z.len(), a.len());
+            a.iter_mut().zip(z).for_each(|(a, &z)| *a = relu(z));
+            return;
+        }
         a.copy_from_slice(z);
         self.forward_in_place(cols, a);
     }
