@@ -448,7 +448,7 @@ impl Pass<'_> {
     /// one masked vector of `tail < Wide::LANES` columns.
     fn masked_columns<const NV: usize>(&self, c0: usize, tail: usize, c: &mut [f32]) {
         let mut r0 = self.rows.start;
-        if NV + 1 <= NARROW_TILE_VECTORS {
+        if NV < NARROW_TILE_VECTORS {
             // Tiles one or two vectors wide: more rows at once fill the
             // registers (and a batch of 32 splits evenly).
             while self.rows.end - r0 >= 8 {

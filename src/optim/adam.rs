@@ -86,8 +86,8 @@ pub(super) fn step(k: &Constants, params: &mut [f32], grads: &[f32], m: &mut [f3
     let (m_body, m_tail) = m.split_at_mut(body);
     let (v_body, v_tail) = v.split_at_mut(body);
     let (g_body, g_tail) = grads.split_at(body);
-    commit::<Wide>(&k, p_body, g_body, m_body, v_body);
-    commit::<Scalar>(&k, p_tail, g_tail, m_tail, v_tail);
+    commit::<Wide>(k, p_body, g_body, m_body, v_body);
+    commit::<Scalar>(k, p_tail, g_tail, m_tail, v_tail);
 }
 
 /// Computes update number `t` without applying it: `true` if every new
@@ -107,9 +107,9 @@ pub(super) fn preview(
     let (v_body, v_tail) = v.split_at(body);
     let (g_body, g_tail) = grads.split_at(body);
     if out.is_none() {
-        let wide = scan::<Wide>(&k, p_body, g_body, m_body, v_body);
-        let tail = scan::<Scalar>(&k, p_tail, g_tail, m_tail, v_tail);
-        if wide.merge(tail).proves_finite(&k) {
+        let wide = scan::<Wide>(k, p_body, g_body, m_body, v_body);
+        let tail = scan::<Scalar>(k, p_tail, g_tail, m_tail, v_tail);
+        if wide.merge(tail).proves_finite(k) {
             return true;
         }
     }
@@ -120,8 +120,8 @@ pub(super) fn preview(
         }
         None => (None, None),
     };
-    let body_finite = check::<Wide>(&k, p_body, g_body, m_body, v_body, o_body);
-    let tail_finite = check::<Scalar>(&k, p_tail, g_tail, m_tail, v_tail, o_tail);
+    let body_finite = check::<Wide>(k, p_body, g_body, m_body, v_body, o_body);
+    let tail_finite = check::<Scalar>(k, p_tail, g_tail, m_tail, v_tail, o_tail);
     body_finite && tail_finite
 }
 

@@ -193,9 +193,7 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
     if quick {
         let left_out: Vec<&str> = presets::all()
             .iter()
-            .filter(|p| {
-                p.quick_budget.is_none() && selected(args, p.name)
-            })
+            .filter(|p| p.quick_budget.is_none() && selected(args, p.name))
             .map(|p| p.name)
             .collect();
         if !left_out.is_empty() {
