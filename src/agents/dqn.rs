@@ -438,7 +438,7 @@ impl<'a> Dqn<'a> {
         check_len("obs", self.cfg.obs_dim(), obs.len())?;
         check_len("q", self.cfg.actions(), q.len())?;
         check_finite("obs", obs)?;
-        let net = MlpRef::new(&self.cfg.network, self.buffers.online)?;
+        let net = MlpRef::trusted(&self.cfg.network, self.buffers.online);
         let scratch_len = self.cfg.network.scratch_len(1);
         net.predict(obs, 1, q, &mut self.buffers.act_scratch[..scratch_len])
     }
@@ -449,7 +449,7 @@ impl<'a> Dqn<'a> {
         check_finite("obs", obs)?;
         let scratch_len = self.cfg.network.scratch_len(1);
         let (scratch, q) = self.buffers.act_scratch.split_at_mut(scratch_len);
-        let net = MlpRef::new(&self.cfg.network, self.buffers.online)?;
+        let net = MlpRef::trusted(&self.cfg.network, self.buffers.online);
         net.predict(obs, 1, q, scratch)?;
         Ok(argmax(q) as u32)
     }
@@ -552,12 +552,19 @@ impl<'a> Dqn<'a> {
 
         // Targets y = r + γ·(1 − terminated)·Q'(s', a*), Mnih et al. eq. 2;
         // a* = argmax Q'(s', ·), or argmax Q(s', ·) for Double DQN.
+        // The shape was validated and the parameter buffers sized by it in
+        // `Dqn::new`; neither changes after.
         let net = &cfg.network;
-        MlpRef::new(net, b.target)?.predict(b.next_obs, batch, b.next_q, b.scratch)?;
+        MlpRef::trusted(net, b.target).predict(b.next_obs, batch, b.next_q, b.scratch)?;
         if cfg.double_dqn {
-            MlpRef::new(net, b.online)?.predict(b.next_obs, batch, b.next_q_online, b.scratch)?;
+            MlpRef::trusted(net, b.online).predict(
+                b.next_obs,
+                batch,
+                b.next_q_online,
+                b.scratch,
+            )?;
         }
-        let online = MlpRef::new(net, b.online)?;
+        let online = MlpRef::trusted(net, b.online);
         let q = online.forward_train(b.obs, batch, b.tape, None)?;
         b.grad_q.fill(0.0);
         let mut total = 0.0;
