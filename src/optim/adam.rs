@@ -61,7 +61,7 @@ impl AdamConfig {
 /// (2015), Algorithm 1, with the bias corrections folded into the step
 /// size as PyTorch does:
 /// `θ ← θ − (α / (1 − β₁ᵗ)) · m / (√v / √(1 − β₂ᵗ) + ε)`.
-fn constants(c: &AdamConfig, t: u32) -> Constants {
+pub(super) fn constants(c: &AdamConfig, t: u32) -> Constants {
     let correction1 = 1.0 - pow(c.beta1, t);
     let correction2_sqrt = libm::sqrtf(1.0 - pow(c.beta2, t));
     Constants {
@@ -78,15 +78,7 @@ fn constants(c: &AdamConfig, t: u32) -> Constants {
 }
 
 /// Update number `t` in place.
-pub(super) fn step(
-    c: &AdamConfig,
-    params: &mut [f32],
-    grads: &[f32],
-    m: &mut [f32],
-    v: &mut [f32],
-    t: u32,
-) {
-    let k = constants(c, t);
+pub(super) fn step(k: &Constants, params: &mut [f32], grads: &[f32], m: &mut [f32], v: &mut [f32]) {
     // The same operations in the same order for the vector body and the
     // scalar tail, so the bits do not depend on the vector width.
     let body = params.len() / Wide::LANES * Wide::LANES;
@@ -94,28 +86,33 @@ pub(super) fn step(
     let (m_body, m_tail) = m.split_at_mut(body);
     let (v_body, v_tail) = v.split_at_mut(body);
     let (g_body, g_tail) = grads.split_at(body);
-    commit::<Wide>(&k, p_body, g_body, m_body, v_body);
-    commit::<Scalar>(&k, p_tail, g_tail, m_tail, v_tail);
+    commit::<Wide>(k, p_body, g_body, m_body, v_body);
+    commit::<Scalar>(k, p_tail, g_tail, m_tail, v_tail);
 }
 
 /// Computes update number `t` without applying it: `true` if every new
 /// parameter and moment would be finite; the new parameters go to `out`
 /// if given. The values are those [`step`] writes, bit for bit.
 pub(super) fn preview(
-    c: &AdamConfig,
+    k: &Constants,
     params: &[f32],
     grads: &[f32],
     m: &[f32],
     v: &[f32],
-    t: u32,
     out: Option<&mut [f32]>,
 ) -> bool {
-    let k = constants(c, t);
     let body = params.len() / Wide::LANES * Wide::LANES;
     let (p_body, p_tail) = params.split_at(body);
     let (m_body, m_tail) = m.split_at(body);
     let (v_body, v_tail) = v.split_at(body);
     let (g_body, g_tail) = grads.split_at(body);
+    if out.is_none() {
+        let wide = scan::<Wide>(k, p_body, g_body, m_body, v_body);
+        let tail = scan::<Scalar>(k, p_tail, g_tail, m_tail, v_tail);
+        if wide.merge(tail).proves_finite(k) {
+            return true;
+        }
+    }
     let (o_body, o_tail) = match out {
         Some(out) => {
             let (a, b) = out.split_at_mut(body);
@@ -123,8 +120,8 @@ pub(super) fn preview(
         }
         None => (None, None),
     };
-    let body_finite = check::<Wide>(&k, p_body, g_body, m_body, v_body, o_body);
-    let tail_finite = check::<Scalar>(&k, p_tail, g_tail, m_tail, v_tail, o_tail);
+    let body_finite = check::<Wide>(k, p_body, g_body, m_body, v_body, o_body);
+    let tail_finite = check::<Scalar>(k, p_tail, g_tail, m_tail, v_tail, o_tail);
     body_finite && tail_finite
 }
 
@@ -138,11 +135,19 @@ fn pow(base: f32, mut exp: u32) -> f32 {
         }
         square *= square;
         exp >>= 1;
+        if square == 0.0 && exp > 0 {
+            // A square is +0 (or NaN): the set bits left multiply the
+            // (finite) result by +0, which gives `result · 0` whatever
+            // follows; stopping here skips those multiplies, and the
+            // subnormal squares before them that x86 handles slowly.
+            return result * 0.0;
+        }
     }
     result
 }
 
-struct Constants {
+/// The values every parameter's update shares, computed once per step.
+pub(super) struct Constants {
     beta1: f32,
     beta2: f32,
     one_minus_beta1: f32,
@@ -154,10 +159,11 @@ struct Constants {
     weight_decay: bool,
 }
 
-/// One vector of the update: the new parameters and moments from the old
-/// ones and the gradient. Every pass calls this, so they agree bit for bit.
+/// The first half of one vector of the update: the decayed parameters and
+/// the new moments. [`update`] and [`scan`] both call this, so they agree
+/// bit for bit.
 #[inline(always)]
-fn update<V: Vector>(k: &Constants, p: V, g: V, m: V, v: V) -> (V, V, V) {
+fn moments<V: Vector>(k: &Constants, p: V, g: V, m: V, v: V) -> (V, V, V) {
     let splat = V::splat;
     let mut p = p;
     if k.weight_decay {
@@ -175,6 +181,15 @@ fn update<V: Vector>(k: &Constants, p: V, g: V, m: V, v: V) -> (V, V, V) {
         .mul(v)
         .add(splat(k.one_minus_beta2).mul(g.mul(g)))
         .flush_subnormal();
+    (p, m, v)
+}
+
+/// One vector of the update: the new parameters and moments from the old
+/// ones and the gradient. Every pass calls this, so they agree bit for bit.
+#[inline(always)]
+fn update<V: Vector>(k: &Constants, p: V, g: V, m: V, v: V) -> (V, V, V) {
+    let splat = V::splat;
+    let (p, m, v) = moments(k, p, g, m, v);
     let denom = v
         .sqrt()
         .mul(splat(k.inv_correction2_sqrt))
@@ -236,6 +251,86 @@ fn check<V: Vector>(
     crate::linalg::simd::all_zero(acc)
 }
 
+/// What [`scan`] found over some parameters: a sum of products by zero of
+/// every decayed parameter and new moment (±0 exactly when all are finite),
+/// the largest magnitudes of the decayed parameters and of the new first
+/// moments, and the largest negation of a new second moment.
+struct Scan {
+    zero: bool,
+    max_p: f32,
+    max_m: f32,
+    max_neg_v: f32,
+}
+
+impl Scan {
+    fn merge(self, other: Scan) -> Scan {
+        let max = |a: f32, b: f32| if a > b { a } else { b };
+        Scan {
+            zero: self.zero && other.zero,
+            max_p: max(self.max_p, other.max_p),
+            max_m: max(self.max_m, other.max_m),
+            max_neg_v: max(self.max_neg_v, other.max_neg_v),
+        }
+    }
+
+    /// `true` if every value the step writes is certainly finite; `false`
+    /// if that is not certain (the exact [`check`] then decides).
+    ///
+    /// The moments and decayed parameters are finite (`zero`). Each new
+    /// second moment is ≥ 0 or −0, so each denominator `√v·c + ε` rounds to
+    /// at least `ε > 0`; as correctly rounded operations are monotonic,
+    /// `|m / denom| ≤ fl(M / ε)`, the step's magnitude is at most
+    /// `T = fl(|s|·fl(M / ε))` and every new parameter's at most
+    /// `fl(P + T)`, where `M` and `P` are the largest `|m|` and decayed
+    /// `|p|`. That bound being finite proves every new parameter finite,
+    /// without the square roots and divisions of the step.
+    fn proves_finite(&self, k: &Constants) -> bool {
+        if !(self.zero && self.max_neg_v <= 0.0 && k.eps > 0.0) {
+            return false;
+        }
+        let step = Scalar(k.step_size).abs().0 * (self.max_m / k.eps);
+        (self.max_p + step).is_finite()
+    }
+}
+
+/// The largest lane of a vector of finite values.
+#[inline(always)]
+fn max_lane<V: Vector>(x: V) -> f32 {
+    let mut lanes = [0.0f32; 16];
+    x.store(&mut lanes);
+    lanes[..V::LANES]
+        .iter()
+        .fold(0.0, |a, &b| if b > a { b } else { a })
+}
+
+/// The cheap half of [`check`]: the moments and decayed parameters of the
+/// update and the magnitudes that bound the rest (see
+/// [`Scan::proves_finite`]).
+#[inline(always)]
+fn scan<V: Vector>(k: &Constants, params: &[f32], grads: &[f32], m: &[f32], v: &[f32]) -> Scan {
+    let n = V::LANES;
+    let zero = V::splat(0.0);
+    let (mut acc, mut max_p, mut max_m, mut max_neg_v) = (zero, zero, zero, zero);
+    for (((p, g), m), v) in params
+        .chunks_exact(n)
+        .zip(grads.chunks_exact(n))
+        .zip(m.chunks_exact(n))
+        .zip(v.chunks_exact(n))
+    {
+        let (pv, mv, vv) = moments(k, V::load(p), V::load(g), V::load(m), V::load(v));
+        acc = acc.add(pv.mul(zero)).add(mv.mul(zero)).add(vv.mul(zero));
+        max_p = max_p.max(pv.abs());
+        max_m = max_m.max(mv.abs());
+        max_neg_v = max_neg_v.max(zero.sub(vv));
+    }
+    Scan {
+        zero: crate::linalg::simd::all_zero(acc),
+        max_p: max_lane(max_p),
+        max_m: max_lane(max_m),
+        max_neg_v: max_lane(max_neg_v),
+    }
+}
+
 /// Adam with fixed-size moment state for `PARAMS` parameters.
 ///
 /// ```
@@ -283,11 +378,12 @@ impl<const PARAMS: usize> Adam<PARAMS> {
         check_len("params", PARAMS, params.len())?;
         check_len("grads", PARAMS, grads.len())?;
         let t = self.steps.saturating_add(1);
-        if !preview(&self.config, params, grads, &self.m, &self.v, t, None) {
+        let k = constants(&self.config, t);
+        if !preview(&k, params, grads, &self.m, &self.v, None) {
             return Err(Error::Diverged);
         }
         self.steps = t;
-        step(&self.config, params, grads, &mut self.m, &mut self.v, t);
+        step(&k, params, grads, &mut self.m, &mut self.v);
         Ok(())
     }
 }
@@ -343,6 +439,27 @@ mod tests {
             }
         }
         assert_eq!(pow(0.9, 0), 1.0);
+        // Stopping once the square underflows gives the full loop's bits.
+        let full = |base: f32, mut exp: u32| {
+            let (mut result, mut square) = (1.0f32, base);
+            while exp > 0 {
+                if exp & 1 == 1 {
+                    result *= square;
+                }
+                square *= square;
+                exp >>= 1;
+            }
+            result
+        };
+        for t in [1u32, 2, 3, 7, 64, 1000, 12_345, 1_000_000, u32::MAX] {
+            for base in [0.9f32, 0.999, 0.5, 0.0, -0.0, 1e-30, 0.999_999_94] {
+                assert_eq!(
+                    pow(base, t).to_bits(),
+                    full(base, t).to_bits(),
+                    "{base}^{t}"
+                );
+            }
+        }
     }
 
     /// Without bias correction (the seed's version) the first step would be
@@ -420,6 +537,27 @@ mod tests {
         let mut typed = Adam::<2>::new(AdamConfig::default()).unwrap();
         assert_eq!(typed.step(&mut p, &[3e19, 1.0]), Err(Error::Diverged));
         assert_eq!((p, typed.steps()), ([0.5, -0.25], 0));
+
+        // The cheap bound (|step| ≤ |s|·max|m|/ε) overflows here although
+        // the step (about α = 10³⁵) does not: the exact check accepts it.
+        let large = Optimizer::Adam(AdamConfig {
+            learning_rate: 1e35,
+            ..AdamConfig::default()
+        });
+        let mut q = [0.0f32, 1.0];
+        let mut state = [0.0f32; 4];
+        let mut steps = 0;
+        large
+            .step(&mut q, &[1.0, -1.0], &mut state, &mut steps)
+            .unwrap();
+        assert!(q.iter().all(|x| x.is_finite() && x.abs() > 1e34), "{q:?}");
+        // A negative second moment (a corrupt state) gives NaN: refused.
+        let mut state = [0.0f32, 0.0, -1.0, 0.0];
+        let mut steps = 0;
+        assert_eq!(
+            opt.step(&mut p, &[0.0, 0.0], &mut state, &mut steps),
+            Err(Error::Diverged)
+        );
 
         let n = 37;
         let mut params: Vec<f32> = (0..n).map(|i| (i as f32 * 0.37).sin()).collect();
