@@ -216,9 +216,17 @@ fn run_sized<S: Subject>(
     if null_mem {
         assert_eq!(status, rlc_status::RLC_ERR_NULL, "init into NULL memory");
     } else if arena.offset != 0 {
-        assert_eq!(status, rlc_status::RLC_ERR_MISALIGNED, "init into misaligned memory");
+        assert_eq!(
+            status,
+            rlc_status::RLC_ERR_MISALIGNED,
+            "init into misaligned memory"
+        );
     } else if nulled {
-        assert_eq!(status, rlc_status::RLC_ERR_NULL, "init with a NULL argument");
+        assert_eq!(
+            status,
+            rlc_status::RLC_ERR_NULL,
+            "init with a NULL argument"
+        );
     } else if size_known && arena.offset == 0 && arena.len >= size {
         assert_eq!(status, rlc_status::RLC_OK, "mem_size said {size}");
     }
@@ -328,7 +336,10 @@ fn run_sized<S: Subject>(
             assert_eq!(status, expected, "op {op} with a {kind:?} handle");
         }
         if status != rlc_status::RLC_OK {
-            assert!(call.outputs_unchanged(), "op {op} failed ({status:?}) but wrote an output");
+            assert!(
+                call.outputs_unchanged(),
+                "op {op} failed ({status:?}) but wrote an output"
+            );
         }
         drop(call);
         drop(moved);
@@ -441,11 +452,7 @@ fn foreign_ptr<H>(foreign: &mut [u8; 64]) -> *mut H {
 
 /// The status every call must return for a handle of `kind`, if it is
 /// determined by the handle alone.
-fn expected_status<H>(
-    kind: HandleKind,
-    target: *mut H,
-    live: bool,
-) -> Option<rlc_status> {
+fn expected_status<H>(kind: HandleKind, target: *mut H, live: bool) -> Option<rlc_status> {
     let not_object = if target.is_null() {
         rlc_status::RLC_ERR_NULL
     } else if !(target as usize).is_multiple_of(RLC_MEM_ALIGN) {

@@ -100,11 +100,16 @@ fn inspect(bytes: &[u8]) {
                     rlc_mlp_params(mlp, loaded.as_mut_ptr(), count),
                     rlc_status::RLC_OK
                 );
-                assert!(loaded.iter().zip(&params).all(|(a, b)| a.to_bits() == b.to_bits()));
+                assert!(loaded
+                    .iter()
+                    .zip(&params)
+                    .all(|(a, b)| a.to_bits() == b.to_bits()));
             }
         }
         SavedKind::SarsaCheckpoint => {
-            let shape = found.sarsa.expect("a SARSA checkpoint describes its features");
+            let shape = found
+                .sarsa
+                .expect("a SARSA checkpoint describes its features");
             let cfg = SarsaConfig {
                 features: shape.features,
                 actions: shape.actions,
@@ -184,7 +189,13 @@ fn into_dqn(bytes: &[u8]) {
         let mut mem = memory(size);
         let mut agent = ptr::null_mut();
         assert_eq!(
-            rlc_dqn_init(&config, 5, mem.as_mut_ptr().cast::<c_void>(), size, &mut agent),
+            rlc_dqn_init(
+                &config,
+                5,
+                mem.as_mut_ptr().cast::<c_void>(),
+                size,
+                &mut agent
+            ),
             rlc_status::RLC_OK
         );
         let before = dqn_checkpoint(agent);
@@ -225,7 +236,13 @@ fn into_sarsa(bytes: &[u8]) {
             let mut mem = memory(size);
             let mut agent = ptr::null_mut();
             assert_eq!(
-                rlc_sarsa_init(&config, 5, mem.as_mut_ptr().cast::<c_void>(), size, &mut agent),
+                rlc_sarsa_init(
+                    &config,
+                    5,
+                    mem.as_mut_ptr().cast::<c_void>(),
+                    size,
+                    &mut agent
+                ),
                 rlc_status::RLC_OK
             );
             let before = sarsa_checkpoint(agent);

@@ -166,7 +166,11 @@ pub fn run(data: &[u8]) {
                 let ok = obs.len() == shape.obs_dim
                     && next.len() == shape.obs_dim
                     && action.len() == shape.action_dim
-                    && obs.iter().chain(&next).chain(&action).all(|v| v.is_finite())
+                    && obs
+                        .iter()
+                        .chain(&next)
+                        .chain(&action)
+                        .all(|v| v.is_finite())
                     && reward.is_finite();
                 let result = replay.push(&obs, &action, reward, &next, te, tr);
                 assert_eq!(result.is_ok(), ok, "{result:?}");
@@ -205,7 +209,10 @@ pub fn run(data: &[u8]) {
                     assert!(i < len);
                     let got = buffers.row(r, &shape);
                     assert_eq!(got, gathered.row(r, &shape));
-                    assert!(matches(model[i].as_ref().unwrap(), &got), "row {r} slot {i}");
+                    assert!(
+                        matches(model[i].as_ref().unwrap(), &got),
+                        "row {r} slot {i}"
+                    );
                 }
             }
             6 => {
@@ -220,10 +227,7 @@ pub fn run(data: &[u8]) {
                 assert_eq!(result.is_ok(), ok, "{result:?}");
                 if ok {
                     for (r, &i) in indices.iter().enumerate() {
-                        assert!(matches(
-                            model[i].as_ref().unwrap(),
-                            &buffers.row(r, &shape)
-                        ));
+                        assert!(matches(model[i].as_ref().unwrap(), &buffers.row(r, &shape)));
                     }
                 } else {
                     assert_eq!(buffers.all_bits(), before);

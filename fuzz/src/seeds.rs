@@ -70,7 +70,10 @@ mod tests {
         assert_eq!(size(&mut len), rlc_status::RLC_OK);
         let mut out = vec![0u8; len];
         let mut written = 0;
-        assert_eq!(save(out.as_mut_ptr(), len, &mut written), rlc_status::RLC_OK);
+        assert_eq!(
+            save(out.as_mut_ptr(), len, &mut written),
+            rlc_status::RLC_OK
+        );
         out
     }
 
@@ -95,7 +98,10 @@ mod tests {
             );
             seeds.push((
                 "policy",
-                save(|s| rlc_mlp_saved_size(mlp, s), |o, l, w| rlc_mlp_save(mlp, o, l, w)),
+                save(
+                    |s| rlc_mlp_saved_size(mlp, s),
+                    |o, l, w| rlc_mlp_save(mlp, o, l, w),
+                ),
             ));
 
             let c = dqn_config();
@@ -109,14 +115,30 @@ mod tests {
             for step in 0..6u32 {
                 let obs = [step as f32 * 0.1, -0.2];
                 let next = [step as f32 * 0.1 + 0.1, 0.3];
-                let s = rlc_dqn_observe(dqn, obs.as_ptr(), 2, step % 3, 0.5, next.as_ptr(), 2, 0, u32::from(step == 4));
+                let s = rlc_dqn_observe(
+                    dqn,
+                    obs.as_ptr(),
+                    2,
+                    step % 3,
+                    0.5,
+                    next.as_ptr(),
+                    2,
+                    0,
+                    u32::from(step == 4),
+                );
                 assert_eq!(s, rlc_status::RLC_OK);
                 let (mut n, mut loss) = (0, 0.0);
-                assert_eq!(rlc_dqn_train_when_due(dqn, &mut n, &mut loss), rlc_status::RLC_OK);
+                assert_eq!(
+                    rlc_dqn_train_when_due(dqn, &mut n, &mut loss),
+                    rlc_status::RLC_OK
+                );
             }
             seeds.push((
                 "dqn",
-                save(|s| rlc_dqn_saved_size(dqn, s), |o, l, w| rlc_dqn_save(dqn, o, l, w)),
+                save(
+                    |s| rlc_dqn_saved_size(dqn, s),
+                    |o, l, w| rlc_dqn_save(dqn, o, l, w),
+                ),
             ));
             seeds.push((
                 "dqn-policy",
@@ -126,7 +148,10 @@ mod tests {
                 ),
             ));
 
-            for (name, c) in ["sarsa-rbf", "sarsa-tiles"].into_iter().zip(sarsa_configs()) {
+            for (name, c) in ["sarsa-rbf", "sarsa-tiles"]
+                .into_iter()
+                .zip(sarsa_configs())
+            {
                 rlc_sarsa_mem_size(&c, &mut size, &mut align);
                 let mut mem = vec![0u64; size.div_ceil(8)];
                 let mut agent = ptr::null_mut();
@@ -138,8 +163,12 @@ mod tests {
                     let obs = [-0.5 + step as f32 * 0.1, 0.01];
                     let next = [-0.4 + step as f32 * 0.1, 0.02];
                     let mut a = 0;
-                    assert_eq!(rlc_sarsa_act(agent, obs.as_ptr(), 2, &mut a), rlc_status::RLC_OK);
-                    let s = rlc_sarsa_observe(agent, obs.as_ptr(), 2, a, -1.0, next.as_ptr(), 2, 0, 0);
+                    assert_eq!(
+                        rlc_sarsa_act(agent, obs.as_ptr(), 2, &mut a),
+                        rlc_status::RLC_OK
+                    );
+                    let s =
+                        rlc_sarsa_observe(agent, obs.as_ptr(), 2, a, -1.0, next.as_ptr(), 2, 0, 0);
                     assert_eq!(s, rlc_status::RLC_OK);
                 }
                 seeds.push((

@@ -24,7 +24,10 @@ pub struct Dqn {
 fn counters(handle: *mut rlc_dqn) -> rlc_counters {
     let mut c = rlc_counters::default();
     // Safety: `handle` is the live agent; `c` a live local.
-    assert_eq!(unsafe { rlc_dqn_counters(handle, &mut c) }, rlc_status::RLC_OK);
+    assert_eq!(
+        unsafe { rlc_dqn_counters(handle, &mut c) },
+        rlc_status::RLC_OK
+    );
     c
 }
 
@@ -83,7 +86,11 @@ impl Subject for Dqn {
         c
     }
 
-    unsafe fn mem_size(c: *const rlc_dqn_config, size: *mut usize, align: *mut usize) -> rlc_status {
+    unsafe fn mem_size(
+        c: *const rlc_dqn_config,
+        size: *mut usize,
+        align: *mut usize,
+    ) -> rlc_status {
         // Safety: forwarded.
         unsafe { rlc_dqn_mem_size(c, size, align) }
     }
@@ -283,6 +290,9 @@ impl Subject for Dqn {
         // Safety: the live agent and a live buffer.
         let s = unsafe { rlc_dqn_load(h, bytes.as_ptr(), bytes.len()) };
         assert_eq!(s, rlc_status::RLC_OK, "its own checkpoint");
-        assert!(checkpoint(h) == bytes, "a reloaded checkpoint changed the agent");
+        assert!(
+            checkpoint(h) == bytes,
+            "a reloaded checkpoint changed the agent"
+        );
     }
 }

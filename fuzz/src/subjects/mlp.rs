@@ -84,7 +84,11 @@ impl Subject for Mlp {
         network(inp, base, inputs, outputs, false)
     }
 
-    unsafe fn mem_size(c: *const rlc_mlp_config, size: *mut usize, align: *mut usize) -> rlc_status {
+    unsafe fn mem_size(
+        c: *const rlc_mlp_config,
+        size: *mut usize,
+        align: *mut usize,
+    ) -> rlc_status {
         // Safety: forwarded.
         unsafe { rlc_mlp_mem_size(c, size, align) }
     }
@@ -148,7 +152,11 @@ impl Subject for Mlp {
                     let s = rlc_mlp_act(h, obs, len, out);
                     if real && s == rlc_status::RLC_OK {
                         if let Some(a) = read_out(out) {
-                            assert!((a as usize) < self.outputs, "action {a} of {} outputs", self.outputs);
+                            assert!(
+                                (a as usize) < self.outputs,
+                                "action {a} of {} outputs",
+                                self.outputs
+                            );
                         }
                     }
                     s

@@ -22,7 +22,10 @@ pub struct Sarsa {
 fn counters(handle: *mut rlc_sarsa) -> rlc_counters {
     let mut c = rlc_counters::default();
     // Safety: the live agent; a live local.
-    assert_eq!(unsafe { rlc_sarsa_counters(handle, &mut c) }, rlc_status::RLC_OK);
+    assert_eq!(
+        unsafe { rlc_sarsa_counters(handle, &mut c) },
+        rlc_status::RLC_OK
+    );
     c
 }
 
@@ -207,12 +210,12 @@ impl Subject for Sarsa {
                 13 => rlc_sarsa_weight_count(h, call.out(inp)),
                 14 => {
                     let mut count = 0usize;
-                    let expected = if real && rlc_sarsa_weight_count(h, &mut count) == rlc_status::RLC_OK
-                    {
-                        count
-                    } else {
-                        16
-                    };
+                    let expected =
+                        if real && rlc_sarsa_weight_count(h, &mut count) == rlc_status::RLC_OK {
+                            count
+                        } else {
+                            16
+                        };
                     let (out, len) = call.out_near::<f32>(inp, expected);
                     rlc_sarsa_weights(h, out, len)
                 }
@@ -259,6 +262,9 @@ impl Subject for Sarsa {
         // Safety: the live agent and a live buffer.
         let s = unsafe { rlc_sarsa_load(h, bytes.as_ptr(), bytes.len()) };
         assert_eq!(s, rlc_status::RLC_OK, "its own checkpoint");
-        assert!(checkpoint(h) == bytes, "a reloaded checkpoint changed the agent");
+        assert!(
+            checkpoint(h) == bytes,
+            "a reloaded checkpoint changed the agent"
+        );
     }
 }
