@@ -42,6 +42,13 @@ fn selected(args: &ReproduceArgs, name: &str) -> bool {
         .is_none_or(|only| only.split(',').any(|o| !o.is_empty() && name.contains(o)))
 }
 
+/// `true` if `--quick` runs `preset`: it has a quick budget, and it does
+/// not need Python (a bridged `gym:` environment) unless `--only` names it,
+/// so that the README's main command depends on Rust alone.
+fn in_quick(args: &ReproduceArgs, preset: &Preset) -> bool {
+    preset.quick_budget.is_some() && (args.only.is_some() || !preset.env.starts_with("gym:"))
+}
+
 fn score(preset: &Preset, result: &RunResult) -> f64 {
     match preset.metric {
         Metric::TrainingWindow { from, to } => {
@@ -82,7 +89,7 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
     let chosen: Vec<Preset> = presets::all()
         .into_iter()
         .filter(|p| selected(args, p.name))
-        .filter(|p| !quick || p.quick_budget.is_some())
+        .filter(|p| !quick || in_quick(args, p))
         .collect();
     if chosen.is_empty() {
         return Err(format!(
@@ -193,12 +200,12 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
     if quick {
         let left_out: Vec<&str> = presets::all()
             .iter()
-            .filter(|p| p.quick_budget.is_none() && selected(args, p.name))
+            .filter(|p| !in_quick(args, p) && selected(args, p.name))
             .map(|p| p.name)
             .collect();
         if !left_out.is_empty() {
             report.push_str(&format!(
-                "\nLeft out of `--quick` (their budgets take longer; run `--full`): {}.\n",
+                "\nLeft out of `--quick` (their budgets take longer, or they need Python: run `--full`, or name them with `--only`): {}.\n",
                 left_out.join(", ")
             ));
         }
@@ -244,5 +251,20 @@ mod tests {
         assert!(selected(&list, "rltools-pendulum-td3"));
         assert!(!selected(&list, "best-lunarlander-dqn"));
         assert!(!selected(&args(Some(",")), "best-lunarlander-dqn"));
+    }
+
+    #[test]
+    fn quick_runs_bridged_presets_only_when_named() {
+        let breakout = presets::all()
+            .into_iter()
+            .find(|p| p.name == "seed-breakout-ram-dqn")
+            .expect("the Breakout preset");
+        let cartpole = presets::all()
+            .into_iter()
+            .find(|p| p.name == "seed-cartpole-dqn")
+            .expect("the CartPole preset");
+        assert!(!in_quick(&args(None), &breakout));
+        assert!(in_quick(&args(Some("breakout")), &breakout));
+        assert!(in_quick(&args(None), &cartpole));
     }
 }

@@ -720,7 +720,9 @@ pub fn all() -> Vec<Preset> {
             env: BREAKOUT_RAM,
             agent: AgentConfig::Dqn(seed_breakout_ram_dqn()),
             budget: Budget::Episodes(1500),
-            quick_budget: None,
+            // The pipeline end to end in about a minute per seed (ε is
+            // still near 0.7 after 100 episodes: not a learning result).
+            quick_budget: Some(Budget::Episodes(100)),
             eval_episodes: 10,
             metric: Metric::LastEpisodes(100),
             solve_threshold: None,
