@@ -4,7 +4,9 @@
 //! Run with `cargo bench -p rlcore --bench nn`. FLOPs count one multiply and
 //! one add per multiply-accumulate of the matrix products actually computed
 //! (the input gradient of the first layer is not computed in a training
-//! step, as a value network does not need it).
+//! step, as a value network does not need it). Every buffer starts on a
+//! 64-byte boundary, as the agents lay out their memory; the `+16B` rows
+//! show a forward pass over buffers 16 bytes past one.
 
 use rlcore::nn::{loss, Activation::*, MlpRef, MlpShape};
 use rlcore::optim::{AdamConfig, Optimizer};
@@ -50,22 +52,51 @@ fn median_ns(rounds: usize, mut f: impl FnMut()) -> (f64, f64) {
     (wall[rounds / 2], cpu[rounds / 2])
 }
 
+/// A zeroed buffer of `len` floats starting `offset` floats past a 64-byte
+/// boundary (a cache line).
+struct Buffer {
+    store: Vec<f32>,
+    start: usize,
+    len: usize,
+}
+
+impl Buffer {
+    fn new(len: usize, offset: usize) -> Self {
+        let store = vec![0.0f32; len + 16 + offset];
+        let start = (16 - (store.as_ptr() as usize / 4) % 16) % 16 + offset;
+        Self { store, start, len }
+    }
+}
+
+impl std::ops::Deref for Buffer {
+    type Target = [f32];
+    fn deref(&self) -> &[f32] {
+        &self.store[self.start..self.start + self.len]
+    }
+}
+
+impl std::ops::DerefMut for Buffer {
+    fn deref_mut(&mut self) -> &mut [f32] {
+        &mut self.store[self.start..self.start + self.len]
+    }
+}
+
 fn macs(shape: &MlpShape) -> usize {
     (0..shape.depth())
         .map(|i| shape.layer_inputs(i) * shape.layers()[i].units)
         .sum()
 }
 
-fn forward(name: &str, shape: MlpShape) {
+fn forward(name: &str, shape: MlpShape, offset: usize) {
     let mut rng = Rng::new(1);
-    let mut params = vec![0.0; shape.param_count()];
+    let mut params = Buffer::new(shape.param_count(), offset);
     shape.init_params(&mut params, &mut rng).unwrap();
     let net = MlpRef::new(&shape, &params).unwrap();
     let x: Vec<f32> = (0..shape.inputs())
         .map(|_| rng.uniform_in(-1.0, 1.0))
         .collect();
     let mut out = vec![0.0; shape.outputs()];
-    let mut scratch = vec![0.0; shape.scratch_len(1)];
+    let mut scratch = Buffer::new(shape.scratch_len(1), offset);
     let (wall, cpu) = median_ns(15, || {
         net.predict(black_box(&x), 1, &mut out, &mut scratch)
             .unwrap();
@@ -82,7 +113,7 @@ fn forward(name: &str, shape: MlpShape) {
 
 fn train_step(name: &str, shape: MlpShape, batch: usize) {
     let mut rng = Rng::new(2);
-    let mut params = vec![0.0; shape.param_count()];
+    let mut params = Buffer::new(shape.param_count(), 0);
     shape.init_params(&mut params, &mut rng).unwrap();
     let x: Vec<f32> = (0..batch * shape.inputs())
         .map(|_| rng.uniform_in(-1.0, 1.0))
@@ -90,11 +121,11 @@ fn train_step(name: &str, shape: MlpShape, batch: usize) {
     let y: Vec<f32> = (0..batch * shape.outputs())
         .map(|_| rng.uniform_in(-1.0, 1.0))
         .collect();
-    let mut tape = vec![0.0; shape.tape_len(batch)];
-    let mut grads = vec![0.0; shape.param_count()];
+    let mut tape = Buffer::new(shape.tape_len(batch), 0);
+    let mut grads = Buffer::new(shape.param_count(), 0);
     let mut grad_out = vec![0.0; batch * shape.outputs()];
     let opt = Optimizer::Adam(AdamConfig::default());
-    let mut state = vec![0.0; opt.state_len(shape.param_count())];
+    let mut state = Buffer::new(opt.state_len(shape.param_count()), 0);
     let mut steps = 0;
     let (wall, cpu) = median_ns(15, || {
         let net = MlpRef::new(&shape, &params).unwrap();
@@ -133,9 +164,13 @@ fn main() {
         "rlcore {} network kernels (median of 15 rounds of about 200 ms)",
         rlcore::VERSION
     );
-    forward("4-64-64-2", MID);
-    forward("4-12-24-2", SMALL);
-    forward("8-256-256-4", WIDE);
+    forward("4-64-64-2", MID, 0);
+    forward("4-12-24-2", SMALL, 0);
+    forward("8-256-256-4", WIDE, 0);
+    // The same with every buffer 16 bytes past a cache line (where an
+    // allocator that aligns to 16 bytes may put it).
+    forward("4-64-64-2 +16B", MID, 4);
+    forward("8-256-256-4 +16B", WIDE, 4);
     train_step("4-12-24-2", SMALL, 32);
     train_step("4-64-64-2", MID, 32);
     train_step("8-256-256-4", WIDE, 64);

@@ -14,7 +14,7 @@
 // generic tiles below are not compiled into the library.
 #![cfg_attr(rlcore_vfp_asm, allow(dead_code, unused_imports, clippy::modulo_one))]
 
-use super::simd::{transpose8x8, Half, Scalar, Vector, Wide};
+use super::simd::{transpose8x8, Half, RowVector, Scalar, Vector, Wide};
 
 /// Rows of `C` computed together by one tile when `m > 1`: 6 rows of four
 /// 16-lane vectors keep 24 of AVX-512's 32 registers as accumulators.
@@ -321,6 +321,10 @@ fn gemm(m: usize, n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32], 
     if let Start::Bias(bias) = start {
         debug_assert_eq!(bias.len(), n);
     }
+    if m == 1 {
+        row(n, k, a, b, c, start);
+        return;
+    }
     let mut k0 = 0;
     while k0 < k {
         let depth = KC.min(k - k0);
@@ -335,11 +339,6 @@ fn gemm(m: usize, n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32], 
             start: if k0 == 0 { start } else { Start::Load },
         };
         let mut c0 = 0;
-        if m == 1 {
-            // A single row has no other rows to hide the latency of its
-            // chains behind, so it takes twice as many columns at once.
-            c0 = pass.columns::<Wide, 8>(c0, c);
-        }
         c0 = pass.columns::<Wide, 4>(c0, c);
         let tail = (n - c0) % Wide::LANES;
         if tail > NARROW && Wide::LANES > 1 {
@@ -367,6 +366,40 @@ fn gemm(m: usize, n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32], 
         c0 = pass.columns::<Scalar, 2>(c0, c);
         pass.columns::<Scalar, 1>(c0, c);
         k0 += depth;
+    }
+}
+
+/// `C (1×n)` from one row of `A`: a batch-1 forward pass, a bias gradient.
+///
+/// A single row has no other rows to hide the latency of its chains of
+/// multiply-adds behind, so its tiles take eight vectors of columns at once,
+/// of the row vector's width (see [`RowVector`]), and the whole depth in one
+/// pass (no row block reuses a panel of `B`). Kept out of line: the tiles
+/// of the general path would otherwise share its registers and stack frame.
+#[inline(never)]
+fn row(n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32], start: Start<'_>) {
+    let pass = Pass {
+        rows: 0..1,
+        n,
+        k0: 0,
+        depth: k,
+        a,
+        b,
+        start,
+    };
+    let mut c0 = pass.row_columns::<RowVector, 8>(0, c);
+    c0 = pass.row_columns::<RowVector, 4>(c0, c);
+    c0 = pass.row_columns::<RowVector, 2>(c0, c);
+    c0 = pass.row_columns::<RowVector, 1>(c0, c);
+    if Wide::LANES > 1 {
+        // Fewer columns than a row vector: one masked vector.
+        if c0 < n {
+            pass.masked_tile::<1, 0>(0, c0, n - c0, c);
+        }
+    } else {
+        c0 = pass.row_columns::<Scalar, 4>(c0, c);
+        c0 = pass.row_columns::<Scalar, 2>(c0, c);
+        pass.row_columns::<Scalar, 1>(c0, c);
     }
 }
 
@@ -439,6 +472,17 @@ impl Pass<'_> {
                 4 => self.tile::<V, 4, NV>(r0, c0, c),
                 _ => self.tile::<V, 5, NV>(r0, c0, c),
             }
+            c0 += width;
+        }
+        c0
+    }
+
+    /// [`Pass::columns`] for a single row.
+    #[inline(always)]
+    fn row_columns<V: Vector, const NV: usize>(&self, mut c0: usize, c: &mut [f32]) -> usize {
+        let width = NV * V::LANES;
+        while self.n - c0 >= width {
+            self.tile::<V, 1, NV>(0, c0, c);
             c0 += width;
         }
         c0
@@ -775,6 +819,8 @@ mod tests {
             (4, 12, 32),
             (12, 24, 32),
             (16, 2, 24),
+            (1, 13, 9),
+            (1, 255, 4),
         ] {
             // Under Miri, the shapes small enough to interpret in minutes:
             // every tile path (single row, row blocks and their tails,

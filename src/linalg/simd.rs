@@ -429,6 +429,17 @@ pub(crate) type Wide = x86::F32x8;
 #[cfg(not(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx")))]
 pub(crate) type Wide = Scalar;
 
+/// The vector of single-row products (`m = 1`, a batch-1 forward pass):
+/// eight lanes wherever AVX is, also under AVX-512. Such a row loads one
+/// vector of `B` per multiply-add, and 64-byte loads that straddle two
+/// cache lines (any row of `B` not 64-byte aligned) take twice the load
+/// slots; 32-byte loads straddle half as often and issue two a cycle.
+#[cfg(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx"))]
+pub(crate) type RowVector = x86::F32x8;
+/// The vector of single-row products.
+#[cfg(not(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx")))]
+pub(crate) type RowVector = Scalar;
+
 /// A narrower vector for the tails of kernels (8 lanes on AVX-512).
 #[cfg(all(
     target_arch = "x86_64",
