@@ -29,6 +29,7 @@ mod error;
 pub mod features;
 pub mod ffi;
 pub mod linalg;
+mod memory;
 pub mod nn;
 pub mod optim;
 pub mod persist;

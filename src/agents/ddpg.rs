@@ -9,8 +9,8 @@ use super::actor::{
 };
 use super::noise::{EpsilonUse, Exploration, Noise, NoiseProcess};
 use super::off_policy::{
-    checked_batch_len, checked_experience_len, checked_sum, clock, experience_len, take, too_large,
-    Common, Experience, TrainSchedule, Trained,
+    checked_batch_len, checked_experience_len, checked_sum, clock, experience_len, slack, take,
+    too_large, Common, Experience, TrainSchedule, Trained,
 };
 use super::{Counters, MeanLoss, Transition};
 use crate::error::check_len;
@@ -251,6 +251,7 @@ impl Layout {
             action_dim: cfg.action_dim(),
         };
         checked_sum(&[
+            Some(slack(WORK_BUFFERS)),
             Some(Trained::mem_len(
                 a.param_count(),
                 true,
@@ -275,7 +276,8 @@ impl Layout {
         // Two networks; two tapes and a prediction scratch; next actions
         // and dL/da; next-state values (then targets) and dL/dQ; replay and
         // batch.
-        self.actor
+        slack(WORK_BUFFERS)
+            + self.actor
             + self.critic
             + self.actor_tape
             + self.critic_tape
@@ -285,6 +287,9 @@ impl Layout {
             + self.experience
     }
 }
+
+/// Buffers of [`Work`], each on a cache line.
+const WORK_BUFFERS: usize = 7;
 
 /// Working buffers of an update.
 #[derive(Debug)]
@@ -645,6 +650,28 @@ mod tests {
     }
 
     /// A DDPG for the point problem with either critic form.
+    /// Every buffer starts on a cache line, whatever the alignment of the
+    /// memory: the last one carved (the replay) is aligned only if the
+    /// slack counted for the skips before it sufficed.
+    #[test]
+    fn buffers_start_on_cache_lines() {
+        let cfg = point_config(branched());
+        let len = Ddpg::mem_len(&cfg);
+        let mut store = vec![0.0f32; len + 16];
+        for offset in 0..16 {
+            let agent = Ddpg::new(cfg, &mut store[offset..offset + len], 1).unwrap();
+            for buffer in [
+                &agent.actor.params[..],
+                agent.critic.params,
+                agent.critic.grads,
+                agent.work.grad_q,
+                agent.experience.replay.obs,
+            ] {
+                assert_eq!(buffer.as_ptr() as usize % 64, 0, "offset {offset}");
+            }
+        }
+    }
+
     fn point_config(critic: CriticShape) -> DdpgConfig {
         DdpgConfig {
             actor: MlpShape::new(1)

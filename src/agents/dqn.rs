@@ -4,6 +4,7 @@
 
 use super::{Counters, MeanLoss, Transition};
 use crate::error::{check_finite, check_len};
+use crate::memory::{slack, take};
 use crate::nn::loss::Regression;
 use crate::nn::{soft_update, Activation, MlpRef, MlpShape};
 use crate::optim::{clip_global_norm, AdamConfig, Optimizer};
@@ -262,15 +263,21 @@ impl Layout {
             .checked_add(batch_q.checked_mul(3)?)?
             .checked_add(batch_obs.checked_mul(2)?)?
             .checked_add(b.checked_mul(3)?)?
-            .checked_add(replay)?;
+            .checked_add(replay)?
+            .checked_add(slack(Self::BUFFERS))?;
         (total <= isize::MAX as usize / core::mem::size_of::<f32>()).then_some(total)
     }
+
+    /// Buffers [`Dqn::new`] carves (see [`Layout::total`]).
+    const BUFFERS: usize = 16;
 
     const fn total(&self) -> usize {
         // online, target, gradients; two Q buffers (next-state values of the
         // target and online networks) and the output gradient; two
-        // observation batches; actions, rewards, masks.
-        3 * self.params
+        // observation batches; actions, rewards, masks; each on a cache
+        // line.
+        slack(Self::BUFFERS)
+            + 3 * self.params
             + self.optimizer_state
             + self.tape
             + self.scratch
@@ -300,13 +307,6 @@ pub(crate) struct Buffers<'a> {
     actions: &'a mut [f32],
     rewards: &'a mut [f32],
     not_done: &'a mut [f32],
-}
-
-/// Takes the first `len` floats of `*rest`.
-fn take<'a>(rest: &mut &'a mut [f32], len: usize) -> &'a mut [f32] {
-    let (head, tail) = core::mem::take(rest).split_at_mut(len);
-    *rest = tail;
-    head
 }
 
 /// A DQN agent over caller memory.
@@ -717,6 +717,32 @@ mod tests {
     /// Within 3,000 steps and a fixed seed, the greedy policy is optimal in
     /// every non-terminal cell, and Q(s, right) approaches the discounted
     /// return −0.01·(1 − γᵏ⁻¹)/(1 − γ) + γᵏ⁻¹ for k steps to the goal.
+    /// Every buffer starts on a cache line, whatever the alignment of the
+    /// memory: the last one carved (the replay) is aligned only if the
+    /// slack counted for the skips before it sufficed.
+    #[test]
+    fn buffers_start_on_cache_lines() {
+        let cfg = DqnConfig {
+            replay_capacity: 100,
+            ..DqnConfig::default()
+        };
+        let len = Dqn::mem_len(&cfg);
+        let mut store = vec![0.0f32; len + 16];
+        for offset in 0..16 {
+            let agent = Dqn::new(cfg, &mut store[offset..offset + len], 1).unwrap();
+            for buffer in [
+                &agent.buffers.online[..],
+                agent.buffers.grads,
+                agent.buffers.optimizer_state,
+                agent.buffers.tape,
+                agent.buffers.not_done,
+                agent.replay.obs,
+            ] {
+                assert_eq!(buffer.as_ptr() as usize % 64, 0, "offset {offset}");
+            }
+        }
+    }
+
     #[test]
     #[cfg_attr(
         miri,

@@ -10,12 +10,7 @@ use crate::optim::{clip_global_norm, Optimizer};
 use crate::replay::{Batch, Replay, ReplayShape};
 use crate::{Clock, Error, Rng};
 
-/// Takes the first `len` floats of `*rest`.
-pub(super) fn take<'a>(rest: &mut &'a mut [f32], len: usize) -> &'a mut [f32] {
-    let (head, tail) = core::mem::take(rest).split_at_mut(len);
-    *rest = tail;
-    head
-}
+pub(super) use crate::memory::{slack, take};
 
 /// The value of a counter for a schedule.
 pub(super) fn clock(counters: &Counters, clock: Clock) -> u32 {
@@ -79,13 +74,20 @@ pub(super) struct TrainSchedule {
 
 /// Floats of the replay and the sampled batch.
 pub(super) const fn experience_len(shape: ReplayShape, batch: usize) -> usize {
-    shape.mem_len() + batch * (2 * shape.obs_dim + shape.action_dim + 2)
+    shape.mem_len() + batch * (2 * shape.obs_dim + shape.action_dim + 2) + slack(EXPERIENCE_BUFFERS)
 }
+
+/// Buffers [`Experience::new`] carves: five of the batch and the replay.
+const EXPERIENCE_BUFFERS: usize = 6;
 
 /// [`experience_len`] with the products checked.
 pub(super) fn checked_experience_len(shape: ReplayShape, batch: usize) -> Option<usize> {
     let row = shape.floats_per_transition();
-    shape.capacity.checked_add(batch)?.checked_mul(row)
+    shape
+        .capacity
+        .checked_add(batch)?
+        .checked_mul(row)?
+        .checked_add(slack(EXPERIENCE_BUFFERS))
 }
 
 /// `len(batch)` for a buffer whose length is affine in the batch size,
@@ -268,7 +270,8 @@ impl<'a> Trained<'a> {
         optimizer: &Optimizer,
     ) -> usize {
         let copies = 2 + target as usize + staged as usize;
-        copies * params + optimizer.state_len(params)
+        // Five buffers (see `carve`), the absent ones empty.
+        copies * params + optimizer.state_len(params) + slack(5)
     }
 
     /// Carves the buffers out of `rest`; parameters, target and state are

@@ -12,8 +12,8 @@
 
 use super::actor::{invalid, ActionBounds, MAX_ACTION_DIM};
 use super::off_policy::{
-    checked_batch_len, checked_experience_len, checked_sum, clock, experience_len, take, too_large,
-    Common, Experience, TrainSchedule, Trained,
+    checked_batch_len, checked_experience_len, checked_sum, clock, experience_len, slack, take,
+    too_large, Common, Experience, TrainSchedule, Trained,
 };
 use super::squashed_gaussian;
 use super::{Counters, MeanLoss, Transition};
@@ -279,6 +279,7 @@ impl Layout {
         // Both critics' steps are staged.
         let critic = Trained::mem_len(c.param_count(), true, true, &cfg.optimizer);
         checked_sum(&[
+            Some(slack(WORK_BUFFERS)),
             Some(Trained::mem_len(
                 a.param_count(),
                 false,
@@ -302,7 +303,8 @@ impl Layout {
         // then holds dL/d row); ε, ã, a', and dQ₁/da, dQ₂/da; log π(ã|s),
         // log π(a'|s'), the two target values, dL/dQ, Q₁ and Q₂ at ã;
         // replay and batch.
-        self.actor
+        slack(WORK_BUFFERS)
+            + self.actor
             + 2 * self.critic
             + self.actor_tape
             + self.critic_tape
@@ -313,6 +315,9 @@ impl Layout {
             + self.experience
     }
 }
+
+/// Buffers of [`Work`], each on a cache line.
+const WORK_BUFFERS: usize = 17;
 
 /// Working buffers of an update.
 #[derive(Debug)]
@@ -843,6 +848,28 @@ mod tests {
         }
         fn train_when_due(&mut self) -> Option<f32> {
             Sac::train_when_due(self).unwrap()
+        }
+    }
+
+    /// Every buffer starts on a cache line, whatever the alignment of the
+    /// memory: the last one carved (the replay) is aligned only if the
+    /// slack counted for the skips before it sufficed.
+    #[test]
+    fn buffers_start_on_cache_lines() {
+        let cfg = point_config();
+        let len = Sac::mem_len(&cfg);
+        let mut store = vec![0.0f32; len + 16];
+        for offset in 0..16 {
+            let agent = Sac::new(cfg, &mut store[offset..offset + len], 1).unwrap();
+            for buffer in [
+                &agent.actor.params[..],
+                agent.critic1.params,
+                agent.critic2.grads,
+                agent.work.q_pi2,
+                agent.experience.replay.obs,
+            ] {
+                assert_eq!(buffer.as_ptr() as usize % 64, 0, "offset {offset}");
+            }
         }
     }
 

@@ -9,8 +9,8 @@ use super::actor::{
 };
 use super::noise::{Exploration, Noise};
 use super::off_policy::{
-    checked_batch_len, checked_experience_len, checked_sum, clock, experience_len, take, too_large,
-    Common, Experience, TrainSchedule, Trained,
+    checked_batch_len, checked_experience_len, checked_sum, clock, experience_len, slack, take,
+    too_large, Common, Experience, TrainSchedule, Trained,
 };
 use super::{Counters, MeanLoss, Transition};
 use crate::error::check_len;
@@ -235,6 +235,7 @@ impl Layout {
         let staged = Trained::mem_len(c.param_count(), true, true, &cfg.optimizer);
         let critic = Trained::mem_len(c.param_count(), true, false, &cfg.optimizer);
         checked_sum(&[
+            Some(slack(WORK_BUFFERS)),
             Some(Trained::mem_len(
                 a.param_count(),
                 true,
@@ -256,7 +257,8 @@ impl Layout {
         // which train one after the other) and a prediction scratch; next
         // actions and dL/da; the two target critics' values (the first
         // then holds the targets) and dL/dQ; replay and batch.
-        self.actor
+        slack(WORK_BUFFERS)
+            + self.actor
             + self.critic1
             + self.critic2
             + self.actor_tape
@@ -267,6 +269,9 @@ impl Layout {
             + self.experience
     }
 }
+
+/// Buffers of [`Work`], each on a cache line.
+const WORK_BUFFERS: usize = 8;
 
 /// Working buffers of an update.
 #[derive(Debug)]
@@ -679,6 +684,28 @@ mod tests {
         }
         fn train_when_due(&mut self) -> Option<f32> {
             Td3::train_when_due(self).unwrap()
+        }
+    }
+
+    /// Every buffer starts on a cache line, whatever the alignment of the
+    /// memory: the last one carved (the replay) is aligned only if the
+    /// slack counted for the skips before it sufficed.
+    #[test]
+    fn buffers_start_on_cache_lines() {
+        let cfg = point_config();
+        let len = Td3::mem_len(&cfg);
+        let mut store = vec![0.0f32; len + 16];
+        for offset in 0..16 {
+            let agent = Td3::new(cfg, &mut store[offset..offset + len], 1).unwrap();
+            for buffer in [
+                &agent.actor.params[..],
+                agent.critic1.params,
+                agent.critic2.grads,
+                agent.work.critic_tape,
+                agent.experience.replay.obs,
+            ] {
+                assert_eq!(buffer.as_ptr() as usize % 64, 0, "offset {offset}");
+            }
         }
     }
 

@@ -13,6 +13,7 @@ use super::config::{
 };
 use super::object::{self, tag, Object, RLC_MEM_ALIGN};
 use super::{rlc_status, status_of};
+use crate::memory::{slack, take};
 use crate::nn::{MlpRef, MlpShape};
 use crate::{persist, Rng};
 
@@ -38,13 +39,15 @@ impl MlpState {
     }
 }
 
-/// Floats of a valid shape's arena: its parameters, a one-row scratch and
-/// the outputs (at most 2^28 + 3·2^16 for a valid shape).
+/// Floats of a valid shape's arena: its parameters, then a one-row scratch
+/// and the outputs, each on a cache line (at most 2^28 + 3·2^16 + 30 for
+/// a valid shape).
 fn arena_floats(shape: &MlpShape) -> usize {
     shape
         .param_count()
         .saturating_add(shape.scratch_len(1))
         .saturating_add(shape.outputs())
+        .saturating_add(slack(2))
 }
 
 /// The object behind a handle.
@@ -151,8 +154,12 @@ pub unsafe extern "C" fn rlc_mlp_init(
         // Safety: the caller's contract.
         let (config, out) = unsafe { (read(config)?, Out::new(out_mlp)?) };
         let shape = config.to_shape()?;
-        let build = |arena: &'static mut [f32]| {
-            let (params, scratch) = arena.split_at_mut(shape.param_count());
+        let build = |mut arena: &'static mut [f32]| {
+            let params = take(&mut arena, shape.param_count());
+            let scratch = take(
+                &mut arena,
+                shape.scratch_len(1).saturating_add(shape.outputs()),
+            );
             shape.init_params(params, &mut Rng::new(seed))?;
             Ok(MlpState {
                 shape,

@@ -1,0 +1,76 @@
+//! Carving an agent's buffers out of the caller's memory, each on a cache
+//! line.
+//!
+//! A row of a weight matrix that starts 16 bytes past a 64-byte boundary
+//! makes every 64-byte vector load straddle two cache lines, which costs
+//! two loads (a third of the speed of a batch-1 forward pass, a sixth of a
+//! training step, on an AVX-512 machine). The caller's memory is only
+//! `f32`-aligned, so each buffer starts at the first 64-byte boundary at or
+//! after the end of the previous one: up to [`LINE`]` − 1` floats are
+//! skipped before each. An agent's `mem_len` counts that slack, [`slack`]
+//! floats for its number of buffers, whatever the alignment of the memory
+//! it is given. The layout only changes where the buffers are, never a bit
+//! of a result (the kernels' order of operations does not depend on it).
+
+/// Floats in a 64-byte cache line.
+pub(crate) const LINE: usize = 16;
+
+/// Floats of slack that `blocks` calls of [`take`] may skip.
+pub(crate) const fn slack(blocks: usize) -> usize {
+    blocks * (LINE - 1)
+}
+
+/// Takes `len` floats of `*rest`, from the first 64-byte boundary unless
+/// fewer than `len` floats would remain (then from the start: the buffer is
+/// only slower). An empty buffer skips nothing.
+///
+/// # Panics
+/// If `*rest` holds fewer than `len` floats. Callers size their memory
+/// first, with [`slack`] for every buffer they take, so that the skips
+/// before the earlier buffers leave room for the later ones.
+pub(crate) fn take<'a>(rest: &mut &'a mut [f32], len: usize) -> &'a mut [f32] {
+    let all = core::mem::take(rest);
+    let to_line = match all
+        .as_ptr()
+        .align_offset(LINE * core::mem::size_of::<f32>())
+    {
+        // `align_offset` may decline to compute (usize::MAX); then the
+        // buffer stays where it is.
+        skip if skip < LINE && len > 0 => skip,
+        _ => 0,
+    };
+    let skip = to_line.min(all.len().saturating_sub(len));
+    let (head, tail) = all[skip..].split_at_mut(len);
+    *rest = tail;
+    head
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn buffers_start_on_cache_lines_within_the_slack() {
+        let lens = [5, 0, 64, 1, 17, 3];
+        let need: usize = lens.iter().sum::<usize>() + slack(lens.len());
+        let mut store = std::vec![0.0f32; need + LINE];
+        for offset in 0..LINE {
+            let mut rest = &mut store[offset..offset + need];
+            for &len in &lens {
+                let buffer = take(&mut rest, len);
+                assert_eq!(buffer.len(), len);
+                if len > 0 {
+                    assert_eq!(buffer.as_ptr() as usize % 64, 0, "offset {offset}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_buffer_without_slack_stays_where_it_is() {
+        let mut store = std::vec![0.0f32; 40];
+        let mut rest = &mut store[1..11];
+        assert_eq!(take(&mut rest, 10).len(), 10);
+        assert!(rest.is_empty());
+    }
+}
