@@ -147,6 +147,43 @@ fn train_step(name: &str, shape: MlpShape, batch: usize) {
     );
 }
 
+/// What one core sustains on fused multiply-adds alone: twelve independent
+/// chains of 16-lane FMAs on registers (no loads), the ceiling the kernels'
+/// GFLOP/s are measured against.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+fn fma_peak() {
+    use std::arch::x86_64::{__m512, _mm512_add_ps, _mm512_fmadd_ps, _mm512_set1_ps};
+    const CHAINS: usize = 12;
+    const ROUNDS: usize = 1000;
+    fn chains(a: __m512, b: __m512) -> __m512 {
+        // Safety: AVX-512F is enabled at compile time (the cfg above); the
+        // intrinsics touch registers only.
+        unsafe {
+            let mut acc = [_mm512_set1_ps(0.0); CHAINS];
+            for _ in 0..ROUNDS {
+                for lane in acc.iter_mut() {
+                    *lane = _mm512_fmadd_ps(a, b, *lane);
+                }
+            }
+            acc.iter()
+                .fold(_mm512_set1_ps(0.0), |s, &v| _mm512_add_ps(s, v))
+        }
+    }
+    // Safety: as above.
+    let (a, b) = unsafe { (_mm512_set1_ps(0.999), _mm512_set1_ps(1e-9)) };
+    let (_, cpu) = median_ns(15, || {
+        black_box(chains(black_box(a), black_box(b)));
+    });
+    let flops = (CHAINS * ROUNDS * 16 * 2) as f64;
+    println!(
+        "FMA peak (12 chains of 16-lane FMAs, registers only)            {:>6.1} GFLOP/s (cpu)",
+        flops / cpu
+    );
+}
+
+#[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
+fn fma_peak() {}
+
 fn main() {
     const SMALL: MlpShape = MlpShape::new(4)
         .dense(12, Relu)
@@ -164,6 +201,7 @@ fn main() {
         "rlcore {} network kernels (median of 15 rounds of about 200 ms)",
         rlcore::VERSION
     );
+    fma_peak();
     forward("4-64-64-2", MID, 0);
     forward("4-12-24-2", SMALL, 0);
     forward("8-256-256-4", WIDE, 0);
