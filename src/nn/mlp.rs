@@ -307,10 +307,15 @@ impl Activation {
 /// let mut q = [0.0; 2];
 /// net.predict(&[0.0, 0.1, 0.0, -0.1], &mut q, &mut scratch).unwrap();
 /// ```
+///
+/// The parameters come first and the type is aligned to 64 bytes, so that
+/// they start on a cache line wherever the network is placed (see the
+/// crate's notes on speed in the README).
 #[derive(Clone, Debug)]
+#[repr(C, align(64))]
 pub struct Mlp<const PARAMS: usize> {
-    shape: MlpShape,
     params: [f32; PARAMS],
+    shape: MlpShape,
 }
 
 impl<const PARAMS: usize> Mlp<PARAMS> {
