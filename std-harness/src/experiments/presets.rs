@@ -134,13 +134,37 @@ const fn xavier_relu(units: usize) -> Dense {
 }
 
 /// The seed's Table II CartPole row as its code ran it (see
-/// [`DqnConfig::default`]), with the seed's Xavier initialisation.
+/// [`DqnConfig::default`]), with the seed's Xavier initialisation, its
+/// per-episode schedules to the episode, and its blended target.
+///
+/// `train_dqn` (appendix M) decays before each episode, the first one
+/// included, while `epsilon > 0.01`: `epsilon -= 0.99 / 300` and
+/// `learning_rate -= 0.00015 / 300`. Episode `k` (from 0) therefore runs
+/// with ε = 1 − 0.0033·(k + 1) and α = 0.002 − 5·10⁻⁷·(k + 1), and the
+/// float64 sum leaves ε at 0.0100000000000028 after 300 decrements, so a
+/// 301st brings both to their floors from episode 300 on: ε = 0.0067
+/// (Table II says 1 → 0.1; the script never goes there), α = 0.0018495.
+/// The update regresses on `0.1·Q(s, a) + 0.9·y` (appendix I, `rate =
+/// 0.9`), which under Adam changes little more than the logged loss.
 pub fn seed_cartpole_dqn() -> DqnConfig {
     DqnConfig {
         network: MlpShape::new(4)
             .layer(xavier_relu(12))
             .layer(xavier_relu(24))
             .dense(2, Linear),
+        learning_rate: Schedule::Linear {
+            start: 0.0019995,
+            end: 0.0018495,
+            steps: 300,
+        },
+        learning_rate_clock: Clock::Episodes,
+        epsilon: Schedule::Linear {
+            start: 0.9967,
+            end: 0.0067,
+            steps: 300,
+        },
+        epsilon_clock: Clock::Episodes,
+        seed_blended_target: true,
         ..DqnConfig::default()
     }
 }
@@ -657,7 +681,7 @@ pub fn all() -> Vec<Preset> {
             solve: None,
             seed_figure: Some(SeedFigure { value: 174.0, what: "mean reward, episodes 250–350 (Table II)" }),
             target: Some(174.0),
-            description: "Table II CartPole row: 4-12-24-2 ReLU, Adam 0.002, γ 0.95, ε 1→0.01 over 300 episodes, batch 32, C = 4",
+            description: "Table II CartPole row as its script ran it: 4-12-24-2 ReLU, Adam α 0.002→0.00185 and ε 1→0.0067 per episode (decayed before each, 301 times), γ 0.95, batch 32, C = 4, target 0.1·Q + 0.9·y",
         },
         Preset {
             name: "tuned-cartpole-dqn",
@@ -784,6 +808,36 @@ mod tests {
             "{}: action bounds",
             p.name
         );
+    }
+
+    /// The CartPole row's schedules give, episode by episode, the ε and α
+    /// of the seed's `train_dqn` loop (appendix M), replayed here in
+    /// float64 as Python runs it.
+    #[test]
+    fn seed_cartpole_schedules_follow_the_seed_loop() {
+        let cfg = seed_cartpole_dqn();
+        assert_eq!(cfg.epsilon_clock, Clock::Episodes);
+        assert_eq!(cfg.learning_rate_clock, Clock::Episodes);
+        let (mut epsilon, mut learning_rate) = (1.0f64, 0.002f64);
+        let mut decrements = 0;
+        for episode in 0..400u32 {
+            if epsilon > 0.01 && learning_rate > 0.0005 {
+                epsilon -= 0.99 / 300.0;
+                learning_rate -= 0.00015 / 300.0;
+                decrements += 1;
+            }
+            let (e, a) = (cfg.epsilon.value(episode), cfg.learning_rate.value(episode));
+            assert!(
+                (f64::from(e) - epsilon).abs() < 1e-6,
+                "episode {episode}: ε {e} vs {epsilon}"
+            );
+            assert!(
+                (f64::from(a) - learning_rate).abs() < 1e-9,
+                "episode {episode}: α {a} vs {learning_rate}"
+            );
+        }
+        assert_eq!(decrements, 301);
+        assert!(cfg.seed_blended_target);
     }
 
     /// Every preset's configuration is valid and fits its environment.
