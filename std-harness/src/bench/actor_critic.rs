@@ -26,7 +26,7 @@ use rlcore::agents::{Counters, Transition};
 use rlcore::Error;
 
 use crate::envs::{make, Action, Env, Space};
-use crate::experiments::presets;
+use crate::experiments::{presets, thread_cpu_seconds};
 use crate::np_random::NumpyGenerator;
 
 /// Which agent.
@@ -120,13 +120,6 @@ impl_agent!(Ddpg<'_>);
 impl_agent!(Td3<'_>);
 impl_agent!(Sac<'_>);
 
-/// CPU time of the calling thread in seconds (Linux), if readable.
-fn cpu_seconds() -> Option<f64> {
-    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
-    Some(ns as f64 * 1e-9)
-}
-
 /// A run's outcome.
 struct Outcome {
     seconds: f64,
@@ -167,7 +160,7 @@ fn run_one(
     };
     let err = |e: Error| e.to_string();
     let mut final_loss = None;
-    let cpu_start = cpu_seconds();
+    let cpu_start = thread_cpu_seconds();
     let start = Instant::now();
     env.reset(&mut rng, &mut obs64);
     narrow(&obs64, &mut obs);
@@ -196,7 +189,9 @@ fn run_one(
         }
     }
     let seconds = start.elapsed().as_secs_f64();
-    let cpu_seconds = cpu_seconds().zip(cpu_start).map(|(end, start)| end - start);
+    let cpu_seconds = thread_cpu_seconds()
+        .zip(cpu_start)
+        .map(|(end, start)| end - start);
     let counters = agent.counters();
 
     // Evaluation environments are seeded apart from the training stream.

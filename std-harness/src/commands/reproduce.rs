@@ -117,6 +117,7 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
             scores: vec![],
             random_scores: vec![],
             wall_s: vec![],
+            cpu_s: vec![],
             env_steps: vec![],
             eval_means: vec![],
             run_dirs: vec![],
@@ -153,11 +154,14 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
                 Metric::TimeToSolve => f64::INFINITY,
             };
             println!(
-                "{} seed {seed}: {s:.1} (random {random_score:.1}), {} episodes, {} steps, {:.3} s",
+                "{} seed {seed}: {s:.1} (random {random_score:.1}), {} episodes, {} steps, {:.3} s{}",
                 preset.name,
                 result.episodes.len(),
                 result.env_steps,
-                result.train_wall_s
+                result.train_wall_s,
+                result
+                    .train_cpu_s
+                    .map_or(String::new(), |c| format!(" (cpu {c:.3} s)"))
             );
             let dir = output::write(
                 &args.out,
@@ -179,6 +183,7 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
             row.scores.push(s);
             row.random_scores.push(random_score);
             row.wall_s.push(result.train_wall_s);
+            row.cpu_s.extend(result.train_cpu_s);
             row.env_steps.push(result.env_steps);
             row.eval_means.push(mean(&result.eval));
             row.run_dirs.push(

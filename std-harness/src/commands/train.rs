@@ -188,10 +188,13 @@ fn train(args: &TrainArgs) -> Result<(), String> {
     .map_err(|e| format!("writing the run: {e}"))?;
     let rewards: Vec<f64> = result.episodes.iter().map(|e| e.reward).collect();
     println!(
-        "{} episodes, {} steps in {:.3} s ({:.0} steps/s); mean training reward {:.1}; last 100 {:.1}",
+        "{} episodes, {} steps in {:.3} s{} ({:.0} steps/s); mean training reward {:.1}; last 100 {:.1}",
         result.episodes.len(),
         result.env_steps,
         result.train_wall_s,
+        result
+            .train_cpu_s
+            .map_or(String::new(), |c| format!(", cpu {c:.3} s")),
         result.env_steps as f64 / result.train_wall_s.max(1e-9),
         mean(&rewards),
         mean(&rewards[rewards.len().saturating_sub(100)..]),

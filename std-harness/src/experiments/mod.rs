@@ -232,6 +232,15 @@ fn to_f32(src: &[f64], dst: &mut [f32]) {
     }
 }
 
+/// CPU time of the calling thread in seconds (Linux's
+/// `/proc/thread-self/schedstat`), if readable. Unlike wall time it does
+/// not count the time the thread waits for a core that other jobs hold.
+pub fn thread_cpu_seconds() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns as f64 * 1e-9)
+}
+
 /// Mean of `values[range]` (NaN when empty).
 pub fn mean(values: &[f64]) -> f64 {
     values.iter().sum::<f64>() / values.len() as f64

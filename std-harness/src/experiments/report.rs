@@ -16,6 +16,9 @@ pub struct Row {
     pub random_scores: Vec<f64>,
     /// Training wall time of each run, in seconds.
     pub wall_s: Vec<f64>,
+    /// Training CPU time of each run, in seconds, where the platform
+    /// reports it (empty elsewhere).
+    pub cpu_s: Vec<f64>,
     /// Environment steps of each run.
     pub env_steps: Vec<u64>,
     /// Greedy evaluation mean of each run.
@@ -26,6 +29,13 @@ pub struct Row {
     pub quick: bool,
 }
 
+/// The median of `values` (the upper one of an even count; NaN if empty).
+fn median(values: &[f64]) -> f64 {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    sorted.get(sorted.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
 fn fmt_mean_std(values: &[f64]) -> String {
     format!("{:.1} ± {:.1}", mean(values), std_dev(values))
 }
@@ -34,18 +44,15 @@ fn fmt_mean_std(values: &[f64]) -> String {
 pub fn markdown(rows: &[Row], command: &str) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "# rlcore: the seed project's experiments\n");
-    let _ = writeln!(out, "Produced by `{command}`. Mean ± sample standard deviation over seeds; wall time is training alone, median over seeds.\n");
-    let _ = writeln!(out, "| preset | env | metric | seed reported | ours | target | random agent | eval mean | wall s | env steps | seeds |");
-    let _ = writeln!(out, "|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(out, "Produced by `{command}`. Mean ± sample standard deviation over seeds; wall and CPU time are of training alone (the episode loop, not the evaluation or the outputs), median over seeds; CPU time is the training thread's, which other jobs on the machine do not stretch.\n");
+    let _ = writeln!(out, "| preset | env | metric | seed reported | ours | target | random agent | eval mean | wall s | cpu s | env steps | seeds |");
+    let _ = writeln!(out, "|---|---|---|---|---|---|---|---|---|---|---|---|");
     for row in rows {
         let p = &row.preset;
-        let mut wall = row.wall_s.clone();
-        wall.sort_by(f64::total_cmp);
-        let median_wall = wall.get(wall.len() / 2).copied().unwrap_or(f64::NAN);
         let steps = row.env_steps.iter().sum::<u64>() / row.env_steps.len().max(1) as u64;
         let _ = writeln!(
             out,
-            "| {}{} | {} | {} | {} | {} | {} | {} | {} | {:.3} | {} | {} |",
+            "| {}{} | {} | {} | {} | {} | {} | {} | {} | {:.3} | {} | {} | {} |",
             p.name,
             if row.quick { " (quick)" } else { "" },
             p.env,
@@ -64,7 +71,12 @@ pub fn markdown(rows: &[Row], command: &str) -> String {
                 fmt_mean_std(&row.random_scores)
             },
             fmt_mean_std(&row.eval_means),
-            median_wall,
+            median(&row.wall_s),
+            if row.cpu_s.is_empty() {
+                "–".into()
+            } else {
+                format!("{:.3}", median(&row.cpu_s))
+            },
             steps,
             row.scores.len(),
         );

@@ -9,7 +9,7 @@ use rlcore::agents::sarsa::Sarsa;
 use rlcore::agents::td3::Td3;
 
 use super::presets::AgentConfig;
-use super::{evaluate, train, Budget, EpisodeRecord, SolveCheck, Solved};
+use super::{evaluate, thread_cpu_seconds, train, Budget, EpisodeRecord, SolveCheck, Solved};
 use crate::envs::{make, Space};
 use crate::learners::{Learner, RandomLearner};
 
@@ -38,8 +38,14 @@ pub struct RunResult {
     /// Greedy evaluation returns (evaluation resets from `seed + 10_000`,
     /// so its initial states differ from training's).
     pub eval: Vec<f64>,
-    /// Wall time of training alone, in seconds.
+    /// Wall time of training alone, in seconds (the episode loop: acting,
+    /// environment steps, storing, updates; not the evaluation, the
+    /// outputs or the process start).
     pub train_wall_s: f64,
+    /// CPU time of the same training, in seconds, where the platform
+    /// reports it (Linux): the figure to compare when other jobs share the
+    /// cores, which stretch wall time but not this.
+    pub train_cpu_s: Option<f64>,
     /// Environment steps taken in training.
     pub env_steps: u64,
     /// The saved agent, when the agent can be saved.
@@ -100,8 +106,12 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
             let solve = spec
                 .solve
                 .map(|check| (check, &mut *eval_env as &mut dyn crate::envs::Env));
+            let cpu_start = thread_cpu_seconds();
             let (episodes, solved) = train(env, learner, spec.seed, spec.budget, progress, solve)
                 .map_err(|e| format!("training failed: {e}"))?;
+            let train_cpu_s = thread_cpu_seconds()
+                .zip(cpu_start)
+                .map(|(end, start)| end - start);
             let eval = evaluate(
                 &mut *eval_env,
                 learner,
@@ -111,6 +121,7 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
             .map_err(|e| format!("evaluation failed: {e}"))?;
             Ok(RunResult {
                 train_wall_s: episodes.last().map_or(0.0, |e| e.wall_s),
+                train_cpu_s,
                 env_steps: episodes.iter().map(|e| u64::from(e.steps)).sum(),
                 episodes,
                 eval,
