@@ -14,6 +14,8 @@
 //! - [`Schedule`]: exploration and learning-rate schedules;
 //! - [`features`]: radial basis functions and tile coding for linear agents;
 //! - [`agents`]: DQN, SARSA(λ) and the random baseline;
+//! - [`replay`], [`prioritized`], [`sum_tree`]: the replay ring buffer and
+//!   proportional prioritised replay over a sum tree;
 //! - [`ffi`]: the C API (`include/rlcore.h`);
 //! - [`persist`]: saved policies and agents (one byte format on every
 //!   target) and export of a policy as C source.
@@ -32,9 +34,11 @@ pub mod linalg;
 pub mod nn;
 pub mod optim;
 pub mod persist;
+pub mod prioritized;
 pub mod replay;
 mod rng;
 mod schedule;
+pub mod sum_tree;
 
 pub use error::Error;
 pub use rng::{Rng, RNG_STATE_BYTES};

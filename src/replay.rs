@@ -238,20 +238,34 @@ impl<'a> Replay<'a> {
 
     /// Copies the transitions at `indices` into `batch`.
     pub fn gather(&self, indices: &[usize], batch: &mut Batch<'_>) -> Result<(), Error> {
-        let (od, ad, n) = (self.shape.obs_dim, self.shape.action_dim, indices.len());
+        self.gather_rows(indices.len(), |row| indices[row], batch)
+    }
+
+    /// [`Replay::gather`] for slots kept as `u32` (a prioritised batch's).
+    pub(crate) fn gather_slots(&self, slots: &[u32], batch: &mut Batch<'_>) -> Result<(), Error> {
+        self.gather_rows(slots.len(), |row| slots[row] as usize, batch)
+    }
+
+    fn gather_rows(
+        &self,
+        n: usize,
+        slot: impl Fn(usize) -> usize,
+        batch: &mut Batch<'_>,
+    ) -> Result<(), Error> {
+        let (od, ad) = (self.shape.obs_dim, self.shape.action_dim);
         check_min_len("batch obs", n * od, batch.obs.len())?;
         check_min_len("batch next_obs", n * od, batch.next_obs.len())?;
         check_min_len("batch actions", n * ad, batch.actions.len())?;
         check_min_len("batch rewards", n, batch.rewards.len())?;
         check_min_len("batch not_done", n, batch.not_done.len())?;
-        if indices.iter().any(|&i| i >= self.len) {
+        if (0..n).any(|row| slot(row) >= self.len) {
             return Err(Error::InvalidConfig {
                 field: "indices",
                 reason: "must be below the number of transitions held",
             });
         }
-        for (row, &i) in indices.iter().enumerate() {
-            self.copy_row(i, row, batch);
+        for row in 0..n {
+            self.copy_row(slot(row), row, batch);
         }
         Ok(())
     }

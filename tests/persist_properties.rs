@@ -3,11 +3,11 @@
 //! failure names its case):
 //!
 //! - round trips: a policy of any valid shape and any finite weights, and
-//!   DQN and SARSA checkpoints of random configurations after random
-//!   training, save, inspect as what they are, load bit for bit, and save
-//!   again to the same bytes;
-//! - every single-bit flip of a small saved policy, DQN checkpoint and
-//!   SARSA checkpoint, and every truncation, is refused and leaves the
+//!   DQN (with and without prioritised replay) and SARSA checkpoints of
+//!   random configurations after random training, save, inspect as what
+//!   they are, load bit for bit, and save again to the same bytes;
+//! - every single-bit flip of a small saved policy, DQN checkpoint (with
+//!   and without priorities) and SARSA checkpoint, and every truncation, is refused and leaves the
 //!   destination bit-identical; another format version is refused as such;
 //!   another shape is refused as a mismatch; trailing bytes are ignored.
 
@@ -18,6 +18,7 @@ use rlcore::features::{Features, Rbf, StateBox, TileCoder};
 use rlcore::nn::{Activation, Dense, Init, MlpRef, MlpShape};
 use rlcore::optim::{AdamConfig, Optimizer, SgdConfig};
 use rlcore::persist::{self, SavedKind};
+use rlcore::prioritized::PrioritizedConfig;
 use rlcore::{Error, Rng, Schedule};
 
 const ACTIVATIONS: [Activation; 7] = [
@@ -204,6 +205,57 @@ fn dqn_checkpoints_of_random_agents_round_trip_and_resume_exactly() {
         dqn_steps(&mut agent, &mut Rng::new(seed), 20);
         dqn_steps(&mut copy, &mut Rng::new(seed), 20);
         assert_eq!(dqn_checkpoint(&copy), dqn_checkpoint(&agent), "case {case}");
+    }
+}
+
+/// Random prioritised replay for a random DQN configuration.
+fn random_prioritized(rng: &mut Rng) -> PrioritizedConfig {
+    PrioritizedConfig {
+        alpha: rng.uniform_in(0.0, 1.5),
+        beta: Schedule::Linear {
+            start: rng.uniform_in(0.0, 1.0),
+            end: 1.0,
+            steps: rng.below(100),
+        },
+        epsilon: rng.uniform_in(1e-6, 0.1),
+        ..PrioritizedConfig::default()
+    }
+}
+
+/// As the test above, with prioritised replay: the priorities and their
+/// running maximum resume too (the continued runs sample the same
+/// batches and end with the same checkpoints, priorities included).
+#[test]
+fn prioritized_dqn_checkpoints_round_trip_and_resume_exactly() {
+    let mut rng = Rng::new(17);
+    for case in 0..40 {
+        let cfg = DqnConfig {
+            prioritized: Some(random_prioritized(&mut rng)),
+            ..random_dqn_config(&mut rng)
+        };
+        let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
+        let mut agent = Dqn::new(cfg, &mut mem, rng.next_u64()).unwrap();
+        let steps = rng.below(60);
+        dqn_steps(&mut agent, &mut rng, steps);
+        let bytes = dqn_checkpoint(&agent);
+        assert_eq!(persist::inspect(&bytes).unwrap().len, bytes.len());
+        let mut mem2 = vec![0.0; Dqn::mem_len(&cfg)];
+        let mut copy = Dqn::new(cfg, &mut mem2, 0).unwrap();
+        copy.load(&bytes).unwrap();
+        assert_eq!(dqn_checkpoint(&copy), bytes, "case {case}");
+        let tree_bits = |a: &Dqn<'_>| {
+            let p = a.priorities().unwrap();
+            let mut v = bits(p.tree().priorities());
+            v.push(p.tree().total().to_bits());
+            v.push(p.max_priority().to_bits());
+            v
+        };
+        assert_eq!(tree_bits(&copy), tree_bits(&agent), "case {case}");
+        let seed = rng.next_u64();
+        dqn_steps(&mut agent, &mut Rng::new(seed), 20);
+        dqn_steps(&mut copy, &mut Rng::new(seed), 20);
+        assert_eq!(dqn_checkpoint(&copy), dqn_checkpoint(&agent), "case {case}");
+        assert_eq!(tree_bits(&copy), tree_bits(&agent), "case {case}");
     }
 }
 
@@ -397,6 +449,53 @@ fn every_bit_flip_of_a_dqn_checkpoint_is_refused() {
     assert_eq!(wrong.load(&bytes), Err(Error::ShapeMismatch));
     dest.borrow_mut().load(&bytes).unwrap();
     assert_eq!(dqn_checkpoint(&dest.borrow()), bytes);
+}
+
+/// The same with prioritised replay (its priorities section included);
+/// and a checkpoint with priorities does not load into an agent without
+/// prioritised replay, nor one without into an agent with it.
+#[test]
+fn every_bit_flip_of_a_prioritized_dqn_checkpoint_is_refused() {
+    let uniform = DqnConfig {
+        network: MlpShape::new(2)
+            .dense(3, Activation::Relu)
+            .dense(2, Activation::Linear),
+        replay_capacity: 3,
+        batch_size: 2,
+        learning_starts: 2,
+        ..DqnConfig::default()
+    };
+    let cfg = DqnConfig {
+        prioritized: Some(PrioritizedConfig::default()),
+        ..uniform
+    };
+    let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
+    let mut saved = Dqn::new(cfg, &mut mem, 1).unwrap();
+    dqn_steps(&mut saved, &mut Rng::new(2), 4);
+    assert!(saved.counters().updates > 0);
+    let bytes = dqn_checkpoint(&saved);
+    let mut mem2 = vec![0.0; Dqn::mem_len(&cfg)];
+    let dest = core::cell::RefCell::new(Dqn::new(cfg, &mut mem2, 3).unwrap());
+    let flips = every_damage_is_refused(
+        &bytes,
+        |b| dest.borrow_mut().load(b),
+        || dqn_checkpoint(&dest.borrow()),
+    );
+    assert_eq!(flips, bytes.len() * 8);
+
+    let mut mem3 = vec![0.0; Dqn::mem_len(&uniform)];
+    let mut plain = Dqn::new(uniform, &mut mem3, 1).unwrap();
+    dqn_steps(&mut plain, &mut Rng::new(2), 4);
+    let plain_bytes = dqn_checkpoint(&plain);
+    assert_eq!(plain.load(&bytes), Err(Error::ShapeMismatch));
+    assert_eq!(
+        dest.borrow_mut().load(&plain_bytes),
+        Err(Error::ShapeMismatch)
+    );
+    dest.borrow_mut().load(&bytes).unwrap();
+    assert_eq!(dqn_checkpoint(&dest.borrow()), bytes);
+    // Four bytes per held transition and one section more than without.
+    assert_eq!(bytes.len() - plain_bytes.len(), 8 + 12 + 4 * 3);
 }
 
 #[test]

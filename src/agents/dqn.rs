@@ -1,12 +1,14 @@
 //! Deep Q-learning with replay and a target network (Mnih et al. 2015,
 //! Algorithm 1; the seed's Algorithm 3), with Double DQN (van Hasselt et
-//! al. 2016), Huber loss and gradient clipping as options.
+//! al. 2016), Huber loss, gradient clipping and proportional prioritised
+//! replay (Schaul et al. 2016) as options.
 
 use super::{Counters, MeanLoss, Transition};
 use crate::error::{check_finite, check_len};
 use crate::nn::loss::Regression;
 use crate::nn::{soft_update, Activation, MlpRef, MlpShape};
 use crate::optim::{clip_global_norm, AdamConfig, Optimizer};
+use crate::prioritized::{Priorities, PrioritizedConfig};
 use crate::replay::{Batch, Replay, ReplayShape};
 use crate::{Clock, Error, Rng, Schedule};
 
@@ -31,7 +33,7 @@ pub enum TargetUpdate {
 /// 0.002 decayed linearly by 0.00015 over 300 episodes, γ = 0.95, ε from 1
 /// to 0.01 linearly over 300 episodes, batch 32, training from 32
 /// transitions on, one update per step, target copied every 4 updates,
-/// replay of 80,000.
+/// replay of 80,000, sampled uniformly.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DqnConfig {
     /// The Q-network: observation inputs, one linear output per action.
@@ -72,6 +74,12 @@ pub struct DqnConfig {
     /// `0.1·Q(s, a) + 0.9·y` instead of `y`. Off by default; it only scales
     /// the gradient by 0.9 under MSE.
     pub seed_blended_target: bool,
+    /// Proportional prioritised replay (Schaul et al. 2016; see
+    /// [`crate::prioritized`]): transitions are sampled in proportion to
+    /// `(|δ| + ε)^α` and each row's loss is weighted by its
+    /// importance-sampling weight. `None` (the default) samples uniformly,
+    /// with the bits of an agent built before the option existed.
+    pub prioritized: Option<PrioritizedConfig>,
 }
 
 impl Default for DqnConfig {
@@ -108,6 +116,7 @@ impl Default for DqnConfig {
             max_grad_norm: 0.0,
             double_dqn: false,
             seed_blended_target: false,
+            prioritized: None,
         }
     }
 }
@@ -174,6 +183,16 @@ impl DqnConfig {
         if !(self.max_grad_norm.is_finite() && self.max_grad_norm >= 0.0) {
             return Err(invalid("max_grad_norm", "must be finite and >= 0"));
         }
+        if let Some(prioritized) = &self.prioritized {
+            prioritized.validate()?;
+            // A batch's slots are kept as `u32`.
+            if u32::try_from(self.replay_capacity).is_err() {
+                return Err(invalid(
+                    "replay_capacity",
+                    "at most 2^32 - 1 with prioritized replay",
+                ));
+            }
+        }
         if Layout::checked_total(self).is_none() {
             return Err(invalid(
                 "replay_capacity",
@@ -213,6 +232,11 @@ struct Layout {
     batch_obs: usize,
     batch: usize,
     replay: usize,
+    /// The sum tree of prioritised replay (0 without it).
+    priorities: usize,
+    /// A prioritised batch's weights, and its slots (`u32` in `f32` slots);
+    /// 0 each without prioritised replay.
+    batch_prioritized: usize,
 }
 
 impl Layout {
@@ -229,6 +253,12 @@ impl Layout {
             batch_obs: b * net.inputs(),
             batch: b,
             replay: cfg.replay_shape().mem_len(),
+            priorities: if cfg.prioritized.is_some() {
+                Priorities::mem_len(cfg.replay_capacity)
+            } else {
+                0
+            },
+            batch_prioritized: if cfg.prioritized.is_some() { b } else { 0 },
         }
     }
 
@@ -252,6 +282,11 @@ impl Layout {
         let replay = cfg
             .replay_capacity
             .checked_mul(cfg.replay_shape().floats_per_transition())?;
+        let (priorities, batch_prioritized) = if cfg.prioritized.is_some() {
+            (cfg.replay_capacity.checked_mul(2)?, b.checked_mul(2)?)
+        } else {
+            (0, 0)
+        };
         let params = net.param_count();
         let total = params
             .checked_mul(3)?
@@ -262,14 +297,17 @@ impl Layout {
             .checked_add(batch_q.checked_mul(3)?)?
             .checked_add(batch_obs.checked_mul(2)?)?
             .checked_add(b.checked_mul(3)?)?
-            .checked_add(replay)?;
+            .checked_add(replay)?
+            .checked_add(priorities)?
+            .checked_add(batch_prioritized)?;
         (total <= isize::MAX as usize / core::mem::size_of::<f32>()).then_some(total)
     }
 
     const fn total(&self) -> usize {
         // online, target, gradients; two Q buffers (next-state values of the
         // target and online networks) and the output gradient; two
-        // observation batches; actions, rewards, masks.
+        // observation batches; actions, rewards, masks; with prioritised
+        // replay its tree, and a batch's weights and slots.
         3 * self.params
             + self.optimizer_state
             + self.tape
@@ -279,6 +317,8 @@ impl Layout {
             + 2 * self.batch_obs
             + 3 * self.batch
             + self.replay
+            + self.priorities
+            + 2 * self.batch_prioritized
     }
 }
 
@@ -300,6 +340,12 @@ pub(crate) struct Buffers<'a> {
     actions: &'a mut [f32],
     rewards: &'a mut [f32],
     not_done: &'a mut [f32],
+    /// A prioritised batch's importance-sampling weights, replaced row by
+    /// row by the rows' new priorities once used (empty without
+    /// prioritised replay).
+    weights: &'a mut [f32],
+    /// The slots of a prioritised batch.
+    slots: &'a mut [u32],
 }
 
 /// Takes the first `len` floats of `*rest`.
@@ -307,6 +353,14 @@ fn take<'a>(rest: &mut &'a mut [f32], len: usize) -> &'a mut [f32] {
     let (head, tail) = core::mem::take(rest).split_at_mut(len);
     *rest = tail;
     head
+}
+
+/// The same memory as `u32` storage.
+fn as_u32s(values: &mut [f32]) -> &mut [u32] {
+    // Safety: `f32` and `u32` have the same size and alignment and every
+    // bit pattern is a valid value of both; the result borrows `values`
+    // mutably for its whole life, so nothing else aliases it.
+    unsafe { core::slice::from_raw_parts_mut(values.as_mut_ptr().cast::<u32>(), values.len()) }
 }
 
 /// A DQN agent over caller memory.
@@ -337,6 +391,7 @@ pub struct Dqn<'a> {
     pub(crate) pending_updates: u32,
     pub(crate) buffers: Buffers<'a>,
     pub(crate) replay: Replay<'a>,
+    pub(crate) priorities: Option<Priorities<'a>>,
 }
 
 impl<'a> Dqn<'a> {
@@ -370,8 +425,15 @@ impl<'a> Dqn<'a> {
             actions: take(&mut rest, layout.batch),
             rewards: take(&mut rest, layout.batch),
             not_done: take(&mut rest, layout.batch),
+            weights: take(&mut rest, layout.batch_prioritized),
+            slots: as_u32s(take(&mut rest, layout.batch_prioritized)),
         };
         let replay = Replay::new(cfg.replay_shape(), take(&mut rest, layout.replay))?;
+        let priorities_mem = take(&mut rest, layout.priorities);
+        let priorities = match &cfg.prioritized {
+            Some(p) => Some(Priorities::new(p, cfg.replay_capacity, priorities_mem)?),
+            None => None,
+        };
         let mut rng = Rng::new(seed);
         cfg.network.init_params(buffers.online, &mut rng)?;
         buffers.target.copy_from_slice(buffers.online);
@@ -385,6 +447,7 @@ impl<'a> Dqn<'a> {
             pending_updates: 0,
             buffers,
             replay,
+            priorities,
         })
     }
 
@@ -413,6 +476,11 @@ impl<'a> Dqn<'a> {
         &self.replay
     }
 
+    /// The replay's priorities, with prioritised replay.
+    pub fn priorities(&self) -> Option<&Priorities<'a>> {
+        self.priorities.as_ref()
+    }
+
     fn clock(&self, clock: Clock) -> u32 {
         let count = match clock {
             Clock::Steps => self.counters.steps,
@@ -424,6 +492,12 @@ impl<'a> Dqn<'a> {
     /// The exploration rate now.
     pub fn epsilon(&self) -> f32 {
         self.cfg.epsilon.value(self.clock(self.cfg.epsilon_clock))
+    }
+
+    /// The importance-sampling exponent β now, with prioritised replay.
+    pub fn beta(&self) -> Option<f32> {
+        let p = self.cfg.prioritized.as_ref()?;
+        Some(p.beta.value(self.clock(p.beta_clock)))
     }
 
     /// The learning rate now.
@@ -476,6 +550,7 @@ impl<'a> Dqn<'a> {
         if t.action as usize >= self.cfg.actions() {
             return Err(Error::InvalidAction);
         }
+        let slot = self.replay.head();
         self.replay.push(
             t.obs,
             &[t.action as f32],
@@ -484,6 +559,9 @@ impl<'a> Dqn<'a> {
             t.terminated,
             t.truncated,
         )?;
+        if let Some(priorities) = &mut self.priorities {
+            priorities.on_push(slot);
+        }
         self.counters.steps += 1;
         let steps = self.counters.steps;
         if steps >= self.cfg.learning_starts
@@ -531,15 +609,18 @@ impl<'a> Dqn<'a> {
         Ok(Some(loss.mean()))
     }
 
-    /// One gradient update on a uniformly sampled batch; returns its loss.
+    /// One gradient update on a sampled batch (uniformly, or by priority
+    /// with importance-sampling weights); returns its (weighted) loss.
     /// Changes nothing but the generator and scratch buffers unless it
-    /// succeeds: the loss is checked before the backward pass, the
-    /// optimizer checks the step before taking it, and the target follows
-    /// only a finite step (a Polyak average of finite values is finite).
+    /// succeeds: the loss and the rows' new priorities are checked before
+    /// the backward pass, the optimizer checks the step before taking it,
+    /// the target follows only a finite step (a Polyak average of finite
+    /// values is finite), and the priorities are written last.
     fn update(&mut self) -> Result<f32, Error> {
         let cfg = self.cfg;
         let (batch, actions) = (cfg.batch_size, cfg.actions());
         let learning_rate = self.learning_rate();
+        let beta = self.beta();
         let b = &mut self.buffers;
         let mut gathered = Batch {
             obs: b.obs,
@@ -548,7 +629,14 @@ impl<'a> Dqn<'a> {
             next_obs: b.next_obs,
             not_done: b.not_done,
         };
-        self.replay.sample(&mut self.rng, batch, &mut gathered)?;
+        match (&self.priorities, beta) {
+            (Some(priorities), Some(beta)) => {
+                let held = self.replay.len();
+                priorities.sample(&mut self.rng, held, beta, b.slots, b.weights)?;
+                self.replay.gather_slots(b.slots, &mut gathered)?;
+            }
+            _ => self.replay.sample(&mut self.rng, batch, &mut gathered)?,
+        }
 
         // Targets y = r + γ·(1 − terminated)·Q'(s', a*), Mnih et al. eq. 2;
         // a* = argmax Q'(s', ·), or argmax Q(s', ·) for Double DQN.
@@ -583,8 +671,21 @@ impl<'a> Dqn<'a> {
                 y = 0.1 * q_sa + 0.9 * y;
             }
             let (value, slope) = cfg.loss.eval(q_sa, y);
-            total += value;
-            b.grad_q[row * actions + a] = slope * scale;
+            // Schaul et al. 2016, Algorithm 1, line 12: the row's loss
+            // scaled by its weight (1 when sampling uniformly, which
+            // changes no bit).
+            let weight = if self.priorities.is_some() {
+                b.weights[row]
+            } else {
+                1.0
+            };
+            total += weight * value;
+            b.grad_q[row * actions + a] = weight * slope * scale;
+            if let Some(priorities) = &self.priorities {
+                // Line 11: the row's new priority, kept until the step is
+                // taken, in the place of its weight (used above).
+                b.weights[row] = priorities.priority(q_sa - y).ok_or(Error::Diverged)?;
+            }
         }
         let loss = total * scale;
         if !loss.is_finite() {
@@ -610,6 +711,9 @@ impl<'a> Dqn<'a> {
                 }
             }
             TargetUpdate::Polyak { tau } => soft_update(b.target, b.online, tau),
+        }
+        if let Some(priorities) = &mut self.priorities {
+            priorities.update(b.slots, b.weights);
         }
         Ok(loss)
     }
@@ -685,6 +789,19 @@ mod tests {
         }
     }
 
+    /// Prioritised replay for the corridor: α 0.6, β from 0.4 to 1 over
+    /// the 3,000 steps of the learning test.
+    fn corridor_prioritized() -> PrioritizedConfig {
+        PrioritizedConfig {
+            beta: Schedule::Linear {
+                start: 0.4,
+                end: 1.0,
+                steps: 3000,
+            },
+            ..PrioritizedConfig::default()
+        }
+    }
+
     /// Trains for `steps` environment steps; returns the losses seen.
     fn train(agent: &mut Dqn<'_>, steps: usize) -> Vec<f32> {
         let mut env = Corridor { pos: 0, t: 0 };
@@ -723,9 +840,15 @@ mod tests {
         ignore = "a learning run of thousands of updates: hours under Miri; the same code runs in the small tests"
     )]
     fn learns_the_optimal_policy_on_a_corridor() {
-        for double_dqn in [false, true] {
+        for (double_dqn, prioritized) in [
+            (false, None),
+            (true, None),
+            (false, Some(corridor_prioritized())),
+            (true, Some(corridor_prioritized())),
+        ] {
             let cfg = DqnConfig {
                 double_dqn,
+                prioritized,
                 ..corridor_config()
             };
             let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
@@ -738,7 +861,7 @@ mod tests {
                 assert_eq!(
                     agent.act_greedy(&o).unwrap(),
                     1,
-                    "double {double_dqn}, cell {pos}"
+                    "double {double_dqn}, prioritized {prioritized:?}, cell {pos}"
                 );
                 let mut q = [0.0; 2];
                 agent.q_values(&o, &mut q).unwrap();
@@ -746,7 +869,7 @@ mod tests {
                 let want = -0.01 * (1.0 - 0.9f32.powi(k - 1)) / 0.1 + 0.9f32.powi(k - 1);
                 assert!(
                     (q[1] - want).abs() < 0.1,
-                    "cell {pos}: Q {} want {want}",
+                    "prioritized {prioritized:?}, cell {pos}: Q {} want {want}",
                     q[1]
                 );
             }
@@ -809,37 +932,84 @@ mod tests {
         }
     }
 
+    /// The bits of everything a prioritised agent keeps: its priorities
+    /// and running maximum (empty for a uniform one).
+    fn priority_bits(agent: &Dqn<'_>) -> Vec<u32> {
+        agent.priorities().map_or(Vec::new(), |p| {
+            let leaves = p.tree().priorities().iter().copied();
+            leaves.chain([p.max_priority()]).map(f32::to_bits).collect()
+        })
+    }
+
     #[test]
     fn same_seed_same_bits() {
-        // Under Miri: a few updates on a small batch (minutes, not hours).
-        let (cfg, steps) = if cfg!(miri) {
-            let small = DqnConfig {
-                learning_starts: 16,
-                batch_size: 4,
-                replay_capacity: 64,
-                ..corridor_config()
+        for prioritized in [None, Some(corridor_prioritized())] {
+            // Under Miri: a few updates on a small batch (minutes, not hours).
+            let (cfg, steps) = if cfg!(miri) {
+                let small = DqnConfig {
+                    learning_starts: 16,
+                    batch_size: 4,
+                    replay_capacity: 64,
+                    prioritized,
+                    ..corridor_config()
+                };
+                (small, 40)
+            } else {
+                let cfg = DqnConfig {
+                    prioritized,
+                    ..corridor_config()
+                };
+                (cfg, 500)
             };
-            (small, 40)
-        } else {
-            (corridor_config(), 500)
+            let mut mem_a = vec![0.0; Dqn::mem_len(&cfg)];
+            let mut mem_b = vec![0.0; Dqn::mem_len(&cfg)];
+            let mut a = Dqn::new(cfg, &mut mem_a, 7).unwrap();
+            let mut b = Dqn::new(cfg, &mut mem_b, 7).unwrap();
+            let la = train(&mut a, steps);
+            let lb = train(&mut b, steps);
+            assert!(!la.is_empty() && la.len() == lb.len());
+            assert!(la.iter().zip(&lb).all(|(x, y)| x.to_bits() == y.to_bits()));
+            assert!(a
+                .params()
+                .iter()
+                .zip(b.params())
+                .all(|(x, y)| x.to_bits() == y.to_bits()));
+            assert_eq!(priority_bits(&a), priority_bits(&b));
+            assert_eq!(priority_bits(&a).is_empty(), prioritized.is_none());
+            let mut mem_c = vec![0.0; Dqn::mem_len(&cfg)];
+            let mut c = Dqn::new(cfg, &mut mem_c, 8).unwrap();
+            train(&mut c, steps);
+            assert_ne!(a.params(), c.params());
+            if prioritized.is_some() {
+                assert_ne!(priority_bits(&a), priority_bits(&c));
+            }
+        }
+    }
+
+    /// Prioritised replay draws other batches than uniform replay from the
+    /// same seed (the option is not silently ignored) and, with it off, the
+    /// agent needs exactly the memory it needed before the option existed.
+    #[test]
+    fn prioritized_replay_changes_the_training_and_its_memory() {
+        let uniform = corridor_config();
+        let per = DqnConfig {
+            prioritized: Some(corridor_prioritized()),
+            ..uniform
         };
-        let mut mem_a = vec![0.0; Dqn::mem_len(&cfg)];
-        let mut mem_b = vec![0.0; Dqn::mem_len(&cfg)];
-        let mut a = Dqn::new(cfg, &mut mem_a, 7).unwrap();
-        let mut b = Dqn::new(cfg, &mut mem_b, 7).unwrap();
-        let la = train(&mut a, steps);
-        let lb = train(&mut b, steps);
-        assert!(!la.is_empty() && la.len() == lb.len());
-        assert!(la.iter().zip(&lb).all(|(x, y)| x.to_bits() == y.to_bits()));
-        assert!(a
-            .params()
-            .iter()
-            .zip(b.params())
-            .all(|(x, y)| x.to_bits() == y.to_bits()));
-        let mut mem_c = vec![0.0; Dqn::mem_len(&cfg)];
-        let mut c = Dqn::new(cfg, &mut mem_c, 8).unwrap();
-        train(&mut c, steps);
-        assert_ne!(a.params(), c.params());
+        let (cap, batch) = (uniform.replay_capacity, uniform.batch_size);
+        assert_eq!(
+            Dqn::mem_len(&per) - Dqn::mem_len(&uniform),
+            2 * cap + 2 * batch
+        );
+        let mut mem_a = vec![0.0; Dqn::mem_len(&uniform)];
+        let mut mem_b = vec![0.0; Dqn::mem_len(&per)];
+        let mut a = Dqn::new(uniform, &mut mem_a, 7).unwrap();
+        let mut b = Dqn::new(per, &mut mem_b, 7).unwrap();
+        assert_eq!(a.params(), b.params());
+        assert_eq!((a.beta(), b.beta()), (None, Some(0.4)));
+        train(&mut a, 300);
+        train(&mut b, 300);
+        assert_ne!(a.params(), b.params());
     }
 
     #[test]
@@ -933,6 +1103,34 @@ mod tests {
                 network: MlpShape::new(LEN),
                 ..ok
             },
+            DqnConfig {
+                prioritized: Some(PrioritizedConfig {
+                    alpha: -0.5,
+                    ..PrioritizedConfig::default()
+                }),
+                ..ok
+            },
+            DqnConfig {
+                prioritized: Some(PrioritizedConfig {
+                    beta: Schedule::Constant(1.5),
+                    ..PrioritizedConfig::default()
+                }),
+                ..ok
+            },
+            DqnConfig {
+                prioritized: Some(PrioritizedConfig {
+                    epsilon: 0.0,
+                    ..PrioritizedConfig::default()
+                }),
+                ..ok
+            },
+            DqnConfig {
+                prioritized: Some(PrioritizedConfig {
+                    alpha: f32::NAN,
+                    ..PrioritizedConfig::default()
+                }),
+                ..ok
+            },
         ];
         for cfg in cases {
             assert!(cfg.validate().is_err(), "{cfg:?}");
@@ -956,14 +1154,17 @@ mod tests {
             .dropout(0.2)
             .dense(7, Activation::Relu)
             .dense(3, Activation::Linear);
-        for (network, batch_size) in [
-            (corridor_config().network, 32),
-            (with_dropout, 1),
-            (with_dropout, 77),
+        for (network, batch_size, prioritized) in [
+            (corridor_config().network, 32, None),
+            (with_dropout, 1, None),
+            (with_dropout, 77, None),
+            (corridor_config().network, 32, Some(corridor_prioritized())),
+            (with_dropout, 77, Some(corridor_prioritized())),
         ] {
             let cfg = DqnConfig {
                 network,
                 batch_size,
+                prioritized,
                 ..corridor_config()
             };
             cfg.validate().unwrap();
@@ -997,50 +1198,222 @@ mod tests {
     /// overflows); a reward of 1.5·10¹⁹, whose loss (2.25·10³⁸) is finite
     /// but whose gradient (3·10¹⁹) squared overflows Adam's second moment.
     /// Before, that last update was taken and left an infinite moment,
-    /// which froze its parameter for good (its steps became m/∞ = 0).
+    /// which froze its parameter for good (its steps became m/∞ = 0). A
+    /// fourth, a target of r + γ·Q' that overflows to ∞, makes the TD error
+    /// itself infinite. With prioritised replay, each case also leaves the
+    /// priorities and their running maximum as they were.
     #[test]
     fn a_diverged_update_changes_nothing() {
-        for (case, target_update) in [
+        let cases = [
             (0, TargetUpdate::Hard { every: 1 }),
             (1, TargetUpdate::Polyak { tau: 0.5 }),
             (2, TargetUpdate::Hard { every: 1 }),
             (2, TargetUpdate::Polyak { tau: 0.5 }),
-        ] {
+            (3, TargetUpdate::Hard { every: 1 }),
+        ];
+        for ((case, target_update), prioritized) in cases
+            .into_iter()
+            .flat_map(|c| [(c, None), (c, Some(corridor_prioritized()))])
+        {
             let cfg = DqnConfig {
                 replay_capacity: 8,
                 batch_size: 1,
                 learning_starts: 1,
                 target_update,
+                prioritized,
                 ..corridor_config()
             };
             let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
             let mut agent = Dqn::new(cfg, &mut mem, 6).unwrap();
             let mut obs = [0.0; LEN];
             obs[0] = 1.0;
-            let reward = [f32::MAX, -0.01, 1.5e19][case];
+            let reward = [f32::MAX, -0.01, 1.5e19, f32::MAX][case];
             agent
                 .observe(&Transition {
                     obs: &obs,
                     action: 1,
                     reward,
                     next_obs: &obs,
-                    terminated: true,
+                    terminated: case != 3,
                     truncated: false,
                 })
                 .unwrap();
             if case == 1 {
                 agent.buffers.online[0] = f32::MAX;
             }
+            if case == 3 {
+                // The output biases of the target network: Q'(s', ·) ≈ 10³².
+                let params = agent.buffers.target.len();
+                agent.buffers.target[params - 2..].fill(1e32);
+            }
             let before = checkpoint(&agent);
+            let priorities_before = priority_bits(&agent);
+            assert_eq!(priorities_before.is_empty(), prioritized.is_none());
             for _ in 0..2 {
                 assert_eq!(agent.train_when_due(), Err(Error::Diverged), "case {case}");
                 assert!(
                     checkpoint(&agent) == before,
                     "case {case}: the agent changed"
                 );
+                assert_eq!(priority_bits(&agent), priorities_before, "case {case}");
                 assert_eq!(agent.pending_updates, 1);
             }
         }
+    }
+
+    /// A terminated one-step transition: its target is its reward.
+    fn terminal(agent: &mut Dqn<'_>, cell: usize, reward: f32) {
+        let mut obs = [0.0; LEN];
+        obs[cell] = 1.0;
+        agent
+            .observe(&Transition {
+                obs: &obs,
+                action: 1,
+                reward,
+                next_obs: &obs,
+                terminated: true,
+                truncated: false,
+            })
+            .unwrap();
+    }
+
+    fn q_right(agent: &mut Dqn<'_>, cell: usize) -> f32 {
+        let mut obs = [0.0; LEN];
+        obs[cell] = 1.0;
+        let mut q = [0.0; 2];
+        agent.q_values(&obs, &mut q).unwrap();
+        q[1]
+    }
+
+    /// A new transition gets the largest priority so far (1 at first); after
+    /// a gradient step the replayed slot's priority is `(|δ| + ε)^α` of the
+    /// TD error before the step, and the running maximum follows it.
+    #[test]
+    fn priorities_follow_the_td_errors() {
+        let (alpha, epsilon) = (0.7, 0.01);
+        let cfg = DqnConfig {
+            replay_capacity: 4,
+            batch_size: 1,
+            learning_starts: 1,
+            prioritized: Some(PrioritizedConfig {
+                alpha,
+                epsilon,
+                ..PrioritizedConfig::default()
+            }),
+            ..corridor_config()
+        };
+        let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
+        let mut agent = Dqn::new(cfg, &mut mem, 12).unwrap();
+        let leaf = |agent: &Dqn<'_>, i| agent.priorities().unwrap().tree().get(i).unwrap();
+        terminal(&mut agent, 0, 5.0);
+        assert_eq!((leaf(&agent, 0), leaf(&agent, 1)), (1.0, 0.0));
+        let q = q_right(&mut agent, 0);
+        assert!(agent.train_when_due().unwrap().is_some());
+        let want = libm::powf((q - 5.0).abs() + epsilon, alpha);
+        assert!(
+            (leaf(&agent, 0) - want).abs() < 1e-5 * want,
+            "{} vs {want}",
+            leaf(&agent, 0)
+        );
+        assert!(want > 1.0);
+        let max = agent.priorities().unwrap().max_priority();
+        assert_eq!(max, leaf(&agent, 0));
+        // The next transition gets it too; the tree's total is the sum.
+        terminal(&mut agent, 1, 0.0);
+        assert_eq!(leaf(&agent, 1), max);
+        assert_eq!(agent.priorities().unwrap().tree().total(), 2.0 * max);
+    }
+
+    /// The reported loss is the weighted mean `Σ wᵢ·(Qᵢ − yᵢ)² / B` of the
+    /// batch the sampler draws (replayed here from a copy of the agent's
+    /// generator), with weights that are not all 1.
+    #[test]
+    fn the_loss_is_weighted_by_importance_sampling() {
+        let cfg = DqnConfig {
+            replay_capacity: 5,
+            batch_size: 4,
+            learning_starts: 4,
+            prioritized: Some(PrioritizedConfig {
+                alpha: 1.0,
+                beta: Schedule::Constant(1.0),
+                ..PrioritizedConfig::default()
+            }),
+            ..corridor_config()
+        };
+        let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
+        let mut agent = Dqn::new(cfg, &mut mem, 13).unwrap();
+        let rewards = [0.0, 3.0, -2.0, 8.0, 1.0];
+        for (cell, &r) in rewards[..4].iter().enumerate() {
+            terminal(&mut agent, cell, r);
+        }
+        // The first update gives the four slots their own priorities
+        // (a batch of 4 strata over 4 equal priorities holds each once).
+        agent.train_when_due().unwrap();
+        terminal(&mut agent, 4, rewards[4]); // priority: the maximum
+        let q: Vec<f32> = (0..5).map(|cell| q_right(&mut agent, cell)).collect();
+        let mut rng = agent.rng.clone();
+        let (mut slots, mut weights) = ([0u32; 4], [0.0f32; 4]);
+        agent
+            .priorities()
+            .unwrap()
+            .sample(&mut rng, 5, 1.0, &mut slots, &mut weights)
+            .unwrap();
+        assert!(weights.iter().any(|&w| w < 0.99), "{weights:?}");
+        let want: f32 = slots
+            .iter()
+            .zip(&weights)
+            .map(|(&i, &w)| {
+                let i = i as usize;
+                w * (q[i] - rewards[i]).powi(2)
+            })
+            .sum::<f32>()
+            / 4.0;
+        let loss = agent.train_when_due().unwrap().unwrap();
+        assert!(
+            (loss - want).abs() < 1e-4 * want,
+            "loss {loss}, want {want}"
+        );
+    }
+
+    /// β follows its schedule on its clock.
+    #[test]
+    fn beta_is_annealed() {
+        let cfg = DqnConfig {
+            replay_capacity: 100,
+            learning_starts: 1000,
+            prioritized: Some(PrioritizedConfig {
+                beta: Schedule::Linear {
+                    start: 0.4,
+                    end: 1.0,
+                    steps: 40,
+                },
+                beta_clock: Clock::Steps,
+                ..PrioritizedConfig::default()
+            }),
+            ..corridor_config()
+        };
+        let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
+        let mut agent = Dqn::new(cfg, &mut mem, 14).unwrap();
+        assert_eq!(agent.beta(), Some(0.4));
+        for _ in 0..20 {
+            terminal(&mut agent, 0, 0.0);
+        }
+        assert!((agent.beta().unwrap() - 0.7).abs() < 1e-6);
+        for _ in 0..30 {
+            terminal(&mut agent, 0, 0.0);
+        }
+        assert_eq!(agent.beta(), Some(1.0));
+        let episodes = DqnConfig {
+            prioritized: Some(PrioritizedConfig {
+                beta_clock: Clock::Episodes,
+                ..cfg.prioritized.unwrap()
+            }),
+            ..cfg
+        };
+        let mut mem = vec![0.0; Dqn::mem_len(&episodes)];
+        let mut agent = Dqn::new(episodes, &mut mem, 14).unwrap();
+        agent.end_episode();
+        assert!((agent.beta().unwrap() - 0.415).abs() < 1e-6);
     }
 
     /// Losses that are each finite but whose sum overflows still report a

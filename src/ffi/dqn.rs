@@ -151,6 +151,7 @@ impl rlc_dqn_config {
             max_grad_norm: self.max_grad_norm,
             double_dqn: config_flag(self.double_dqn)?,
             seed_blended_target: config_flag(self.seed_blended_target)?,
+            prioritized: None,
         };
         cfg.validate()?;
         Ok(cfg)

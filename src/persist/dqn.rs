@@ -5,7 +5,10 @@
 //! Saved: the online network (as the policy section, so the checkpoint
 //! also loads as an inference-only policy), the target network, the
 //! optimizer's state and step count, the counters, the pending updates, the
-//! generator's state and the replay's stored transitions. Not saved: the
+//! generator's state and the replay's stored transitions, and with
+//! prioritised replay the stored transitions' priorities and the largest
+//! priority so far (the sum tree's inner nodes are recomputed from them).
+//! Not saved: the
 //! hyperparameters (learning rates, ε, γ, …) and the scratch buffers; a
 //! checkpoint is loaded into an agent initialised with a configuration
 //! whose sizes match (network, optimizer kind, replay capacity), and that
@@ -21,11 +24,15 @@ use super::{
 use crate::agents::dqn::Dqn;
 use crate::nn::{MlpRef, MlpShape};
 use crate::optim::Optimizer;
+use crate::prioritized::{max_priority_for, MIN_PRIORITY};
 use crate::replay::{TERMINATED, TRUNCATED};
 use crate::{Error, Rng};
 
 /// Bytes of the counters section's payload.
 const STATE_PAYLOAD: usize = 3 * 8 + 4 + 4 + RNG_STATE_PADDED;
+
+/// Sections of a checkpoint without prioritised replay (one more with it).
+pub(super) const SECTIONS: u32 = 5;
 
 /// The optimizer's code in the format.
 pub(super) const fn optimizer_code(optimizer: &Optimizer) -> u32 {
@@ -55,6 +62,9 @@ pub(super) struct Checkpoint<'a> {
     actions: &'a [u8],
     rewards: &'a [u8],
     flags: &'a [u8],
+    /// With prioritised replay: the largest priority so far and the first
+    /// `len` slots' priorities.
+    priorities: Option<(f32, &'a [u8])>,
 }
 
 /// A `u32` read as `usize`, refused as corrupt if not equal to `expected`.
@@ -80,8 +90,13 @@ pub(super) fn float_at(bytes: &[u8], i: usize) -> Option<f32> {
 }
 
 impl<'a> Checkpoint<'a> {
-    /// Parses the sections after the policy (whose shape is `shape`).
-    pub(super) fn parse(body: &mut Reader<'a>, shape: &MlpShape) -> Result<Self, Error> {
+    /// Parses the sections after the policy (whose shape is `shape`) of a
+    /// checkpoint whose header counts `sections`.
+    pub(super) fn parse(
+        body: &mut Reader<'a>,
+        shape: &MlpShape,
+        sections: u32,
+    ) -> Result<Self, Error> {
         let params = shape.param_count();
 
         let mut r = section(body, tag::TARGET)?;
@@ -147,6 +162,11 @@ impl<'a> Checkpoint<'a> {
                 return Err(Error::Corrupt("replay flags"));
             }
         }
+        let priorities = if sections > SECTIONS {
+            Some(parse_priorities(body, capacity, len)?)
+        } else {
+            None
+        };
         Ok(Self {
             target,
             optimizer_code,
@@ -165,8 +185,37 @@ impl<'a> Checkpoint<'a> {
             actions,
             rewards,
             flags,
+            priorities,
         })
     }
+}
+
+/// The priorities section of a replay of `capacity` slots holding `len`:
+/// the running maximum, finite and at most what the tree can sum, and
+/// `len` priorities between the smallest kept and that maximum (every
+/// stored priority is at most the running maximum).
+fn parse_priorities<'a>(
+    body: &mut Reader<'a>,
+    capacity: usize,
+    len: usize,
+) -> Result<(f32, &'a [u8]), Error> {
+    let mut r = section(body, tag::PRIORITIES)?;
+    expect_size(&mut r, capacity, "priorities capacity")?;
+    expect_size(&mut r, len, "priorities held")?;
+    let max = r.f32()?;
+    let leaves = r.f32_bytes(len)?;
+    r.finish("priorities section length")?;
+    // Also refuses NaN: every comparison with it is false.
+    if !(max >= MIN_PRIORITY && max <= max_priority_for(capacity)) {
+        return Err(Error::Corrupt("largest priority"));
+    }
+    for i in 0..len {
+        let p = float_at(leaves, i).ok_or(Error::Corrupt("priorities"))?;
+        if !(p >= MIN_PRIORITY && p <= max) {
+            return Err(Error::Corrupt("priority"));
+        }
+    }
+    Ok((max, leaves))
 }
 
 impl Dqn<'_> {
@@ -183,6 +232,8 @@ impl Dqn<'_> {
                 field: "replay_capacity",
                 reason: "too large to save",
             })?;
+        // Priorities: capacity, count, the maximum, a float per transition.
+        let priorities = self.replay.len.saturating_mul(4).saturating_add(12);
         let payloads = [
             policy::payload_len(network),
             4 + 4 * params,
@@ -192,8 +243,11 @@ impl Dqn<'_> {
                 .checked_mul(4)
                 .and_then(|b| b.checked_add(20))
                 .unwrap_or(usize::MAX),
+            priorities,
         ];
-        container_len(&payloads).ok_or(Error::InvalidConfig {
+        let sections = SECTIONS as usize + usize::from(self.priorities.is_some());
+        let payloads = payloads.get(..sections).unwrap_or(&payloads);
+        container_len(payloads).ok_or(Error::InvalidConfig {
             field: "replay_capacity",
             reason: "a checkpoint this large exceeds the format's 4 GiB",
         })
@@ -232,7 +286,8 @@ impl Dqn<'_> {
             crate::error::check_finite("agent state", values)?;
         }
         let mut w = Writer::new(out);
-        write_header(&mut w, SavedKind::DqnCheckpoint, total, 5)?;
+        let sections = SECTIONS + u32::from(self.priorities.is_some());
+        write_header(&mut w, SavedKind::DqnCheckpoint, total, sections)?;
         policy::write_section(&mut w, &MlpRef::new(&cfg.network, b.online)?)?;
 
         write_section_header(&mut w, tag::TARGET, 4 + 4 * b.target.len())?;
@@ -267,26 +322,36 @@ impl Dqn<'_> {
         w.f32s(column(replay.actions, n))?;
         w.f32s(column(replay.rewards, n))?;
         w.f32s(column(replay.flags, n))?;
+        if let Some(priorities) = &self.priorities {
+            write_section_header(&mut w, tag::PRIORITIES, 12 + 4 * n)?;
+            w.size(cfg.replay_capacity)?;
+            w.size(n)?;
+            w.f32(priorities.max_priority)?;
+            w.f32s(column(priorities.tree.priorities(), n))?;
+        }
         write_crc(&mut w)
     }
 
     /// Restores a checkpoint made by [`Dqn::save`]. The agent's
     /// configuration must have the checkpoint's network (the whole shape),
-    /// optimizer kind and replay capacity, else [`Error::ShapeMismatch`]; a
-    /// policy-only object is refused with [`Error::WrongKind`]. Every check
-    /// runs before anything is written: on failure the agent is unchanged.
+    /// optimizer kind and replay capacity, and prioritised replay if and
+    /// only if the checkpoint has priorities, else [`Error::ShapeMismatch`];
+    /// a policy-only object is refused with [`Error::WrongKind`]. Every
+    /// check runs before anything is written: on failure the agent is
+    /// unchanged.
     pub fn load(&mut self, bytes: &[u8]) -> Result<(), Error> {
         let mut saved = open(bytes)?;
         if saved.kind != SavedKind::DqnCheckpoint {
             return Err(Error::WrongKind);
         }
         let PolicySection { shape, params } = policy::read_section(&mut saved.body)?;
-        let c = Checkpoint::parse(&mut saved.body, &shape)?;
+        let c = Checkpoint::parse(&mut saved.body, &shape, saved.sections)?;
         saved.body.finish("bytes after the last section")?;
         let cfg = *self.config();
         if shape != cfg.network
             || c.optimizer_code != optimizer_code(&cfg.optimizer)
             || c.capacity != cfg.replay_capacity
+            || c.priorities.is_some() != self.priorities.is_some()
         {
             return Err(Error::ShapeMismatch);
         }
@@ -306,6 +371,16 @@ impl Dqn<'_> {
         copy_prefix(c.flags, replay.flags, c.len)?;
         replay.len = c.len;
         replay.head = c.head;
+        if let (Some(priorities), Some((max, leaves))) = (&mut self.priorities, c.priorities) {
+            let tree = &mut priorities.tree;
+            let cap = cfg.replay_capacity;
+            let held = tree.nodes.get_mut(cap..).ok_or(Error::ShapeMismatch)?;
+            let (loaded, empty) = held.split_at_mut(c.len.min(held.len()));
+            read_f32s(leaves, loaded)?;
+            empty.fill(0.0);
+            tree.rebuild();
+            priorities.max_priority = max;
+        }
         self.optimizer_steps = c.optimizer_steps;
         self.pending_updates = c.pending_updates;
         self.counters.steps = c.steps;
@@ -382,12 +457,22 @@ mod tests {
         bytes
     }
 
-    /// Saved before and after the replay wraps: the loaded agent continues
-    /// with the same actions and losses, bit for bit, as the original.
+    /// Saved before and after the replay wraps, with uniform and with
+    /// prioritised replay: the loaded agent continues with the same actions
+    /// and losses, bit for bit, as the original.
     #[test]
     fn resumption_is_bit_exact() {
-        let cfg = config();
-        for before in [20, 80] {
+        let uniform = config();
+        let prioritized = DqnConfig {
+            prioritized: Some(crate::prioritized::PrioritizedConfig::default()),
+            ..uniform
+        };
+        for (cfg, before) in [
+            (uniform, 20),
+            (uniform, 80),
+            (prioritized, 20),
+            (prioritized, 80),
+        ] {
             let mut mem_a = vec![0.0; Dqn::mem_len(&cfg)];
             let mut a = Dqn::new(cfg, &mut mem_a, 3).unwrap();
             run(&mut a, 0, before);
@@ -421,6 +506,50 @@ mod tests {
         )
         .unwrap();
         assert_eq!(agent.load(&policy), Err(Error::WrongKind));
+    }
+
+    /// Priorities that no agent can have are refused even under a valid
+    /// CRC: one above the running maximum, one below the smallest kept, a
+    /// NaN maximum; and a count that disagrees with the replay's.
+    #[test]
+    fn impossible_priorities_are_refused() {
+        let cfg = DqnConfig {
+            prioritized: Some(crate::prioritized::PrioritizedConfig::default()),
+            ..config()
+        };
+        let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
+        let mut agent = Dqn::new(cfg, &mut mem, 6).unwrap();
+        run(&mut agent, 0, 30);
+        let bytes = checkpoint(&agent);
+        let n = agent.replay().len();
+        let end = bytes.len() - 4; // the CRC's offset
+        let max_at = end - 4 * n - 4;
+        let held_at = max_at - 4;
+        let max = agent.priorities().unwrap().max_priority();
+        assert_eq!(
+            f32::from_le_bytes(bytes[max_at..max_at + 4].try_into().unwrap()),
+            max
+        );
+        let patched = |at: usize, word: [u8; 4]| {
+            let mut b = bytes.clone();
+            b[at..at + 4].copy_from_slice(&word);
+            let crc = crate::persist::crc32(&b[..end]);
+            b[end..].copy_from_slice(&crc.to_le_bytes());
+            b
+        };
+        let mut other_mem = vec![0.0; Dqn::mem_len(&cfg)];
+        let mut other = Dqn::new(cfg, &mut other_mem, 7).unwrap();
+        let before = checkpoint(&other);
+        for (at, word, why) in [
+            (end - 4, (2.0 * max).to_le_bytes(), "priority"),
+            (end - 4, 0.0f32.to_le_bytes(), "priority"),
+            (max_at, f32::NAN.to_le_bytes(), "largest priority"),
+            (held_at, (n as u32 - 1).to_le_bytes(), "priorities held"),
+        ] {
+            assert_eq!(other.load(&patched(at, word)), Err(Error::Corrupt(why)));
+            assert_eq!(checkpoint(&other), before);
+        }
+        other.load(&patched(end - 4, max.to_le_bytes())).unwrap();
     }
 
     #[test]

@@ -38,7 +38,15 @@
 //! padded with zeros to 24); the replay (tag 5: capacity, observation
 //! length, action length, transitions held `n`, next slot, then the first
 //! `n` slots of each column: observations, next observations, actions,
-//! rewards, flags).
+//! rewards, flags). An agent with prioritised replay adds a sixth section
+//! (the header then counts 6), the priorities (tag 12: replay capacity,
+//! transitions held `n`, the largest priority so far (`f32`), then the
+//! priorities of the first `n` slots, each in
+//! `[f32::MIN_POSITIVE, that maximum]`); the sum tree's inner nodes are
+//! not saved but recomputed from them on load, which gives the same bits.
+//! A library without prioritised replay refuses such a checkpoint (as
+//! `Corrupt`: its section count); one of an agent without it is byte for
+//! byte what such a library saves.
 //!
 //! A SARSA checkpoint ([`Sarsa::save`](crate::agents::sarsa::Sarsa::save))
 //! holds no network; its four sections are: the features (tag 6: feature
@@ -180,6 +188,7 @@ mod tag {
     pub(super) const SARSA_STATE: u32 = 9;
     pub(super) const CRITIC: u32 = 10;
     pub(super) const AC_STATE: u32 = 11;
+    pub(super) const PRIORITIES: u32 = 12;
 }
 
 /// What [`inspect`] finds in saved bytes.
@@ -222,7 +231,7 @@ pub fn inspect(bytes: &[u8]) -> Result<SavedInfo, Error> {
         SavedKind::Policy => (policy::read_section(&mut saved.body)?.shape, None),
         SavedKind::DqnCheckpoint => {
             let policy = policy::read_section(&mut saved.body)?;
-            dqn::Checkpoint::parse(&mut saved.body, &policy.shape)?;
+            dqn::Checkpoint::parse(&mut saved.body, &policy.shape, saved.sections)?;
             (policy.shape, None)
         }
         SavedKind::SarsaCheckpoint => {
@@ -250,6 +259,8 @@ pub fn inspect(bytes: &[u8]) -> Result<SavedInfo, Error> {
 struct Opened<'a> {
     kind: SavedKind,
     len: usize,
+    /// The header's section count (checked against the kind).
+    sections: u32,
     /// The sections.
     body: Reader<'a>,
 }
@@ -283,21 +294,23 @@ fn open(bytes: &[u8]) -> Result<Opened<'_>, Error> {
         return Err(Error::Corrupt("checksum mismatch"));
     }
     let kind = SavedKind::from_code(kind_code).ok_or(Error::Corrupt("unknown kind"))?;
-    let expected_sections = match kind {
-        SavedKind::Policy => 1,
-        SavedKind::DqnCheckpoint => 5,
-        SavedKind::SarsaCheckpoint => sarsa::SECTIONS,
+    let sections_fit = match kind {
+        SavedKind::Policy => sections == 1,
+        // Without and with prioritised replay's priorities.
+        SavedKind::DqnCheckpoint => sections == dqn::SECTIONS || sections == dqn::SECTIONS + 1,
+        SavedKind::SarsaCheckpoint => sections == sarsa::SECTIONS,
         SavedKind::DdpgCheckpoint | SavedKind::Td3Checkpoint | SavedKind::SacCheckpoint => {
-            actor_critic::sections(kind)
+            sections == actor_critic::sections(kind)
         }
     };
-    if sections != expected_sections {
+    if !sections_fit {
         return Err(Error::Corrupt("section count"));
     }
     let body = covered.get(HEADER_LEN..).unwrap_or(&[]);
     Ok(Opened {
         kind,
         len,
+        sections,
         body: Reader::new(body),
     })
 }
