@@ -1,16 +1,18 @@
 //! DQN: gradient updates per second, replay bytes per transition, and the
 //! agent's whole memory at the seed's and at a microcontroller
-//! configuration.
+//! configuration, each with uniform and with prioritised replay.
 //!
 //! Run with `cargo bench -p rlcore --bench dqn`. An update is one sampled
 //! batch: target-network forward pass, online forward and backward passes,
 //! Adam step and target bookkeeping (what `train_when_due` runs per due
-//! update). Times are per update: the median of 11 rounds, wall and thread
-//! CPU time.
+//! update); with prioritised replay also the stratified sample from the sum
+//! tree, the weights and the batch's priority updates. Times are per
+//! update: the median of 11 rounds, wall and thread CPU time.
 
 use rlcore::agents::dqn::{Dqn, DqnConfig};
 use rlcore::agents::Transition;
 use rlcore::nn::{Activation::*, MlpShape};
+use rlcore::prioritized::{Priorities, PrioritizedConfig};
 use rlcore::Rng;
 use std::time::Instant;
 
@@ -73,6 +75,11 @@ fn updates_per_second(name: &str, cfg: DqnConfig, fill: usize, per_call: u32) {
     }
     wall.sort_by(f64::total_cmp);
     cpu.sort_by(f64::total_cmp);
+    let name = if cfg.prioritized.is_some() {
+        format!("{name}, prioritized")
+    } else {
+        format!("{name}, uniform")
+    };
     println!(
         "{name:<40} batch {:>3}: {:>8.2} us/update wall, {:>8.2} us cpu ({:>7.0} updates/s by cpu)",
         cfg.batch_size,
@@ -84,28 +91,36 @@ fn updates_per_second(name: &str, cfg: DqnConfig, fill: usize, per_call: u32) {
 
 fn memory(name: &str, cfg: &DqnConfig) {
     let floats = Dqn::mem_len(cfg);
-    let replay = cfg.replay_capacity * (2 * cfg.obs_dim() + 1 + 2);
+    let per_transition = 2 * cfg.obs_dim() + 1 + 2;
+    let replay = cfg.replay_capacity * per_transition;
     println!(
         "{name:<40} {:>10} bytes of agent memory ({} in the replay: {} bytes per transition) + {} bytes of agent struct",
         4 * floats,
         4 * replay,
-        4 * (2 * cfg.obs_dim() + 3),
+        4 * per_transition,
         core::mem::size_of::<Dqn<'static>>()
+    );
+    let per = DqnConfig {
+        prioritized: Some(PrioritizedConfig::default()),
+        ..*cfg
+    };
+    let tree = Priorities::mem_len(cfg.replay_capacity);
+    println!(
+        "{:<40} {:>10} bytes of agent memory ({} in the replay and its sum tree: {} bytes per transition)",
+        "  with prioritized replay",
+        4 * Dqn::mem_len(&per),
+        4 * (replay + tree),
+        4 * (replay + tree) / cfg.replay_capacity,
     );
 }
 
 fn main() {
     println!("rlcore {} DQN", rlcore::VERSION);
     let seed = DqnConfig::default();
-    updates_per_second(
-        "seed 4-12-24-2",
-        DqnConfig {
-            replay_capacity: 10_000,
-            ..seed
-        },
-        10_000,
-        10_000,
-    );
+    let small = DqnConfig {
+        replay_capacity: 10_000,
+        ..seed
+    };
     let zoo = DqnConfig {
         network: MlpShape::new(4)
             .dense(256, Relu)
@@ -115,7 +130,16 @@ fn main() {
         replay_capacity: 10_000,
         ..seed
     };
-    updates_per_second("RL-Zoo [256, 256]", zoo, 10_000, 200);
+    // Uniform, then prioritised (Schaul et al.'s α 0.6, β 0.4 → 1) on the
+    // same configuration.
+    let prioritized = Some(PrioritizedConfig::default());
+    for (name, cfg, per_call) in [
+        ("seed 4-12-24-2", small, 10_000),
+        ("RL-Zoo [256, 256]", zoo, 200),
+    ] {
+        updates_per_second(name, cfg, 10_000, per_call);
+        updates_per_second(name, DqnConfig { prioritized, ..cfg }, 10_000, per_call);
+    }
     memory("seed (N = 80,000, 4-12-24-2)", &seed);
     let mcu = DqnConfig {
         network: MlpShape::new(4)

@@ -171,8 +171,9 @@ impl<'a> Priorities<'a> {
         if !td_error.is_finite() {
             return None;
         }
-        let p = libm::powf(libm::fabsf(td_error) + self.epsilon, self.alpha);
-        // `powf` of a value ≥ ε > 0 is never NaN; an overflow to ∞ is capped.
+        // The base is ≥ ε > 0 (∞ if the sum overflows), so the power is
+        // never NaN; an overflow to ∞ is capped, an underflow raised.
+        let p = power(libm::fabsf(td_error) + self.epsilon, self.alpha);
         Some(p.clamp(MIN_PRIORITY, self.ceiling))
     }
 
@@ -227,13 +228,17 @@ impl<'a> Priorities<'a> {
             }
             return Ok(());
         }
+        // The prefix sums, kept in `weights` until the searches are done.
         let segment = total / indices.len() as f32;
+        for (k, x) in weights.iter_mut().enumerate() {
+            *x = segment * (k as f32 + rng.uniform());
+        }
+        self.tree.find_each(weights, indices)?;
         let mut p_min = f32::INFINITY;
-        for (k, (index, weight)) in indices.iter_mut().zip(weights.iter_mut()).enumerate() {
-            let x = segment * (k as f32 + rng.uniform());
+        for (index, weight) in indices.iter_mut().zip(weights.iter_mut()) {
             // Slots from `held` on have priority 0 and are never found; the
             // bound keeps the gather in range whatever the tree holds.
-            let slot = self.tree.find(x).min(held - 1);
+            let slot = (*index as usize).min(held - 1);
             let p = self.tree.get(slot).unwrap_or(0.0);
             *index = slot as u32;
             *weight = p;
@@ -243,12 +248,27 @@ impl<'a> Priorities<'a> {
         }
         for weight in weights.iter_mut() {
             *weight = if *weight > 0.0 {
-                libm::powf(p_min / *weight, beta)
+                power(p_min / *weight, beta)
             } else {
                 1.0
             };
         }
         Ok(())
+    }
+}
+
+/// `x^y` for `x` ≥ 0 (or +∞) and finite `y` ≥ 0, as `exp(y·ln x)` with
+/// libm's `expf` and `logf` (their `powf` takes about 2.3 times as long;
+/// the priorities and weights need a few ulp, not correct rounding), and
+/// exactly for `y` = 0 (1, also for `x` = 0 or ∞) and `y` = 1 (`x`), the
+/// usual ends of α and β. `x` = 0 gives 0 and `x` = ∞ gives ∞ for `y` > 0.
+fn power(x: f32, y: f32) -> f32 {
+    if y == 0.0 {
+        1.0
+    } else if y == 1.0 {
+        x
+    } else {
+        libm::expf(y * libm::logf(x))
     }
 }
 
@@ -380,7 +400,7 @@ mod tests {
         pr.on_push(0);
         assert_eq!(pr.tree().get(0), Some(1.0));
         let p = pr.priority(9.0).unwrap();
-        assert!((p - libm::powf(9.000_001, 0.6)).abs() < 1e-6);
+        assert!((p - libm::powf(9.000_001, 0.6)).abs() < 2e-6 * p);
         pr.update(&[0], &[p]);
         pr.on_push(1);
         assert_eq!(pr.tree().get(1), Some(p));
@@ -399,6 +419,29 @@ mod tests {
         let before: Vec<f32> = pr.tree().priorities().to_vec();
         pr.update(&[7, 1, 2], &[1.0, -1.0, f32::INFINITY]);
         assert_eq!(pr.tree().priorities(), &before[..]);
+    }
+
+    /// The power against libm's `powf` over the ranges priorities and
+    /// weights take, and at its exact ends.
+    #[test]
+    fn power_is_close_to_powf() {
+        let mut rng = Rng::new(21);
+        for _ in 0..100_000 {
+            let x = libm::powf(10.0, rng.uniform_in(-37.0, 37.0));
+            let y = rng.uniform_in(0.0, 1.0);
+            let (got, want) = (power(x, y), libm::powf(x, y));
+            assert!(
+                (got - want).abs() <= 1e-5 * want,
+                "{x}^{y}: {got} vs {want}"
+            );
+        }
+        assert_eq!(power(0.3, 0.0), 1.0);
+        assert_eq!(power(0.0, 0.0), 1.0);
+        assert_eq!(power(f32::INFINITY, 0.0), 1.0);
+        assert_eq!(power(0.3, 1.0), 0.3);
+        assert_eq!(power(1.0, 0.4), 1.0);
+        assert_eq!(power(0.0, 0.4), 0.0);
+        assert_eq!(power(f32::INFINITY, 0.4), f32::INFINITY);
     }
 
     #[test]

@@ -153,23 +153,56 @@ impl<'a> SumTree<'a> {
     pub fn find(&self, mut x: f32) -> usize {
         let mut node = 1;
         while node < self.leaves {
-            let left = self.nodes[2 * node];
-            let right = self.nodes[2 * node + 1];
-            // Never into a subtree of sum 0; otherwise by the prefix sum
-            // (NaN goes left).
-            let go_left = if left == 0.0 {
-                false
-            } else {
-                right == 0.0 || x < left || x.is_nan()
-            };
-            if go_left {
-                node *= 2;
-            } else {
-                x -= left;
-                node = 2 * node + 1;
-            }
+            self.descend(&mut node, &mut x);
         }
         node - self.leaves
+    }
+
+    /// [`SumTree::find`] of each of `xs`, into `leaves` (as long as `xs`).
+    /// The searches run side by side, a level at a time, so that their
+    /// memory loads overlap instead of each waiting for the last. Refused
+    /// if a leaf's index may not fit `u32`.
+    pub fn find_each(&self, xs: &[f32], leaves: &mut [u32]) -> Result<(), Error> {
+        check_len("leaves", xs.len(), leaves.len())?;
+        if u32::try_from(self.leaves).is_err() {
+            return Err(Error::InvalidConfig {
+                field: "leaves",
+                reason: "at most 2^32 - 1 for find_each",
+            });
+        }
+        const LANES: usize = 16;
+        for (xs, leaves) in xs.chunks(LANES).zip(leaves.chunks_mut(LANES)) {
+            let mut node = [1usize; LANES];
+            let mut x = [0.0f32; LANES];
+            x[..xs.len()].copy_from_slice(xs);
+            let (node, x) = (&mut node[..xs.len()], &mut x[..xs.len()]);
+            // Leaves are at most one level apart: the lanes finish together.
+            while node.iter().any(|&n| n < self.leaves) {
+                for (n, x) in node.iter_mut().zip(x.iter_mut()) {
+                    if *n < self.leaves {
+                        self.descend(n, x);
+                    }
+                }
+            }
+            for (leaf, &n) in leaves.iter_mut().zip(node.iter()) {
+                *leaf = (n - self.leaves) as u32;
+            }
+        }
+        Ok(())
+    }
+
+    /// One level of the search from internal node `*node`.
+    #[inline(always)]
+    fn descend(&self, node: &mut usize, x: &mut f32) {
+        let left = self.nodes[2 * *node];
+        let right = self.nodes[2 * *node + 1];
+        // Never into a subtree of sum 0; otherwise by the prefix sum (NaN
+        // goes left). Without branches: which way a random draw goes is
+        // unpredictable, and mispredictions cost more than the search.
+        // `left·0 = 0` as `left` is finite, so `x` stays exact.
+        let go_right = left == 0.0 || (right != 0.0 && *x >= left);
+        *x -= left * f32::from(u8::from(go_right));
+        *node = 2 * *node + usize::from(go_right);
     }
 }
 
@@ -264,6 +297,34 @@ mod tests {
                 start += p;
             }
             assert_eq!(start, tree.total());
+        }
+    }
+
+    /// Side-by-side searches find what one search finds, for every lane
+    /// count (a batch longer than the lanes, a last chunk shorter).
+    #[test]
+    fn find_each_agrees_with_find() {
+        let mut rng = Rng::new(12);
+        for n in [1usize, 2, 5, 64, 77, 1000] {
+            let mut mem = vec![0.0; SumTree::mem_len(n)];
+            let mut tree = SumTree::new(n, &mut mem).unwrap();
+            for i in 0..n {
+                let p = if rng.bernoulli(0.2) {
+                    0.0
+                } else {
+                    rng.uniform()
+                };
+                tree.set(i, p).unwrap();
+            }
+            let xs: Vec<f32> = (0..37)
+                .map(|_| rng.uniform_in(-0.1, 1.1) * tree.total())
+                .collect();
+            let mut leaves = vec![0u32; xs.len()];
+            tree.find_each(&xs, &mut leaves).unwrap();
+            for (&x, &leaf) in xs.iter().zip(&leaves) {
+                assert_eq!(leaf as usize, tree.find(x), "n {n}, x {x}");
+            }
+            assert!(tree.find_each(&xs, &mut leaves[1..]).is_err());
         }
     }
 
