@@ -78,6 +78,7 @@ plain: symbols $(addprefix $(BUILD)/plain/,$(PROGRAMS)) $(BUILD)/plain/header_cp
 	$(BUILD)/plain/test_sarsa_api
 	$(BUILD)/plain/test_ac_api
 	$(BUILD)/plain/dqn_cartpole --out $(BUILD)/plain
+	$(BUILD)/plain/dqn_cartpole --prioritized 1
 	$(BUILD)/plain/sarsa_mountain_car
 	$(BUILD)/plain/ac_pendulum --agent td3
 	$(BUILD)/plain/ac_pendulum --agent ddpg
@@ -104,6 +105,7 @@ sanitize: $(addprefix $(BUILD)/san/,$(PROGRAMS))
 	$(BUILD)/san/test_sarsa_api
 	$(BUILD)/san/test_ac_api
 	$(BUILD)/san/dqn_cartpole --out $(BUILD)/san
+	$(BUILD)/san/dqn_cartpole --prioritized 1
 	$(BUILD)/san/sarsa_mountain_car
 	$(BUILD)/san/ac_pendulum --agent td3
 	$(BUILD)/san/ac_pendulum --agent ddpg
@@ -123,6 +125,7 @@ valgrind:
 	$(VALGRIND) $(BUILD)/vg/test_sarsa_api && \
 	$(VALGRIND) $(BUILD)/vg/test_ac_api && \
 	$(VALGRIND) $(BUILD)/vg/dqn_cartpole --episodes 60 --out $(BUILD)/vg && \
+	$(VALGRIND) $(BUILD)/vg/dqn_cartpole --episodes 60 --prioritized 1 && \
 	$(VALGRIND) $(BUILD)/vg/sarsa_mountain_car && \
 	$(VALGRIND) $(BUILD)/vg/ac_pendulum --agent td3 --steps 150 && \
 	$(VALGRIND) $(BUILD)/vg/ac_pendulum --agent ddpg --steps 150 && \

@@ -8,9 +8,12 @@
  * policy is written as saved bytes and as C source for export_check.
  * The allocator is watched through the policy checks and export too.
  *
- * Usage: dqn_cartpole [--seed S] [--episodes N] [--out DIR]
+ * Usage: dqn_cartpole [--seed S] [--episodes N] [--out DIR] [--prioritized 1]
  * With --episodes (a smoke run, e.g. under Valgrind) the criterion is not
- * required. */
+ * required. With --prioritized 1 the agent samples its replay by priority
+ * (Schaul et al.'s proportional variant, the library's defaults: alpha 0.6,
+ * beta from 0.4 to 1 over the first 20,000 steps here) and must meet the
+ * same criterion. */
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -38,7 +41,7 @@ static double seconds(void) {
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-static void configure(rlc_dqn_config *cfg) {
+static void configure(rlc_dqn_config *cfg, int prioritized) {
     OK(rlc_dqn_config_default(cfg));
     cfg->network.inputs = 4;
     cfg->network.layer_count = 3;
@@ -68,6 +71,11 @@ static void configure(rlc_dqn_config *cfg) {
     cfg->huber_delta = 1.0f;
     cfg->max_grad_norm = 10.0f;
     cfg->double_dqn = 1;
+    /* The defaults fill the other prioritised-replay fields (alpha 0.6,
+     * epsilon 1e-6, a linear beta from 0.4 to 1 on the step clock). */
+    CHECK(cfg->prioritized == 0 && cfg->priority_beta.kind == RLC_SCHEDULE_LINEAR);
+    cfg->prioritized = (uint32_t)prioritized;
+    cfg->priority_beta.steps = 20000;
 }
 
 /* Writes `len` bytes to DIR/NAME. */
@@ -136,7 +144,7 @@ int main(int argc, char **argv) {
     unsigned long total_steps = 0;
     double start;
     uint64_t seed = 1;
-    int budget = BUDGET_EPISODES, smoke = 0, arg;
+    int budget = BUDGET_EPISODES, smoke = 0, prioritized = 0, arg;
     const char *out_dir = NULL;
 
     for (arg = 1; arg + 1 < argc; arg += 2) {
@@ -147,14 +155,17 @@ int main(int argc, char **argv) {
             smoke = 1;
         } else if (strcmp(argv[arg], "--out") == 0) {
             out_dir = argv[arg + 1];
+        } else if (strcmp(argv[arg], "--prioritized") == 0) {
+            prioritized = atoi(argv[arg + 1]) != 0;
         }
     }
 
-    configure(&cfg);
+    configure(&cfg, prioritized);
     OK(rlc_dqn_mem_size(&cfg, &size, &align));
     CHECK(size <= sizeof agent_mem && align == RLC_MEM_ALIGN);
-    printf("DQN on CartPole-v0 in C: 4-64-64-2 ReLU, %zu bytes of agent memory, seed %llu\n", size,
-           (unsigned long long)seed);
+    printf("DQN on CartPole-v0 in C: 4-64-64-2 ReLU, %s replay, %zu bytes of agent memory, seed "
+           "%llu\n",
+           prioritized ? "prioritised" : "uniform", size, (unsigned long long)seed);
 
     start = seconds();
     heap_calls = 0;

@@ -388,6 +388,37 @@ static void dqn_configs(void) {
     refused_dqn_config(&c, RLC_ERR_UNKNOWN_CODE, __LINE__);
     c = base, c.loss = 2;
     refused_dqn_config(&c, RLC_ERR_UNKNOWN_CODE, __LINE__);
+    /* Prioritised replay: off by default with Schaul et al.'s values ready;
+     * each bad value refused once it is on, ignored while it is off. */
+    CHECK(base.prioritized == 0 && base.priority_alpha == 0.6f && base.priority_epsilon == 1e-6f);
+    CHECK(base.priority_beta.kind == RLC_SCHEDULE_LINEAR && base.priority_beta.start == 0.4f);
+    CHECK(base.priority_beta.end == 1.0f && base.priority_beta.clock == RLC_CLOCK_STEPS);
+    {
+        size_t uniform_size = 0, per_size = 0;
+        c = base, c.prioritized = 1;
+        OK(rlc_dqn_mem_size(&base, &uniform_size, &align));
+        OK(rlc_dqn_mem_size(&c, &per_size, &align));
+        /* The sum tree (2 floats a slot) and a batch's weights and slots. */
+        CHECK(per_size == uniform_size + 4 * (2 * 64 + 2 * 8));
+    }
+    c = base, c.prioritized = 2;
+    refused_dqn_config(&c, RLC_ERR_INVALID_CONFIG, __LINE__);
+    c = base, c.prioritized = 1, c.priority_alpha = -0.1f;
+    refused_dqn_config(&c, RLC_ERR_INVALID_CONFIG, __LINE__); /* alpha < 0 */
+    c = base, c.prioritized = 1, c.priority_alpha = (float)NAN;
+    refused_dqn_config(&c, RLC_ERR_INVALID_CONFIG, __LINE__);
+    c = base, c.prioritized = 1, c.priority_beta.end = 1.5f;
+    refused_dqn_config(&c, RLC_ERR_INVALID_CONFIG, __LINE__); /* beta > 1 */
+    c = base, c.prioritized = 1, c.priority_beta.start = -0.5f;
+    refused_dqn_config(&c, RLC_ERR_INVALID_CONFIG, __LINE__); /* beta < 0 */
+    c = base, c.prioritized = 1, c.priority_epsilon = 0.0f;
+    refused_dqn_config(&c, RLC_ERR_INVALID_CONFIG, __LINE__); /* epsilon <= 0 */
+    c = base, c.prioritized = 1, c.priority_epsilon = (float)INFINITY;
+    refused_dqn_config(&c, RLC_ERR_INVALID_CONFIG, __LINE__);
+    c = base, c.prioritized = 1, c.priority_beta.kind = 9;
+    refused_dqn_config(&c, RLC_ERR_UNKNOWN_CODE, __LINE__);
+    c = base, c.priority_alpha = -1.0f, c.priority_beta.kind = 9, c.priority_epsilon = 0.0f;
+    OK(rlc_dqn_mem_size(&c, &size, &align)); /* off: the fields are ignored */
     /* Petabytes of replay: a valid size on a 64-bit host (too large for the
      * buffer given), more than the address space on a 32-bit target. */
     c = base, c.replay_capacity = UINT32_MAX, c.batch_size = 32, c.network.inputs = 60000;
@@ -613,6 +644,61 @@ static size_t checkpoint(const rlc_dqn *agent, uint8_t *out, size_t len) {
     return written;
 }
 
+/* A prioritised agent through the C API: its config reads back, it trains,
+ * its checkpoint (with the priorities) resumes bit for bit in another
+ * prioritised agent and is refused by a uniform one (and the other way
+ * round), and its memory was enough. */
+static void dqn_prioritized(void) {
+    rlc_dqn_config c = small_dqn(), uniform = small_dqn(), got;
+    rlc_dqn *agent = NULL, *copy = NULL, *plain = NULL;
+    size_t size = 0, align = 0, len = 0, len2 = 0, plain_len = 0;
+    float obs[3] = {0.1f, 0.2f, -0.3f}, next[3] = {0.2f, 0.1f, -0.2f}, loss = 0.0f, loss2 = 0.0f;
+    uint32_t action = 0, action2 = 0, updates = 0;
+    int i;
+
+    c.prioritized = 1;
+    c.priority_alpha = 0.7f;
+    c.priority_beta.steps = 50;
+    OK(rlc_dqn_mem_size(&c, &size, &align));
+    OK(rlc_dqn_init(&c, 3, mem_a, size, &agent));
+    OK(rlc_dqn_config_of(agent, &got));
+    CHECK(got.prioritized == 1 && got.priority_alpha == 0.7f && got.priority_beta.steps == 50);
+    for (i = 0; i < 60; ++i) {
+        obs[0] = (float)(i % 5) * 0.1f;
+        OK(rlc_dqn_act(agent, obs, 3, &action));
+        OK(rlc_dqn_observe(agent, obs, 3, action, (float)(action == (uint32_t)(i % 2)), next, 3,
+                           (uint32_t)(i % 9 == 8), 0));
+        OK(rlc_dqn_train_when_due(agent, &updates, &loss));
+    }
+    CHECK(updates == 1 && loss > 0.0f && isfinite(loss));
+    len = checkpoint(agent, bytes_a, sizeof bytes_a);
+    OK(rlc_dqn_init(&c, 99, mem_b, size, &copy));
+    OK(rlc_dqn_load(copy, bytes_a, len));
+    len2 = checkpoint(copy, bytes_b, sizeof bytes_b);
+    CHECK(len2 == len && memcmp(bytes_a, bytes_b, len) == 0);
+    for (i = 0; i < 40; ++i) { /* the same batches, priorities and losses */
+        obs[1] = (float)(i % 4) * 0.2f;
+        OK(rlc_dqn_act(agent, obs, 3, &action));
+        OK(rlc_dqn_act(copy, obs, 3, &action2));
+        CHECK(action == action2);
+        OK(rlc_dqn_observe(agent, obs, 3, action, (float)(i % 3), next, 3, 0, 0));
+        OK(rlc_dqn_observe(copy, obs, 3, action2, (float)(i % 3), next, 3, 0, 0));
+        OK(rlc_dqn_train_when_due(agent, &updates, &loss));
+        OK(rlc_dqn_train_when_due(copy, &updates, &loss2));
+        CHECK(loss == loss2);
+    }
+    len = checkpoint(agent, bytes_a, sizeof bytes_a);
+    len2 = checkpoint(copy, bytes_b, sizeof bytes_b);
+    CHECK(len2 == len && memcmp(bytes_a, bytes_b, len) == 0);
+
+    OK(rlc_dqn_init(&uniform, 3, mem_c, sizeof mem_c, &plain));
+    EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_dqn_load(plain, bytes_a, len));
+    plain_len = checkpoint(plain, bytes_b, sizeof bytes_b);
+    EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_dqn_load(copy, bytes_b, plain_len));
+    bytes_a[len - 8] ^= 0x01; /* a priority's bit */
+    EXPECT(RLC_ERR_CORRUPT, rlc_dqn_load(copy, bytes_a, len));
+}
+
 /* An update that diverges is refused with RLC_ERR_DIVERGED, writes no
  * output, and leaves every byte of the agent's checkpoint as it was; asked
  * again, it is refused again the same way. Two causes: rewards so large
@@ -664,6 +750,7 @@ int main(void) {
     mlp_objects();
     dqn_configs();
     dqn_agents();
+    dqn_prioritized();
     divergence();
     heap_watching = 0;
     if (heap_hooks_active()) {

@@ -194,8 +194,9 @@
 #define RLC_VERSION (((RLC_VERSION_MAJOR << 16) | (RLC_VERSION_MINOR << 8)) | RLC_VERSION_PATCH)
 
 // Version of the binary interface (function signatures, struct layouts,
-// status and code values); raised on any incompatible change.
-#define RLC_ABI_VERSION 1
+// status and code values); raised on any incompatible change. 2:
+// `rlc_dqn_config` gained the prioritised-replay fields at its end.
+#define RLC_ABI_VERSION 2
 
 // Version of the saved-bytes format this library writes and reads.
 #define RLC_SAVE_FORMAT_VERSION 1
@@ -507,6 +508,17 @@ typedef struct rlc_dqn_config {
     uint32_t double_dqn;
     // 1 to regress on the seed's blended target `0.1·Q + 0.9·y`, else 0.
     uint32_t seed_blended_target;
+    // 1 for proportional prioritised replay (Schaul et al. 2016), 0 for
+    // uniform sampling (the default); the three fields below are ignored
+    // when 0. [`rlc_dqn_config_default`] fills them with Schaul et al.'s
+    // α = 0.6 and β 0.4 → 1 (over 100,000 steps), ε = 10⁻⁶.
+    uint32_t prioritized;
+    // Prioritisation exponent α, finite and ≥ 0 (0: uniform).
+    float priority_alpha;
+    // Importance-sampling exponent β; values in `[0, 1]`.
+    struct rlc_schedule priority_beta;
+    // ε added to `|δ|` in a priority `(|δ| + ε)^α`, finite and > 0.
+    float priority_epsilon;
 } rlc_dqn_config;
 
 // What saved bytes hold.

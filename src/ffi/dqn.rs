@@ -19,6 +19,7 @@ use crate::agents::Transition;
 use crate::nn::loss::Regression;
 use crate::nn::MlpRef;
 use crate::persist;
+use crate::prioritized::PrioritizedConfig;
 
 /// Target network copied every `target_update_every` updates.
 pub const RLC_TARGET_UPDATE_HARD: u32 = 0;
@@ -72,6 +73,19 @@ pub struct rlc_dqn_config {
     pub double_dqn: u32,
     /// 1 to regress on the seed's blended target `0.1·Q + 0.9·y`, else 0.
     pub seed_blended_target: u32,
+    // Appended after ABI version 1: a program built against an older
+    // header passes a shorter struct (`RLC_ABI_VERSION` says so).
+    /// 1 for proportional prioritised replay (Schaul et al. 2016), 0 for
+    /// uniform sampling (the default); the three fields below are ignored
+    /// when 0. [`rlc_dqn_config_default`] fills them with Schaul et al.'s
+    /// α = 0.6 and β 0.4 → 1 (over 100,000 steps), ε = 10⁻⁶.
+    pub prioritized: u32,
+    /// Prioritisation exponent α, finite and ≥ 0 (0: uniform).
+    pub priority_alpha: f32,
+    /// Importance-sampling exponent β; values in `[0, 1]`.
+    pub priority_beta: rlc_schedule,
+    /// ε added to `|δ|` in a priority `(|δ| + ε)^α`, finite and > 0.
+    pub priority_epsilon: f32,
 }
 
 fn count(value: usize) -> u32 {
@@ -88,6 +102,7 @@ impl rlc_dqn_config {
             Regression::Mse => (RLC_LOSS_MSE, 1.0),
             Regression::Huber { delta } => (RLC_LOSS_HUBER, delta),
         };
+        let per = c.prioritized.unwrap_or_default();
         Self {
             network: rlc_mlp_config::from_shape(&c.network),
             replay_capacity: count(c.replay_capacity),
@@ -107,6 +122,10 @@ impl rlc_dqn_config {
             max_grad_norm: c.max_grad_norm,
             double_dqn: u32::from(c.double_dqn),
             seed_blended_target: u32::from(c.seed_blended_target),
+            prioritized: u32::from(c.prioritized.is_some()),
+            priority_alpha: per.alpha,
+            priority_beta: rlc_schedule::from_core(&per.beta, per.beta_clock),
+            priority_epsilon: per.epsilon,
         }
     }
 
@@ -133,6 +152,17 @@ impl rlc_dqn_config {
             _ => return Err(rlc_status::RLC_ERR_UNKNOWN_CODE),
         };
         let config_flag = |v| flag(v).map_err(|_| rlc_status::RLC_ERR_INVALID_CONFIG);
+        let prioritized = if config_flag(self.prioritized)? {
+            let (beta, beta_clock) = self.priority_beta.to_core()?;
+            Some(PrioritizedConfig {
+                alpha: self.priority_alpha,
+                beta,
+                beta_clock,
+                epsilon: self.priority_epsilon,
+            })
+        } else {
+            None
+        };
         let cfg = DqnConfig {
             network,
             replay_capacity: self.replay_capacity as usize,
@@ -151,7 +181,7 @@ impl rlc_dqn_config {
             max_grad_norm: self.max_grad_norm,
             double_dqn: config_flag(self.double_dqn)?,
             seed_blended_target: config_flag(self.seed_blended_target)?,
-            prioritized: None,
+            prioritized,
         };
         cfg.validate()?;
         Ok(cfg)
