@@ -14,6 +14,7 @@ use rlcore::agents::td3::Td3Config;
 use rlcore::nn::loss::Regression;
 use rlcore::nn::{Activation, Activation::*, CriticShape, Dense, Init, MlpShape};
 use rlcore::optim::{AdamConfig, Optimizer};
+use rlcore::prioritized::PrioritizedConfig;
 use rlcore::{Clock, Schedule};
 
 use super::{Budget, SolveCheck};
@@ -294,6 +295,40 @@ pub fn best_lunarlander_dqn() -> DqnConfig {
         max_grad_norm: 10.0,
         double_dqn: true,
         ..DqnConfig::default()
+    }
+}
+
+/// Schaul et al.'s proportional prioritised replay (α 0.6, β 0.4 → 1,
+/// annealed over `steps` environment steps, ε 10⁻⁶).
+fn schaul_prioritized(steps: u32) -> PrioritizedConfig {
+    PrioritizedConfig {
+        alpha: 0.6,
+        beta: Schedule::Linear {
+            start: 0.4,
+            end: 1.0,
+            steps,
+        },
+        beta_clock: Clock::Steps,
+        epsilon: 1e-6,
+    }
+}
+
+/// [`fast_cartpole_dqn`] with prioritised replay, β reaching 1 at its
+/// 30,000-step budget; nothing else changed, so that the two compare.
+pub fn per_cartpole_dqn() -> DqnConfig {
+    DqnConfig {
+        prioritized: Some(schaul_prioritized(30_000)),
+        ..fast_cartpole_dqn()
+    }
+}
+
+/// [`best_lunarlander_dqn`] with prioritised replay, β reaching 1 at its
+/// 300,000-step budget; nothing else changed (Schaul et al. also divide
+/// the learning rate by 4; not done here, to compare like with like).
+pub fn per_lunarlander_dqn() -> DqnConfig {
+    DqnConfig {
+        prioritized: Some(schaul_prioritized(300_000)),
+        ..best_lunarlander_dqn()
     }
 }
 
@@ -688,6 +723,20 @@ pub fn all() -> Vec<Preset> {
             description: "Double DQN, 64-64 ReLU, batch 64, 2 updates every 4 steps, target copied every 20 updates; stops at the first greedy evaluation (every 1,000 steps, 20 episodes) ≥ 475",
         },
         Preset {
+            name: "per-cartpole-v1-dqn",
+            env: "CartPole-v1",
+            agent: AgentConfig::Dqn(per_cartpole_dqn()),
+            budget: Budget::Steps(30_000),
+            quick_budget: Some(Budget::Steps(30_000)),
+            eval_episodes: 20,
+            metric: Metric::TimeToSolve,
+            solve_threshold: Some(475.0),
+            solve: Some(SolveCheck { every_steps: 1_000, episodes: 20, threshold: 475.0, seed: 10_000 }),
+            seed_figure: None,
+            target: None,
+            description: "fast-cartpole-v1-dqn with proportional prioritised replay (Schaul et al. 2016: α 0.6, β 0.4→1 over 30,000 steps)",
+        },
+        Preset {
             name: "seed-lunarlander-dqn",
             env: "LunarLander-v3",
             agent: AgentConfig::Dqn(seed_lunarlander_dqn()),
@@ -714,6 +763,20 @@ pub fn all() -> Vec<Preset> {
             seed_figure: None,
             target: Some(200.0),
             description: "Double DQN, 256-256 ReLU, Huber, batch 128, γ 0.99, target every 250 updates",
+        },
+        Preset {
+            name: "per-lunarlander-v3-dqn",
+            env: "LunarLander-v3",
+            agent: AgentConfig::Dqn(per_lunarlander_dqn()),
+            budget: Budget::Steps(300_000),
+            quick_budget: Some(Budget::Steps(30_000)),
+            eval_episodes: 100,
+            metric: Metric::Evaluation,
+            solve_threshold: Some(200.0),
+            solve: None,
+            seed_figure: None,
+            target: Some(200.0),
+            description: "best-lunarlander-dqn with proportional prioritised replay (Schaul et al. 2016: α 0.6, β 0.4→1 over 300,000 steps)",
         },
         Preset {
             name: "seed-breakout-ram-dqn",
