@@ -1,6 +1,7 @@
 //! Trains every learning agent of the core from fixed seeds on small
 //! built-in problems and prints, per agent, a hash of every bit it produced:
-//! each update's loss, each action, the final parameters.
+//! each update's loss, each action, the final parameters (and DQN's
+//! priorities with prioritised replay).
 //!
 //! `scripts/check-determinism` runs it in a debug build (no optimisation)
 //! and a release build (LTO, one codegen unit) and requires the two outputs
@@ -22,6 +23,7 @@ use rlcore::agents::td3::{Td3, Td3Config};
 use rlcore::agents::Transition;
 use rlcore::features::{Features, Rbf, StateBox};
 use rlcore::nn::{Activation, CriticShape, MlpShape};
+use rlcore::prioritized::PrioritizedConfig;
 use rlcore::{Rng, Schedule};
 
 /// FNV-1a over the bits of everything an agent produced.
@@ -279,6 +281,24 @@ fn main() {
     hash.floats(agent.params());
     hash.floats(agent.target_params());
     report("dqn cartpole", &hash, last);
+
+    // The same with prioritised replay: the sum tree's priorities and their
+    // running maximum are hashed too.
+    let cfg = DqnConfig {
+        prioritized: Some(PrioritizedConfig::default()),
+        ..cfg
+    };
+    let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
+    let mut agent = Dqn::new(cfg, &mut mem, seed).unwrap();
+    let mut hash = Hash::new();
+    let last = cartpole(&mut agent, 3_000, seed, &mut hash);
+    hash.floats(agent.params());
+    hash.floats(agent.target_params());
+    if let Some(p) = agent.priorities() {
+        hash.floats(p.tree().priorities());
+        hash.floats(&[p.tree().total(), p.max_priority()]);
+    }
+    report("dqn per cartpole", &hash, last);
 
     for (name, cfg) in [
         ("sarsa(λ) tiles cartpole", SarsaConfig::CARTPOLE_TILES),
