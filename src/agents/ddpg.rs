@@ -9,8 +9,8 @@ use super::actor::{
 };
 use super::noise::{EpsilonUse, Exploration, Noise, NoiseProcess};
 use super::off_policy::{
-    checked_batch_len, checked_experience_len, checked_sum, clock, experience_len, slack, take,
-    too_large, Common, Experience, TrainSchedule, Trained,
+    carved_slack, checked_batch_len, checked_experience_len, checked_sum, clock, experience_len,
+    slack, take, too_large, Common, Experience, TrainSchedule, Trained,
 };
 use super::{Counters, MeanLoss, Transition};
 use crate::error::check_len;
@@ -379,7 +379,10 @@ impl<'a> Ddpg<'a> {
             schedule,
             &mut rest,
         )?;
-        debug_assert!(rest.is_empty(), "Layout::total counts every buffer once");
+        debug_assert!(
+            rest.len() <= carved_slack(2, WORK_BUFFERS),
+            "Layout::total counts every buffer once"
+        );
         let mut rng = Rng::new(seed);
         cfg.actor.init_params(actor.params, &mut rng)?;
         cfg.critic.init_params(critic.params, &mut rng)?;

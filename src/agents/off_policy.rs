@@ -80,6 +80,16 @@ pub(super) const fn experience_len(shape: ReplayShape, batch: usize) -> usize {
 /// Buffers [`Experience::new`] carves: five of the batch and the replay.
 const EXPERIENCE_BUFFERS: usize = 6;
 
+/// The alignment slack an agent's layout counts for `networks` trained
+/// networks, `work` buffers of its own and its experience: at most this
+/// many floats are left over once everything is carved.
+pub(super) const fn carved_slack(networks: usize, work: usize) -> usize {
+    slack(work + TRAINED_BUFFERS * networks + EXPERIENCE_BUFFERS)
+}
+
+/// Buffers [`Trained::carve`] takes.
+const TRAINED_BUFFERS: usize = 5;
+
 /// [`experience_len`] with the products checked.
 pub(super) fn checked_experience_len(shape: ReplayShape, batch: usize) -> Option<usize> {
     let row = shape.floats_per_transition();
@@ -271,7 +281,7 @@ impl<'a> Trained<'a> {
     ) -> usize {
         let copies = 2 + target as usize + staged as usize;
         // Five buffers (see `carve`), the absent ones empty.
-        copies * params + optimizer.state_len(params) + slack(5)
+        copies * params + optimizer.state_len(params) + slack(TRAINED_BUFFERS)
     }
 
     /// Carves the buffers out of `rest`; parameters, target and state are

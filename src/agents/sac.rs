@@ -12,8 +12,8 @@
 
 use super::actor::{invalid, ActionBounds, MAX_ACTION_DIM};
 use super::off_policy::{
-    checked_batch_len, checked_experience_len, checked_sum, clock, experience_len, slack, take,
-    too_large, Common, Experience, TrainSchedule, Trained,
+    carved_slack, checked_batch_len, checked_experience_len, checked_sum, clock, experience_len,
+    slack, take, too_large, Common, Experience, TrainSchedule, Trained,
 };
 use super::squashed_gaussian;
 use super::{Counters, MeanLoss, Transition};
@@ -433,7 +433,10 @@ impl<'a> Sac<'a> {
             schedule,
             &mut rest,
         )?;
-        debug_assert!(rest.is_empty(), "Layout::total counts every buffer once");
+        debug_assert!(
+            rest.len() <= carved_slack(3, WORK_BUFFERS),
+            "Layout::total counts every buffer once"
+        );
         let mut rng = Rng::new(seed);
         cfg.actor.init_params(actor.params, &mut rng)?;
         cfg.critic.init_params(critic1.params, &mut rng)?;

@@ -9,8 +9,8 @@ use super::actor::{
 };
 use super::noise::{Exploration, Noise};
 use super::off_policy::{
-    checked_batch_len, checked_experience_len, checked_sum, clock, experience_len, slack, take,
-    too_large, Common, Experience, TrainSchedule, Trained,
+    carved_slack, checked_batch_len, checked_experience_len, checked_sum, clock, experience_len,
+    slack, take, too_large, Common, Experience, TrainSchedule, Trained,
 };
 use super::{Counters, MeanLoss, Transition};
 use crate::error::check_len;
@@ -376,7 +376,10 @@ impl<'a> Td3<'a> {
             schedule,
             &mut rest,
         )?;
-        debug_assert!(rest.is_empty(), "Layout::total counts every buffer once");
+        debug_assert!(
+            rest.len() <= carved_slack(3, WORK_BUFFERS),
+            "Layout::total counts every buffer once"
+        );
         let mut rng = Rng::new(seed);
         cfg.actor.init_params(actor.params, &mut rng)?;
         cfg.critic.init_params(critic1.params, &mut rng)?;
