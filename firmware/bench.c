@@ -18,7 +18,7 @@
 #define REPEAT 200u
 #define MEASURED_UPDATES 100u
 
-static uint64_t mlp_mem[2400];
+static uint64_t mlp_mem[2416];
 static uint64_t agent_mem[AGENT_BYTES / 8];
 
 /* `iterations` passes of a two-instruction loop (subs, bne). */

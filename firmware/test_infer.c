@@ -12,7 +12,7 @@
 #include "rlcore.h"
 #include "util.h"
 
-static uint64_t policy_mem[2400]; /* a 4-64-64-2 policy needs 19,160 bytes here */
+static uint64_t policy_mem[2416]; /* a 4-64-64-2 policy needs 19,280 bytes here */
 
 typedef struct {
     uint32_t equal, total, max_ulp, first_bad;

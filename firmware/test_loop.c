@@ -9,7 +9,7 @@
 #include "episode.h"
 #include "rlcore.h"
 
-static uint64_t policy_mem[2400]; /* a 4-64-64-2 policy needs 19,160 bytes here */
+static uint64_t policy_mem[2416]; /* a 4-64-64-2 policy needs 19,280 bytes here */
 
 static int act_mlp(void *context, const float *obs, uint32_t *action) {
     return (int)rlc_mlp_act((rlc_mlp *)context, obs, 4, action);
