@@ -586,8 +586,10 @@ impl<'a> Dqn<'a> {
     /// `None` if none was due. An update whose loss, gradient, new
     /// parameters or optimizer moments would not be finite is refused with
     /// [`Error::Diverged`]: the agent is then exactly as before that update
-    /// (networks, optimizer, counters, generator; it and the updates after
-    /// it stay due), the updates before it in the round stay applied.
+    /// (networks, optimizer, counters, generator, and with prioritised
+    /// replay the priorities; it and the updates after it stay due), the
+    /// updates before it in the round stay applied. With prioritised replay
+    /// a NaN or infinite TD error is refused the same way.
     pub fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
         let due = self.pending_updates;
         if due == 0 {

@@ -400,7 +400,8 @@ pub unsafe extern "C" fn rlc_dqn_observe(
 /// An update whose loss, gradient, or any weight, optimizer moment or
 /// target value it would write is not finite is refused with
 /// `RLC_ERR_DIVERGED`: the agent is then exactly as before that update
-/// (networks, optimizer, counters, generator, replay; it stays due), the
+/// (networks, optimizer, counters, generator, replay and its priorities;
+/// it stays due), the
 /// updates before it in this call stay applied, and the outputs are
 /// untouched.
 ///
