@@ -270,35 +270,29 @@ fn small_critic() -> CriticShape {
 fn main() {
     let seed = 7;
 
-    let cfg = DqnConfig {
-        replay_capacity: 10_000,
-        ..DqnConfig::default()
-    };
-    let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
-    let mut agent = Dqn::new(cfg, &mut mem, seed).unwrap();
-    let mut hash = Hash::new();
-    let last = cartpole(&mut agent, 3_000, seed, &mut hash);
-    hash.floats(agent.params());
-    hash.floats(agent.target_params());
-    report("dqn cartpole", &hash, last);
-
-    // The same with prioritised replay: the sum tree's priorities and their
-    // running maximum are hashed too.
-    let cfg = DqnConfig {
-        prioritized: Some(PrioritizedConfig::default()),
-        ..cfg
-    };
-    let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
-    let mut agent = Dqn::new(cfg, &mut mem, seed).unwrap();
-    let mut hash = Hash::new();
-    let last = cartpole(&mut agent, 3_000, seed, &mut hash);
-    hash.floats(agent.params());
-    hash.floats(agent.target_params());
-    if let Some(p) = agent.priorities() {
-        hash.floats(p.tree().priorities());
-        hash.floats(&[p.tree().total(), p.max_priority()]);
+    // Uniform, then prioritised replay, whose sum tree's priorities and
+    // their running maximum are hashed too.
+    for (name, prioritized) in [
+        ("dqn cartpole", None),
+        ("dqn per cartpole", Some(PrioritizedConfig::default())),
+    ] {
+        let cfg = DqnConfig {
+            replay_capacity: 10_000,
+            prioritized,
+            ..DqnConfig::default()
+        };
+        let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
+        let mut agent = Dqn::new(cfg, &mut mem, seed).unwrap();
+        let mut hash = Hash::new();
+        let last = cartpole(&mut agent, 3_000, seed, &mut hash);
+        hash.floats(agent.params());
+        hash.floats(agent.target_params());
+        if let Some(p) = agent.priorities() {
+            hash.floats(p.tree().priorities());
+            hash.floats(&[p.tree().total(), p.max_priority()]);
+        }
+        report(name, &hash, last);
     }
-    report("dqn per cartpole", &hash, last);
 
     for (name, cfg) in [
         ("sarsa(λ) tiles cartpole", SarsaConfig::CARTPOLE_TILES),

@@ -45,6 +45,23 @@ pub(crate) fn take<'a>(rest: &mut &'a mut [f32], len: usize) -> &'a mut [f32] {
     head
 }
 
+/// Test support: builds with `carve` over `len` floats at every offset
+/// from a cache line (offsets from a `Vec`, which is at least 16-byte
+/// aligned, so every `f32` offset within a line occurs) and checks that
+/// each buffer start `carve` returns lies on a line.
+#[cfg(test)]
+pub(crate) fn assert_carved_on_lines(
+    len: usize,
+    mut carve: impl FnMut(&mut [f32]) -> std::vec::Vec<*const f32>,
+) {
+    let mut store = std::vec![0.0f32; len + LINE];
+    for offset in 0..LINE {
+        for start in carve(&mut store[offset..offset + len]) {
+            assert_eq!(start as usize % 64, 0, "offset {offset}");
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -53,17 +70,17 @@ mod tests {
     fn buffers_start_on_cache_lines_within_the_slack() {
         let lens = [5, 0, 64, 1, 17, 3];
         let need: usize = lens.iter().sum::<usize>() + slack(lens.len());
-        let mut store = std::vec![0.0f32; need + LINE];
-        for offset in 0..LINE {
-            let mut rest = &mut store[offset..offset + need];
+        assert_carved_on_lines(need, |mut rest| {
+            let mut starts = std::vec::Vec::new();
             for &len in &lens {
                 let buffer = take(&mut rest, len);
                 assert_eq!(buffer.len(), len);
                 if len > 0 {
-                    assert_eq!(buffer.as_ptr() as usize % 64, 0, "offset {offset}");
+                    starts.push(buffer.as_ptr());
                 }
             }
-        }
+            starts
+        });
     }
 
     #[test]

@@ -417,20 +417,29 @@ fn every_bit_flip_of_a_saved_policy_is_refused() {
     );
 }
 
-#[test]
-fn every_bit_flip_of_a_dqn_checkpoint_is_refused() {
-    let cfg = DqnConfig {
+/// A small DQN for the checkpoint tests, with or without prioritised
+/// replay.
+fn tiny_dqn(prioritized: Option<PrioritizedConfig>) -> DqnConfig {
+    DqnConfig {
         network: MlpShape::new(2)
             .dense(3, Activation::Relu)
             .dense(2, Activation::Linear),
         replay_capacity: 3,
         batch_size: 2,
         learning_starts: 2,
+        prioritized,
         ..DqnConfig::default()
-    };
+    }
+}
+
+/// Saves an agent of `cfg` after a few steps; checks that every bit flip
+/// and truncation of the checkpoint is refused by another agent, unchanged,
+/// and that the intact one then loads into it exactly. Returns the bytes.
+fn dqn_damage_is_refused(cfg: DqnConfig, check_saved: impl Fn(&Dqn<'_>)) -> Vec<u8> {
     let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
     let mut saved = Dqn::new(cfg, &mut mem, 1).unwrap();
     dqn_steps(&mut saved, &mut Rng::new(2), 4);
+    check_saved(&saved);
     let bytes = dqn_checkpoint(&saved);
     let mut mem2 = vec![0.0; Dqn::mem_len(&cfg)];
     let dest = core::cell::RefCell::new(Dqn::new(cfg, &mut mem2, 3).unwrap());
@@ -440,6 +449,15 @@ fn every_bit_flip_of_a_dqn_checkpoint_is_refused() {
         || dqn_checkpoint(&dest.borrow()),
     );
     assert_eq!(flips, bytes.len() * 8);
+    dest.borrow_mut().load(&bytes).unwrap();
+    assert_eq!(dqn_checkpoint(&dest.borrow()), bytes);
+    bytes
+}
+
+#[test]
+fn every_bit_flip_of_a_dqn_checkpoint_is_refused() {
+    let cfg = tiny_dqn(None);
+    let bytes = dqn_damage_is_refused(cfg, |_| {});
     let other = DqnConfig {
         replay_capacity: 4,
         ..cfg
@@ -447,8 +465,6 @@ fn every_bit_flip_of_a_dqn_checkpoint_is_refused() {
     let mut mem3 = vec![0.0; Dqn::mem_len(&other)];
     let mut wrong = Dqn::new(other, &mut mem3, 3).unwrap();
     assert_eq!(wrong.load(&bytes), Err(Error::ShapeMismatch));
-    dest.borrow_mut().load(&bytes).unwrap();
-    assert_eq!(dqn_checkpoint(&dest.borrow()), bytes);
 }
 
 /// The same with prioritised replay (its priorities section included);
@@ -456,44 +472,17 @@ fn every_bit_flip_of_a_dqn_checkpoint_is_refused() {
 /// prioritised replay, nor one without into an agent with it.
 #[test]
 fn every_bit_flip_of_a_prioritized_dqn_checkpoint_is_refused() {
-    let uniform = DqnConfig {
-        network: MlpShape::new(2)
-            .dense(3, Activation::Relu)
-            .dense(2, Activation::Linear),
-        replay_capacity: 3,
-        batch_size: 2,
-        learning_starts: 2,
-        ..DqnConfig::default()
-    };
-    let cfg = DqnConfig {
-        prioritized: Some(PrioritizedConfig::default()),
-        ..uniform
-    };
-    let mut mem = vec![0.0; Dqn::mem_len(&cfg)];
-    let mut saved = Dqn::new(cfg, &mut mem, 1).unwrap();
-    dqn_steps(&mut saved, &mut Rng::new(2), 4);
-    assert!(saved.counters().updates > 0);
-    let bytes = dqn_checkpoint(&saved);
-    let mut mem2 = vec![0.0; Dqn::mem_len(&cfg)];
-    let dest = core::cell::RefCell::new(Dqn::new(cfg, &mut mem2, 3).unwrap());
-    let flips = every_damage_is_refused(
-        &bytes,
-        |b| dest.borrow_mut().load(b),
-        || dqn_checkpoint(&dest.borrow()),
-    );
-    assert_eq!(flips, bytes.len() * 8);
+    let (uniform, cfg) = (tiny_dqn(None), tiny_dqn(Some(PrioritizedConfig::default())));
+    let bytes = dqn_damage_is_refused(cfg, |saved| assert!(saved.counters().updates > 0));
 
     let mut mem3 = vec![0.0; Dqn::mem_len(&uniform)];
     let mut plain = Dqn::new(uniform, &mut mem3, 1).unwrap();
     dqn_steps(&mut plain, &mut Rng::new(2), 4);
     let plain_bytes = dqn_checkpoint(&plain);
     assert_eq!(plain.load(&bytes), Err(Error::ShapeMismatch));
-    assert_eq!(
-        dest.borrow_mut().load(&plain_bytes),
-        Err(Error::ShapeMismatch)
-    );
-    dest.borrow_mut().load(&bytes).unwrap();
-    assert_eq!(dqn_checkpoint(&dest.borrow()), bytes);
+    let mut mem4 = vec![0.0; Dqn::mem_len(&cfg)];
+    let mut prioritized = Dqn::new(cfg, &mut mem4, 3).unwrap();
+    assert_eq!(prioritized.load(&plain_bytes), Err(Error::ShapeMismatch));
     // Four bytes per held transition and one section more than without.
     assert_eq!(bytes.len() - plain_bytes.len(), 8 + 12 + 4 * 3);
 }

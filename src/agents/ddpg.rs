@@ -659,20 +659,18 @@ mod tests {
     #[test]
     fn buffers_start_on_cache_lines() {
         let cfg = point_config(branched());
-        let len = Ddpg::mem_len(&cfg);
-        let mut store = vec![0.0f32; len + 16];
-        for offset in 0..16 {
-            let agent = Ddpg::new(cfg, &mut store[offset..offset + len], 1).unwrap();
-            for buffer in [
-                &agent.actor.params[..],
-                agent.critic.params,
-                agent.critic.grads,
-                agent.work.grad_q,
-                agent.experience.replay.obs,
-            ] {
-                assert_eq!(buffer.as_ptr() as usize % 64, 0, "offset {offset}");
-            }
-        }
+        crate::memory::assert_carved_on_lines(Ddpg::mem_len(&cfg), |mem| {
+            let agent = Ddpg::new(cfg, mem, 1).unwrap();
+            [
+                &*agent.actor.params,
+                &*agent.critic.params,
+                &*agent.critic.grads,
+                &*agent.work.grad_q,
+                &*agent.experience.replay.obs,
+            ]
+            .map(<[f32]>::as_ptr)
+            .to_vec()
+        });
     }
 
     fn point_config(critic: CriticShape) -> DdpgConfig {

@@ -846,21 +846,19 @@ mod tests {
             replay_capacity: 100,
             ..DqnConfig::default()
         };
-        let len = Dqn::mem_len(&cfg);
-        let mut store = vec![0.0f32; len + 16];
-        for offset in 0..16 {
-            let agent = Dqn::new(cfg, &mut store[offset..offset + len], 1).unwrap();
-            for buffer in [
-                &agent.buffers.online[..],
-                agent.buffers.grads,
-                agent.buffers.optimizer_state,
-                agent.buffers.tape,
-                agent.buffers.not_done,
-                agent.replay.obs,
-            ] {
-                assert_eq!(buffer.as_ptr() as usize % 64, 0, "offset {offset}");
-            }
-        }
+        crate::memory::assert_carved_on_lines(Dqn::mem_len(&cfg), |mem| {
+            let agent = Dqn::new(cfg, mem, 1).unwrap();
+            [
+                &*agent.buffers.online,
+                &*agent.buffers.grads,
+                &*agent.buffers.optimizer_state,
+                &*agent.buffers.tape,
+                &*agent.buffers.not_done,
+                &*agent.replay.obs,
+            ]
+            .map(<[f32]>::as_ptr)
+            .to_vec()
+        });
     }
 
     #[test]

@@ -860,20 +860,18 @@ mod tests {
     #[test]
     fn buffers_start_on_cache_lines() {
         let cfg = point_config();
-        let len = Sac::mem_len(&cfg);
-        let mut store = vec![0.0f32; len + 16];
-        for offset in 0..16 {
-            let agent = Sac::new(cfg, &mut store[offset..offset + len], 1).unwrap();
-            for buffer in [
-                &agent.actor.params[..],
-                agent.critic1.params,
-                agent.critic2.grads,
-                agent.work.q_pi2,
-                agent.experience.replay.obs,
-            ] {
-                assert_eq!(buffer.as_ptr() as usize % 64, 0, "offset {offset}");
-            }
-        }
+        crate::memory::assert_carved_on_lines(Sac::mem_len(&cfg), |mem| {
+            let agent = Sac::new(cfg, mem, 1).unwrap();
+            [
+                &*agent.actor.params,
+                &*agent.critic1.params,
+                &*agent.critic2.grads,
+                &*agent.work.q_pi2,
+                &*agent.experience.replay.obs,
+            ]
+            .map(<[f32]>::as_ptr)
+            .to_vec()
+        });
     }
 
     fn point_config() -> SacConfig {

@@ -391,15 +391,10 @@ fn row(n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32], start: Star
     c0 = pass.row_columns::<RowVector, 4>(c0, c);
     c0 = pass.row_columns::<RowVector, 2>(c0, c);
     c0 = pass.row_columns::<RowVector, 1>(c0, c);
-    if Wide::LANES > 1 {
-        // Fewer columns than a row vector: one masked vector.
-        if c0 < n {
-            pass.masked_tile::<1, 0>(0, c0, n - c0, c);
-        }
-    } else {
-        c0 = pass.row_columns::<Scalar, 4>(c0, c);
-        c0 = pass.row_columns::<Scalar, 2>(c0, c);
-        pass.row_columns::<Scalar, 1>(c0, c);
+    // Fewer columns than a row vector: one masked vector. (Without vectors
+    // the row vector is one lane wide and no columns are left.)
+    if c0 < n {
+        pass.masked_tile::<1, 0>(0, c0, n - c0, c);
     }
 }
 
