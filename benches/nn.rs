@@ -88,6 +88,9 @@ fn macs(shape: &MlpShape) -> usize {
 }
 
 fn forward(name: &str, shape: MlpShape, offset: usize) {
+    if !selected("forward", name) {
+        return;
+    }
     let mut rng = Rng::new(1);
     let mut params = Buffer::new(shape.param_count(), offset);
     shape.init_params(&mut params, &mut rng).unwrap();
@@ -112,6 +115,9 @@ fn forward(name: &str, shape: MlpShape, offset: usize) {
 }
 
 fn train_step(name: &str, shape: MlpShape, batch: usize) {
+    if !selected("train", name) {
+        return;
+    }
     let mut rng = Rng::new(2);
     let mut params = Buffer::new(shape.param_count(), 0);
     shape.init_params(&mut params, &mut rng).unwrap();
@@ -184,6 +190,17 @@ fn fma_peak() {
 #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
 fn fma_peak() {}
 
+/// Whether a bench line is wanted: `cargo bench --bench nn -- train` runs
+/// only the lines whose label contains `train` (cargo's own `--bench` flag
+/// is skipped).
+fn selected(kind: &str, name: &str) -> bool {
+    let label = format!("{kind} {name}");
+    std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with("--"))
+        .all(|filter| label.contains(&filter))
+}
+
 fn main() {
     const SMALL: MlpShape = MlpShape::new(4)
         .dense(12, Relu)
@@ -201,7 +218,9 @@ fn main() {
         "rlcore {} network kernels (median of 15 rounds of about 200 ms)",
         rlcore::VERSION
     );
-    fma_peak();
+    if selected("fma", "peak") {
+        fma_peak();
+    }
     forward("4-64-64-2", MID, 0);
     forward("4-12-24-2", SMALL, 0);
     forward("8-256-256-4", WIDE, 0);

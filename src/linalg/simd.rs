@@ -37,9 +37,12 @@ pub(crate) trait Vector: Copy {
     fn flush_subnormal(self) -> Self;
     /// `|self|` (the sign bit cleared).
     fn abs(self) -> Self;
-    /// The larger of each pair of lanes; which one a NaN gives is not
-    /// specified (callers use it on finite values).
-    fn max(self, b: Self) -> Self;
+    /// The larger of each pair of lanes' bit patterns read as unsigned
+    /// integers. On values of the same sign bit that is their order by
+    /// magnitude, and NaN and infinity are larger than every finite
+    /// non-negative value, so it finds the largest magnitude and whether
+    /// any lane is not finite at once.
+    fn max_bits(self, b: Self) -> Self;
 }
 
 /// One lane: the fallback of every kernel, and their tails.
@@ -103,8 +106,8 @@ impl Vector for Scalar {
         Scalar(f32::from_bits(self.0.to_bits() & 0x7fff_ffff))
     }
     #[inline(always)]
-    fn max(self, b: Self) -> Self {
-        Scalar(if self.0 > b.0 { self.0 } else { b.0 })
+    fn max_bits(self, b: Self) -> Self {
+        Scalar(f32::from_bits(self.0.to_bits().max(b.0.to_bits())))
     }
 }
 
@@ -264,9 +267,27 @@ mod x86 {
         fn abs(self) -> Self {
             unsafe { F32x8(_mm256_andnot_ps(_mm256_set1_ps(-0.0), self.0)) }
         }
+        // AVX2's integer maximum where the target has it, else two SSE4.1
+        // halves (AVX alone has no 256-bit integer operations).
         #[inline(always)]
-        fn max(self, b: Self) -> Self {
-            unsafe { F32x8(_mm256_max_ps(self.0, b.0)) }
+        fn max_bits(self, b: Self) -> Self {
+            #[cfg(target_feature = "avx2")]
+            unsafe {
+                F32x8(_mm256_castsi256_ps(_mm256_max_epu32(
+                    _mm256_castps_si256(self.0),
+                    _mm256_castps_si256(b.0),
+                )))
+            }
+            #[cfg(not(target_feature = "avx2"))]
+            unsafe {
+                let (a, b) = (_mm256_castps_si256(self.0), _mm256_castps_si256(b.0));
+                let lo = _mm_max_epu32(_mm256_castsi256_si128(a), _mm256_castsi256_si128(b));
+                let hi = _mm_max_epu32(
+                    _mm256_extractf128_si256::<1>(a),
+                    _mm256_extractf128_si256::<1>(b),
+                );
+                F32x8(_mm256_castsi256_ps(_mm256_set_m128i(hi, lo)))
+            }
         }
     }
 
@@ -345,8 +366,13 @@ mod x86 {
             unsafe { F32x16(_mm512_abs_ps(self.0)) }
         }
         #[inline(always)]
-        fn max(self, b: Self) -> Self {
-            unsafe { F32x16(_mm512_max_ps(self.0, b.0)) }
+        fn max_bits(self, b: Self) -> Self {
+            unsafe {
+                F32x16(_mm512_castsi512_ps(_mm512_max_epu32(
+                    _mm512_castps_si512(self.0),
+                    _mm512_castps_si512(b.0),
+                )))
+            }
         }
     }
 }
@@ -514,6 +540,39 @@ mod tests {
                 );
             }
         }
+        fn max_bits<V: Vector>() {
+            let a = [
+                1.0f32,
+                -1.0,
+                f32::NAN,
+                f32::INFINITY,
+                0.0,
+                -0.0,
+                3.0e38,
+                1e-45,
+                2.0,
+                7.0,
+                -f32::NAN,
+                0.5,
+                1e-39,
+                f32::NEG_INFINITY,
+                4.0,
+                9.0,
+            ];
+            let b: [f32; 16] = core::array::from_fn(|i| a[15 - i]);
+            let mut out = [0.0f32; 16];
+            V::load(&a).max_bits(V::load(&b)).store(&mut out);
+            for i in 0..V::LANES {
+                assert_eq!(
+                    out[i].to_bits(),
+                    a[i].to_bits().max(b[i].to_bits()),
+                    "lane {i}"
+                );
+            }
+        }
+        max_bits::<Scalar>();
+        max_bits::<Wide>();
+        max_bits::<Half>();
         flush::<Scalar>();
         flush::<Wide>();
         flush::<Half>();

@@ -251,66 +251,71 @@ fn check<V: Vector>(
     crate::linalg::simd::all_zero(acc)
 }
 
-/// What [`scan`] found over some parameters: a sum of products by zero of
-/// every decayed parameter and new moment (±0 exactly when all are finite),
-/// the largest magnitudes of the decayed parameters and of the new first
-/// moments, and the largest negation of a new second moment.
+/// What [`scan`] found over some parameters: the largest bit patterns (read
+/// as unsigned integers) of the decayed parameters' and the new first
+/// moments' magnitudes, and of the new second moments themselves. A bit
+/// pattern below infinity's (`0x7f80_0000`) is a finite value, and on
+/// magnitudes the integer order is the float order, so each pattern is the
+/// largest magnitude when every value is finite, and says which values are
+/// not; a second moment with its sign bit set (negative, or −0) counts as
+/// not finite, which is only ever more cautious.
 struct Scan {
-    zero: bool,
-    max_p: f32,
-    max_m: f32,
-    max_neg_v: f32,
+    max_p: u32,
+    max_m: u32,
+    max_v: u32,
 }
 
 impl Scan {
     fn merge(self, other: Scan) -> Scan {
-        let max = |a: f32, b: f32| if a > b { a } else { b };
         Scan {
-            zero: self.zero && other.zero,
-            max_p: max(self.max_p, other.max_p),
-            max_m: max(self.max_m, other.max_m),
-            max_neg_v: max(self.max_neg_v, other.max_neg_v),
+            max_p: self.max_p.max(other.max_p),
+            max_m: self.max_m.max(other.max_m),
+            max_v: self.max_v.max(other.max_v),
         }
     }
 
     /// `true` if every value the step writes is certainly finite; `false`
     /// if that is not certain (the exact [`check`] then decides).
     ///
-    /// The moments and decayed parameters are finite (`zero`). Each new
-    /// second moment is ≥ 0 or −0, so each denominator `√v·c + ε` rounds to
-    /// at least `ε > 0`; as correctly rounded operations are monotonic,
+    /// The moments and decayed parameters are finite, and each new second
+    /// moment is ≥ +0, so each denominator `√v·c + ε` rounds to at least
+    /// `ε > 0`; as correctly rounded operations are monotonic,
     /// `|m / denom| ≤ fl(M / ε)`, the step's magnitude is at most
     /// `T = fl(|s|·fl(M / ε))` and every new parameter's at most
     /// `fl(P + T)`, where `M` and `P` are the largest `|m|` and decayed
     /// `|p|`. That bound being finite proves every new parameter finite,
     /// without the square roots and divisions of the step.
     fn proves_finite(&self, k: &Constants) -> bool {
-        if !(self.zero && self.max_neg_v <= 0.0 && k.eps > 0.0) {
+        const INFINITY: u32 = 0x7f80_0000;
+        if !(self.max_p < INFINITY && self.max_m < INFINITY && self.max_v < INFINITY) {
             return false;
         }
-        let step = Scalar(k.step_size).abs().0 * (self.max_m / k.eps);
-        (self.max_p + step).is_finite()
+        if !(k.eps > 0.0) {
+            return false;
+        }
+        let (max_p, max_m) = (f32::from_bits(self.max_p), f32::from_bits(self.max_m));
+        let step = Scalar(k.step_size).abs().0 * (max_m / k.eps);
+        (max_p + step).is_finite()
     }
 }
 
-/// The largest lane of a vector of finite values.
+/// The largest lane of a vector, its bit patterns read as unsigned integers.
 #[inline(always)]
-fn max_lane<V: Vector>(x: V) -> f32 {
+fn max_lane_bits<V: Vector>(x: V) -> u32 {
     let mut lanes = [0.0f32; 16];
     x.store(&mut lanes);
-    lanes[..V::LANES]
-        .iter()
-        .fold(0.0, |a, &b| if b > a { b } else { a })
+    lanes[..V::LANES].iter().fold(0, |a, &b| a.max(b.to_bits()))
 }
 
 /// The cheap half of [`check`]: the moments and decayed parameters of the
 /// update and the magnitudes that bound the rest (see
-/// [`Scan::proves_finite`]).
+/// [`Scan::proves_finite`]). Integer maxima have no long dependency chain,
+/// so the pass runs at the speed of its loads and multiplies.
 #[inline(always)]
 fn scan<V: Vector>(k: &Constants, params: &[f32], grads: &[f32], m: &[f32], v: &[f32]) -> Scan {
     let n = V::LANES;
     let zero = V::splat(0.0);
-    let (mut acc, mut max_p, mut max_m, mut max_neg_v) = (zero, zero, zero, zero);
+    let (mut max_p, mut max_m, mut max_v) = (zero, zero, zero);
     for (((p, g), m), v) in params
         .chunks_exact(n)
         .zip(grads.chunks_exact(n))
@@ -318,16 +323,14 @@ fn scan<V: Vector>(k: &Constants, params: &[f32], grads: &[f32], m: &[f32], v: &
         .zip(v.chunks_exact(n))
     {
         let (pv, mv, vv) = moments(k, V::load(p), V::load(g), V::load(m), V::load(v));
-        acc = acc.add(pv.mul(zero)).add(mv.mul(zero)).add(vv.mul(zero));
-        max_p = max_p.max(pv.abs());
-        max_m = max_m.max(mv.abs());
-        max_neg_v = max_neg_v.max(zero.sub(vv));
+        max_p = max_p.max_bits(pv.abs());
+        max_m = max_m.max_bits(mv.abs());
+        max_v = max_v.max_bits(vv);
     }
     Scan {
-        zero: crate::linalg::simd::all_zero(acc),
-        max_p: max_lane(max_p),
-        max_m: max_lane(max_m),
-        max_neg_v: max_lane(max_neg_v),
+        max_p: max_lane_bits(max_p),
+        max_m: max_lane_bits(max_m),
+        max_v: max_lane_bits(max_v),
     }
 }
 
@@ -575,5 +578,58 @@ mod tests {
                 .zip(&params)
                 .all(|(a, b)| a.to_bits() == b.to_bits()));
         }
+    }
+
+    /// Non-finite values anywhere in a length with a vector body and a
+    /// scalar tail, in every array the step reads, are refused, and the
+    /// refusal changes nothing.
+    #[test]
+    fn non_finite_values_anywhere_are_refused() {
+        let opt = Optimizer::Adam(AdamConfig::default());
+        let n = 37;
+        let params: Vec<f32> = (0..n).map(|i| (i as f32 * 0.37).sin()).collect();
+        let grads: Vec<f32> = (0..n).map(|i| (i as f32 * 1.3).cos()).collect();
+        let state: Vec<f32> = (0..2 * n).map(|i| (i as f32 * 0.1).sin().abs()).collect();
+        for at in [0, 3, 17, 31, 36] {
+            for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, -f32::NAN] {
+                // (array, value): params, grads, first moment, second moment.
+                for array in 0..4 {
+                    let (mut p, mut g, mut s) = (params.clone(), grads.clone(), state.clone());
+                    match array {
+                        0 => p[at] = bad,
+                        1 => g[at] = bad,
+                        2 => s[at] = bad,
+                        _ => s[n + at] = bad,
+                    }
+                    let (p0, s0) = (p.clone(), s.clone());
+                    let mut steps = 5;
+                    assert_eq!(
+                        opt.step(&mut p, &g, &mut s, &mut steps),
+                        Err(Error::Diverged),
+                        "{bad} in array {array} at {at}"
+                    );
+                    assert_eq!(steps, 5);
+                    assert!(p.iter().zip(&p0).all(|(a, b)| a.to_bits() == b.to_bits()));
+                    assert!(s.iter().zip(&s0).all(|(a, b)| a.to_bits() == b.to_bits()));
+                }
+            }
+            // A negative second moment gives a NaN square root: refused.
+            let (mut p, mut s) = (params.clone(), state.clone());
+            s[n + at] = -1.0;
+            let mut steps = 5;
+            assert_eq!(
+                opt.step(&mut p, &grads, &mut s, &mut steps),
+                Err(Error::Diverged)
+            );
+            // −0 is a valid second moment (the cheap bound declines it and
+            // the exact check accepts it).
+            s[n + at] = -0.0;
+            opt.step(&mut p, &grads, &mut s, &mut steps).unwrap();
+            assert_eq!(steps, 6);
+        }
+        let (mut p, mut s) = (params.clone(), state.clone());
+        let mut steps = 5;
+        opt.step(&mut p, &grads, &mut s, &mut steps).unwrap();
+        assert!(p.iter().all(|x| x.is_finite()));
     }
 }

@@ -398,7 +398,10 @@ pub fn rltools_td3(obs: usize, act: usize, action_bounds: ActionBounds) -> Td3Co
     }
 }
 
-/// RL-Zoo's Pendulum TD3 (SB3 defaults, [400, 300]): the agent's `Default`.
+/// RL-Zoo's TD3 for Pendulum and BipedalWalker (SB3 defaults, [400, 300]):
+/// the agent's `Default`. RL-Zoo's BipedalWalker preset trains once per
+/// episode, as many updates as the episode had steps; this one updates after
+/// every step, as Fujimoto et al. do: the same number of updates.
 pub fn zoo_td3(obs: usize, act: usize, action_bounds: ActionBounds) -> Td3Config {
     Td3Config {
         actor: mlp(obs, [400, 300], act, Tanh),
@@ -647,6 +650,20 @@ pub fn all() -> Vec<Preset> {
             seed_figure: Some(SeedFigure { value: -104.0, what: "average reward over 100 episodes (§III.D.2)" }),
             target: None,
             description: "Table III BipedalWalker row with the seed's DDPG script networks (appendix T), zero-mean noise",
+        },
+        Preset {
+            name: "zoo-bipedalwalker-td3",
+            env: "BipedalWalker-v3",
+            agent: AgentConfig::Td3(zoo_td3(24, 4, bounds(4, 1.0))),
+            budget: Budget::Steps(300_000),
+            quick_budget: None,
+            eval_episodes: 100,
+            metric: Metric::Evaluation,
+            solve_threshold: Some(300.0),
+            solve: None,
+            seed_figure: None,
+            target: Some(300.0),
+            description: "RL-Zoo's BipedalWalker TD3: [400, 300], batch 256, γ 0.98, 10,000 random steps first, one update per step, 300,000 steps",
         },
         Preset {
             name: "seed-mountaincar-sarsa",
