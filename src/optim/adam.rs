@@ -287,10 +287,8 @@ impl Scan {
     /// without the square roots and divisions of the step.
     fn proves_finite(&self, k: &Constants) -> bool {
         const INFINITY: u32 = 0x7f80_0000;
-        if !(self.max_p < INFINITY && self.max_m < INFINITY && self.max_v < INFINITY) {
-            return false;
-        }
-        if !(k.eps > 0.0) {
+        let finite = self.max_p < INFINITY && self.max_m < INFINITY && self.max_v < INFINITY;
+        if !(finite && k.eps > 0.0) {
             return false;
         }
         let (max_p, max_m) = (f32::from_bits(self.max_p), f32::from_bits(self.max_m));
