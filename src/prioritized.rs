@@ -28,6 +28,7 @@
 //!   priority of its last row.
 
 use crate::error::check_len;
+use crate::linalg::simd::clamp;
 use crate::sum_tree::SumTree;
 use crate::{Clock, Error, Rng, Schedule};
 
@@ -174,16 +175,7 @@ impl<'a> Priorities<'a> {
         // The base is ≥ ε > 0 (∞ if the sum overflows), so the power is
         // never NaN; an overflow to ∞ is capped, an underflow raised.
         let p = power(libm::fabsf(td_error) + self.epsilon, self.alpha);
-        // Not `f32::clamp`: its check of the bounds (one of them known only
-        // at run time) links float formatting, 30 KB of the firmware's
-        // flash.
-        Some(if p > self.ceiling {
-            self.ceiling
-        } else if p < MIN_PRIORITY {
-            MIN_PRIORITY
-        } else {
-            p
-        })
+        Some(clamp(p, MIN_PRIORITY, self.ceiling))
     }
 
     /// Gives `slot` (just written by the replay) the largest priority so

@@ -9,6 +9,7 @@
 //! see environment units.
 
 use crate::error::{check_len, check_min_len};
+use crate::linalg::simd::clamp;
 use crate::nn::{Activation, CriticShape, MlpRef, MlpShape};
 use crate::Error;
 
@@ -118,7 +119,7 @@ impl ActionBounds {
             .zip(unit)
             .zip(self.low().iter().zip(self.high()))
         {
-            *a = (lo + (u + 1.0) * (0.5 * (hi - lo))).clamp(lo, hi);
+            *a = clamp(lo + (u + 1.0) * (0.5 * (hi - lo)), lo, hi);
         }
     }
 

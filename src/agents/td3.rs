@@ -14,6 +14,7 @@ use super::off_policy::{
 };
 use super::{Counters, MeanLoss, Transition};
 use crate::error::check_len;
+use crate::linalg::simd::clamp;
 use crate::nn::loss::Regression;
 use crate::nn::{Activation, CriticShape, MlpRef, MlpShape};
 use crate::optim::{AdamConfig, Optimizer};
@@ -566,7 +567,7 @@ impl<'a> Td3<'a> {
         )?;
         let c = cfg.target_noise_clip;
         for a in w.next_actions.iter_mut() {
-            let noise = (cfg.target_noise * rng.normal()).clamp(-c, c);
+            let noise = clamp(cfg.target_noise * rng.normal(), -c, c);
             *a = (*a + noise).clamp(-1.0, 1.0);
         }
         // Clipped double Q-learning: y = r + γ·(1 − terminated)·min_j Q'_j(s', ã).

@@ -178,6 +178,21 @@ pub(crate) fn sqrtf(x: f32) -> f32 {
     }
 }
 
+/// `x` kept in `[lo, hi]` (NaN stays NaN): `f32::clamp` without its check
+/// of the bounds, whose panic message formats floats and so links float
+/// formatting (30 KB of a firmware image's flash) wherever a bound is known
+/// only at run time. Callers pass `lo ≤ hi`.
+#[inline(always)]
+pub(crate) fn clamp(x: f32, lo: f32, hi: f32) -> f32 {
+    if x > hi {
+        hi
+    } else if x < lo {
+        lo
+    } else {
+        x
+    }
+}
+
 #[cfg(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx"))]
 mod x86 {
     use super::Vector;
