@@ -29,6 +29,8 @@ enum Command {
     Presets,
     /// Re-run recorded Gymnasium episodes on the ports and compare.
     Replay(rlcore_harness::commands::replay::ReplayArgs),
+    /// Every benchmark below at a short default (about a minute).
+    Bench,
     /// Print environment steps per second (single thread).
     BenchEnvs(rlcore_harness::bench::envs::BenchEnvsArgs),
     /// Steps per second through the Gymnasium bridge against Gymnasium alone.
@@ -59,6 +61,7 @@ fn main() {
             }
         }
         Command::Replay(args) => std::process::exit(rlcore_harness::commands::replay::run(&args)),
+        Command::Bench => std::process::exit(rlcore_harness::bench::all()),
         Command::BenchEnvs(args) => std::process::exit(rlcore_harness::bench::envs::run(&args)),
         Command::BenchBridge(args) => std::process::exit(rlcore_harness::bench::bridge::run(&args)),
         Command::BenchBox2d { steps } => {
