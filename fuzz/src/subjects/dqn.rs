@@ -10,8 +10,10 @@ use crate::driver::Subject;
 use crate::input::Input;
 use crate::saved;
 
-/// The model of a live DQN agent.
-pub struct Dqn {
+/// The model of a live DQN agent; `PER` draws prioritised-replay configs
+/// (the `ffi_dqn_per` target) after the fields `ffi_dqn` draws, so that
+/// `ffi_dqn`'s corpus keeps its meaning.
+pub struct Dqn<const PER: bool = false> {
     obs_dim: usize,
     actions: u32,
     counters: rlc_counters,
@@ -48,7 +50,7 @@ fn checkpoint(handle: *mut rlc_dqn) -> Vec<u8> {
     }
 }
 
-impl Subject for Dqn {
+impl<const PER: bool> Subject for Dqn<PER> {
     type Config = rlc_dqn_config;
     type Handle = rlc_dqn;
 
@@ -83,6 +85,13 @@ impl Subject for Dqn {
         };
         c.double_dqn = inp.flag();
         c.seed_blended_target = inp.flag();
+        if PER {
+            // `float_in` and `schedule` go out of range now and then.
+            c.prioritized = 1;
+            c.priority_alpha = inp.float_in(0.0, 1.0);
+            c.priority_beta = schedule(inp, c.priority_beta, 0.0, 1.0);
+            c.priority_epsilon = inp.float_in(1e-6, 0.1);
+        }
         c
     }
 
