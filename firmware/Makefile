@@ -38,10 +38,10 @@ GENERATED := $(GEN)/policy_data.c $(GEN)/vectors.c $(GEN)/episodes.c $(GEN)/expo
 HEADERS  := board.h util.h env.h episode.h gen_data.h portable_math.h $(ROOT)/ffi-tests/cartpole.h \
             $(ROOT)/include/rlcore.h mps2_an386.ld
 
-IMAGES   := test_kernels test_infer test_loop train train_sarsa bench infer_only infer_only_export
+IMAGES   := test_kernels test_infer test_loop train train_sarsa train_td3 bench infer_only infer_only_export
 
 .PHONY: all footprint clean FORCE
-all: $(addprefix $(OUT)/,$(addsuffix .elf,$(IMAGES))) $(HOST)/train $(HOST)/train_sarsa
+all: $(addprefix $(OUT)/,$(addsuffix .elf,$(IMAGES))) $(HOST)/train $(HOST)/train_sarsa $(HOST)/train_td3
 
 # Cargo decides whether the libraries are stale; make then rebuilds what
 # depends on them only if cargo changed them.
@@ -68,6 +68,8 @@ $(HOST)/train: train.c train_config.h board_host.c print.c util.c $(HEADERS) $(L
 	$(HOSTCC) $(HOSTCFLAGS) $(DQN_RUN) -o $@ train.c board_host.c print.c util.c $(LIB_HOST) -lm
 $(HOST)/train_sarsa: train_sarsa.c board_host.c print.c util.c $(HEADERS) $(LIB_HOST) | $(HOST)
 	$(HOSTCC) $(HOSTCFLAGS) -o $@ train_sarsa.c board_host.c print.c util.c $(LIB_HOST) -lm
+$(HOST)/train_td3: train_td3.c board_host.c print.c util.c $(HEADERS) $(LIB_HOST) | $(HOST)
+	$(HOSTCC) $(HOSTCFLAGS) -o $@ train_td3.c board_host.c print.c util.c $(LIB_HOST) -lm
 
 $(OUT)/test_kernels.elf: test_kernels.c
 $(OUT)/test_infer.elf: test_infer.c $(GEN)/policy_data.c $(GEN)/vectors.c $(GEN)/exported_policy.c \
@@ -77,6 +79,7 @@ $(OUT)/test_loop.elf: test_loop.c $(GEN)/policy_data.c $(GEN)/episodes.c $(GEN)/
 $(OUT)/train.elf: train.c train_config.h
 $(OUT)/train.elf: M4CFLAGS += $(DQN_RUN)
 $(OUT)/train_sarsa.elf: train_sarsa.c
+$(OUT)/train_td3.elf: train_td3.c
 $(OUT)/bench.elf: bench.c train_config.h $(GEN)/exported_policy.c
 $(OUT)/infer_only.elf: infer_only.c $(GEN)/policy_data.c
 $(OUT)/infer_only_export.elf: infer_only_export.c $(GEN)/exported_policy.c
@@ -88,6 +91,7 @@ STACK_test_infer := 4096
 STACK_test_loop := 4096
 STACK_train := 8192
 STACK_train_sarsa := 4096
+STACK_train_td3 := 26624
 STACK_bench := 8192
 STACK_infer_only := 6144
 STACK_infer_only_export := 1536
