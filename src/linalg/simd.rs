@@ -180,7 +180,7 @@ pub(crate) fn sqrtf(x: f32) -> f32 {
 
 /// `x` kept in `[lo, hi]` (NaN stays NaN): `f32::clamp` without its check
 /// of the bounds, whose panic message formats floats and so links float
-/// formatting (30 KB of a firmware image's flash) wherever a bound is known
+/// formatting (23–30 KB of a firmware image's flash) wherever a bound is known
 /// only at run time. Callers pass `lo ≤ hi`.
 #[inline(always)]
 pub(crate) fn clamp(x: f32, lo: f32, hi: f32) -> f32 {
