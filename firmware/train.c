@@ -54,13 +54,8 @@ int main(void) {
     print_u64(TRAIN_EVERY);
     print_str(" steps, Adam ");
     print_fixed(LEARNING_RATE, 4);
-    print_str(", agent memory ");
-    print_u64(size);
-    print_str(" bytes (static array of ");
-    print_u64(sizeof agent_mem);
-    print_str(")\n");
-    if (size > sizeof agent_mem) {
-        print_str("agent memory too small\n");
+    print_str(", ");
+    if (!agent_memory_fits(size, sizeof agent_mem)) {
         return 1;
     }
     require_ok(rlc_dqn_init(&cfg, AGENT_SEED, agent_mem, sizeof agent_mem, &agent), "rlc_dqn_init");
@@ -127,16 +122,7 @@ int main(void) {
         print_fixed(best_mean, 1);
         print_str(")\n");
     }
-    print_str("digest: episodes ");
-    print_u64(counters.episodes);
-    print_str(", steps ");
-    print_u64(counters.steps);
-    print_str(", updates ");
-    print_u64(counters.updates);
-    print_str(", returns crc32 ");
-    print_hex32(returns_crc);
-    print_str(", policy crc32 ");
-    print_hex32(crc32_update(0, policy_bytes, policy_len - 4u)); /* the saved CRC */
-    print_nl();
+    print_training_digest(counters.episodes, counters.steps, counters.updates, returns_crc, policy_bytes,
+                          policy_len);
     return report_stack() && (solved_at > 0 || !REQUIRE_CRITERION) ? 0 : 1;
 }

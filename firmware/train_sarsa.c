@@ -47,13 +47,8 @@ int main(void) {
 
     require_ok(rlc_sarsa_config_preset(RLC_SARSA_PRESET_CARTPOLE_TILES, &cfg), "rlc_sarsa_config_preset");
     require_ok(rlc_sarsa_mem_size(&cfg, &size, &align), "rlc_sarsa_mem_size");
-    print_str("SARSA(lambda) with 16 tilings on CartPole-v0 (float, 200 steps), agent memory ");
-    print_u64(size);
-    print_str(" bytes (static array of ");
-    print_u64(sizeof agent_mem);
-    print_str(")\n");
-    if (size > sizeof agent_mem) {
-        print_str("agent memory too small\n");
+    print_str("SARSA(lambda) with 16 tilings on CartPole-v0 (float, 200 steps), ");
+    if (!agent_memory_fits(size, sizeof agent_mem)) {
         return 1;
     }
     require_ok(rlc_sarsa_init(&cfg, AGENT_SEED, agent_mem, sizeof agent_mem, &agent), "rlc_sarsa_init");

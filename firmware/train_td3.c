@@ -97,7 +97,7 @@ int main(void) {
     test_rng rng = {ENV_SEED};
     float first = 0.0f, last = 0.0f;
     uint32_t returns_crc = 0;
-    uint64_t start = board_instructions(), updates_total = 0;
+    uint64_t start = board_instructions();
     int episode;
 
     configure(&cfg);
@@ -114,13 +114,8 @@ int main(void) {
     print_u64(REPLAY_CAPACITY);
     print_str(", batch ");
     print_u64(BATCH_SIZE);
-    print_str(", agent memory ");
-    print_u64(size);
-    print_str(" bytes (static array of ");
-    print_u64(sizeof agent_mem);
-    print_str(")\n");
-    if (size > sizeof agent_mem) {
-        print_str("agent memory too small\n");
+    print_str(", ");
+    if (!agent_memory_fits(size, sizeof agent_mem)) {
         return 1;
     }
     require_ok(rlc_td3_init(&cfg, AGENT_SEED, agent_mem, sizeof agent_mem, &agent), "rlc_td3_init");
@@ -142,7 +137,6 @@ int main(void) {
                                        (uint32_t)(t + 1 == EPISODE_STEPS)),
                        "rlc_td3_observe");
             require_ok(rlc_td3_train_when_due(agent, &updates, &loss), "rlc_td3_train_when_due");
-            updates_total += updates;
             episode_return += reward;
             memcpy(obs, next, sizeof obs);
         }
@@ -173,21 +167,12 @@ int main(void) {
     print_fixed(last, 1);
     print_nl();
     /* Exact under QEMU's -icount shift=0, as run-tests runs this image. */
-    if (board_counts_instructions() && updates_total > 0) {
+    if (board_counts_instructions() && counters.steps > 0) {
         print_str("instructions per environment step, acting and training included: ");
         print_u64((board_instructions() - start) / counters.steps);
         print_nl();
     }
-    print_str("digest: episodes ");
-    print_u64(counters.episodes);
-    print_str(", steps ");
-    print_u64(counters.steps);
-    print_str(", updates ");
-    print_u64(counters.updates);
-    print_str(", returns crc32 ");
-    print_hex32(returns_crc);
-    print_str(", policy crc32 ");
-    print_hex32(crc32_update(0, policy_bytes, policy_len - 4u)); /* the saved CRC */
-    print_nl();
+    print_training_digest(counters.episodes, counters.steps, counters.updates, returns_crc, policy_bytes,
+                          policy_len);
     return report_stack() ? 0 : 1;
 }

@@ -41,3 +41,31 @@ void require_ok(uint32_t status, const char *label) {
         board_exit(1);
     }
 }
+
+int agent_memory_fits(size_t needed, size_t capacity) {
+    print_str("agent memory ");
+    print_u64(needed);
+    print_str(" bytes (static array of ");
+    print_u64(capacity);
+    print_str(")\n");
+    if (needed > capacity) {
+        print_str("agent memory too small\n");
+        return 0;
+    }
+    return 1;
+}
+
+void print_training_digest(uint64_t episodes, uint64_t steps, uint64_t updates, uint32_t returns_crc,
+                           const uint8_t *policy, size_t policy_len) {
+    print_str("digest: episodes ");
+    print_u64(episodes);
+    print_str(", steps ");
+    print_u64(steps);
+    print_str(", updates ");
+    print_u64(updates);
+    print_str(", returns crc32 ");
+    print_hex32(returns_crc);
+    print_str(", policy crc32 ");
+    print_hex32(crc32_update(0, policy, policy_len - 4u)); /* the saved CRC */
+    print_nl();
+}

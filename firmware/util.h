@@ -19,4 +19,16 @@ uint32_t ulp_distance(float a, float b);
 /* Prints "label: <status string>" and exits with 1 unless `status` is OK. */
 void require_ok(uint32_t status, const char *label);
 
+/* Prints "agent memory <needed> bytes (static array of <capacity>)" and a
+ * newline; returns 1 if the agent fits, else also prints "agent memory too
+ * small" and returns 0 (the training programs then exit with 1). */
+int agent_memory_fits(size_t needed, size_t capacity);
+
+/* The training programs' digest line, which run-tests compares between the
+ * host build and the firmware: the agent's counters, the CRC of every
+ * episode's return, and the CRC of the saved policy (without its own
+ * trailing CRC). */
+void print_training_digest(uint64_t episodes, uint64_t steps, uint64_t updates, uint32_t returns_crc,
+                           const uint8_t *policy, size_t policy_len);
+
 #endif

@@ -29,7 +29,7 @@ enum Command {
     Presets,
     /// Re-run recorded Gymnasium episodes on the ports and compare.
     Replay(rlcore_harness::commands::replay::ReplayArgs),
-    /// Every benchmark below at a short default (about a minute).
+    /// Every benchmark below at a short default (about 30 seconds).
     Bench,
     /// Print environment steps per second (single thread).
     BenchEnvs(rlcore_harness::bench::envs::BenchEnvsArgs),

@@ -9,7 +9,7 @@ use actor_critic::{AgentKind, BenchAcArgs, Preset};
 use envs::BenchEnvsArgs;
 
 /// `rlcore-harness bench`: every harness benchmark at a short default, in
-/// about a minute: the environment ports (`bench-envs`, 200,000 steps
+/// about 30 seconds: the environment ports (`bench-envs`, 200,000 steps
 /// each), the Box2D ports against Gymnasium's figures (`bench-box2d`,
 /// 20,000 steps each) and a training run of DDPG, TD3
 /// and SAC at RLtools' Pendulum sizes (`bench-ac --preset rltools`, 10
