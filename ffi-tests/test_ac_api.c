@@ -781,6 +781,7 @@ static void act_and_observe(const agent_ops *ops) {
 static void saved_policy(const agent_ops *ops) {
     void *a = ops->init(2, mem_a, sizeof mem_a, 0);
     rlc_saved_info info;
+    rlc_counters counters;
     rlc_mlp *policy = NULL;
     size_t len = 0, written = 777, size = 0, align = 0, checkpoint_len = 0;
     float worst = 0.0f;
@@ -830,6 +831,9 @@ static void saved_policy(const agent_ops *ops) {
     OK(rlc_saved_inspect(bytes_b, checkpoint_len, &info));
     CHECK(info.kind == ops->saved_kind && info.size == checkpoint_len);
     CHECK(info.network.inputs == OBS);
+    OK(ops->counters(a, &counters));
+    CHECK(counters.steps > 0 && counters.steps < 64); /* the replay holds them all */
+    CHECK(info.replay_capacity == 64 && info.replay_len == counters.steps && !info.prioritized);
     OK(rlc_mlp_load(policy, bytes_b, checkpoint_len));
     EXPECT(RLC_ERR_WRONG_KIND, ops->load(a, bytes_a, len));
     /* Another architecture refuses the policy. */

@@ -230,6 +230,7 @@ static void mlp_objects(void) {
     OK(rlc_saved_inspect(bytes_a, saved_len, &info));
     CHECK(info.kind == RLC_SAVED_POLICY && info.version == RLC_SAVE_FORMAT_VERSION);
     CHECK(info.size == saved_len && same_network(&info.network, &c));
+    CHECK(info.replay_capacity == 0 && info.replay_len == 0 && info.prioritized == 0);
     EXPECT(RLC_ERR_NULL, rlc_saved_inspect(NULL, saved_len, &info));
     EXPECT(RLC_ERR_NULL, rlc_saved_inspect(bytes_a, saved_len, NULL));
 
@@ -547,6 +548,8 @@ static void dqn_agents(void) {
     CHECK(written == saved_len);
     OK(rlc_saved_inspect(bytes_a, saved_len, &info));
     CHECK(info.kind == RLC_SAVED_DQN_CHECKPOINT && info.size == saved_len);
+    /* 40 transitions in a replay of 64, no priorities. */
+    CHECK(info.replay_capacity == 64 && info.replay_len == 40 && info.prioritized == 0);
     OK(rlc_dqn_init(&c, 77, mem_b, size, &agent2));
     OK(rlc_dqn_load(agent2, bytes_a, saved_len));
     OK(rlc_dqn_save(agent2, bytes_b, sizeof bytes_b, &saved_len2));
@@ -608,6 +611,7 @@ static void dqn_agents(void) {
     EXPECT(RLC_ERR_WRONG_KIND, rlc_dqn_load(agent2, bytes_b, policy_len));
     OK(rlc_saved_inspect(bytes_b, policy_len, &info));
     CHECK(info.kind == RLC_SAVED_POLICY && same_network(&info.network, &c.network));
+    CHECK(info.replay_capacity == 0 && info.replay_len == 0 && info.prioritized == 0);
     OK(rlc_mlp_mem_size(&info.network, &mlp_size, &align));
     OK(rlc_mlp_init(&info.network, 0, mem_c, sizeof mem_c, &policy));
     OK(rlc_mlp_load(policy, bytes_b, policy_len));
@@ -651,6 +655,7 @@ static size_t checkpoint(const rlc_dqn *agent, uint8_t *out, size_t len) {
 static void dqn_prioritized(void) {
     rlc_dqn_config c = small_dqn(), uniform = small_dqn(), got;
     rlc_dqn *agent = NULL, *copy = NULL, *plain = NULL;
+    rlc_saved_info info;
     size_t size = 0, align = 0, len = 0, len2 = 0, plain_len = 0;
     float obs[3] = {0.1f, 0.2f, -0.3f}, next[3] = {0.2f, 0.1f, -0.2f}, loss = 0.0f, loss2 = 0.0f;
     uint32_t action = 0, action2 = 0, updates = 0;
@@ -690,10 +695,16 @@ static void dqn_prioritized(void) {
     len = checkpoint(agent, bytes_a, sizeof bytes_a);
     len2 = checkpoint(copy, bytes_b, sizeof bytes_b);
     CHECK(len2 == len && memcmp(bytes_a, bytes_b, len) == 0);
+    /* 100 transitions filled the 64 slots; inspect says it needs PER. */
+    OK(rlc_saved_inspect(bytes_a, len, &info));
+    CHECK(info.kind == RLC_SAVED_DQN_CHECKPOINT && info.prioritized == 1);
+    CHECK(info.replay_capacity == 64 && info.replay_len == 64);
 
     OK(rlc_dqn_init(&uniform, 3, mem_c, sizeof mem_c, &plain));
     EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_dqn_load(plain, bytes_a, len));
     plain_len = checkpoint(plain, bytes_b, sizeof bytes_b);
+    OK(rlc_saved_inspect(bytes_b, plain_len, &info));
+    CHECK(info.prioritized == 0 && info.replay_capacity == 64 && info.replay_len == 0);
     EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_dqn_load(copy, bytes_b, plain_len));
     bytes_a[len - 8] ^= 0x01; /* a priority's bit */
     EXPECT(RLC_ERR_CORRUPT, rlc_dqn_load(copy, bytes_a, len));

@@ -500,6 +500,7 @@ static void sarsa_checkpoints(void) {
     CHECK(info.kind == RLC_SAVED_SARSA_CHECKPOINT && info.size == saved_len);
     CHECK(info.version == RLC_SAVE_FORMAT_VERSION);
     CHECK(info.network.inputs == 0 && info.network.layer_count == 0); /* no network */
+    CHECK(info.replay_capacity == 0 && info.replay_len == 0 && info.prioritized == 0);
 
     /* Resumption: another seed, another history, then the load. */
     OK(rlc_sarsa_init(&c, 77, mem_b, sizeof mem_b, &agent2));

@@ -195,8 +195,10 @@
 
 // Version of the binary interface (function signatures, struct layouts,
 // status and code values); raised on any incompatible change. 2:
-// `rlc_dqn_config` gained the prioritised-replay fields at its end.
-#define RLC_ABI_VERSION 2
+// `rlc_dqn_config` gained the prioritised-replay fields at its end. 3:
+// `rlc_saved_info` gained the replay's capacity, length and whether it is
+// prioritised, at its end.
+#define RLC_ABI_VERSION 3
 
 // Version of the saved-bytes format this library writes and reads.
 #define RLC_SAVE_FORMAT_VERSION 1
@@ -537,6 +539,16 @@ typedef struct rlc_saved_info {
     // SARSA checkpoint holds none: `inputs` and `layer_count` are 0 (load
     // it with `rlc_sarsa_load` into an agent of its configuration).
     struct rlc_mlp_config network;
+    // A DQN, DDPG, TD3 or SAC checkpoint's replay capacity: the agent that
+    // loads it needs the same `replay_capacity`. 0 for a policy and a SARSA
+    // checkpoint.
+    size_t replay_capacity;
+    // Transitions the checkpoint's replay holds, at most
+    // `replay_capacity`.
+    size_t replay_len;
+    // 1 if the checkpoint holds priorities (a DQN agent with
+    // `prioritized` = 1 loads it; an agent without, not), else 0.
+    uint32_t prioritized;
 } rlc_saved_info;
 
 // Configuration of a discrete random agent.

@@ -8,7 +8,8 @@
 //! from the configs the seed corpus was saved with, `seeds.rs`), and
 //! the checks:
 //!
-//! - `inspect` and `rlc_saved_inspect` agree; an object `inspect` accepts
+//! - `inspect` and `rlc_saved_inspect` agree (the replay's capacity,
+//!   length and priorities included); an object `inspect` accepts
 //!   is at most the input's length;
 //! - what `inspect` accepts as a network loads with `load_policy` into the
 //!   shape it reports, and through `rlc_mlp_init` + `rlc_mlp_load` from the
@@ -65,6 +66,18 @@ fn inspect(bytes: &[u8]) {
     let info = unsafe { info.assume_init() };
     assert!(found.len <= bytes.len() && found.len == info.size);
     assert_eq!(info.kind, found.kind as u32);
+    let replay = found.replay.map_or((0, 0, 0), |r| {
+        assert!(r.len <= r.capacity && (r.capacity > 0));
+        (r.capacity, r.len, u32::from(r.prioritized))
+    });
+    assert_eq!(
+        (info.replay_capacity, info.replay_len, info.prioritized),
+        replay
+    );
+    assert_eq!(
+        found.replay.is_some(),
+        !matches!(found.kind, SavedKind::Policy | SavedKind::SarsaCheckpoint)
+    );
     match found.kind {
         // DDPG, TD3 and SAC checkpoints hold their actor as the policy
         // section: they load as policies too.

@@ -45,6 +45,16 @@ pub struct rlc_saved_info {
     /// SARSA checkpoint holds none: `inputs` and `layer_count` are 0 (load
     /// it with `rlc_sarsa_load` into an agent of its configuration).
     pub network: rlc_mlp_config,
+    /// A DQN, DDPG, TD3 or SAC checkpoint's replay capacity: the agent that
+    /// loads it needs the same `replay_capacity`. 0 for a policy and a SARSA
+    /// checkpoint.
+    pub replay_capacity: usize,
+    /// Transitions the checkpoint's replay holds, at most
+    /// `replay_capacity`.
+    pub replay_len: usize,
+    /// 1 if the checkpoint holds priorities (a DQN agent with
+    /// `prioritized` = 1 loads it; an agent without, not), else 0.
+    pub prioritized: u32,
 }
 
 /// Checks saved bytes completely (header, version, CRC, every section) and
@@ -68,6 +78,9 @@ pub unsafe extern "C" fn rlc_saved_inspect(
             version: info.version,
             size: info.len,
             network: rlc_mlp_config::from_shape(&info.shape),
+            replay_capacity: info.replay.map_or(0, |r| r.capacity),
+            replay_len: info.replay.map_or(0, |r| r.len),
+            prioritized: u32::from(info.replay.is_some_and(|r| r.prioritized)),
         });
         Ok(())
     })())

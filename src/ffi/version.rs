@@ -14,8 +14,10 @@ pub const RLC_VERSION: u32 =
     (RLC_VERSION_MAJOR << 16) | (RLC_VERSION_MINOR << 8) | RLC_VERSION_PATCH;
 /// Version of the binary interface (function signatures, struct layouts,
 /// status and code values); raised on any incompatible change. 2:
-/// `rlc_dqn_config` gained the prioritised-replay fields at its end.
-pub const RLC_ABI_VERSION: u32 = 2;
+/// `rlc_dqn_config` gained the prioritised-replay fields at its end. 3:
+/// `rlc_saved_info` gained the replay's capacity, length and whether it is
+/// prioritised, at its end.
+pub const RLC_ABI_VERSION: u32 = 3;
 /// Version of the saved-bytes format this library writes and reads.
 pub const RLC_SAVE_FORMAT_VERSION: u32 = 1;
 

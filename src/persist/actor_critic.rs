@@ -20,7 +20,7 @@ use super::dqn::{column, copy_prefix, expect_size, float_at, optimizer_code};
 use super::policy::{self, PolicySection};
 use super::{
     check_room, container_len, open, read_rng, section, tag, write_crc, write_header, write_rng,
-    write_section_header, SavedKind, RNG_STATE_PADDED,
+    write_section_header, SavedKind, SavedReplay, RNG_STATE_PADDED,
 };
 use crate::agents::actor::MAX_ACTION_DIM;
 use crate::agents::ddpg::Ddpg;
@@ -380,6 +380,15 @@ pub(super) struct Checkpoint<'b> {
 }
 
 impl<'b> Checkpoint<'b> {
+    /// The replay memory it holds.
+    pub(super) fn replay(&self) -> SavedReplay {
+        SavedReplay {
+            capacity: self.capacity,
+            len: self.len,
+            prioritized: false,
+        }
+    }
+
     /// Parses the sections of a `kind` checkpoint after its policy section
     /// (the actor).
     pub(super) fn parse(
@@ -985,6 +994,8 @@ mod tests {
                 let info = inspect(&bytes).unwrap();
                 assert_eq!((info.kind, info.len), (kind, bytes.len()));
                 assert_eq!(info.shape, *a.actor().0);
+                let replay = info.replay.unwrap();
+                assert!(!replay.prioritized && replay.len > 0 && replay.len <= replay.capacity);
                 b.load(&bytes).unwrap();
                 assert_eq!(checkpoint(b), bytes, "{kind:?}");
                 assert_eq!(run(a, before, 60), run(b, before, 60), "{kind:?} {before}");

@@ -19,7 +19,7 @@ use super::bytes::{check_f32s, read_f32s, Reader, Writer};
 use super::policy::{self, PolicySection};
 use super::{
     check_room, container_len, open, read_rng, section, tag, write_crc, write_header, write_rng,
-    write_section_header, SavedKind, RNG_STATE_PADDED,
+    write_section_header, SavedKind, SavedReplay, RNG_STATE_PADDED,
 };
 use crate::agents::dqn::Dqn;
 use crate::nn::{MlpRef, MlpShape};
@@ -90,6 +90,15 @@ pub(super) fn float_at(bytes: &[u8], i: usize) -> Option<f32> {
 }
 
 impl<'a> Checkpoint<'a> {
+    /// The replay memory it holds.
+    pub(super) fn replay(&self) -> SavedReplay {
+        SavedReplay {
+            capacity: self.capacity,
+            len: self.len,
+            prioritized: self.priorities.is_some(),
+        }
+    }
+
     /// Parses the sections after the policy (whose shape is `shape`) of a
     /// checkpoint whose header counts `sections`.
     pub(super) fn parse(
@@ -477,7 +486,15 @@ mod tests {
             let mut a = Dqn::new(cfg, &mut mem_a, 3).unwrap();
             run(&mut a, 0, before);
             let bytes = checkpoint(&a);
-            assert_eq!(inspect(&bytes).unwrap().kind, SavedKind::DqnCheckpoint);
+            let info = inspect(&bytes).unwrap();
+            assert_eq!(info.kind, SavedKind::DqnCheckpoint);
+            let held = (a.counters().steps as usize).min(cfg.replay_capacity);
+            let replay = SavedReplay {
+                capacity: cfg.replay_capacity,
+                len: held,
+                prioritized: cfg.prioritized.is_some(),
+            };
+            assert_eq!(info.replay, Some(replay));
             let mut mem_b = vec![0.0; Dqn::mem_len(&cfg)];
             let mut b = Dqn::new(cfg, &mut mem_b, 4).unwrap();
             b.load(&bytes).unwrap();

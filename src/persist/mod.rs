@@ -205,6 +205,23 @@ pub struct SavedInfo {
     pub shape: MlpShape,
     /// A SARSA checkpoint's features and sizes; `None` for the other kinds.
     pub sarsa: Option<SarsaShape>,
+    /// A DQN, DDPG, TD3 or SAC checkpoint's replay; `None` for a policy
+    /// and a SARSA checkpoint.
+    pub replay: Option<SavedReplay>,
+}
+
+/// The replay memory a checkpoint holds: an agent that loads it needs the
+/// same capacity and, for DQN, prioritised replay if and only if the
+/// checkpoint has priorities.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SavedReplay {
+    /// Slots (the configuration's `replay_capacity`).
+    pub capacity: usize,
+    /// Transitions held, at most `capacity`.
+    pub len: usize,
+    /// Whether the checkpoint holds priorities (DQN with prioritised
+    /// replay).
+    pub prioritized: bool,
 }
 
 /// Checks saved bytes completely (header, length, CRC, every section) and
@@ -227,22 +244,22 @@ pub struct SavedInfo {
 /// ```
 pub fn inspect(bytes: &[u8]) -> Result<SavedInfo, Error> {
     let mut saved = open(bytes)?;
-    let (shape, sarsa) = match saved.kind {
-        SavedKind::Policy => (policy::read_section(&mut saved.body)?.shape, None),
+    let (shape, sarsa, replay) = match saved.kind {
+        SavedKind::Policy => (policy::read_section(&mut saved.body)?.shape, None, None),
         SavedKind::DqnCheckpoint => {
             let policy = policy::read_section(&mut saved.body)?;
-            dqn::Checkpoint::parse(&mut saved.body, &policy.shape, saved.sections)?;
-            (policy.shape, None)
+            let c = dqn::Checkpoint::parse(&mut saved.body, &policy.shape, saved.sections)?;
+            (policy.shape, None, Some(c.replay()))
         }
         SavedKind::SarsaCheckpoint => {
             let c = sarsa::Checkpoint::parse(&mut saved.body)?;
-            (MlpShape::new(0), Some(c.shape))
+            (MlpShape::new(0), Some(c.shape), None)
         }
         kind
         @ (SavedKind::DdpgCheckpoint | SavedKind::Td3Checkpoint | SavedKind::SacCheckpoint) => {
             let policy = policy::read_section(&mut saved.body)?;
-            actor_critic::Checkpoint::parse(&mut saved.body, kind, &policy)?;
-            (policy.shape, None)
+            let c = actor_critic::Checkpoint::parse(&mut saved.body, kind, &policy)?;
+            (policy.shape, None, Some(c.replay()))
         }
     };
     saved.body.finish("bytes after the last section")?;
@@ -252,6 +269,7 @@ pub fn inspect(bytes: &[u8]) -> Result<SavedInfo, Error> {
         len: saved.len,
         shape,
         sarsa,
+        replay,
     })
 }
 

@@ -420,6 +420,23 @@ pub fn zoo_td3(obs: usize, act: usize, action_bounds: ActionBounds) -> Td3Config
     }
 }
 
+/// RL-Zoo's BipedalWalker TD3 given 500,000 steps, with both learning rates
+/// decayed linearly from 1e-3 to 0 over them. At 300,000 steps and a
+/// constant rate one seed in three passed 300 (312.1, 251.2, 260.5): seed 1
+/// was still climbing, seed 2 swinging between 180 and 290.
+pub fn best_bipedalwalker_td3() -> Td3Config {
+    let decay = Schedule::Linear {
+        start: 1e-3,
+        end: 0.0,
+        steps: 500_000,
+    };
+    Td3Config {
+        actor_learning_rate: decay,
+        critic_learning_rate: decay,
+        ..zoo_td3(24, 4, bounds(4, 1.0))
+    }
+}
+
 /// RL-Zoo's Pendulum DDPG preset: TD3's without the twin, the delay and the
 /// target smoothing.
 pub fn zoo_ddpg(obs: usize, act: usize, action_bounds: ActionBounds) -> DdpgConfig {
@@ -673,6 +690,20 @@ pub fn all() -> Vec<Preset> {
             seed_figure: None,
             target: Some(300.0),
             description: "RL-Zoo's BipedalWalker TD3: [400, 300], batch 256, γ 0.98, 10,000 random steps first, one update per step, 300,000 steps",
+        },
+        Preset {
+            name: "best-bipedalwalker-td3",
+            env: "BipedalWalker-v3",
+            agent: AgentConfig::Td3(best_bipedalwalker_td3()),
+            budget: Budget::Steps(500_000),
+            quick_budget: None,
+            eval_episodes: 100,
+            metric: Metric::Evaluation,
+            solve_threshold: Some(300.0),
+            solve: None,
+            seed_figure: None,
+            target: Some(300.0),
+            description: "zoo-bipedalwalker-td3 over 500,000 steps, both learning rates decayed linearly from 1e-3 to 0 over them",
         },
         Preset {
             name: "seed-mountaincar-sarsa",
