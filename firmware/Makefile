@@ -38,10 +38,12 @@ GENERATED := $(GEN)/policy_data.c $(GEN)/vectors.c $(GEN)/episodes.c $(GEN)/expo
 HEADERS  := board.h util.h env.h episode.h gen_data.h portable_math.h $(ROOT)/ffi-tests/cartpole.h \
             $(ROOT)/include/rlcore.h mps2_an386.ld
 
-IMAGES   := test_kernels test_infer test_loop train train_sarsa train_td3 bench infer_only infer_only_export
+IMAGES   := test_kernels test_infer test_loop train train_per train_sarsa train_td3 bench infer_only \
+            infer_only_export
 
 .PHONY: all footprint clean FORCE
-all: $(addprefix $(OUT)/,$(addsuffix .elf,$(IMAGES))) $(HOST)/train $(HOST)/train_sarsa $(HOST)/train_td3
+all: $(addprefix $(OUT)/,$(addsuffix .elf,$(IMAGES))) $(HOST)/train $(HOST)/train_per $(HOST)/train_sarsa \
+     $(HOST)/train_td3
 
 # Cargo decides whether the libraries are stale; make then rebuilds what
 # depends on them only if cargo changed them.
@@ -62,10 +64,14 @@ $(GENERATED) &: $(HOST)/gen_data | $(GEN)
 
 # The host builds of the training programs: the reference digests. The DQN
 # run is a determinism check over 300 episodes (its criterion is reported,
-# not required); SARSA(λ) must also meet the criterion.
+# not required); SARSA(λ) must also meet the criterion. train_per is the
+# same DQN with prioritised replay.
 DQN_RUN := -DBUDGET_EPISODES=300 -DREQUIRE_CRITERION=0
+PER_RUN := $(DQN_RUN) -DPRIORITIZED=1u
 $(HOST)/train: train.c train_config.h board_host.c print.c util.c $(HEADERS) $(LIB_HOST) | $(HOST)
 	$(HOSTCC) $(HOSTCFLAGS) $(DQN_RUN) -o $@ train.c board_host.c print.c util.c $(LIB_HOST) -lm
+$(HOST)/train_per: train.c train_config.h board_host.c print.c util.c $(HEADERS) $(LIB_HOST) | $(HOST)
+	$(HOSTCC) $(HOSTCFLAGS) $(PER_RUN) -o $@ train.c board_host.c print.c util.c $(LIB_HOST) -lm
 $(HOST)/train_sarsa: train_sarsa.c board_host.c print.c util.c $(HEADERS) $(LIB_HOST) | $(HOST)
 	$(HOSTCC) $(HOSTCFLAGS) -o $@ train_sarsa.c board_host.c print.c util.c $(LIB_HOST) -lm
 $(HOST)/train_td3: train_td3.c board_host.c print.c util.c $(HEADERS) $(LIB_HOST) | $(HOST)
@@ -78,6 +84,8 @@ $(OUT)/test_loop.elf: test_loop.c $(GEN)/policy_data.c $(GEN)/episodes.c $(GEN)/
              $(GEN)/exported_shapes.c
 $(OUT)/train.elf: train.c train_config.h
 $(OUT)/train.elf: M4CFLAGS += $(DQN_RUN)
+$(OUT)/train_per.elf: train.c train_config.h
+$(OUT)/train_per.elf: M4CFLAGS += $(PER_RUN)
 $(OUT)/train_sarsa.elf: train_sarsa.c
 $(OUT)/train_td3.elf: train_td3.c
 $(OUT)/bench.elf: bench.c train_config.h $(GEN)/exported_policy.c
@@ -90,6 +98,7 @@ STACK_test_kernels := 4096
 STACK_test_infer := 4096
 STACK_test_loop := 4096
 STACK_train := 8192
+STACK_train_per := 8192
 STACK_train_sarsa := 4096
 STACK_train_td3 := 26624
 STACK_bench := 8192

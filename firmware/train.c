@@ -54,7 +54,7 @@ int main(void) {
     print_u64(TRAIN_EVERY);
     print_str(" steps, Adam ");
     print_fixed(LEARNING_RATE, 4);
-    print_str(", ");
+    print_str(PRIORITIZED ? ", prioritised replay, " : ", ");
     if (!agent_memory_fits(size, sizeof agent_mem)) {
         return 1;
     }

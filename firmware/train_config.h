@@ -50,10 +50,21 @@
 #ifndef MAX_GRAD_NORM
 #define MAX_GRAD_NORM 10.0f
 #endif
+/* 1: proportional prioritised replay with the library's defaults (alpha
+ * 0.6, beta 0.4 -> 1 over 100,000 steps), which adds a sum tree of 8 bytes
+ * a replay slot. */
+#ifndef PRIORITIZED
+#define PRIORITIZED 0u
+#endif
 /* The agent's memory, a static array: enough for this configuration on the
- * M4F (rlc_dqn_mem_size says 154,016 bytes; checked before init). */
+ * M4F (rlc_dqn_mem_size says 154,016 bytes, about 170 KB with prioritised
+ * replay; checked before init). */
 #ifndef AGENT_BYTES
+#if PRIORITIZED
+#define AGENT_BYTES (168u * 1024u)
+#else
 #define AGENT_BYTES (156u * 1024u)
+#endif
 #endif
 #ifndef AGENT_SEED
 #define AGENT_SEED 11u
@@ -101,6 +112,7 @@ static void train_configure(rlc_dqn_config *cfg) {
     cfg->max_grad_norm = MAX_GRAD_NORM;
     cfg->double_dqn = 1;
     cfg->seed_blended_target = 0;
+    cfg->prioritized = PRIORITIZED;
 }
 
 #endif
