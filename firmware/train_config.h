@@ -57,7 +57,7 @@
 #define PRIORITIZED 0u
 #endif
 /* The agent's memory, a static array: enough for this configuration on the
- * M4F (rlc_dqn_mem_size says 154,016 bytes, about 170 KB with prioritised
+ * M4F (rlc_dqn_mem_size says 155,220 bytes, 171,476 with prioritised
  * replay; checked before init). */
 #ifndef AGENT_BYTES
 #if PRIORITIZED

@@ -67,7 +67,7 @@ fn inspect(bytes: &[u8]) {
     assert!(found.len <= bytes.len() && found.len == info.size);
     assert_eq!(info.kind, found.kind as u32);
     let replay = found.replay.map_or((0, 0, 0), |r| {
-        assert!(r.len <= r.capacity && (r.capacity > 0));
+        assert!(r.len <= r.capacity && r.capacity > 0);
         (r.capacity, r.len, u32::from(r.prioritized))
     });
     assert_eq!(

@@ -73,14 +73,17 @@ pub unsafe extern "C" fn rlc_saved_inspect(
         // Safety: the caller's contract.
         let (bytes, out) = unsafe { (array(bytes, bytes_len)?, Out::new(out_info)?) };
         let info = persist::inspect(bytes)?;
+        let (replay_capacity, replay_len, prioritized) = info
+            .replay
+            .map_or((0, 0, 0), |r| (r.capacity, r.len, u32::from(r.prioritized)));
         out.write(rlc_saved_info {
             kind: info.kind as u32,
             version: info.version,
             size: info.len,
             network: rlc_mlp_config::from_shape(&info.shape),
-            replay_capacity: info.replay.map_or(0, |r| r.capacity),
-            replay_len: info.replay.map_or(0, |r| r.len),
-            prioritized: u32::from(info.replay.is_some_and(|r| r.prioritized)),
+            replay_capacity,
+            replay_len,
+            prioritized,
         });
         Ok(())
     })())

@@ -994,8 +994,13 @@ mod tests {
                 let info = inspect(&bytes).unwrap();
                 assert_eq!((info.kind, info.len), (kind, bytes.len()));
                 assert_eq!(info.shape, *a.actor().0);
-                let replay = info.replay.unwrap();
-                assert!(!replay.prioritized && replay.len > 0 && replay.len <= replay.capacity);
+                // Every step observes one transition into 50 slots.
+                let replay = SavedReplay {
+                    capacity: 50,
+                    len: (before as usize).min(50),
+                    prioritized: false,
+                };
+                assert_eq!(info.replay, Some(replay), "{kind:?} {before}");
                 b.load(&bytes).unwrap();
                 assert_eq!(checkpoint(b), bytes, "{kind:?}");
                 assert_eq!(run(a, before, 60), run(b, before, 60), "{kind:?} {before}");
