@@ -67,6 +67,22 @@ pub trait Learner {
     fn q_values(&mut self, _obs: &[f32], _q: &mut [f32]) -> Option<Result<(), Error>> {
         None
     }
+    /// The agent in the format of a run's `agent.rlc`, which `eval`, the C
+    /// API and the firmware load: the policy network (the Q-network, the
+    /// actor), or SARSA's checkpoint. `None` for learners with nothing to
+    /// save.
+    fn save(&self) -> Option<Result<Vec<u8>, Error>> {
+        None
+    }
+}
+
+/// The saved form of a policy network.
+fn saved_policy(shape: &rlcore::nn::MlpShape, params: &[f32]) -> Result<Vec<u8>, Error> {
+    let net = rlcore::nn::MlpRef::new(shape, params)?;
+    let mut bytes = vec![0u8; rlcore::persist::policy_saved_len(shape)];
+    let len = rlcore::persist::save_policy(net, &mut bytes)?;
+    bytes.truncate(len);
+    Ok(bytes)
 }
 
 /// `observe` for the core's discrete agents.
@@ -119,6 +135,10 @@ impl Learner for Dqn<'_> {
     fn q_values(&mut self, obs: &[f32], q: &mut [f32]) -> Option<Result<(), Error>> {
         Some(Dqn::q_values(self, obs, q))
     }
+
+    fn save(&self) -> Option<Result<Vec<u8>, Error>> {
+        Some(saved_policy(&self.config().network, self.params()))
+    }
 }
 
 impl Learner for Sarsa<'_> {
@@ -140,6 +160,16 @@ impl Learner for Sarsa<'_> {
 
     fn q_values(&mut self, obs: &[f32], q: &mut [f32]) -> Option<Result<(), Error>> {
         Some(Sarsa::q_values(self, obs, q))
+    }
+
+    fn save(&self) -> Option<Result<Vec<u8>, Error>> {
+        let save = || {
+            let mut bytes = vec![0u8; self.saved_len()?];
+            let len = Sarsa::save(self, &mut bytes)?;
+            bytes.truncate(len);
+            Ok(bytes)
+        };
+        Some(save())
     }
 }
 
@@ -190,6 +220,10 @@ macro_rules! continuous_learner {
 
             fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
                 <$agent>::train_when_due(self)
+            }
+
+            fn save(&self) -> Option<Result<Vec<u8>, Error>> {
+                Some(saved_policy(&self.config().actor, self.actor_params()))
             }
         }
     };

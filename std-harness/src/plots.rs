@@ -104,6 +104,59 @@ pub fn rewards(
     Ok(())
 }
 
+/// The periodic evaluations' mean greedy return against training steps,
+/// with a band of one standard deviation and the solve threshold.
+pub fn evaluations(
+    path: &Path,
+    title: &str,
+    evals: &[crate::experiments::EvalRecord],
+    threshold: Option<f64>,
+) -> PlotResult {
+    let lower: Vec<f64> = evals.iter().map(|e| e.mean - e.std).collect();
+    let upper: Vec<f64> = evals.iter().map(|e| e.mean + e.std).collect();
+    let (lo, hi) = bounds(&[&lower, &upper], threshold);
+    let last = evals.last().map_or(1, |e| e.steps.max(1)) as f64;
+    let root = BitMapBackend::new(path, SIZE).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0f64..last, lo..hi)?;
+    chart
+        .configure_mesh()
+        .x_desc("environment steps")
+        .y_desc("greedy return")
+        .draw()?;
+    let band: Vec<(f64, f64)> = evals
+        .iter()
+        .map(|e| (e.steps as f64, e.mean + e.std))
+        .chain(evals.iter().rev().map(|e| (e.steps as f64, e.mean - e.std)))
+        .collect();
+    chart.draw_series(std::iter::once(Polygon::new(band, BLUE.mix(0.15))))?;
+    chart
+        .draw_series(LineSeries::new(
+            evals.iter().map(|e| (e.steps as f64, e.mean)),
+            BLUE.stroke_width(2),
+        ))?
+        .label("mean ± std of the greedy episodes")
+        .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE));
+    if let Some(t) = threshold {
+        chart
+            .draw_series(LineSeries::new([(0.0, t), (last, t)], RED.stroke_width(2)))?
+            .label("solved")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
 /// One series per episode (steps, loss).
 pub fn series(path: &Path, title: &str, y_label: &str, values: &[f64]) -> PlotResult {
     let (lo, hi) = bounds(&[values], None);

@@ -15,6 +15,7 @@ fn train(env: &str, agent: AgentConfig, budget: Budget, eval_episodes: usize) ->
         budget,
         eval_episodes,
         solve: None,
+        periodic: None,
     };
     run(&spec, &ProgressBar::hidden()).unwrap()
 }

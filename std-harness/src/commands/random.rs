@@ -30,6 +30,7 @@ pub fn main(args: &RandomArgs) -> i32 {
         budget: Budget::Episodes(args.episodes),
         eval_episodes: 0,
         solve: None,
+        periodic: None,
     };
     match run(&spec, &ProgressBar::hidden()) {
         Ok(r) => {

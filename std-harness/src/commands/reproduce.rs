@@ -131,6 +131,7 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
                 budget,
                 eval_episodes: preset.eval_episodes,
                 solve: preset.solve,
+                periodic: None,
             };
             let bar = progress_bar(budget, &format!("{} seed {seed}", preset.name));
             let result = run(&spec, &bar)?;
@@ -177,6 +178,8 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
                     threshold: preset.solve_threshold,
                     saved_agent: result.saved_agent.as_deref(),
                     cost_to_go: result.cost_to_go.as_ref(),
+                    evaluations: &result.evaluations,
+                    best: result.best.as_ref(),
                 },
             )
             .map_err(|e| format!("writing the run: {e}"))?;

@@ -9,8 +9,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use crate::envs::{make, Space};
 use crate::experiments::output::{self, RunOutput};
 use crate::experiments::presets::{self, AgentConfig};
-use crate::experiments::run::{run, RunSpec};
-use crate::experiments::{mean, std_dev, Budget};
+use crate::experiments::run::{run, RunSpec, PERIODIC_SEED_OFFSET};
+use crate::experiments::{mean, std_dev, Budget, Periodic};
 
 /// Arguments of `train`.
 #[derive(Args, Debug, Clone)]
@@ -44,6 +44,20 @@ pub struct TrainArgs {
     /// Skip the random agent's baseline run (used in the reward plot).
     #[arg(long)]
     pub no_baseline: bool,
+    /// Evaluate the greedy agent every this many environment steps of
+    /// training (and after the last episode), writing `evals.csv` and
+    /// `evals.png`, and keep the agent of the best evaluation as
+    /// `best.rlc`, itself scored on the final evaluation's episodes.
+    /// Training takes the same steps as without it; its reported times
+    /// then include the evaluations.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub eval_every: Option<u64>,
+    /// Greedy episodes in each periodic evaluation (`--eval-every`); their
+    /// resets come from the seed + 20,000, not the final evaluation's
+    /// seed + 10,000.
+    #[arg(long, default_value_t = 10, requires = "eval_every",
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub eval_every_episodes: u64,
 }
 
 /// The progress bar of a run.
@@ -171,6 +185,11 @@ fn train(args: &TrainArgs) -> Result<(), String> {
         budget,
         eval_episodes: args.eval_episodes.unwrap_or(eval_episodes),
         solve,
+        periodic: args.eval_every.map(|every_steps| Periodic {
+            every_steps,
+            episodes: args.eval_every_episodes as usize,
+            seed: args.seed + PERIODIC_SEED_OFFSET,
+        }),
     };
     println!(
         "train {} on {env}, seed {}, {budget:?}\nconfig: {agent:#?}",
@@ -189,6 +208,7 @@ fn train(args: &TrainArgs) -> Result<(), String> {
             budget: Budget::Episodes(episodes[0]),
             eval_episodes: 0,
             solve: None,
+            periodic: None,
             ..spec.clone()
         };
         let r = run(&random_spec, &ProgressBar::hidden())?;
@@ -209,6 +229,8 @@ fn train(args: &TrainArgs) -> Result<(), String> {
             threshold,
             saved_agent: result.saved_agent.as_deref(),
             cost_to_go: result.cost_to_go.as_ref(),
+            evaluations: &result.evaluations,
+            best: result.best.as_ref(),
         },
     )
     .map_err(|e| format!("writing the run: {e}"))?;
@@ -231,6 +253,28 @@ fn train(args: &TrainArgs) -> Result<(), String> {
             result.eval.len(),
             mean(&result.eval),
             std_dev(&result.eval)
+        );
+    }
+    if let Some(e) = result.evaluations.last() {
+        println!(
+            "{} periodic evaluations of {} episodes; the last, after {} steps: {:.1} ± {:.1}",
+            result.evaluations.len(),
+            args.eval_every_episodes,
+            e.steps,
+            e.mean,
+            e.std
+        );
+    }
+    if let Some(best) = &result.best {
+        let e = &result.evaluations[best.index];
+        println!(
+            "best periodic evaluation after {} steps: {:.1} ± {:.1}; that agent (best.rlc) over the final {} episodes: {:.1} ± {:.1}",
+            e.steps,
+            e.mean,
+            e.std,
+            best.eval.len(),
+            mean(&best.eval),
+            std_dev(&best.eval)
         );
     }
     if let Some(s) = result.solved {

@@ -69,31 +69,130 @@ pub struct Solved {
     pub mean_return: f64,
 }
 
+/// Greedy evaluations at fixed intervals of training, keeping the policy
+/// of the best one (as RL-Zoo's `EvalCallback` keeps `best_model`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Periodic {
+    /// Evaluate after the episode that crosses each multiple of this many
+    /// environment steps, and once more after the last episode.
+    pub every_steps: u64,
+    /// Greedy episodes per evaluation.
+    pub episodes: usize,
+    /// Seed of the evaluation resets (the same episodes every time).
+    pub seed: u64,
+}
+
+/// One periodic evaluation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EvalRecord {
+    /// Environment steps of training by then.
+    pub steps: u64,
+    /// Training episodes by then.
+    pub episodes: usize,
+    /// Wall time since the start of training, evaluations included, in s.
+    pub wall_s: f64,
+    /// Mean greedy return.
+    pub mean: f64,
+    /// Sample standard deviation of the returns.
+    pub std: f64,
+    /// Lowest return.
+    pub min: f64,
+}
+
+/// The evaluations made while training, on their own environment.
+pub struct Checks<'e> {
+    /// The environment the evaluations run on (not the training one, whose
+    /// episodes they would otherwise interrupt).
+    pub env: &'e mut dyn Env,
+    /// Stop at the first evaluation that reaches a threshold.
+    pub solve: Option<SolveCheck>,
+    /// Evaluate at intervals and keep the best policy.
+    pub periodic: Option<Periodic>,
+}
+
+/// What [`train`] did.
+#[derive(Clone, Debug, Default)]
+pub struct Training {
+    /// Training episodes.
+    pub episodes: Vec<EpisodeRecord>,
+    /// When the solve check passed, if it did.
+    pub solved: Option<Solved>,
+    /// The periodic evaluations, in order.
+    pub evaluations: Vec<EvalRecord>,
+    /// Index in `evaluations` of the best (the highest mean; the first of
+    /// equals).
+    pub best: Option<usize>,
+    /// The agent saved at the best evaluation (the format of `agent.rlc`),
+    /// for learners that can be saved.
+    pub best_saved: Option<Vec<u8>>,
+}
+
 /// Trains `learner` on `env` for `budget`, resetting the environment from
 /// `env_seed` (Gymnasium's `reset(seed=env_seed)` then plain resets).
-/// `progress` advances by episodes or steps as the budget counts. With a
-/// `solve` check (evaluated on `eval_env`), training stops at the first
-/// evaluation that reaches its threshold.
+/// `progress` advances by episodes or steps as the budget counts. The
+/// `checks` run greedy evaluations on their own environment between
+/// training episodes; greedy acting changes no agent state, so training
+/// takes the same steps with them as without (until a solve check stops
+/// it). With a solve check, training stops at the first evaluation that
+/// reaches its threshold; periodic evaluations run at their interval and
+/// once more when training stops.
 pub fn train(
     env: &mut dyn Env,
     learner: &mut dyn Learner,
     env_seed: u64,
     budget: Budget,
     progress: &ProgressBar,
-    mut solve: Option<(SolveCheck, &mut dyn Env)>,
-) -> Result<(Vec<EpisodeRecord>, Option<Solved>), Error> {
+    mut checks: Option<Checks<'_>>,
+) -> Result<Training, Error> {
     let mut rng = NumpyGenerator::new(env_seed);
     let start = Instant::now();
-    let mut records = Vec::new();
+    let mut out = Training::default();
     let mut loop_state = Episodes::new(env);
     let mut total_steps = 0u64;
-    let mut next_check = solve.as_ref().map_or(u64::MAX, |(c, _)| c.every_steps);
-    let mut solved = None;
+    let first = |every: Option<u64>| every.unwrap_or(u64::MAX);
+    let mut next_solve = first(checks.as_ref().and_then(|c| c.solve.map(|s| s.every_steps)));
+    let mut next_periodic = first(
+        checks
+            .as_ref()
+            .and_then(|c| c.periodic.map(|p| p.every_steps)),
+    );
     loop {
-        match budget {
-            Budget::Episodes(n) if records.len() >= n => break,
-            Budget::Steps(n) if total_steps >= n => break,
-            _ => {}
+        let done = out.solved.is_some()
+            || match budget {
+                Budget::Episodes(n) => out.episodes.len() >= n,
+                Budget::Steps(n) => total_steps >= n,
+            };
+        if let Some(Checks {
+            env: eval_env,
+            periodic: Some(p),
+            ..
+        }) = checks.as_mut()
+        {
+            // After the last episode too, unless an evaluation just ran.
+            let last = out.evaluations.last().map(|e| e.steps);
+            if total_steps >= next_periodic || (done && last != Some(total_steps)) {
+                next_periodic = (total_steps / p.every_steps + 1) * p.every_steps;
+                let returns = evaluate(&mut **eval_env, learner, p.seed, p.episodes)?;
+                let record = EvalRecord {
+                    steps: total_steps,
+                    episodes: out.episodes.len(),
+                    wall_s: start.elapsed().as_secs_f64(),
+                    mean: mean(&returns),
+                    std: std_dev(&returns),
+                    min: returns.iter().copied().fold(f64::INFINITY, f64::min),
+                };
+                let improved = out
+                    .best
+                    .is_none_or(|i| record.mean > out.evaluations[i].mean);
+                out.evaluations.push(record);
+                if improved {
+                    out.best = Some(out.evaluations.len() - 1);
+                    out.best_saved = learner.save().transpose()?;
+                }
+            }
+        }
+        if done {
+            break;
         }
         let limit = match budget {
             Budget::Steps(n) => Some(n - total_steps),
@@ -101,8 +200,8 @@ pub fn train(
         };
         let (reward, steps, loss) = loop_state.run(env, learner, &mut rng, true, limit)?;
         total_steps += u64::from(steps);
-        records.push(EpisodeRecord {
-            episode: records.len(),
+        out.episodes.push(EpisodeRecord {
+            episode: out.episodes.len(),
             reward,
             steps,
             loss,
@@ -112,23 +211,27 @@ pub fn train(
             Budget::Episodes(_) => progress.inc(1),
             Budget::Steps(_) => progress.inc(u64::from(steps)),
         }
-        if let Some((check, eval_env)) = solve.as_mut() {
-            if total_steps >= next_check {
-                next_check = (total_steps / check.every_steps + 1) * check.every_steps;
+        if let Some(Checks {
+            env: eval_env,
+            solve: Some(check),
+            ..
+        }) = checks.as_mut()
+        {
+            if total_steps >= next_solve {
+                next_solve = (total_steps / check.every_steps + 1) * check.every_steps;
                 let returns = evaluate(&mut **eval_env, learner, check.seed, check.episodes)?;
                 let mean_return = mean(&returns);
                 if mean_return >= check.threshold {
-                    solved = Some(Solved {
+                    out.solved = Some(Solved {
                         steps: total_steps,
                         wall_s: start.elapsed().as_secs_f64(),
                         mean_return,
                     });
-                    break;
                 }
             }
         }
     }
-    Ok((records, solved))
+    Ok(out)
 }
 
 /// Returns of `episodes` greedy episodes (no exploration, no learning),

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use super::{mean, std_dev, EpisodeRecord};
+use super::{mean, std_dev, EpisodeRecord, EvalRecord};
 use crate::plots;
 
 /// Everything a finished run hands to the writer.
@@ -33,6 +33,10 @@ pub struct RunOutput<'a> {
     pub saved_agent: Option<&'a [u8]>,
     /// MountainCar's cost-to-go surface, if computed.
     pub cost_to_go: Option<&'a crate::experiments::run::CostToGo>,
+    /// Periodic evaluations during training (none if not asked for).
+    pub evaluations: &'a [EvalRecord],
+    /// The agent of the best periodic evaluation.
+    pub best: Option<&'a crate::experiments::run::Best>,
 }
 
 /// The directory name of a run: env, agent, preset and seed.
@@ -76,6 +80,32 @@ pub fn write(root: &Path, run: &RunOutput<'_>) -> std::io::Result<PathBuf> {
     if let Some(bytes) = run.saved_agent {
         fs::write(dir.join("agent.rlc"), bytes)?;
     }
+    if !run.evaluations.is_empty() {
+        let mut csv = String::from("steps,episodes,wall_s,mean,std,min,best\n");
+        let best = run.best.map(|b| b.index);
+        for (i, e) in run.evaluations.iter().enumerate() {
+            let _ = writeln!(
+                csv,
+                "{},{},{:.6},{},{},{},{}",
+                e.steps,
+                e.episodes,
+                e.wall_s,
+                e.mean,
+                e.std,
+                e.min,
+                u8::from(best == Some(i))
+            );
+        }
+        fs::write(dir.join("evals.csv"), csv)?;
+    }
+    if let Some(best) = run.best {
+        fs::write(dir.join("best.rlc"), &best.saved)?;
+        let mut eval = String::from("episode,reward\n");
+        for (i, r) in best.eval.iter().enumerate() {
+            let _ = writeln!(eval, "{i},{r}");
+        }
+        fs::write(dir.join("best_eval.csv"), eval)?;
+    }
     let rewards: Vec<f64> = run.episodes.iter().map(|e| e.reward).collect();
     let steps: Vec<f64> = run.episodes.iter().map(|e| f64::from(e.steps)).collect();
     let losses: Vec<f64> = run
@@ -114,6 +144,17 @@ pub fn write(root: &Path, run: &RunOutput<'_>) -> std::io::Result<PathBuf> {
             "cost-to-go",
         )?;
     }
+    if !run.evaluations.is_empty() {
+        plot(
+            plots::evaluations(
+                &dir.join("evals.png"),
+                &title,
+                run.evaluations,
+                run.threshold,
+            ),
+            "evaluations",
+        )?;
+    }
     if losses.iter().any(|l| l.is_finite()) {
         plot(
             plots::series(&dir.join("loss.png"), &title, "loss", &losses),
@@ -134,6 +175,19 @@ pub fn write(root: &Path, run: &RunOutput<'_>) -> std::io::Result<PathBuf> {
         mean(run.eval),
         std_dev(run.eval),
     );
+    let mut summary = summary;
+    if let Some(best) = run.best {
+        let e = &run.evaluations[best.index];
+        let _ = write!(
+            summary,
+            "periodic evaluations {}\nbest periodic steps {}\nbest periodic mean {:.2}\nbest eval mean {:.2}\nbest eval std {:.2}\n",
+            run.evaluations.len(),
+            e.steps,
+            e.mean,
+            mean(&best.eval),
+            std_dev(&best.eval),
+        );
+    }
     fs::write(dir.join("summary.txt"), summary)?;
     Ok(dir)
 }

@@ -9,9 +9,12 @@ use rlcore::agents::sarsa::Sarsa;
 use rlcore::agents::td3::Td3;
 
 use super::presets::AgentConfig;
-use super::{evaluate, thread_cpu_seconds, train, Budget, EpisodeRecord, SolveCheck, Solved};
-use crate::envs::{make, Space};
-use crate::learners::{Learner, RandomLearner};
+use super::{
+    evaluate, thread_cpu_seconds, train, Budget, Checks, EpisodeRecord, EvalRecord, Periodic,
+    SolveCheck, Solved,
+};
+use crate::envs::{make, Env, Space};
+use crate::learners::{Learner, PolicyLearner, RandomLearner};
 
 /// What to run.
 #[derive(Clone, Debug)]
@@ -28,6 +31,8 @@ pub struct RunSpec {
     pub eval_episodes: usize,
     /// Stop early once greedy evaluations reach a threshold.
     pub solve: Option<SolveCheck>,
+    /// Evaluate at intervals during training and keep the best agent.
+    pub periodic: Option<Periodic>,
 }
 
 /// What a run did.
@@ -55,6 +60,22 @@ pub struct RunResult {
     /// MountainCar's cost-to-go `−maxₐ q̂(s, a)` over a grid of (position,
     /// velocity), for agents with action values (the seed's Figure 2b).
     pub cost_to_go: Option<CostToGo>,
+    /// The periodic evaluations during training, if asked for.
+    pub evaluations: Vec<EvalRecord>,
+    /// The agent of the best periodic evaluation, if it can be saved.
+    pub best: Option<Best>,
+}
+
+/// The agent of the best periodic evaluation.
+#[derive(Clone, Debug)]
+pub struct Best {
+    /// Its index in [`RunResult::evaluations`].
+    pub index: usize,
+    /// The agent saved then (the format of `agent.rlc`).
+    pub saved: Vec<u8>,
+    /// Its greedy returns on the final evaluation's episodes (the same
+    /// resets as [`RunResult::eval`], none of them the periodic ones).
+    pub eval: Vec<f64>,
 }
 
 /// A surface over MountainCar's state space.
@@ -97,42 +118,97 @@ fn cost_to_go(learner: &mut dyn Learner, actions: usize) -> Option<CostToGo> {
 /// Seed offset of the evaluation episodes' resets.
 pub const EVAL_SEED_OFFSET: u64 = 10_000;
 
+/// Seed offset of the periodic evaluations' resets: other episodes than
+/// the final evaluation's, so that the best agent is chosen on one set of
+/// episodes and scored on another.
+pub const PERIODIC_SEED_OFFSET: u64 = 20_000;
+
+/// The final evaluation of an agent saved during training.
+fn best_eval(spec: &RunSpec, saved: &[u8], env: &mut dyn Env) -> Result<Vec<f64>, String> {
+    let seed = spec.seed + EVAL_SEED_OFFSET;
+    let result = match &spec.agent {
+        AgentConfig::Sarsa(cfg) => {
+            let mut mem = vec![0.0f32; Sarsa::mem_len(cfg)];
+            let mut agent = Sarsa::new(*cfg, &mut mem, spec.seed).map_err(|e| e.to_string())?;
+            agent
+                .load(saved)
+                .map_err(|e| format!("reloading the best agent: {e}"))?;
+            evaluate(env, &mut agent, seed, spec.eval_episodes)
+        }
+        _ => {
+            let mut policy = PolicyLearner::load(saved, env.action_space())?;
+            evaluate(env, &mut policy, seed, spec.eval_episodes)
+        }
+    };
+    result.map_err(|e| format!("evaluating the best agent: {e}"))
+}
+
 /// Runs `spec`, advancing `progress` by the budget's unit.
 pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> {
+    if let Some(p) = spec.periodic {
+        if p.every_steps == 0 || p.episodes == 0 {
+            return Err(format!(
+                "periodic evaluation needs an interval and episodes of at least 1 (got every {} steps, {} episodes)",
+                p.every_steps, p.episodes
+            ));
+        }
+    }
+    if spec
+        .solve
+        .is_some_and(|s| s.every_steps == 0 || s.episodes == 0)
+    {
+        return Err("a solve check needs an interval and episodes of at least 1".into());
+    }
     let mut env = make(&spec.env).map_err(|e| e.to_string())?;
     let mut eval_env = make(&spec.env).map_err(|e| e.to_string())?;
-    let mut finish =
-        |learner: &mut dyn Learner, env: &mut dyn crate::envs::Env| -> Result<RunResult, String> {
-            let solve = spec
-                .solve
-                .map(|check| (check, &mut *eval_env as &mut dyn crate::envs::Env));
-            let cpu_start = thread_cpu_seconds();
-            let (episodes, solved) = train(env, learner, spec.seed, spec.budget, progress, solve)
-                .map_err(|e| format!("training failed: {e}"))?;
-            let train_cpu_s = thread_cpu_seconds()
-                .zip(cpu_start)
-                .map(|(end, start)| end - start);
-            let eval = evaluate(
-                &mut *eval_env,
-                learner,
-                spec.seed + EVAL_SEED_OFFSET,
-                spec.eval_episodes,
-            )
-            .map_err(|e| format!("evaluation failed: {e}"))?;
-            Ok(RunResult {
-                train_wall_s: episodes.last().map_or(0.0, |e| e.wall_s),
-                train_cpu_s,
-                env_steps: episodes.iter().map(|e| u64::from(e.steps)).sum(),
-                episodes,
-                eval,
-                saved_agent: None,
-                solved,
-                cost_to_go: match (spec.env.as_str(), env.action_space()) {
-                    ("MountainCar-v0", Space::Discrete { n }) => cost_to_go(learner, n),
-                    _ => None,
-                },
-            })
+    let mut finish = |learner: &mut dyn Learner, env: &mut dyn Env| -> Result<RunResult, String> {
+        let checks = (spec.solve.is_some() || spec.periodic.is_some()).then_some(Checks {
+            env: &mut *eval_env,
+            solve: spec.solve,
+            periodic: spec.periodic,
+        });
+        let cpu_start = thread_cpu_seconds();
+        let training = train(env, learner, spec.seed, spec.budget, progress, checks)
+            .map_err(|e| format!("training failed: {e}"))?;
+        let train_cpu_s = thread_cpu_seconds()
+            .zip(cpu_start)
+            .map(|(end, start)| end - start);
+        let eval = evaluate(
+            &mut *eval_env,
+            learner,
+            spec.seed + EVAL_SEED_OFFSET,
+            spec.eval_episodes,
+        )
+        .map_err(|e| format!("evaluation failed: {e}"))?;
+        let saved_agent = learner
+            .save()
+            .transpose()
+            .map_err(|e| format!("saving the agent: {e}"))?;
+        let best = match (training.best, training.best_saved) {
+            (Some(index), Some(saved)) => Some(Best {
+                eval: best_eval(spec, &saved, &mut *eval_env)?,
+                index,
+                saved,
+            }),
+            _ => None,
         };
+        let episodes = training.episodes;
+        Ok(RunResult {
+            train_wall_s: episodes.last().map_or(0.0, |e| e.wall_s),
+            train_cpu_s,
+            env_steps: episodes.iter().map(|e| u64::from(e.steps)).sum(),
+            episodes,
+            eval,
+            saved_agent,
+            solved: training.solved,
+            evaluations: training.evaluations,
+            best,
+            cost_to_go: match (spec.env.as_str(), env.action_space()) {
+                ("MountainCar-v0", Space::Discrete { n }) => cost_to_go(learner, n),
+                _ => None,
+            },
+        })
+    };
     match &spec.agent {
         AgentConfig::Dqn(cfg) => {
             check_discrete(
@@ -144,9 +220,7 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
             let mut mem = vec![0.0f32; Dqn::mem_len(cfg)];
             let mut agent = Dqn::new(*cfg, &mut mem, spec.seed)
                 .map_err(|e| format!("invalid DQN configuration: {e}"))?;
-            let mut result = finish(&mut agent, &mut *env)?;
-            result.saved_agent = Some(saved_policy(&cfg.network, agent.params())?);
-            Ok(result)
+            finish(&mut agent, &mut *env)
         }
         AgentConfig::Sarsa(cfg) => {
             let obs_dim = cfg.features.bounds().dims();
@@ -159,14 +233,7 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
             let mut mem = vec![0.0f32; Sarsa::mem_len(cfg)];
             let mut agent = Sarsa::new(*cfg, &mut mem, spec.seed)
                 .map_err(|e| format!("invalid SARSA configuration: {e}"))?;
-            let mut result = finish(&mut agent, &mut *env)?;
-            let mut bytes = vec![0u8; agent.saved_len().map_err(|e| e.to_string())?];
-            let len = agent
-                .save(&mut bytes)
-                .map_err(|e| format!("saving the agent: {e}"))?;
-            bytes.truncate(len);
-            result.saved_agent = Some(bytes);
-            Ok(result)
+            finish(&mut agent, &mut *env)
         }
         AgentConfig::Ddpg(cfg) => {
             check_continuous(
@@ -178,9 +245,7 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
             let mut mem = vec![0.0f32; Ddpg::mem_len(cfg)];
             let mut agent = Ddpg::new(*cfg, &mut mem, spec.seed)
                 .map_err(|e| format!("invalid DDPG configuration: {e}"))?;
-            let mut result = finish(&mut agent, &mut *env)?;
-            result.saved_agent = Some(saved_policy(&cfg.actor, agent.actor_params())?);
-            Ok(result)
+            finish(&mut agent, &mut *env)
         }
         AgentConfig::Td3(cfg) => {
             check_continuous(
@@ -192,9 +257,7 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
             let mut mem = vec![0.0f32; Td3::mem_len(cfg)];
             let mut agent = Td3::new(*cfg, &mut mem, spec.seed)
                 .map_err(|e| format!("invalid TD3 configuration: {e}"))?;
-            let mut result = finish(&mut agent, &mut *env)?;
-            result.saved_agent = Some(saved_policy(&cfg.actor, agent.actor_params())?);
-            Ok(result)
+            finish(&mut agent, &mut *env)
         }
         AgentConfig::Sac(cfg) => {
             check_continuous(
@@ -206,9 +269,7 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
             let mut mem = vec![0.0f32; Sac::mem_len(cfg)];
             let mut agent = Sac::new(*cfg, &mut mem, spec.seed)
                 .map_err(|e| format!("invalid SAC configuration: {e}"))?;
-            let mut result = finish(&mut agent, &mut *env)?;
-            result.saved_agent = Some(saved_policy(&cfg.actor, agent.actor_params())?);
-            Ok(result)
+            finish(&mut agent, &mut *env)
         }
         AgentConfig::Random => {
             let mut agent = RandomLearner::new(env.action_space(), spec.seed)
@@ -216,17 +277,6 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
             finish(&mut agent, &mut *env)
         }
     }
-}
-
-/// The policy network in the saved format (loadable by `eval`, the C API
-/// and the firmware).
-fn saved_policy(shape: &rlcore::nn::MlpShape, params: &[f32]) -> Result<Vec<u8>, String> {
-    let net = rlcore::nn::MlpRef::new(shape, params).map_err(|e| e.to_string())?;
-    let mut bytes = vec![0u8; rlcore::persist::policy_saved_len(shape)];
-    let len = rlcore::persist::save_policy(net, &mut bytes)
-        .map_err(|e| format!("saving the policy: {e}"))?;
-    bytes.truncate(len);
-    Ok(bytes)
 }
 
 fn check_continuous(

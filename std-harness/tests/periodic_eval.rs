@@ -1,0 +1,191 @@
+//! Periodic evaluation during training (`train --eval-every`): it must not
+//! change what training does, it must run at its interval and at the end,
+//! and the agent it keeps must be the one that made the best evaluation.
+
+use indicatif::ProgressBar;
+use rlcore::agents::actor::ActionBounds;
+use rlcore::agents::sarsa::{Sarsa, SarsaConfig};
+use rlcore_harness::envs::make;
+use rlcore_harness::experiments::presets::{self, AgentConfig};
+use rlcore_harness::experiments::run::{run, RunResult, RunSpec, PERIODIC_SEED_OFFSET};
+use rlcore_harness::experiments::{evaluate, mean, Budget, Periodic};
+use rlcore_harness::learners::PolicyLearner;
+
+const SEED: u64 = 3;
+
+fn spec(env: &str, agent: AgentConfig, budget: Budget, periodic: Option<Periodic>) -> RunSpec {
+    RunSpec {
+        env: env.into(),
+        agent,
+        seed: SEED,
+        budget,
+        eval_episodes: 5,
+        solve: None,
+        periodic,
+    }
+}
+
+/// The greedy returns of a saved agent on `episodes` resets from `seed`.
+fn replay_saved(
+    env: &str,
+    agent: &AgentConfig,
+    saved: &[u8],
+    seed: u64,
+    episodes: usize,
+) -> Vec<f64> {
+    let mut env = make(env).unwrap();
+    match agent {
+        AgentConfig::Sarsa(cfg) => {
+            let mut mem = vec![0.0f32; Sarsa::mem_len(cfg)];
+            let mut sarsa = Sarsa::new(*cfg, &mut mem, 0).unwrap();
+            sarsa.load(saved).unwrap();
+            evaluate(&mut *env, &mut sarsa, seed, episodes).unwrap()
+        }
+        _ => {
+            let mut policy = PolicyLearner::load(saved, env.action_space()).unwrap();
+            evaluate(&mut *env, &mut policy, seed, episodes).unwrap()
+        }
+    }
+}
+
+fn check(env: &str, agent: AgentConfig, budget: Budget, every_steps: u64) -> RunResult {
+    let periodic = Periodic {
+        every_steps,
+        episodes: 3,
+        seed: SEED + PERIODIC_SEED_OFFSET,
+    };
+    let plain = run(
+        &spec(env, agent.clone(), budget, None),
+        &ProgressBar::hidden(),
+    )
+    .unwrap();
+    let spec = spec(env, agent.clone(), budget, Some(periodic));
+    let with = run(&spec, &ProgressBar::hidden()).unwrap();
+
+    // Training is untouched: the same episodes, the same final agent, the
+    // same final evaluation.
+    let key = |r: &RunResult| -> Vec<(u64, u32, Option<u64>)> {
+        r.episodes
+            .iter()
+            .map(|e| (e.reward.to_bits(), e.steps, e.loss.map(f64::to_bits)))
+            .collect()
+    };
+    assert_eq!(
+        key(&plain),
+        key(&with),
+        "{env}: periodic evaluation changed training"
+    );
+    assert_eq!(plain.saved_agent, with.saved_agent);
+    assert_eq!(plain.eval, with.eval);
+    assert!(plain.evaluations.is_empty() && plain.best.is_none());
+
+    // One evaluation after the episode that crosses each multiple of the
+    // interval, and one at the end.
+    let evals = &with.evaluations;
+    let mut crossings = Vec::new();
+    let (mut total, mut next) = (0u64, every_steps);
+    for (i, e) in with.episodes.iter().enumerate() {
+        total += u64::from(e.steps);
+        if total >= next {
+            crossings.push((total, i + 1));
+            next = (total / every_steps + 1) * every_steps;
+        }
+    }
+    if crossings.last().map(|c| c.0) != Some(total) {
+        crossings.push((total, with.episodes.len()));
+    }
+    let at: Vec<(u64, usize)> = evals.iter().map(|e| (e.steps, e.episodes)).collect();
+    assert_eq!(at, crossings, "{env}: evaluation points");
+    assert!(evals.len() >= 3, "{env}: only {} evaluations", evals.len());
+
+    // The best is the first of the highest means, and the agent kept is
+    // the one evaluated then: replayed on the periodic episodes it gives
+    // that evaluation's mean, bit for bit.
+    let best = with.best.as_ref().expect("a best agent");
+    let top = evals
+        .iter()
+        .map(|e| e.mean)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let first_top = evals.iter().position(|e| e.mean == top).unwrap();
+    assert_eq!(best.index, first_top, "{env}: best index");
+    let replayed = replay_saved(env, &agent, &best.saved, periodic.seed, periodic.episodes);
+    assert_eq!(
+        mean(&replayed).to_bits(),
+        evals[best.index].mean.to_bits(),
+        "{env}"
+    );
+    // Its final score is on the final evaluation's episodes.
+    let final_seed = SEED + rlcore_harness::experiments::run::EVAL_SEED_OFFSET;
+    let scored = replay_saved(env, &agent, &best.saved, final_seed, spec.eval_episodes);
+    assert_eq!(
+        scored, best.eval,
+        "{env}: the best agent's final evaluation"
+    );
+    with
+}
+
+#[test]
+fn dqn_periodic_evaluation_keeps_the_best_agent_without_changing_training() {
+    let r = check(
+        "CartPole-v1",
+        AgentConfig::Dqn(presets::fast_cartpole_dqn()),
+        Budget::Episodes(60),
+        500,
+    );
+    // The kept agent differs from the final one unless the last was best.
+    let best = r.best.as_ref().unwrap();
+    if best.index + 1 < r.evaluations.len() {
+        assert_ne!(Some(&best.saved), r.saved_agent.as_ref());
+    }
+}
+
+#[test]
+fn sarsa_periodic_evaluation_keeps_the_best_agent_without_changing_training() {
+    check(
+        "MountainCar-v0",
+        AgentConfig::Sarsa(SarsaConfig::MOUNTAIN_CAR_TILES),
+        Budget::Episodes(12),
+        500,
+    );
+}
+
+#[test]
+fn td3_periodic_evaluation_keeps_the_best_agent_without_changing_training() {
+    let cfg = presets::rltools_td3(3, 1, ActionBounds::symmetric(1, 2.0));
+    check(
+        "Pendulum-v1",
+        AgentConfig::Td3(cfg),
+        Budget::Steps(1_500),
+        400,
+    );
+}
+
+#[test]
+fn sac_periodic_evaluation_keeps_the_best_agent_without_changing_training() {
+    let cfg = presets::small_sac(3, 1, ActionBounds::symmetric(1, 2.0));
+    check(
+        "Pendulum-v1",
+        AgentConfig::Sac(cfg),
+        Budget::Steps(1_000),
+        400,
+    );
+}
+
+#[test]
+fn a_zero_interval_is_an_error_not_a_panic() {
+    for (every_steps, episodes) in [(0, 3), (100, 0)] {
+        let periodic = Some(Periodic {
+            every_steps,
+            episodes,
+            seed: 0,
+        });
+        let s = spec(
+            "CartPole-v1",
+            AgentConfig::Random,
+            Budget::Episodes(2),
+            periodic,
+        );
+        let err = run(&s, &ProgressBar::hidden()).unwrap_err();
+        assert!(err.contains("at least 1"), "{err}");
+    }
+}
