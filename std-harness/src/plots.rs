@@ -34,6 +34,62 @@ fn bounds(series: &[&[f64]], extra: Option<f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+type Chart<'b, 'a> = ChartContext<
+    'b,
+    BitMapBackend<'a>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// A white chart of `SIZE` with the caption, axes and mesh every plot
+/// shares.
+fn chart<'b, 'a>(
+    root: &'b DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>,
+    title: &str,
+    (x, y): (std::ops::Range<f64>, std::ops::Range<f64>),
+    (x_desc, y_desc): (&str, &str),
+    y_label_area: u32,
+) -> Result<Chart<'b, 'a>, Box<dyn std::error::Error>> {
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(y_label_area)
+        .build_cartesian_2d(x, y)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .draw()?;
+    Ok(chart)
+}
+
+/// The solve threshold as a red line from 0 to `x_end`, with a legend
+/// entry.
+fn threshold_line<'b, 'a: 'b>(
+    chart: &mut Chart<'b, 'a>,
+    threshold: Option<f64>,
+    x_end: f64,
+) -> PlotResult {
+    if let Some(t) = threshold {
+        chart
+            .draw_series(LineSeries::new([(0.0, t), (x_end, t)], RED.stroke_width(2)))?
+            .label("solved")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED));
+    }
+    Ok(())
+}
+
+/// Draws the legend.
+fn legend<'b, 'a: 'b>(chart: &mut Chart<'b, 'a>) -> PlotResult {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    Ok(())
+}
+
 /// Reward per episode, its 100-episode windowed average (the seed's
 /// `window_avg`), the random agent's rewards, and the solve threshold.
 pub fn rewards(
@@ -50,19 +106,14 @@ pub fn rewards(
     }
     let (lo, hi) = bounds(&all, threshold);
     let root = BitMapBackend::new(path, SIZE).into_drawing_area();
-    root.fill(&WHITE)?;
-    let episodes = rewards.len().max(random.map_or(0, <[f64]>::len)).max(1);
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0f64..episodes as f64, lo..hi)?;
-    chart
-        .configure_mesh()
-        .x_desc("episode")
-        .y_desc("reward")
-        .draw()?;
+    let episodes = rewards.len().max(random.map_or(0, <[f64]>::len)).max(1) as f64;
+    let mut chart = chart(
+        &root,
+        title,
+        (0.0..episodes, lo..hi),
+        ("episode", "reward"),
+        60,
+    )?;
     if let Some(r) = random {
         chart
             .draw_series(LineSeries::new(
@@ -86,20 +137,8 @@ pub fn rewards(
         ))?
         .label("100-episode average")
         .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE.stroke_width(3)));
-    if let Some(t) = threshold {
-        chart
-            .draw_series(LineSeries::new(
-                [(0.0, t), (episodes as f64, t)],
-                RED.stroke_width(2),
-            ))?
-            .label("solved")
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED));
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()?;
+    threshold_line(&mut chart, threshold, episodes)?;
+    legend(&mut chart)?;
     root.present()?;
     Ok(())
 }
@@ -117,18 +156,8 @@ pub fn evaluations(
     let (lo, hi) = bounds(&[&lower, &upper], threshold);
     let last = evals.last().map_or(1, |e| e.steps.max(1)) as f64;
     let root = BitMapBackend::new(path, SIZE).into_drawing_area();
-    root.fill(&WHITE)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0f64..last, lo..hi)?;
-    chart
-        .configure_mesh()
-        .x_desc("environment steps")
-        .y_desc("greedy return")
-        .draw()?;
+    let axes = ("environment steps", "greedy return");
+    let mut chart = chart(&root, title, (0.0..last, lo..hi), axes, 60)?;
     let band: Vec<(f64, f64)> = evals
         .iter()
         .map(|e| (e.steps as f64, e.mean + e.std))
@@ -142,17 +171,8 @@ pub fn evaluations(
         ))?
         .label("mean ± std of the greedy episodes")
         .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLUE));
-    if let Some(t) = threshold {
-        chart
-            .draw_series(LineSeries::new([(0.0, t), (last, t)], RED.stroke_width(2)))?
-            .label("solved")
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], RED));
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()?;
+    threshold_line(&mut chart, threshold, last)?;
+    legend(&mut chart)?;
     root.present()?;
     Ok(())
 }
@@ -161,18 +181,8 @@ pub fn evaluations(
 pub fn series(path: &Path, title: &str, y_label: &str, values: &[f64]) -> PlotResult {
     let (lo, hi) = bounds(&[values], None);
     let root = BitMapBackend::new(path, SIZE).into_drawing_area();
-    root.fill(&WHITE)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0f64..values.len().max(1) as f64, lo..hi)?;
-    chart
-        .configure_mesh()
-        .x_desc("episode")
-        .y_desc(y_label)
-        .draw()?;
+    let x = 0.0..values.len().max(1) as f64;
+    let mut chart = chart(&root, title, (x, lo..hi), ("episode", y_label), 60)?;
     chart.draw_series(LineSeries::new(
         values
             .iter()
@@ -190,7 +200,7 @@ pub fn series(path: &Path, title: &str, y_label: &str, values: &[f64]) -> PlotRe
 pub fn heat_map(
     path: &Path,
     title: &str,
-    (x_label, y_label): (&str, &str),
+    axes: (&str, &str),
     x_range: (f64, f64),
     y_range: (f64, f64),
     values: &[Vec<f64>],
@@ -200,18 +210,8 @@ pub fn heat_map(
     let flat: Vec<f64> = values.iter().flatten().copied().collect();
     let (lo, hi) = bounds(&[&flat], None);
     let root = BitMapBackend::new(path, SIZE).into_drawing_area();
-    root.fill(&WHITE)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .draw()?;
+    let ranges = (x_range.0..x_range.1, y_range.0..y_range.1);
+    let mut chart = chart(&root, title, ranges, axes, 70)?;
     let dx = (x_range.1 - x_range.0) / cols.max(1) as f64;
     let dy = (y_range.1 - y_range.0) / rows.max(1) as f64;
     chart.draw_series(values.iter().enumerate().flat_map(|(j, row)| {
