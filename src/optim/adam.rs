@@ -62,8 +62,8 @@ impl AdamConfig {
 /// size as PyTorch does:
 /// `θ ← θ − (α / (1 − β₁ᵗ)) · m / (√v / √(1 − β₂ᵗ) + ε)`.
 pub(super) fn constants(c: &AdamConfig, t: u32) -> Constants {
-    let correction1 = 1.0 - pow(c.beta1, t);
-    let correction2_sqrt = libm::sqrtf(1.0 - pow(c.beta2, t));
+    let correction1 = one_minus_pow(c.beta1, t);
+    let correction2_sqrt = libm::sqrtf(one_minus_pow(c.beta2, t));
     Constants {
         beta1: c.beta1,
         beta2: c.beta2,
@@ -125,9 +125,20 @@ pub(super) fn preview(
     body_finite && tail_finite
 }
 
-/// `base^exp` by binary exponentiation: about 2·log₂(exp) multiplies, a
-/// fraction of `powf`'s cost, and the same bits on every target.
-fn pow(base: f32, mut exp: u32) -> f32 {
+/// `1 − base^exp` for `base` in `[0, 1)`, with `base^exp` by binary
+/// exponentiation: about 2·log₂(exp) multiplies, a fraction of `powf`'s
+/// cost, and the same bits on every target.
+///
+/// The loop stops early once the answer is known to be exactly 1: when a
+/// square `s` is below 2⁻²⁵ and some bit of `exp` is still to come, the
+/// power will be multiplied by `s` or a square of it, and a correctly
+/// rounded product of factors in `[0, 1]` is at most each factor, so the
+/// power ends below 2⁻²⁵ and `1 − base^exp` rounds to 1 (the f32 values
+/// below 1 are 2⁻²⁴ apart). Late in training that skips most of the loop,
+/// including the squares that underflow, which x86 handles slowly.
+fn one_minus_pow(base: f32, mut exp: u32) -> f32 {
+    /// 2⁻²⁵.
+    const NEGLIGIBLE: f32 = 1.0 / 33_554_432.0;
     let (mut result, mut square) = (1.0f32, base);
     while exp > 0 {
         if exp & 1 == 1 {
@@ -135,15 +146,11 @@ fn pow(base: f32, mut exp: u32) -> f32 {
         }
         square *= square;
         exp >>= 1;
-        if square == 0.0 && exp > 0 {
-            // A square is +0 (or NaN): the set bits left multiply the
-            // (finite) result by +0, which gives `result · 0` whatever
-            // follows; stopping here skips those multiplies, and the
-            // subnormal squares before them that x86 handles slowly.
-            return result * 0.0;
+        if exp > 0 && square < NEGLIGIBLE {
+            return 1.0;
         }
     }
-    result
+    1.0 - result
 }
 
 /// The values every parameter's update shares, computed once per step.
@@ -432,15 +439,15 @@ mod tests {
         for t in [1u32, 2, 3, 10, 100, 1000, 12_345, 1_000_000] {
             for base in [0.9f32, 0.999, 0.5] {
                 let want = 1.0 - f64::from(base).powi(t as i32);
-                let got = 1.0 - f64::from(pow(base, t));
+                let got = f64::from(one_minus_pow(base, t));
                 assert!(
                     (got - want).abs() <= 1e-4 * want,
                     "1 - {base}^{t}: {got} vs {want}"
                 );
             }
         }
-        assert_eq!(pow(0.9, 0), 1.0);
-        // Stopping once the square underflows gives the full loop's bits.
+        assert_eq!(one_minus_pow(0.9, 0), 0.0);
+        // Stopping once the answer is known gives the full loop's bits.
         let full = |base: f32, mut exp: u32| {
             let (mut result, mut square) = (1.0f32, base);
             while exp > 0 {
@@ -452,12 +459,29 @@ mod tests {
             }
             result
         };
-        for t in [1u32, 2, 3, 7, 64, 1000, 12_345, 1_000_000, u32::MAX] {
-            for base in [0.9f32, 0.999, 0.5, 0.0, -0.0, 1e-30, 0.999_999_94] {
+        let mut rng = crate::Rng::new(7);
+        let bases = [
+            0.9f32,
+            0.999,
+            0.5,
+            0.0,
+            -0.0,
+            1e-30,
+            0.999_999_94,
+            0.99,
+            0.98,
+        ];
+        let random: std::vec::Vec<f32> = (0..200).map(|_| rng.uniform()).collect();
+        for base in bases.into_iter().chain(random) {
+            let mut exps = std::vec![1u32, 2, 3, 7, 64, 1000, 12_345, 1_000_000, u32::MAX];
+            exps.extend((0..32).map(|b| 1u32 << b));
+            exps.extend((0..300).map(|_| rng.below(1 << 20)));
+            exps.extend((0..50).map(|_| rng.next_u32()));
+            for t in exps {
                 assert_eq!(
-                    pow(base, t).to_bits(),
-                    full(base, t).to_bits(),
-                    "{base}^{t}"
+                    one_minus_pow(base, t).to_bits(),
+                    (1.0 - full(base, t)).to_bits(),
+                    "1 - {base}^{t}"
                 );
             }
         }
