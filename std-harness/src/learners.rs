@@ -74,6 +74,38 @@ pub trait Learner {
     fn save(&self) -> Option<Result<Vec<u8>, Error>> {
         None
     }
+    /// The agent's whole state (the C API's checkpoint: networks, optimizer
+    /// moments, replay, generator, counters), from which
+    /// [`Learner::restore`] continues bit for bit; `None` for learners that
+    /// have none.
+    fn checkpoint(&self) -> Option<Result<Vec<u8>, Error>> {
+        None
+    }
+    /// Restores a [`Learner::checkpoint`]; `None` for learners that have
+    /// none.
+    fn restore(&mut self, _bytes: &[u8]) -> Option<Result<(), Error>> {
+        None
+    }
+}
+
+/// `Learner::checkpoint` and `restore` for the core's agents, whose
+/// `save` and `load` are those of the C API's checkpoints.
+macro_rules! checkpointing {
+    ($agent:ty) => {
+        fn checkpoint(&self) -> Option<Result<Vec<u8>, Error>> {
+            let save = || {
+                let mut bytes = vec![0u8; self.saved_len()?];
+                let len = <$agent>::save(self, &mut bytes)?;
+                bytes.truncate(len);
+                Ok(bytes)
+            };
+            Some(save())
+        }
+
+        fn restore(&mut self, bytes: &[u8]) -> Option<Result<(), Error>> {
+            Some(<$agent>::load(self, bytes))
+        }
+    };
 }
 
 /// The saved form of a policy network.
@@ -139,6 +171,8 @@ impl Learner for Dqn<'_> {
     fn save(&self) -> Option<Result<Vec<u8>, Error>> {
         Some(saved_policy(&self.config().network, self.params()))
     }
+
+    checkpointing!(Dqn<'_>);
 }
 
 impl Learner for Sarsa<'_> {
@@ -163,14 +197,10 @@ impl Learner for Sarsa<'_> {
     }
 
     fn save(&self) -> Option<Result<Vec<u8>, Error>> {
-        let save = || {
-            let mut bytes = vec![0u8; self.saved_len()?];
-            let len = Sarsa::save(self, &mut bytes)?;
-            bytes.truncate(len);
-            Ok(bytes)
-        };
-        Some(save())
+        self.checkpoint()
     }
+
+    checkpointing!(Sarsa<'_>);
 }
 
 /// [`Learner`] for the core's continuous-action agents (DDPG, TD3, SAC).
@@ -225,6 +255,8 @@ macro_rules! continuous_learner {
             fn save(&self) -> Option<Result<Vec<u8>, Error>> {
                 Some(saved_policy(&self.config().actor, self.actor_params()))
             }
+
+            checkpointing!($agent);
         }
     };
 }

@@ -16,6 +16,7 @@ fn train(env: &str, agent: AgentConfig, budget: Budget, eval_episodes: usize) ->
         eval_episodes,
         solve: None,
         periodic: None,
+        checkpoint: None,
     };
     run(&spec, &ProgressBar::hidden()).unwrap()
 }

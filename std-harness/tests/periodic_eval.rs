@@ -22,6 +22,7 @@ fn spec(env: &str, agent: AgentConfig, budget: Budget, periodic: Option<Periodic
         eval_episodes: 5,
         solve: None,
         periodic,
+        checkpoint: None,
     }
 }
 

@@ -31,6 +31,7 @@ pub fn main(args: &RandomArgs) -> i32 {
         eval_episodes: 0,
         solve: None,
         periodic: None,
+        checkpoint: None,
     };
     match run(&spec, &ProgressBar::hidden()) {
         Ok(r) => {

@@ -132,6 +132,7 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
                 eval_episodes: preset.eval_episodes,
                 solve: preset.solve,
                 periodic: None,
+                checkpoint: None,
             };
             let bar = progress_bar(budget, &format!("{} seed {seed}", preset.name));
             let result = run(&spec, &bar)?;

@@ -7,9 +7,10 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::envs::{make, Space};
+use crate::experiments::checkpoint;
 use crate::experiments::output::{self, RunOutput};
 use crate::experiments::presets::{self, AgentConfig};
-use crate::experiments::run::{run, RunSpec, PERIODIC_SEED_OFFSET};
+use crate::experiments::run::{run, CheckpointSpec, RunSpec, PERIODIC_SEED_OFFSET};
 use crate::experiments::{mean, std_dev, Budget, Periodic};
 
 /// Arguments of `train`.
@@ -58,6 +59,18 @@ pub struct TrainArgs {
     #[arg(long, default_value_t = 10, requires = "eval_every",
           value_parser = clap::value_parser!(u64).range(1..))]
     pub eval_every_episodes: u64,
+    /// Save the whole run (the agent with its replay, optimizer and
+    /// generator state, and the episode loop's) to `<run dir>/checkpoint/`
+    /// every this many environment steps, at the end of the episode that
+    /// reaches them, and at the end of training.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub checkpoint_every: Option<u64>,
+    /// Continue the run from its checkpoint (`<run dir>/checkpoint/`), to
+    /// this command's budget: give the same agent, environment, seed and
+    /// evaluation options as the run that wrote it. The result is the one
+    /// the run would have reached without stopping.
+    #[arg(long)]
+    pub resume: bool,
 }
 
 /// The progress bar of a run.
@@ -190,6 +203,16 @@ fn train(args: &TrainArgs) -> Result<(), String> {
             episodes: args.eval_every_episodes as usize,
             seed: args.seed + PERIODIC_SEED_OFFSET,
         }),
+        checkpoint: (args.checkpoint_every.is_some() || args.resume).then(|| CheckpointSpec {
+            dir: checkpoint::dir(&args.out.join(output::run_name(
+                &env,
+                agent.agent_name(),
+                preset_name,
+                args.seed,
+            ))),
+            every_steps: args.checkpoint_every,
+            resume: args.resume,
+        }),
     };
     println!(
         "train {} on {env}, seed {}, {budget:?}\nconfig: {agent:#?}",
@@ -209,6 +232,7 @@ fn train(args: &TrainArgs) -> Result<(), String> {
             eval_episodes: 0,
             solve: None,
             periodic: None,
+            checkpoint: None,
             ..spec.clone()
         };
         let r = run(&random_spec, &ProgressBar::hidden())?;
@@ -234,6 +258,9 @@ fn train(args: &TrainArgs) -> Result<(), String> {
         },
     )
     .map_err(|e| format!("writing the run: {e}"))?;
+    if let Some((episodes, steps)) = result.resumed_from {
+        println!("resumed from the checkpoint after {episodes} episodes, {steps} steps");
+    }
     let rewards: Vec<f64> = result.episodes.iter().map(|e| e.reward).collect();
     println!(
         "{} episodes, {} steps in {:.3} s{} ({:.0} steps/s); mean training reward {:.1}; last 100 {:.1}",

@@ -5,6 +5,7 @@
 //! generator is numpy's, seeded once as Gymnasium's `reset(seed=seed)` is and
 //! then carried across episodes; the agent is seeded from the same number.
 
+pub mod checkpoint;
 pub mod output;
 pub mod presets;
 pub mod report;
@@ -14,6 +15,7 @@ use std::time::Instant;
 
 use indicatif::ProgressBar;
 use rlcore::Error;
+use serde::{Deserialize, Serialize};
 
 use crate::envs::Env;
 use crate::learners::{ActionBuf, Learner};
@@ -30,7 +32,7 @@ pub enum Budget {
 }
 
 /// One training episode.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EpisodeRecord {
     /// Index from 0.
     pub episode: usize,
@@ -59,7 +61,7 @@ pub struct SolveCheck {
 }
 
 /// When a [`SolveCheck`] first passed.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Solved {
     /// Environment steps of training by then.
     pub steps: u64,
@@ -83,7 +85,7 @@ pub struct Periodic {
 }
 
 /// One periodic evaluation.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EvalRecord {
     /// Environment steps of training by then.
     pub steps: u64,
@@ -125,6 +127,25 @@ pub struct Training {
     /// The agent saved at the best evaluation (the format of `agent.rlc`),
     /// for learners that can be saved.
     pub best_saved: Option<Vec<u8>>,
+    /// CPU time of training in seconds (evaluations included), where the
+    /// platform reports it; a resumed run adds the time before.
+    pub cpu_s: Option<f64>,
+}
+
+/// Saving the run part-way, and continuing a saved one.
+#[derive(Default)]
+pub struct Persist<'p> {
+    /// Continue from this checkpoint (its agent already restored into the
+    /// learner).
+    pub resume: Option<checkpoint::Saved>,
+    /// Save a checkpoint after the first episode to end at or past each
+    /// multiple of `every_steps` environment steps, and at the end of
+    /// training if its last episode ended by itself (not cut by a step
+    /// budget), through the callback.
+    pub every_steps: Option<u64>,
+    /// Receives each checkpoint.
+    #[allow(clippy::type_complexity)]
+    pub save: Option<&'p mut dyn FnMut(&checkpoint::Saved) -> Result<(), String>>,
 }
 
 /// Trains `learner` on `env` for `budget`, resetting the environment from
@@ -143,19 +164,58 @@ pub fn train(
     budget: Budget,
     progress: &ProgressBar,
     mut checks: Option<Checks<'_>>,
-) -> Result<Training, Error> {
-    let mut rng = NumpyGenerator::new(env_seed);
-    let start = Instant::now();
-    let mut out = Training::default();
-    let mut loop_state = Episodes::new(env);
-    let mut total_steps = 0u64;
+    persist: Persist<'_>,
+) -> Result<Training, String> {
     let first = |every: Option<u64>| every.unwrap_or(u64::MAX);
-    let mut next_solve = first(checks.as_ref().and_then(|c| c.solve.map(|s| s.every_steps)));
-    let mut next_periodic = first(
-        checks
-            .as_ref()
-            .and_then(|c| c.periodic.map(|p| p.every_steps)),
-    );
+    let (mut rng, mut total_steps, mut next_solve, mut next_periodic, mut out, before);
+    match persist.resume {
+        Some(saved) => {
+            rng = saved.env_rng()?;
+            let p = saved.progress;
+            (total_steps, next_solve, next_periodic) =
+                (p.total_steps, p.next_solve, p.next_periodic);
+            before = (p.wall_s, p.cpu_s);
+            out = Training {
+                episodes: p.episodes,
+                solved: p.solved,
+                evaluations: p.evaluations,
+                best: p.best,
+                best_saved: saved.best,
+                cpu_s: None,
+            };
+            match budget {
+                Budget::Episodes(_) => progress.inc(out.episodes.len() as u64),
+                Budget::Steps(_) => progress.inc(total_steps),
+            }
+        }
+        None => {
+            rng = NumpyGenerator::new(env_seed);
+            total_steps = 0;
+            next_solve = first(checks.as_ref().and_then(|c| c.solve.map(|s| s.every_steps)));
+            next_periodic = first(
+                checks
+                    .as_ref()
+                    .and_then(|c| c.periodic.map(|p| p.every_steps)),
+            );
+            before = (0.0, Some(0.0));
+            out = Training::default();
+        }
+    }
+    let start = Instant::now();
+    let cpu_start = thread_cpu_seconds();
+    let wall = |start: &Instant| before.0 + start.elapsed().as_secs_f64();
+    let cpu = |cpu_start: Option<f64>| {
+        let now = thread_cpu_seconds().zip(cpu_start).map(|(n, s)| n - s);
+        before.1.zip(now).map(|(b, n)| b + n)
+    };
+    let mut next_checkpoint = persist.every_steps.map_or(u64::MAX, |every| {
+        (total_steps / every.max(1) + 1) * every.max(1)
+    });
+    let mut save = persist.save;
+    let mut last_cut = false;
+    // The state of a fresh run at step 0, or the checkpoint resumed from.
+    let mut saved_at = Some(total_steps);
+    let mut loop_state = Episodes::new(env);
     loop {
         let done = out.solved.is_some()
             || match budget {
@@ -168,44 +228,86 @@ pub fn train(
             ..
         }) = checks.as_mut()
         {
-            // After the last episode too, unless an evaluation just ran.
-            let last = out.evaluations.last().map(|e| e.steps);
-            if total_steps >= next_periodic || (done && last != Some(total_steps)) {
+            if total_steps >= next_periodic {
                 next_periodic = (total_steps / p.every_steps + 1) * p.every_steps;
-                let returns = evaluate(&mut **eval_env, learner, p.seed, p.episodes)?;
-                let record = EvalRecord {
-                    steps: total_steps,
-                    episodes: out.episodes.len(),
-                    wall_s: start.elapsed().as_secs_f64(),
-                    mean: mean(&returns),
-                    std: std_dev(&returns),
-                    min: returns.iter().copied().fold(f64::INFINITY, f64::min),
+                periodic_evaluation(
+                    p,
+                    &mut **eval_env,
+                    learner,
+                    &mut out,
+                    total_steps,
+                    wall(&start),
+                )?;
+            }
+        }
+        // Between episodes, the loop's whole state is `out`, `rng`, the
+        // counters and the agent: a checkpoint here resumes exactly.
+        if let (Some(every), Some(save)) = (persist.every_steps, save.as_mut()) {
+            let due = total_steps >= next_checkpoint || done;
+            if due && !last_cut && saved_at != Some(total_steps) {
+                next_checkpoint = (total_steps / every + 1) * every;
+                let agent = match learner.checkpoint() {
+                    Some(bytes) => bytes.map_err(|e| format!("checkpointing the agent: {e}"))?,
+                    None => return Err("this agent cannot be checkpointed".into()),
                 };
-                let improved = out
-                    .best
-                    .is_none_or(|i| record.mean > out.evaluations[i].mean);
-                out.evaluations.push(record);
-                if improved {
-                    out.best = Some(out.evaluations.len() - 1);
-                    out.best_saved = learner.save().transpose()?;
-                }
+                save(&checkpoint::Saved {
+                    progress: checkpoint::Progress {
+                        episodes: out.episodes.clone(),
+                        total_steps,
+                        env_rng: rng.saved(),
+                        next_solve,
+                        next_periodic,
+                        solved: out.solved,
+                        evaluations: out.evaluations.clone(),
+                        best: out.best,
+                        wall_s: wall(&start),
+                        cpu_s: cpu(cpu_start),
+                        checkpoint_every: every,
+                    },
+                    agent,
+                    best: out.best_saved.clone(),
+                })?;
+                saved_at = Some(total_steps);
             }
         }
         if done {
+            // One more evaluation at the end, unless one just ran. It comes
+            // after the checkpoint: a run resumed from there to a larger
+            // budget would not make it.
+            if let Some(Checks {
+                env: eval_env,
+                periodic: Some(p),
+                ..
+            }) = checks.as_mut()
+            {
+                if out.evaluations.last().map(|e| e.steps) != Some(total_steps) {
+                    periodic_evaluation(
+                        p,
+                        &mut **eval_env,
+                        learner,
+                        &mut out,
+                        total_steps,
+                        wall(&start),
+                    )?;
+                }
+            }
             break;
         }
         let limit = match budget {
             Budget::Steps(n) => Some(n - total_steps),
             Budget::Episodes(_) => None,
         };
-        let (reward, steps, loss) = loop_state.run(env, learner, &mut rng, true, limit)?;
+        let (reward, steps, loss, cut) = loop_state
+            .run(env, learner, &mut rng, true, limit)
+            .map_err(|e| e.to_string())?;
+        last_cut = cut;
         total_steps += u64::from(steps);
         out.episodes.push(EpisodeRecord {
             episode: out.episodes.len(),
             reward,
             steps,
             loss,
-            wall_s: start.elapsed().as_secs_f64(),
+            wall_s: wall(&start),
         });
         match budget {
             Budget::Episodes(_) => progress.inc(1),
@@ -219,19 +321,55 @@ pub fn train(
         {
             if total_steps >= next_solve {
                 next_solve = (total_steps / check.every_steps + 1) * check.every_steps;
-                let returns = evaluate(&mut **eval_env, learner, check.seed, check.episodes)?;
+                let returns = evaluate(&mut **eval_env, learner, check.seed, check.episodes)
+                    .map_err(|e| format!("solve check: {e}"))?;
                 let mean_return = mean(&returns);
                 if mean_return >= check.threshold {
                     out.solved = Some(Solved {
                         steps: total_steps,
-                        wall_s: start.elapsed().as_secs_f64(),
+                        wall_s: wall(&start),
                         mean_return,
                     });
                 }
             }
         }
     }
+    out.cpu_s = cpu(cpu_start);
     Ok(out)
+}
+
+/// One periodic evaluation after `total_steps` steps, recorded in `out`
+/// (with the agent, if it is the best so far).
+fn periodic_evaluation(
+    p: &Periodic,
+    eval_env: &mut dyn Env,
+    learner: &mut dyn Learner,
+    out: &mut Training,
+    total_steps: u64,
+    wall_s: f64,
+) -> Result<(), String> {
+    let returns = evaluate(eval_env, learner, p.seed, p.episodes)
+        .map_err(|e| format!("periodic evaluation: {e}"))?;
+    let record = EvalRecord {
+        steps: total_steps,
+        episodes: out.episodes.len(),
+        wall_s,
+        mean: mean(&returns),
+        std: std_dev(&returns),
+        min: returns.iter().copied().fold(f64::INFINITY, f64::min),
+    };
+    let improved = out
+        .best
+        .is_none_or(|i| record.mean > out.evaluations[i].mean);
+    out.evaluations.push(record);
+    if improved {
+        out.best = Some(out.evaluations.len() - 1);
+        out.best_saved = learner
+            .save()
+            .transpose()
+            .map_err(|e| format!("saving the best agent: {e}"))?;
+    }
+    Ok(())
 }
 
 /// Returns of `episodes` greedy episodes (no exploration, no learning),
@@ -280,12 +418,13 @@ impl Episodes {
         learner: &mut dyn Learner,
         rng: &mut NumpyGenerator,
     ) -> Result<(f64, u32), Error> {
-        let (reward, steps, _) = self.run(env, learner, rng, false, None)?;
+        let (reward, steps, _, _) = self.run(env, learner, rng, false, None)?;
         Ok((reward, steps))
     }
 
-    /// One episode; learns when `learn`. Returns the return, the steps and
-    /// the mean loss of the updates made.
+    /// One episode; learns when `learn`. Returns the return, the steps,
+    /// the mean loss of the updates made, and whether `step_limit` cut the
+    /// episode (it neither terminated nor was truncated).
     fn run(
         &mut self,
         env: &mut dyn Env,
@@ -293,7 +432,7 @@ impl Episodes {
         rng: &mut NumpyGenerator,
         learn: bool,
         step_limit: Option<u64>,
-    ) -> Result<(f64, u32, Option<f64>), Error> {
+    ) -> Result<(f64, u32, Option<f64>, bool), Error> {
         env.reset(rng, &mut self.obs64);
         to_f32(&self.obs64, &mut self.obs);
         let (mut total, mut steps) = (0.0, 0u32);
@@ -319,13 +458,13 @@ impl Episodes {
                 }
             }
             std::mem::swap(&mut self.obs, &mut self.next);
+            let ended = r.terminated || r.truncated;
             let out_of_budget = step_limit.is_some_and(|limit| u64::from(steps) >= limit);
-            if r.terminated || r.truncated || out_of_budget {
-                break;
+            if ended || out_of_budget {
+                let loss = (losses > 0).then(|| loss_sum / f64::from(losses));
+                return Ok((total, steps, loss, !ended));
             }
         }
-        let loss = (losses > 0).then(|| loss_sum / f64::from(losses));
-        Ok((total, steps, loss))
     }
 }
 

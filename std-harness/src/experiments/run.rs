@@ -10,7 +10,7 @@ use rlcore::agents::td3::Td3;
 
 use super::presets::AgentConfig;
 use super::{
-    evaluate, thread_cpu_seconds, train, Budget, Checks, EpisodeRecord, EvalRecord, Periodic,
+    checkpoint, evaluate, train, Budget, Checks, EpisodeRecord, EvalRecord, Periodic, Persist,
     SolveCheck, Solved,
 };
 use crate::envs::{make, Env, Space};
@@ -33,6 +33,32 @@ pub struct RunSpec {
     pub solve: Option<SolveCheck>,
     /// Evaluate at intervals during training and keep the best agent.
     pub periodic: Option<Periodic>,
+    /// Save the run part-way, or continue a saved one.
+    pub checkpoint: Option<CheckpointSpec>,
+}
+
+/// Where a run keeps its checkpoint, how often it writes one, and whether it
+/// starts from the one there (see [`checkpoint`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CheckpointSpec {
+    /// The checkpoint's directory.
+    pub dir: std::path::PathBuf,
+    /// Write a checkpoint every this many environment steps (at the next
+    /// episode's end) and at the end of training; `None` writes none, or,
+    /// when resuming, keeps the interval of the checkpoint resumed.
+    pub every_steps: Option<u64>,
+    /// Continue from the checkpoint in `dir`.
+    pub resume: bool,
+}
+
+/// What a checkpoint must agree with to be resumed by `spec`: everything
+/// that shapes training except the budget (which a resumed run may
+/// extend) and the final evaluation.
+pub fn run_key(spec: &RunSpec) -> String {
+    format!(
+        "env {}; seed {}; solve {:?}; periodic {:?}; agent {:?}",
+        spec.env, spec.seed, spec.solve, spec.periodic, spec.agent
+    )
 }
 
 /// What a run did.
@@ -64,6 +90,8 @@ pub struct RunResult {
     pub evaluations: Vec<EvalRecord>,
     /// The agent of the best periodic evaluation, if it can be saved.
     pub best: Option<Best>,
+    /// The episodes and steps of the checkpoint this run resumed, if any.
+    pub resumed_from: Option<(usize, u64)>,
 }
 
 /// The agent of the best periodic evaluation.
@@ -159,6 +187,13 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
     {
         return Err("a solve check needs an interval and episodes of at least 1".into());
     }
+    if spec
+        .checkpoint
+        .as_ref()
+        .is_some_and(|c| c.every_steps == Some(0))
+    {
+        return Err("checkpoints need an interval of at least 1 step".into());
+    }
     let mut env = make(&spec.env).map_err(|e| e.to_string())?;
     let mut eval_env = make(&spec.env).map_err(|e| e.to_string())?;
     let mut finish = |learner: &mut dyn Learner, env: &mut dyn Env| -> Result<RunResult, String> {
@@ -167,12 +202,47 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
             solve: spec.solve,
             periodic: spec.periodic,
         });
-        let cpu_start = thread_cpu_seconds();
-        let training = train(env, learner, spec.seed, spec.budget, progress, checks)
-            .map_err(|e| format!("training failed: {e}"))?;
-        let train_cpu_s = thread_cpu_seconds()
-            .zip(cpu_start)
-            .map(|(end, start)| end - start);
+        let key = run_key(spec);
+        let resume = match &spec.checkpoint {
+            Some(c) if c.resume => {
+                let saved = checkpoint::read(&c.dir, &key)?;
+                learner
+                    .restore(&saved.agent)
+                    .ok_or("this agent cannot be resumed")?
+                    .map_err(|e| format!("restoring the checkpoint's agent: {e}"))?;
+                Some(saved)
+            }
+            _ => None,
+        };
+        let resumed_from = resume
+            .as_ref()
+            .map(|saved| (saved.progress.episodes.len(), saved.progress.total_steps));
+        let every_steps = spec
+            .checkpoint
+            .as_ref()
+            .and_then(|c| c.every_steps)
+            .or(resume.as_ref().map(|saved| saved.progress.checkpoint_every));
+        let dir = spec.checkpoint.as_ref().map(|c| c.dir.clone());
+        let mut write = |saved: &checkpoint::Saved| match &dir {
+            Some(dir) => checkpoint::write(dir, &key, saved),
+            None => Ok(()),
+        };
+        let persist = Persist {
+            resume,
+            every_steps,
+            save: Some(&mut write),
+        };
+        let training = train(
+            env,
+            learner,
+            spec.seed,
+            spec.budget,
+            progress,
+            checks,
+            persist,
+        )
+        .map_err(|e| format!("training failed: {e}"))?;
+        let train_cpu_s = training.cpu_s;
         let eval = evaluate(
             &mut *eval_env,
             learner,
@@ -203,6 +273,7 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
             solved: training.solved,
             evaluations: training.evaluations,
             best,
+            resumed_from,
             cost_to_go: match (spec.env.as_str(), env.action_space()) {
                 ("MountainCar-v0", Space::Discrete { n }) => cost_to_go(learner, n),
                 _ => None,

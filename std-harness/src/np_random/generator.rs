@@ -41,6 +41,17 @@ impl NumpyGenerator {
         }
     }
 
+    /// Its whole state as text, for saving a run part-way (see
+    /// [`Pcg64::saved`]).
+    pub fn saved(&self) -> String {
+        self.bits.saved()
+    }
+
+    /// The generator [`NumpyGenerator::saved`] described, if `text` is one.
+    pub fn from_saved(text: &str) -> Option<Self> {
+        Pcg64::from_saved(text).map(|bits| NumpyGenerator { bits })
+    }
+
     /// The underlying bit generator.
     pub fn bit_generator(&mut self) -> &mut Pcg64 {
         &mut self.bits

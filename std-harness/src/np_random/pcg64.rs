@@ -50,6 +50,38 @@ impl Pcg64 {
         (self.state, self.increment)
     }
 
+    /// Everything the generator holds, as text (hexadecimal state and
+    /// increment, and the buffered 32-bit half or `-`), for saving a run
+    /// part-way; [`Pcg64::from_saved`] reads it back.
+    pub fn saved(&self) -> String {
+        let buffered = self
+            .buffered_u32
+            .map_or_else(|| "-".to_string(), |b| format!("{b:08x}"));
+        format!("{:032x}:{:032x}:{buffered}", self.state, self.increment)
+    }
+
+    /// The generator [`Pcg64::saved`] described; `None` if `text` is not
+    /// in its form (the increment must be odd, as PCG's always is).
+    pub fn from_saved(text: &str) -> Option<Self> {
+        let mut parts = text.split(':');
+        let (state, increment, buffered) = (parts.next()?, parts.next()?, parts.next()?);
+        if parts.next().is_some() || state.len() != 32 || increment.len() != 32 {
+            return None;
+        }
+        let state = u128::from_str_radix(state, 16).ok()?;
+        let increment = u128::from_str_radix(increment, 16).ok()?;
+        let buffered_u32 = match buffered {
+            "-" => None,
+            hex if hex.len() == 8 => Some(u32::from_str_radix(hex, 16).ok()?),
+            _ => return None,
+        };
+        (increment & 1 == 1).then_some(Pcg64 {
+            state,
+            increment,
+            buffered_u32,
+        })
+    }
+
     fn step(&mut self) {
         self.state = self
             .state
@@ -88,6 +120,33 @@ impl Pcg64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn saved_state_round_trips_and_rejects_garbage() {
+        let mut rng = Pcg64::from_seed_sequence(&SeedSequence::new(7));
+        rng.next_u32();
+        for _ in 0..2 {
+            let text = rng.saved();
+            let mut copy = Pcg64::from_saved(&text).expect(&text);
+            assert_eq!(copy, rng);
+            assert_eq!(copy.next_u32(), rng.clone().next_u32());
+            rng.next_u32();
+        }
+        let good = rng.saved();
+        for bad in [
+            "",
+            "1:2:-",
+            &good[..good.len() - 1],
+            &format!("{good}:0"),
+            &good.replacen(':', ";", 1),
+            &format!("{}0:{}", &good[..31], &good[33..]),
+        ] {
+            assert_eq!(Pcg64::from_saved(bad), None, "{bad}");
+        }
+        // An even increment is no PCG stream.
+        let even = format!("{:032x}:{:032x}:-", 1u128, 2u128);
+        assert_eq!(Pcg64::from_saved(&even), None);
+    }
 
     // numpy 2.4.6 on this machine:
     //   st = np.random.PCG64(s).state["state"]; hex(st["state"]), hex(st["inc"])

@@ -1,0 +1,204 @@
+//! Saving a run part-way and continuing it (`train --checkpoint-every`,
+//! `train --resume`).
+//!
+//! A checkpoint is taken between two training episodes, where the only
+//! state outside the agent is the episode loop's: the episodes so far, the
+//! environment's generator (the next reset draws from it), and where the
+//! evaluations stand. With the agent's own checkpoint (the C API's format:
+//! networks, optimizer moments, replay, generator, counters) that is all a
+//! run needs to continue exactly as if it had not stopped: a run resumed
+//! from a checkpoint takes the same steps, draws the same numbers and ends
+//! with the same bits as one that ran straight through (wall and CPU times
+//! aside). `std-harness/tests/resume.rs` checks that.
+//!
+//! A checkpoint is a directory holding
+//!
+//! - `agent-S.ckpt`: the agent's checkpoint after `S` steps;
+//! - `best-S.rlc`: the agent of the best periodic evaluation so far, if any;
+//! - `checkpoint.json`: which two files those are, a description of the run
+//!   that a resumed run must match, and [`Progress`].
+//!
+//! The agent files go under new names first; `checkpoint.json` is then
+//! written to a temporary name and renamed over the old one, and only then
+//! are the files it no longer names deleted. A run killed at any point
+//! therefore leaves one whole checkpoint, the new one or the previous.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::{EpisodeRecord, EvalRecord, Solved};
+use crate::np_random::NumpyGenerator;
+
+/// Version of `progress.json`'s layout.
+const FORMAT: u32 = 1;
+
+/// `checkpoint.json`.
+#[derive(Serialize, Deserialize)]
+struct Manifest {
+    /// Layout version ([`FORMAT`]).
+    format: u32,
+    /// What run this is (see [`read`]).
+    run: String,
+    /// The agent's checkpoint file, in the same directory.
+    agent_file: String,
+    /// The best periodic evaluation's agent file, if any.
+    best_file: Option<String>,
+    progress: Progress,
+}
+
+/// The episode loop's state between two episodes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Progress {
+    /// The training episodes so far.
+    pub episodes: Vec<EpisodeRecord>,
+    /// Environment steps so far.
+    pub total_steps: u64,
+    /// The training environment's generator ([`NumpyGenerator::saved`]).
+    pub env_rng: String,
+    /// Steps at which the next solve check is due.
+    pub next_solve: u64,
+    /// Steps at which the next periodic evaluation is due.
+    pub next_periodic: u64,
+    /// The solve check's success, if it came.
+    pub solved: Option<Solved>,
+    /// The periodic evaluations so far.
+    pub evaluations: Vec<EvalRecord>,
+    /// Index of the best of them.
+    pub best: Option<usize>,
+    /// Wall time of training so far, in seconds.
+    pub wall_s: f64,
+    /// CPU time of training so far, in seconds, where measured.
+    pub cpu_s: Option<f64>,
+    /// The run's interval between checkpoints, in environment steps (a
+    /// resumed run keeps it unless given another).
+    pub checkpoint_every: u64,
+}
+
+/// What a checkpoint holds.
+#[derive(Clone, Debug)]
+pub struct Saved {
+    /// The episode loop's state.
+    pub progress: Progress,
+    /// The agent's checkpoint.
+    pub agent: Vec<u8>,
+    /// The agent of the best periodic evaluation so far.
+    pub best: Option<Vec<u8>>,
+}
+
+impl Saved {
+    /// The training environment's generator.
+    pub fn env_rng(&self) -> Result<NumpyGenerator, String> {
+        NumpyGenerator::from_saved(&self.progress.env_rng).ok_or_else(|| {
+            format!(
+                "the checkpoint's generator state `{}` is not one",
+                self.progress.env_rng
+            )
+        })
+    }
+}
+
+/// Where a run's checkpoint lives.
+pub fn dir(run_dir: &Path) -> PathBuf {
+    run_dir.join("checkpoint")
+}
+
+/// Writes a checkpoint of `run` (see [`read`]) to `dir`, replacing the one
+/// there.
+pub fn write(dir: &Path, run: &str, saved: &Saved) -> Result<(), String> {
+    let context = |e: std::io::Error| format!("writing the checkpoint in {}: {e}", dir.display());
+    fs::create_dir_all(dir).map_err(context)?;
+    let steps = saved.progress.total_steps;
+    let agent_file = format!("agent-{steps}.ckpt");
+    let best_file = saved.best.as_ref().map(|_| format!("best-{steps}.rlc"));
+    fs::write(dir.join(&agent_file), &saved.agent).map_err(context)?;
+    if let (Some(name), Some(bytes)) = (&best_file, &saved.best) {
+        fs::write(dir.join(name), bytes).map_err(context)?;
+    }
+    let manifest = Manifest {
+        format: FORMAT,
+        run: run.to_string(),
+        agent_file: agent_file.clone(),
+        best_file: best_file.clone(),
+        progress: saved.progress.clone(),
+    };
+    let json = serde_json::to_vec_pretty(&manifest)
+        .map_err(|e| format!("encoding the checkpoint: {e}"))?;
+    let tmp = dir.join("checkpoint.json.tmp");
+    fs::write(&tmp, json).map_err(context)?;
+    fs::rename(&tmp, dir.join("checkpoint.json")).map_err(context)?;
+    // The files of earlier checkpoints, which nothing names now.
+    for entry in fs::read_dir(dir).map_err(context)? {
+        let name = entry.map_err(context)?.file_name();
+        let name = name.to_string_lossy();
+        let ours = name == agent_file.as_str() || Some(name.as_ref()) == best_file.as_deref();
+        let stale = (name.starts_with("agent-") && name.ends_with(".ckpt"))
+            || (name.starts_with("best-") && name.ends_with(".rlc"));
+        if stale && !ours {
+            fs::remove_file(dir.join(name.as_ref())).map_err(context)?;
+        }
+    }
+    Ok(())
+}
+
+/// Reads the checkpoint in `dir`, which must be of `run`: a description of
+/// the environment, the agent's configuration, the seed and the evaluation
+/// settings (everything but the budget, which a resumed run may extend).
+pub fn read(dir: &Path, run: &str) -> Result<Saved, String> {
+    let read = |name: &str| {
+        let path = dir.join(name);
+        fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))
+    };
+    let json = read("checkpoint.json").map_err(|e| format!("no checkpoint to resume: {e}"))?;
+    let manifest: Manifest = serde_json::from_slice(&json)
+        .map_err(|e| format!("{}: not a checkpoint: {e}", dir.display()))?;
+    if manifest.format != FORMAT {
+        return Err(format!(
+            "{}: checkpoint format {} (this harness reads {FORMAT})",
+            dir.display(),
+            manifest.format
+        ));
+    }
+    if manifest.run != run {
+        return Err(format!(
+            "{}: the checkpoint is of another run (resume with the same agent, environment, seed and evaluation options; only the budget may change)\ncheckpoint: {}\nthis run:   {run}",
+            dir.display(),
+            manifest.run
+        ));
+    }
+    let progress = manifest.progress;
+    let consistent = progress.total_steps
+        == progress
+            .episodes
+            .iter()
+            .map(|e| u64::from(e.steps))
+            .sum::<u64>()
+        && progress.best.is_none_or(|i| i < progress.evaluations.len())
+        && progress.best.is_some() == manifest.best_file.is_some();
+    if !consistent {
+        return Err(format!(
+            "{}: the checkpoint's progress does not add up (its steps or evaluations)",
+            dir.display()
+        ));
+    }
+    let plain = |name: &str| !name.contains(['/', '\\']) && !name.starts_with('.');
+    if !plain(&manifest.agent_file) || !manifest.best_file.as_deref().is_none_or(plain) {
+        return Err(format!(
+            "{}: the checkpoint names files outside it",
+            dir.display()
+        ));
+    }
+    let agent = read(&manifest.agent_file)?;
+    let best = match &manifest.best_file {
+        Some(name) => Some(read(name)?),
+        None => None,
+    };
+    let saved = Saved {
+        progress,
+        agent,
+        best,
+    };
+    saved.env_rng()?;
+    Ok(saved)
+}

@@ -1,0 +1,356 @@
+//! Checkpoints of a run (`train --checkpoint-every`, `train --resume`): a
+//! run stopped part-way and resumed must end with exactly the bits of one
+//! that ran straight through, and a checkpoint that is missing, damaged or
+//! of another run must be refused with a clear error.
+
+use std::path::{Path, PathBuf};
+
+use indicatif::ProgressBar;
+use rlcore::agents::actor::ActionBounds;
+use rlcore::agents::sarsa::SarsaConfig;
+use rlcore_harness::experiments::presets::{self, AgentConfig};
+use rlcore_harness::experiments::run::{
+    run, CheckpointSpec, RunResult, RunSpec, PERIODIC_SEED_OFFSET,
+};
+use rlcore_harness::experiments::{Budget, Periodic, SolveCheck};
+
+const SEED: u64 = 5;
+
+/// A fresh directory for one test's checkpoints.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("rlcore-resume-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn spec(
+    env: &str,
+    agent: &AgentConfig,
+    budget: Budget,
+    checkpoint: Option<CheckpointSpec>,
+) -> RunSpec {
+    RunSpec {
+        env: env.into(),
+        agent: agent.clone(),
+        seed: SEED,
+        budget,
+        eval_episodes: 3,
+        solve: None,
+        periodic: Some(Periodic {
+            every_steps: 300,
+            episodes: 2,
+            seed: SEED + PERIODIC_SEED_OFFSET,
+        }),
+        checkpoint,
+    }
+}
+
+fn saving(dir: &Path, every: u64) -> Option<CheckpointSpec> {
+    Some(CheckpointSpec {
+        dir: dir.to_path_buf(),
+        every_steps: Some(every),
+        resume: false,
+    })
+}
+
+fn resuming(dir: &Path) -> Option<CheckpointSpec> {
+    Some(CheckpointSpec {
+        dir: dir.to_path_buf(),
+        every_steps: None,
+        resume: true,
+    })
+}
+
+/// Everything a run produced that its seed determines (not its times),
+/// part by part, so that a failure names the first part that differs.
+fn bits(r: &RunResult) -> Vec<(&'static str, String)> {
+    let episodes: Vec<_> = r
+        .episodes
+        .iter()
+        .map(|e| {
+            (
+                e.episode,
+                e.reward.to_bits(),
+                e.steps,
+                e.loss.map(f64::to_bits),
+            )
+        })
+        .collect();
+    let evals: Vec<_> = r
+        .evaluations
+        .iter()
+        .map(|e| {
+            (
+                e.steps,
+                e.episodes,
+                e.mean.to_bits(),
+                e.std.to_bits(),
+                e.min.to_bits(),
+            )
+        })
+        .collect();
+    let eval: Vec<u64> = r.eval.iter().map(|v| v.to_bits()).collect();
+    let digest = |bytes: Option<&Vec<u8>>| {
+        bytes.map(|b| {
+            b.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &x| {
+                (h ^ u64::from(x)).wrapping_mul(0x100_0000_01b3)
+            })
+        })
+    };
+    let best = r
+        .best
+        .as_ref()
+        .map(|b| (b.index, digest(Some(&b.saved)), b.eval.clone()));
+    let mut parts = vec![];
+    for (i, e) in episodes.iter().enumerate() {
+        parts.push(("episode", format!("{i}: {e:?}")));
+    }
+    parts.push(("episodes", format!("{}", episodes.len())));
+    parts.push(("periodic evaluations", format!("{evals:?}")));
+    parts.push(("final evaluation", format!("{eval:?}")));
+    parts.push((
+        "saved agent",
+        format!("{:?}", digest(r.saved_agent.as_ref())),
+    ));
+    parts.push(("best agent", format!("{best:?}")));
+    parts
+}
+
+fn assert_same(name: &str, a: &RunResult, b: &RunResult) {
+    for ((what, x), (_, y)) in bits(a).iter().zip(bits(b).iter()) {
+        assert_eq!(x, y, "{name}: the resumed run's {what} differs");
+    }
+    assert_eq!(
+        bits(a).len(),
+        bits(b).len(),
+        "{name}: episode counts differ"
+    );
+}
+
+/// Runs `budget` straight through, then again in two legs: to `first`
+/// with checkpoints every `every` steps, and from the last checkpoint to
+/// `budget`. Both must give the same bits.
+fn check_resume(
+    name: &str,
+    env: &str,
+    agent: AgentConfig,
+    first: Budget,
+    budget: Budget,
+    every: u64,
+) {
+    let dir = scratch(name);
+    let hidden = ProgressBar::hidden();
+    let straight = run(&spec(env, &agent, budget, None), &hidden).unwrap();
+    let leg1 = run(&spec(env, &agent, first, saving(&dir, every)), &hidden).unwrap();
+    assert!(leg1.resumed_from.is_none());
+    assert!(
+        dir.join("checkpoint.json").exists(),
+        "{name}: no checkpoint written"
+    );
+    let leg2 = run(&spec(env, &agent, budget, resuming(&dir)), &hidden).unwrap();
+    let (episodes, steps) = leg2.resumed_from.expect("resumed");
+    assert!(
+        episodes > 0 && steps > 0 && steps <= leg1.env_steps,
+        "{name}: {episodes} {steps}"
+    );
+    assert!(
+        leg2.env_steps > leg1.env_steps,
+        "{name}: the second leg trained nothing"
+    );
+    assert_same(name, &straight, &leg2);
+    // One checkpoint's files only: the manifest, one agent, one best.
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names.len(), 3, "{name}: {names:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn dqn_resumes_bit_for_bit_from_an_episode_budget() {
+    // The first leg ends at an episode boundary, so its final checkpoint
+    // is where the second leg starts.
+    check_resume(
+        "dqn",
+        "CartPole-v1",
+        AgentConfig::Dqn(presets::fast_cartpole_dqn()),
+        Budget::Episodes(40),
+        Budget::Episodes(70),
+        400,
+    );
+}
+
+#[test]
+fn td3_resumes_bit_for_bit_after_a_cut_episode() {
+    // Pendulum's episodes are 200 steps: the first leg's last episode is
+    // cut at 1,100, so the second leg starts from the checkpoint at 1,000
+    // and trains those steps again, uncut.
+    let cfg = presets::rltools_td3(3, 1, ActionBounds::symmetric(1, 2.0));
+    check_resume(
+        "td3",
+        "Pendulum-v1",
+        AgentConfig::Td3(cfg),
+        Budget::Steps(1_100),
+        Budget::Steps(1_800),
+        500,
+    );
+}
+
+#[test]
+fn sac_resumes_bit_for_bit() {
+    let cfg = presets::small_sac(3, 1, ActionBounds::symmetric(1, 2.0));
+    check_resume(
+        "sac",
+        "Pendulum-v1",
+        AgentConfig::Sac(cfg),
+        Budget::Steps(800),
+        Budget::Steps(1_400),
+        400,
+    );
+}
+
+#[test]
+fn ddpg_resumes_bit_for_bit() {
+    let cfg = presets::small_ddpg(3, 1, ActionBounds::symmetric(1, 2.0));
+    check_resume(
+        "ddpg",
+        "Pendulum-v1",
+        AgentConfig::Ddpg(cfg),
+        Budget::Steps(600),
+        Budget::Steps(1_000),
+        200,
+    );
+}
+
+#[test]
+fn sarsa_resumes_bit_for_bit() {
+    check_resume(
+        "sarsa",
+        "MountainCar-v0",
+        AgentConfig::Sarsa(SarsaConfig::MOUNTAIN_CAR_TILES),
+        Budget::Episodes(6),
+        Budget::Episodes(10),
+        300,
+    );
+}
+
+#[test]
+fn a_solve_check_stops_a_resumed_run_where_it_stopped_the_straight_one() {
+    let mut agent = presets::fast_cartpole_dqn();
+    agent.learning_starts = 200;
+    let agent = AgentConfig::Dqn(agent);
+    let solve = Some(SolveCheck {
+        every_steps: 500,
+        episodes: 5,
+        threshold: 150.0,
+        seed: 77,
+    });
+    let with_solve = |budget, checkpoint| RunSpec {
+        solve,
+        ..spec("CartPole-v1", &agent, budget, checkpoint)
+    };
+    let dir = scratch("solve");
+    let hidden = ProgressBar::hidden();
+    let straight = run(&with_solve(Budget::Steps(40_000), None), &hidden).unwrap();
+    let solved = straight.solved.expect("the straight run solves CartPole");
+    run(
+        &with_solve(Budget::Steps(solved.steps / 2), saving(&dir, 300)),
+        &hidden,
+    )
+    .unwrap();
+    let resumed = run(&with_solve(Budget::Steps(40_000), resuming(&dir)), &hidden).unwrap();
+    assert_same("solve", &straight, &resumed);
+    assert_eq!(resumed.solved.map(|s| s.steps), Some(solved.steps));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_checkpoints_are_refused_with_what_is_wrong() {
+    let dir = scratch("bad");
+    let hidden = ProgressBar::hidden();
+    let agent = AgentConfig::Dqn(presets::fast_cartpole_dqn());
+    let err = |spec: &RunSpec| run(spec, &hidden).unwrap_err();
+
+    // Nothing there yet.
+    let resume = spec("CartPole-v1", &agent, Budget::Episodes(20), resuming(&dir));
+    assert!(
+        err(&resume).contains("no checkpoint to resume"),
+        "{}",
+        err(&resume)
+    );
+
+    run(
+        &spec(
+            "CartPole-v1",
+            &agent,
+            Budget::Episodes(10),
+            saving(&dir, 100),
+        ),
+        &hidden,
+    )
+    .unwrap();
+    // Another seed, another agent: another run.
+    let other_seed = RunSpec {
+        seed: SEED + 1,
+        ..resume.clone()
+    };
+    assert!(
+        err(&other_seed).contains("another run"),
+        "{}",
+        err(&other_seed)
+    );
+    let mut other = presets::fast_cartpole_dqn();
+    other.gamma = 0.9;
+    let other_agent = spec(
+        "CartPole-v1",
+        &AgentConfig::Dqn(other),
+        Budget::Episodes(20),
+        resuming(&dir),
+    );
+    assert!(
+        err(&other_agent).contains("another run"),
+        "{}",
+        err(&other_agent)
+    );
+
+    // A damaged agent file: the checkpoint's CRC catches it.
+    let manifest = std::fs::read_to_string(dir.join("checkpoint.json")).unwrap();
+    let agent_file = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|x| x == "ckpt"))
+        .unwrap();
+    let good = std::fs::read(&agent_file).unwrap();
+    let mut bad = good.clone();
+    let mid = bad.len() / 2;
+    bad[mid] ^= 0x40;
+    std::fs::write(&agent_file, &bad).unwrap();
+    assert!(
+        err(&resume).contains("restoring the checkpoint's agent"),
+        "{}",
+        err(&resume)
+    );
+    std::fs::write(&agent_file, &good).unwrap();
+
+    // A damaged manifest, one whose steps do not add up, one that points
+    // outside its directory.
+    std::fs::write(dir.join("checkpoint.json"), &manifest[..manifest.len() / 2]).unwrap();
+    assert!(
+        err(&resume).contains("not a checkpoint"),
+        "{}",
+        err(&resume)
+    );
+    let steps = manifest.replacen("\"total_steps\": ", "\"total_steps\": 1", 1);
+    std::fs::write(dir.join("checkpoint.json"), steps).unwrap();
+    assert!(err(&resume).contains("does not add up"), "{}", err(&resume));
+    let outside = manifest.replacen("\"agent_file\": \"", "\"agent_file\": \"../", 1);
+    std::fs::write(dir.join("checkpoint.json"), outside).unwrap();
+    assert!(err(&resume).contains("outside"), "{}", err(&resume));
+
+    // Restored, it resumes.
+    std::fs::write(dir.join("checkpoint.json"), &manifest).unwrap();
+    assert!(run(&resume, &hidden).unwrap().resumed_from.is_some());
+    let _ = std::fs::remove_dir_all(&dir);
+}
