@@ -208,9 +208,9 @@ pub fn train(
         let now = thread_cpu_seconds().zip(cpu_start).map(|(n, s)| n - s);
         before.1.zip(now).map(|(b, n)| b + n)
     };
-    let mut next_checkpoint = persist.every_steps.map_or(u64::MAX, |every| {
-        (total_steps / every.max(1) + 1) * every.max(1)
-    });
+    let checkpoint_every = persist.every_steps.map(|every| every.max(1));
+    let mut next_checkpoint =
+        checkpoint_every.map_or(u64::MAX, |every| (total_steps / every + 1) * every);
     let mut save = persist.save;
     let mut last_cut = false;
     // The state of a fresh run at step 0, or the checkpoint resumed from.
@@ -242,7 +242,7 @@ pub fn train(
         }
         // Between episodes, the loop's whole state is `out`, `rng`, the
         // counters and the agent: a checkpoint here resumes exactly.
-        if let (Some(every), Some(save)) = (persist.every_steps, save.as_mut()) {
+        if let (Some(every), Some(save)) = (checkpoint_every, save.as_mut()) {
             let due = total_steps >= next_checkpoint || done;
             if due && !last_cut && saved_at != Some(total_steps) {
                 next_checkpoint = (total_steps / every + 1) * every;
