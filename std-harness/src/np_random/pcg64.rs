@@ -139,7 +139,8 @@ mod tests {
             &good[..good.len() - 1],
             &format!("{good}:0"),
             &good.replacen(':', ";", 1),
-            &format!("{}0:{}", &good[..31], &good[33..]),
+            &format!("0{good}"),
+            &good.replace(|c: char| c == 'a' || c == 'b', "g"),
         ] {
             assert_eq!(Pcg64::from_saved(bad), None, "{bad}");
         }
