@@ -2,16 +2,18 @@
 //! seeds, with a Markdown report.
 
 use std::fs;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::Args;
 use indicatif::ProgressBar;
+use serde::{Deserialize, Serialize};
 
 use super::train::progress_bar;
+use crate::experiments::checkpoint;
 use crate::experiments::output::{self, RunOutput};
 use crate::experiments::presets::{self, AgentConfig, Metric, Preset};
 use crate::experiments::report::{markdown, Row};
-use crate::experiments::run::{run, RunResult, RunSpec};
+use crate::experiments::run::{run, run_key, CheckpointSpec, RunResult, RunSpec};
 use crate::experiments::{mean, Budget};
 
 /// Arguments of `reproduce`.
@@ -33,6 +35,43 @@ pub struct ReproduceArgs {
     /// Where runs and `report.md` go.
     #[arg(long, default_value = "runs/reproduce")]
     pub out: PathBuf,
+    /// Save each run's checkpoint (`<run dir>/checkpoint/`) every this many
+    /// environment steps, so that `--resume` can continue it.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub checkpoint_every: Option<u64>,
+    /// Continue an interrupted `reproduce` with the same options: runs that
+    /// finished (their `finished.json` matches) are not run again, runs with
+    /// a checkpoint continue from it, and the rest start afresh.
+    #[arg(long)]
+    pub resume: bool,
+}
+
+/// A finished run's figures for the report, kept in its directory
+/// (`finished.json`) so that `--resume` need not run it again. Floats are
+/// kept as their bits: a run that never solves scores +∞, which JSON
+/// cannot hold.
+#[derive(Serialize, Deserialize, PartialEq, Debug)]
+struct Finished {
+    /// The run ([`run_key`]) and its budget.
+    run: String,
+    score: u64,
+    random_score: u64,
+    wall_s: u64,
+    cpu_s: Option<u64>,
+    env_steps: u64,
+    eval_mean: u64,
+}
+
+/// What identifies a run of `reproduce` for `--resume`.
+fn finished_key(spec: &RunSpec) -> String {
+    format!("{}; budget {:?}", run_key(spec), spec.budget)
+}
+
+/// The figures of the finished run in `dir`, if they are of `key`.
+fn read_finished(dir: &Path, key: &str) -> Option<Finished> {
+    let bytes = fs::read(dir.join("finished.json")).ok()?;
+    let finished: Finished = serde_json::from_slice(&bytes).ok()?;
+    (finished.run == key).then_some(finished)
 }
 
 /// `true` if `--only` is absent or names a part of `name`.
@@ -69,7 +108,7 @@ fn score(preset: &Preset, result: &RunResult) -> f64 {
 /// Runs `reproduce`; returns the process exit status.
 pub fn main(args: &ReproduceArgs) -> i32 {
     match reproduce(args) {
-        Ok(path) => {
+        Ok((path, _)) => {
             println!("wrote {}", path.display());
             0
         }
@@ -80,7 +119,10 @@ pub fn main(args: &ReproduceArgs) -> i32 {
     }
 }
 
-fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
+/// Runs the chosen presets; returns the report's path and how many runs
+/// `--resume` found finished.
+fn reproduce(args: &ReproduceArgs) -> Result<(PathBuf, usize), String> {
+    let mut reused = 0;
     let quick = !args.full;
     let seeds = args.seeds.unwrap_or(if quick { 3 } else { 5 });
     if seeds == 0 {
@@ -124,7 +166,14 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
             quick: quick && preset.quick_budget != Some(preset.budget),
         };
         for seed in 0..seeds {
-            let spec = RunSpec {
+            let run_dir = args.out.join(output::run_name(
+                preset.env,
+                preset.agent.agent_name(),
+                Some(preset.name),
+                seed,
+            ));
+            let checkpoint_dir = checkpoint::dir(&run_dir);
+            let mut spec = RunSpec {
                 env: preset.env.to_string(),
                 agent: preset.agent.clone(),
                 seed,
@@ -134,6 +183,36 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
                 periodic: None,
                 checkpoint: None,
             };
+            let key = finished_key(&spec);
+            if let Some(f) = read_finished(&run_dir, &key).filter(|_| args.resume) {
+                println!(
+                    "{} seed {seed}: finished before, {:.1} (random {:.1})",
+                    preset.name,
+                    f64::from_bits(f.score),
+                    f64::from_bits(f.random_score)
+                );
+                row.scores.push(f64::from_bits(f.score));
+                row.random_scores.push(f64::from_bits(f.random_score));
+                row.wall_s.push(f64::from_bits(f.wall_s));
+                row.cpu_s.extend(f.cpu_s.map(f64::from_bits));
+                row.env_steps.push(f.env_steps);
+                row.eval_means.push(f64::from_bits(f.eval_mean));
+                row.run_dirs.push(output::run_name(
+                    preset.env,
+                    preset.agent.agent_name(),
+                    Some(preset.name),
+                    seed,
+                ));
+                reused += 1;
+                continue;
+            }
+            if args.checkpoint_every.is_some() || args.resume {
+                spec.checkpoint = Some(CheckpointSpec {
+                    resume: args.resume && checkpoint_dir.join("checkpoint.json").exists(),
+                    dir: checkpoint_dir,
+                    every_steps: args.checkpoint_every,
+                });
+            }
             let bar = progress_bar(budget, &format!("{} seed {seed}", preset.name));
             let result = run(&spec, &bar)?;
             bar.finish_and_clear();
@@ -143,6 +222,7 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
                     agent: AgentConfig::Random,
                     budget: random_budget,
                     solve: None,
+                    checkpoint: None,
                     ..spec.clone()
                 },
                 &ProgressBar::hidden(),
@@ -194,6 +274,19 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
                 dir.file_name()
                     .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
             );
+            let finished = Finished {
+                run: key,
+                score: s.to_bits(),
+                random_score: random_score.to_bits(),
+                wall_s: result.train_wall_s.to_bits(),
+                cpu_s: result.train_cpu_s.map(f64::to_bits),
+                env_steps: result.env_steps,
+                eval_mean: mean(&result.eval).to_bits(),
+            };
+            let json = serde_json::to_vec_pretty(&finished)
+                .map_err(|e| format!("encoding the run's figures: {e}"))?;
+            fs::write(dir.join("finished.json"), json)
+                .map_err(|e| format!("{}: {e}", dir.display()))?;
         }
         rows.push(row);
     }
@@ -233,7 +326,7 @@ fn reproduce(args: &ReproduceArgs) -> Result<PathBuf, String> {
             .next()
             .unwrap_or_default()
     );
-    Ok(path)
+    Ok((path, reused))
 }
 
 #[cfg(test)]
@@ -247,7 +340,60 @@ mod tests {
             seeds: None,
             only: only.map(str::to_owned),
             out: PathBuf::from("unused"),
+            checkpoint_every: None,
+            resume: false,
         }
+    }
+
+    /// `--resume` takes a finished run's figures from its directory, and
+    /// continues a run from its checkpoint when they are missing: the report
+    /// is the same either way, but for the training times.
+    #[test]
+    fn resume_reuses_finished_runs_and_continues_checkpointed_ones() {
+        let out = std::env::temp_dir().join(format!("rlcore-reproduce-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&out);
+        let mut a = args(Some("seed-cartpole-dqn"));
+        a.seeds = Some(2);
+        a.out = out.clone();
+        a.checkpoint_every = Some(3_000);
+        let scores = |path: &Path| {
+            let report = fs::read_to_string(path).unwrap();
+            // The results table's row, less its time columns.
+            let row = report
+                .lines()
+                .find(|l| l.starts_with("| seed-cartpole-dqn"))
+                .unwrap()
+                .to_string();
+            row.split('|').take(9).collect::<Vec<_>>().join("|")
+        };
+        let (path, reused) = reproduce(&a).unwrap();
+        assert_eq!(reused, 0);
+        let first = scores(&path);
+        a.resume = true;
+        let (path, reused) = reproduce(&a).unwrap();
+        assert_eq!(reused, 2);
+        assert_eq!(scores(&path), first);
+        // Seed 1 loses its figures: it resumes from its last checkpoint.
+        let seed1 = out.join(output::run_name(
+            "CartPole-v0",
+            "dqn",
+            Some("seed-cartpole-dqn"),
+            1,
+        ));
+        fs::remove_file(seed1.join("finished.json")).unwrap();
+        assert!(checkpoint::dir(&seed1).join("checkpoint.json").exists());
+        let (path, reused) = reproduce(&a).unwrap();
+        assert_eq!(reused, 1);
+        assert_eq!(scores(&path), first);
+        assert!(seed1.join("finished.json").exists());
+        // Another budget is another run: nothing is reused.
+        a.full = true;
+        a.seeds = Some(1);
+        let preset = presets::find("seed-cartpole-dqn").unwrap();
+        if preset.quick_budget != Some(preset.budget) {
+            assert_eq!(reproduce(&a).unwrap().1, 0);
+        }
+        let _ = fs::remove_dir_all(&out);
     }
 
     #[test]

@@ -140,7 +140,7 @@ mod tests {
             &format!("{good}:0"),
             &good.replacen(':', ";", 1),
             &format!("0{good}"),
-            &good.replace(|c: char| c == 'a' || c == 'b', "g"),
+            &good.replace(['a', 'b'], "g"),
         ] {
             assert_eq!(Pcg64::from_saved(bad), None, "{bad}");
         }
