@@ -315,6 +315,17 @@ fn bad_checkpoints_are_refused_with_what_is_wrong() {
         err(&other_agent)
     );
 
+    // A budget the checkpoint has already passed.
+    let smaller = RunSpec {
+        budget: Budget::Episodes(5),
+        ..resume.clone()
+    };
+    assert!(
+        err(&smaller).contains("past this run's budget"),
+        "{}",
+        err(&smaller)
+    );
+
     // A damaged agent file: the checkpoint's CRC catches it.
     let manifest = std::fs::read_to_string(dir.join("checkpoint.json")).unwrap();
     let agent_file = std::fs::read_dir(&dir)

@@ -206,6 +206,17 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
         let resume = match &spec.checkpoint {
             Some(c) if c.resume => {
                 let saved = checkpoint::read(&c.dir, &key)?;
+                let (episodes, steps) = (saved.progress.episodes.len(), saved.progress.total_steps);
+                let past = match spec.budget {
+                    Budget::Episodes(n) => episodes > n,
+                    Budget::Steps(n) => steps > n,
+                };
+                if past {
+                    return Err(format!(
+                        "the checkpoint is past this run's budget ({:?}): it has {episodes} episodes, {steps} steps",
+                        spec.budget
+                    ));
+                }
                 learner
                     .restore(&saved.agent)
                     .ok_or("this agent cannot be resumed")?
