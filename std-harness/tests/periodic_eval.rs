@@ -172,6 +172,21 @@ fn sac_periodic_evaluation_keeps_the_best_agent_without_changing_training() {
     );
 }
 
+/// BipedalWalker's port keeps one `b2World` across resets, as Gymnasium
+/// does, so an episode's numbers depend on the episodes run on the same
+/// environment before it: evaluations on a shared environment would
+/// change the final evaluation. Each runs on a new one.
+#[test]
+fn bipedal_walker_evaluations_do_not_change_the_final_one() {
+    let cfg = presets::rltools_td3(24, 4, ActionBounds::symmetric(4, 1.0));
+    check(
+        "BipedalWalker-v3",
+        AgentConfig::Td3(cfg),
+        Budget::Steps(4_000),
+        300,
+    );
+}
+
 #[test]
 fn a_zero_interval_is_an_error_not_a_panic() {
     for (every_steps, episodes) in [(0, 3), (100, 0)] {

@@ -224,6 +224,25 @@ fn ddpg_resumes_bit_for_bit() {
     );
 }
 
+/// LunarLander builds a new `b2World` at every reset (as Gymnasium does),
+/// so a Box2D environment resumes exactly too. (BipedalWalker keeps one
+/// world, whose history a checkpoint does not hold: see the README.)
+#[test]
+fn lunar_lander_resumes_bit_for_bit() {
+    let mut cfg = presets::fast_cartpole_dqn();
+    cfg.network = rlcore::nn::MlpShape::new(8)
+        .dense(32, rlcore::nn::Activation::Relu)
+        .dense(4, rlcore::nn::Activation::Linear);
+    check_resume(
+        "lunar",
+        "LunarLander-v3",
+        AgentConfig::Dqn(cfg),
+        Budget::Steps(1_300),
+        Budget::Steps(2_500),
+        400,
+    );
+}
+
 #[test]
 fn sarsa_resumes_bit_for_bit() {
     check_resume(

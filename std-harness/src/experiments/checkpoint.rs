@@ -11,6 +11,15 @@
 //! with the same bits as one that ran straight through (wall and CPU times
 //! aside). `std-harness/tests/resume.rs` checks that.
 //!
+//! One exception: the BipedalWalker port keeps one `b2World` for the
+//! environment's life, as Gymnasium does, and Box2D's broad phase reuses
+//! the proxies of destroyed bodies last-freed first, so an episode's
+//! numbers depend on every episode before it on that environment. A
+//! checkpoint does not hold that history; a resumed BipedalWalker run
+//! continues from the checkpoint's agent and generator on a new world, and
+//! parts from the uninterrupted run's bits from there. (LunarLander builds
+//! a new world at every reset and resumes exactly.)
+//!
 //! A checkpoint is a directory holding
 //!
 //! - `agent-S.ckpt`: the agent's checkpoint after `S` steps;

@@ -101,11 +101,16 @@ pub struct EvalRecord {
     pub min: f64,
 }
 
-/// The evaluations made while training, on their own environment.
+/// The evaluations made while training, each on a new environment.
 pub struct Checks<'e> {
-    /// The environment the evaluations run on (not the training one, whose
-    /// episodes they would otherwise interrupt).
-    pub env: &'e mut dyn Env,
+    /// Makes the environment of one evaluation: not the training one, whose
+    /// episodes they would otherwise interrupt, and a new one each time,
+    /// because an environment can carry state from one episode to the
+    /// next (the BipedalWalker port keeps Gymnasium's one `b2World`, whose
+    /// broad phase reuses proxies): each evaluation then depends only on
+    /// the agent and its seed, as `eval --seed` reproduces it.
+    #[allow(clippy::type_complexity)]
+    pub make_env: &'e dyn Fn() -> Result<Box<dyn Env>, String>,
     /// Stop at the first evaluation that reaches a threshold.
     pub solve: Option<SolveCheck>,
     /// Evaluate at intervals and keep the best policy.
@@ -223,7 +228,7 @@ pub fn train(
                 Budget::Steps(n) => total_steps >= n,
             };
         if let Some(Checks {
-            env: eval_env,
+            make_env,
             periodic: Some(p),
             ..
         }) = checks.as_mut()
@@ -232,7 +237,7 @@ pub fn train(
                 next_periodic = (total_steps / p.every_steps + 1) * p.every_steps;
                 periodic_evaluation(
                     p,
-                    &mut **eval_env,
+                    &mut *make_env()?,
                     learner,
                     &mut out,
                     total_steps,
@@ -275,7 +280,7 @@ pub fn train(
             // after the checkpoint: a run resumed from there to a larger
             // budget would not make it.
             if let Some(Checks {
-                env: eval_env,
+                make_env,
                 periodic: Some(p),
                 ..
             }) = checks.as_mut()
@@ -283,7 +288,7 @@ pub fn train(
                 if out.evaluations.last().map(|e| e.steps) != Some(total_steps) {
                     periodic_evaluation(
                         p,
-                        &mut **eval_env,
+                        &mut *make_env()?,
                         learner,
                         &mut out,
                         total_steps,
@@ -314,14 +319,14 @@ pub fn train(
             Budget::Steps(_) => progress.inc(u64::from(steps)),
         }
         if let Some(Checks {
-            env: eval_env,
+            make_env,
             solve: Some(check),
             ..
         }) = checks.as_mut()
         {
             if total_steps >= next_solve {
                 next_solve = (total_steps / check.every_steps + 1) * check.every_steps;
-                let returns = evaluate(&mut **eval_env, learner, check.seed, check.episodes)
+                let returns = evaluate(&mut *make_env()?, learner, check.seed, check.episodes)
                     .map_err(|e| format!("solve check: {e}"))?;
                 let mean_return = mean(&returns);
                 if mean_return >= check.threshold {

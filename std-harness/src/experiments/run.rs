@@ -195,10 +195,11 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
         return Err("checkpoints need an interval of at least 1 step".into());
     }
     let mut env = make(&spec.env).map_err(|e| e.to_string())?;
-    let mut eval_env = make(&spec.env).map_err(|e| e.to_string())?;
-    let mut finish = |learner: &mut dyn Learner, env: &mut dyn Env| -> Result<RunResult, String> {
+    // Every evaluation on a new environment (see `Checks::make_env`).
+    let make_eval = || make(&spec.env).map_err(|e| e.to_string());
+    let finish = |learner: &mut dyn Learner, env: &mut dyn Env| -> Result<RunResult, String> {
         let checks = (spec.solve.is_some() || spec.periodic.is_some()).then_some(Checks {
-            env: &mut *eval_env,
+            make_env: &make_eval,
             solve: spec.solve,
             periodic: spec.periodic,
         });
@@ -216,6 +217,12 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
                         "the checkpoint is past this run's budget ({:?}): it has {episodes} episodes, {steps} steps",
                         spec.budget
                     ));
+                }
+                if spec.env.starts_with("BipedalWalker") {
+                    eprintln!(
+                        "note: {} keeps one b2World across episodes, whose history a checkpoint does not hold: the resumed run continues from the checkpoint's state, but not bit for bit as the run would have",
+                        spec.env
+                    );
                 }
                 learner
                     .restore(&saved.agent)
@@ -255,7 +262,7 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
         .map_err(|e| format!("training failed: {e}"))?;
         let train_cpu_s = training.cpu_s;
         let eval = evaluate(
-            &mut *eval_env,
+            &mut *make_eval()?,
             learner,
             spec.seed + EVAL_SEED_OFFSET,
             spec.eval_episodes,
@@ -267,7 +274,7 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
             .map_err(|e| format!("saving the agent: {e}"))?;
         let best = match (training.best, training.best_saved) {
             (Some(index), Some(saved)) => Some(Best {
-                eval: best_eval(spec, &saved, &mut *eval_env)?,
+                eval: best_eval(spec, &saved, &mut *make_eval()?)?,
                 index,
                 saved,
             }),
