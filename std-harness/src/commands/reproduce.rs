@@ -386,13 +386,15 @@ mod tests {
         assert_eq!(reused, 1);
         assert_eq!(scores(&path), first);
         assert!(seed1.join("finished.json").exists());
-        // Another budget is another run: nothing is reused.
-        a.full = true;
-        a.seeds = Some(1);
-        let preset = presets::find("seed-cartpole-dqn").unwrap();
-        if preset.quick_budget != Some(preset.budget) {
-            assert_eq!(reproduce(&a).unwrap().1, 0);
-        }
+        // Another budget is another run: its key does not match.
+        let stored: Finished =
+            serde_json::from_slice(&fs::read(seed1.join("finished.json")).unwrap()).unwrap();
+        assert!(read_finished(&seed1, &stored.run).is_some());
+        let other = stored
+            .run
+            .replace("budget Episodes(400)", "budget Episodes(401)");
+        assert_ne!(other, stored.run);
+        assert!(read_finished(&seed1, &other).is_none());
         let _ = fs::remove_dir_all(&out);
     }
 
