@@ -123,6 +123,23 @@ impl<'a> Input<'a> {
         }
     }
 
+    /// A count that sets how much work one call does (updates per
+    /// training round): in `lo..=hi` most of the time, else 0 or one past
+    /// `hi`. Never any `u32`, which [`Input::u32_in`] would give: a valid
+    /// count of a billion updates makes one call run for hours, and a
+    /// timeout is not a finding.
+    pub fn count_in(&mut self, lo: u32, hi: u32) -> u32 {
+        if self.wild && self.chance(1, 16) {
+            if self.chance(1, 2) {
+                0
+            } else {
+                hi + 1
+            }
+        } else {
+            self.range(lo, hi)
+        }
+    }
+
     /// A C flag: 0 or 1 most of the time, else any `u32`.
     pub fn flag(&mut self) -> u32 {
         if self.wild && self.chance(1, 32) {

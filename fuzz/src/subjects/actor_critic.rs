@@ -167,7 +167,7 @@ fn draw_common<A: Agent>(inp: &mut Input<'_>, c: &mut A::Config) {
     *f.learning_starts = inp.u32_in(0, 24);
     *f.random_steps = inp.u32_in(0, 8);
     *f.train_every = inp.u32_in(1, 3);
-    *f.gradient_steps = inp.u32_in(1, 3);
+    *f.gradient_steps = inp.count_in(1, 3);
     *f.max_grad_norm = if inp.chance(1, 2) {
         0.0
     } else {

@@ -72,7 +72,7 @@ impl<const PER: bool> Subject for Dqn<PER> {
         c.epsilon = schedule(inp, c.epsilon, 0.0, 1.0);
         c.learning_starts = inp.u32_in(0, 24);
         c.train_every = inp.u32_in(1, 3);
-        c.gradient_steps = inp.u32_in(1, 3);
+        c.gradient_steps = inp.count_in(1, 3);
         c.target_update = inp.u32_in(0, 1);
         c.target_update_every = inp.u32_in(1, 5);
         c.tau = inp.float_in(0.0, 1.0);
