@@ -3,9 +3,12 @@
 
 use std::fs;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::thread;
 
 use clap::Args;
-use indicatif::ProgressBar;
+use indicatif::{MultiProgress, ProgressBar};
 use serde::{Deserialize, Serialize};
 
 use super::train::progress_bar;
@@ -44,6 +47,12 @@ pub struct ReproduceArgs {
     /// a checkpoint continue from it, and the rest start afresh.
     #[arg(long)]
     pub resume: bool,
+    /// Runs (seeds of presets) trained at once, one thread each (default:
+    /// the machine's cores). Each run's results depend only on its seed, so
+    /// the figures are the same for any number; wall times stretch when
+    /// runs share the memory system, CPU times are each run's own thread's.
+    #[arg(long)]
+    pub jobs: Option<usize>,
 }
 
 /// A finished run's figures for the report, kept in its directory
@@ -119,15 +128,222 @@ pub fn main(args: &ReproduceArgs) -> i32 {
     }
 }
 
+/// One seed of one preset, as the report needs it.
+struct SeedFigures {
+    score: f64,
+    random_score: f64,
+    wall_s: f64,
+    cpu_s: Option<f64>,
+    env_steps: u64,
+    eval_mean: f64,
+    /// The run's directory name, under `--out`.
+    run_dir: String,
+    /// Taken from an earlier run's `finished.json`.
+    reused: bool,
+}
+
+/// Runs `work(0)`, `work(1)`, … `work(count - 1)` on up to `workers`
+/// threads, taking the jobs in order; returns their results in order, or
+/// the error of the first job (in job order) that failed. Once a job has
+/// failed no new job starts, but the running ones finish. Jobs share
+/// nothing but their output directory, and every run's bits depend only
+/// on its seed, so the results are those of running them one by one.
+fn in_parallel<T: Send>(
+    count: usize,
+    workers: usize,
+    work: impl Fn(usize) -> Result<T, String> + Sync,
+) -> Result<Vec<T>, String> {
+    let next = AtomicUsize::new(0);
+    let failed = AtomicBool::new(false);
+    let slots: Vec<Mutex<Option<Result<T, String>>>> =
+        (0..count).map(|_| Mutex::new(None)).collect();
+    thread::scope(|scope| {
+        for _ in 0..workers.clamp(1, count.max(1)) {
+            scope.spawn(|| {
+                while !failed.load(Ordering::SeqCst) {
+                    let i = next.fetch_add(1, Ordering::SeqCst);
+                    if i >= count {
+                        break;
+                    }
+                    let result = work(i);
+                    if result.is_err() {
+                        failed.store(true, Ordering::SeqCst);
+                    }
+                    *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
+                }
+            });
+        }
+    });
+    // Jobs start in order, so every job before the first failure ran.
+    let mut out = Vec::with_capacity(count);
+    for slot in slots {
+        match slot.into_inner().unwrap_or_else(|e| e.into_inner()) {
+            Some(Ok(t)) => out.push(t),
+            Some(Err(e)) => return Err(e),
+            None => return Err("a run was not started: an earlier one failed".into()),
+        }
+    }
+    Ok(out)
+}
+
+/// Trains (or, with `--resume`, takes from `finished.json`) seed `seed` of
+/// `preset` at `budget`, with its random-agent baseline, and writes its
+/// run directory.
+fn run_seed(
+    args: &ReproduceArgs,
+    preset: &Preset,
+    budget: Budget,
+    seed: u64,
+    bars: &MultiProgress,
+) -> Result<SeedFigures, String> {
+    let say = |line: String| {
+        if bars.println(&line).is_err() {
+            println!("{line}");
+        }
+    };
+    let run_dir = args.out.join(output::run_name(
+        preset.env,
+        preset.agent.agent_name(),
+        Some(preset.name),
+        seed,
+    ));
+    let checkpoint_dir = checkpoint::dir(&run_dir);
+    let mut spec = RunSpec {
+        env: preset.env.to_string(),
+        agent: preset.agent.clone(),
+        seed,
+        budget,
+        eval_episodes: preset.eval_episodes,
+        solve: preset.solve,
+        periodic: None,
+        checkpoint: None,
+    };
+    let key = finished_key(&spec);
+    if let Some(f) = read_finished(&run_dir, &key).filter(|_| args.resume) {
+        say(format!(
+            "{} seed {seed}: finished before, {:.1} (random {:.1})",
+            preset.name,
+            f64::from_bits(f.score),
+            f64::from_bits(f.random_score)
+        ));
+        return Ok(SeedFigures {
+            score: f64::from_bits(f.score),
+            random_score: f64::from_bits(f.random_score),
+            wall_s: f64::from_bits(f.wall_s),
+            cpu_s: f.cpu_s.map(f64::from_bits),
+            env_steps: f.env_steps,
+            eval_mean: f64::from_bits(f.eval_mean),
+            run_dir: output::run_name(
+                preset.env,
+                preset.agent.agent_name(),
+                Some(preset.name),
+                seed,
+            ),
+            reused: true,
+        });
+    }
+    if args.checkpoint_every.is_some() || args.resume {
+        spec.checkpoint = Some(CheckpointSpec {
+            resume: args.resume && checkpoint_dir.join("checkpoint.json").exists(),
+            dir: checkpoint_dir,
+            every_steps: args.checkpoint_every,
+        });
+    }
+    let bar = bars.add(progress_bar(
+        budget,
+        &format!("{} seed {seed}", preset.name),
+    ));
+    let result = run(&spec, &bar);
+    bar.finish_and_clear();
+    bars.remove(&bar);
+    let result = result?;
+    let random_budget = Budget::Episodes(result.episodes.len());
+    let random = run(
+        &RunSpec {
+            agent: AgentConfig::Random,
+            budget: random_budget,
+            solve: None,
+            checkpoint: None,
+            ..spec.clone()
+        },
+        &ProgressBar::hidden(),
+    )?;
+    let s = score(preset, &result);
+    let random_rewards: Vec<f64> = random.episodes.iter().map(|e| e.reward).collect();
+    let random_score = match preset.metric {
+        Metric::TrainingWindow { .. } | Metric::LastEpisodes(_) => score(preset, &random),
+        // The random agent's "evaluation" is its own returns.
+        Metric::Evaluation => mean(&random_rewards),
+        Metric::TimeToSolve => f64::INFINITY,
+    };
+    say(format!(
+        "{} seed {seed}: {s:.1} (random {random_score:.1}), {} episodes, {} steps, {:.3} s{}",
+        preset.name,
+        result.episodes.len(),
+        result.env_steps,
+        result.train_wall_s,
+        result
+            .train_cpu_s
+            .map_or(String::new(), |c| format!(" (cpu {c:.3} s)"))
+    ));
+    let dir = output::write(
+        &args.out,
+        &RunOutput {
+            env: preset.env,
+            agent: preset.agent.agent_name(),
+            preset: Some(preset.name),
+            seed,
+            config: format!("{:#?}\n\nbudget {budget:?}\nseed {seed}\n", preset.agent),
+            episodes: &result.episodes,
+            eval: &result.eval,
+            random: Some(&random_rewards),
+            threshold: preset.solve_threshold,
+            saved_agent: result.saved_agent.as_deref(),
+            cost_to_go: result.cost_to_go.as_ref(),
+            evaluations: &result.evaluations,
+            best: result.best.as_ref(),
+        },
+    )
+    .map_err(|e| format!("writing the run: {e}"))?;
+    let finished = Finished {
+        run: key,
+        score: s.to_bits(),
+        random_score: random_score.to_bits(),
+        wall_s: result.train_wall_s.to_bits(),
+        cpu_s: result.train_cpu_s.map(f64::to_bits),
+        env_steps: result.env_steps,
+        eval_mean: mean(&result.eval).to_bits(),
+    };
+    let json = serde_json::to_vec_pretty(&finished)
+        .map_err(|e| format!("encoding the run's figures: {e}"))?;
+    fs::write(dir.join("finished.json"), json).map_err(|e| format!("{}: {e}", dir.display()))?;
+    Ok(SeedFigures {
+        score: s,
+        random_score,
+        wall_s: result.train_wall_s,
+        cpu_s: result.train_cpu_s,
+        env_steps: result.env_steps,
+        eval_mean: mean(&result.eval),
+        run_dir: dir
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+        reused: false,
+    })
+}
+
 /// Runs the chosen presets; returns the report's path and how many runs
 /// `--resume` found finished.
 fn reproduce(args: &ReproduceArgs) -> Result<(PathBuf, usize), String> {
-    let mut reused = 0;
     let quick = !args.full;
     let seeds = args.seeds.unwrap_or(if quick { 3 } else { 5 });
     if seeds == 0 {
         return Err("--seeds must be at least 1".into());
     }
+    let jobs = match args.jobs {
+        Some(0) => return Err("--jobs must be at least 1".into()),
+        Some(n) => n,
+        None => thread::available_parallelism().map_or(1, |n| n.get()),
+    };
     let chosen: Vec<Preset> = presets::all()
         .into_iter()
         .filter(|p| selected(args, p.name))
@@ -140,7 +356,7 @@ fn reproduce(args: &ReproduceArgs) -> Result<(PathBuf, usize), String> {
         ));
     }
     fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
-    let mut rows = Vec::new();
+    let mut runnable = Vec::new();
     let mut skipped = Vec::new();
     for preset in chosen {
         // An environment that cannot be made here (a bridged one without
@@ -154,8 +370,25 @@ fn reproduce(args: &ReproduceArgs) -> Result<(PathBuf, usize), String> {
             (true, Some(b)) => b,
             _ => preset.budget,
         };
+        runnable.push((preset, budget));
+    }
+    // One job per seed of each preset, in the report's order.
+    let work: Vec<(usize, u64)> = (0..runnable.len())
+        .flat_map(|p| (0..seeds).map(move |seed| (p, seed)))
+        .collect();
+    let bars = MultiProgress::new();
+    let figures = in_parallel(work.len(), jobs, |i| {
+        let (p, seed) = work[i];
+        let (preset, budget) = &runnable[p];
+        run_seed(args, preset, *budget, seed, &bars)
+    })?;
+    let reused = figures.iter().filter(|f| f.reused).count();
+    let mut figures = figures.into_iter();
+    let mut rows = Vec::new();
+    for (preset, _) in runnable {
         let mut row = Row {
-            preset: preset.clone(),
+            quick: quick && preset.quick_budget != Some(preset.budget),
+            preset,
             scores: vec![],
             random_scores: vec![],
             wall_s: vec![],
@@ -163,130 +396,15 @@ fn reproduce(args: &ReproduceArgs) -> Result<(PathBuf, usize), String> {
             env_steps: vec![],
             eval_means: vec![],
             run_dirs: vec![],
-            quick: quick && preset.quick_budget != Some(preset.budget),
         };
-        for seed in 0..seeds {
-            let run_dir = args.out.join(output::run_name(
-                preset.env,
-                preset.agent.agent_name(),
-                Some(preset.name),
-                seed,
-            ));
-            let checkpoint_dir = checkpoint::dir(&run_dir);
-            let mut spec = RunSpec {
-                env: preset.env.to_string(),
-                agent: preset.agent.clone(),
-                seed,
-                budget,
-                eval_episodes: preset.eval_episodes,
-                solve: preset.solve,
-                periodic: None,
-                checkpoint: None,
-            };
-            let key = finished_key(&spec);
-            if let Some(f) = read_finished(&run_dir, &key).filter(|_| args.resume) {
-                println!(
-                    "{} seed {seed}: finished before, {:.1} (random {:.1})",
-                    preset.name,
-                    f64::from_bits(f.score),
-                    f64::from_bits(f.random_score)
-                );
-                row.scores.push(f64::from_bits(f.score));
-                row.random_scores.push(f64::from_bits(f.random_score));
-                row.wall_s.push(f64::from_bits(f.wall_s));
-                row.cpu_s.extend(f.cpu_s.map(f64::from_bits));
-                row.env_steps.push(f.env_steps);
-                row.eval_means.push(f64::from_bits(f.eval_mean));
-                row.run_dirs.push(output::run_name(
-                    preset.env,
-                    preset.agent.agent_name(),
-                    Some(preset.name),
-                    seed,
-                ));
-                reused += 1;
-                continue;
-            }
-            if args.checkpoint_every.is_some() || args.resume {
-                spec.checkpoint = Some(CheckpointSpec {
-                    resume: args.resume && checkpoint_dir.join("checkpoint.json").exists(),
-                    dir: checkpoint_dir,
-                    every_steps: args.checkpoint_every,
-                });
-            }
-            let bar = progress_bar(budget, &format!("{} seed {seed}", preset.name));
-            let result = run(&spec, &bar)?;
-            bar.finish_and_clear();
-            let random_budget = Budget::Episodes(result.episodes.len());
-            let random = run(
-                &RunSpec {
-                    agent: AgentConfig::Random,
-                    budget: random_budget,
-                    solve: None,
-                    checkpoint: None,
-                    ..spec.clone()
-                },
-                &ProgressBar::hidden(),
-            )?;
-            let s = score(&preset, &result);
-            let random_rewards: Vec<f64> = random.episodes.iter().map(|e| e.reward).collect();
-            let random_score = match preset.metric {
-                Metric::TrainingWindow { .. } | Metric::LastEpisodes(_) => score(&preset, &random),
-                // The random agent's "evaluation" is its own returns.
-                Metric::Evaluation => mean(&random_rewards),
-                Metric::TimeToSolve => f64::INFINITY,
-            };
-            println!(
-                "{} seed {seed}: {s:.1} (random {random_score:.1}), {} episodes, {} steps, {:.3} s{}",
-                preset.name,
-                result.episodes.len(),
-                result.env_steps,
-                result.train_wall_s,
-                result
-                    .train_cpu_s
-                    .map_or(String::new(), |c| format!(" (cpu {c:.3} s)"))
-            );
-            let dir = output::write(
-                &args.out,
-                &RunOutput {
-                    env: preset.env,
-                    agent: preset.agent.agent_name(),
-                    preset: Some(preset.name),
-                    seed,
-                    config: format!("{:#?}\n\nbudget {budget:?}\nseed {seed}\n", preset.agent),
-                    episodes: &result.episodes,
-                    eval: &result.eval,
-                    random: Some(&random_rewards),
-                    threshold: preset.solve_threshold,
-                    saved_agent: result.saved_agent.as_deref(),
-                    cost_to_go: result.cost_to_go.as_ref(),
-                    evaluations: &result.evaluations,
-                    best: result.best.as_ref(),
-                },
-            )
-            .map_err(|e| format!("writing the run: {e}"))?;
-            row.scores.push(s);
-            row.random_scores.push(random_score);
-            row.wall_s.push(result.train_wall_s);
-            row.cpu_s.extend(result.train_cpu_s);
-            row.env_steps.push(result.env_steps);
-            row.eval_means.push(mean(&result.eval));
-            row.run_dirs.push(
-                dir.file_name()
-                    .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
-            );
-            let finished = Finished {
-                run: key,
-                score: s.to_bits(),
-                random_score: random_score.to_bits(),
-                wall_s: result.train_wall_s.to_bits(),
-                cpu_s: result.train_cpu_s.map(f64::to_bits),
-                env_steps: result.env_steps,
-                eval_mean: mean(&result.eval).to_bits(),
-            };
-            let json = serde_json::to_vec_pretty(&finished)
-                .map_err(|e| format!("encoding the run's figures: {e}"))?;
-            fs::write(dir.join("finished.json"), json)
-                .map_err(|e| format!("{}: {e}", dir.display()))?;
+        for f in figures.by_ref().take(seeds as usize) {
+            row.scores.push(f.score);
+            row.random_scores.push(f.random_score);
+            row.wall_s.push(f.wall_s);
+            row.cpu_s.extend(f.cpu_s);
+            row.env_steps.push(f.env_steps);
+            row.eval_means.push(f.eval_mean);
+            row.run_dirs.push(f.run_dir);
         }
         rows.push(row);
     }
@@ -342,6 +460,7 @@ mod tests {
             out: PathBuf::from("unused"),
             checkpoint_every: None,
             resume: false,
+            jobs: Some(1),
         }
     }
 
@@ -396,6 +515,57 @@ mod tests {
         assert_ne!(other, stored.run);
         assert!(read_finished(&seed1, &other).is_none());
         let _ = fs::remove_dir_all(&out);
+    }
+
+    /// Two runs at once give the report the same figures as one at a time.
+    #[test]
+    fn parallel_runs_give_the_same_figures() {
+        let base = std::env::temp_dir().join(format!("rlcore-jobs-{}", std::process::id()));
+        let row = |jobs: usize| {
+            let mut a = args(Some("seed-cartpole-dqn"));
+            a.seeds = Some(3);
+            a.jobs = Some(jobs);
+            a.out = base.join(jobs.to_string());
+            let (path, _) = reproduce(&a).unwrap();
+            let report = fs::read_to_string(path).unwrap();
+            let row = report
+                .lines()
+                .find(|l| l.starts_with("| seed-cartpole-dqn"))
+                .unwrap();
+            // The row less its time columns, and each seed's run and score
+            // in seed order.
+            let mut figures = vec![row.split('|').take(9).collect::<Vec<_>>().join("|")];
+            figures.extend(
+                report
+                    .lines()
+                    .filter(|l| l.starts_with("- ["))
+                    .map(String::from),
+            );
+            assert_eq!(figures.len(), 4);
+            figures
+        };
+        assert_eq!(row(2), row(1));
+        let _ = fs::remove_dir_all(&base);
+    }
+
+    #[test]
+    fn in_parallel_keeps_the_order_and_the_first_error() {
+        for workers in [1, 2, 5] {
+            let squares = in_parallel(7, workers, |i| Ok(i * i)).unwrap();
+            assert_eq!(squares, [0, 1, 4, 9, 16, 25, 36]);
+            let failing = in_parallel(7, workers, |i| {
+                if i >= 3 {
+                    Err(format!("job {i}"))
+                } else {
+                    Ok(i)
+                }
+            });
+            assert_eq!(failing, Err("job 3".to_string()));
+            assert_eq!(in_parallel(0, workers, Ok::<usize, String>), Ok(vec![]));
+        }
+        let mut a = args(None);
+        a.jobs = Some(0);
+        assert!(reproduce(&a).unwrap_err().contains("--jobs"));
     }
 
     #[test]
