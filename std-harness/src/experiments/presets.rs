@@ -214,7 +214,16 @@ pub const BREAKOUT_RAM: &str = "gym:Breakout-v0,obs_type=ram";
 /// C = 100 counts steps, which differ from updates only by those first 32),
 /// replay of 10⁶ transitions, and, per episode, ε 1 → 0.01 and α 2·10⁻⁴ →
 /// 5·10⁻⁵ linearly over 300 episodes (`epsilon -= 0.99 / 300`,
-/// `learning_rate -= 0.00015 / 300` while above `lr_low`).
+/// `learning_rate -= 0.00015 / 300` while `epsilon > 0.01` and
+/// `learning_rate > lr_low`).
+///
+/// As in [`seed_cartpole_dqn`], `train_dqn` decays before each episode, the
+/// first one included, so episode `k` (from 0) runs with ε = 1 −
+/// 0.0033·(k + 1) and α = 2·10⁻⁴ − 5·10⁻⁷·(k + 1). Here the float64 sums
+/// leave α at 4.99999999999983·10⁻⁵ after 300 decrements, below `lr_low`,
+/// so the decay stops there: from episode 299 on, ε = 0.0100000000000028
+/// and α = 5·10⁻⁵. (Until 2026-12-14 this preset started at ε = 1 and
+/// α = 2·10⁻⁴, one episode behind the script.)
 pub fn seed_breakout_ram_dqn() -> DqnConfig {
     DqnConfig {
         network: MlpShape::new(128)
@@ -231,15 +240,15 @@ pub fn seed_breakout_ram_dqn() -> DqnConfig {
             ..AdamConfig::default()
         }),
         learning_rate: Schedule::Linear {
-            start: 2e-4,
+            start: 1.995e-4,
             end: 5e-5,
-            steps: 300,
+            steps: 299,
         },
         learning_rate_clock: Clock::Episodes,
         epsilon: Schedule::Linear {
-            start: 1.0,
+            start: 0.9967,
             end: 0.01,
-            steps: 300,
+            steps: 299,
         },
         epsilon_clock: Clock::Episodes,
         learning_starts: 32,
@@ -958,6 +967,34 @@ mod tests {
         }
         assert_eq!(decrements, 301);
         assert!(cfg.seed_blended_target);
+    }
+
+    /// The Breakout script (appendix Q) runs the same loop with α from
+    /// 2·10⁻⁴ and `lr_low` 5·10⁻⁵, which stops it after 300 decrements.
+    #[test]
+    fn seed_breakout_schedules_follow_the_seed_loop() {
+        let cfg = seed_breakout_ram_dqn();
+        assert_eq!(cfg.epsilon_clock, Clock::Episodes);
+        assert_eq!(cfg.learning_rate_clock, Clock::Episodes);
+        let (mut epsilon, mut learning_rate) = (1.0f64, 0.0002f64);
+        let mut decrements = 0;
+        for episode in 0..1500u32 {
+            if epsilon > 0.01 && learning_rate > 0.00005 {
+                epsilon -= 0.99 / 300.0;
+                learning_rate -= 0.00015 / 300.0;
+                decrements += 1;
+            }
+            let (e, a) = (cfg.epsilon.value(episode), cfg.learning_rate.value(episode));
+            assert!(
+                (f64::from(e) - epsilon).abs() < 1e-6,
+                "episode {episode}: ε {e} vs {epsilon}"
+            );
+            assert!(
+                (f64::from(a) - learning_rate).abs() < 1e-10,
+                "episode {episode}: α {a} vs {learning_rate}"
+            );
+        }
+        assert_eq!(decrements, 300);
     }
 
     /// Every preset's configuration is valid and fits its environment.
