@@ -253,6 +253,7 @@ pub fn seed_breakout_ram_dqn() -> DqnConfig {
         epsilon_clock: Clock::Episodes,
         learning_starts: 32,
         target_update: TargetUpdate::Hard { every: 100 },
+        seed_blended_target: true,
         ..DqnConfig::default()
     }
 }
@@ -882,7 +883,7 @@ pub fn all() -> Vec<Preset> {
             solve: None,
             seed_figure: None,
             target: None,
-            description: "Table II Breakout-ram row as its code ran it: 4 × 128 ReLU on raw RAM, α 2e-4→5e-5, γ 0.99, ε 1→0.01 over 300 episodes, batch 32, C = 100 (needs Python, gymnasium, ale-py)",
+            description: "Table II Breakout-ram row as its code ran it: 4 × 128 ReLU on raw RAM, Adam α 2e-4→5e-5 and ε 1→0.01 per episode (decayed before each, 300 times), γ 0.99, batch 32, C = 100, target 0.1·Q + 0.9·y (needs Python, gymnasium, ale-py)",
         },
     ]
 }
@@ -995,6 +996,7 @@ mod tests {
             );
         }
         assert_eq!(decrements, 300);
+        assert!(cfg.seed_blended_target);
     }
 
     /// Every preset's configuration is valid and fits its environment.
