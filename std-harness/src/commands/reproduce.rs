@@ -196,11 +196,9 @@ fn run_seed(
     seed: u64,
     bars: &MultiProgress,
 ) -> Result<SeedFigures, String> {
-    let say = |line: String| {
-        if bars.println(&line).is_err() {
-            println!("{line}");
-        }
-    };
+    // Above the bars on a terminal; still printed when they are hidden
+    // (output to a file or a pipe), where `MultiProgress::println` is not.
+    let say = |line: String| bars.suspend(|| println!("{line}"));
     let run_dir = args.out.join(output::run_name(
         preset.env,
         preset.agent.agent_name(),
