@@ -40,6 +40,24 @@ fn fmt_mean_std(values: &[f64]) -> String {
     format!("{:.1} ± {:.1}", mean(values), std_dev(values))
 }
 
+/// The row's target and whether the mean over seeds meets it: ✓ or ✗.
+/// A quick budget is not judged: the targets are for the full one.
+fn target_cell(row: &Row) -> String {
+    let Some(t) = row.preset.target else {
+        return "–".into();
+    };
+    let m = mean(&row.scores);
+    let (bound, met) = match row.preset.metric {
+        Metric::TimeToSolve => (format!("≤ {t} s"), m <= t),
+        _ => (format!("≥ {t}"), m >= t),
+    };
+    if row.quick {
+        format!("{bound} (full budget)")
+    } else {
+        format!("{bound} {}", if met { "✓" } else { "✗" })
+    }
+}
+
 /// Renders the rows as a Markdown document.
 pub fn markdown(rows: &[Row], command: &str) -> String {
     let mut out = String::new();
@@ -60,11 +78,7 @@ pub fn markdown(rows: &[Row], command: &str) -> String {
             p.seed_figure
                 .map_or("–".into(), |f| format!("{} ({})", f.value, f.what)),
             fmt_mean_std(&row.scores),
-            match (p.target, p.metric) {
-                (None, _) => "–".into(),
-                (Some(t), Metric::TimeToSolve) => format!("≤ {t} s"),
-                (Some(t), _) => format!("≥ {t}"),
-            },
+            target_cell(row),
             if p.metric == Metric::TimeToSolve {
                 "–".into()
             } else {
@@ -94,4 +108,59 @@ pub fn markdown(rows: &[Row], command: &str) -> String {
         let _ = writeln!(out);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiments::presets;
+
+    fn row(name: &str, scores: &[f64], quick: bool) -> Row {
+        Row {
+            preset: presets::find(name).expect("a preset"),
+            scores: scores.to_vec(),
+            random_scores: vec![0.0; scores.len()],
+            wall_s: vec![1.0; scores.len()],
+            cpu_s: vec![],
+            env_steps: vec![1; scores.len()],
+            eval_means: scores.to_vec(),
+            run_dirs: vec!["run".into(); scores.len()],
+            quick,
+        }
+    }
+
+    #[test]
+    fn targets_are_judged_on_the_mean_over_seeds() {
+        // Pendulum DDPG: at least −200.
+        assert_eq!(
+            target_cell(&row("seed-pendulum-ddpg", &[-150.0, -240.0], false)),
+            "≥ -200 ✓"
+        );
+        assert_eq!(
+            target_cell(&row("seed-pendulum-ddpg", &[-150.0, -260.0], false)),
+            "≥ -200 ✗"
+        );
+        assert_eq!(
+            target_cell(&row("seed-pendulum-ddpg", &[-150.0], true)),
+            "≥ -200 (full budget)"
+        );
+        // Time to solve: at most 1 s; a seed that never solves is +∞.
+        assert_eq!(
+            target_cell(&row("fast-cartpole-v1-dqn", &[0.5, 0.9], false)),
+            "≤ 1 s ✓"
+        );
+        assert_eq!(
+            target_cell(&row("fast-cartpole-v1-dqn", &[0.5, f64::INFINITY], false)),
+            "≤ 1 s ✗"
+        );
+        assert_eq!(
+            target_cell(&row("seed-mountaincar-sarsa", &[-190.0], false)),
+            "–"
+        );
+        let report = markdown(
+            &[row("seed-pendulum-ddpg", &[-150.0, -160.0], false)],
+            "cmd",
+        );
+        assert!(report.contains("| ≥ -200 ✓ |"), "{report}");
+    }
 }
