@@ -375,6 +375,7 @@ fn reproduce(args: &ReproduceArgs) -> Result<(PathBuf, usize), String> {
         .flat_map(|p| (0..seeds).map(move |seed| (p, seed)))
         .collect();
     let bars = MultiProgress::new();
+    let started = std::time::Instant::now();
     let figures = in_parallel(work.len(), jobs, |i| {
         let (p, seed) = work[i];
         let (preset, budget) = &runnable[p];
@@ -441,6 +442,12 @@ fn reproduce(args: &ReproduceArgs) -> Result<(PathBuf, usize), String> {
             .split("\n## Runs")
             .next()
             .unwrap_or_default()
+    );
+    println!(
+        "{} runs ({reused} finished before) in {:.1} s of wall time, {} at once",
+        work.len(),
+        started.elapsed().as_secs_f64(),
+        jobs.min(work.len()).max(1)
     );
     Ok((path, reused))
 }
