@@ -142,6 +142,23 @@ struct SeedFigures {
     reused: bool,
 }
 
+impl SeedFigures {
+    /// The figures a run's `finished.json` keeps, whether this process
+    /// wrote it or found it.
+    fn new(f: &Finished, run_dir: String, reused: bool) -> Self {
+        Self {
+            score: f64::from_bits(f.score),
+            random_score: f64::from_bits(f.random_score),
+            wall_s: f64::from_bits(f.wall_s),
+            cpu_s: f.cpu_s.map(f64::from_bits),
+            env_steps: f.env_steps,
+            eval_mean: f64::from_bits(f.eval_mean),
+            run_dir,
+            reused,
+        }
+    }
+}
+
 /// Runs `work(0)`, `work(1)`, … `work(count - 1)` on up to `workers`
 /// threads, taking the jobs in order; returns their results in order, or
 /// the error of the first job (in job order) that failed. Once a job has
@@ -199,12 +216,13 @@ fn run_seed(
     // Above the bars on a terminal; still printed when they are hidden
     // (output to a file or a pipe), where `MultiProgress::println` is not.
     let say = |line: String| bars.suspend(|| println!("{line}"));
-    let run_dir = args.out.join(output::run_name(
+    let name = output::run_name(
         preset.env,
         preset.agent.agent_name(),
         Some(preset.name),
         seed,
-    ));
+    );
+    let run_dir = args.out.join(&name);
     let checkpoint_dir = checkpoint::dir(&run_dir);
     let mut spec = RunSpec {
         env: preset.env.to_string(),
@@ -224,21 +242,7 @@ fn run_seed(
             f64::from_bits(f.score),
             f64::from_bits(f.random_score)
         ));
-        return Ok(SeedFigures {
-            score: f64::from_bits(f.score),
-            random_score: f64::from_bits(f.random_score),
-            wall_s: f64::from_bits(f.wall_s),
-            cpu_s: f.cpu_s.map(f64::from_bits),
-            env_steps: f.env_steps,
-            eval_mean: f64::from_bits(f.eval_mean),
-            run_dir: output::run_name(
-                preset.env,
-                preset.agent.agent_name(),
-                Some(preset.name),
-                seed,
-            ),
-            reused: true,
-        });
+        return Ok(SeedFigures::new(&f, name, true));
     }
     if args.checkpoint_every.is_some() || args.resume {
         spec.checkpoint = Some(CheckpointSpec {
@@ -315,18 +319,8 @@ fn run_seed(
     let json = serde_json::to_vec_pretty(&finished)
         .map_err(|e| format!("encoding the run's figures: {e}"))?;
     fs::write(dir.join("finished.json"), json).map_err(|e| format!("{}: {e}", dir.display()))?;
-    Ok(SeedFigures {
-        score: s,
-        random_score,
-        wall_s: result.train_wall_s,
-        cpu_s: result.train_cpu_s,
-        env_steps: result.env_steps,
-        eval_mean: mean(&result.eval),
-        run_dir: dir
-            .file_name()
-            .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
-        reused: false,
-    })
+    // `output::write` made `dir` as `--out` joined with `name`.
+    Ok(SeedFigures::new(&finished, name, false))
 }
 
 /// Runs the chosen presets; returns the report's path and how many runs

@@ -940,18 +940,23 @@ mod tests {
         );
     }
 
-    /// The CartPole row's schedules give, episode by episode, the ε and α
-    /// of the seed's `train_dqn` loop (appendix M), replayed here in
-    /// float64 as Python runs it.
-    #[test]
-    fn seed_cartpole_schedules_follow_the_seed_loop() {
-        let cfg = seed_cartpole_dqn();
+    /// Replays the seed's `train_dqn` decay (appendix M) in float64, as
+    /// Python runs it, from α `learning_rate` with floor `lr_low`, and
+    /// checks `cfg`'s schedules against it episode by episode; returns how
+    /// many decrements the loop made.
+    fn assert_follows_seed_loop(
+        cfg: &DqnConfig,
+        mut learning_rate: f64,
+        lr_low: f64,
+        episodes: u32,
+        alpha_tolerance: f64,
+    ) -> u32 {
         assert_eq!(cfg.epsilon_clock, Clock::Episodes);
         assert_eq!(cfg.learning_rate_clock, Clock::Episodes);
-        let (mut epsilon, mut learning_rate) = (1.0f64, 0.002f64);
+        let mut epsilon = 1.0f64;
         let mut decrements = 0;
-        for episode in 0..400u32 {
-            if epsilon > 0.01 && learning_rate > 0.0005 {
+        for episode in 0..episodes {
+            if epsilon > 0.01 && learning_rate > lr_low {
                 epsilon -= 0.99 / 300.0;
                 learning_rate -= 0.00015 / 300.0;
                 decrements += 1;
@@ -962,11 +967,22 @@ mod tests {
                 "episode {episode}: ε {e} vs {epsilon}"
             );
             assert!(
-                (f64::from(a) - learning_rate).abs() < 1e-9,
+                (f64::from(a) - learning_rate).abs() < alpha_tolerance,
                 "episode {episode}: α {a} vs {learning_rate}"
             );
         }
-        assert_eq!(decrements, 301);
+        decrements
+    }
+
+    /// The CartPole row's schedules give, episode by episode, the ε and α
+    /// of the seed's loop.
+    #[test]
+    fn seed_cartpole_schedules_follow_the_seed_loop() {
+        let cfg = seed_cartpole_dqn();
+        assert_eq!(
+            assert_follows_seed_loop(&cfg, 0.002, 0.0005, 400, 1e-9),
+            301
+        );
         assert!(cfg.seed_blended_target);
     }
 
@@ -975,27 +991,10 @@ mod tests {
     #[test]
     fn seed_breakout_schedules_follow_the_seed_loop() {
         let cfg = seed_breakout_ram_dqn();
-        assert_eq!(cfg.epsilon_clock, Clock::Episodes);
-        assert_eq!(cfg.learning_rate_clock, Clock::Episodes);
-        let (mut epsilon, mut learning_rate) = (1.0f64, 0.0002f64);
-        let mut decrements = 0;
-        for episode in 0..1500u32 {
-            if epsilon > 0.01 && learning_rate > 0.00005 {
-                epsilon -= 0.99 / 300.0;
-                learning_rate -= 0.00015 / 300.0;
-                decrements += 1;
-            }
-            let (e, a) = (cfg.epsilon.value(episode), cfg.learning_rate.value(episode));
-            assert!(
-                (f64::from(e) - epsilon).abs() < 1e-6,
-                "episode {episode}: ε {e} vs {epsilon}"
-            );
-            assert!(
-                (f64::from(a) - learning_rate).abs() < 1e-10,
-                "episode {episode}: α {a} vs {learning_rate}"
-            );
-        }
-        assert_eq!(decrements, 300);
+        assert_eq!(
+            assert_follows_seed_loop(&cfg, 0.0002, 0.00005, 1500, 1e-10),
+            300
+        );
         assert!(cfg.seed_blended_target);
     }
 
