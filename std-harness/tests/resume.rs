@@ -158,13 +158,23 @@ fn check_resume(
         "{name}: the second leg trained nothing"
     );
     assert_same(name, &straight, &leg2);
-    // One checkpoint's files only: the manifest, one agent, one best.
+    // One checkpoint's files only: the manifest, one agent, one best, and
+    // for BipedalWalker one action history.
     let mut names: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     names.sort();
-    assert_eq!(names.len(), 3, "{name}: {names:?}");
+    let history = names.iter().filter(|n| n.starts_with("actions-")).count();
+    assert_eq!(
+        (names.len(), history),
+        if env.starts_with("BipedalWalker") {
+            (4, 1)
+        } else {
+            (3, 0)
+        },
+        "{name}: {names:?}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -225,8 +235,7 @@ fn ddpg_resumes_bit_for_bit() {
 }
 
 /// LunarLander builds a new `b2World` at every reset (as Gymnasium does),
-/// so a Box2D environment resumes exactly too. (BipedalWalker keeps one
-/// world, whose history a checkpoint does not hold: see the README.)
+/// so a Box2D environment resumes exactly without a replay.
 #[test]
 fn lunar_lander_resumes_bit_for_bit() {
     let mut cfg = presets::fast_cartpole_dqn();
@@ -241,6 +250,79 @@ fn lunar_lander_resumes_bit_for_bit() {
         Budget::Steps(2_500),
         400,
     );
+}
+
+/// BipedalWalker keeps one `b2World`, whose broad phase remembers every
+/// episode's bodies: its checkpoints keep the actions taken, and the
+/// resumed run replays them on a new world before it continues.
+#[test]
+fn bipedal_walker_resumes_bit_for_bit_by_replaying_its_history() {
+    let mut cfg = presets::rltools_td3(24, 4, ActionBounds::symmetric(4, 1.0));
+    cfg.actor = rlcore::nn::MlpShape::new(24)
+        .dense(16, rlcore::nn::Activation::Relu)
+        .dense(4, rlcore::nn::Activation::Tanh);
+    cfg.critic = rlcore::nn::CriticShape::Concat {
+        state_dim: 24,
+        trunk: rlcore::nn::MlpShape::new(28)
+            .dense(16, rlcore::nn::Activation::Relu)
+            .dense(1, rlcore::nn::Activation::Linear),
+    };
+    cfg.batch_size = 16;
+    // Uniform actions first: the walker falls within the first leg, so its
+    // checkpoints come after whole episodes.
+    cfg.random_steps = 600;
+    check_resume(
+        "bipedal",
+        "BipedalWalker-v3",
+        AgentConfig::Td3(cfg),
+        Budget::Steps(1_200),
+        Budget::Steps(2_000),
+        300,
+    );
+}
+
+/// A history that does not reproduce the checkpoint's episodes is refused,
+/// not trained on.
+#[test]
+fn a_damaged_action_history_is_refused() {
+    let dir = scratch("history");
+    let hidden = ProgressBar::hidden();
+    let mut cfg = presets::rltools_td3(24, 4, ActionBounds::symmetric(4, 1.0));
+    cfg.random_steps = 10_000;
+    let agent = AgentConfig::Td3(cfg);
+    let env = "BipedalWalker-v3";
+    run(
+        &spec(env, &agent, Budget::Steps(400), saving(&dir, 100)),
+        &hidden,
+    )
+    .unwrap();
+    let resume = spec(env, &agent, Budget::Steps(800), resuming(&dir));
+    let file = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|x| x == "bin"))
+        .expect("an action history");
+    let good = std::fs::read(&file).unwrap();
+    let err = |bytes: &[u8]| {
+        std::fs::write(&file, bytes).unwrap();
+        run(&resume, &hidden).unwrap_err()
+    };
+    // Another action in the first step: another episode.
+    let mut changed = good.clone();
+    changed[..4].copy_from_slice(&(-0.75f32).to_le_bytes());
+    let e = err(&changed);
+    assert!(
+        e.contains("replaying the checkpoint's action history"),
+        "{e}"
+    );
+    // One step short, and a partial float.
+    let e = err(&good[..good.len() - 16]);
+    assert!(e.contains("not the"), "{e}");
+    let e = err(&good[..good.len() - 1]);
+    assert!(e.contains("whole number of floats"), "{e}");
+    std::fs::write(&file, &good).unwrap();
+    assert!(run(&resume, &hidden).unwrap().resumed_from.is_some());
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

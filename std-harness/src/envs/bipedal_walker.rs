@@ -624,6 +624,11 @@ impl Env for BipedalWalker {
         }
     }
 
+    /// The one world, whose broad phase remembers every episode's bodies.
+    fn carries_history(&self) -> bool {
+        true
+    }
+
     fn reset(&mut self, rng: &mut dyn RandomSource, obs: &mut [f64]) {
         self.build(rng);
         self.elapsed_steps = 0;

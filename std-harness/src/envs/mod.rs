@@ -134,6 +134,15 @@ pub trait Env {
     fn state(&self) -> &[f64] {
         &[]
     }
+    /// `true` if an episode's numbers depend on the episodes before it on
+    /// the same environment, not only on the generator: the BipedalWalker
+    /// port keeps Gymnasium's one `b2World` for the environment's life, and
+    /// Box2D's broad phase reuses destroyed bodies' proxies. A checkpoint of
+    /// a run on such an environment keeps the actions taken, and a resumed
+    /// run replays them on a new environment to rebuild that history.
+    fn carries_history(&self) -> bool {
+        false
+    }
 }
 
 /// Rounds a computed value to the float32 that Gymnasium's observation

@@ -11,20 +11,22 @@
 //! with the same bits as one that ran straight through (wall and CPU times
 //! aside). `std-harness/tests/resume.rs` checks that.
 //!
-//! One exception: the BipedalWalker port keeps one `b2World` for the
-//! environment's life, as Gymnasium does, and Box2D's broad phase reuses
-//! the proxies of destroyed bodies last-freed first, so an episode's
-//! numbers depend on every episode before it on that environment. A
-//! checkpoint does not hold that history; a resumed BipedalWalker run
-//! continues from the checkpoint's agent and generator on a new world, and
-//! parts from the uninterrupted run's bits from there. (LunarLander builds
-//! a new world at every reset and resumes exactly.)
+//! One environment needs more: the BipedalWalker port keeps one `b2World`
+//! for the environment's life, as Gymnasium does, and Box2D's broad phase
+//! reuses the proxies of destroyed bodies last-freed first, so an episode's
+//! numbers depend on every episode before it on that environment. Its
+//! checkpoints also hold every action taken, and a resumed run replays them
+//! on a new environment before it continues ([`super::history`]), which
+//! rebuilds the world's history exactly. (LunarLander builds a new world at
+//! every reset and needs no replay.)
 //!
 //! A checkpoint is a directory holding
 //!
 //! - `agent-S.ckpt`: the agent's checkpoint after `S` steps;
 //! - `best-S.rlc`: the agent of the best periodic evaluation so far, if any;
-//! - `checkpoint.json`: which two files those are, a description of the run
+//! - `actions-S.bin`: for an environment that carries history, every action
+//!   of training so far (little-endian `f32`, the action's floats a step);
+//! - `checkpoint.json`: which files those are, a description of the run
 //!   that a resumed run must match, and [`Progress`].
 //!
 //! The agent files go under new names first; `checkpoint.json` is then
@@ -37,6 +39,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use super::history::History;
 use super::{EpisodeRecord, EvalRecord, Solved};
 use crate::np_random::NumpyGenerator;
 
@@ -54,6 +57,10 @@ struct Manifest {
     agent_file: String,
     /// The best periodic evaluation's agent file, if any.
     best_file: Option<String>,
+    /// The action history's file, if the environment carries history
+    /// (absent from checkpoints written before histories were kept).
+    #[serde(default)]
+    history_file: Option<String>,
     progress: Progress,
 }
 
@@ -94,6 +101,9 @@ pub struct Saved {
     pub agent: Vec<u8>,
     /// The agent of the best periodic evaluation so far.
     pub best: Option<Vec<u8>>,
+    /// Every action of training so far, for an environment that carries
+    /// history ([`super::history::History`]).
+    pub history: Option<Vec<f32>>,
 }
 
 impl Saved {
@@ -121,15 +131,23 @@ pub fn write(dir: &Path, run: &str, saved: &Saved) -> Result<(), String> {
     let steps = saved.progress.total_steps;
     let agent_file = format!("agent-{steps}.ckpt");
     let best_file = saved.best.as_ref().map(|_| format!("best-{steps}.rlc"));
+    let history_file = saved
+        .history
+        .as_ref()
+        .map(|_| format!("actions-{steps}.bin"));
     fs::write(dir.join(&agent_file), &saved.agent).map_err(context)?;
     if let (Some(name), Some(bytes)) = (&best_file, &saved.best) {
         fs::write(dir.join(name), bytes).map_err(context)?;
+    }
+    if let (Some(name), Some(actions)) = (&history_file, &saved.history) {
+        fs::write(dir.join(name), History::actions_to_bytes(actions)).map_err(context)?;
     }
     let manifest = Manifest {
         format: FORMAT,
         run: run.to_string(),
         agent_file: agent_file.clone(),
         best_file: best_file.clone(),
+        history_file: history_file.clone(),
         progress: saved.progress.clone(),
     };
     let json = serde_json::to_vec_pretty(&manifest)
@@ -141,9 +159,12 @@ pub fn write(dir: &Path, run: &str, saved: &Saved) -> Result<(), String> {
     for entry in fs::read_dir(dir).map_err(context)? {
         let name = entry.map_err(context)?.file_name();
         let name = name.to_string_lossy();
-        let ours = name == agent_file.as_str() || Some(name.as_ref()) == best_file.as_deref();
+        let ours = name == agent_file.as_str()
+            || Some(name.as_ref()) == best_file.as_deref()
+            || Some(name.as_ref()) == history_file.as_deref();
         let stale = (name.starts_with("agent-") && name.ends_with(".ckpt"))
-            || (name.starts_with("best-") && name.ends_with(".rlc"));
+            || (name.starts_with("best-") && name.ends_with(".rlc"))
+            || (name.starts_with("actions-") && name.ends_with(".bin"));
         if stale && !ours {
             fs::remove_file(dir.join(name.as_ref())).map_err(context)?;
         }
@@ -192,7 +213,10 @@ pub fn read(dir: &Path, run: &str) -> Result<Saved, String> {
         ));
     }
     let plain = |name: &str| !name.contains(['/', '\\']) && !name.starts_with('.');
-    if !plain(&manifest.agent_file) || !manifest.best_file.as_deref().is_none_or(plain) {
+    if !plain(&manifest.agent_file)
+        || !manifest.best_file.as_deref().is_none_or(plain)
+        || !manifest.history_file.as_deref().is_none_or(plain)
+    {
         return Err(format!(
             "{}: the checkpoint names files outside it",
             dir.display()
@@ -203,10 +227,20 @@ pub fn read(dir: &Path, run: &str) -> Result<Saved, String> {
         Some(name) => Some(read(name)?),
         None => None,
     };
+    let history = match &manifest.history_file {
+        Some(name) => Some(History::actions_from_bytes(&read(name)?).ok_or_else(|| {
+            format!(
+                "{}: the action history `{name}` is not a whole number of floats",
+                dir.display()
+            )
+        })?),
+        None => None,
+    };
     let saved = Saved {
         progress,
         agent,
         best,
+        history,
     };
     saved.env_rng()?;
     Ok(saved)

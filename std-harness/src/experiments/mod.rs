@@ -6,6 +6,7 @@
 //! then carried across episodes; the agent is seeded from the same number.
 
 pub mod checkpoint;
+pub mod history;
 pub mod output;
 pub mod presets;
 pub mod report;
@@ -20,6 +21,7 @@ use serde::{Deserialize, Serialize};
 use crate::envs::Env;
 use crate::learners::{ActionBuf, Learner};
 use crate::np_random::NumpyGenerator;
+use history::History;
 
 /// How long a run trains.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -173,9 +175,32 @@ pub fn train(
 ) -> Result<Training, String> {
     let first = |every: Option<u64>| every.unwrap_or(u64::MAX);
     let (mut rng, mut total_steps, mut next_solve, mut next_periodic, mut out, before);
+    // The actions taken, kept for checkpoints where the environment's
+    // episodes depend on those before them (see `history`).
+    let keeps_history =
+        env.carries_history() && (persist.every_steps.is_some() || persist.resume.is_some());
+    let mut history = keeps_history.then(|| History::new(&env.action_space()));
     match persist.resume {
         Some(saved) => {
             rng = saved.env_rng()?;
+            history = match (history, saved.history) {
+                (Some(_), Some(actions)) => {
+                    let replay = History::from_actions(&env.action_space(), actions);
+                    let replayed = replay.replay(env, env_seed, &saved.progress.episodes)?;
+                    if replayed.saved() != saved.progress.env_rng {
+                        return Err("replaying the checkpoint's action history left the environment's generator elsewhere than the checkpoint's".into());
+                    }
+                    Some(replay)
+                }
+                // A checkpoint from before histories were kept: the run
+                // continues, but not bit for bit (`run` says so).
+                (Some(_), None) => None,
+                (None, Some(_)) => return Err(
+                    "the checkpoint holds an action history, which this environment does not use"
+                        .into(),
+                ),
+                (None, None) => None,
+            };
             let p = saved.progress;
             (total_steps, next_solve, next_periodic) =
                 (p.total_steps, p.next_solve, p.next_periodic);
@@ -271,6 +296,7 @@ pub fn train(
                     },
                     agent,
                     best: out.best_saved.clone(),
+                    history: history.as_ref().map(|h| h.actions().to_vec()),
                 })?;
                 saved_at = Some(total_steps);
             }
@@ -303,7 +329,7 @@ pub fn train(
             Budget::Episodes(_) => None,
         };
         let (reward, steps, loss, cut) = loop_state
-            .run(env, learner, &mut rng, true, limit)
+            .run(env, learner, &mut rng, true, limit, history.as_mut())
             .map_err(|e| e.to_string())?;
         last_cut = cut;
         total_steps += u64::from(steps);
@@ -423,13 +449,14 @@ impl Episodes {
         learner: &mut dyn Learner,
         rng: &mut NumpyGenerator,
     ) -> Result<(f64, u32), Error> {
-        let (reward, steps, _, _) = self.run(env, learner, rng, false, None)?;
+        let (reward, steps, _, _) = self.run(env, learner, rng, false, None, None)?;
         Ok((reward, steps))
     }
 
-    /// One episode; learns when `learn`. Returns the return, the steps,
-    /// the mean loss of the updates made, and whether `step_limit` cut the
-    /// episode (it neither terminated nor was truncated).
+    /// One episode; learns when `learn`, and records its actions in
+    /// `history` if given. Returns the return, the steps, the mean loss of
+    /// the updates made, and whether `step_limit` cut the episode (it
+    /// neither terminated nor was truncated).
     fn run(
         &mut self,
         env: &mut dyn Env,
@@ -437,6 +464,7 @@ impl Episodes {
         rng: &mut NumpyGenerator,
         learn: bool,
         step_limit: Option<u64>,
+        mut history: Option<&mut History>,
     ) -> Result<(f64, u32, Option<f64>, bool), Error> {
         env.reset(rng, &mut self.obs64);
         to_f32(&self.obs64, &mut self.obs);
@@ -444,6 +472,9 @@ impl Episodes {
         let (mut loss_sum, mut losses) = (0.0, 0u32);
         loop {
             learner.act(&self.obs, learn, &mut self.action)?;
+            if let Some(h) = history.as_deref_mut() {
+                h.push(&self.action);
+            }
             let r = env.step(self.action.as_env_action(), rng, &mut self.next64);
             to_f32(&self.next64, &mut self.next);
             total += r.reward;

@@ -218,9 +218,9 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
                         spec.budget
                     ));
                 }
-                if spec.env.starts_with("BipedalWalker") {
+                if env.carries_history() && saved.history.is_none() {
                     eprintln!(
-                        "note: {} keeps one b2World across episodes, whose history a checkpoint does not hold: the resumed run continues from the checkpoint's state, but not bit for bit as the run would have",
+                        "note: {} keeps one b2World across episodes, and this checkpoint (from before checkpoints kept the actions that rebuild it) does not hold that history: the resumed run continues from the checkpoint's state, but not bit for bit as the run would have",
                         spec.env
                     );
                 }
