@@ -110,6 +110,7 @@ fn score(preset: &Preset, result: &RunResult) -> f64 {
             mean(&rewards[rewards.len().saturating_sub(n)..])
         }
         Metric::Evaluation => mean(&result.eval),
+        Metric::BestEvaluation => mean(result.best.as_ref().map_or(&result.eval, |b| &b.eval)),
         Metric::TimeToSolve => result.solved.map_or(f64::INFINITY, |s| s.wall_s),
     }
 }
@@ -231,7 +232,7 @@ fn run_seed(
         budget,
         eval_episodes: preset.eval_episodes,
         solve: preset.solve,
-        periodic: None,
+        periodic: preset.periodic(seed),
         checkpoint: None,
     };
     let key = finished_key(&spec);
@@ -275,7 +276,7 @@ fn run_seed(
     let random_score = match preset.metric {
         Metric::TrainingWindow { .. } | Metric::LastEpisodes(_) => score(preset, &random),
         // The random agent's "evaluation" is its own returns.
-        Metric::Evaluation => mean(&random_rewards),
+        Metric::Evaluation | Metric::BestEvaluation => mean(&random_rewards),
         Metric::TimeToSolve => f64::INFINITY,
     };
     say(format!(
@@ -461,6 +462,38 @@ mod tests {
             resume: false,
             jobs: Some(1),
         }
+    }
+
+    /// A preset that keeps its best agent is scored on that agent's
+    /// episodes, its random baseline on the random agent's returns.
+    #[test]
+    fn the_best_agents_episodes_score_a_keep_best_preset() {
+        let preset = presets::find("best-bipedalwalker-td3").unwrap();
+        assert_eq!(preset.metric, Metric::BestEvaluation);
+        let mut result = RunResult {
+            episodes: vec![],
+            eval: vec![100.0, 200.0],
+            train_wall_s: 0.0,
+            train_cpu_s: None,
+            env_steps: 0,
+            saved_agent: None,
+            solved: None,
+            cost_to_go: None,
+            evaluations: vec![],
+            best: None,
+            resumed_from: None,
+        };
+        // No periodic evaluation kept an agent: the final one's episodes.
+        assert_eq!(score(&preset, &result), 150.0);
+        result.best = Some(crate::experiments::run::Best {
+            index: 0,
+            saved: vec![],
+            eval: vec![300.0, 310.0],
+        });
+        assert_eq!(score(&preset, &result), 305.0);
+        let mut final_agent = preset.clone();
+        final_agent.metric = Metric::Evaluation;
+        assert_eq!(score(&final_agent, &result), 150.0);
     }
 
     /// `--resume` takes a finished run's figures from its directory, and

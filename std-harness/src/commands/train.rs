@@ -50,7 +50,8 @@ pub struct TrainArgs {
     /// `evals.png`, and keep the agent of the best evaluation as
     /// `best.rlc`, itself scored on the final evaluation's episodes.
     /// Training takes the same steps as without it; its reported times
-    /// then include the evaluations.
+    /// then include the evaluations. A preset that keeps its best agent
+    /// (best-bipedalwalker-td3) does this by default, at its own interval.
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub eval_every: Option<u64>,
     /// Greedy episodes in each periodic evaluation (`--eval-every`); their
@@ -149,43 +150,47 @@ pub fn main(args: &TrainArgs) -> i32 {
 }
 
 fn train(args: &TrainArgs) -> Result<(), String> {
-    let (env, agent, budget, eval_episodes, threshold, preset_name, solve) = match &args.preset {
-        Some(name) => {
-            let p = presets::find(name).ok_or_else(|| {
-                format!(
-                    "unknown preset `{name}`; known presets: {}",
-                    presets::names().join(", ")
-                )
-            })?;
-            if let Some(env) = &args.env {
-                if env != p.env {
-                    return Err(format!("preset `{name}` is for {}, not {env}", p.env));
+    let (env, agent, budget, eval_episodes, threshold, preset_name, solve, periodic) =
+        match &args.preset {
+            Some(name) => {
+                let p = presets::find(name).ok_or_else(|| {
+                    format!(
+                        "unknown preset `{name}`; known presets: {}",
+                        presets::names().join(", ")
+                    )
+                })?;
+                if let Some(env) = &args.env {
+                    if env != p.env {
+                        return Err(format!("preset `{name}` is for {}, not {env}", p.env));
+                    }
                 }
+                let periodic = p.periodic(args.seed);
+                (
+                    p.env.to_string(),
+                    p.agent,
+                    p.budget,
+                    p.eval_episodes,
+                    p.solve_threshold,
+                    Some(p.name),
+                    p.solve,
+                    periodic,
+                )
             }
-            (
-                p.env.to_string(),
-                p.agent,
-                p.budget,
-                p.eval_episodes,
-                p.solve_threshold,
-                Some(p.name),
-                p.solve,
-            )
-        }
-        None => {
-            let env = args.env.clone().ok_or("give --env (or --preset)")?;
-            let agent = args.agent.as_deref().ok_or("give --agent (or --preset)")?;
-            (
-                env.clone(),
-                default_agent(agent, &env)?,
-                Budget::Episodes(200),
-                20,
-                None,
-                None,
-                None,
-            )
-        }
-    };
+            None => {
+                let env = args.env.clone().ok_or("give --env (or --preset)")?;
+                let agent = args.agent.as_deref().ok_or("give --agent (or --preset)")?;
+                (
+                    env.clone(),
+                    default_agent(agent, &env)?,
+                    Budget::Episodes(200),
+                    20,
+                    None,
+                    None,
+                    None,
+                    None,
+                )
+            }
+        };
     let budget = match (args.episodes, args.steps) {
         (Some(n), _) => Budget::Episodes(n),
         (_, Some(n)) => Budget::Steps(n),
@@ -198,11 +203,15 @@ fn train(args: &TrainArgs) -> Result<(), String> {
         budget,
         eval_episodes: args.eval_episodes.unwrap_or(eval_episodes),
         solve,
-        periodic: args.eval_every.map(|every_steps| Periodic {
-            every_steps,
-            episodes: args.eval_every_episodes as usize,
-            seed: args.seed + PERIODIC_SEED_OFFSET,
-        }),
+        // `--eval-every` replaces the preset's periodic evaluations.
+        periodic: args
+            .eval_every
+            .map(|every_steps| Periodic {
+                every_steps,
+                episodes: args.eval_every_episodes as usize,
+                seed: args.seed + PERIODIC_SEED_OFFSET,
+            })
+            .or(periodic),
         checkpoint: (args.checkpoint_every.is_some() || args.resume).then(|| CheckpointSpec {
             dir: checkpoint::dir(&args.out.join(output::run_name(
                 &env,

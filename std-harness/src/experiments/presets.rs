@@ -17,7 +17,8 @@ use rlcore::optim::{AdamConfig, Optimizer};
 use rlcore::prioritized::PrioritizedConfig;
 use rlcore::{Clock, Schedule};
 
-use super::{Budget, SolveCheck};
+use super::run::PERIODIC_SEED_OFFSET;
+use super::{Budget, Periodic, SolveCheck};
 
 /// An agent's configuration, whichever the agent. (Configurations are
 /// small plain values built once per run; boxing them would buy nothing.)
@@ -66,6 +67,10 @@ pub enum Metric {
     LastEpisodes(usize),
     /// Mean return of the evaluation episodes after training (greedy).
     Evaluation,
+    /// The same episodes played by the agent of the best periodic
+    /// evaluation ([`Preset::keep_best`]); by the final agent if there was
+    /// none.
+    BestEvaluation,
     /// Training wall time, in seconds, until the preset's solve check
     /// first passed (infinite if it never did).
     TimeToSolve,
@@ -82,6 +87,9 @@ impl Metric {
             Metric::Evaluation => {
                 format!("mean greedy return over {eval_episodes} evaluation episodes")
             }
+            Metric::BestEvaluation => format!(
+                "mean greedy return over {eval_episodes} evaluation episodes of the best periodic evaluation's agent"
+            ),
             Metric::TimeToSolve => "training wall s until a greedy evaluation solves it".into(),
         }
     }
@@ -118,12 +126,38 @@ pub struct Preset {
     pub solve_threshold: Option<f64>,
     /// Stop training once greedy evaluations reach the threshold.
     pub solve: Option<SolveCheck>,
+    /// Evaluate while training and keep the best agent (`train` does so
+    /// unless `--eval-every` says otherwise; `reproduce` always).
+    pub keep_best: Option<KeepBest>,
     /// The seed's reported figure, for seed rows.
     pub seed_figure: Option<SeedFigure>,
     /// The target this project set for the row (the issues' numbers).
     pub target: Option<f64>,
     /// One line on where the values come from.
     pub description: &'static str,
+}
+
+/// Greedy evaluations at intervals of training, keeping the agent of the
+/// best, as RL-Zoo's `EvalCallback` keeps `best_model`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct KeepBest {
+    /// Evaluate after the episode that crosses each multiple of this many
+    /// environment steps, and at the end.
+    pub every_steps: u64,
+    /// Greedy episodes in each evaluation.
+    pub episodes: usize,
+}
+
+impl Preset {
+    /// The periodic evaluations of [`Preset::keep_best`] for `seed`, as
+    /// `train --eval-every` makes them.
+    pub fn periodic(&self, seed: u64) -> Option<Periodic> {
+        self.keep_best.map(|k| Periodic {
+            every_steps: k.every_steps,
+            episodes: k.episodes,
+            seed: seed + PERIODIC_SEED_OFFSET,
+        })
+    }
 }
 
 /// A dense ReLU layer with Xavier initialisation, as the seed initialised
@@ -585,6 +619,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::Evaluation,
             solve_threshold: None,
             solve: None,
+            keep_best: None,
             seed_figure: Some(SeedFigure { value: -384.0, what: "average reward over 100 episodes (§III.D.1)" }),
             target: Some(-200.0),
             description: "Table III Pendulum row: actor 256-256 tanh, branched critic (16-32 | 32 | 256-256), critic α 0.001, actor α 0.0001, γ 0.99, τ 0.001, batch 64, ε-gated unit noise (zero-mean)",
@@ -599,6 +634,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::Evaluation,
             solve_threshold: None,
             solve: None,
+            keep_best: None,
             seed_figure: None,
             target: Some(-200.0),
             description: "DDPG at RLtools' TD3 sizes: 64-64, batch 100, replay 10,000, Gaussian noise 0.1, 10,001 steps",
@@ -613,6 +649,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::Evaluation,
             solve_threshold: None,
             solve: None,
+            keep_best: None,
             seed_figure: None,
             target: Some(-170.0),
             description: "RLtools' TD3 Pendulum configuration: 64-64, batch 100, replay 10,000, delay 2, noise 0.1, target noise 0.2 clipped at 0.5, 10,001 steps",
@@ -627,6 +664,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::Evaluation,
             solve_threshold: None,
             solve: None,
+            keep_best: None,
             seed_figure: None,
             target: Some(-170.0),
             description: "SAC with automatic entropy tuning at RLtools' sizes: 64-64, batch 100, replay 10,000, 10,001 steps",
@@ -641,6 +679,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::Evaluation,
             solve_threshold: None,
             solve: None,
+            keep_best: None,
             seed_figure: None,
             target: Some(-170.0),
             description: "RL-Zoo's Pendulum TD3: [400, 300], batch 256, 10,000 random steps first, 20,000 steps",
@@ -655,6 +694,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::Evaluation,
             solve_threshold: None,
             solve: None,
+            keep_best: None,
             seed_figure: None,
             target: Some(-170.0),
             description: "RL-Zoo's Pendulum SAC: [256, 256], batch 256, 20,000 steps",
@@ -669,6 +709,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::Evaluation,
             solve_threshold: Some(200.0),
             solve: None,
+            keep_best: None,
             seed_figure: None,
             target: Some(200.0),
             description: "SAC after RL-Zoo's preset with 256-256 networks, 300,000 steps",
@@ -683,6 +724,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::Evaluation,
             solve_threshold: Some(300.0),
             solve: None,
+            keep_best: None,
             seed_figure: Some(SeedFigure { value: -104.0, what: "average reward over 100 episodes (§III.D.2)" }),
             target: None,
             description: "Table III BipedalWalker row with the seed's DDPG script networks (appendix T), zero-mean noise",
@@ -697,6 +739,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::Evaluation,
             solve_threshold: Some(300.0),
             solve: None,
+            keep_best: None,
             seed_figure: None,
             target: Some(300.0),
             description: "RL-Zoo's BipedalWalker TD3: [400, 300], batch 256, γ 0.98, 10,000 random steps first, one update per step, 300,000 steps",
@@ -708,12 +751,16 @@ pub fn all() -> Vec<Preset> {
             budget: Budget::Steps(500_000),
             quick_budget: None,
             eval_episodes: 100,
-            metric: Metric::Evaluation,
+            metric: Metric::BestEvaluation,
             solve_threshold: Some(300.0),
             solve: None,
+            keep_best: Some(KeepBest {
+                every_steps: 25_000,
+                episodes: 10,
+            }),
             seed_figure: None,
             target: Some(300.0),
-            description: "zoo-bipedalwalker-td3 over 500,000 steps, both learning rates decayed linearly from 1e-3 to 0 over them",
+            description: "zoo-bipedalwalker-td3 over 500,000 steps, both learning rates decayed linearly from 1e-3 to 0 over them; greedy evaluations of 10 episodes every 25,000 steps keep the best agent, which the row scores",
         },
         Preset {
             name: "seed-mountaincar-sarsa",
@@ -725,6 +772,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::LastEpisodes(100),
             solve_threshold: Some(-110.0),
             solve: None,
+            keep_best: None,
             seed_figure: None,
             target: None,
             description: "Table I MountainCar row: RBF n = 6 (variance 2/(n−1)), α 0.05, γ 1, ε 1→0.1, one-step SARSA; the seed reached its plateau after 400 episodes (no figure)",
@@ -739,6 +787,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::LastEpisodes(100),
             solve_threshold: Some(-110.0),
             solve: None,
+            keep_best: None,
             seed_figure: None,
             target: Some(-130.0),
             description: "Tile coding, 8 tilings of 8 × 8, α 0.5/8 per weight, ε 0 (Sutton & Barto Example 10.1)",
@@ -753,6 +802,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::LastEpisodes(100),
             solve_threshold: Some(475.0),
             solve: None,
+            keep_best: None,
             seed_figure: None,
             target: None,
             description: "Table I CartPole row: RBF n = 6 over 6⁴ features, α 0.05, γ 1, ε 1→0.1; the seed's SARSA did no better than random (no figure)",
@@ -767,6 +817,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::LastEpisodes(100),
             solve_threshold: Some(475.0),
             solve: None,
+            keep_best: None,
             seed_figure: None,
             target: None,
             description: "SARSA(λ = 0.8, replacing traces), 16 tilings of 4⁴, α 0.7, γ 0.99, ε 0.03",
@@ -781,6 +832,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::TrainingWindow { from: 250, to: 350 },
             solve_threshold: Some(195.0),
             solve: None,
+            keep_best: None,
             seed_figure: Some(SeedFigure { value: 174.0, what: "mean reward, episodes 250–350 (Table II)" }),
             target: Some(174.0),
             description: "Table II CartPole row as its script ran it: 4-12-24-2 ReLU, Adam α 0.002→0.00185 and ε 1→0.0067 per episode (decayed before each, 301 times), γ 0.95, batch 32, C = 4, target 0.1·Q + 0.9·y",
@@ -795,6 +847,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::TrainingWindow { from: 250, to: 350 },
             solve_threshold: Some(195.0),
             solve: None,
+            keep_best: None,
             seed_figure: Some(SeedFigure { value: 174.0, what: "mean reward, episodes 250–350 (Table II)" }),
             target: Some(174.0),
             description: "The seed's CartPole protocol with tuned hyperparameters: Double DQN, 64-64 ReLU, γ 0.99, batch 64, 2 updates every 4 steps, target every 100 updates",
@@ -809,6 +862,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::TimeToSolve,
             solve_threshold: Some(475.0),
             solve: Some(SolveCheck { every_steps: 1_000, episodes: 20, threshold: 475.0, seed: 10_000 }),
+            keep_best: None,
             seed_figure: None,
             target: Some(1.0),
             description: "Double DQN, 64-64 ReLU, batch 64, 2 updates every 4 steps, target copied every 20 updates; stops at the first greedy evaluation (every 1,000 steps, 20 episodes) ≥ 475",
@@ -823,6 +877,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::TimeToSolve,
             solve_threshold: Some(475.0),
             solve: Some(SolveCheck { every_steps: 1_000, episodes: 20, threshold: 475.0, seed: 10_000 }),
+            keep_best: None,
             seed_figure: None,
             target: None,
             description: "fast-cartpole-v1-dqn with proportional prioritised replay (Schaul et al. 2016: α 0.6, β 0.4→1 over 30,000 steps)",
@@ -837,6 +892,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::TrainingWindow { from: 215, to: 315 },
             solve_threshold: Some(200.0),
             solve: None,
+            keep_best: None,
             seed_figure: Some(SeedFigure { value: 201.0, what: "mean reward, episodes 215–315 (§III.C.2)" }),
             target: None,
             description: "Table II LunarLander row: α 0.001, γ 0.95, ε 1→0.01, batch 64, C = 100; 4 × 128 ReLU (appendix R)",
@@ -851,6 +907,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::Evaluation,
             solve_threshold: Some(200.0),
             solve: None,
+            keep_best: None,
             seed_figure: None,
             target: Some(200.0),
             description: "Double DQN, 256-256 ReLU, Huber, batch 128, γ 0.99, target every 250 updates, learning rate 6.3e-4 decayed linearly to 0",
@@ -865,6 +922,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::Evaluation,
             solve_threshold: Some(200.0),
             solve: None,
+            keep_best: None,
             seed_figure: None,
             target: Some(200.0),
             description: "best-lunarlander-dqn with proportional prioritised replay (Schaul et al. 2016: α 0.6, β 0.4→1 over 300,000 steps)",
@@ -881,6 +939,7 @@ pub fn all() -> Vec<Preset> {
             metric: Metric::LastEpisodes(100),
             solve_threshold: None,
             solve: None,
+            keep_best: None,
             seed_figure: None,
             target: None,
             description: "Table II Breakout-ram row as its code ran it: 4 × 128 ReLU on raw RAM, Adam α 2e-4→5e-5 and ε 1→0.01 per episode (decayed before each, 300 times), γ 0.99, batch 32, C = 100, target 0.1·Q + 0.9·y (needs Python, gymnasium, ale-py)",
@@ -902,6 +961,27 @@ pub fn names() -> Vec<&'static str> {
 mod tests {
     use super::*;
     use crate::envs::make;
+
+    /// best-bipedalwalker-td3 keeps its best agent with the periodic
+    /// evaluations of `train --eval-every 25000 --eval-every-episodes 10`
+    /// (the README's BipedalWalker runs), and only it keeps one.
+    #[test]
+    fn only_best_bipedalwalker_keeps_its_best_agent() {
+        for p in all() {
+            let expected = (p.name == "best-bipedalwalker-td3").then_some(Periodic {
+                every_steps: 25_000,
+                episodes: 10,
+                seed: 3 + PERIODIC_SEED_OFFSET,
+            });
+            assert_eq!(p.periodic(3), expected, "{}", p.name);
+            assert_eq!(
+                p.metric == Metric::BestEvaluation,
+                p.keep_best.is_some(),
+                "{}",
+                p.name
+            );
+        }
+    }
 
     fn check_continuous(
         p: &Preset,
