@@ -266,6 +266,7 @@ fn run_seed(
             agent: AgentConfig::Random,
             budget: random_budget,
             solve: None,
+            periodic: None,
             checkpoint: None,
             ..spec.clone()
         },
