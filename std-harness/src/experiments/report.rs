@@ -62,7 +62,7 @@ fn target_cell(row: &Row) -> String {
 pub fn markdown(rows: &[Row], command: &str) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "# rlcore: the seed project's experiments\n");
-    let _ = writeln!(out, "Produced by `{command}`. Mean ± sample standard deviation over seeds; wall and CPU time are of training alone (the episode loop, not the evaluation or the outputs), median over seeds; CPU time is the training thread's, which other jobs on the machine do not stretch.\n");
+    let _ = writeln!(out, "Produced by `{command}`. Mean ± sample standard deviation over seeds; wall and CPU time are of training alone (the episode loop, not the evaluation or the outputs), median over seeds; CPU time is the training thread's, which other jobs on the machine stretch far less than wall time (they still share its caches and memory).\n");
     let _ = writeln!(out, "| preset | env | metric | seed reported | ours | target | random agent | eval mean | wall s | cpu s | env steps | seeds |");
     let _ = writeln!(out, "|---|---|---|---|---|---|---|---|---|---|---|---|");
     for row in rows {
