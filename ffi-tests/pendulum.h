@@ -4,7 +4,7 @@
  * 0.001*u^2) with theta normalised to [-pi, pi), start uniform in theta in
  * [-pi, pi] and theta_dot in [-1, 1]; the TimeLimit wrapper's 200 steps as
  * truncation (it never terminates). Replaying the ten recorded episodes of
- * ../shared/reference (Gymnasium 1.4.0, random torques, 2,000 steps) from
+ * std-harness/tests/data/gymnasium-1.4.0 (Gymnasium 1.4.0, random torques, 2,000 steps) from
  * their start states gave every observation bit for bit and every reward
  * to within its float rounding. Resets from test_rng.h. Header-only so each
  * test program carries its own copy with no shared state. */

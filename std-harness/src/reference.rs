@@ -1,7 +1,8 @@
 //! The reference-episode format recorded from Gymnasium.
 //!
-//! One JSON object per line (`shared/reference/README.md`, written by
-//! `shared/tools/gym_reference.py`): the environment id and reset seed, the
+//! One JSON object per line (written by `tools/record_reference.py`, whose
+//! documentation describes every field; the tests replay the set in
+//! `tests/data/gymnasium-1.4.0`): the environment id and reset seed, the
 //! initial observation (and, for classic control, `env.unwrapped.state`),
 //! every number `reset` drew from `np_random`, then each step's action,
 //! observation, reward, flags and draws. Numbers are float64; observations

@@ -7,9 +7,10 @@
 //! - from the seed, through the numpy-compatible generator, which also
 //!   tests that `reset(seed)` means what it means in Gymnasium.
 //!
-//! Sources: `../shared/reference/gymnasium-1.4.0/` (Gymnasium's own
-//! recordings: LunarLander-v3, LunarLanderContinuous-v3, BipedalWalker-v3,
-//! fresh environment per episode) and `tests/data/box2d_extra.jsonl` (made by
+//! Sources: `tests/data/gymnasium-1.4.0/` (Gymnasium's own recordings,
+//! made by `tools/record_reference.py`: LunarLander-v3,
+//! LunarLanderContinuous-v3, BipedalWalker-v3, fresh environment per
+//! episode) and `tests/data/box2d_extra.jsonl` (made by
 //! `tests/data/record_box2d_extra.py`: wind and turbulence, another gravity,
 //! hardcore terrain, and several episodes on one environment object).
 

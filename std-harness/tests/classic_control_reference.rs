@@ -136,9 +136,9 @@ fn reference_episodes_are_bit_exact() {
     }
 }
 
-/// Three more episodes, recorded with the same tool (`shared/tools/
-/// gym_reference.py --seeds 10-509`, lines for seeds 19 and 32 of Pendulum-v1
-/// and 93 of Acrobot-v1): the shared set never meets a state where numpy's
+/// Three more episodes, recorded with the same tool (`tools/
+/// record_reference.py --seeds 10-509`, lines for seeds 19 and 32 of
+/// Pendulum-v1 and 93 of Acrobot-v1): the main set never meets a state where numpy's
 /// `x ** 2` (libm `pow`) differs from `x * x`, and these do, so a port that
 /// squares by multiplying fails here.
 #[test]

@@ -13,18 +13,17 @@ pub fn seeded(seed: u64) -> impl RandomSource {
     rlcore_harness::np_random::NumpyGenerator::new(seed)
 }
 
-/// `../shared/reference/gymnasium-1.4.0` beside the repository, or
-/// `$RLCORE_REFERENCE_DIR`. Fails the test when it is missing.
+/// `tests/data/gymnasium-1.4.0` in this crate, or `$RLCORE_REFERENCE_DIR`
+/// (see `tests/common/mod.rs`). Fails the test when it is missing.
 pub fn reference_dir() -> PathBuf {
     let dir = match std::env::var_os("RLCORE_REFERENCE_DIR") {
         Some(dir) => PathBuf::from(dir),
-        None => {
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/reference/gymnasium-1.4.0")
-        }
+        None => data_dir().join("gymnasium-1.4.0"),
     };
     assert!(
         dir.is_dir(),
-        "reference recordings not found at {} (set RLCORE_REFERENCE_DIR to the gymnasium-1.4.0 folder)",
+        "reference recordings not found at {} (set RLCORE_REFERENCE_DIR to a folder \
+         recorded by std-harness/tools/record_reference.py)",
         dir.display()
     );
     dir

@@ -4,20 +4,20 @@ use std::path::PathBuf;
 
 use rlcore_harness::reference::{parse_jsonl, Episode};
 
-/// `$RLCORE_REFERENCE_DIR`, or `shared/reference/gymnasium-1.4.0` beside the
-/// repository. Panics, and so fails the test, when it is not there: a replay
-/// test without its data must not pass.
+/// `tests/data/gymnasium-1.4.0` in this crate (the recordings kept in the
+/// repository, made by `tools/record_reference.py`), or
+/// `$RLCORE_REFERENCE_DIR` to replay another recorded set. Panics, and so
+/// fails the test, when it is not there: a replay test without its data must
+/// not pass.
 pub fn reference_dir() -> PathBuf {
     let dir = match std::env::var_os("RLCORE_REFERENCE_DIR") {
         Some(dir) => PathBuf::from(dir),
-        None => {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/reference/gymnasium-1.4.0")
-        }
+        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/gymnasium-1.4.0"),
     };
     assert!(
         dir.is_dir(),
-        "reference episodes not found at {}: set RLCORE_REFERENCE_DIR to the \
-         gymnasium-1.4.0 reference directory (shared/reference/gymnasium-1.4.0)",
+        "reference episodes not found at {}: set RLCORE_REFERENCE_DIR to a \
+         folder recorded by std-harness/tools/record_reference.py",
         dir.display()
     );
     dir

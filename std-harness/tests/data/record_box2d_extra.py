@@ -1,12 +1,12 @@
 #!/usr/bin/env python3
-"""Record the Box2D cases that ../shared/reference does not cover, in its
+"""Record the Box2D cases that the main reference set does not cover, in its
 format (one episode per line), for std-harness/tests/box2d_reference.rs.
 
 Usage (from the repository root, with gymnasium[box2d]==1.4.0 installed):
     python3 std-harness/tests/data/record_box2d_extra.py \
-        ../shared/tools std-harness/tests/data/box2d_extra.jsonl
+        std-harness/tools std-harness/tests/data/box2d_extra.jsonl
 
-Each line adds to the reference format:
+Each line adds to the format of std-harness/tools/record_reference.py:
     kwargs     the keyword arguments given to gym.make besides the id
     instance   episodes with the same instance id ran one after another on
                one environment object (so BipedalWalker reuses its world and
@@ -21,9 +21,8 @@ import json
 import sys
 
 sys.path.insert(0, sys.argv[1])
-import gym_reference as ref  # noqa: E402
+import record_reference as ref  # noqa: E402
 import gymnasium as gym  # noqa: E402
-import numpy as np  # noqa: E402
 
 CASES = [
     # (id, kwargs, seeds, policies, max_steps)
@@ -43,43 +42,20 @@ CONSECUTIVE = [
 ]
 
 
-def episode(env, env_id, kwargs, seed, policy, max_steps):
-    u = env.unwrapped
-    env.action_space.seed(seed)
-    tape = ref.install_tape(env, seed)
-    obs, _ = env.reset()
-    rec = {"env": env_id, "kwargs": kwargs, "seed": seed, "policy": policy,
-           "obs0": ref.to_list(obs), "reset_tape": tape.take(), "steps": []}
-    if env_id.startswith("LunarLander"):
-        rec["terrain"] = [list(p[0]) for p in u.sky_polys] + [list(u.sky_polys[-1][1])]
+def terrain(record, env):
+    inner = env.unwrapped
+    if record["env"].startswith("LunarLander"):
+        record["terrain"] = ([list(p[0]) for p in inner.sky_polys]
+                             + [list(inner.sky_polys[-1][1])])
     else:
-        rec["terrain"] = {"x": list(u.terrain_x), "y": [float(y) for y in u.terrain_y],
-                          "clouds": [[list(p) for p in poly] for poly, _, _ in u.cloud_poly]}
-    act_rng = np.random.default_rng(seed + 1000)
-    heuristic = None
-    if policy == "heuristic":
-        if env_id.startswith("LunarLander"):
-            from gymnasium.envs.box2d.lunar_lander import heuristic as h
-            heuristic = lambda s: h(u, s)  # noqa: E731
-        else:
-            heuristic = ref.BipedalHeuristic()
-    n = 0
-    while True:
-        if heuristic is not None:
-            a = heuristic(obs)
-        elif isinstance(env.action_space, gym.spaces.Discrete):
-            a = int(act_rng.integers(env.action_space.n))
-        else:
-            lo, hi = env.action_space.low, env.action_space.high
-            a = act_rng.uniform(lo, hi).astype(np.float32)
-        obs, r, term, trunc, _ = env.step(a)
-        rec["steps"].append({"action": ref.action_to_json(a), "obs": ref.to_list(obs),
-                             "reward": float(r), "terminated": bool(term),
-                             "truncated": bool(trunc), "tape": tape.take()})
-        n += 1
-        if term or trunc or (max_steps and n >= max_steps):
-            break
-    return rec
+        record["terrain"] = {
+            "x": list(inner.terrain_x), "y": [float(y) for y in inner.terrain_y],
+            "clouds": [[list(p) for p in poly] for poly, _, _ in inner.cloud_poly]}
+
+
+def episode(env, env_id, kwargs, seed, policy, max_steps):
+    return ref.episode(env, env_id, seed, policy, max_steps,
+                       head={"kwargs": kwargs}, tail=terrain)
 
 
 def main():
