@@ -12,7 +12,13 @@
 //! ```sh
 //! cargo run --example determinism            # debug
 //! cargo run --example determinism --release  # release
+//! RLCORE_KERNELS=portable cargo run --example determinism --release
 //! ```
+//!
+//! `RLCORE_KERNELS` (`portable`, `avx2`, `avx512`, `neon`) makes another
+//! kernel path run (see `rlcore::linalg::KernelPath`); every path must
+//! print the same. The path that ran goes to standard error, so that the
+//! outputs of two paths can be compared as they are.
 
 use rlcore::agents::ddpg::{Ddpg, DdpgConfig};
 use rlcore::agents::dqn::{Dqn, DqnConfig};
@@ -22,6 +28,7 @@ use rlcore::agents::sarsa::{Sarsa, SarsaConfig};
 use rlcore::agents::td3::{Td3, Td3Config};
 use rlcore::agents::Transition;
 use rlcore::features::{Features, Rbf, StateBox};
+use rlcore::linalg::{force_kernel_path, kernel_path, KernelPath};
 use rlcore::nn::{Activation, CriticShape, MlpShape};
 use rlcore::prioritized::PrioritizedConfig;
 use rlcore::{Rng, Schedule};
@@ -268,6 +275,12 @@ fn small_critic() -> CriticShape {
 }
 
 fn main() {
+    if let Ok(name) = std::env::var("RLCORE_KERNELS") {
+        let path = KernelPath::from_name(&name)
+            .unwrap_or_else(|| panic!("RLCORE_KERNELS={name}: no such kernel path"));
+        force_kernel_path(Some(path)).unwrap_or_else(|e| panic!("RLCORE_KERNELS={name}: {e}"));
+    }
+    eprintln!("kernel path: {}", kernel_path().name());
     let seed = 7;
 
     // Uniform, then prioritised replay, whose sum tree's priorities and

@@ -22,8 +22,13 @@ uint64_t board_instructions(void);
 /* 1 where board_instructions() measures something. */
 int board_counts_instructions(void);
 
-/* Instructions per tick of the clock behind board_instructions(). */
+/* Instructions per tick of the clock behind board_instructions(): QEMU
+ * clocks SysTick from the board's system clock, 25 MHz on the AN386 (one
+ * tick, 40 ns, is 40 instructions at one per virtual ns) and 20 MHz on the
+ * AN505 (50); the Makefile passes the AN505's. */
+#ifndef BOARD_CLOCK_RESOLUTION
 #define BOARD_CLOCK_RESOLUTION 40u
+#endif
 
 /* Semihosting's clocks, SYS_ELAPSED (ticks of SYS_TICKFREQ per second)
  * and SYS_CLOCK (centiseconds), for bench.c's check of which clock follows

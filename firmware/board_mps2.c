@@ -1,4 +1,5 @@
-/* The Cortex-M4F side of board.h, for QEMU's mps2-an386: the vector table
+/* The microcontroller side of board.h, for QEMU's mps2-an386 (Cortex-M4F)
+ * and mps2-an505 (Cortex-M33, run in its secure state): the vector table
  * and reset code, semihosting output and exit status, SysTick as an
  * instruction counter, a painted stack, and the C library functions the
  * Rust static library and newlib would otherwise bring with an operating
@@ -9,7 +10,7 @@
 
 #include "board.h"
 
-/* Linker-script symbols (mps2_an386.ld). */
+/* Linker-script symbols (sections.ld). */
 extern uint32_t __stack_bottom[], __stack_top[];
 extern uint32_t __data_start[], __data_end[], __data_load[];
 extern uint32_t __bss_start[], __bss_end[];
@@ -80,9 +81,10 @@ void abort(void) {
 }
 
 /* ---- SysTick as an instruction counter ----
- * QEMU clocks the M4's SysTick from the 25 MHz system clock of its
- * virtual time. Under `-icount shift=0` every instruction advances virtual
- * time by exactly 1 ns, so one tick is 40 instructions. The 24-bit counter
+ * QEMU clocks SysTick from the board's system clock in its virtual time
+ * (25 MHz on the AN386, 20 MHz on the AN505). Under `-icount shift=0` every
+ * instruction advances virtual time by exactly 1 ns, so one tick is
+ * BOARD_CLOCK_RESOLUTION instructions (40, 50). The 24-bit counter
  * wraps every 2^24 ticks; its interrupt counts the wraps. bench.c checks the
  * conversion against loops of known length. */
 #define SYST_CSR (*(volatile uint32_t *)0xE000E010u)

@@ -116,7 +116,7 @@ impl Rng {
         // u1 in (0, 1] so that the logarithm is finite.
         let u1 = 1.0 - self.uniform();
         let u2 = self.uniform();
-        let radius = libm::sqrtf(-2.0 * libm::logf(u1));
+        let radius = crate::linalg::simd::sqrtf(-2.0 * libm::logf(u1));
         let (sin, cos) = libm::sincosf(core::f32::consts::TAU * u2);
         self.spare_normal = Some(radius * sin);
         radius * cos

@@ -166,7 +166,8 @@ impl Noise {
                 NoiseProcess::Gaussian { std_dev } => std_dev * rng.normal(),
                 NoiseProcess::OrnsteinUhlenbeck { theta, std_dev, dt } => {
                     let x = self.ou[i];
-                    let next = x - theta * x * dt + std_dev * libm::sqrtf(dt) * rng.normal();
+                    let next = x - theta * x * dt
+                        + std_dev * crate::linalg::simd::sqrtf(dt) * rng.normal();
                     self.ou[i] = next;
                     next
                 }

@@ -10,27 +10,36 @@
 //! `A` and `B` through raw pointers whose offsets those checks bound, so the
 //! inner loops carry no bounds checks.
 
-// On hard-float Arm the products run on the row kernel of vfp.rs, and the
-// generic tiles below are not compiled into the library.
-#![cfg_attr(rlcore_vfp_asm, allow(dead_code, unused_imports, clippy::modulo_one))]
+//!
+//! The tiles are generic over an [`Isa`] (vector types and tile shapes);
+//! the public functions run the instance of the active kernel path (see
+//! [`super::simd`]).
 
-use super::simd::{transpose8x8, Half, RowVector, Scalar, Vector, Wide};
+// On hard-float Arm the products run on the row kernel of simd/arm.rs, and
+// the generic tiles below are not compiled into the library.
+#![cfg_attr(rlcore_arm_vfp, allow(dead_code, unused_imports, clippy::modulo_one))]
 
-/// Rows of `C` computed together by one tile when `m > 1`: 6 rows of four
-/// 16-lane vectors keep 24 of AVX-512's 32 registers as accumulators.
-#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
-const ROWS: usize = 6;
-/// Rows of `C` computed together by one tile when `m > 1`.
-#[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
-const ROWS: usize = 4;
+use core::marker::PhantomData;
 
-/// Widest masked tiles (in vectors) that take eight rows at once: 16
-/// accumulators of AVX-512's 32 registers.
-#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
-const NARROW_TILE_VECTORS: usize = 2;
-/// Widest masked tiles (in vectors) that take eight rows at once.
-#[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
-const NARROW_TILE_VECTORS: usize = 1;
+use super::simd::{dispatch, Isa, Vector};
+
+/// `$body` with `$name` a `const usize` equal to `$value`, which is one of
+/// the listed literals (else 1): a tile shape of an [`Isa`] as a const
+/// generic argument. `$value` is a constant, so only one arm is compiled.
+macro_rules! with_const {
+    ($value:expr, $name:ident in [$($v:literal),+] => $body:expr) => {
+        match $value {
+            $($v => {
+                const $name: usize = $v;
+                $body
+            })+
+            _ => {
+                const $name: usize = 1;
+                $body
+            }
+        }
+    };
+}
 
 /// `C (m×n) += A (m×k) · B (k×n)`, all row-major and dense.
 ///
@@ -39,15 +48,15 @@ const NARROW_TILE_VECTORS: usize = 1;
 /// shapes first.
 pub fn gemm_nn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
     let (a, b, c) = (&a[..m * k], &b[..k * n], &mut c[..m * n]);
-    #[cfg(rlcore_vfp_asm)]
+    #[cfg(rlcore_arm_vfp)]
     if n > 0 && k > 0 {
-        // Each row of C is one row of A times B (see vfp.rs).
+        // Each row of C is one row of A times B (see simd/arm.rs).
         for (a_row, c_row) in a.chunks_exact(k).zip(c.chunks_exact_mut(n)) {
-            super::vfp::gemv(n, k, a_row, b, None, c_row);
+            super::simd::arm::gemv(n, k, a_row, b, None, c_row);
         }
     }
-    #[cfg(not(rlcore_vfp_asm))]
-    gemm(
+    #[cfg(not(rlcore_arm_vfp))]
+    run(
         m,
         n,
         k,
@@ -70,17 +79,17 @@ pub fn gemm_nn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]
 /// If a slice is shorter than its dimensions require.
 pub fn gemm_nn_set(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
     let (a, b, c) = (&a[..m * k], &b[..k * n], &mut c[..m * n]);
-    #[cfg(rlcore_vfp_asm)]
+    #[cfg(rlcore_arm_vfp)]
     {
         c.fill(0.0);
         gemm_nn(m, n, k, a, b, c);
     }
-    #[cfg(not(rlcore_vfp_asm))]
+    #[cfg(not(rlcore_arm_vfp))]
     {
         if k == 0 {
             c.fill(0.0);
         }
-        gemm(
+        run(
             m,
             n,
             k,
@@ -114,14 +123,14 @@ pub fn gemm_nn_bias(
     c: &mut [f32],
 ) {
     let (a, b, bias, c) = (&a[..m * k], &b[..k * n], &bias[..n], &mut c[..m * n]);
-    #[cfg(rlcore_vfp_asm)]
+    #[cfg(rlcore_arm_vfp)]
     if n > 0 {
         for r in 0..m {
             let c_row = &mut c[r * n..(r + 1) * n];
-            super::vfp::gemv(n, k, &a[r * k..(r + 1) * k], b, Some(bias), c_row);
+            super::simd::arm::gemv(n, k, &a[r * k..(r + 1) * k], b, Some(bias), c_row);
         }
     }
-    #[cfg(not(rlcore_vfp_asm))]
+    #[cfg(not(rlcore_arm_vfp))]
     {
         // The tiles start their accumulators from the bias; without
         // products there are no tiles, and the rows are the bias.
@@ -130,7 +139,7 @@ pub fn gemm_nn_bias(
                 row.copy_from_slice(bias);
             }
         }
-        gemm(
+        run(
             m,
             n,
             k,
@@ -154,10 +163,11 @@ pub fn gemm_nn_bias(
 /// If a slice is shorter than its dimensions require.
 pub fn gemm_tn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]) {
     let (a, b, c) = (&a[..k * m], &b[..k * n], &mut c[..m * n]);
-    #[cfg(rlcore_vfp_asm)]
+    #[cfg(rlcore_arm_vfp)]
     if n > 0 && k > 0 {
         // Row r of Aᵀ is column r of the stored A: gathered KC values of k
-        // at a time into a contiguous row for the row kernel (see vfp.rs);
+        // at a time into a contiguous row for the row kernel (see
+        // simd/arm.rs);
         // the passes over k run in ascending order.
         let mut row = [0.0f32; KC];
         for (r, c_row) in c.chunks_exact_mut(n).enumerate() {
@@ -168,13 +178,13 @@ pub fn gemm_tn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]
                 for (v, &value) in row[..depth].iter_mut().zip(column) {
                     *v = value;
                 }
-                super::vfp::gemv(n, depth, &row[..depth], &b[k0 * n..], None, c_row);
+                super::simd::arm::gemv(n, depth, &row[..depth], &b[k0 * n..], None, c_row);
                 k0 += depth;
             }
         }
     }
-    #[cfg(not(rlcore_vfp_asm))]
-    gemm(
+    #[cfg(not(rlcore_arm_vfp))]
+    run(
         m,
         n,
         k,
@@ -196,16 +206,16 @@ pub fn gemm_tn(m: usize, n: usize, k: usize, a: &[f32], b: &[f32], c: &mut [f32]
 ///
 /// # Panics
 /// If a slice is shorter than its dimensions require.
-pub(crate) fn column_sums(n: usize, k: usize, b: &[f32], c: &mut [f32]) {
+pub fn column_sums(n: usize, k: usize, b: &[f32], c: &mut [f32]) {
     let (b, c) = (&b[..k * n], &mut c[..n]);
-    #[cfg(rlcore_vfp_asm)]
+    #[cfg(rlcore_arm_vfp)]
     if n > 0 {
         for row in b.chunks_exact(n) {
             c.iter_mut().zip(row).for_each(|(c, &v)| *c += v);
         }
     }
-    #[cfg(not(rlcore_vfp_asm))]
-    gemm(
+    #[cfg(not(rlcore_arm_vfp))]
+    run(
         1,
         n,
         k,
@@ -233,14 +243,15 @@ struct Strided<'a> {
 
 impl Strided<'_> {
     /// `panel[j·rows + r] = A[r0 + r][k0 + j]` for `r < rows`, `j < depth`.
-    fn panel(&self, r0: usize, rows: usize, k0: usize, depth: usize, panel: &mut [f32]) {
+    #[inline(always)]
+    fn panel<I: Isa>(&self, r0: usize, rows: usize, k0: usize, depth: usize, panel: &mut [f32]) {
         let (a, rs, cs) = (self.a, self.row_stride, self.col_stride);
         if cs == 1 {
             // Row-major: transpose 8×8 blocks in registers, then the edges.
             let (full_rows, full_depth) = (rows / 8 * 8, depth / 8 * 8);
             for r in (0..full_rows).step_by(8) {
                 for j in (0..full_depth).step_by(8) {
-                    transpose8x8(
+                    I::transpose8x8(
                         &a[(r0 + r) * rs + k0 + j..],
                         rs,
                         &mut panel[j * rows + r..],
@@ -271,12 +282,18 @@ impl Strided<'_> {
 /// # Panics
 /// If a slice is shorter than `rows·cols`.
 pub fn transpose(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]) {
-    const BLOCK: usize = 8;
     let (src, dst) = (&src[..rows * cols], &mut dst[..rows * cols]);
+    dispatch!(transpose_on(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]))
+}
+
+/// [`transpose`] on one kernel path.
+#[inline(always)]
+fn transpose_on<I: Isa>(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]) {
+    const BLOCK: usize = 8;
     let (full_rows, full_cols) = (rows / BLOCK * BLOCK, cols / BLOCK * BLOCK);
     for r0 in (0..full_rows).step_by(BLOCK) {
         for c0 in (0..full_cols).step_by(BLOCK) {
-            transpose8x8(
+            I::transpose8x8(
                 &src[r0 * cols + c0..],
                 cols,
                 &mut dst[c0 * rows + r0..],
@@ -305,10 +322,46 @@ pub fn transpose(rows: usize, cols: usize, src: &[f32], dst: &mut [f32]) {
 /// of the additions is unchanged.
 const KC: usize = 128;
 
+/// [`gemm`] on the active kernel path (a single row on its own kernel,
+/// [`row`], compiled apart so that the tiles of the general path do not
+/// share its registers and stack frame).
+fn run(m: usize, n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32], start: Start<'_>) {
+    if m == 0 || n == 0 || k == 0 {
+        return;
+    }
+    if m == 1 {
+        return dispatch!(row(
+            n: usize,
+            k: usize,
+            a: Strided<'_>,
+            b: &[f32],
+            c: &mut [f32],
+            start: Start<'_>,
+        ));
+    }
+    dispatch!(gemm(
+        m: usize,
+        n: usize,
+        k: usize,
+        a: Strided<'_>,
+        b: &[f32],
+        c: &mut [f32],
+        start: Start<'_>,
+    ))
+}
+
 /// The blocking shared by both layouts; `a`, `b` and `c` hold exactly
 /// `m·k`, `k·n` and `m·n` floats (the public functions sliced them).
 #[inline(always)]
-fn gemm(m: usize, n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32], start: Start<'_>) {
+fn gemm<I: Isa>(
+    m: usize,
+    n: usize,
+    k: usize,
+    a: Strided<'_>,
+    b: &[f32],
+    c: &mut [f32],
+    start: Start<'_>,
+) {
     if m == 0 || n == 0 || k == 0 {
         return;
     }
@@ -320,10 +373,6 @@ fn gemm(m: usize, n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32], 
     );
     if let Start::Bias(bias) = start {
         debug_assert_eq!(bias.len(), n);
-    }
-    if m == 1 {
-        row(n, k, a, b, c, start);
-        return;
     }
     let mut k0 = 0;
     while k0 < k {
@@ -337,14 +386,17 @@ fn gemm(m: usize, n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32], 
             b,
             // Later passes over k continue from what the first stored.
             start: if k0 == 0 { start } else { Start::Load },
+            isa: PhantomData::<I>,
         };
-        let mut c0 = 0;
-        c0 = pass.columns::<Wide, 4>(c0, c);
-        let tail = (n - c0) % Wide::LANES;
-        if tail > NARROW && Wide::LANES > 1 {
+        let lanes = I::Wide::LANES;
+        let mut c0 = with_const!(I::TILE_VECTORS, NV in [2, 3, 4] => {
+            pass.columns::<I::Wide, NV>(0, c)
+        });
+        let tail = (n - c0) % lanes;
+        if tail > NARROW && lanes > 1 {
             // The last columns: whole vectors and one masked vector, in the
             // same tiles so that each value of `A` is broadcast once.
-            match (n - c0) / Wide::LANES {
+            match (n - c0) / lanes {
                 0 => pass.masked_columns::<0>(c0, tail, c),
                 1 => pass.masked_columns::<1>(c0, tail, c),
                 2 => pass.masked_columns::<2>(c0, tail, c),
@@ -352,19 +404,21 @@ fn gemm(m: usize, n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32], 
             }
             c0 = n;
         }
-        c0 = pass.columns::<Wide, 2>(c0, c);
-        c0 = pass.columns::<Wide, 1>(c0, c);
+        if I::TILE_VECTORS > 2 {
+            c0 = pass.columns::<I::Wide, 2>(c0, c);
+        }
+        c0 = pass.columns::<I::Wide, 1>(c0, c);
         let rest = n - c0;
-        if rest > 0 && Wide::LANES > 1 {
+        if rest > 0 && lanes > 1 {
             // A few columns: vectorise across rows instead.
-            let grouped = m / Wide::LANES * Wide::LANES;
+            let grouped = m / lanes * lanes;
             pass.narrow(grouped, c0, c);
             pass.rows = grouped..m;
         }
-        c0 = pass.columns::<Half, 1>(c0, c);
-        c0 = pass.columns::<Scalar, 4>(c0, c);
-        c0 = pass.columns::<Scalar, 2>(c0, c);
-        pass.columns::<Scalar, 1>(c0, c);
+        c0 = pass.columns::<I::Half, 1>(c0, c);
+        c0 = pass.columns::<I::Lane, 4>(c0, c);
+        c0 = pass.columns::<I::Lane, 2>(c0, c);
+        pass.columns::<I::Lane, 1>(c0, c);
         k0 += depth;
     }
 }
@@ -373,11 +427,10 @@ fn gemm(m: usize, n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32], 
 ///
 /// A single row has no other rows to hide the latency of its chains of
 /// multiply-adds behind, so its tiles take eight vectors of columns at once,
-/// of the row vector's width (see [`RowVector`]), and the whole depth in one
-/// pass (no row block reuses a panel of `B`). Kept out of line: the tiles
-/// of the general path would otherwise share its registers and stack frame.
-#[inline(never)]
-fn row(n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32], start: Start<'_>) {
+/// of the row vector's width (see [`Isa::Row`]), and the whole depth in one
+/// pass (no row block reuses a panel of `B`).
+#[inline(always)]
+fn row<I: Isa>(n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32], start: Start<'_>) {
     let pass = Pass {
         rows: 0..1,
         n,
@@ -386,11 +439,12 @@ fn row(n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32], start: Star
         a,
         b,
         start,
+        isa: PhantomData::<I>,
     };
-    let mut c0 = pass.row_columns::<RowVector, 8>(0, c);
-    c0 = pass.row_columns::<RowVector, 4>(c0, c);
-    c0 = pass.row_columns::<RowVector, 2>(c0, c);
-    c0 = pass.row_columns::<RowVector, 1>(c0, c);
+    let mut c0 = pass.row_columns::<I::Row, 8>(0, c);
+    c0 = pass.row_columns::<I::Row, 4>(c0, c);
+    c0 = pass.row_columns::<I::Row, 2>(c0, c);
+    c0 = pass.row_columns::<I::Row, 1>(c0, c);
     // Fewer columns than a row vector: one masked vector. (Without vectors
     // the row vector is one lane wide and no columns are left.)
     if c0 < n {
@@ -414,8 +468,9 @@ enum Start<'b> {
     Zero,
 }
 
-/// One pass of `depth` values of `k` from `k0` over the given rows of `C`.
-struct Pass<'b> {
+/// One pass of `depth` values of `k` from `k0` over the given rows of `C`,
+/// on the kernel path `I`.
+struct Pass<'b, I> {
     rows: core::ops::Range<usize>,
     n: usize,
     k0: usize,
@@ -423,9 +478,10 @@ struct Pass<'b> {
     a: Strided<'b>,
     b: &'b [f32],
     start: Start<'b>,
+    isa: PhantomData<I>,
 }
 
-impl Pass<'_> {
+impl<I: Isa> Pass<'_, I> {
     /// The starting value of `V::LANES` columns of row `r` from `col`.
     #[inline(always)]
     fn start<V: Vector>(&self, c: &[f32], r: usize, col: usize) -> V {
@@ -436,13 +492,13 @@ impl Pass<'_> {
         }
     }
 
-    /// [`Pass::start`] for the first `len < Wide::LANES` columns.
+    /// [`Pass::start`] for the first `len < I::Wide::LANES` columns.
     #[inline(always)]
-    fn start_partial(&self, c: &[f32], r: usize, col: usize, len: usize) -> Wide {
+    fn start_partial(&self, c: &[f32], r: usize, col: usize, len: usize) -> I::Wide {
         match self.start {
-            Start::Load => Wide::load_partial(&c[r * self.n + col..], len),
-            Start::Bias(bias) => Wide::load_partial(&bias[col..], len),
-            Start::Zero => Wide::splat(0.0),
+            Start::Load => I::Wide::load_partial(&c[r * self.n + col..], len),
+            Start::Bias(bias) => I::Wide::load_partial(&bias[col..], len),
+            Start::Zero => I::Wide::splat(0.0),
         }
     }
 
@@ -453,23 +509,34 @@ impl Pass<'_> {
         let width = NV * V::LANES;
         while self.n - c0 >= width {
             let mut r0 = self.rows.start;
-            while self.rows.end - r0 >= ROWS {
-                self.tile::<V, ROWS, NV>(r0, c0, c);
-                r0 += ROWS;
+            while self.rows.end - r0 >= I::TILE_ROWS {
+                with_const!(I::TILE_ROWS, R in [2, 3, 4, 5, 6, 7, 8] => {
+                    self.tile::<V, R, NV>(r0, c0, c)
+                });
+                r0 += I::TILE_ROWS;
             }
             // The last rows in one tile, so that their chains of
             // multiply-adds run side by side rather than one after another.
-            match self.rows.end - r0 {
-                0 => {}
-                1 => self.tile::<V, 1, NV>(r0, c0, c),
-                2 => self.tile::<V, 2, NV>(r0, c0, c),
-                3 => self.tile::<V, 3, NV>(r0, c0, c),
-                4 => self.tile::<V, 4, NV>(r0, c0, c),
-                _ => self.tile::<V, 5, NV>(r0, c0, c),
-            }
+            self.last_rows::<V, NV>(r0, c0, c);
             c0 += width;
         }
         c0
+    }
+
+    /// The rows from `r0` (fewer than `I::TILE_ROWS`) in one tile.
+    #[inline(always)]
+    fn last_rows<V: Vector, const NV: usize>(&self, r0: usize, c0: usize, c: &mut [f32]) {
+        match self.rows.end - r0 {
+            0 => {}
+            1 => self.tile::<V, 1, NV>(r0, c0, c),
+            2 => self.tile::<V, 2, NV>(r0, c0, c),
+            3 => self.tile::<V, 3, NV>(r0, c0, c),
+            4 if I::TILE_ROWS > 4 => self.tile::<V, 4, NV>(r0, c0, c),
+            5 if I::TILE_ROWS > 5 => self.tile::<V, 5, NV>(r0, c0, c),
+            6 if I::TILE_ROWS > 6 => self.tile::<V, 6, NV>(r0, c0, c),
+            _ if I::TILE_ROWS > 7 => self.tile::<V, 7, NV>(r0, c0, c),
+            _ => {}
+        }
     }
 
     /// [`Pass::columns`] for a single row.
@@ -484,10 +551,11 @@ impl Pass<'_> {
     }
 
     /// The last columns from `c0`, over every row: `NV` whole vectors then
-    /// one masked vector of `tail < Wide::LANES` columns.
+    /// one masked vector of `tail < I::Wide::LANES` columns.
+    #[inline(always)]
     fn masked_columns<const NV: usize>(&self, c0: usize, tail: usize, c: &mut [f32]) {
         let mut r0 = self.rows.start;
-        if NV < NARROW_TILE_VECTORS {
+        if NV < I::NARROW_TILE_VECTORS {
             // Tiles one or two vectors wide: more rows at once fill the
             // registers (and a batch of 32 splits evenly).
             while self.rows.end - r0 >= 8 {
@@ -495,9 +563,11 @@ impl Pass<'_> {
                 r0 += 8;
             }
         }
-        while self.rows.end - r0 >= ROWS {
-            self.masked_tile::<ROWS, NV>(r0, c0, tail, c);
-            r0 += ROWS;
+        while self.rows.end - r0 >= I::TILE_ROWS {
+            with_const!(I::TILE_ROWS, R in [2, 3, 4, 5, 6, 7, 8] => {
+                self.masked_tile::<R, NV>(r0, c0, tail, c)
+            });
+            r0 += I::TILE_ROWS;
         }
         // The last rows in one tile (see `columns`).
         match self.rows.end - r0 {
@@ -505,8 +575,11 @@ impl Pass<'_> {
             1 => self.masked_tile::<1, NV>(r0, c0, tail, c),
             2 => self.masked_tile::<2, NV>(r0, c0, tail, c),
             3 => self.masked_tile::<3, NV>(r0, c0, tail, c),
-            4 => self.masked_tile::<4, NV>(r0, c0, tail, c),
-            _ => self.masked_tile::<5, NV>(r0, c0, tail, c),
+            4 if I::TILE_ROWS > 4 => self.masked_tile::<4, NV>(r0, c0, tail, c),
+            5 if I::TILE_ROWS > 5 => self.masked_tile::<5, NV>(r0, c0, tail, c),
+            6 if I::TILE_ROWS > 6 => self.masked_tile::<6, NV>(r0, c0, tail, c),
+            _ if I::TILE_ROWS > 7 => self.masked_tile::<7, NV>(r0, c0, tail, c),
+            _ => {}
         }
     }
 
@@ -585,17 +658,17 @@ impl Pass<'_> {
         tail: usize,
         c: &mut [f32],
     ) {
-        const LANES: usize = Wide::LANES;
+        let lanes = I::Wide::LANES;
         let n = self.n;
-        let mut acc = [[Wide::splat(0.0); NV]; R];
-        let mut last = [Wide::splat(0.0); R];
-        let width = NV * LANES + tail;
+        let mut acc = [[I::Wide::splat(0.0); NV]; R];
+        let mut last = [I::Wide::splat(0.0); R];
+        let width = NV * lanes + tail;
         assert!((r0 + R - 1) * n + c0 + width <= c.len());
         for r in 0..R {
             for (v, lane) in acc[r].iter_mut().enumerate() {
-                *lane = self.start::<Wide>(c, r0 + r, c0 + v * LANES);
+                *lane = self.start::<I::Wide>(c, r0 + r, c0 + v * lanes);
             }
-            last[r] = self.start_partial(c, r0 + r, c0 + NV * LANES, tail);
+            last[r] = self.start_partial(c, r0 + r, c0 + NV * lanes, tail);
         }
         let a_last =
             (r0 + R - 1) * self.a.row_stride + (self.k0 + self.depth - 1) * self.a.col_stride;
@@ -606,15 +679,15 @@ impl Pass<'_> {
         for j in 0..self.depth {
             // Safety: as in `tile`; the masked load reads `tail` floats
             // ending at most at `b_last`.
-            let (av, bv, b_tail): ([Wide; R], [Wide; NV], Wide) = unsafe {
+            let (av, bv, b_tail): ([I::Wide; R], [I::Wide; NV], I::Wide) = unsafe {
                 let b_row = b.add(j * n);
                 (
-                    self.a_column::<Wide, R>(a, j),
+                    self.a_column::<I::Wide, R>(a, j),
                     core::array::from_fn(|v| {
-                        Wide::load(core::slice::from_raw_parts(b_row.add(v * LANES), LANES))
+                        I::Wide::load(core::slice::from_raw_parts(b_row.add(v * lanes), lanes))
                     }),
-                    Wide::load_partial(
-                        core::slice::from_raw_parts(b_row.add(NV * LANES), tail),
+                    I::Wide::load_partial(
+                        core::slice::from_raw_parts(b_row.add(NV * lanes), tail),
                         tail,
                     ),
                 )
@@ -629,22 +702,27 @@ impl Pass<'_> {
         for r in 0..R {
             let c_row = &mut c[(r0 + r) * n + c0..];
             for (v, lane) in acc[r].iter().enumerate() {
-                lane.store(&mut c_row[v * LANES..]);
+                lane.store(&mut c_row[v * lanes..]);
             }
-            last[r].store_partial(&mut c_row[NV * LANES..], tail);
+            last[r].store_partial(&mut c_row[NV * lanes..], tail);
         }
     }
 
     /// Columns `c0..n` (fewer than a vector) of rows `0..grouped` (a
     /// multiple of `Wide::LANES`), with vectors over rows: each element's
     /// chain of multiply-adds is as long as `k`, so up to four groups of rows
-    /// run together to keep that many more chains in flight.
+    /// run together (as many as [`Isa::NARROW_ACCUMULATORS`] allows) to keep
+    /// that many more chains in flight.
+    #[inline(always)]
     fn narrow(&self, grouped: usize, c0: usize, c: &mut [f32]) {
-        const LANES: usize = Wide::LANES;
+        let lanes = I::Wide::LANES;
         let mut r0 = 0;
+        // As many groups as the path's accumulators allow for these
+        // columns (at most four a tile).
+        let most = I::NARROW_ACCUMULATORS / (self.n - c0).min(4);
         while r0 < grouped {
-            r0 = match (grouped - r0) / LANES {
-                1 => self.narrow_columns::<1>(r0, c0, c),
+            r0 = match ((grouped - r0) / lanes).min(most) {
+                0 | 1 => self.narrow_columns::<1>(r0, c0, c),
                 2 | 3 => self.narrow_columns::<2>(r0, c0, c),
                 _ => self.narrow_columns::<4>(r0, c0, c),
             };
@@ -653,6 +731,7 @@ impl Pass<'_> {
 
     /// [`Pass::narrow`] for `G` groups of rows from `r0`; returns the next
     /// row.
+    #[inline(always)]
     fn narrow_columns<const G: usize>(&self, r0: usize, mut c0: usize, c: &mut [f32]) -> usize {
         while c0 < self.n {
             c0 = match self.n - c0 {
@@ -662,7 +741,7 @@ impl Pass<'_> {
                 _ => self.narrow_tile::<4, G>(r0, c0, c),
             };
         }
-        r0 + G * Wide::LANES
+        r0 + G * I::Wide::LANES
     }
 
     /// `NJ` columns from `c0` of `G` groups of `Wide::LANES` rows from `r0`.
@@ -676,60 +755,86 @@ impl Pass<'_> {
         c0: usize,
         c: &mut [f32],
     ) -> usize {
-        const LANES: usize = Wide::LANES;
         const STEP: usize = 8;
+        // The widest vector any path has; the first `lanes` are used.
+        const MAX_LANES: usize = 16;
+        let lanes = I::Wide::LANES;
         let n = self.n;
-        let mut acc = [[Wide::splat(0.0); NJ]; G];
-        let mut lanes = [0.0f32; LANES];
+        let mut acc = [[I::Wide::splat(0.0); NJ]; G];
+        let mut buffer = [0.0f32; MAX_LANES];
         for (g, acc_g) in acc.iter_mut().enumerate() {
             for (j, acc_j) in acc_g.iter_mut().enumerate() {
                 *acc_j = match self.start {
                     Start::Load => {
-                        for (r, lane) in lanes.iter_mut().enumerate() {
-                            *lane = c[(r0 + g * LANES + r) * n + c0 + j];
+                        for (r, lane) in buffer[..lanes].iter_mut().enumerate() {
+                            *lane = c[(r0 + g * lanes + r) * n + c0 + j];
                         }
-                        Wide::load(&lanes)
+                        I::Wide::load(&buffer)
                     }
-                    Start::Bias(bias) => Wide::splat(bias[c0 + j]),
-                    Start::Zero => Wide::splat(0.0),
+                    Start::Bias(bias) => I::Wide::splat(bias[c0 + j]),
+                    Start::Zero => I::Wide::splat(0.0),
                 };
             }
         }
         let end = self.k0 + self.depth;
-        let contiguous = self.a.row_stride == 1;
-        let mut k0 = self.k0;
-        while k0 < end {
-            let step = STEP.min(end - k0);
-            let mut panels = [[0.0f32; LANES * STEP]; G];
-            if !contiguous {
-                for (g, panel) in panels.iter_mut().enumerate() {
-                    self.a.panel(r0 + g * LANES, LANES, k0, step, panel);
-                }
-            }
-            for kk in 0..step {
-                let b_tile = &self.b[(k0 + kk) * n + c0..][..NJ];
-                let mut av = [Wide::splat(0.0); G];
-                for (g, a) in av.iter_mut().enumerate() {
-                    *a = if contiguous {
-                        let start = (k0 + kk) * self.a.col_stride + r0 + g * LANES;
-                        Wide::load(&self.a.a[start..start + LANES])
-                    } else {
-                        Wide::load(&panels[g][kk * LANES..])
-                    };
-                }
+        // The last element of `B` the tile reads, checked once.
+        assert!((end - 1) * n + c0 + NJ <= self.b.len());
+        let b = self.b.as_ptr();
+        // `NJ` values of row `kk` of `B`, broadcast.
+        let b_row = |kk: usize| -> [I::Wide; NJ] {
+            // Safety: kk < end and c0 + j < c0 + NJ, so the offset is at
+            // most the one checked above.
+            core::array::from_fn(|j| I::Wide::splat(unsafe { *b.add(kk * n + c0 + j) }))
+        };
+        if self.a.row_stride == 1 {
+            // Aᵀ stored: the tile's rows of column kk of A are contiguous.
+            let cs = self.a.col_stride;
+            assert!((end - 1) * cs + r0 + G * lanes <= self.a.a.len());
+            let a = self.a.a.as_ptr();
+            for kk in self.k0..end {
+                // Safety: kk < end and the rows end at r0 + G·lanes, so
+                // every vector lies within the bound checked above.
+                let av: [I::Wide; G] = core::array::from_fn(|g| unsafe {
+                    I::Wide::load(core::slice::from_raw_parts(
+                        a.add(kk * cs + r0 + g * lanes),
+                        lanes,
+                    ))
+                });
+                let bv = b_row(kk);
                 for (acc_g, a) in acc.iter_mut().zip(av.iter()) {
-                    for (acc_j, &b) in acc_g.iter_mut().zip(b_tile) {
-                        *acc_j = a.mul_add(Wide::splat(b), *acc_j);
+                    for (acc_j, &b) in acc_g.iter_mut().zip(bv.iter()) {
+                        *acc_j = a.mul_add(b, *acc_j);
                     }
                 }
             }
-            k0 += step;
+        } else {
+            // Row-major A: eight values of k at a time copied into panels
+            // with the rows side by side.
+            let mut panels = [[0.0f32; MAX_LANES * STEP]; G];
+            let mut k0 = self.k0;
+            while k0 < end {
+                let step = STEP.min(end - k0);
+                for (g, panel) in panels.iter_mut().enumerate() {
+                    self.a.panel::<I>(r0 + g * lanes, lanes, k0, step, panel);
+                }
+                for kk in 0..step {
+                    let av: [I::Wide; G] =
+                        core::array::from_fn(|g| I::Wide::load(&panels[g][kk * lanes..]));
+                    let bv = b_row(k0 + kk);
+                    for (acc_g, a) in acc.iter_mut().zip(av.iter()) {
+                        for (acc_j, &b) in acc_g.iter_mut().zip(bv.iter()) {
+                            *acc_j = a.mul_add(b, *acc_j);
+                        }
+                    }
+                }
+                k0 += step;
+            }
         }
         for (g, acc_g) in acc.iter().enumerate() {
             for (j, acc_j) in acc_g.iter().enumerate() {
-                acc_j.store(&mut lanes);
-                for (r, &lane) in lanes.iter().enumerate() {
-                    c[(r0 + g * LANES + r) * n + c0 + j] = lane;
+                acc_j.store(&mut buffer);
+                for (r, &lane) in buffer[..lanes].iter().enumerate() {
+                    c[(r0 + g * lanes + r) * n + c0 + j] = lane;
                 }
             }
         }

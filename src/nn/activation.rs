@@ -43,7 +43,7 @@ impl Activation {
 
     /// Applies the activation to each row (`cols` wide) of `z`, writing `a`.
     pub(crate) fn forward(self, cols: usize, z: &[f32], a: &mut [f32]) {
-        #[cfg(not(rlcore_vfp_asm))]
+        #[cfg(not(rlcore_arm_vfp))]
         if self == Activation::Relu {
             // One pass instead of a copy then a pass over the copy.
             assert_eq!(z.len(), a.len());
@@ -58,9 +58,9 @@ impl Activation {
     pub(crate) fn forward_in_place(self, cols: usize, x: &mut [f32]) {
         match self {
             Activation::Linear => {}
-            #[cfg(rlcore_vfp_asm)]
+            #[cfg(rlcore_arm_vfp)]
             Activation::Relu => crate::linalg::relu_in_place(x),
-            #[cfg(not(rlcore_vfp_asm))]
+            #[cfg(not(rlcore_arm_vfp))]
             Activation::Relu => x.iter_mut().for_each(|v| *v = relu(*v)),
             Activation::LeakyRelu => x.iter_mut().for_each(|v| {
                 if *v <= 0.0 {
@@ -151,7 +151,7 @@ fn map2(x: &[f32], g: &[f32], y: &mut [f32], f: impl Fn(f32, f32) -> f32) {
 /// a vector unit (the Cortex-M4F) then need no floating-point compare and
 /// flag transfer per element.
 #[inline(always)]
-#[cfg_attr(rlcore_vfp_asm, allow(dead_code))]
+#[cfg_attr(rlcore_arm_vfp, allow(dead_code))]
 fn relu(z: f32) -> f32 {
     if z.to_bits() <= f32::INFINITY.to_bits() {
         z

@@ -30,8 +30,11 @@ impl Init {
         rng: &mut Rng,
     ) {
         let (limit, bias_limit) = match self {
-            Init::XavierUniform => (libm::sqrtf(6.0 / (fan_in + fan_out) as f32), 0.0),
-            Init::HeUniform => (libm::sqrtf(6.0 / fan_in as f32), 0.0),
+            Init::XavierUniform => (
+                crate::linalg::simd::sqrtf(6.0 / (fan_in + fan_out) as f32),
+                0.0,
+            ),
+            Init::HeUniform => (crate::linalg::simd::sqrtf(6.0 / fan_in as f32), 0.0),
             Init::Uniform(limit) => (limit, limit),
         };
         for w in weights.iter_mut() {

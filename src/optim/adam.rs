@@ -3,7 +3,7 @@
 
 use super::check_rate;
 use crate::error::check_len;
-use crate::linalg::simd::{Scalar, Vector, Wide};
+use crate::linalg::simd::{dispatch, Isa, Scalar, Vector};
 use crate::Error;
 
 /// Hyperparameters of Adam.
@@ -63,7 +63,7 @@ impl AdamConfig {
 /// `θ ← θ − (α / (1 − β₁ᵗ)) · m / (√v / √(1 − β₂ᵗ) + ε)`.
 pub(super) fn constants(c: &AdamConfig, t: u32) -> Constants {
     let correction1 = one_minus_pow(c.beta1, t);
-    let correction2_sqrt = libm::sqrtf(one_minus_pow(c.beta2, t));
+    let correction2_sqrt = crate::linalg::simd::sqrtf(one_minus_pow(c.beta2, t));
     Constants {
         beta1: c.beta1,
         beta2: c.beta2,
@@ -79,15 +79,27 @@ pub(super) fn constants(c: &AdamConfig, t: u32) -> Constants {
 
 /// Update number `t` in place.
 pub(super) fn step(k: &Constants, params: &mut [f32], grads: &[f32], m: &mut [f32], v: &mut [f32]) {
+    dispatch!(step_on(
+        k: &Constants,
+        params: &mut [f32],
+        grads: &[f32],
+        m: &mut [f32],
+        v: &mut [f32],
+    ))
+}
+
+/// [`step`] on one kernel path.
+#[inline(always)]
+fn step_on<I: Isa>(k: &Constants, params: &mut [f32], grads: &[f32], m: &mut [f32], v: &mut [f32]) {
     // The same operations in the same order for the vector body and the
     // scalar tail, so the bits do not depend on the vector width.
-    let body = params.len() / Wide::LANES * Wide::LANES;
+    let body = params.len() / I::Wide::LANES * I::Wide::LANES;
     let (p_body, p_tail) = params.split_at_mut(body);
     let (m_body, m_tail) = m.split_at_mut(body);
     let (v_body, v_tail) = v.split_at_mut(body);
     let (g_body, g_tail) = grads.split_at(body);
-    commit::<Wide>(k, p_body, g_body, m_body, v_body);
-    commit::<Scalar>(k, p_tail, g_tail, m_tail, v_tail);
+    commit::<I::Wide>(k, p_body, g_body, m_body, v_body);
+    commit::<I::Lane>(k, p_tail, g_tail, m_tail, v_tail);
 }
 
 /// Computes update number `t` without applying it: `true` if every new
@@ -101,14 +113,34 @@ pub(super) fn preview(
     v: &[f32],
     out: Option<&mut [f32]>,
 ) -> bool {
-    let body = params.len() / Wide::LANES * Wide::LANES;
+    dispatch!(preview_on(
+        k: &Constants,
+        params: &[f32],
+        grads: &[f32],
+        m: &[f32],
+        v: &[f32],
+        out: Option<&mut [f32]>,
+    ) -> bool)
+}
+
+/// [`preview`] on one kernel path.
+#[inline(always)]
+fn preview_on<I: Isa>(
+    k: &Constants,
+    params: &[f32],
+    grads: &[f32],
+    m: &[f32],
+    v: &[f32],
+    out: Option<&mut [f32]>,
+) -> bool {
+    let body = params.len() / I::Wide::LANES * I::Wide::LANES;
     let (p_body, p_tail) = params.split_at(body);
     let (m_body, m_tail) = m.split_at(body);
     let (v_body, v_tail) = v.split_at(body);
     let (g_body, g_tail) = grads.split_at(body);
     if out.is_none() {
-        let wide = scan::<Wide>(k, p_body, g_body, m_body, v_body);
-        let tail = scan::<Scalar>(k, p_tail, g_tail, m_tail, v_tail);
+        let wide = scan::<I::Wide>(k, p_body, g_body, m_body, v_body);
+        let tail = scan::<I::Lane>(k, p_tail, g_tail, m_tail, v_tail);
         if wide.merge(tail).proves_finite(k) {
             return true;
         }
@@ -120,8 +152,8 @@ pub(super) fn preview(
         }
         None => (None, None),
     };
-    let body_finite = check::<Wide>(k, p_body, g_body, m_body, v_body, o_body);
-    let tail_finite = check::<Scalar>(k, p_tail, g_tail, m_tail, v_tail, o_tail);
+    let body_finite = check::<I::Wide>(k, p_body, g_body, m_body, v_body, o_body);
+    let tail_finite = check::<I::Lane>(k, p_tail, g_tail, m_tail, v_tail, o_tail);
     body_finite && tail_finite
 }
 

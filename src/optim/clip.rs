@@ -20,7 +20,7 @@ use crate::linalg::{all_finite, sum_sq};
 /// gradients are finite. Non-finite gradients are left as they are (the
 /// optimizer refuses them).
 pub fn clip_global_norm(grads: &mut [f32], max_norm: f32) -> f32 {
-    let norm = libm::sqrtf(sum_sq(grads));
+    let norm = crate::linalg::simd::sqrtf(sum_sq(grads));
     if norm > max_norm && norm.is_finite() {
         let scale = max_norm / norm;
         grads.iter_mut().for_each(|g| *g *= scale);
@@ -31,7 +31,7 @@ pub fn clip_global_norm(grads: &mut [f32], max_norm: f32) -> f32 {
             let r = g / largest;
             scaled_sq += r * r;
         }
-        let scaled_norm = libm::sqrtf(scaled_sq);
+        let scaled_norm = crate::linalg::simd::sqrtf(scaled_sq);
         // max_norm / norm in two steps, neither of which overflows.
         let scale = (max_norm / largest) / scaled_norm;
         grads.iter_mut().for_each(|g| *g *= scale);

@@ -18,8 +18,10 @@
 //! last bit.
 //!
 //! Two implementations of the layers, chosen by the preprocessor: on
-//! Armv7E-M with a single-precision FPU and a GNU C compiler (Cortex-M4F,
-//! M7: `__ARM_ARCH_7EM__`, `__ARM_FP & 4`, `__GNUC__`), one inline-assembly
+//! Armv7E-M or Armv8-M/Armv8.1-M mainline with a single-precision FPU and a
+//! GNU C compiler (Cortex-M4F, M7, M33, M55: `__ARM_ARCH_7EM__`,
+//! `__ARM_ARCH_8M_MAIN__` or `__ARM_ARCH_8_1M_MAIN__`, `__ARM_FP & 4`,
+//! `__GNUC__`), one inline-assembly
 //! statement per column tile, specialised to the layer's input count: the
 //! tile's accumulators (`s0…s7`) start from the biases, eight inputs at a
 //! time are loaded with one `VLDM` into `s24…s31`, the tile's weights are
@@ -223,8 +225,9 @@ fn write_all<W: Write>(net: &MlpRef<'_>, p: &str, out: &mut W) -> fmt::Result {
 
     writeln!(
         out,
-        "#if defined(__ARM_ARCH_7EM__) && defined(__ARM_FP) && (__ARM_FP & 4) && defined(__GNUC__)\n\
-         /* Cortex-M4F/M7 (VFPv4 or later): one column tile per asm statement,\n \
+        "#if (defined(__ARM_ARCH_7EM__) || defined(__ARM_ARCH_8M_MAIN__) || defined(__ARM_ARCH_8_1M_MAIN__)) \\\n    && defined(__ARM_FP) && (__ARM_FP & 4) && defined(__GNUC__)\n\
+         /* Cortex-M4F/M7/M33/M55 (a single-precision FPU with VFMA): one column\n \
+         * tile per asm statement,\n \
          * its accumulators s0-s{} start from the biases, eight inputs at a time\n \
          * in s24-s31, the weights streamed by VLDM into s8-s23, one VFMA.F32\n \
          * (fused, rounded once, as fmaf) per product, k ascending. */",
@@ -726,7 +729,7 @@ mod tests {
             .dense(16, Linear);
         let params = [0.25f32; SHAPE.param_count()];
         let c = export(&SHAPE, &params);
-        let arm = c.find("#if defined(__ARM_ARCH_7EM__) && defined(__ARM_FP) && (__ARM_FP & 4)");
+        let arm = c.find("#if (defined(__ARM_ARCH_7EM__) || defined(__ARM_ARCH_8M_MAIN__)");
         let (arm, fallback) = (arm.unwrap(), c.find("#else").unwrap());
         let end = c.find("#endif").unwrap();
         assert!(arm < fallback && fallback < end);
