@@ -18,7 +18,10 @@
 //! `RLCORE_KERNELS` (`portable`, `avx2`, `avx512`, `neon`) makes another
 //! kernel path run (see `rlcore::linalg::KernelPath`); every path must
 //! print the same. The path that ran goes to standard error, so that the
-//! outputs of two paths can be compared as they are.
+//! outputs of two paths can be compared as they are. Arguments name the
+//! agents to run (`determinism dqn td3`: the lines that start so), for the
+//! emulated targets' shorter checks; `--paths` lists the kernel paths this
+//! CPU runs and exits.
 
 use rlcore::agents::ddpg::{Ddpg, DdpgConfig};
 use rlcore::agents::dqn::{Dqn, DqnConfig};
@@ -275,6 +278,14 @@ fn small_critic() -> CriticShape {
 }
 
 fn main() {
+    let filters: Vec<String> = std::env::args().skip(1).collect();
+    if filters.iter().any(|f| f == "--paths") {
+        for path in KernelPath::ALL.into_iter().filter(|p| p.is_available()) {
+            println!("{}", path.name());
+        }
+        return;
+    }
+    let wanted = |name: &str| filters.is_empty() || filters.iter().any(|f| name.starts_with(f));
     if let Ok(name) = std::env::var("RLCORE_KERNELS") {
         let path = KernelPath::from_name(&name)
             .unwrap_or_else(|| panic!("RLCORE_KERNELS={name}: no such kernel path"));
@@ -289,6 +300,9 @@ fn main() {
         ("dqn cartpole", None),
         ("dqn per cartpole", Some(PrioritizedConfig::default())),
     ] {
+        if !wanted(name) {
+            continue;
+        }
         let cfg = DqnConfig {
             replay_capacity: 10_000,
             prioritized,
@@ -317,6 +331,9 @@ fn main() {
             },
         ),
     ] {
+        if !wanted(name) {
+            continue;
+        }
         let mut mem = vec![0.0; Sarsa::mem_len(&cfg)];
         let mut agent = Sarsa::new(cfg, &mut mem, seed).unwrap();
         let mut hash = Hash::new();
@@ -326,6 +343,18 @@ fn main() {
     }
 
     let steps = 1_500;
+    if wanted("ddpg pendulum") {
+        ddpg(steps, seed);
+    }
+    if wanted("td3 pendulum") {
+        td3(steps, seed);
+    }
+    if wanted("sac pendulum") {
+        sac(steps, seed);
+    }
+}
+
+fn ddpg(steps: usize, seed: u64) {
     let cfg = DdpgConfig {
         actor: small_actor(1, Activation::Tanh),
         critic: small_critic(),
@@ -342,7 +371,9 @@ fn main() {
     hash.floats(agent.actor_params());
     hash.floats(agent.critic_params());
     report("ddpg pendulum", &hash, last);
+}
 
+fn td3(steps: usize, seed: u64) {
     let cfg = Td3Config {
         actor: small_actor(1, Activation::Tanh),
         critic: small_critic(),
@@ -358,7 +389,9 @@ fn main() {
     let last = pendulum(&mut agent, steps, seed, &mut hash);
     hash.floats(agent.actor_params());
     report("td3 pendulum", &hash, last);
+}
 
+fn sac(steps: usize, seed: u64) {
     let cfg = SacConfig {
         actor: small_actor(2, Activation::Linear),
         critic: small_critic(),

@@ -753,10 +753,49 @@ static void divergence(void) {
     }
 }
 
+static unsigned paths_available;
+
+/* Every kernel path this CPU runs can be forced and gives the same bits;
+ * unknown codes and paths the CPU lacks are refused with nothing changed. */
+static void kernel_paths(void) {
+    rlc_mlp_config c = small_mlp();
+    rlc_mlp *net = NULL;
+    size_t size = 0, align = 0;
+    float obs[4] = {0.1f, -0.2f, 0.3f, 0.05f}, want[3], y[3];
+    uint32_t path, before = rlc_kernel_path(), available = 0;
+
+    CHECK(rlc_kernel_path_available(before) == 1);
+    CHECK(strcmp(rlc_kernel_path_name(99), "unknown") == 0);
+    CHECK(rlc_kernel_path_available(99) == 0);
+    EXPECT(RLC_ERR_UNKNOWN_CODE, rlc_kernel_path_force(99));
+    CHECK(rlc_kernel_path() == before);
+    OK(rlc_mlp_mem_size(&c, &size, &align));
+    OK(rlc_mlp_init(&c, 7, mem_a, size, &net));
+    OK(rlc_mlp_predict(net, obs, 4, want, 3));
+    for (path = RLC_KERNEL_PORTABLE; path <= RLC_KERNEL_ARM_VFP; ++path) {
+        CHECK(strcmp(rlc_kernel_path_name(path), "unknown") != 0);
+        if (!rlc_kernel_path_available(path)) {
+            EXPECT(RLC_ERR_INVALID_ARGUMENT, rlc_kernel_path_force(path));
+            CHECK(rlc_kernel_path() == before);
+            continue;
+        }
+        available += 1;
+        OK(rlc_kernel_path_force(path));
+        CHECK(rlc_kernel_path() == path);
+        OK(rlc_mlp_predict(net, obs, 4, y, 3));
+        CHECK(memcmp(y, want, sizeof y) == 0);
+    }
+    CHECK(available >= 1);
+    OK(rlc_kernel_path_force(RLC_KERNEL_AUTO));
+    CHECK(rlc_kernel_path() == before);
+    paths_available = available;
+}
+
 int main(void) {
     heap_calls = 0;
     heap_watching = 1;
     versions();
+    kernel_paths();
     mlp_configs();
     mlp_objects();
     dqn_configs();
@@ -764,6 +803,8 @@ int main(void) {
     dqn_prioritized();
     divergence();
     heap_watching = 0;
+    printf("kernel paths: %s runs; %u available\n", rlc_kernel_path_name(rlc_kernel_path()),
+           paths_available);
     if (heap_hooks_active()) {
         printf("allocator calls during the API tests: %lu\n", heap_calls);
         CHECK(heap_calls == 0);

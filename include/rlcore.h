@@ -121,6 +121,25 @@
 // Features: tile coding (sparse, one active tile per tiling).
 #define RLC_FEATURES_TILES 1
 
+// Single lanes on the target's scalar fused multiply-add (libm's exact
+// software `fmaf` where the CPU has none).
+#define RLC_KERNEL_PORTABLE 0
+
+// x86-64 AVX2 with FMA.
+#define RLC_KERNEL_AVX2 1
+
+// x86-64 AVX-512F.
+#define RLC_KERNEL_AVX512 2
+
+// AArch64 Advanced SIMD.
+#define RLC_KERNEL_NEON 3
+
+// Arm VFPv4/FPv5 single precision (Cortex-M4F, M7, M33).
+#define RLC_KERNEL_ARM_VFP 4
+
+// For `rlc_kernel_path_force`: the fastest path again.
+#define RLC_KERNEL_AUTO 4294967295
+
 // The alignment that object memory needs, in bytes (a `uint64_t` array,
 // or `malloc`, gives it). Stable across targets.
 #define RLC_MEM_ALIGN 8
@@ -736,6 +755,8 @@ typedef struct rlc_td3_config {
     float max_grad_norm;
 } rlc_td3_config;
 
+
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -1105,6 +1126,29 @@ rlc_status rlc_dqn_save_policy(const struct rlc_dqn *agent,
                                uint8_t *out,
                                size_t out_len,
                                size_t *out_written);
+
+// The kernel path the library takes now (an `RLC_KERNEL_*` code): the
+// fastest this build has for this CPU (chosen once, from CPUID on x86-64),
+// unless `rlc_kernel_path_force` chose another.
+uint32_t rlc_kernel_path(void);
+
+// 1 if this build can run kernel path `path` on this CPU, else 0 (also
+// for a code that names no path).
+uint32_t rlc_kernel_path_available(uint32_t path);
+
+// Makes the library take kernel path `path` (`RLC_KERNEL_AUTO`: the
+// fastest again), for the whole process and every thread. Every path
+// gives the same bits; only speed changes.
+//
+// Returns `RLC_OK`; `RLC_ERR_UNKNOWN_CODE` for a code that names no path;
+// `RLC_ERR_INVALID_ARGUMENT` for a path this build cannot run on this CPU
+// (`rlc_kernel_path_available` is 0). Nothing changes on an error.
+rlc_status rlc_kernel_path_force(uint32_t path);
+
+// The name of kernel path `path` as a static NUL-terminated string
+// (`"portable"`, `"avx2"`, `"avx512"`, `"neon"`, `"arm-vfp"`), or
+// `"unknown"` for a code that names no path.
+const char *rlc_kernel_path_name(uint32_t path);
 
 // Fills `*out_config` with the default policy architecture: 4 inputs,
 // 64 ReLU, 64 ReLU, 2 linear outputs (a CartPole Q-network).

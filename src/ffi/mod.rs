@@ -51,6 +51,7 @@ mod config;
 mod ddpg;
 mod dqn;
 mod features;
+mod kernels;
 mod mlp;
 mod object;
 mod persist;
@@ -70,6 +71,7 @@ pub use config::*;
 pub use ddpg::*;
 pub use dqn::*;
 pub use features::*;
+pub use kernels::*;
 pub use mlp::{
     rlc_mlp, rlc_mlp_act, rlc_mlp_config_default, rlc_mlp_config_of, rlc_mlp_export_c,
     rlc_mlp_export_c_size, rlc_mlp_init, rlc_mlp_load, rlc_mlp_mem_size, rlc_mlp_param_count,

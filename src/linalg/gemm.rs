@@ -326,11 +326,26 @@ const KC: usize = 128;
 /// [`row`], compiled apart so that the tiles of the general path do not
 /// share its registers and stack frame).
 fn run(m: usize, n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32], start: Start<'_>) {
+    run_on(super::simd::kernel_path(), m, n, k, a, b, c, start);
+}
+
+/// [`run`] on the given (available) path.
+#[allow(clippy::too_many_arguments)]
+fn run_on(
+    path: super::KernelPath,
+    m: usize,
+    n: usize,
+    k: usize,
+    a: Strided<'_>,
+    b: &[f32],
+    c: &mut [f32],
+    start: Start<'_>,
+) {
     if m == 0 || n == 0 || k == 0 {
         return;
     }
     if m == 1 {
-        return dispatch!(row(
+        return dispatch!([path] row(
             n: usize,
             k: usize,
             a: Strided<'_>,
@@ -339,7 +354,7 @@ fn run(m: usize, n: usize, k: usize, a: Strided<'_>, b: &[f32], c: &mut [f32], s
             start: Start<'_>,
         ));
     }
-    dispatch!(gemm(
+    dispatch!([path] gemm(
         m: usize,
         n: usize,
         k: usize,
@@ -845,6 +860,7 @@ impl<I: Isa> Pass<'_, I> {
 #[cfg(test)]
 mod tests {
     use super::super::simd::fmaf;
+    use super::super::KernelPath;
     use super::*;
     use crate::Rng;
 
@@ -871,6 +887,52 @@ mod tests {
 
     fn random(rng: &mut Rng, len: usize) -> std::vec::Vec<f32> {
         (0..len).map(|_| rng.uniform_in(-1.0, 1.0)).collect()
+    }
+
+    /// The kernel paths this build runs on this CPU (each is tested
+    /// directly, whatever `force_kernel_path` is set to meanwhile).
+    fn paths() -> std::vec::Vec<KernelPath> {
+        KernelPath::ALL
+            .into_iter()
+            .filter(|p| p.is_available() && *p != KernelPath::ArmVfp)
+            .collect()
+    }
+
+    /// `C += A·B` (row-major `A`) on one path, from the given start.
+    fn nn_on(
+        path: KernelPath,
+        (m, n, k): (usize, usize, usize),
+        a: &[f32],
+        b: &[f32],
+        c: &mut [f32],
+        start: Start<'_>,
+    ) {
+        let a = Strided {
+            a,
+            row_stride: k,
+            col_stride: 1,
+        };
+        run_on(path, m, n, k, a, b, c, start);
+    }
+
+    /// `C += Aᵀ·B` (`A` stored `k×m`) on one path.
+    fn tn_on(
+        path: KernelPath,
+        (m, n, k): (usize, usize, usize),
+        a: &[f32],
+        b: &[f32],
+        c: &mut [f32],
+    ) {
+        let a = Strided {
+            a,
+            row_stride: 1,
+            col_stride: m,
+        };
+        run_on(path, m, n, k, a, b, c, Start::Load);
+    }
+
+    fn same_bits(x: &[f32], y: &[f32]) -> bool {
+        x.len() == y.len() && x.iter().zip(y).all(|(a, b)| a.to_bits() == b.to_bits())
     }
 
     /// Bit-exact against the definition for every tile path: widths that
@@ -936,23 +998,22 @@ mod tests {
             naive(m, n, k, |r, kk| a[r * k + kk], &b, &mut want);
             let mut got = c0.clone();
             gemm_nn(m, n, k, &a, &b, &mut got);
-            assert!(
-                want.iter()
-                    .zip(&got)
-                    .all(|(x, y)| x.to_bits() == y.to_bits()),
-                "gemm_nn {m}x{n}x{k}"
-            );
+            assert!(same_bits(&want, &got), "gemm_nn {m}x{n}x{k}");
 
             let mut at = std::vec![0.0; m * k];
             transpose(m, k, &a, &mut at);
             let mut got = c0.clone();
             gemm_tn(m, n, k, &at, &b, &mut got);
-            assert!(
-                want.iter()
-                    .zip(&got)
-                    .all(|(x, y)| x.to_bits() == y.to_bits()),
-                "gemm_tn {m}x{n}x{k}"
-            );
+            assert!(same_bits(&want, &got), "gemm_tn {m}x{n}x{k}");
+
+            for path in paths() {
+                let mut got = c0.clone();
+                nn_on(path, (m, n, k), &a, &b, &mut got, Start::Load);
+                assert!(same_bits(&want, &got), "{} nn {m}x{n}x{k}", path.name());
+                let mut got = c0.clone();
+                tn_on(path, (m, n, k), &at, &b, &mut got);
+                assert!(same_bits(&want, &got), "{} tn {m}x{n}x{k}", path.name());
+            }
         }
         assert_eq!(fmaf(2.0, 3.0, 1.0), 7.0);
     }
@@ -978,12 +1039,21 @@ mod tests {
             }
             let mut got = c0.clone();
             column_sums(n, k, &b, &mut got);
-            assert!(
-                want.iter()
-                    .zip(&got)
-                    .all(|(x, y)| x.to_bits() == y.to_bits()),
-                "column_sums {n}x{k}"
-            );
+            assert!(same_bits(&want, &got), "column_sums {n}x{k}");
+            for path in paths() {
+                let mut got = c0.clone();
+                let ones = Strided {
+                    a: &[1.0],
+                    row_stride: 0,
+                    col_stride: 0,
+                };
+                run_on(path, 1, n, k, ones, &b, &mut got, Start::Load);
+                assert!(
+                    same_bits(&want, &got),
+                    "{} column_sums {n}x{k}",
+                    path.name()
+                );
+            }
         }
     }
 
@@ -1009,12 +1079,12 @@ mod tests {
             gemm_nn(m, n, k, &a, &b, &mut want);
             let mut got = std::vec![f32::NAN; m * n];
             gemm_nn_set(m, n, k, &a, &b, &mut got);
-            assert!(
-                want.iter()
-                    .zip(&got)
-                    .all(|(x, y)| x.to_bits() == y.to_bits()),
-                "gemm_nn_set {m}x{n}x{k}"
-            );
+            assert!(same_bits(&want, &got), "gemm_nn_set {m}x{n}x{k}");
+            for path in paths().into_iter().filter(|_| k > 0) {
+                let mut got = std::vec![f32::NAN; m * n];
+                nn_on(path, (m, n, k), &a, &b, &mut got, Start::Zero);
+                assert!(same_bits(&want, &got), "{} set {m}x{n}x{k}", path.name());
+            }
         }
     }
 
@@ -1044,12 +1114,12 @@ mod tests {
             gemm_nn(m, n, k, &a, &b, &mut want);
             let mut got = std::vec![f32::NAN; m * n];
             gemm_nn_bias(m, n, k, &a, &b, &bias, &mut got);
-            assert!(
-                want.iter()
-                    .zip(&got)
-                    .all(|(x, y)| x.to_bits() == y.to_bits()),
-                "gemm_nn_bias {m}x{n}x{k}"
-            );
+            assert!(same_bits(&want, &got), "gemm_nn_bias {m}x{n}x{k}");
+            for path in paths().into_iter().filter(|_| k > 0) {
+                let mut got = std::vec![f32::NAN; m * n];
+                nn_on(path, (m, n, k), &a, &b, &mut got, Start::Bias(&bias));
+                assert!(same_bits(&want, &got), "{} bias {m}x{n}x{k}", path.name());
+            }
         }
     }
 

@@ -435,6 +435,66 @@ mod tests {
     use std::vec;
     use std::vec::Vec;
 
+    /// Every kernel path this CPU runs gives the portable path's bits, for
+    /// the step and for its preview, over lengths that leave every tail
+    /// and with weight decay, gradients of every size, zero moments that
+    /// become subnormal and a non-finite gradient.
+    #[test]
+    fn every_path_gives_the_same_bits() {
+        use crate::linalg::KernelPath;
+        let c = AdamConfig {
+            weight_decay: 0.01,
+            ..AdamConfig::default()
+        };
+        let mut rng = crate::Rng::new(8);
+        for len in [1usize, 7, 8, 15, 16, 17, 33, 100] {
+            let p0: Vec<f32> = (0..len).map(|_| rng.uniform_in(-2.0, 2.0)).collect();
+            let mut g: Vec<f32> = (0..len)
+                .map(|i| rng.uniform_in(-1.0, 1.0) * [1e-30, 1.0, 1e20][i % 3])
+                .collect();
+            if len > 10 {
+                g[len / 2] = f32::INFINITY;
+            }
+            let m0: Vec<f32> = (0..len).map(|i| [0.0, 1e-37][i % 2]).collect();
+            let v0: Vec<f32> = (0..len).map(|_| rng.uniform_in(0.0, 1.0)).collect();
+            let run = |path: KernelPath, t: u32| {
+                let k = constants(&c, t);
+                let (mut p, mut m, mut v) = (p0.clone(), m0.clone(), v0.clone());
+                let mut out = vec![0.0; len];
+                let finite = {
+                    let (k, params, grads, m, v, out) =
+                        (&k, &p0[..], &g[..], &m0[..], &v0[..], Some(&mut out[..]));
+                    dispatch!([path] preview_on(
+                        k: &Constants,
+                        params: &[f32],
+                        grads: &[f32],
+                        m: &[f32],
+                        v: &[f32],
+                        out: Option<&mut [f32]>,
+                    ) -> bool)
+                };
+                {
+                    let (k, params, grads, m, v) = (&k, &mut p[..], &g[..], &mut m[..], &mut v[..]);
+                    dispatch!([path] step_on(
+                        k: &Constants,
+                        params: &mut [f32],
+                        grads: &[f32],
+                        m: &mut [f32],
+                        v: &mut [f32],
+                    ));
+                }
+                let bits = |x: &[f32]| x.iter().map(|v| v.to_bits()).collect::<Vec<u32>>();
+                (finite, bits(&out), bits(&p), bits(&m), bits(&v))
+            };
+            for t in [1, 2, 1000] {
+                let want = run(KernelPath::Portable, t);
+                for path in KernelPath::ALL.into_iter().filter(|p| p.is_available()) {
+                    assert_eq!(run(path, t), want, "{} len {len} t {t}", path.name());
+                }
+            }
+        }
+    }
+
     /// Two steps worked out by hand with α = 0.1, β = (0.5, 0.75), ε = 0,
     /// g = 2 then −1:
     /// t=1: m = 1, v = 1, m̂ = 1/0.5 = 2, v̂ = 1/0.25 = 4 → θ = 1 − 0.1·2/2 = 0.9.

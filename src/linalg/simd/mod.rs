@@ -492,24 +492,32 @@ pub fn force_kernel_path(path: Option<KernelPath>) -> Result<(), crate::Error> {
 }
 
 /// Calls the generic kernel `$f::<I>(args…)` with the [`Isa`] of the path
-/// that [`kernel_path`] names, inside a function compiled with that path's
-/// target features, so that the kernel (inlined there) is compiled for
-/// them. The arguments are listed with their types, as the function takes
-/// them.
+/// that [`kernel_path`] names (or of `[path]`, which must be available),
+/// inside a function compiled with that path's target features, so that
+/// the kernel (inlined there) is compiled for them. The arguments are
+/// listed with their types, as the function takes them.
 macro_rules! dispatch {
-    ($f:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)?) => {{
+    ($f:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)?) => {
+        $crate::linalg::simd::dispatch!(
+            [$crate::linalg::simd::kernel_path()] $f($($arg: $ty),*) $(-> $ret)?
+        )
+    };
+    ([$path:expr] $f:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)?) => {{
         #[allow(unused_imports)]
         use $crate::linalg::simd::{self as simd, KernelPath};
-        match simd::kernel_path() {
+        let path: KernelPath = $path;
+        debug_assert!(path.is_available());
+        match path {
             #[cfg(all(target_arch = "x86_64", not(miri)))]
             KernelPath::Avx512 => {
                 #[target_feature(enable = "avx,avx2,fma,avx512f")]
                 fn avx512($($arg: $ty),*) $(-> $ret)? {
                     $f::<simd::x86::Avx512>($($arg),*)
                 }
-                // Safety: `kernel_path` names AVX-512 only where CPUID and
-                // XCR0 showed AVX-512F, AVX2 and FMA with the OS saving
-                // their registers (see `x86::detect`).
+                // Safety: the path is available (`kernel_path` names only
+                // such paths, and the tests pass only those): CPUID and XCR0
+                // showed AVX-512F, AVX2 and FMA with the OS saving their
+                // registers (see `x86::detect`).
                 unsafe { avx512($($arg),*) }
             }
             #[cfg(target_arch = "x86_64")]
@@ -518,9 +526,9 @@ macro_rules! dispatch {
                 fn avx2($($arg: $ty),*) $(-> $ret)? {
                     $f::<simd::x86::Avx2>($($arg),*)
                 }
-                // Safety: `kernel_path` names AVX2 only where CPUID and
-                // XCR0 showed AVX2 and FMA with the OS saving the 256-bit
-                // registers (under Miri: where the build enables them).
+                // Safety: the path is available: CPUID and XCR0 showed AVX2
+                // and FMA with the OS saving the 256-bit registers (under
+                // Miri: the build enables them).
                 unsafe { avx2($($arg),*) }
             }
             #[cfg(all(target_arch = "aarch64", target_feature = "neon"))]
