@@ -10,10 +10,9 @@
 
 ROOT     := ..
 BUILD    := $(ROOT)/target/ffi-tests
+# The library picks its kernels from CPUID, so the same build runs under
+# Valgrind, whose virtual CPU has AVX2 but not AVX-512.
 LIB      := $(ROOT)/target/release/librlcore.a
-# Valgrind 3.19 does not decode AVX-512, which the host build may use.
-VG_DIR   := $(ROOT)/target/ffi-valgrind
-VG_LIB   := $(VG_DIR)/release/librlcore.a
 
 CC       ?= cc
 CXX      ?= c++
@@ -31,15 +30,11 @@ PROGRAMS := test_api test_sarsa_api test_ac_api dqn_cartpole sarsa_mountain_car 
 HEADERS  := check.h cartpole.h mountain_car.h pendulum.h test_rng.h test_util.h heap_hooks.h \
             $(ROOT)/include/rlcore.h
 
-.PHONY: all plain sanitize valgrind lib vglib symbols
+.PHONY: all plain sanitize valgrind lib symbols
 all: plain sanitize valgrind
 
 lib:
-	cd $(ROOT) && cargo build -p rlcore --release --quiet
-
-vglib:
-	cd $(ROOT) && RUSTFLAGS="-C target-cpu=x86-64-v3" CARGO_TARGET_DIR=target/ffi-valgrind \
-	  cargo build -p rlcore --release --quiet
+	cd $(ROOT) && cargo build -p rlcore-capi --release --quiet
 
 $(BUILD)/plain $(BUILD)/san $(BUILD)/vg $(BUILD)/out:
 	mkdir -p $@
@@ -56,8 +51,8 @@ $(BUILD)/plain/%: lib $(HEADERS) $(BUILD)/example.c | $(BUILD)/plain
 	$(CC) $(CFLAGS) -DRLC_TEST_HEAP_HOOKS -I. -o $@ $(call src,$*) $(LIB) $(LDLIBS)
 $(BUILD)/san/%: lib $(HEADERS) $(BUILD)/example.c | $(BUILD)/san
 	$(CC) $(SANFLAGS) -I. -o $@ $(call src,$*) $(LIB) $(LDLIBS)
-$(BUILD)/vg/%: vglib $(HEADERS) $(BUILD)/example.c | $(BUILD)/vg
-	$(CC) $(CFLAGS) -g -I. -o $@ $(call src,$*) $(VG_LIB) $(LDLIBS)
+$(BUILD)/vg/%: lib $(HEADERS) $(BUILD)/example.c | $(BUILD)/vg
+	$(CC) $(CFLAGS) -g -I. -o $@ $(call src,$*) $(LIB) $(LDLIBS)
 
 # export_check links the C source that the other programs exported:
 # $(call export_check,DIR,FLAGS,LIBRARY).

@@ -60,11 +60,11 @@ all: $(foreach b,$(BOARDS),$(addprefix $(OUT)/$(b)/,$(addsuffix .elf,$(IMAGES)))
 # Cargo decides whether the libraries are stale; make then rebuilds what
 # depends on them only if cargo changed them.
 $(LIB_HOST): FORCE
-	cd $(ROOT) && cargo build -p rlcore --release --quiet
+	cd $(ROOT) && cargo build -p rlcore-capi --release --quiet
 $(LIB_m4): FORCE
-	cd $(ROOT) && cargo build -p rlcore --release --quiet --target thumbv7em-none-eabihf
+	cd $(ROOT) && cargo rustc -p rlcore-capi --release --quiet --target thumbv7em-none-eabihf --crate-type staticlib
 $(LIB_m33): FORCE
-	cd $(ROOT) && cargo build -p rlcore --release --quiet --target thumbv8m.main-none-eabihf
+	cd $(ROOT) && cargo rustc -p rlcore-capi --release --quiet --target thumbv8m.main-none-eabihf --crate-type staticlib
 
 $(OUT) $(GEN) $(HOST) $(OUT)/m4 $(OUT)/m33:
 	mkdir -p $@
