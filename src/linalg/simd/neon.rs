@@ -9,8 +9,11 @@
 use super::{Isa, Scalar, Vector};
 use core::arch::aarch64::*;
 
-/// The NEON path: 4-lane tiles of 6 rows by 4 vectors (24 of the 32
-/// vector registers accumulate).
+/// The NEON path: 4-lane tiles of 4 rows by 4 vectors: 16 of the 32
+/// vector registers accumulate, four hold the row of `B` and four the
+/// broadcasts of `A`, so nothing spills (6 rows by 4 needed 34 registers
+/// and took 31% more instructions per 4-64-64-2 training step under
+/// QEMU), and batches of 32 and 64 split into whole tiles.
 pub(crate) struct Neon;
 
 impl Isa for Neon {
@@ -18,7 +21,7 @@ impl Isa for Neon {
     type Half = Scalar;
     type Row = F32x4;
     type Lane = Scalar;
-    const TILE_ROWS: usize = 6;
+    const TILE_ROWS: usize = 4;
     const TILE_VECTORS: usize = 4;
     const NARROW_TILE_VECTORS: usize = 2;
     const NARROW_ACCUMULATORS: usize = 16;
