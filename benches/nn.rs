@@ -255,13 +255,21 @@ fn fma_peak(_: KernelPath) -> (f64, String) {
     (flops / cpu, format!("{CHAINS} chains of scalar FMAs"))
 }
 
-/// Scalar chains through `f32::mul_add` (std's `fmaf`: the hardware
-/// instruction where the build enables it, else the C library's).
+/// Scalar chains through the portable path's fused multiply-add: libm's
+/// `fmaf` on x86-64 (a call, then the FMA instruction where the CPU has
+/// it), `f32::mul_add` elsewhere (the hardware instruction on AArch64).
 fn scalar_chains(a: f32, b: f32) -> f32 {
     let mut acc = [0.0f32; CHAINS];
     for _ in 0..ROUNDS {
         for lane in acc.iter_mut() {
-            *lane = a.mul_add(b, *lane);
+            #[cfg(target_arch = "x86_64")]
+            {
+                *lane = libm::fmaf(a, b, *lane);
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            {
+                *lane = a.mul_add(b, *lane);
+            }
         }
     }
     acc.iter().sum()
@@ -343,7 +351,8 @@ fn main() {
     // allocator that aligns to 16 bytes may put it).
     forward("4-64-64-2 +16B", MID, 4);
     forward("8-256-256-4 +16B", WIDE, 4);
-    // The products of a 4-64-64-2 training step at batch 32.
+    // The products of a 4-64-64-2 training step at batch 32, then of
+    // larger networks.
     for (kind, m, n, k) in [
         ("nn", 32, 64, 4),
         ("nn", 32, 64, 64),
@@ -356,6 +365,14 @@ fn main() {
         ("sum", 1, 2, 32),
         ("nn", 64, 256, 256),
         ("tn", 256, 256, 64),
+        // A TD3 update at RLtools' sizes (critic 4-64-64-1, batch 100).
+        ("nn", 100, 64, 4),
+        ("nn", 100, 64, 64),
+        ("nn", 100, 1, 64),
+        ("tn", 64, 64, 100),
+        ("tn", 64, 1, 100),
+        ("nn", 100, 64, 1),
+        ("sum", 1, 64, 100),
     ] {
         product(kind, m, n, k);
     }

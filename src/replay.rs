@@ -217,11 +217,47 @@ impl<'a> Replay<'a> {
         check_min_len("batch actions", batch_size * ad, batch.actions.len())?;
         check_min_len("batch rewards", batch_size, batch.rewards.len())?;
         check_min_len("batch not_done", batch_size, batch.not_done.len())?;
+        let mut ahead = rng.clone();
+        self.prefetch((0..batch_size).map(|_| ahead.index(self.len)));
         for row in 0..batch_size {
             let i = rng.index(self.len);
             self.copy_row(i, row, batch);
         }
         Ok(())
+    }
+
+    /// Asks the caches for the rows at `slots` (for [`Replay::sample`], the
+    /// draws of a copy of its generator: the same ones). On a replay larger
+    /// than the level-2 cache each sampled row misses in each of its five
+    /// columns, and the copy, one row after another, then waits for them
+    /// about one at a time; requested together they arrive together. Changes
+    /// no value, only when the lines arrive.
+    #[inline]
+    fn prefetch(&self, slots: impl Iterator<Item = usize>) {
+        #[cfg(all(target_arch = "x86_64", not(miri)))]
+        {
+            use core::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            let (od, ad) = (self.shape.obs_dim, self.shape.action_dim);
+            let columns: [(&[f32], usize); 5] = [
+                (self.obs, od),
+                (self.next_obs, od),
+                (self.actions, ad),
+                (self.rewards, 1),
+                (self.flags, 1),
+            ];
+            for i in slots {
+                for (column, width) in columns {
+                    if let Some(value) = column.get(i * width) {
+                        // Safety: a prefetch reads nothing architecturally
+                        // and never faults; the pointer is to an element of
+                        // the column (SSE, part of every x86-64).
+                        unsafe { _mm_prefetch::<_MM_HINT_T0>((value as *const f32).cast()) };
+                    }
+                }
+            }
+        }
+        #[cfg(not(all(target_arch = "x86_64", not(miri))))]
+        slots.for_each(drop);
     }
 
     fn copy_row(&self, i: usize, row: usize, batch: &mut Batch<'_>) {
@@ -264,6 +300,7 @@ impl<'a> Replay<'a> {
                 reason: "must be below the number of transitions held",
             });
         }
+        self.prefetch((0..n).map(&slot));
         for row in 0..n {
             self.copy_row(slot(row), row, batch);
         }

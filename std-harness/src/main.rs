@@ -47,8 +47,16 @@ enum Command {
 
 fn main() {
     let cli = Cli::parse();
+    if let Err(message) = rlcore_harness::kernels_from_env() {
+        eprintln!("rlcore-harness: {message}");
+        std::process::exit(2);
+    }
     match cli.command {
-        Command::Version => println!("rlcore {}", rlcore::VERSION),
+        Command::Version => {
+            println!("rlcore {}", rlcore::VERSION);
+            println!("kernel path: {}", rlcore::linalg::kernel_path().name());
+            println!("cpu: {}", rlcore_harness::cpu_model());
+        }
         Command::Train(args) => std::process::exit(rlcore_harness::commands::train::main(&args)),
         Command::Eval(args) => std::process::exit(rlcore_harness::commands::eval::main(&args)),
         Command::Random(args) => std::process::exit(rlcore_harness::commands::random::main(&args)),
