@@ -13,15 +13,19 @@
 //! - [`Rng`]: the one seeded generator every random draw comes from;
 //! - [`Schedule`]: exploration and learning-rate schedules;
 //! - [`features`]: radial basis functions and tile coding for linear agents;
-//! - [`agents`]: DQN, SARSA(λ) and the random baseline;
+//! - [`agents`]: DQN (optionally with prioritised replay), SARSA(λ) over
+//!   RBF or tile-coded features, DDPG, TD3, SAC and random baselines;
 //! - [`replay`], [`prioritized`], [`sum_tree`]: the replay ring buffer and
 //!   proportional prioritised replay over a sum tree;
 //! - [`ffi`]: the C API (`include/rlcore.h`);
 //! - [`persist`]: saved policies and agents (one byte format on every
 //!   target) and export of a policy as C source.
 //!
-//! Every size is fixed when a value is built (const generics for Rust users,
-//! a validating `init` for C users) and nothing allocates afterwards.
+//! Every size is fixed when a value is built, in memory the caller gives
+//! (each agent's `mem_len(&cfg)` says how many `f32`, a `const fn`, so a
+//! `static` array will do; the C API's `_mem_size` says how many bytes)
+//! and nothing allocates afterwards. The kernels are chosen for the CPU
+//! without flags: [`linalg::kernel_path`].
 
 #[cfg(any(test, feature = "std"))]
 extern crate std;
