@@ -1,11 +1,13 @@
-//! Agents: each in its own file, all with the same shape of interface.
+//! Agents: each in its own file, all under one contract ([`Agent`],
+//! [`DiscreteAgent`], [`ContinuousAgent`], [`Checkpoint`], in
+//! `contract.rs`), which `conformance.rs` tests once over every agent.
 //!
 //! An agent is built from a configuration (hyperparameters, with `Default`
 //! giving the seed project's values and `validate()` giving a clear error)
-//! and borrows caller memory for every large buffer: `Agent::mem_len(&cfg)`
-//! says how many `f32` it needs, `Agent::new(cfg, mem, seed)` checks
-//! everything and carves the buffers out of `mem`. After that, acting and
-//! learning never allocate. The verbs:
+//! and borrows caller memory for every large buffer: [`Agent::mem_len`]
+//! says how many `f32` it needs for a configuration, [`Agent::new`] checks
+//! everything and carves the buffers out of the memory. After that, acting
+//! and learning never allocate. The verbs:
 //!
 //! - `act(obs)`: an action with exploration;
 //! - `act_greedy(obs)`: the greedy (evaluation) action;
@@ -16,7 +18,37 @@
 //!   now (replay agents), returning their mean loss if any ran;
 //! - `end_episode()`: ends an episode the caller abandons without a
 //!   terminated or truncated transition;
-//! - counters: environment steps, episodes, updates.
+//! - `counters()`: environment steps, episodes, updates;
+//! - `save`, `load` ([`Checkpoint`]): the whole state, from which a loaded
+//!   agent continues bit for bit.
+//!
+//! Each agent's inherent methods are the implementations (and are `const
+//! fn` where they can be, as `mem_len`, so a `static` array can be sized
+//! from a configuration); the traits let code be written once for every
+//! agent:
+//!
+//! ```
+//! use rlcore::agents::dqn::Dqn;
+//! use rlcore::agents::{Agent, DiscreteAgent, Transition};
+//!
+//! /// Ten steps of a one-state problem, for any discrete agent.
+//! fn ten_steps<'m, A: DiscreteAgent<'m>>(agent: &mut A) -> Result<u64, rlcore::Error> {
+//!     let obs = [0.5, -0.5, 0.0, 0.0];
+//!     for _ in 0..10 {
+//!         let action = agent.act(&obs)?;
+//!         let t = Transition { obs: &obs, action, reward: 1.0, next_obs: &obs, terminated: false, truncated: false };
+//!         agent.observe(&t)?;
+//!         agent.train_when_due()?;
+//!     }
+//!     Ok(agent.counters().steps)
+//! }
+//!
+//! let cfg = rlcore::agents::dqn::DqnConfig { replay_capacity: 100, ..Default::default() };
+//! let mut memory = vec![0.0f32; <Dqn as Agent>::mem_len(&cfg)];
+//! let mut agent = <Dqn as Agent>::new(cfg, &mut memory, 1)?;
+//! assert_eq!(ten_steps(&mut agent)?, 10);
+//! # Ok::<(), rlcore::Error>(())
+//! ```
 //!
 //! # Non-finite values
 //!
@@ -53,6 +85,11 @@ pub struct Transition<'a, A> {
     /// The episode was cut by a time limit.
     pub truncated: bool,
 }
+
+#[cfg(test)]
+mod conformance;
+mod contract;
+pub use contract::{ActionSpace, Agent, Checkpoint, ContinuousAgent, DiscreteAgent};
 
 pub mod actor;
 pub mod ddpg;

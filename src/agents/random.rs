@@ -111,6 +111,11 @@ impl DiscreteRandom {
     pub fn counters(&self) -> Counters {
         self.counters
     }
+
+    /// The configuration the agent was built with.
+    pub fn config(&self) -> &DiscreteRandomConfig {
+        &self.cfg
+    }
 }
 
 /// Configuration of [`ContinuousRandom`]: the action box.
@@ -269,6 +274,11 @@ impl ContinuousRandom {
     /// Steps and episodes (no updates).
     pub fn counters(&self) -> Counters {
         self.counters
+    }
+
+    /// The configuration the agent was built with.
+    pub fn config(&self) -> &ContinuousRandomConfig {
+        &self.cfg
     }
 }
 

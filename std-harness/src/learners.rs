@@ -4,15 +4,10 @@
 //! trait hides both so that one loop (see [`crate::experiments`]) trains and
 //! evaluates any of them on any environment.
 
-use rlcore::agents::ddpg::Ddpg;
-use rlcore::agents::dqn::Dqn;
 use rlcore::agents::random::{
     ContinuousRandom, ContinuousRandomConfig, DiscreteRandom, DiscreteRandomConfig,
 };
-use rlcore::agents::sac::Sac;
-use rlcore::agents::sarsa::Sarsa;
-use rlcore::agents::td3::Td3;
-use rlcore::agents::Transition;
+use rlcore::agents::{Checkpoint, ContinuousAgent, DiscreteAgent, Transition};
 use rlcore::Error;
 
 use crate::envs::{Action, Space};
@@ -88,26 +83,6 @@ pub trait Learner {
     }
 }
 
-/// `Learner::checkpoint` and `restore` for the core's agents, whose
-/// `save` and `load` are those of the C API's checkpoints.
-macro_rules! checkpointing {
-    ($agent:ty) => {
-        fn checkpoint(&self) -> Option<Result<Vec<u8>, Error>> {
-            let save = || {
-                let mut bytes = vec![0u8; self.saved_len()?];
-                let len = <$agent>::save(self, &mut bytes)?;
-                bytes.truncate(len);
-                Ok(bytes)
-            };
-            Some(save())
-        }
-
-        fn restore(&mut self, bytes: &[u8]) -> Option<Result<(), Error>> {
-            Some(<$agent>::load(self, bytes))
-        }
-    };
-}
-
 /// The saved form of a policy network.
 fn saved_policy(shape: &rlcore::nn::MlpShape, params: &[f32]) -> Result<Vec<u8>, Error> {
     let net = rlcore::nn::MlpRef::new(shape, params)?;
@@ -117,153 +92,136 @@ fn saved_policy(shape: &rlcore::nn::MlpShape, params: &[f32]) -> Result<Vec<u8>,
     Ok(bytes)
 }
 
-/// `observe` for the core's discrete agents.
-macro_rules! discrete_observe {
-    ($agent:ty) => {
-        fn observe(
-            &mut self,
-            obs: &[f32],
-            action: &ActionBuf,
-            reward: f32,
-            next_obs: &[f32],
-            terminated: bool,
-            truncated: bool,
-        ) -> Result<(), Error> {
-            let ActionBuf::Discrete(action) = *action else {
-                return Err(Error::InvalidAction);
-            };
-            <$agent>::observe(
-                self,
-                &Transition {
-                    obs,
-                    action,
-                    reward,
-                    next_obs,
-                    terminated,
-                    truncated,
-                },
-            )
-        }
-    };
+/// An agent's whole state, as [`Learner::checkpoint`] hands it out.
+fn saved_checkpoint(agent: &impl Checkpoint) -> Result<Vec<u8>, Error> {
+    let mut bytes = vec![0u8; agent.saved_len()?];
+    let len = agent.save(&mut bytes)?;
+    bytes.truncate(len);
+    Ok(bytes)
 }
 
-impl Learner for Dqn<'_> {
+/// What a run saves as `agent.rlc`: the policy network where the agent's
+/// policy is one (the Q-network, the actor), else the whole checkpoint
+/// (SARSA).
+fn saved_agent(agent: &impl Checkpoint) -> Result<Vec<u8>, Error> {
+    match agent.policy() {
+        Some((shape, params)) => saved_policy(shape, params),
+        None => saved_checkpoint(agent),
+    }
+}
+
+/// A core agent over discrete actions (DQN, SARSA), through the core's
+/// agent contract.
+pub struct Discrete<A>(pub A);
+
+impl<'m, A: DiscreteAgent<'m> + Checkpoint> Learner for Discrete<A> {
     fn act(&mut self, obs: &[f32], explore: bool, action: &mut ActionBuf) -> Result<(), Error> {
         let a = if explore {
-            Dqn::act(self, obs)?
+            self.0.act(obs)?
         } else {
-            self.act_greedy(obs)?
+            self.0.act_greedy(obs)?
         };
         *action = ActionBuf::Discrete(a);
         Ok(())
     }
 
-    discrete_observe!(Dqn<'_>);
-
-    fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
-        Dqn::train_when_due(self)
-    }
-
-    fn q_values(&mut self, obs: &[f32], q: &mut [f32]) -> Option<Result<(), Error>> {
-        Some(Dqn::q_values(self, obs, q))
-    }
-
-    fn save(&self) -> Option<Result<Vec<u8>, Error>> {
-        Some(saved_policy(&self.config().network, self.params()))
-    }
-
-    checkpointing!(Dqn<'_>);
-}
-
-impl Learner for Sarsa<'_> {
-    fn act(&mut self, obs: &[f32], explore: bool, action: &mut ActionBuf) -> Result<(), Error> {
-        let a = if explore {
-            Sarsa::act(self, obs)?
-        } else {
-            self.act_greedy(obs)?
+    fn observe(
+        &mut self,
+        obs: &[f32],
+        action: &ActionBuf,
+        reward: f32,
+        next_obs: &[f32],
+        terminated: bool,
+        truncated: bool,
+    ) -> Result<(), Error> {
+        let ActionBuf::Discrete(action) = *action else {
+            return Err(Error::InvalidAction);
         };
-        *action = ActionBuf::Discrete(a);
-        Ok(())
+        self.0.observe(&Transition {
+            obs,
+            action,
+            reward,
+            next_obs,
+            terminated,
+            truncated,
+        })
     }
 
-    discrete_observe!(Sarsa<'_>);
-
     fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
-        Ok(Sarsa::train_when_due(self))
+        self.0.train_when_due()
     }
 
     fn q_values(&mut self, obs: &[f32], q: &mut [f32]) -> Option<Result<(), Error>> {
-        Some(Sarsa::q_values(self, obs, q))
+        self.0.q_values(obs, q)
     }
 
     fn save(&self) -> Option<Result<Vec<u8>, Error>> {
-        self.checkpoint()
+        Some(saved_agent(&self.0))
     }
 
-    checkpointing!(Sarsa<'_>);
+    fn checkpoint(&self) -> Option<Result<Vec<u8>, Error>> {
+        Some(saved_checkpoint(&self.0))
+    }
+
+    fn restore(&mut self, bytes: &[u8]) -> Option<Result<(), Error>> {
+        Some(self.0.load(bytes))
+    }
 }
 
-/// [`Learner`] for the core's continuous-action agents (DDPG, TD3, SAC).
-macro_rules! continuous_learner {
-    ($agent:ty) => {
-        impl Learner for $agent {
-            fn act(
-                &mut self,
-                obs: &[f32],
-                explore: bool,
-                action: &mut ActionBuf,
-            ) -> Result<(), Error> {
-                let ActionBuf::Continuous(a) = action else {
-                    return Err(Error::InvalidAction);
-                };
-                if explore {
-                    <$agent>::act(self, obs, a)
-                } else {
-                    <$agent>::act_greedy(self, obs, a)
-                }
-            }
+/// A core agent over a box of actions (DDPG, TD3, SAC), through the
+/// core's agent contract.
+pub struct Continuous<A>(pub A);
 
-            fn observe(
-                &mut self,
-                obs: &[f32],
-                action: &ActionBuf,
-                reward: f32,
-                next_obs: &[f32],
-                terminated: bool,
-                truncated: bool,
-            ) -> Result<(), Error> {
-                let ActionBuf::Continuous(action) = action else {
-                    return Err(Error::InvalidAction);
-                };
-                <$agent>::observe(
-                    self,
-                    &Transition {
-                        obs,
-                        action,
-                        reward,
-                        next_obs,
-                        terminated,
-                        truncated,
-                    },
-                )
-            }
-
-            fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
-                <$agent>::train_when_due(self)
-            }
-
-            fn save(&self) -> Option<Result<Vec<u8>, Error>> {
-                Some(saved_policy(&self.config().actor, self.actor_params()))
-            }
-
-            checkpointing!($agent);
+impl<'m, A: ContinuousAgent<'m> + Checkpoint> Learner for Continuous<A> {
+    fn act(&mut self, obs: &[f32], explore: bool, action: &mut ActionBuf) -> Result<(), Error> {
+        let ActionBuf::Continuous(a) = action else {
+            return Err(Error::InvalidAction);
+        };
+        if explore {
+            self.0.act(obs, a)
+        } else {
+            self.0.act_greedy(obs, a)
         }
-    };
-}
+    }
 
-continuous_learner!(Ddpg<'_>);
-continuous_learner!(Td3<'_>);
-continuous_learner!(Sac<'_>);
+    fn observe(
+        &mut self,
+        obs: &[f32],
+        action: &ActionBuf,
+        reward: f32,
+        next_obs: &[f32],
+        terminated: bool,
+        truncated: bool,
+    ) -> Result<(), Error> {
+        let ActionBuf::Continuous(action) = action else {
+            return Err(Error::InvalidAction);
+        };
+        self.0.observe(&Transition {
+            obs,
+            action,
+            reward,
+            next_obs,
+            terminated,
+            truncated,
+        })
+    }
+
+    fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
+        self.0.train_when_due()
+    }
+
+    fn save(&self) -> Option<Result<Vec<u8>, Error>> {
+        Some(saved_agent(&self.0))
+    }
+
+    fn checkpoint(&self) -> Option<Result<Vec<u8>, Error>> {
+        Some(saved_checkpoint(&self.0))
+    }
+
+    fn restore(&mut self, bytes: &[u8]) -> Option<Result<(), Error>> {
+        Some(self.0.load(bytes))
+    }
+}
 
 /// The seed project's baseline, the core's random agents: uniform random
 /// actions (discrete, or uniform in a box's bounds), learning nothing.

@@ -9,7 +9,7 @@ use rlcore_harness::envs::make;
 use rlcore_harness::experiments::presets::{self, AgentConfig};
 use rlcore_harness::experiments::run::{run, RunResult, RunSpec, PERIODIC_SEED_OFFSET};
 use rlcore_harness::experiments::{evaluate, mean, Budget, Periodic};
-use rlcore_harness::learners::PolicyLearner;
+use rlcore_harness::learners::{Discrete, PolicyLearner};
 
 const SEED: u64 = 3;
 
@@ -40,7 +40,7 @@ fn replay_saved(
             let mut mem = vec![0.0f32; Sarsa::mem_len(cfg)];
             let mut sarsa = Sarsa::new(*cfg, &mut mem, 0).unwrap();
             sarsa.load(saved).unwrap();
-            evaluate(&mut *env, &mut sarsa, seed, episodes).unwrap()
+            evaluate(&mut *env, &mut Discrete(sarsa), seed, episodes).unwrap()
         }
         _ => {
             let mut policy = PolicyLearner::load(saved, env.action_space()).unwrap();

@@ -9,7 +9,7 @@ use rlcore::persist::SavedKind;
 
 use crate::envs::{make, Space};
 use crate::experiments::{evaluate, mean, std_dev};
-use crate::learners::{ActionBuf, Learner, PolicyLearner};
+use crate::learners::{ActionBuf, Discrete, Learner, PolicyLearner};
 
 /// Arguments of `eval`.
 #[derive(Args, Debug, Clone)]
@@ -74,8 +74,9 @@ fn eval(args: &EvalArgs) -> Result<(), String> {
             )?;
             let mut mem = vec![0.0f32; Sarsa::mem_len(&cfg)];
             let mut agent =
-                Sarsa::new(cfg, &mut mem, args.seed).map_err(|e| format!("{file}: {e}"))?;
+                Discrete(Sarsa::new(cfg, &mut mem, args.seed).map_err(|e| format!("{file}: {e}"))?);
             agent
+                .0
                 .load(&bytes)
                 .map_err(|e| format!("{file}: loading the agent: {e}"))?;
             let returns = evaluate(&mut *env, &mut agent, args.seed, args.episodes)

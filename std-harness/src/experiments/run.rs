@@ -7,6 +7,7 @@ use rlcore::agents::dqn::Dqn;
 use rlcore::agents::sac::Sac;
 use rlcore::agents::sarsa::Sarsa;
 use rlcore::agents::td3::Td3;
+use rlcore::agents::{ActionSpace, Agent};
 
 use super::presets::AgentConfig;
 use super::{
@@ -14,7 +15,7 @@ use super::{
     SolveCheck, Solved,
 };
 use crate::envs::{make, Env, Space};
-use crate::learners::{Learner, PolicyLearner, RandomLearner};
+use crate::learners::{Continuous, Discrete, Learner, PolicyLearner, RandomLearner};
 
 /// What to run.
 #[derive(Clone, Debug)]
@@ -161,7 +162,7 @@ fn best_eval(spec: &RunSpec, saved: &[u8], env: &mut dyn Env) -> Result<Vec<f64>
             agent
                 .load(saved)
                 .map_err(|e| format!("reloading the best agent: {e}"))?;
-            evaluate(env, &mut agent, seed, spec.eval_episodes)
+            evaluate(env, &mut Discrete(agent), seed, spec.eval_episodes)
         }
         _ => {
             let mut policy = PolicyLearner::load(saved, env.action_space())?;
@@ -298,67 +299,27 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
             },
         })
     };
+    let mut mem = Vec::new();
     match &spec.agent {
         AgentConfig::Dqn(cfg) => {
-            check_discrete(
-                &env.action_space(),
-                cfg.actions(),
-                env.observation_space().dim(),
-                cfg.obs_dim(),
-            )?;
-            let mut mem = vec![0.0f32; Dqn::mem_len(cfg)];
-            let mut agent = Dqn::new(*cfg, &mut mem, spec.seed)
-                .map_err(|e| format!("invalid DQN configuration: {e}"))?;
-            finish(&mut agent, &mut *env)
+            let agent = build::<Dqn>(cfg, &mut mem, spec.seed, &*env)?;
+            finish(&mut Discrete(agent), &mut *env)
         }
         AgentConfig::Sarsa(cfg) => {
-            let obs_dim = cfg.features.bounds().dims();
-            check_discrete(
-                &env.action_space(),
-                cfg.actions as usize,
-                env.observation_space().dim(),
-                obs_dim,
-            )?;
-            let mut mem = vec![0.0f32; Sarsa::mem_len(cfg)];
-            let mut agent = Sarsa::new(*cfg, &mut mem, spec.seed)
-                .map_err(|e| format!("invalid SARSA configuration: {e}"))?;
-            finish(&mut agent, &mut *env)
+            let agent = build::<Sarsa>(cfg, &mut mem, spec.seed, &*env)?;
+            finish(&mut Discrete(agent), &mut *env)
         }
         AgentConfig::Ddpg(cfg) => {
-            check_continuous(
-                &env.action_space(),
-                env.observation_space().dim(),
-                cfg.actor.inputs(),
-                cfg.action_bounds.dim(),
-            )?;
-            let mut mem = vec![0.0f32; Ddpg::mem_len(cfg)];
-            let mut agent = Ddpg::new(*cfg, &mut mem, spec.seed)
-                .map_err(|e| format!("invalid DDPG configuration: {e}"))?;
-            finish(&mut agent, &mut *env)
+            let agent = build::<Ddpg>(cfg, &mut mem, spec.seed, &*env)?;
+            finish(&mut Continuous(agent), &mut *env)
         }
         AgentConfig::Td3(cfg) => {
-            check_continuous(
-                &env.action_space(),
-                env.observation_space().dim(),
-                cfg.actor.inputs(),
-                cfg.action_bounds.dim(),
-            )?;
-            let mut mem = vec![0.0f32; Td3::mem_len(cfg)];
-            let mut agent = Td3::new(*cfg, &mut mem, spec.seed)
-                .map_err(|e| format!("invalid TD3 configuration: {e}"))?;
-            finish(&mut agent, &mut *env)
+            let agent = build::<Td3>(cfg, &mut mem, spec.seed, &*env)?;
+            finish(&mut Continuous(agent), &mut *env)
         }
         AgentConfig::Sac(cfg) => {
-            check_continuous(
-                &env.action_space(),
-                env.observation_space().dim(),
-                cfg.actor.inputs(),
-                cfg.action_bounds.dim(),
-            )?;
-            let mut mem = vec![0.0f32; Sac::mem_len(cfg)];
-            let mut agent = Sac::new(*cfg, &mut mem, spec.seed)
-                .map_err(|e| format!("invalid SAC configuration: {e}"))?;
-            finish(&mut agent, &mut *env)
+            let agent = build::<Sac>(cfg, &mut mem, spec.seed, &*env)?;
+            finish(&mut Continuous(agent), &mut *env)
         }
         AgentConfig::Random => {
             let mut agent = RandomLearner::new(env.action_space(), spec.seed)
@@ -368,33 +329,37 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
     }
 }
 
-fn check_continuous(
-    space: &Space,
-    env_obs: usize,
-    agent_obs: usize,
-    dims: usize,
-) -> Result<(), String> {
-    match space {
-        Space::Box { low, .. } if low.len() == dims && env_obs == agent_obs => Ok(()),
-        Space::Box { low, .. } => Err(format!(
-            "the agent expects {agent_obs} observations and {dims} action dimensions; the environment has {env_obs} and {}",
-            low.len()
-        )),
-        Space::Discrete { .. } => Err("this agent needs a continuous (box) action space".into()),
+/// A core agent for `cfg` in `mem`, after checking that it fits `env`.
+fn build<'m, A: Agent<'m>>(
+    cfg: &A::Config,
+    mem: &'m mut Vec<f32>,
+    seed: u64,
+    env: &dyn Env,
+) -> Result<A, String> {
+    let (agent_obs, actions) = A::spaces(cfg);
+    let env_obs = env.observation_space().dim();
+    match (env.action_space(), actions) {
+        (Space::Discrete { n }, ActionSpace::Discrete(a)) if n == a && env_obs == agent_obs => {}
+        (Space::Discrete { n }, ActionSpace::Discrete(a)) => {
+            return Err(format!(
+                "the agent expects {agent_obs} observations and {a} actions; the environment has {env_obs} and {n}"
+            ))
+        }
+        (Space::Box { low, .. }, ActionSpace::Continuous(d))
+            if low.len() == d && env_obs == agent_obs => {}
+        (Space::Box { low, .. }, ActionSpace::Continuous(d)) => {
+            return Err(format!(
+                "the agent expects {agent_obs} observations and {d} action dimensions; the environment has {env_obs} and {}",
+                low.len()
+            ))
+        }
+        (Space::Box { .. }, ActionSpace::Discrete(_)) => {
+            return Err("this agent needs a discrete action space".into())
+        }
+        (Space::Discrete { .. }, ActionSpace::Continuous(_)) => {
+            return Err("this agent needs a continuous (box) action space".into())
+        }
     }
-}
-
-fn check_discrete(
-    space: &Space,
-    actions: usize,
-    env_obs: usize,
-    agent_obs: usize,
-) -> Result<(), String> {
-    match space {
-        Space::Discrete { n } if *n == actions && env_obs == agent_obs => Ok(()),
-        Space::Discrete { n } => Err(format!(
-            "the agent expects {agent_obs} observations and {actions} actions; the environment has {env_obs} and {n}"
-        )),
-        Space::Box { .. } => Err("this agent needs a discrete action space".into()),
-    }
+    *mem = vec![0.0f32; A::mem_len(cfg)];
+    A::new(cfg.clone(), mem, seed).map_err(|e| format!("invalid {} configuration: {e}", A::NAME))
 }

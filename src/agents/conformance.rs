@@ -1,0 +1,543 @@
+//! The agent contract's tests, written once and run over every agent:
+//! the same seed gives the same bits; bad input is refused with the
+//! agent unchanged (its checkpoint, counters and generator); a
+//! checkpoint, loaded into another agent, continues bit for bit; damaged
+//! checkpoint bytes are refused with the agent unchanged.
+//!
+//! Each agent is driven through [`DiscreteAgent`] or [`ContinuousAgent`]
+//! alone, on a made-up problem whose observations follow the step count
+//! (episodes end by termination and by truncation), long enough for the
+//! replay agents to make updates. Agent-specific behaviour (learning,
+//! divergence, the layout of buffers) stays in each agent's own tests.
+
+use std::vec;
+use std::vec::Vec;
+
+use super::actor::ActionBounds;
+use super::ddpg::{Ddpg, DdpgConfig};
+use super::dqn::{Dqn, DqnConfig};
+use super::noise::Exploration;
+use super::random::{
+    ContinuousRandom, ContinuousRandomConfig, DiscreteRandom, DiscreteRandomConfig,
+};
+use super::sac::{Sac, SacConfig};
+use super::sarsa::{Sarsa, SarsaConfig, Traces};
+use super::td3::{Td3, Td3Config};
+use super::{Agent, Checkpoint, ContinuousAgent, DiscreteAgent, Transition};
+use crate::features::{Features, StateBox, TileCoder};
+use crate::nn::{Activation, CriticShape, MlpShape};
+use crate::prioritized::PrioritizedConfig;
+use crate::{Error, Schedule};
+
+/// Observation length of the made-up problem.
+const OBS: usize = 3;
+/// Steps driven before each check: past every agent's learning start.
+const WARM_UP: u64 = 150;
+
+fn obs_at(t: u64) -> [f32; OBS] {
+    core::array::from_fn(|i| 0.8 * libm::sinf(0.37 * t as f32 + i as f32))
+}
+
+fn ends(t: u64) -> (bool, bool) {
+    (t % 17 == 16, t % 23 == 22)
+}
+
+/// Memory for an agent that lives as long as the test process (tests
+/// only: the agents borrow their memory).
+fn memory(len: usize) -> &'static mut [f32] {
+    vec![0.0f32; len].leak()
+}
+
+fn build<A: Agent<'static>>(cfg: &A::Config, seed: u64) -> A {
+    match A::new(cfg.clone(), memory(A::mem_len(cfg)), seed) {
+        Ok(agent) => agent,
+        Err(e) => panic!("{}: {e}", A::NAME),
+    }
+}
+
+/// What is compared: the checkpoint where the agent has one, and the
+/// counters.
+fn state<A: Probe>(agent: &A) -> (Option<Vec<u8>>, super::Counters) {
+    (agent.checkpoint_bytes(), agent.probe_counters())
+}
+
+/// The checks' view of an agent: its counters and, if it has them,
+/// checkpoint bytes.
+trait Probe {
+    fn checkpoint_bytes(&self) -> Option<Vec<u8>>;
+    fn probe_counters(&self) -> super::Counters;
+}
+
+fn saved<C: Checkpoint>(agent: &C) -> Vec<u8> {
+    let mut bytes = vec![0u8; agent.saved_len().unwrap()];
+    let len = agent.save(&mut bytes).unwrap();
+    assert_eq!(len, bytes.len());
+    bytes
+}
+
+// ---------------------------------------------------------------- discrete
+
+fn drive_discrete<'m, A: DiscreteAgent<'m>>(agent: &mut A, from: u64, steps: u64) -> Vec<u32> {
+    let mut actions = Vec::new();
+    for t in from..from + steps {
+        let (obs, next) = (obs_at(t), obs_at(t + 1));
+        let action = agent.act(&obs).unwrap();
+        let (terminated, truncated) = ends(t);
+        let reward = if action == 0 { obs[0] } else { -obs[1] };
+        let tr = Transition {
+            obs: &obs,
+            action,
+            reward,
+            next_obs: &next,
+            terminated,
+            truncated,
+        };
+        agent.observe(&tr).unwrap();
+        agent.train_when_due().unwrap();
+        actions.push(action);
+    }
+    actions
+}
+
+fn discrete_contract<A>(cfg: A::Config, actions: u32)
+where
+    A: DiscreteAgent<'static> + Probe,
+{
+    let name = A::NAME;
+    // Same seed, same bits; another seed, other actions.
+    let (mut a, mut b, mut c) = (
+        build::<A>(&cfg, 3),
+        build::<A>(&cfg, 3),
+        build::<A>(&cfg, 4),
+    );
+    let trace = drive_discrete(&mut a, 0, WARM_UP);
+    assert_eq!(trace, drive_discrete(&mut b, 0, WARM_UP), "{name}");
+    assert_ne!(trace, drive_discrete(&mut c, 0, WARM_UP), "{name}");
+    assert_eq!(state(&a), state(&b), "{name}");
+    assert!(
+        a.counters().steps == WARM_UP && a.counters().episodes > 0,
+        "{name}"
+    );
+
+    // Bad input: refused, nothing changed (b is the twin that saw none).
+    let before = state(&a);
+    let obs = obs_at(WARM_UP);
+    let nan = [f32::NAN, 0.0, 0.0];
+    assert!(matches!(a.act(&nan), Err(Error::NonFinite(_))), "{name}");
+    assert!(
+        matches!(
+            a.act_greedy(&[0.0, f32::INFINITY, 0.0]),
+            Err(Error::NonFinite(_))
+        ),
+        "{name}"
+    );
+    if A::spaces(&cfg).0 != 0 {
+        assert!(
+            matches!(a.act(&obs[..2]), Err(Error::BufferSize { .. })),
+            "{name}"
+        );
+    }
+    let good = Transition {
+        obs: &obs,
+        action: 0,
+        reward: 0.5,
+        next_obs: &obs,
+        terminated: false,
+        truncated: false,
+    };
+    let refused = [
+        Transition {
+            action: actions,
+            ..good
+        },
+        Transition {
+            reward: f32::NAN,
+            ..good
+        },
+        Transition { obs: &nan, ..good },
+        Transition {
+            next_obs: &nan,
+            ..good
+        },
+    ];
+    for t in &refused {
+        assert!(a.observe(t).is_err(), "{name}: {t:?}");
+    }
+    assert_eq!(a.observe(&refused[0]), Err(Error::InvalidAction), "{name}");
+    assert_eq!(
+        state(&a),
+        before,
+        "{name}: a refused call changed the agent"
+    );
+    // ... and the generator did not move: both go on alike.
+    assert_eq!(
+        drive_discrete(&mut a, WARM_UP, 40),
+        drive_discrete(&mut b, WARM_UP, 40),
+        "{name}"
+    );
+    assert_eq!(state(&a), state(&b), "{name}");
+}
+
+fn discrete_checkpoint<A>(cfg: A::Config)
+where
+    A: DiscreteAgent<'static> + Checkpoint,
+{
+    let name = A::NAME;
+    let mut a = build::<A>(&cfg, 5);
+    drive_discrete(&mut a, 0, WARM_UP);
+    assert!(a.counters().updates > 0, "{name} made no updates");
+    let bytes = saved(&a);
+    // Loaded into an agent of another seed, it continues as `a` does.
+    let mut b = build::<A>(&cfg, 6);
+    b.load(&bytes).unwrap();
+    assert_eq!(saved(&b), bytes, "{name}");
+    assert_eq!(
+        drive_discrete(&mut a, WARM_UP, 60),
+        drive_discrete(&mut b, WARM_UP, 60),
+        "{name}"
+    );
+    assert_eq!(saved(&a), saved(&b), "{name}");
+    checkpoint_refusals(&mut b, &bytes, name);
+}
+
+// -------------------------------------------------------------- continuous
+
+fn drive_continuous<'m, A: ContinuousAgent<'m>>(
+    agent: &mut A,
+    dim: usize,
+    from: u64,
+    steps: u64,
+) -> Vec<u32> {
+    let mut bits = Vec::new();
+    let mut action = vec![0.0f32; dim];
+    for t in from..from + steps {
+        let (obs, next) = (obs_at(t), obs_at(t + 1));
+        agent.act(&obs, &mut action).unwrap();
+        let (terminated, truncated) = ends(t);
+        let reward = -(action[0] - obs[0]) * (action[0] - obs[0]);
+        let tr = Transition {
+            obs: &obs,
+            action: &action[..],
+            reward,
+            next_obs: &next,
+            terminated,
+            truncated,
+        };
+        agent.observe(&tr).unwrap();
+        agent.train_when_due().unwrap();
+        bits.extend(action.iter().map(|a| a.to_bits()));
+    }
+    bits
+}
+
+fn continuous_contract<A>(cfg: A::Config, dim: usize, limit: f32)
+where
+    A: ContinuousAgent<'static> + Probe,
+{
+    let name = A::NAME;
+    let (mut a, mut b, mut c) = (
+        build::<A>(&cfg, 3),
+        build::<A>(&cfg, 3),
+        build::<A>(&cfg, 4),
+    );
+    let trace = drive_continuous(&mut a, dim, 0, WARM_UP);
+    assert_eq!(trace, drive_continuous(&mut b, dim, 0, WARM_UP), "{name}");
+    assert_ne!(trace, drive_continuous(&mut c, dim, 0, WARM_UP), "{name}");
+    assert_eq!(state(&a), state(&b), "{name}");
+
+    let before = state(&a);
+    let obs = obs_at(WARM_UP);
+    let nan = [f32::NAN, 0.0, 0.0];
+    let mut out = vec![0.0f32; dim];
+    assert!(
+        matches!(a.act(&nan, &mut out), Err(Error::NonFinite(_))),
+        "{name}"
+    );
+    assert!(
+        matches!(
+            a.act(&obs, &mut out[..dim - 1]),
+            Err(Error::BufferSize { .. })
+        ),
+        "{name}"
+    );
+    if A::spaces(&cfg).0 != 0 {
+        assert!(
+            matches!(
+                a.act_greedy(&obs[..2], &mut out),
+                Err(Error::BufferSize { .. })
+            ),
+            "{name}"
+        );
+    }
+    let zero = vec![0.0f32; dim];
+    let (mut outside, mut nan_action) = (zero.clone(), zero.clone());
+    outside[0] = 2.0 * limit;
+    nan_action[0] = f32::NAN;
+    let good = Transition {
+        obs: &obs,
+        action: &zero[..],
+        reward: 0.5,
+        next_obs: &obs,
+        terminated: false,
+        truncated: false,
+    };
+    let refused = [
+        Transition {
+            action: &outside[..],
+            ..good
+        },
+        Transition {
+            action: &nan_action[..],
+            ..good
+        },
+        Transition {
+            action: &zero[..dim - 1],
+            ..good
+        },
+        Transition {
+            reward: f32::INFINITY,
+            ..good
+        },
+        Transition { obs: &nan, ..good },
+        Transition {
+            next_obs: &nan,
+            ..good
+        },
+    ];
+    for t in &refused {
+        assert!(a.observe(t).is_err(), "{name}: {t:?}");
+    }
+    assert_eq!(a.observe(&refused[0]), Err(Error::InvalidAction), "{name}");
+    assert_eq!(
+        state(&a),
+        before,
+        "{name}: a refused call changed the agent"
+    );
+    assert_eq!(
+        drive_continuous(&mut a, dim, WARM_UP, 40),
+        drive_continuous(&mut b, dim, WARM_UP, 40),
+        "{name}"
+    );
+    assert_eq!(state(&a), state(&b), "{name}");
+}
+
+fn continuous_checkpoint<A>(cfg: A::Config, dim: usize)
+where
+    A: ContinuousAgent<'static> + Checkpoint,
+{
+    let name = A::NAME;
+    let mut a = build::<A>(&cfg, 5);
+    drive_continuous(&mut a, dim, 0, WARM_UP);
+    assert!(a.counters().updates > 0, "{name} made no updates");
+    let bytes = saved(&a);
+    let mut b = build::<A>(&cfg, 6);
+    b.load(&bytes).unwrap();
+    assert_eq!(
+        drive_continuous(&mut a, dim, WARM_UP, 60),
+        drive_continuous(&mut b, dim, WARM_UP, 60),
+        "{name}"
+    );
+    assert_eq!(saved(&a), saved(&b), "{name}");
+    checkpoint_refusals(&mut b, &bytes, name);
+}
+
+/// Truncated and bit-flipped checkpoints are refused, the agent unchanged.
+fn checkpoint_refusals<C: Checkpoint>(agent: &mut C, bytes: &[u8], name: &str) {
+    let before = saved(agent);
+    assert!(agent.load(&bytes[..bytes.len() - 1]).is_err(), "{name}");
+    for at in [0, 9, bytes.len() / 2, bytes.len() - 1] {
+        let mut damaged = bytes.to_vec();
+        damaged[at] ^= 0x10;
+        assert!(agent.load(&damaged).is_err(), "{name}: flip at {at}");
+    }
+    assert_eq!(
+        saved(agent),
+        before,
+        "{name}: a refused load changed the agent"
+    );
+}
+
+// ------------------------------------------------------------ the agents
+
+macro_rules! probe_by_checkpoint {
+    ($($agent:ty),*) => {$(
+        impl Probe for $agent {
+            fn checkpoint_bytes(&self) -> Option<Vec<u8>> {
+                Some(saved(self))
+            }
+            fn probe_counters(&self) -> super::Counters {
+                Agent::counters(self)
+            }
+        }
+    )*};
+}
+probe_by_checkpoint!(
+    Dqn<'static>,
+    Sarsa<'static>,
+    Ddpg<'static>,
+    Td3<'static>,
+    Sac<'static>
+);
+
+impl Probe for DiscreteRandom {
+    fn checkpoint_bytes(&self) -> Option<Vec<u8>> {
+        None
+    }
+    fn probe_counters(&self) -> super::Counters {
+        self.counters()
+    }
+}
+
+impl Probe for ContinuousRandom {
+    fn checkpoint_bytes(&self) -> Option<Vec<u8>> {
+        None
+    }
+    fn probe_counters(&self) -> super::Counters {
+        self.counters()
+    }
+}
+
+fn dqn_config() -> DqnConfig {
+    DqnConfig {
+        network: MlpShape::new(OBS)
+            .dense(8, Activation::Relu)
+            .dense(3, Activation::Linear),
+        replay_capacity: 128,
+        batch_size: 8,
+        learning_starts: 40,
+        ..DqnConfig::default()
+    }
+}
+
+fn sarsa_config(traces: Traces, lambda: f32) -> SarsaConfig {
+    let bounds = StateBox::new(&[-1.0; OBS], &[1.0; OBS]).unwrap();
+    SarsaConfig {
+        features: Features::Tiles(TileCoder::new(bounds, 4, 4).unwrap()),
+        actions: 3,
+        lambda,
+        traces,
+        epsilon: Schedule::Constant(0.2),
+        ..SarsaConfig::default()
+    }
+}
+
+const LIMIT: f32 = 2.0;
+
+fn actor(outputs: usize, last: Activation) -> MlpShape {
+    MlpShape::new(OBS)
+        .dense(8, Activation::Relu)
+        .dense(outputs, last)
+}
+
+fn critic() -> CriticShape {
+    CriticShape::Concat {
+        state_dim: OBS,
+        trunk: MlpShape::new(OBS + 2)
+            .dense(8, Activation::Relu)
+            .dense(1, Activation::Linear),
+    }
+}
+
+fn ddpg_config() -> DdpgConfig {
+    DdpgConfig {
+        actor: actor(2, Activation::Tanh),
+        critic: critic(),
+        action_bounds: ActionBounds::symmetric(2, LIMIT),
+        replay_capacity: 128,
+        batch_size: 8,
+        learning_starts: 40,
+        random_steps: 20,
+        exploration: Exploration::gaussian(0.3),
+        ..DdpgConfig::default()
+    }
+}
+
+fn td3_config() -> Td3Config {
+    Td3Config {
+        actor: actor(2, Activation::Tanh),
+        critic: critic(),
+        action_bounds: ActionBounds::symmetric(2, LIMIT),
+        replay_capacity: 128,
+        batch_size: 8,
+        learning_starts: 40,
+        random_steps: 20,
+        exploration: Exploration::gaussian(0.3),
+        ..Td3Config::default()
+    }
+}
+
+fn sac_config() -> SacConfig {
+    SacConfig {
+        actor: actor(4, Activation::Linear),
+        critic: critic(),
+        action_bounds: ActionBounds::symmetric(2, LIMIT),
+        replay_capacity: 128,
+        batch_size: 8,
+        learning_starts: 40,
+        random_steps: 20,
+        ..SacConfig::default()
+    }
+}
+
+#[test]
+fn dqn_keeps_the_contract() {
+    discrete_contract::<Dqn<'static>>(dqn_config(), 3);
+    discrete_checkpoint::<Dqn<'static>>(dqn_config());
+    let per = DqnConfig {
+        prioritized: Some(PrioritizedConfig::default()),
+        ..dqn_config()
+    };
+    discrete_contract::<Dqn<'static>>(per, 3);
+    discrete_checkpoint::<Dqn<'static>>(per);
+}
+
+#[test]
+fn sarsa_keeps_the_contract() {
+    for (traces, lambda) in [(Traces::Replacing, 0.0), (Traces::Replacing, 0.9)] {
+        discrete_contract::<Sarsa<'static>>(sarsa_config(traces, lambda), 3);
+        discrete_checkpoint::<Sarsa<'static>>(sarsa_config(traces, lambda));
+    }
+}
+
+#[test]
+fn random_agents_keep_the_contract() {
+    discrete_contract::<DiscreteRandom>(DiscreteRandomConfig { actions: 3 }, 3);
+    let cfg = ContinuousRandomConfig::new(&[-LIMIT; 2], &[LIMIT; 2]).unwrap();
+    continuous_contract::<ContinuousRandom>(cfg, 2, LIMIT);
+}
+
+#[test]
+fn ddpg_keeps_the_contract() {
+    continuous_contract::<Ddpg<'static>>(ddpg_config(), 2, LIMIT);
+    continuous_checkpoint::<Ddpg<'static>>(ddpg_config(), 2);
+}
+
+#[test]
+fn td3_keeps_the_contract() {
+    continuous_contract::<Td3<'static>>(td3_config(), 2, LIMIT);
+    continuous_checkpoint::<Td3<'static>>(td3_config(), 2);
+}
+
+#[test]
+fn sac_keeps_the_contract() {
+    continuous_contract::<Sac<'static>>(sac_config(), 2, LIMIT);
+    continuous_checkpoint::<Sac<'static>>(sac_config(), 2);
+}
+
+#[test]
+fn spaces_describe_the_configurations() {
+    use super::ActionSpace::{Continuous, Discrete};
+    assert_eq!(<Dqn as Agent>::spaces(&dqn_config()), (OBS, Discrete(3)));
+    let sarsa = sarsa_config(Traces::Replacing, 0.0);
+    assert_eq!(<Sarsa as Agent>::spaces(&sarsa), (OBS, Discrete(3)));
+    assert_eq!(<Td3 as Agent>::spaces(&td3_config()), (OBS, Continuous(2)));
+    assert_eq!(<Sac as Agent>::spaces(&sac_config()), (OBS, Continuous(2)));
+    assert_eq!(
+        <Ddpg as Agent>::spaces(&ddpg_config()),
+        (OBS, Continuous(2))
+    );
+    assert_eq!(
+        <DiscreteRandom as Agent>::spaces(&DiscreteRandomConfig { actions: 5 }),
+        (0, Discrete(5))
+    );
+}
