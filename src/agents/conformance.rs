@@ -17,6 +17,7 @@ use super::actor::ActionBounds;
 use super::ddpg::{Ddpg, DdpgConfig};
 use super::dqn::{Dqn, DqnConfig};
 use super::noise::Exploration;
+use super::ppo::{Ppo, PpoConfig, PpoPolicy};
 use super::random::{
     ContinuousRandom, ContinuousRandomConfig, DiscreteRandom, DiscreteRandomConfig,
 };
@@ -388,6 +389,15 @@ impl Probe for DiscreteRandom {
     }
 }
 
+impl Probe for Ppo<'static> {
+    fn checkpoint_bytes(&self) -> Option<Vec<u8>> {
+        None
+    }
+    fn probe_counters(&self) -> super::Counters {
+        Agent::counters(self)
+    }
+}
+
 impl Probe for ContinuousRandom {
     fn checkpoint_bytes(&self) -> Option<Vec<u8>> {
         None
@@ -522,6 +532,35 @@ fn td3_keeps_the_contract() {
 fn sac_keeps_the_contract() {
     continuous_contract::<Sac<'static>>(sac_config(), 2, LIMIT);
     continuous_checkpoint::<Sac<'static>>(sac_config(), 2);
+}
+
+fn ppo_config(policy: PpoPolicy) -> PpoConfig {
+    let outputs = match policy {
+        PpoPolicy::Categorical => 3,
+        PpoPolicy::Gaussian { bounds, .. } => bounds.dim(),
+    };
+    PpoConfig {
+        actor: actor(outputs, Activation::Linear),
+        critic: MlpShape::new(OBS)
+            .dense(8, Activation::Tanh)
+            .dense(1, Activation::Linear),
+        policy,
+        n_envs: 2,
+        n_steps: 16,
+        batch_size: 8,
+        n_epochs: 2,
+        ..PpoConfig::default()
+    }
+}
+
+#[test]
+fn ppo_keeps_the_contract() {
+    discrete_contract::<Ppo<'static>>(ppo_config(PpoPolicy::Categorical), 3);
+    let gaussian = PpoPolicy::Gaussian {
+        bounds: ActionBounds::symmetric(2, LIMIT),
+        log_std_init: 0.0,
+    };
+    continuous_contract::<Ppo<'static>>(ppo_config(gaussian), 2, LIMIT);
 }
 
 #[test]

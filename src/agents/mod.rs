@@ -96,6 +96,8 @@ pub mod ddpg;
 pub mod dqn;
 pub mod noise;
 pub(crate) mod off_policy;
+pub mod ppo;
+mod rollout;
 pub mod sac;
 pub mod squashed_gaussian;
 pub mod td3;

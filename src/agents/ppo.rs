@@ -1,0 +1,1562 @@
+//! Proximal Policy Optimization (Schulman et al. 2017), clipped surrogate
+//! objective, as Stable-Baselines3's `PPO` computes it: a rollout of
+//! `n_steps` transitions from each of `n_envs` environments, GAE(λ)
+//! advantages, then `n_epochs` passes over shuffled minibatches, each one
+//! Adam step on `policy loss + ent_coef · (−entropy) + vf_coef · value
+//! loss` with the gradient clipped to a global norm; optionally an early
+//! stop when the approximate KL divergence passes `1.5 · target_kl`, and
+//! running normalisation of observations.
+//!
+//! The policy is categorical over the actor's outputs (discrete actions)
+//! or a diagonal Gaussian whose mean the actor outputs and whose log
+//! standard deviation is one learned parameter per dimension, independent
+//! of the state (SB3's default). Gaussian actions go to the environment
+//! clipped to the bounds; the rollout keeps the sample as drawn, and its
+//! log-probability is that of the unclipped sample (as SB3).
+//!
+//! Environments are stepped in lockstep: `act` and `observe` take turns
+//! over environment 0, 1, …, `n_envs − 1`, then 0 again. The rollout is
+//! full after `n_steps · n_envs` transitions; `train_when_due` then makes
+//! the update and starts the next rollout. A transition cut by a time
+//! limit bootstraps from `V` of its observation, terminated ≠ truncated.
+//!
+//! # Memory
+//!
+//! In caller memory, each buffer on a 64-byte line: the parameters `θ`
+//! (actor, then the log standard deviations, then the critic), their
+//! gradients, Adam's moments, a copy of `θ` and the moments for refusing a
+//! diverged update, the observation statistics, the rollout (observations,
+//! actions, log-probabilities, values, rewards, episode ends, advantages,
+//! returns, last values), the minibatch buffers and tapes, and the
+//! shuffled indices.
+//!
+//! # Divergence
+//!
+//! One call of `train_when_due` makes every step of an update. If any
+//! step would make a value non-finite, the whole update is refused with
+//! [`Error::Diverged`]: parameters, moments, generator and counters are
+//! those before it, and the rollout is still full (the update stays due).
+
+use super::actor::{invalid, ActionBounds, MAX_ACTION_DIM};
+use super::contract::{ActionSpace, Agent, ContinuousAgent, DiscreteAgent};
+use super::rollout::gae;
+use super::{Counters, MeanLoss, Transition};
+use crate::error::{check_finite, check_len};
+use crate::memory::{slack, take};
+use crate::nn::{Activation, MlpRef, MlpShape};
+use crate::optim::{clip_global_norm, AdamConfig, Optimizer};
+use crate::{Error, Rng, Schedule};
+
+/// How the actor's outputs become actions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(clippy::large_enum_variant)] // a configuration, copied rarely
+pub enum PpoPolicy {
+    /// A softmax over the actor's outputs, one per action.
+    Categorical,
+    /// A diagonal Gaussian: the actor outputs the mean of each of the
+    /// bounds' dimensions; `log_std_init` starts every learned log standard
+    /// deviation (SB3: 0).
+    Gaussian {
+        /// The action box; actions sent to the environment are clipped to it.
+        bounds: ActionBounds,
+        /// Initial log standard deviation of every dimension.
+        log_std_init: f32,
+    },
+}
+
+/// Running normalisation of observations (SB3's `VecNormalize(norm_obs=True)`):
+/// each observation `act` sees while exploring updates a running mean and
+/// variance (from count 10⁻⁴, mean 0, variance 1); the networks see
+/// `clip((o − mean) / √(var + epsilon), −clip, clip)`. Greedy acting uses
+/// the statistics without changing them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObsNorm {
+    /// Bound of the normalised values (SB3: 10).
+    pub clip: f32,
+    /// Added to the variance (SB3: 10⁻⁸).
+    pub epsilon: f32,
+}
+
+impl Default for ObsNorm {
+    fn default() -> Self {
+        Self {
+            clip: 10.0,
+            epsilon: 1e-8,
+        }
+    }
+}
+
+/// Hyperparameters of [`Ppo`]. `Default` is RL-Zoo's CartPole-v1 PPO
+/// (`hyperparams/ppo.yml`: 8 environments of 32 steps, minibatches of 256,
+/// 20 epochs, γ 0.98, λ 0.8, learning rate and clip range linear from
+/// 10⁻³ and 0.2 to 0 over 100,000 steps, no entropy bonus) with SB3's
+/// default networks (64-64 tanh, separate actor and critic).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PpoConfig {
+    /// The actor: observation inputs; one output per action (categorical)
+    /// or per action dimension (the Gaussian's mean), best linear.
+    pub actor: MlpShape,
+    /// The critic `V(s)`: observation inputs, one linear output.
+    pub critic: MlpShape,
+    /// The action distribution.
+    pub policy: PpoPolicy,
+    /// Environments stepped in lockstep, ≥ 1.
+    pub n_envs: usize,
+    /// Steps from each environment per rollout, ≥ 1.
+    pub n_steps: usize,
+    /// Transitions per minibatch, 1 to `n_envs · n_steps` (a last,
+    /// smaller minibatch takes the rest, as SB3).
+    pub batch_size: usize,
+    /// Passes over the rollout per update, ≥ 1.
+    pub n_epochs: u32,
+    /// Discount γ in `[0, 1]`.
+    pub gamma: f32,
+    /// GAE's λ in `[0, 1]`.
+    pub gae_lambda: f32,
+    /// The policy's clip range ε, on the clock of environment steps; ≥ 0
+    /// (SB3's linear schedules end at 0).
+    pub clip_range: Schedule,
+    /// Clip the value prediction to within this of the rollout's value
+    /// (SB3's `clip_range_vf`); `None` does not.
+    pub clip_range_vf: Option<f32>,
+    /// Normalise the advantages of each minibatch (mean 0, standard
+    /// deviation 1, with the sample deviation as torch's `std`).
+    pub normalize_advantage: bool,
+    /// Weight of the entropy bonus, ≥ 0.
+    pub ent_coef: f32,
+    /// Weight of the value loss, ≥ 0.
+    pub vf_coef: f32,
+    /// Clip the whole gradient to this global norm; 0 does not.
+    pub max_grad_norm: f32,
+    /// Stop the update's epochs once a minibatch's approximate KL
+    /// divergence exceeds `1.5 · target_kl` (before its step); `None`
+    /// never stops.
+    pub target_kl: Option<f32>,
+    /// Adam's learning rate, on the clock of environment steps.
+    pub learning_rate: Schedule,
+    /// Adam's other hyperparameters (its `learning_rate` is replaced by the
+    /// schedule's value); SB3's PPO uses ε = 10⁻⁵.
+    pub adam: AdamConfig,
+    /// Running normalisation of observations; `None` does not.
+    pub obs_norm: Option<ObsNorm>,
+}
+
+impl Default for PpoConfig {
+    fn default() -> Self {
+        Self {
+            actor: MlpShape::new(4)
+                .dense(64, Activation::Tanh)
+                .dense(64, Activation::Tanh)
+                .dense(2, Activation::Linear),
+            critic: MlpShape::new(4)
+                .dense(64, Activation::Tanh)
+                .dense(64, Activation::Tanh)
+                .dense(1, Activation::Linear),
+            policy: PpoPolicy::Categorical,
+            n_envs: 8,
+            n_steps: 32,
+            batch_size: 256,
+            n_epochs: 20,
+            gamma: 0.98,
+            gae_lambda: 0.8,
+            clip_range: Schedule::Linear {
+                start: 0.2,
+                end: 0.0,
+                steps: 100_000,
+            },
+            clip_range_vf: None,
+            normalize_advantage: true,
+            ent_coef: 0.0,
+            vf_coef: 0.5,
+            max_grad_norm: 0.5,
+            target_kl: None,
+            learning_rate: Schedule::Linear {
+                start: 1e-3,
+                end: 0.0,
+                steps: 100_000,
+            },
+            adam: AdamConfig {
+                eps: 1e-5,
+                ..AdamConfig::default()
+            },
+            obs_norm: None,
+        }
+    }
+}
+
+/// Largest rollout (`n_envs · n_steps`): indices are kept exactly in `f32`.
+pub const MAX_ROLLOUT: usize = 1 << 24;
+
+impl PpoConfig {
+    /// Observation length.
+    pub const fn obs_dim(&self) -> usize {
+        self.actor.inputs()
+    }
+
+    /// The action space.
+    pub const fn action_space(&self) -> ActionSpace {
+        match self.policy {
+            PpoPolicy::Categorical => ActionSpace::Discrete(self.actor.outputs()),
+            PpoPolicy::Gaussian { bounds, .. } => ActionSpace::Continuous(bounds.dim()),
+        }
+    }
+
+    /// Transitions per rollout.
+    pub const fn rollout_len(&self) -> usize {
+        self.n_envs.saturating_mul(self.n_steps)
+    }
+
+    const fn log_std_len(&self) -> usize {
+        match self.policy {
+            PpoPolicy::Categorical => 0,
+            PpoPolicy::Gaussian { bounds, .. } => bounds.dim(),
+        }
+    }
+
+    const fn param_len(&self) -> usize {
+        self.actor.param_count() + self.log_std_len() + self.critic.param_count()
+    }
+
+    /// Floats per stored action.
+    const fn action_width(&self) -> usize {
+        match self.policy {
+            PpoPolicy::Categorical => 1,
+            PpoPolicy::Gaussian { bounds, .. } => bounds.dim(),
+        }
+    }
+
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), Error> {
+        self.actor.validate()?;
+        self.critic.validate()?;
+        if self.critic.inputs() != self.actor.inputs() {
+            return Err(invalid("critic", "must take the actor's inputs"));
+        }
+        if self.critic.outputs() != 1 {
+            return Err(invalid("critic", "must have one output"));
+        }
+        match self.policy {
+            PpoPolicy::Categorical => {
+                if self.actor.outputs() < 2 {
+                    return Err(invalid("actor", "needs an output per action, at least 2"));
+                }
+                if self.actor.outputs() > u32::MAX as usize {
+                    return Err(invalid("actor", "at most 2^32 - 1 actions"));
+                }
+            }
+            PpoPolicy::Gaussian {
+                bounds,
+                log_std_init,
+            } => {
+                bounds.validate()?;
+                if self.actor.outputs() != bounds.dim() {
+                    return Err(invalid("actor", "needs one output per action dimension"));
+                }
+                if !log_std_init.is_finite() {
+                    return Err(invalid("log_std_init", "must be finite"));
+                }
+            }
+        }
+        if self.n_envs == 0 || self.n_steps == 0 {
+            return Err(invalid("n_envs, n_steps", "must be at least 1"));
+        }
+        if self.rollout_len() > MAX_ROLLOUT {
+            return Err(invalid(
+                "n_envs, n_steps",
+                "at most 2^24 transitions a rollout",
+            ));
+        }
+        if self.batch_size == 0 || self.batch_size > self.rollout_len() {
+            return Err(invalid("batch_size", "must be 1 to n_envs * n_steps"));
+        }
+        if self.n_epochs == 0 {
+            return Err(invalid("n_epochs", "must be at least 1"));
+        }
+        if !(0.0..=1.0).contains(&self.gamma) {
+            return Err(invalid("gamma", "must be in [0, 1]"));
+        }
+        if !(0.0..=1.0).contains(&self.gae_lambda) {
+            return Err(invalid("gae_lambda", "must be in [0, 1]"));
+        }
+        self.clip_range.validate("clip_range", 0.0, f32::MAX)?;
+        if let Some(c) = self.clip_range_vf {
+            if !(c > 0.0 && c.is_finite()) {
+                return Err(invalid("clip_range_vf", "must be finite and > 0"));
+            }
+        }
+        for (field, v) in [
+            ("ent_coef", self.ent_coef),
+            ("vf_coef", self.vf_coef),
+            ("max_grad_norm", self.max_grad_norm),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return Err(invalid(field, "must be finite and >= 0"));
+            }
+        }
+        if let Some(k) = self.target_kl {
+            if !(k > 0.0 && k.is_finite()) {
+                return Err(invalid("target_kl", "must be finite and > 0"));
+            }
+        }
+        self.learning_rate
+            .validate("learning_rate", 0.0, f32::MAX)?;
+        self.adam.validate()?;
+        if let Some(n) = self.obs_norm {
+            if !(n.clip > 0.0 && n.clip.is_finite() && n.epsilon > 0.0 && n.epsilon.is_finite()) {
+                return Err(invalid(
+                    "obs_norm",
+                    "clip and epsilon must be finite and > 0",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Buffers carved from the caller's memory, in this order.
+const BUFFERS: usize = 24;
+
+/// Lengths of the buffers, in the order [`Ppo::new`] carves them.
+const fn buffer_lens(cfg: &PpoConfig) -> [usize; BUFFERS] {
+    let p = cfg.param_len();
+    let n = cfg.rollout_len();
+    let o = cfg.obs_dim();
+    let b = cfg.batch_size;
+    let out = cfg.actor.outputs();
+    let actor_tape = cfg.actor.tape_len(b);
+    let critic_tape = cfg.critic.tape_len(b);
+    [
+        p,                         // params
+        p,                         // grads
+        2 * p,                     // Adam moments
+        3 * p,                     // the copy for a refused update
+        o,                         // observation mean
+        o,                         // observation variance
+        n * o,                     // rollout observations
+        n * cfg.action_width(),    // rollout actions
+        n,                         // log-probabilities
+        n,                         // values
+        n,                         // rewards
+        n,                         // episode ends
+        n,                         // advantages
+        n,                         // returns
+        cfg.n_envs,                // last values
+        n,                         // shuffled indices
+        b * o,                     // minibatch observations
+        b * out,                   // actor output gradients
+        b,                         // critic output gradients
+        actor_tape,                // actor tape (also acting's scratch)
+        critic_tape,               // critic tape
+        o,                         // a normalised observation
+        out,                       // the actor's outputs for one observation
+        cfg.critic.scratch_len(1), // the critic's scratch for one observation
+    ]
+}
+
+/// PPO in caller memory. See the module documentation.
+pub struct Ppo<'a> {
+    cfg: PpoConfig,
+    params: &'a mut [f32],
+    grads: &'a mut [f32],
+    moments: &'a mut [f32],
+    backup: &'a mut [f32],
+    obs_mean: &'a mut [f32],
+    obs_var: &'a mut [f32],
+    obs_count: f64,
+    roll_obs: &'a mut [f32],
+    roll_actions: &'a mut [f32],
+    roll_logp: &'a mut [f32],
+    roll_values: &'a mut [f32],
+    roll_rewards: &'a mut [f32],
+    roll_ends: &'a mut [f32],
+    advantages: &'a mut [f32],
+    returns: &'a mut [f32],
+    last_values: &'a mut [f32],
+    order: &'a mut [f32],
+    batch_obs: &'a mut [f32],
+    actor_grad_out: &'a mut [f32],
+    critic_grad_out: &'a mut [f32],
+    actor_tape: &'a mut [f32],
+    critic_tape: &'a mut [f32],
+    one_obs: &'a mut [f32],
+    one_out: &'a mut [f32],
+    critic_scratch: &'a mut [f32],
+    /// Transitions stored in the current rollout; the next slot.
+    filled: usize,
+    /// `act` chose the action of slot `filled`, which `observe` completes.
+    pending: bool,
+    /// Adam's step count.
+    adam_steps: u32,
+    rng: Rng,
+    counters: Counters,
+    /// The last update's approximate KL divergence and epochs run.
+    last_kl: f32,
+    last_epochs: u32,
+}
+
+/// Numbers of one minibatch: its loss and approximate KL divergence.
+struct Minibatch {
+    loss: f32,
+    approx_kl: f32,
+}
+
+impl<'a> Ppo<'a> {
+    /// Floats of memory for `cfg`.
+    pub const fn mem_len(cfg: &PpoConfig) -> usize {
+        let lens = buffer_lens(cfg);
+        let mut total = slack(BUFFERS);
+        let mut i = 0;
+        while i < BUFFERS {
+            total += lens[i];
+            i += 1;
+        }
+        total
+    }
+
+    /// Validates `cfg` and builds the agent in `mem` (at least
+    /// [`Ppo::mem_len`] floats): the networks drawn from `seed`'s
+    /// generator, actor first, then the critic.
+    pub fn new(cfg: PpoConfig, mem: &'a mut [f32], seed: u64) -> Result<Self, Error> {
+        cfg.validate()?;
+        crate::error::check_min_len("memory", Self::mem_len(&cfg), mem.len())?;
+        let lens = buffer_lens(&cfg);
+        let mut rest = mem;
+        let mut next = |i: usize| take(&mut rest, lens[i]);
+        let mut agent = Ppo {
+            cfg,
+            params: next(0),
+            grads: next(1),
+            moments: next(2),
+            backup: next(3),
+            obs_mean: next(4),
+            obs_var: next(5),
+            obs_count: 1e-4,
+            roll_obs: next(6),
+            roll_actions: next(7),
+            roll_logp: next(8),
+            roll_values: next(9),
+            roll_rewards: next(10),
+            roll_ends: next(11),
+            advantages: next(12),
+            returns: next(13),
+            last_values: next(14),
+            order: next(15),
+            batch_obs: next(16),
+            actor_grad_out: next(17),
+            critic_grad_out: next(18),
+            actor_tape: next(19),
+            critic_tape: next(20),
+            one_obs: next(21),
+            one_out: next(22),
+            critic_scratch: next(23),
+            filled: 0,
+            pending: false,
+            adam_steps: 0,
+            rng: Rng::new(seed),
+            counters: Counters::default(),
+            last_kl: 0.0,
+            last_epochs: 0,
+        };
+        agent.reset(seed)?;
+        Ok(agent)
+    }
+
+    fn reset(&mut self, seed: u64) -> Result<(), Error> {
+        let mut rng = Rng::new(seed);
+        let (a, c) = (self.cfg.actor.param_count(), self.cfg.critic.param_count());
+        let (actor, rest) = self.params.split_at_mut(a);
+        let (log_std, critic) = rest.split_at_mut(self.cfg.log_std_len());
+        self.cfg.actor.init_params(actor, &mut rng)?;
+        if let PpoPolicy::Gaussian { log_std_init, .. } = self.cfg.policy {
+            log_std.fill(log_std_init);
+        }
+        self.cfg.critic.init_params(&mut critic[..c], &mut rng)?;
+        self.moments.fill(0.0);
+        self.obs_mean.fill(0.0);
+        self.obs_var.fill(1.0);
+        self.rng = rng;
+        Ok(())
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &PpoConfig {
+        &self.cfg
+    }
+
+    /// Steps, episodes, optimizer steps.
+    pub fn counters(&self) -> Counters {
+        self.counters
+    }
+
+    /// The actor's parameters.
+    pub fn actor_params(&self) -> &[f32] {
+        &self.params[..self.cfg.actor.param_count()]
+    }
+
+    /// The critic's parameters.
+    pub fn critic_params(&self) -> &[f32] {
+        &self.params[self.cfg.actor.param_count() + self.cfg.log_std_len()..]
+    }
+
+    /// The Gaussian's log standard deviations (empty for a categorical
+    /// policy).
+    pub fn log_std(&self) -> &[f32] {
+        let a = self.cfg.actor.param_count();
+        &self.params[a..a + self.cfg.log_std_len()]
+    }
+
+    /// The observation statistics: mean and variance (`None` without
+    /// normalisation).
+    pub fn obs_stats(&self) -> Option<(&[f32], &[f32])> {
+        self.cfg.obs_norm.map(|_| (&*self.obs_mean, &*self.obs_var))
+    }
+
+    /// The approximate KL divergence of the last update's last minibatch
+    /// and the epochs it ran (fewer than `n_epochs` after an early stop).
+    pub fn last_update(&self) -> (f32, u32) {
+        (self.last_kl, self.last_epochs)
+    }
+
+    /// The environment whose turn it is (0 to `n_envs − 1`).
+    pub fn next_env(&self) -> usize {
+        self.filled % self.cfg.n_envs
+    }
+
+    /// Transitions in the current rollout.
+    pub fn rollout_filled(&self) -> usize {
+        self.filled
+    }
+
+    /// The value `V(s)` of an observation (normalised with the current
+    /// statistics, which it does not change).
+    pub fn value(&mut self, obs: &[f32]) -> Result<f32, Error> {
+        self.check_obs(obs)?;
+        self.normalise(obs, false);
+        Ok(self.value_of_one())
+    }
+
+    fn check_obs(&self, obs: &[f32]) -> Result<(), Error> {
+        check_len("observation", self.cfg.obs_dim(), obs.len())?;
+        check_finite("observation", obs)
+    }
+
+    /// Writes `obs` normalised into `one_obs`, first updating the running
+    /// statistics if `update`.
+    fn normalise(&mut self, obs: &[f32], update: bool) {
+        let Some(norm) = self.cfg.obs_norm else {
+            self.one_obs.copy_from_slice(obs);
+            return;
+        };
+        if update {
+            // RunningMeanStd with a batch of one (its variance 0).
+            let total = self.obs_count + 1.0;
+            for ((m, v), &x) in self
+                .obs_mean
+                .iter_mut()
+                .zip(self.obs_var.iter_mut())
+                .zip(obs)
+            {
+                let (mean, var) = (f64::from(*m), f64::from(*v));
+                let delta = f64::from(x) - mean;
+                let new_mean = mean + delta / total;
+                let m2 = var * self.obs_count + delta * delta * self.obs_count / total;
+                *m = new_mean as f32;
+                *v = (m2 / total) as f32;
+            }
+            self.obs_count = total;
+        }
+        for ((y, &x), (&m, &v)) in self
+            .one_obs
+            .iter_mut()
+            .zip(obs)
+            .zip(self.obs_mean.iter().zip(self.obs_var.iter()))
+        {
+            let z = (x - m) / crate::linalg::simd::sqrtf(v + norm.epsilon);
+            *y = z.clamp(-norm.clip, norm.clip);
+        }
+    }
+
+    /// The actor's outputs for `one_obs`, into `one_out`.
+    fn actor_of_one(&mut self) {
+        let a = self.cfg.actor.param_count();
+        let net = MlpRef::new(&self.cfg.actor, &self.params[..a]).expect("validated shape");
+        net.predict(self.one_obs, 1, self.one_out, self.actor_tape)
+            .expect("sized buffers");
+    }
+
+    /// `V` of `one_obs`.
+    fn value_of_one(&mut self) -> f32 {
+        let start = self.cfg.actor.param_count() + self.cfg.log_std_len();
+        let net = MlpRef::new(&self.cfg.critic, &self.params[start..]).expect("validated shape");
+        let mut v = [0.0f32];
+        net.predict(self.one_obs, 1, &mut v, self.critic_scratch)
+            .expect("sized buffers");
+        v[0]
+    }
+
+    /// Starts a transition: the slot's observation, value and, from the
+    /// actor's outputs already in `one_out`, nothing else yet.
+    fn begin(&mut self) -> usize {
+        let slot = self.filled;
+        let o = self.cfg.obs_dim();
+        self.roll_obs[slot * o..(slot + 1) * o].copy_from_slice(self.one_obs);
+        self.roll_values[slot] = self.value_of_one();
+        slot
+    }
+
+    fn act_discrete(&mut self, obs: &[f32], explore: bool) -> Result<u32, Error> {
+        self.check_obs(obs)?;
+        if !explore {
+            self.normalise(obs, false);
+            self.actor_of_one();
+            return Ok(argmax(self.one_out) as u32);
+        }
+        self.check_room()?;
+        self.normalise(obs, true);
+        self.actor_of_one();
+        let slot = self.begin();
+        let logits = &*self.one_out;
+        let (max, log_z) = log_normaliser(logits);
+        // Inverse transform sampling over the softmax, one uniform draw.
+        let u = self.rng.uniform();
+        let mut cumulative = 0.0f32;
+        let mut action = logits.len() - 1;
+        for (i, &z) in logits.iter().enumerate() {
+            cumulative += libm::expf(z - max - log_z);
+            if u < cumulative {
+                action = i;
+                break;
+            }
+        }
+        self.roll_actions[slot] = action as f32;
+        self.roll_logp[slot] = logits[action] - max - log_z;
+        self.pending = true;
+        Ok(action as u32)
+    }
+
+    fn act_continuous(&mut self, obs: &[f32], out: &mut [f32], explore: bool) -> Result<(), Error> {
+        let PpoPolicy::Gaussian { bounds, .. } = self.cfg.policy else {
+            return Err(Error::InvalidAction);
+        };
+        let d = bounds.dim();
+        check_len("action", d, out.len())?;
+        self.check_obs(obs)?;
+        if !explore {
+            self.normalise(obs, false);
+            self.actor_of_one();
+            clip_to(&bounds, self.one_out, out);
+            return Ok(());
+        }
+        self.check_room()?;
+        self.normalise(obs, true);
+        self.actor_of_one();
+        let slot = self.begin();
+        let a = self.cfg.actor.param_count();
+        let mut logp = 0.0f32;
+        let mut sample = [0.0f32; MAX_ACTION_DIM];
+        for (j, s) in sample[..d].iter_mut().enumerate() {
+            let log_std = self.params[a + j];
+            let eps = self.rng.normal();
+            *s = self.one_out[j] + libm::expf(log_std) * eps;
+            logp += -0.5 * eps * eps - log_std - HALF_LN_2PI;
+        }
+        self.roll_actions[slot * d..(slot + 1) * d].copy_from_slice(&sample[..d]);
+        self.roll_logp[slot] = logp;
+        clip_to(&bounds, &sample[..d], out);
+        self.pending = true;
+        Ok(())
+    }
+
+    /// A full rollout waits for its update before more transitions.
+    fn check_room(&self) -> Result<(), Error> {
+        if self.filled == self.cfg.rollout_len() {
+            return Err(Error::InvalidConfig {
+                field: "rollout",
+                reason: "is full: call train_when_due before acting again",
+            });
+        }
+        Ok(())
+    }
+
+    /// Completes the pending slot. `matches` says whether the transition's
+    /// action is the one `act` returned.
+    fn finish(
+        &mut self,
+        obs: &[f32],
+        reward: f32,
+        next_obs: &[f32],
+        terminated: bool,
+        truncated: bool,
+        matches: bool,
+    ) -> Result<(), Error> {
+        self.check_obs(obs)?;
+        self.check_obs(next_obs)?;
+        check_finite("reward", &[reward])?;
+        if !self.pending || !matches {
+            return Err(Error::InvalidAction);
+        }
+        let slot = self.filled;
+        let last_step = slot + self.cfg.n_envs >= self.cfg.rollout_len();
+        // V(s') is needed for a time limit's bootstrap, and after the last
+        // step of a rollout that goes on.
+        let needs_next = !terminated && (truncated || last_step);
+        let next_value = if needs_next {
+            self.normalise(next_obs, false);
+            let v = self.value_of_one();
+            if !v.is_finite() {
+                return Err(Error::Diverged);
+            }
+            v
+        } else {
+            0.0
+        };
+        let ended = terminated || truncated;
+        // A time limit: bootstrap from the cut-off state inside the reward.
+        let reward = if truncated && !terminated {
+            reward + self.cfg.gamma * next_value
+        } else {
+            reward
+        };
+        if !reward.is_finite() {
+            return Err(Error::NonFinite("reward"));
+        }
+        self.roll_rewards[slot] = reward;
+        self.roll_ends[slot] = if ended { 1.0 } else { 0.0 };
+        if last_step {
+            let env = slot % self.cfg.n_envs;
+            self.last_values[env] = if ended { 0.0 } else { next_value };
+        }
+        self.filled += 1;
+        self.pending = false;
+        self.counters.steps += 1;
+        if ended {
+            self.counters.episodes += 1;
+        }
+        Ok(())
+    }
+
+    /// Whether the rollout is full and its update due.
+    pub fn update_due(&self) -> bool {
+        self.filled == self.cfg.rollout_len()
+    }
+
+    /// The update if the rollout is full: its mean minibatch loss.
+    pub fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
+        if !self.update_due() {
+            return Ok(None);
+        }
+        let p = self.cfg.param_len();
+        self.backup[..p].copy_from_slice(self.params);
+        self.backup[p..].copy_from_slice(self.moments);
+        let (rng, steps, counters) = (self.rng.clone(), self.adam_steps, self.counters);
+        match self.update() {
+            Ok(loss) => {
+                self.filled = 0;
+                Ok(Some(loss))
+            }
+            Err(e) => {
+                self.params.copy_from_slice(&self.backup[..p]);
+                self.moments.copy_from_slice(&self.backup[p..]);
+                self.rng = rng;
+                self.adam_steps = steps;
+                self.counters = counters;
+                Err(e)
+            }
+        }
+    }
+
+    fn update(&mut self) -> Result<f32, Error> {
+        let cfg = self.cfg;
+        let n = cfg.rollout_len();
+        gae(
+            cfg.n_envs,
+            cfg.n_steps,
+            cfg.gamma,
+            cfg.gae_lambda,
+            self.roll_rewards,
+            self.roll_values,
+            self.roll_ends,
+            self.last_values,
+            self.advantages,
+            self.returns,
+        );
+        let t = u32::try_from(self.counters.steps).unwrap_or(u32::MAX);
+        let clip = cfg.clip_range.value(t);
+        let optimizer = Optimizer::Adam(AdamConfig {
+            learning_rate: cfg.learning_rate.value(t),
+            ..cfg.adam
+        });
+        let mut loss = MeanLoss::default();
+        let mut steps = 0u32;
+        let mut epochs = 0;
+        'epochs: for _ in 0..cfg.n_epochs {
+            for (i, slot) in self.order.iter_mut().enumerate() {
+                *slot = i as f32;
+            }
+            // Fisher–Yates from the last position down.
+            for i in (1..n).rev() {
+                let j = self.rng.index(i + 1);
+                self.order.swap(i, j);
+            }
+            epochs += 1;
+            let mut start = 0;
+            while start < n {
+                let b = cfg.batch_size.min(n - start);
+                let batch = self.minibatch(start, b, clip)?;
+                self.last_kl = batch.approx_kl;
+                if let Some(k) = cfg.target_kl {
+                    if batch.approx_kl > 1.5 * k {
+                        break 'epochs;
+                    }
+                }
+                if cfg.max_grad_norm > 0.0 {
+                    clip_global_norm(self.grads, cfg.max_grad_norm);
+                }
+                optimizer.step(self.params, self.grads, self.moments, &mut self.adam_steps)?;
+                self.counters.updates += 1;
+                loss.add(batch.loss);
+                steps += 1;
+                start += b;
+            }
+        }
+        self.last_epochs = epochs;
+        let mean = if steps == 0 { 0.0 } else { loss.mean() };
+        if !mean.is_finite() {
+            return Err(Error::Diverged);
+        }
+        Ok(mean)
+    }
+
+    /// The loss and gradient (into `grads`) of the `b` rollout slots at
+    /// `order[start..start + b]`.
+    fn minibatch(&mut self, start: usize, b: usize, clip: f32) -> Result<Minibatch, Error> {
+        let cfg = self.cfg;
+        let (o, out) = (cfg.obs_dim(), cfg.actor.outputs());
+        for r in 0..b {
+            let slot = self.order[start + r] as usize;
+            self.batch_obs[r * o..(r + 1) * o]
+                .copy_from_slice(&self.roll_obs[slot * o..(slot + 1) * o]);
+        }
+        // Advantages of the minibatch, normalised.
+        let (mut mean, mut std) = (0.0f32, 1.0f32);
+        if cfg.normalize_advantage && b > 1 {
+            let mut sum = 0.0f32;
+            for r in 0..b {
+                sum += self.advantages[self.order[start + r] as usize];
+            }
+            mean = sum / b as f32;
+            let mut sq = 0.0f32;
+            for r in 0..b {
+                let d = self.advantages[self.order[start + r] as usize] - mean;
+                sq += d * d;
+            }
+            std = crate::linalg::simd::sqrtf(sq / (b - 1) as f32) + 1e-8;
+        } else if cfg.normalize_advantage {
+            std = 1.0;
+        }
+
+        let a_len = cfg.actor.param_count();
+        let log_std_len = cfg.log_std_len();
+        let (actor_params, rest) = self.params.split_at(a_len);
+        let (log_std, critic_params) = rest.split_at(log_std_len);
+        let actor = MlpRef::new(&cfg.actor, actor_params)?;
+        let critic = MlpRef::new(&cfg.critic, critic_params)?;
+        let batch_obs = &self.batch_obs[..b * o];
+        let outputs = actor.forward_train(batch_obs, b, self.actor_tape, None)?;
+        let grad_out = &mut self.actor_grad_out[..b * out];
+        let inv_b = 1.0 / b as f32;
+        let (mut pg_sum, mut entropy_sum, mut kl_sum) = (0.0f32, 0.0f32, 0.0f32);
+        let mut log_std_grad = [0.0f32; MAX_ACTION_DIM];
+        for r in 0..b {
+            let slot = self.order[start + r] as usize;
+            let advantage = (self.advantages[slot] - mean) / std;
+            let old_logp = self.roll_logp[slot];
+            let row = &outputs[r * out..(r + 1) * out];
+            let g = &mut grad_out[r * out..(r + 1) * out];
+            let (logp, entropy) = match cfg.policy {
+                PpoPolicy::Categorical => {
+                    let action = self.roll_actions[slot] as usize;
+                    let (max, log_z) = log_normaliser(row);
+                    let mut entropy = 0.0f32;
+                    for &z in row {
+                        let lp = z - max - log_z;
+                        entropy -= libm::expf(lp) * lp;
+                    }
+                    (row[action] - max - log_z, entropy)
+                }
+                PpoPolicy::Gaussian { bounds, .. } => {
+                    let d = bounds.dim();
+                    let actions = &self.roll_actions[slot * d..(slot + 1) * d];
+                    let (mut logp, mut entropy) = (0.0f32, 0.0f32);
+                    for j in 0..d {
+                        let z = (actions[j] - row[j]) * libm::expf(-log_std[j]);
+                        logp += -0.5 * z * z - log_std[j] - HALF_LN_2PI;
+                        entropy += 0.5 + HALF_LN_2PI + log_std[j];
+                    }
+                    (logp, entropy)
+                }
+            };
+            let log_ratio = logp - old_logp;
+            let ratio = libm::expf(log_ratio);
+            let unclipped = ratio * advantage;
+            let clipped = ratio.clamp(1.0 - clip, 1.0 + clip) * advantage;
+            pg_sum += -unclipped.min(clipped);
+            entropy_sum += entropy;
+            kl_sum += (ratio - 1.0) - log_ratio;
+            // dL/d logp of this row: the surrogate's, through the ratio.
+            let d_logp = if unclipped <= clipped {
+                -advantage * ratio * inv_b
+            } else {
+                0.0
+            };
+            // dL/d entropy of this row: −ent_coef / b.
+            let d_entropy = -cfg.ent_coef * inv_b;
+            match cfg.policy {
+                PpoPolicy::Categorical => {
+                    let action = self.roll_actions[slot] as usize;
+                    let (max, log_z) = log_normaliser(row);
+                    for (i, (gi, &z)) in g.iter_mut().zip(row).enumerate() {
+                        let lp = z - max - log_z;
+                        let p = libm::expf(lp);
+                        let onehot = if i == action { 1.0 } else { 0.0 };
+                        // dH/dz_i = −p_i (ln p_i + H).
+                        *gi = d_logp * (onehot - p) + d_entropy * (-p * (lp + entropy));
+                    }
+                }
+                PpoPolicy::Gaussian { bounds, .. } => {
+                    let d = bounds.dim();
+                    let actions = &self.roll_actions[slot * d..(slot + 1) * d];
+                    for j in 0..d {
+                        let inv_var = libm::expf(-2.0 * log_std[j]);
+                        let diff = actions[j] - row[j];
+                        g[j] = d_logp * diff * inv_var;
+                        log_std_grad[j] += d_logp * (diff * diff * inv_var - 1.0) + d_entropy;
+                    }
+                }
+            }
+        }
+        self.grads.fill(0.0);
+        let (actor_grads, rest) = self.grads.split_at_mut(a_len);
+        let (log_std_grads, critic_grads) = rest.split_at_mut(log_std_len);
+        actor.backward(
+            batch_obs,
+            b,
+            self.actor_tape,
+            grad_out,
+            Some(actor_grads),
+            None,
+        )?;
+        log_std_grads.copy_from_slice(&log_std_grad[..log_std_len]);
+
+        let values = critic.forward_train(batch_obs, b, self.critic_tape, None)?;
+        let critic_out = &mut self.critic_grad_out[..b];
+        let mut value_sum = 0.0f32;
+        for r in 0..b {
+            let slot = self.order[start + r] as usize;
+            let (v, target, old) = (values[r], self.returns[slot], self.roll_values[slot]);
+            let (predicted, passes) = match cfg.clip_range_vf {
+                Some(c) => {
+                    let delta = v - old;
+                    (old + delta.clamp(-c, c), delta > -c && delta < c)
+                }
+                None => (v, true),
+            };
+            let err = predicted - target;
+            value_sum += err * err;
+            critic_out[r] = if passes {
+                cfg.vf_coef * 2.0 * err * inv_b
+            } else {
+                0.0
+            };
+        }
+        critic.backward(
+            batch_obs,
+            b,
+            self.critic_tape,
+            critic_out,
+            Some(critic_grads),
+            None,
+        )?;
+
+        let loss = (pg_sum - cfg.ent_coef * entropy_sum + cfg.vf_coef * value_sum) * inv_b;
+        if !loss.is_finite() {
+            return Err(Error::Diverged);
+        }
+        Ok(Minibatch {
+            loss,
+            approx_kl: kl_sum * inv_b,
+        })
+    }
+
+    /// Ends an episode the caller abandons: the transitions so far stay
+    /// in the rollout; a pending action is dropped.
+    pub fn end_episode(&mut self) {
+        self.pending = false;
+        self.counters.episodes += 1;
+    }
+}
+
+/// ½ ln 2π.
+const HALF_LN_2PI: f32 = 0.918_938_5;
+
+/// `(max, ln Σ exp(z − max))`.
+fn log_normaliser(z: &[f32]) -> (f32, f32) {
+    let max = z.iter().fold(f32::NEG_INFINITY, |m, &v| m.max(v));
+    let mut sum = 0.0f32;
+    for &v in z {
+        sum += libm::expf(v - max);
+    }
+    (max, libm::logf(sum))
+}
+
+/// The first index of the largest value.
+fn argmax(z: &[f32]) -> usize {
+    let mut best = 0;
+    for (i, &v) in z.iter().enumerate() {
+        if v > z[best] {
+            best = i;
+        }
+    }
+    best
+}
+
+fn clip_to(bounds: &ActionBounds, sample: &[f32], out: &mut [f32]) {
+    for ((o, &s), (&lo, &hi)) in out
+        .iter_mut()
+        .zip(sample)
+        .zip(bounds.low().iter().zip(bounds.high()))
+    {
+        *o = s.max(lo).min(hi);
+    }
+}
+
+impl<'m> Agent<'m> for Ppo<'m> {
+    type Config = PpoConfig;
+    const NAME: &'static str = "PPO";
+    fn mem_len(cfg: &PpoConfig) -> usize {
+        Ppo::mem_len(cfg)
+    }
+    fn new(cfg: PpoConfig, mem: &'m mut [f32], seed: u64) -> Result<Self, Error> {
+        Ppo::new(cfg, mem, seed)
+    }
+    fn validate(cfg: &PpoConfig) -> Result<(), Error> {
+        cfg.validate()
+    }
+    fn spaces(cfg: &PpoConfig) -> (usize, ActionSpace) {
+        (cfg.obs_dim(), cfg.action_space())
+    }
+    fn config(&self) -> &PpoConfig {
+        &self.cfg
+    }
+    fn counters(&self) -> Counters {
+        self.counters
+    }
+    fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
+        Ppo::train_when_due(self)
+    }
+    fn end_episode(&mut self) {
+        Ppo::end_episode(self)
+    }
+}
+
+/// A categorical PPO; a Gaussian one refuses these calls with
+/// [`Error::InvalidAction`].
+impl<'m> DiscreteAgent<'m> for Ppo<'m> {
+    fn act(&mut self, obs: &[f32]) -> Result<u32, Error> {
+        self.require_categorical()?;
+        self.act_discrete(obs, true)
+    }
+    fn act_greedy(&mut self, obs: &[f32]) -> Result<u32, Error> {
+        self.require_categorical()?;
+        self.act_discrete(obs, false)
+    }
+    fn observe(&mut self, t: &Transition<'_, u32>) -> Result<(), Error> {
+        self.require_categorical()?;
+        if t.action as usize >= self.cfg.actor.outputs() {
+            return Err(Error::InvalidAction);
+        }
+        let matches = self.pending && self.roll_actions[self.filled] == t.action as f32;
+        self.finish(
+            t.obs,
+            t.reward,
+            t.next_obs,
+            t.terminated,
+            t.truncated,
+            matches,
+        )
+    }
+}
+
+/// A Gaussian PPO; a categorical one refuses these calls with
+/// [`Error::InvalidAction`].
+impl<'m> ContinuousAgent<'m> for Ppo<'m> {
+    fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), Error> {
+        self.act_continuous(obs, action, true)
+    }
+    fn act_greedy(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), Error> {
+        self.act_continuous(obs, action, false)
+    }
+    fn observe(&mut self, t: &Transition<'_, &[f32]>) -> Result<(), Error> {
+        let PpoPolicy::Gaussian { bounds, .. } = self.cfg.policy else {
+            return Err(Error::InvalidAction);
+        };
+        let d = bounds.dim();
+        check_len("action", d, t.action.len())?;
+        check_finite("action", t.action)?;
+        if !bounds.contains(t.action) {
+            return Err(Error::InvalidAction);
+        }
+        let matches = self.pending && {
+            let mut sent = [0.0f32; MAX_ACTION_DIM];
+            let slot = self.filled;
+            clip_to(
+                &bounds,
+                &self.roll_actions[slot * d..(slot + 1) * d],
+                &mut sent[..d],
+            );
+            sent[..d]
+                .iter()
+                .zip(t.action)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        };
+        self.finish(
+            t.obs,
+            t.reward,
+            t.next_obs,
+            t.terminated,
+            t.truncated,
+            matches,
+        )
+    }
+}
+
+impl Ppo<'_> {
+    fn require_categorical(&self) -> Result<(), Error> {
+        match self.cfg.policy {
+            PpoPolicy::Categorical => Ok(()),
+            PpoPolicy::Gaussian { .. } => Err(Error::InvalidAction),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::vec;
+    use std::vec::Vec;
+
+    fn small(policy: PpoPolicy, outputs: usize) -> PpoConfig {
+        PpoConfig {
+            actor: MlpShape::new(3)
+                .dense(8, Activation::Tanh)
+                .dense(outputs, Activation::Linear),
+            critic: MlpShape::new(3)
+                .dense(8, Activation::Tanh)
+                .dense(1, Activation::Linear),
+            policy,
+            n_envs: 2,
+            n_steps: 8,
+            batch_size: 16,
+            n_epochs: 4,
+            gamma: 0.9,
+            gae_lambda: 0.95,
+            clip_range: Schedule::Constant(0.2),
+            ent_coef: 0.1,
+            learning_rate: Schedule::Constant(3e-3),
+            ..PpoConfig::default()
+        }
+    }
+
+    fn gaussian() -> PpoPolicy {
+        PpoPolicy::Gaussian {
+            bounds: ActionBounds::symmetric(2, 1.0),
+            log_std_init: -0.5,
+        }
+    }
+
+    fn obs_at(t: usize) -> [f32; 3] {
+        let x = libm::sinf(t as f32 * 0.7);
+        [x, libm::cosf(t as f32 * 1.3), 1.0]
+    }
+
+    fn transition<'t, A>(
+        obs: &'t [f32],
+        next: &'t [f32],
+        action: A,
+        t: usize,
+    ) -> Transition<'t, A> {
+        Transition {
+            obs,
+            action,
+            reward: obs[0],
+            next_obs: next,
+            terminated: t % 5 == 4,
+            truncated: t % 7 == 6,
+        }
+    }
+
+    /// Fills the rollout with acting, each transition ending at random.
+    fn fill(agent: &mut Ppo<'_>) {
+        let mut action = [0.0f32; 2];
+        for t in 0..agent.cfg.rollout_len() {
+            let (obs, next) = (obs_at(t), obs_at(t + 1));
+            match agent.cfg.policy {
+                PpoPolicy::Categorical => {
+                    let a = DiscreteAgent::act(agent, &obs).unwrap();
+                    DiscreteAgent::observe(agent, &transition(&obs, &next, a, t)).unwrap();
+                }
+                PpoPolicy::Gaussian { .. } => {
+                    ContinuousAgent::act(agent, &obs, &mut action).unwrap();
+                    let tr = transition(&obs, &next, &action[..], t);
+                    ContinuousAgent::observe(agent, &tr).unwrap();
+                }
+            }
+        }
+        assert!(agent.update_due());
+    }
+
+    /// The minibatch's gradient against central differences of its loss.
+    fn gradient_check(cfg: PpoConfig) {
+        let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
+        let mut agent = Ppo::new(cfg, &mut mem, 11).unwrap();
+        fill(&mut agent);
+        // Move the parameters off the rollout's so that ratios differ from 1
+        // (within the clip range), as in every minibatch after the first.
+        for (i, p) in agent.params.iter_mut().enumerate() {
+            *p += 0.01 * libm::sinf(i as f32);
+        }
+        let n = cfg.rollout_len();
+        gae(
+            cfg.n_envs,
+            cfg.n_steps,
+            cfg.gamma,
+            cfg.gae_lambda,
+            agent.roll_rewards,
+            agent.roll_values,
+            agent.roll_ends,
+            agent.last_values,
+            agent.advantages,
+            agent.returns,
+        );
+        for (i, slot) in agent.order.iter_mut().enumerate() {
+            *slot = i as f32;
+        }
+        let clip = 0.2;
+        agent.minibatch(0, n, clip).unwrap();
+        let analytic: Vec<f32> = agent.grads.to_vec();
+        let h = 1e-2f32;
+        let mut checked = 0;
+        for i in (0..agent.params.len()).step_by(3) {
+            let keep = agent.params[i];
+            agent.params[i] = keep + h;
+            let up = agent.minibatch(0, n, clip).unwrap().loss;
+            agent.params[i] = keep - h;
+            let down = agent.minibatch(0, n, clip).unwrap().loss;
+            agent.params[i] = keep;
+            let numeric = (up - down) / (2.0 * h);
+            let scale = analytic[i].abs().max(numeric.abs()).max(1e-2);
+            assert!(
+                (analytic[i] - numeric).abs() / scale < 0.03,
+                "parameter {i}: analytic {} numeric {numeric}",
+                analytic[i]
+            );
+            checked += 1;
+        }
+        assert!(checked > 20);
+    }
+
+    #[test]
+    fn categorical_gradient_matches_differences() {
+        gradient_check(small(PpoPolicy::Categorical, 3));
+    }
+
+    #[test]
+    fn gaussian_gradient_matches_differences() {
+        gradient_check(small(gaussian(), 2));
+    }
+
+    #[test]
+    fn clipped_value_gradient_matches_differences() {
+        let cfg = PpoConfig {
+            clip_range_vf: Some(0.05),
+            ..small(PpoPolicy::Categorical, 3)
+        };
+        gradient_check(cfg);
+    }
+
+    /// A contextual bandit: the right action is the sign of the first
+    /// observation; every episode is one step.
+    #[test]
+    fn categorical_learns_a_contextual_bandit() {
+        let cfg = PpoConfig {
+            n_envs: 4,
+            n_steps: 32,
+            batch_size: 32,
+            ent_coef: 0.0,
+            ..small(PpoPolicy::Categorical, 2)
+        };
+        let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
+        let mut agent = Ppo::new(cfg, &mut mem, 3).unwrap();
+        let mut rng = Rng::new(9);
+        for _ in 0..30 * cfg.rollout_len() {
+            let obs = [rng.uniform_in(-1.0, 1.0), rng.uniform_in(-1.0, 1.0), 1.0];
+            let a = DiscreteAgent::act(&mut agent, &obs).unwrap();
+            let right = u32::from(obs[0] < 0.0);
+            let reward = if a == right { 1.0 } else { 0.0 };
+            let t = Transition {
+                obs: &obs,
+                action: a,
+                reward,
+                next_obs: &obs,
+                terminated: true,
+                truncated: false,
+            };
+            DiscreteAgent::observe(&mut agent, &t).unwrap();
+            agent.train_when_due().unwrap();
+        }
+        let mut correct = 0;
+        for i in 0..200 {
+            let x = -1.0 + (i as f32 + 0.5) / 100.0;
+            let a = DiscreteAgent::act_greedy(&mut agent, &[x, 0.3, 1.0]).unwrap();
+            correct += usize::from(a == u32::from(x < 0.0));
+        }
+        assert!(correct >= 190, "{correct} of 200");
+        assert!(agent.counters().updates > 0);
+    }
+
+    /// One-step episodes whose best action is `a = 0.5·x` in each dimension.
+    #[test]
+    fn gaussian_learns_to_track_a_target() {
+        let cfg = PpoConfig {
+            n_envs: 4,
+            n_steps: 64,
+            batch_size: 64,
+            n_epochs: 10,
+            ent_coef: 0.0,
+            learning_rate: Schedule::Constant(3e-3),
+            ..small(gaussian(), 2)
+        };
+        let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
+        let mut agent = Ppo::new(cfg, &mut mem, 4).unwrap();
+        let mut rng = Rng::new(10);
+        let mut action = [0.0f32; 2];
+        for _ in 0..60 * cfg.rollout_len() {
+            let obs = [rng.uniform_in(-1.0, 1.0), rng.uniform_in(-1.0, 1.0), 1.0];
+            ContinuousAgent::act(&mut agent, &obs, &mut action).unwrap();
+            let err: f32 = (0..2)
+                .map(|j| (action[j] - 0.5 * obs[j]) * (action[j] - 0.5 * obs[j]))
+                .sum();
+            let t = Transition {
+                obs: &obs,
+                action: &action[..],
+                reward: -err,
+                next_obs: &obs,
+                terminated: true,
+                truncated: false,
+            };
+            ContinuousAgent::observe(&mut agent, &t).unwrap();
+            agent.train_when_due().unwrap();
+        }
+        let mut worst = 0.0f32;
+        for i in 0..50 {
+            let obs = [-0.9 + i as f32 * 0.036, 0.9 - i as f32 * 0.036, 1.0];
+            ContinuousAgent::act_greedy(&mut agent, &obs, &mut action).unwrap();
+            for j in 0..2 {
+                worst = worst.max((action[j] - 0.5 * obs[j]).abs());
+            }
+        }
+        assert!(worst < 0.1, "worst error {worst}");
+        // The learned standard deviations shrank from e^-0.5.
+        assert!(
+            agent.log_std().iter().all(|&s| s < -0.5),
+            "{:?}",
+            agent.log_std()
+        );
+    }
+
+    #[test]
+    fn truncation_bootstraps_and_termination_does_not() {
+        let cfg = PpoConfig {
+            n_envs: 1,
+            n_steps: 3,
+            batch_size: 3,
+            ..small(PpoPolicy::Categorical, 3)
+        };
+        let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
+        let mut agent = Ppo::new(cfg, &mut mem, 5).unwrap();
+        let (o, next) = (obs_at(0), obs_at(1));
+        let v_next = agent.value(&next).unwrap();
+        for (terminated, truncated) in [(false, true), (true, false), (false, false)] {
+            let a = DiscreteAgent::act(&mut agent, &o).unwrap();
+            let t = Transition {
+                obs: &o,
+                action: a,
+                reward: 1.0,
+                next_obs: &next,
+                terminated,
+                truncated,
+            };
+            DiscreteAgent::observe(&mut agent, &t).unwrap();
+        }
+        assert_eq!(agent.roll_rewards[0], 1.0 + 0.9 * v_next);
+        assert_eq!(agent.roll_rewards[1], 1.0);
+        assert_eq!(&agent.roll_ends[..3], &[1.0, 1.0, 0.0]);
+        // The last step of the rollout goes on: its value bootstraps GAE.
+        assert_eq!(agent.last_values[0], v_next);
+    }
+
+    #[test]
+    fn a_diverged_update_changes_nothing() {
+        let cfg = PpoConfig {
+            learning_rate: Schedule::Constant(f32::MAX),
+            ..small(PpoPolicy::Categorical, 3)
+        };
+        let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
+        let mut agent = Ppo::new(cfg, &mut mem, 6).unwrap();
+        fill(&mut agent);
+        let (params, moments, counters) = (
+            agent.params.to_vec(),
+            agent.moments.to_vec(),
+            agent.counters(),
+        );
+        let rng = agent.rng.clone();
+        assert_eq!(agent.train_when_due(), Err(Error::Diverged));
+        assert_eq!(agent.params, &params[..]);
+        assert_eq!(agent.moments, &moments[..]);
+        assert_eq!(agent.counters(), counters);
+        assert_eq!(agent.rng.state(), rng.state());
+        assert!(agent.update_due());
+    }
+
+    #[test]
+    fn target_kl_stops_the_epochs() {
+        let cfg = PpoConfig {
+            target_kl: Some(1e-6),
+            n_epochs: 10,
+            batch_size: 4,
+            learning_rate: Schedule::Constant(1e-2),
+            ..small(PpoPolicy::Categorical, 3)
+        };
+        let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
+        let mut agent = Ppo::new(cfg, &mut mem, 7).unwrap();
+        fill(&mut agent);
+        agent.train_when_due().unwrap();
+        let (kl, epochs) = agent.last_update();
+        assert!(kl > 1.5e-6 && epochs < 10, "kl {kl}, epochs {epochs}");
+    }
+
+    #[test]
+    fn observation_statistics_follow_welford() {
+        let cfg = PpoConfig {
+            obs_norm: Some(ObsNorm::default()),
+            ..small(PpoPolicy::Categorical, 3)
+        };
+        let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
+        let mut agent = Ppo::new(cfg, &mut mem, 8).unwrap();
+        let xs: Vec<[f32; 3]> = (0..10).map(obs_at).collect();
+        for (t, x) in xs.iter().enumerate() {
+            let a = DiscreteAgent::act(&mut agent, x).unwrap();
+            let tr = Transition {
+                obs: x,
+                action: a,
+                reward: 0.0,
+                next_obs: &xs[(t + 1) % 10],
+                terminated: false,
+                truncated: false,
+            };
+            DiscreteAgent::observe(&mut agent, &tr).unwrap();
+        }
+        let (mean, var) = agent.obs_stats().unwrap();
+        // From count 1e-4 at mean 0, variance 1: almost the sample moments.
+        for j in 0..2 {
+            let m: f64 = xs.iter().map(|x| f64::from(x[j])).sum::<f64>() / 10.0;
+            let v: f64 = xs
+                .iter()
+                .map(|x| (f64::from(x[j]) - m).powi(2))
+                .sum::<f64>()
+                / 10.0;
+            assert!((f64::from(mean[j]) - m).abs() < 1e-4, "mean {j}");
+            assert!(
+                (f64::from(var[j]) - v).abs() < 1e-3,
+                "var {j}: {} {v}",
+                var[j]
+            );
+        }
+        // Greedy acting does not move them.
+        let before = (mean.to_vec(), var.to_vec());
+        DiscreteAgent::act_greedy(&mut agent, &[5.0, 5.0, 5.0]).unwrap();
+        let (mean, var) = agent.obs_stats().unwrap();
+        assert_eq!((mean.to_vec(), var.to_vec()), before);
+    }
+
+    #[test]
+    fn invalid_configs_are_refused() {
+        PpoConfig::default().validate().unwrap();
+        let good = small(PpoPolicy::Categorical, 3);
+        let bad = [
+            PpoConfig { n_envs: 0, ..good },
+            PpoConfig {
+                batch_size: 17,
+                ..good
+            },
+            PpoConfig {
+                n_epochs: 0,
+                ..good
+            },
+            PpoConfig { gamma: 1.5, ..good },
+            PpoConfig {
+                gae_lambda: -0.1,
+                ..good
+            },
+            PpoConfig {
+                ent_coef: f32::NAN,
+                ..good
+            },
+            PpoConfig {
+                target_kl: Some(0.0),
+                ..good
+            },
+            PpoConfig {
+                clip_range_vf: Some(-1.0),
+                ..good
+            },
+            PpoConfig {
+                clip_range: Schedule::Constant(-0.1),
+                ..good
+            },
+            PpoConfig {
+                critic: MlpShape::new(3).dense(2, Activation::Linear),
+                ..good
+            },
+            PpoConfig {
+                policy: gaussian(),
+                ..good
+            },
+        ];
+        for cfg in bad {
+            assert!(
+                matches!(
+                    cfg.validate(),
+                    Err(Error::InvalidConfig { .. }) | Err(Error::InvalidShape(_))
+                ),
+                "{cfg:?}"
+            );
+            let mut mem = vec![0.0f32; 1 << 16];
+            assert!(Ppo::new(cfg, &mut mem, 0).is_err());
+        }
+    }
+
+    #[test]
+    fn buffers_start_on_cache_lines() {
+        let cfg = small(gaussian(), 2);
+        crate::memory::assert_carved_on_lines(Ppo::mem_len(&cfg), |mem| {
+            let a = Ppo::new(cfg, mem, 1).unwrap();
+            vec![
+                a.params.as_ptr(),
+                a.roll_obs.as_ptr(),
+                a.actor_tape.as_ptr(),
+                a.critic_scratch.as_ptr(),
+            ]
+        });
+    }
+}
