@@ -377,7 +377,8 @@ probe_by_checkpoint!(
     Sarsa<'static>,
     Ddpg<'static>,
     Td3<'static>,
-    Sac<'static>
+    Sac<'static>,
+    Ppo<'static>
 );
 
 impl Probe for DiscreteRandom {
@@ -386,15 +387,6 @@ impl Probe for DiscreteRandom {
     }
     fn probe_counters(&self) -> super::Counters {
         self.counters()
-    }
-}
-
-impl Probe for Ppo<'static> {
-    fn checkpoint_bytes(&self) -> Option<Vec<u8>> {
-        None
-    }
-    fn probe_counters(&self) -> super::Counters {
-        Agent::counters(self)
     }
 }
 
@@ -556,11 +548,13 @@ fn ppo_config(policy: PpoPolicy) -> PpoConfig {
 #[test]
 fn ppo_keeps_the_contract() {
     discrete_contract::<Ppo<'static>>(ppo_config(PpoPolicy::Categorical), 3);
+    discrete_checkpoint::<Ppo<'static>>(ppo_config(PpoPolicy::Categorical));
     let gaussian = PpoPolicy::Gaussian {
         bounds: ActionBounds::symmetric(2, LIMIT),
         log_std_init: 0.0,
     };
     continuous_contract::<Ppo<'static>>(ppo_config(gaussian), 2, LIMIT);
+    continuous_checkpoint::<Ppo<'static>>(ppo_config(gaussian), 2);
 }
 
 #[test]

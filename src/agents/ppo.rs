@@ -38,7 +38,7 @@
 //! those before it, and the rollout is still full (the update stays due).
 
 use super::actor::{invalid, ActionBounds, MAX_ACTION_DIM};
-use super::contract::{ActionSpace, Agent, ContinuousAgent, DiscreteAgent};
+use super::contract::{ActionSpace, Agent, Checkpoint, ContinuousAgent, DiscreteAgent};
 use super::rollout::gae;
 use super::{Counters, MeanLoss, Transition};
 use crate::error::{check_finite, check_len};
@@ -1059,6 +1059,21 @@ impl<'m> Agent<'m> for Ppo<'m> {
     }
 }
 
+impl Checkpoint for Ppo<'_> {
+    fn saved_len(&self) -> Result<usize, Error> {
+        Ppo::saved_len(self)
+    }
+    fn save(&self, out: &mut [u8]) -> Result<usize, Error> {
+        Ppo::save(self, out)
+    }
+    fn load(&mut self, bytes: &[u8]) -> Result<(), Error> {
+        Ppo::load(self, bytes)
+    }
+    fn policy(&self) -> Option<(&MlpShape, &[f32])> {
+        Some((&self.cfg.actor, self.actor_params()))
+    }
+}
+
 /// A categorical PPO; a Gaussian one refuses these calls with
 /// [`Error::InvalidAction`].
 impl<'m> DiscreteAgent<'m> for Ppo<'m> {
@@ -1127,6 +1142,89 @@ impl<'m> ContinuousAgent<'m> for Ppo<'m> {
             t.truncated,
             matches,
         )
+    }
+}
+
+/// The agent's state as its checkpoint writes and reads it.
+pub(crate) struct StateMut<'s> {
+    pub(crate) params: &'s mut [f32],
+    pub(crate) moments: &'s mut [f32],
+    pub(crate) obs_mean: &'s mut [f32],
+    pub(crate) obs_var: &'s mut [f32],
+    /// Observations, actions, log-probabilities, values, rewards, episode
+    /// ends, last values.
+    pub(crate) rollout: [&'s mut [f32]; 7],
+    pub(crate) filled: &'s mut usize,
+    pub(crate) pending: &'s mut bool,
+    pub(crate) adam_steps: &'s mut u32,
+    pub(crate) rng: &'s mut Rng,
+    pub(crate) obs_count: &'s mut f64,
+    pub(crate) last_kl: &'s mut f32,
+    pub(crate) last_epochs: &'s mut u32,
+    pub(crate) counters: &'s mut Counters,
+}
+
+/// For `persist`.
+impl<'a> Ppo<'a> {
+    pub(crate) fn all_params(&self) -> &[f32] {
+        self.params
+    }
+    pub(crate) fn moments(&self) -> &[f32] {
+        self.moments
+    }
+    pub(crate) fn adam_steps(&self) -> u32 {
+        self.adam_steps
+    }
+    pub(crate) fn raw_obs_stats(&self) -> (&[f32], &[f32]) {
+        (self.obs_mean, self.obs_var)
+    }
+    pub(crate) fn pending(&self) -> bool {
+        self.pending
+    }
+    pub(crate) fn rng(&self) -> &Rng {
+        &self.rng
+    }
+    pub(crate) fn obs_count(&self) -> f64 {
+        self.obs_count
+    }
+    pub(crate) fn rollout_actions(&self) -> &[f32] {
+        self.roll_actions
+    }
+    pub(crate) fn rollout_parts(&self) -> [&[f32]; 7] {
+        [
+            self.roll_obs,
+            self.roll_actions,
+            self.roll_logp,
+            self.roll_values,
+            self.roll_rewards,
+            self.roll_ends,
+            self.last_values,
+        ]
+    }
+    pub(crate) fn state_mut(&mut self) -> StateMut<'_> {
+        StateMut {
+            params: self.params,
+            moments: self.moments,
+            obs_mean: self.obs_mean,
+            obs_var: self.obs_var,
+            rollout: [
+                self.roll_obs,
+                self.roll_actions,
+                self.roll_logp,
+                self.roll_values,
+                self.roll_rewards,
+                self.roll_ends,
+                self.last_values,
+            ],
+            filled: &mut self.filled,
+            pending: &mut self.pending,
+            adam_steps: &mut self.adam_steps,
+            rng: &mut self.rng,
+            obs_count: &mut self.obs_count,
+            last_kl: &mut self.last_kl,
+            last_epochs: &mut self.last_epochs,
+            counters: &mut self.counters,
+        }
     }
 }
 

@@ -12,7 +12,7 @@
 //! |---|---|---|
 //! | 0 | 8 | magic `52 4C 43 53 41 56 45 1A` (`"RLCSAVE"`, then 0x1A) |
 //! | 8 | 4 | format version, [`FORMAT_VERSION`] |
-//! | 12 | 4 | kind: 1 policy, 2 DQN, 3 SARSA, 4 DDPG, 5 TD3, 6 SAC checkpoint ([`SavedKind`]) |
+//! | 12 | 4 | kind: 1 policy, 2 DQN, 3 SARSA, 4 DDPG, 5 TD3, 6 SAC, 7 PPO checkpoint ([`SavedKind`]) |
 //! | 16 | 4 | total length in bytes, this header and the CRC included |
 //! | 20 | 4 | number of sections |
 //! | 24 | … | sections, each: tag, payload length in bytes, payload |
@@ -78,6 +78,11 @@
 //! 5, as DQN's, with `d` floats per action, stored in `[−1, 1]`). That is 8
 //! sections for DDPG, 11 for TD3, 10 for SAC.
 //!
+//! A PPO checkpoint ([`Ppo::save`](crate::agents::ppo::Ppo::save)) holds
+//! five sections: the actor as the policy section, the critic, the
+//! optimizer, the state and the rollout (their layout is in
+//! `src/persist/ppo.rs`).
+//!
 //! # Checks on load
 //!
 //! In this order, so each fault gets its own error: fewer bytes than a
@@ -113,6 +118,7 @@ pub mod c_source;
 mod crc32;
 mod dqn;
 mod policy;
+mod ppo;
 mod sarsa;
 
 pub use crc32::crc32;
@@ -158,6 +164,10 @@ pub enum SavedKind {
     /// A SAC agent's whole training state (policy, two critics and their
     /// targets, optimizers, `ln α`, counters, generator, replay).
     SacCheckpoint = 6,
+    /// A PPO agent's whole training state (actor, critic, optimizer, log
+    /// standard deviations, observation statistics, counters, generator,
+    /// rollout).
+    PpoCheckpoint = 7,
 }
 
 impl SavedKind {
@@ -170,6 +180,7 @@ impl SavedKind {
             4 => Some(SavedKind::DdpgCheckpoint),
             5 => Some(SavedKind::Td3Checkpoint),
             6 => Some(SavedKind::SacCheckpoint),
+            7 => Some(SavedKind::PpoCheckpoint),
             _ => None,
         }
     }
@@ -189,6 +200,9 @@ mod tag {
     pub(super) const CRITIC: u32 = 10;
     pub(super) const AC_STATE: u32 = 11;
     pub(super) const PRIORITIES: u32 = 12;
+    pub(super) const VALUE: u32 = 13;
+    pub(super) const PPO_STATE: u32 = 14;
+    pub(super) const ROLLOUT: u32 = 15;
 }
 
 /// What [`inspect`] finds in saved bytes.
@@ -261,6 +275,11 @@ pub fn inspect(bytes: &[u8]) -> Result<SavedInfo, Error> {
             let c = actor_critic::Checkpoint::parse(&mut saved.body, kind, &policy)?;
             (policy.shape, None, Some(c.replay()))
         }
+        SavedKind::PpoCheckpoint => {
+            let policy = policy::read_section(&mut saved.body)?;
+            ppo::Checkpoint::parse(&mut saved.body)?;
+            (policy.shape, None, None)
+        }
     };
     saved.body.finish("bytes after the last section")?;
     Ok(SavedInfo {
@@ -320,6 +339,7 @@ fn open(bytes: &[u8]) -> Result<Opened<'_>, Error> {
         SavedKind::DdpgCheckpoint | SavedKind::Td3Checkpoint | SavedKind::SacCheckpoint => {
             sections == actor_critic::sections(kind)
         }
+        SavedKind::PpoCheckpoint => sections == ppo::SECTIONS,
     };
     if !sections_fit {
         return Err(Error::Corrupt("section count"));

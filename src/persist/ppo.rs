@@ -1,0 +1,286 @@
+//! PPO checkpoints: [`Ppo::save`] and [`Ppo::load`].
+//!
+//! Five sections, in this order: the actor as the policy section (so a
+//! PPO checkpoint loads as an inference-only network, as the other
+//! agents'); the critic (tag 13, the policy section's payload); the
+//! optimizer (tag 3: kind 1 Adam, its step count, `S = 2P` and the `S`
+//! moment floats over all parameters); the state (tag 14: steps,
+//! episodes, updates as `u64`; transitions in the rollout, 1 if an action
+//! is pending, the generator's 24 bytes, the observation count's `f64`
+//! bits as a `u64`, the last update's KL (`f32`) and epochs, then `L` and
+//! the `L` log standard deviations, `O` and the observation means and
+//! variances, `2O` floats); the rollout (tag 15: environments, steps,
+//! observation length, floats per action, then every slot's observations,
+//! actions, log-probabilities, values, rewards and episode ends, and the
+//! environments' last values).
+
+use super::bytes::{check_f32s, read_f32s, Reader, Writer};
+use super::policy::{self, PolicySection};
+use super::{
+    check_room, container_len, open, read_rng, section, tag, write_crc, write_header, write_rng,
+    write_section_header, SavedKind,
+};
+use crate::agents::ppo::Ppo;
+use crate::nn::MlpRef;
+use crate::{Error, Rng};
+
+/// Sections of a PPO checkpoint.
+pub(super) const SECTIONS: u32 = 5;
+
+/// The parsed sections after the policy, still as bytes where they are
+/// floats (checked finite).
+pub(super) struct Checkpoint<'a> {
+    pub(super) critic: PolicySection<'a>,
+    optimizer_steps: u32,
+    moments: &'a [u8],
+    steps: u64,
+    episodes: u64,
+    updates: u64,
+    filled: usize,
+    pending: bool,
+    rng: Rng,
+    obs_count: f64,
+    last_kl: f32,
+    last_epochs: u32,
+    log_std: &'a [u8],
+    obs_stats: &'a [u8],
+    n_envs: usize,
+    n_steps: usize,
+    obs_dim: usize,
+    action_width: usize,
+    rollout: &'a [u8],
+}
+
+impl<'a> Checkpoint<'a> {
+    /// Parses the sections after the policy.
+    pub(super) fn parse(body: &mut Reader<'a>) -> Result<Self, Error> {
+        let critic = {
+            let mut r = section(body, tag::VALUE)?;
+            let shape = policy::read_shape(&mut r)?;
+            if r.size()? != shape.param_count() {
+                return Err(Error::Corrupt("parameter count"));
+            }
+            let params = r.f32_bytes(shape.param_count())?;
+            r.finish("critic section length")?;
+            check_f32s(params)?;
+            PolicySection { shape, params }
+        };
+        let mut r = section(body, tag::OPTIMIZER)?;
+        if r.u32()? != 1 {
+            return Err(Error::Corrupt("optimizer kind"));
+        }
+        let optimizer_steps = r.u32()?;
+        let len = r.size()?;
+        let moments = r.f32_bytes(len)?;
+        r.finish("optimizer section length")?;
+        check_f32s(moments)?;
+
+        let mut r = section(body, tag::PPO_STATE)?;
+        let (steps, episodes, updates) = (r.u64()?, r.u64()?, r.u64()?);
+        let filled = r.size()?;
+        let pending = match r.u32()? {
+            0 => false,
+            1 => true,
+            _ => return Err(Error::Corrupt("pending flag")),
+        };
+        let rng = read_rng(&mut r)?;
+        let obs_count = f64::from_bits(r.u64()?);
+        if !(obs_count.is_finite() && obs_count > 0.0) {
+            return Err(Error::Corrupt("observation count"));
+        }
+        let last_kl = r.f32()?;
+        let last_epochs = r.u32()?;
+        let log_std_len = r.size()?;
+        let log_std = r.f32_bytes(log_std_len)?;
+        let obs_dim = r.size()?;
+        let obs_stats = r.f32_bytes(obs_dim.checked_mul(2).ok_or(Error::Corrupt("sizes"))?)?;
+        r.finish("state section length")?;
+        check_f32s(log_std)?;
+        check_f32s(obs_stats)?;
+
+        let mut r = section(body, tag::ROLLOUT)?;
+        let (n_envs, n_steps, rollout_obs, action_width) =
+            (r.size()?, r.size()?, r.size()?, r.size()?);
+        if rollout_obs != obs_dim {
+            return Err(Error::Corrupt("observation length"));
+        }
+        let n = n_envs.checked_mul(n_steps).ok_or(Error::Corrupt("sizes"))?;
+        let floats = n
+            .checked_mul(obs_dim + action_width + 4)
+            .and_then(|f| f.checked_add(n_envs))
+            .ok_or(Error::Corrupt("sizes"))?;
+        let rollout = r.f32_bytes(floats)?;
+        r.finish("rollout section length")?;
+        check_f32s(rollout)?;
+        if filled > n || (pending && filled == n) {
+            return Err(Error::Corrupt("rollout position"));
+        }
+        Ok(Self {
+            critic,
+            optimizer_steps,
+            moments,
+            steps,
+            episodes,
+            updates,
+            filled,
+            pending,
+            rng,
+            obs_count,
+            last_kl,
+            last_epochs,
+            log_std,
+            obs_stats,
+            n_envs,
+            n_steps,
+            obs_dim,
+            action_width,
+            rollout,
+        })
+    }
+}
+
+impl Ppo<'_> {
+    /// Bytes of this agent's checkpoint (the same all its life).
+    pub fn saved_len(&self) -> Result<usize, Error> {
+        let cfg = self.config();
+        let (n, o) = (cfg.rollout_len(), cfg.obs_dim());
+        let width = self.rollout_actions().len() / n;
+        let params = self.all_params().len();
+        let payloads = [
+            policy::payload_len(&cfg.actor),
+            policy::payload_len(&cfg.critic),
+            12 + 8 * params,
+            24 + 8 + 24 + 8 + 8 + 4 + 4 * self.log_std().len() + 4 + 8 * o,
+            16 + 4 * (n * (o + width + 4) + cfg.n_envs),
+        ];
+        container_len(&payloads).ok_or(Error::InvalidConfig {
+            field: "n_steps",
+            reason: "a checkpoint this large exceeds the format's 4 GiB",
+        })
+    }
+
+    /// Saves a checkpoint (the module documentation lists its sections) to
+    /// the front of `out`, which needs [`Ppo::saved_len`] bytes; returns the
+    /// bytes written. `out` is untouched on failure.
+    pub fn save(&self, out: &mut [u8]) -> Result<usize, Error> {
+        let total = self.saved_len()?;
+        check_room(out, total)?;
+        let cfg = self.config();
+        let mut w = Writer::new(out);
+        write_header(&mut w, SavedKind::PpoCheckpoint, total, SECTIONS)?;
+        policy::write_section(&mut w, &MlpRef::new(&cfg.actor, self.actor_params())?)?;
+        write_section_header(&mut w, tag::VALUE, policy::payload_len(&cfg.critic))?;
+        policy::write_shape(&mut w, &cfg.critic)?;
+        w.size(cfg.critic.param_count())?;
+        w.f32s(self.critic_params())?;
+
+        let moments = self.moments();
+        write_section_header(&mut w, tag::OPTIMIZER, 12 + 4 * moments.len())?;
+        w.u32(1)?;
+        w.u32(self.adam_steps())?;
+        w.size(moments.len())?;
+        w.f32s(moments)?;
+
+        let o = cfg.obs_dim();
+        let log_std = self.log_std();
+        let (mean, var) = self.raw_obs_stats();
+        let counters = self.counters();
+        write_section_header(
+            &mut w,
+            tag::PPO_STATE,
+            24 + 8 + 24 + 8 + 8 + 4 + 4 * log_std.len() + 4 + 8 * o,
+        )?;
+        w.u64(counters.steps)?;
+        w.u64(counters.episodes)?;
+        w.u64(counters.updates)?;
+        w.size(self.rollout_filled())?;
+        w.u32(u32::from(self.pending()))?;
+        write_rng(&mut w, self.rng())?;
+        w.u64(self.obs_count().to_bits())?;
+        let (kl, epochs) = self.last_update();
+        w.f32(kl)?;
+        w.u32(epochs)?;
+        w.size(log_std.len())?;
+        w.f32s(log_std)?;
+        w.size(o)?;
+        w.f32s(mean)?;
+        w.f32s(var)?;
+
+        let n = cfg.rollout_len();
+        let actions = self.rollout_actions();
+        let parts = self.rollout_parts();
+        write_section_header(
+            &mut w,
+            tag::ROLLOUT,
+            16 + 4 * (n * (o + actions.len() / n + 4) + cfg.n_envs),
+        )?;
+        w.size(cfg.n_envs)?;
+        w.size(cfg.n_steps)?;
+        w.size(o)?;
+        w.size(actions.len() / n)?;
+        for part in parts {
+            w.f32s(part)?;
+        }
+        write_crc(&mut w)
+    }
+
+    /// Restores a checkpoint made by [`Ppo::save`] of an agent with the
+    /// same networks (the whole shapes), policy and rollout sizes, else
+    /// [`Error::ShapeMismatch`] (the hyperparameters are the agent's own,
+    /// as for every kind); other
+    /// kinds are refused with [`Error::WrongKind`]. On failure the agent
+    /// is unchanged.
+    pub fn load(&mut self, bytes: &[u8]) -> Result<(), Error> {
+        let mut saved = open(bytes)?;
+        if saved.kind != SavedKind::PpoCheckpoint {
+            return Err(Error::WrongKind);
+        }
+        let actor = policy::read_section(&mut saved.body)?;
+        let c = Checkpoint::parse(&mut saved.body)?;
+        saved.body.finish("bytes after the last section")?;
+        let cfg = *self.config();
+        let n = cfg.rollout_len();
+        if actor.shape != cfg.actor
+            || c.critic.shape != cfg.critic
+            || c.moments.len() != 4 * 2 * self.all_params().len()
+            || c.log_std.len() != 4 * self.log_std().len()
+            || c.obs_dim != cfg.obs_dim()
+            || (c.n_envs, c.n_steps) != (cfg.n_envs, cfg.n_steps)
+            || c.action_width * n != self.rollout_actions().len()
+        {
+            return Err(Error::ShapeMismatch);
+        }
+        // Every size matches: none of the copies below can fail halfway.
+        let (a, l) = (cfg.actor.param_count(), self.log_std().len());
+        let state = self.state_mut();
+        let (actor_params, rest) = state.params.split_at_mut(a.min(state.params.len()));
+        let (log_std, critic_params) = rest.split_at_mut(l.min(rest.len()));
+        read_f32s(actor.params, actor_params)?;
+        read_f32s(c.log_std, log_std)?;
+        read_f32s(c.critic.params, critic_params)?;
+        read_f32s(c.moments, state.moments)?;
+        let o = cfg.obs_dim();
+        read_f32s(c.obs_stats.get(..4 * o).unwrap_or(&[]), state.obs_mean)?;
+        read_f32s(c.obs_stats.get(4 * o..).unwrap_or(&[]), state.obs_var)?;
+        let mut at = 0;
+        for part in state.rollout {
+            let bytes = c
+                .rollout
+                .get(at..at + 4 * part.len())
+                .ok_or(Error::ShapeMismatch)?;
+            read_f32s(bytes, part)?;
+            at += 4 * part.len();
+        }
+        *state.filled = c.filled;
+        *state.pending = c.pending;
+        *state.adam_steps = c.optimizer_steps;
+        *state.rng = c.rng;
+        *state.obs_count = c.obs_count;
+        *state.last_kl = c.last_kl;
+        *state.last_epochs = c.last_epochs;
+        state.counters.steps = c.steps;
+        state.counters.episodes = c.episodes;
+        state.counters.updates = c.updates;
+        Ok(())
+    }
+}
