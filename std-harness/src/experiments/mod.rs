@@ -20,7 +20,7 @@ use crate::envs::Env;
 use crate::learners::{ActionBuf, Learner};
 use crate::np_random::NumpyGenerator;
 use history::History;
-pub use training::train;
+pub use training::{train, train_lockstep};
 
 /// How long a run trains.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -8,6 +8,7 @@ use rlcore::agents::actor::ActionBounds;
 use rlcore::agents::ddpg::DdpgConfig;
 use rlcore::agents::dqn::{DqnConfig, TargetUpdate};
 use rlcore::agents::noise::{EpsilonUse, Exploration, NoiseProcess};
+use rlcore::agents::ppo::{ObsNorm, PpoConfig, PpoPolicy};
 use rlcore::agents::sac::SacConfig;
 use rlcore::agents::sarsa::SarsaConfig;
 use rlcore::agents::td3::Td3Config;
@@ -35,6 +36,8 @@ pub enum AgentConfig {
     Td3(Td3Config),
     /// Soft actor-critic.
     Sac(SacConfig),
+    /// Proximal policy optimization over `n_envs` environments in lockstep.
+    Ppo(PpoConfig),
     /// Uniform random actions.
     Random,
 }
@@ -48,6 +51,7 @@ impl AgentConfig {
             AgentConfig::Ddpg(_) => "ddpg",
             AgentConfig::Td3(_) => "td3",
             AgentConfig::Sac(_) => "sac",
+            AgentConfig::Ppo(_) => "ppo",
             AgentConfig::Random => "random",
         }
     }
@@ -605,6 +609,206 @@ pub fn seed_bipedal_ddpg() -> DdpgConfig {
     }
 }
 
+/// RL-Zoo's PPO (`hyperparams/ppo.yml`) with SB3's `MlpPolicy`: separate
+/// 64-64 tanh actor and critic, the actor's output layer drawn small
+/// (±0.01, for SB3's orthogonal gain 0.01: a near-uniform first policy),
+/// Adam ε 10⁻⁵, clip range 0.2, batch 64, 10 epochs, GAE λ 0.95, γ 0.99,
+/// value weight 0.5, gradient norm 0.5 unless the row says otherwise.
+/// RL-Zoo's `normalize: true` normalises observations and rewards; only
+/// observations are normalised here.
+fn zoo_ppo(
+    obs: usize,
+    policy: PpoPolicy,
+    outputs: usize,
+    n_envs: usize,
+    n_steps: usize,
+    tweak: impl FnOnce(&mut PpoConfig),
+) -> PpoConfig {
+    let hidden = |inputs| MlpShape::new(inputs).dense(64, Tanh).dense(64, Tanh);
+    let mut cfg = PpoConfig {
+        actor: hidden(obs).layer(Dense {
+            units: outputs,
+            activation: Linear,
+            init: Init::Uniform(0.01),
+            dropout: 0.0,
+        }),
+        critic: hidden(obs).dense(1, Linear),
+        policy,
+        n_envs,
+        n_steps,
+        batch_size: 64,
+        n_epochs: 10,
+        gamma: 0.99,
+        gae_lambda: 0.95,
+        clip_range: Schedule::Constant(0.2),
+        learning_rate: Schedule::Constant(3e-4),
+        ..PpoConfig::default()
+    };
+    tweak(&mut cfg);
+    cfg
+}
+
+/// `lin_x` of RL-Zoo: from `x` to 0 over the run's steps.
+fn lin(start: f32, steps: u32) -> Schedule {
+    Schedule::Linear {
+        start,
+        end: 0.0,
+        steps,
+    }
+}
+
+fn gaussian(dims: usize, bound: f32, log_std_init: f32) -> PpoPolicy {
+    PpoPolicy::Gaussian {
+        bounds: bounds(dims, bound),
+        log_std_init,
+    }
+}
+
+/// RL-Zoo's CartPole-v1 PPO: 8 environments of 32 steps, batch 256, 20
+/// epochs, γ 0.98, λ 0.8, learning rate and clip range linear to 0.
+pub fn zoo_cartpole_ppo() -> PpoConfig {
+    zoo_ppo(4, PpoPolicy::Categorical, 2, 8, 32, |c| {
+        c.batch_size = 256;
+        c.n_epochs = 20;
+        c.gamma = 0.98;
+        c.gae_lambda = 0.8;
+        c.learning_rate = lin(1e-3, 100_000);
+        c.clip_range = lin(0.2, 100_000);
+    })
+}
+
+/// A PPO preset, scored by its greedy evaluation.
+fn ppo_preset(
+    (name, env, cfg): (&'static str, &'static str, PpoConfig),
+    steps: u64,
+    quick: Option<u64>,
+    description: &'static str,
+) -> Preset {
+    Preset {
+        name,
+        env,
+        agent: AgentConfig::Ppo(cfg),
+        budget: Budget::Steps(steps),
+        quick_budget: quick.map(Budget::Steps),
+        eval_episodes: 100,
+        metric: Metric::Evaluation,
+        solve_threshold: None,
+        solve: None,
+        keep_best: None,
+        seed_figure: None,
+        target: None,
+        description,
+    }
+}
+
+/// The PPO presets: RL-Zoo's hyperparameters at its budgets.
+fn ppo_presets() -> Vec<Preset> {
+    let n = ObsNorm::default();
+    vec![
+        ppo_preset(
+            (
+                "zoo-cartpole-v1-ppo",
+            "CartPole-v1",
+            zoo_cartpole_ppo(),
+            ),
+            100_000,
+            Some(100_000),
+            "RL-Zoo's CartPole-v1 PPO: 8 envs x 32 steps, batch 256, 20 epochs, gamma 0.98, lambda 0.8, lr and clip linear from 1e-3 and 0.2, 100k steps",
+        ),
+        ppo_preset(
+            (
+                "zoo-pendulum-ppo",
+            "Pendulum-v1",
+            zoo_ppo(3, gaussian(1, 2.0, 0.0), 1, 4, 1024, |c| {
+                c.gamma = 0.9;
+                c.learning_rate = Schedule::Constant(1e-3);
+            }),
+            ),
+            100_000,
+            None,
+            "RL-Zoo's Pendulum-v1 PPO: 4 envs x 1024 steps, batch 64, 10 epochs, gamma 0.9, lr 1e-3, 100k steps; a state-independent Gaussian where RL-Zoo uses gSDE",
+        ),
+        ppo_preset(
+            (
+                "zoo-acrobot-ppo",
+            "Acrobot-v1",
+            zoo_ppo(6, PpoPolicy::Categorical, 3, 16, 256, |c| {
+                c.n_epochs = 4;
+                c.gae_lambda = 0.94;
+                c.obs_norm = Some(n);
+            }),
+            ),
+            1_000_000,
+            None,
+            "RL-Zoo's Acrobot-v1 PPO: 16 envs x 256 steps, 4 epochs, lambda 0.94, observations normalised (not rewards), 1M steps",
+        ),
+        ppo_preset(
+            (
+                "zoo-mountaincarcontinuous-ppo",
+            "MountainCarContinuous-v0",
+            zoo_ppo(2, gaussian(1, 1.0, -3.29), 1, 1, 8, |c| {
+                c.batch_size = 8;
+                c.gamma = 0.9999;
+                c.learning_rate = Schedule::Constant(7.77e-5);
+                c.ent_coef = 0.00429;
+                c.clip_range = Schedule::Constant(0.1);
+                c.gae_lambda = 0.9;
+                c.max_grad_norm = 5.0;
+                c.vf_coef = 0.19;
+                c.obs_norm = Some(n);
+            }),
+            ),
+            20_000,
+            None,
+            "RL-Zoo's MountainCarContinuous-v0 PPO: 1 env x 8 steps, 10 epochs, gamma 0.9999, lr 7.77e-5, ent 0.00429, clip 0.1, log std from -3.29, observations normalised, 20k steps; batch 8 where RL-Zoo asks 256 of an 8-step rollout; no gSDE",
+        ),
+        ppo_preset(
+            (
+                "zoo-lunarlander-ppo",
+            "LunarLander-v3",
+            zoo_ppo(8, PpoPolicy::Categorical, 4, 16, 1024, |c| {
+                c.n_epochs = 4;
+                c.gamma = 0.999;
+                c.gae_lambda = 0.98;
+                c.ent_coef = 0.01;
+            }),
+            ),
+            1_000_000,
+            None,
+            "RL-Zoo's LunarLander PPO: 16 envs x 1024 steps, batch 64, 4 epochs, gamma 0.999, lambda 0.98, ent 0.01, 1M steps",
+        ),
+        ppo_preset(
+            (
+                "zoo-lunarlandercontinuous-ppo",
+            "LunarLanderContinuous-v3",
+            zoo_ppo(8, gaussian(2, 1.0, 0.0), 2, 16, 1024, |c| {
+                c.n_epochs = 4;
+                c.gamma = 0.999;
+                c.gae_lambda = 0.98;
+                c.ent_coef = 0.01;
+            }),
+            ),
+            1_000_000,
+            None,
+            "RL-Zoo's LunarLanderContinuous PPO: 16 envs x 1024 steps, batch 64, 4 epochs, gamma 0.999, lambda 0.98, ent 0.01, 1M steps",
+        ),
+        ppo_preset(
+            (
+                "zoo-bipedalwalker-ppo",
+            "BipedalWalker-v3",
+            zoo_ppo(24, gaussian(4, 1.0, 0.0), 4, 32, 2048, |c| {
+                c.gamma = 0.999;
+                c.clip_range = Schedule::Constant(0.18);
+                c.obs_norm = Some(n);
+            }),
+            ),
+            5_000_000,
+            None,
+            "RL-Zoo's BipedalWalker-v3 PPO: 32 envs x 2048 steps, batch 64, 10 epochs, gamma 0.999, lr 3e-4, clip 0.18, observations normalised (not rewards), 5M steps",
+        ),
+    ]
+}
+
 /// Every preset.
 pub fn all() -> Vec<Preset> {
     let pendulum = || bounds(1, 2.0);
@@ -945,6 +1149,9 @@ pub fn all() -> Vec<Preset> {
             description: "Table II Breakout-ram row as its code ran it: 4 × 128 ReLU on raw RAM, Adam α 2e-4→5e-5 and ε 1→0.01 per episode (decayed before each, 300 times), γ 0.99, batch 32, C = 100, target 0.1·Q + 0.9·y (needs Python, gymnasium, ale-py)",
         },
     ]
+    .into_iter()
+    .chain(ppo_presets())
+    .collect()
 }
 
 /// The preset called `name`.
@@ -1144,6 +1351,21 @@ mod tests {
                     cfg.actor.inputs(),
                     cfg.action_bounds.dim(),
                 ),
+                AgentConfig::Ppo(cfg) => {
+                    use rlcore::agents::{ActionSpace, Agent};
+                    cfg.validate().unwrap_or_else(|e| panic!("{}: {e}", p.name));
+                    let (obs, actions) = <rlcore::agents::ppo::Ppo as Agent>::spaces(cfg);
+                    assert_eq!(obs, env.observation_space().dim(), "{}", p.name);
+                    match (actions, env.action_space()) {
+                        (ActionSpace::Discrete(n), crate::envs::Space::Discrete { n: m }) => {
+                            assert_eq!(n, m, "{}", p.name)
+                        }
+                        (ActionSpace::Continuous(d), crate::envs::Space::Box { low, .. }) => {
+                            assert_eq!(d, low.len(), "{}", p.name)
+                        }
+                        _ => panic!("{}: the action space", p.name),
+                    }
+                }
                 AgentConfig::Random => {}
             }
         }

@@ -4,6 +4,7 @@
 use indicatif::ProgressBar;
 use rlcore::agents::ddpg::Ddpg;
 use rlcore::agents::dqn::Dqn;
+use rlcore::agents::ppo::{Ppo, PpoPolicy};
 use rlcore::agents::sac::Sac;
 use rlcore::agents::sarsa::Sarsa;
 use rlcore::agents::td3::Td3;
@@ -11,8 +12,8 @@ use rlcore::agents::{ActionSpace, Agent};
 
 use super::presets::AgentConfig;
 use super::{
-    checkpoint, evaluate, train, Budget, Checks, EpisodeRecord, EvalRecord, Periodic, Persist,
-    SolveCheck, Solved,
+    checkpoint, evaluate, train, train_lockstep, Budget, Checks, EpisodeRecord, EvalRecord,
+    Periodic, Persist, SolveCheck, Solved,
 };
 use crate::envs::{make, Env, Space};
 use crate::learners::{Continuous, Discrete, Learner, PolicyLearner, RandomLearner};
@@ -198,6 +199,11 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
     let mut env = make(&spec.env).map_err(|e| e.to_string())?;
     // Every evaluation on a new environment (see `Checks::make_env`).
     let make_eval = || make(&spec.env).map_err(|e| e.to_string());
+    // Environments stepped in lockstep (PPO's n_envs).
+    let lanes = match &spec.agent {
+        AgentConfig::Ppo(cfg) => cfg.n_envs,
+        _ => 1,
+    };
     let finish = |learner: &mut dyn Learner, env: &mut dyn Env| -> Result<RunResult, String> {
         let checks = (spec.solve.is_some() || spec.periodic.is_some()).then_some(Checks {
             make_env: &make_eval,
@@ -251,15 +257,32 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
             every_steps,
             save: Some(&mut write),
         };
-        let training = train(
-            env,
-            learner,
-            spec.seed,
-            spec.budget,
-            progress,
-            checks,
-            persist,
-        )
+        let training = match lanes {
+            1 => train(
+                env,
+                learner,
+                spec.seed,
+                spec.budget,
+                progress,
+                checks,
+                persist,
+            ),
+            _ if persist.resume.is_some() || persist.every_steps.is_some() => Err(format!(
+                "checkpoints are not supported with {lanes} environments in lockstep yet"
+            )),
+            _ if spec.periodic.is_some() => Err(format!(
+                "periodic evaluations are not supported with {lanes} environments in lockstep yet"
+            )),
+            _ => train_lockstep(
+                &make_eval,
+                lanes,
+                learner,
+                spec.seed,
+                spec.budget,
+                progress,
+                spec.solve,
+            ),
+        }
         .map_err(|e| format!("training failed: {e}"))?;
         let train_cpu_s = training.cpu_s;
         let eval = evaluate(
@@ -320,6 +343,13 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
         AgentConfig::Sac(cfg) => {
             let agent = build::<Sac>(cfg, &mut mem, spec.seed, &*env)?;
             finish(&mut Continuous(agent), &mut *env)
+        }
+        AgentConfig::Ppo(cfg) => {
+            let agent = build::<Ppo>(cfg, &mut mem, spec.seed, &*env)?;
+            match cfg.policy {
+                PpoPolicy::Categorical => finish(&mut Discrete(agent), &mut *env),
+                PpoPolicy::Gaussian { .. } => finish(&mut Continuous(agent), &mut *env),
+            }
         }
         AgentConfig::Random => {
             let mut agent = RandomLearner::new(env.action_space(), spec.seed)

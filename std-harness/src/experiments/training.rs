@@ -352,3 +352,163 @@ impl<'p> Checkpoints<'p> {
         Ok(())
     }
 }
+
+/// One of the environments [`train_lockstep`] steps.
+struct Lane {
+    env: Box<dyn Env>,
+    rng: NumpyGenerator,
+    obs64: Vec<f64>,
+    next64: Vec<f64>,
+    obs: Vec<f32>,
+    next: Vec<f32>,
+    action: crate::learners::ActionBuf,
+    reward: f64,
+    steps: u32,
+    loss_sum: f64,
+    losses: u32,
+}
+
+impl Lane {
+    fn new(mut env: Box<dyn Env>, seed: u64) -> Lane {
+        let dim = env.observation_space().dim();
+        let action = crate::learners::ActionBuf::for_space(&env.action_space());
+        let mut rng = NumpyGenerator::new(seed);
+        let mut obs64 = vec![0.0; dim];
+        env.reset(&mut rng, &mut obs64);
+        let mut obs = vec![0.0; dim];
+        super::to_f32(&obs64, &mut obs);
+        Lane {
+            env,
+            rng,
+            obs64,
+            next64: vec![0.0; dim],
+            obs,
+            next: vec![0.0; dim],
+            action,
+            reward: 0.0,
+            steps: 0,
+            loss_sum: 0.0,
+            losses: 0,
+        }
+    }
+
+    /// The episode so far as a record; starts the next one.
+    fn close(&mut self, episode: usize, wall_s: f64) -> EpisodeRecord {
+        let record = EpisodeRecord {
+            episode,
+            reward: self.reward,
+            steps: self.steps,
+            loss: (self.losses > 0).then(|| self.loss_sum / f64::from(self.losses)),
+            wall_s,
+        };
+        (self.reward, self.steps, self.loss_sum, self.losses) = (0.0, 0, 0.0, 0);
+        record
+    }
+}
+
+/// Trains `learner` on `lanes` environments from `make_env` stepped in
+/// lockstep, as Stable-Baselines3's vectorised environments: environment
+/// `i` resets from `env_seed + i` (as `make_vec_env`), then plain resets;
+/// each round acts and observes on environment 0, 1, …, `lanes − 1` in
+/// turn, then runs the updates due. Episodes are recorded as they end, in
+/// that order. The budget counts steps over all environments (checked
+/// after each round) or finished episodes. Episodes still running when the
+/// budget is spent are recorded as cut. A solve check runs as in
+/// [`train`]; periodic evaluations and checkpoints are not supported here.
+#[allow(clippy::too_many_arguments)]
+pub fn train_lockstep(
+    make_env: &dyn Fn() -> Result<Box<dyn Env>, String>,
+    lanes: usize,
+    learner: &mut dyn Learner,
+    env_seed: u64,
+    budget: Budget,
+    progress: &ProgressBar,
+    solve: Option<super::SolveCheck>,
+) -> Result<Training, String> {
+    let clock = Clock::start(0.0, Some(0.0));
+    let mut all = (0..lanes as u64)
+        .map(|i| Ok(Lane::new(make_env()?, env_seed + i)))
+        .collect::<Result<Vec<_>, String>>()?;
+    let mut out = Training {
+        episodes: Vec::new(),
+        solved: None,
+        evaluations: Vec::new(),
+        best: None,
+        best_saved: None,
+        cpu_s: None,
+    };
+    let (mut total_steps, mut next_solve) = (0u64, solve.map_or(u64::MAX, |s| s.every_steps));
+    let fail = |e: rlcore::Error| e.to_string();
+    loop {
+        let spent = match budget {
+            Budget::Steps(n) => total_steps >= n,
+            Budget::Episodes(n) => out.episodes.len() >= n,
+        };
+        if spent || out.solved.is_some() {
+            break;
+        }
+        for lane in all.iter_mut() {
+            learner
+                .act(&lane.obs, true, &mut lane.action)
+                .map_err(fail)?;
+            let r = lane
+                .env
+                .step(lane.action.as_env_action(), &mut lane.rng, &mut lane.next64);
+            super::to_f32(&lane.next64, &mut lane.next);
+            learner
+                .observe(
+                    &lane.obs,
+                    &lane.action,
+                    r.reward as f32,
+                    &lane.next,
+                    r.terminated,
+                    r.truncated,
+                )
+                .map_err(fail)?;
+            lane.reward += r.reward;
+            lane.steps += 1;
+            total_steps += 1;
+            if let Budget::Steps(_) = budget {
+                progress.inc(1);
+            }
+            if r.terminated || r.truncated {
+                let record = lane.close(out.episodes.len(), clock.wall());
+                out.episodes.push(record);
+                if let Budget::Episodes(_) = budget {
+                    progress.inc(1);
+                }
+                lane.env.reset(&mut lane.rng, &mut lane.obs64);
+                super::to_f32(&lane.obs64, &mut lane.obs);
+            } else {
+                std::mem::swap(&mut lane.obs, &mut lane.next);
+            }
+        }
+        if let Some(loss) = learner.train_when_due().map_err(fail)? {
+            for lane in all.iter_mut() {
+                lane.loss_sum += f64::from(loss);
+                lane.losses += 1;
+            }
+        }
+        if let Some(check) = solve {
+            if total_steps >= next_solve {
+                next_solve = next_multiple(total_steps, check.every_steps);
+                let returns = evaluate(&mut *make_env()?, learner, check.seed, check.episodes)
+                    .map_err(|e| format!("solve check: {e}"))?;
+                let mean_return = mean(&returns);
+                if mean_return >= check.threshold {
+                    out.solved = Some(Solved {
+                        steps: total_steps,
+                        wall_s: clock.wall(),
+                        mean_return,
+                    });
+                }
+            }
+        }
+    }
+    for lane in all.iter_mut().filter(|lane| lane.steps > 0) {
+        let record = lane.close(out.episodes.len(), clock.wall());
+        out.episodes.push(record);
+    }
+    out.cpu_s = clock.cpu();
+    Ok(out)
+}
