@@ -386,8 +386,8 @@ fn gemm<I: Isa>(
             && b.len() == k * n
             && c.len() == m * n
     );
-    if let Start::Bias(bias) = start {
-        debug_assert_eq!(bias.len(), n);
+    if start.kind == StartKind::Bias {
+        debug_assert_eq!(start.bias.len(), n);
     }
     let mut k0 = 0;
     while k0 < k {
@@ -476,11 +476,45 @@ const NARROW: usize = 4;
 /// accumulators from the bias or zero in registers gives the bits of
 /// filling `C` first and loading it, without the stores and the reloads
 /// (which partly overlap them and so wait for them to retire).
+///
+/// A struct rather than an enum with a payload: the kernels take it by
+/// value through the dispatch trampolines, and an enum's `Load` and `Zero`
+/// would pass the payload's registers uninitialised, which the optimised
+/// code then compares (harmlessly, but Valgrind reports every such jump).
 #[derive(Clone, Copy)]
-enum Start<'b> {
+struct Start<'b> {
+    kind: StartKind,
+    /// The bias, for [`StartKind::Bias`]; empty otherwise.
+    bias: &'b [f32],
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum StartKind {
     Load,
-    Bias(&'b [f32]),
+    Bias,
     Zero,
+}
+
+#[allow(non_upper_case_globals)]
+impl<'b> Start<'b> {
+    /// From `C`'s current value.
+    const Load: Start<'static> = Start {
+        kind: StartKind::Load,
+        bias: &[],
+    };
+    /// From +0.
+    const Zero: Start<'static> = Start {
+        kind: StartKind::Zero,
+        bias: &[],
+    };
+    /// From `bias[j]` for column `j`.
+    #[allow(non_snake_case)]
+    const fn Bias(bias: &'b [f32]) -> Self {
+        Start {
+            kind: StartKind::Bias,
+            bias,
+        }
+    }
 }
 
 /// One pass of `depth` values of `k` from `k0` over the given rows of `C`,
@@ -500,20 +534,20 @@ impl<I: Isa> Pass<'_, I> {
     /// The starting value of `V::LANES` columns of row `r` from `col`.
     #[inline(always)]
     fn start<V: Vector>(&self, c: &[f32], r: usize, col: usize) -> V {
-        match self.start {
-            Start::Load => V::load(&c[r * self.n + col..]),
-            Start::Bias(bias) => V::load(&bias[col..]),
-            Start::Zero => V::splat(0.0),
+        match self.start.kind {
+            StartKind::Load => V::load(&c[r * self.n + col..]),
+            StartKind::Bias => V::load(&self.start.bias[col..]),
+            StartKind::Zero => V::splat(0.0),
         }
     }
 
     /// [`Pass::start`] for the first `len < I::Wide::LANES` columns.
     #[inline(always)]
     fn start_partial(&self, c: &[f32], r: usize, col: usize, len: usize) -> I::Wide {
-        match self.start {
-            Start::Load => I::Wide::load_partial(&c[r * self.n + col..], len),
-            Start::Bias(bias) => I::Wide::load_partial(&bias[col..], len),
-            Start::Zero => I::Wide::splat(0.0),
+        match self.start.kind {
+            StartKind::Load => I::Wide::load_partial(&c[r * self.n + col..], len),
+            StartKind::Bias => I::Wide::load_partial(&self.start.bias[col..], len),
+            StartKind::Zero => I::Wide::splat(0.0),
         }
     }
 
@@ -779,15 +813,15 @@ impl<I: Isa> Pass<'_, I> {
         let mut buffer = [0.0f32; MAX_LANES];
         for (g, acc_g) in acc.iter_mut().enumerate() {
             for (j, acc_j) in acc_g.iter_mut().enumerate() {
-                *acc_j = match self.start {
-                    Start::Load => {
+                *acc_j = match self.start.kind {
+                    StartKind::Load => {
                         for (r, lane) in buffer[..lanes].iter_mut().enumerate() {
                             *lane = c[(r0 + g * lanes + r) * n + c0 + j];
                         }
                         I::Wide::load(&buffer)
                     }
-                    Start::Bias(bias) => I::Wide::splat(bias[c0 + j]),
-                    Start::Zero => I::Wide::splat(0.0),
+                    StartKind::Bias => I::Wide::splat(self.start.bias[c0 + j]),
+                    StartKind::Zero => I::Wide::splat(0.0),
                 };
             }
         }
