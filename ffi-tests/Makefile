@@ -7,6 +7,7 @@
 #   make plain      the plain build only (heap hooks, the full CartPole and Pendulum runs)
 #   make sanitize   ASan + UBSan
 #   make valgrind   Valgrind (skipped with a message if not installed)
+#   make examples   docs/c-api.md's examples alone, plain and with sanitizers
 
 ROOT     := ..
 BUILD    := $(ROOT)/target/ffi-tests
@@ -25,33 +26,57 @@ LDLIBS   := -lm
 # of a*b+c into fused operations other than the explicit fmaf calls.
 GENFLAGS := -ffp-contract=off
 
+# The C guide's examples: each <!-- example:NAME:begin --> ... <!-- example:NAME:end -->
+# block of docs/c-api.md becomes the program doc_NAME, which must exit with 0
+# and print what the guide's <!-- example:NAME:output --> block shows.
+DOC      := $(ROOT)/docs/c-api.md
+EXAMPLES := $(shell sed -n 's/^<!-- example:\([a-z0-9_]*\):begin -->$$/\1/p' $(DOC))
+DOCSRC   := $(EXAMPLES:%=$(BUILD)/doc/%.c) $(EXAMPLES:%=$(BUILD)/doc/%.expected)
+
 PROGRAMS := test_api test_sarsa_api test_ac_api dqn_cartpole sarsa_mountain_car ac_pendulum \
-            export_gen example
+            export_gen $(EXAMPLES:%=doc_%)
 HEADERS  := check.h cartpole.h mountain_car.h pendulum.h test_rng.h test_util.h heap_hooks.h \
             $(ROOT)/include/rlcore.h
 
-.PHONY: all plain sanitize valgrind lib symbols
+.PHONY: all plain sanitize valgrind examples lib symbols
 all: plain sanitize valgrind
 
 lib:
 	cd $(ROOT) && cargo build -p rlcore-capi --release --quiet
 
-$(BUILD)/plain $(BUILD)/san $(BUILD)/vg $(BUILD)/out:
+$(BUILD)/plain $(BUILD)/san $(BUILD)/vg $(BUILD)/doc:
 	mkdir -p $@
 
-# The documentation's example, extracted so that it is compiled as written.
-$(BUILD)/example.c: $(ROOT)/docs/c-api.md | $(BUILD)/out
-	sed -n '/<!-- example:begin -->/,/<!-- example:end -->/p' $< | sed '1,2d;$$d' | sed '$$d' > $@
+# Example NAME as written in the guide ($(BUILD)/doc/NAME.block.c) and the
+# program that runs it ($(BUILD)/doc/NAME.c): the block itself if it has a
+# main(), else doc_fragment.c with the block as the body of its main().
+$(BUILD)/doc/%.c: $(DOC) | $(BUILD)/doc
+	sed -n '/^<!-- example:$*:begin -->$$/,/^<!-- example:$*:end -->$$/p' $< \
+	  | sed '1,2d;$$d' | sed '$$d' > $(@:.c=.block.c)
+	test -s $(@:.c=.block.c)
+	if grep -q '^int main(' $(@:.c=.block.c); then cp $(@:.c=.block.c) $@; \
+	else printf '#define DOC_FRAGMENT "%s"\n#include "doc_fragment.c"\n' \
+	  $(abspath $(@:.c=.block.c)) > $@; fi
+# What the guide says example NAME prints.
+$(BUILD)/doc/%.expected: $(DOC) | $(BUILD)/doc
+	sed -n '/^<!-- example:$*:output -->$$/,/^```$$/p' $< | sed '1,2d;$$d' > $@
+	@test -s $@ || { echo "$(DOC): example $* shows no output block" >&2; exit 1; }
 
-src = $(if $(filter example,$(1)),$(BUILD)/example.c,$(1).c)
+src = $(if $(filter doc_%,$(1)),$(BUILD)/doc/$(1:doc_%=%).c,$(1).c)
+
+# Runs the guide's example $(2) of build $(1) (under the command $(3)): it
+# must exit with 0 and print what the guide shows.
+run_doc = $(3) $(BUILD)/$(1)/doc_$(2) > $(BUILD)/$(1)/doc_$(2).out && \
+	diff -u $(BUILD)/doc/$(2).expected $(BUILD)/$(1)/doc_$(2).out && \
+	echo "docs/c-api.md example $(2): exit status 0, printed what the guide shows"
 
 # Three builds of each program: plain with the allocator interposed, with
 # sanitizers, and plain (not interposed) against the Valgrind library.
-$(BUILD)/plain/%: lib $(HEADERS) $(BUILD)/example.c | $(BUILD)/plain
+$(BUILD)/plain/%: lib $(HEADERS) doc_fragment.c $(DOCSRC) | $(BUILD)/plain
 	$(CC) $(CFLAGS) -DRLC_TEST_HEAP_HOOKS -I. -o $@ $(call src,$*) $(LIB) $(LDLIBS)
-$(BUILD)/san/%: lib $(HEADERS) $(BUILD)/example.c | $(BUILD)/san
+$(BUILD)/san/%: lib $(HEADERS) doc_fragment.c $(DOCSRC) | $(BUILD)/san
 	$(CC) $(SANFLAGS) -I. -o $@ $(call src,$*) $(LIB) $(LDLIBS)
-$(BUILD)/vg/%: lib $(HEADERS) $(BUILD)/example.c | $(BUILD)/vg
+$(BUILD)/vg/%: lib $(HEADERS) doc_fragment.c $(DOCSRC) | $(BUILD)/vg
 	$(CC) $(CFLAGS) -g -I. -o $@ $(call src,$*) $(LIB) $(LDLIBS)
 
 # export_check links the C source that the other programs exported:
@@ -67,8 +92,15 @@ export_check = \
 symbols: lib
 	$(ROOT)/scripts/check-lib $(LIB)
 
+# The plain runs also log every (entry point, status) pair the checks see
+# (check.h); check-status-docs then requires the header to name each status
+# in its entry point's comment.
+STATUS_LOG := $(abspath $(BUILD)/plain/statuses.log)
+
+plain: export RLC_STATUS_LOG := $(STATUS_LOG)
 plain: symbols $(addprefix $(BUILD)/plain/,$(PROGRAMS)) $(BUILD)/plain/header_cpp
 	@echo "== plain build (allocator interposed)"
+	rm -f $(STATUS_LOG)
 	$(BUILD)/plain/test_api
 	$(BUILD)/plain/test_sarsa_api
 	$(BUILD)/plain/test_ac_api
@@ -81,7 +113,8 @@ plain: symbols $(addprefix $(BUILD)/plain/,$(PROGRAMS)) $(BUILD)/plain/header_cp
 	$(BUILD)/plain/export_gen $(BUILD)/plain
 	$(call export_check,$(BUILD)/plain,$(CFLAGS),$(LIB))
 	$(BUILD)/plain/export_check $(BUILD)/plain
-	$(BUILD)/plain/example
+	./check-status-docs $(ROOT)/include/rlcore.h $(STATUS_LOG)
+	for e in $(EXAMPLES); do $(call run_doc,plain,$$e) || exit 1; done
 	$(BUILD)/plain/header_cpp
 
 $(BUILD)/plain/header_cpp: header_cpp.cpp $(HEADERS) lib | $(BUILD)/plain
@@ -108,7 +141,11 @@ sanitize: $(addprefix $(BUILD)/san/,$(PROGRAMS))
 	$(BUILD)/san/export_gen $(BUILD)/san
 	$(call export_check,$(BUILD)/san,$(SANFLAGS),$(LIB))
 	$(BUILD)/san/export_check $(BUILD)/san
-	$(BUILD)/san/example
+	for e in $(EXAMPLES); do $(call run_doc,san,$$e) || exit 1; done
+
+examples: $(EXAMPLES:%=$(BUILD)/plain/doc_%) $(EXAMPLES:%=$(BUILD)/san/doc_%)
+	for e in $(EXAMPLES); do $(call run_doc,plain,$$e) || exit 1; done
+	for e in $(EXAMPLES); do $(call run_doc,san,$$e) || exit 1; done
 
 VALGRIND := valgrind --quiet --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite
 
@@ -126,6 +163,7 @@ valgrind:
 	$(VALGRIND) $(BUILD)/vg/ac_pendulum --agent ddpg --steps 150 && \
 	$(VALGRIND) $(BUILD)/vg/ac_pendulum --agent sac --steps 150 && \
 	$(VALGRIND) $(BUILD)/vg/export_gen $(BUILD)/vg && \
-	$(VALGRIND) $(BUILD)/vg/example
+	for e in $(EXAMPLES); do $(call run_doc,vg,$$e,$(VALGRIND)) || exit 1; done
 
 .SECONDARY:
+.DELETE_ON_ERROR:

@@ -558,6 +558,10 @@ typedef struct {
     rlc_status (*load)(void *a, const uint8_t *bytes, size_t len);
 } agent_ops;
 
+/* A call of rlc_<T>_<verb>, noted under that name for check-status-docs
+ * (the checks see only "ops->verb"). */
+#define NOTED(T, verb, args) check_note("rlc_" #T "_" #verb, rlc_##T##_##verb args)
+
 #define AGENT_OPS(T, KIND, SAC)                                                                 \
     static void *T##_init_w(uint64_t seed, void *mem, size_t len, int other_capacity) {       \
         rlc_##T##_config c = small_##T();                                                      \
@@ -569,37 +573,37 @@ typedef struct {
         return h;                                                                              \
     }                                                                                          \
     static rlc_status T##_act_w(void *a, const float *o, size_t n, float *out, size_t m) {     \
-        return rlc_##T##_act((rlc_##T *)a, o, n, out, m);                                      \
+        return NOTED(T, act, ((rlc_##T *)a, o, n, out, m));                                    \
     }                                                                                          \
     static rlc_status T##_greedy_w(void *a, const float *o, size_t n, float *out, size_t m) {  \
-        return rlc_##T##_act_greedy((rlc_##T *)a, o, n, out, m);                               \
+        return NOTED(T, act_greedy, ((rlc_##T *)a, o, n, out, m));                             \
     }                                                                                          \
     static rlc_status T##_observe_w(void *a, const float *o, size_t n, const float *act,       \
                                     size_t m, float r, const float *next, size_t k,            \
                                     uint32_t term, uint32_t trunc) {                           \
-        return rlc_##T##_observe((rlc_##T *)a, o, n, act, m, r, next, k, term, trunc);         \
+        return NOTED(T, observe, ((rlc_##T *)a, o, n, act, m, r, next, k, term, trunc));       \
     }                                                                                          \
     static rlc_status T##_train_w(void *a, uint32_t *u, float *l) {                            \
-        return rlc_##T##_train_when_due((rlc_##T *)a, u, l);                                   \
+        return NOTED(T, train_when_due, ((rlc_##T *)a, u, l));                                 \
     }                                                                                          \
-    static rlc_status T##_end_w(void *a) { return rlc_##T##_end_episode((rlc_##T *)a); }       \
+    static rlc_status T##_end_w(void *a) { return NOTED(T, end_episode, ((rlc_##T *)a)); }     \
     static rlc_status T##_counters_w(const void *a, rlc_counters *out) {                       \
-        return rlc_##T##_counters((const rlc_##T *)a, out);                                    \
+        return NOTED(T, counters, ((const rlc_##T *)a, out));                                  \
     }                                                                                          \
     static rlc_status T##_policy_size_w(const void *a, size_t *out) {                          \
-        return rlc_##T##_policy_saved_size((const rlc_##T *)a, out);                           \
+        return NOTED(T, policy_saved_size, ((const rlc_##T *)a, out));                         \
     }                                                                                          \
     static rlc_status T##_save_policy_w(const void *a, uint8_t *out, size_t n, size_t *w) {    \
-        return rlc_##T##_save_policy((const rlc_##T *)a, out, n, w);                           \
+        return NOTED(T, save_policy, ((const rlc_##T *)a, out, n, w));                         \
     }                                                                                          \
     static rlc_status T##_saved_size_w(const void *a, size_t *out) {                           \
-        return rlc_##T##_saved_size((const rlc_##T *)a, out);                                  \
+        return NOTED(T, saved_size, ((const rlc_##T *)a, out));                                \
     }                                                                                          \
     static rlc_status T##_save_w(const void *a, uint8_t *out, size_t n, size_t *w) {           \
-        return rlc_##T##_save((const rlc_##T *)a, out, n, w);                                  \
+        return NOTED(T, save, ((const rlc_##T *)a, out, n, w));                                \
     }                                                                                          \
     static rlc_status T##_load_w(void *a, const uint8_t *bytes, size_t n) {                    \
-        return rlc_##T##_load((rlc_##T *)a, bytes, n);                                         \
+        return NOTED(T, load, ((rlc_##T *)a, bytes, n));                                       \
     }                                                                                          \
     static const agent_ops T##_ops = {#T,           KIND,           SAC,                        \
                                       T##_init_w,   T##_act_w,      T##_greedy_w,               \

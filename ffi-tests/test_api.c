@@ -708,6 +708,19 @@ static void dqn_prioritized(void) {
     EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_dqn_load(copy, bytes_b, plain_len));
     bytes_a[len - 8] ^= 0x01; /* a priority's bit */
     EXPECT(RLC_ERR_CORRUPT, rlc_dqn_load(copy, bytes_a, len));
+
+    /* The sizes docs/c-api.md gives: prioritised replay adds 8 bytes per
+     * replay slot and 8 per batch row to the agent's memory, and 4 per
+     * transition held and 20 more to a checkpoint. */
+    OK(rlc_dqn_mem_size(&uniform, &plain_len, &align));
+    CHECK(size == plain_len + 8 * 64 + 8 * 8);
+    OK(rlc_dqn_init(&c, 3, mem_b, size, &copy));
+    for (i = 0; i < 5; ++i) {
+        OK(rlc_dqn_observe(plain, obs, 3, 0, 0.5f, next, 3, 0, 0));
+        OK(rlc_dqn_observe(copy, obs, 3, 0, 0.5f, next, 3, 0, 0));
+    }
+    CHECK(checkpoint(copy, bytes_a, sizeof bytes_a) ==
+          checkpoint(plain, bytes_b, sizeof bytes_b) + 4 * 5 + 20);
 }
 
 /* An update that diverges is refused with RLC_ERR_DIVERGED, writes no

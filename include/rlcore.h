@@ -162,6 +162,11 @@
 // Saved bytes hold a SAC checkpoint.
 #define RLC_SAVED_SAC_CHECKPOINT 6
 
+// Saved bytes hold a PPO checkpoint (the Rust core's `Ppo::save`; the C
+// API has no PPO object yet: its policy section loads with
+// [`rlc_mlp_load`](super::mlp::rlc_mlp_load)).
+#define RLC_SAVED_PPO_CHECKPOINT 7
+
 // Most action dimensions of a continuous random agent (the length of
 // `rlc_random_continuous_config.low` and `.high`).
 #define RLC_MAX_ACTION_DIMS 8
@@ -226,6 +231,19 @@
 // reused, and new ones are only appended. Functions return it as a
 // `uint32_t` (the `rlc_status` typedef), and [`rlc_status_str`] takes a
 // `uint32_t`, so that no out-of-range value ever becomes a Rust enum.
+//
+// Each function's comment names the statuses it returns ("Refused: ...").
+// Every function checks its pointers the same way: a NULL one (handle,
+// config, memory, array, output) is `RLC_ERR_NULL`, one not aligned for
+// its type `RLC_ERR_MISALIGNED` (handles and object memory to
+// `RLC_MEM_ALIGN`); an array length whose bytes would exceed
+// `PTRDIFF_MAX` is `RLC_ERR_LENGTH`. A handle "not an initialised" object
+// of the function's type points to memory whose init failed or never ran,
+// or to another type's object (`RLC_ERR_NOT_INITIALIZED`); a "moved" one
+// to a byte copy of an object (`RLC_ERR_MOVED`). A refused call writes no
+// output and changes nothing, except that a failed init leaves its memory
+// holding no object and a `_train_when_due` refused with
+// `RLC_ERR_DIVERGED` keeps the updates it made before the refused one.
 enum rlc_status
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
   : uint32_t
@@ -233,30 +251,40 @@ enum rlc_status
  {
     // Success.
     RLC_OK = 0,
-    // A required pointer argument is NULL.
+    // A pointer argument is NULL (a handle, config, object memory, array
+    // even of length 0, output, export prefix).
     RLC_ERR_NULL = 1,
-    // A pointer is not aligned for its type (object memory: to
-    // `RLC_MEM_ALIGN`).
+    // A pointer is not aligned for its type (handles and object memory:
+    // to `RLC_MEM_ALIGN`).
     RLC_ERR_MISALIGNED = 2,
-    // A caller buffer (object memory, saved bytes, text) is smaller than
-    // the size query said.
+    // A caller buffer is smaller than its size query says: init memory
+    // (`_mem_size`), saved bytes (`_saved_size`, `_policy_saved_size`),
+    // exported text (`rlc_mlp_export_c_size`).
     RLC_ERR_BUFFER_TOO_SMALL = 3,
-    // An array's length is not the one the object's shape requires.
+    // An array's length is not the one the object's shape requires, or its
+    // bytes would exceed `PTRDIFF_MAX`.
     RLC_ERR_LENGTH = 4,
-    // A network shape is invalid: no layers, a layer of zero units, more
-    // than `RLC_MAX_LAYERS` layers, a size too large, bad dropout.
+    // A network of a config cannot be built: no layers or more than
+    // `RLC_MAX_LAYERS`, zero inputs or units, too wide or too many
+    // parameters, dropout outside `[0, 1)`, a uniform initialiser's limit
+    // outside `(0, FLT_MAX/2]`, a critic whose parts do not fit together.
     RLC_ERR_INVALID_SHAPE = 5,
     // A code (activation, initialiser, schedule, clock, optimizer, target
     // update, loss, feature kind, trace kind, SARSA preset, critic form,
-    // noise, ε use, entropy coefficient) is not one the library knows.
+    // noise, ε use, entropy coefficient, kernel path) is not one the
+    // library knows.
     RLC_ERR_UNKNOWN_CODE = 6,
     // A configuration value is out of its domain (NaN or negative
-    // learning rate, capacity 0, batch larger than the capacity, …).
+    // learning rate, capacity 0, batch larger than the capacity, …), a
+    // config flag is other than 0 or 1, the config's networks do not fit
+    // the agent, or its memory would be larger than the address space.
     RLC_ERR_INVALID_CONFIG = 7,
-    // A plain argument is out of its domain (a flag other than 0 or 1, a
-    // prefix that is not a C identifier).
+    // An argument of a call (not a config) is out of its domain:
+    // `terminated` or `truncated` other than 0 or 1, an export prefix that
+    // is not a C identifier, a kernel path this build or CPU cannot run.
     RLC_ERR_INVALID_ARGUMENT = 8,
-    // An observation, reward or parameter is NaN or infinite.
+    // An observation, reward, continuous action, parameter or saved value
+    // is NaN or infinite.
     RLC_ERR_NON_FINITE = 9,
     // An action outside the action space.
     RLC_ERR_INVALID_ACTION = 10,
@@ -270,14 +298,15 @@ enum rlc_status
     // The object's memory was moved (copied) after init; objects hold
     // pointers into their own memory and must stay where they were made.
     RLC_ERR_MOVED = 13,
-    // Saved bytes are truncated, damaged (CRC) or malformed.
+    // Saved bytes are truncated, damaged (magic, CRC) or malformed.
     RLC_ERR_CORRUPT = 14,
     // Saved bytes have a format version this library does not read.
     RLC_ERR_VERSION = 15,
     // Saved bytes hold an architecture (or sizes) other than the object's.
     RLC_ERR_SHAPE_MISMATCH = 16,
-    // Saved bytes hold another kind of object (a policy where a checkpoint
-    // is expected, a SARSA checkpoint where a network is).
+    // Saved bytes hold another kind of object (a policy or another agent's
+    // checkpoint where a checkpoint is expected, a SARSA checkpoint where
+    // a network is).
     RLC_ERR_WRONG_KIND = 17,
 };
 #ifndef __cplusplus
@@ -392,7 +421,8 @@ typedef struct rlc_optimizer {
     float weight_decay;
     // SGD's momentum in `[0, 1)`.
     float momentum;
-    // SGD: 1 for Nesterov's form, 0 for classical momentum.
+    // SGD: 1 for Nesterov's form, 0 for classical momentum (any other
+    // value: `RLC_ERR_INVALID_CONFIG`). Ignored by Adam.
     uint32_t nesterov;
 } rlc_optimizer;
 
@@ -525,14 +555,17 @@ typedef struct rlc_dqn_config {
     float huber_delta;
     // Clip the gradient's global norm to this; 0 disables clipping.
     float max_grad_norm;
-    // 1 for Double DQN (van Hasselt et al. 2016), 0 for plain DQN.
+    // 1 for Double DQN (van Hasselt et al. 2016), 0 for plain DQN (any
+    // other value: `RLC_ERR_INVALID_CONFIG`).
     uint32_t double_dqn;
-    // 1 to regress on the seed's blended target `0.1·Q + 0.9·y`, else 0.
+    // 1 to regress on the seed's blended target `0.1·Q + 0.9·y`, else 0
+    // (any other value: `RLC_ERR_INVALID_CONFIG`).
     uint32_t seed_blended_target;
     // 1 for proportional prioritised replay (Schaul et al. 2016), 0 for
-    // uniform sampling (the default); the three fields below are ignored
-    // when 0. [`rlc_dqn_config_default`] fills them with Schaul et al.'s
-    // α = 0.6 and β 0.4 → 1 (over 100,000 steps), ε = 10⁻⁶.
+    // uniform sampling (the default; any other value:
+    // `RLC_ERR_INVALID_CONFIG`); the three fields below are ignored when 0.
+    // [`rlc_dqn_config_default`] fills them with Schaul et al.'s α = 0.6
+    // and β 0.4 → 1 (over 100,000 steps), ε = 10⁻⁶.
     uint32_t prioritized;
     // Prioritisation exponent α, finite and ≥ 0 (0: uniform).
     float priority_alpha;
@@ -546,7 +579,8 @@ typedef struct rlc_dqn_config {
 typedef struct rlc_saved_info {
     // `RLC_SAVED_POLICY`, `RLC_SAVED_DQN_CHECKPOINT`,
     // `RLC_SAVED_SARSA_CHECKPOINT`, `RLC_SAVED_DDPG_CHECKPOINT`,
-    // `RLC_SAVED_TD3_CHECKPOINT` or `RLC_SAVED_SAC_CHECKPOINT`.
+    // `RLC_SAVED_TD3_CHECKPOINT`, `RLC_SAVED_SAC_CHECKPOINT` or
+    // `RLC_SAVED_PPO_CHECKPOINT`.
     uint32_t kind;
     // The format version (`RLC_SAVE_FORMAT_VERSION`).
     uint32_t version;
@@ -625,7 +659,8 @@ typedef struct rlc_sac_config {
     // Fixed: α, finite and ≥ 0. Auto: α at the start, finite and > 0.
     float alpha;
     // Auto: 1 for the target entropy `−dims` (Haarnoja et al. 2018b, §5),
-    // 0 for `target_entropy`. Ignored when fixed.
+    // 0 for `target_entropy` (any other value: `RLC_ERR_INVALID_CONFIG`).
+    // Ignored when fixed.
     uint32_t auto_target_entropy;
     // Auto, with `auto_target_entropy` 0: the entropy target H̄, finite.
     float target_entropy;
@@ -771,15 +806,26 @@ extern "C" {
 // gated by ε from 1, × 0.993 per episode, floor 0.01; MSE). Its replay
 // needs about 36 MB; the tests use 64-64 networks and a replay of 10,000.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`).
+//
 // # Safety
-// `out_config` must be NULL or valid for writing an `rlc_ddpg_config`.
+// `out_config` must be NULL or valid for writing.
 rlc_status rlc_ddpg_config_default(struct rlc_ddpg_config *out_config);
 
 // Validates `config` and writes the bytes (`*out_size`) and alignment
 // (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); a config with an unknown code
+// (`RLC_ERR_UNKNOWN_CODE`), a network that cannot be built
+// (`RLC_ERR_INVALID_SHAPE`), or a value out of its domain, a flag other
+// than 0 or 1, networks that do not fit the agent or a memory larger than
+// the address space (`RLC_ERR_INVALID_CONFIG`).
+//
 // # Safety
-// Each pointer must be NULL or valid for its type.
+// `config` must be NULL or valid for reading; `out_size` and `out_align`
+// NULL or valid for writing.
 rlc_status rlc_ddpg_mem_size(const struct rlc_ddpg_config *config,
                              size_t *out_size,
                              size_t *out_align);
@@ -788,13 +834,22 @@ rlc_status rlc_ddpg_mem_size(const struct rlc_ddpg_config *config,
 // [`rlc_ddpg_mem_size`] said, aligned to `RLC_MEM_ALIGN`): actor and
 // critic drawn from a generator seeded by `seed` (every later random draw
 // comes from it too), targets equal to them, an empty replay. Writes the
-// handle (`mem` itself) to `*out_agent`. Ownership and failure as for
-// `rlc_dqn_init`: `mem` must stay valid and unmoved while the agent is in
-// use; on failure `*out_agent` is untouched and `mem` holds no agent.
+// handle (`mem` itself) to `*out_agent`. The caller owns `mem`; it must
+// stay valid and unmoved, and be used for nothing else, while the agent is
+// in use. After init no call allocates. On failure `*out_agent` is
+// untouched and `mem` holds no agent (calls on it are refused with
+// `RLC_ERR_NOT_INITIALIZED`).
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_ddpg_mem_size`]
+// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_SHAPE`,
+// `RLC_ERR_INVALID_CONFIG`); `mem_len` below what `rlc_ddpg_mem_size` says
+// (`RLC_ERR_BUFFER_TOO_SMALL`).
 //
 // # Safety
-// `config` and `out_agent` must be NULL or valid for their types; `mem`
-// NULL or valid for reads and writes of `mem_len` bytes.
+// `config` must be NULL or valid for reading; `mem` NULL or valid for
+// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
+// writing.
 rlc_status rlc_ddpg_init(const struct rlc_ddpg_config *config,
                          uint64_t seed,
                          void *mem,
@@ -804,15 +859,21 @@ rlc_status rlc_ddpg_init(const struct rlc_ddpg_config *config,
 // Writes an exploratory action for one observation (`obs_len` floats, the
 // actor's inputs) to `out_action` (`action_len` floats, the bounds'
 // `dims`): uniform in the bounds during the first `random_steps` steps,
-// else `μ(s)` plus the exploration noise, within the bounds. Refused:
-// lengths (`RLC_ERR_LENGTH`), NaN or infinite observations
-// (`RLC_ERR_NON_FINITE`), an actor whose output is not finite
+// else `μ(s)` plus the exploration noise, within the bounds.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+// the actor's inputs or `action_len` not the bounds' `dims`
+// (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`); an actor output that is not finite
 // (`RLC_ERR_DIVERGED`).
 //
 // # Safety
-// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory of
-// at least 8 bytes, which is then refused); `obs` NULL or `obs_len`
-// readable floats; `out_action` NULL or `action_len` writable floats.
+// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `obs` NULL or
+// `obs_len` readable floats; `out_action` NULL or `action_len` writable
+// floats that no other argument overlaps.
 rlc_status rlc_ddpg_act(struct rlc_ddpg *agent,
                         const float *obs,
                         size_t obs_len,
@@ -822,8 +883,19 @@ rlc_status rlc_ddpg_act(struct rlc_ddpg *agent,
 // Writes the greedy action `μ(s)`, mapped onto the bounds, to `out_action`;
 // draws nothing from the generator.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+// the actor's inputs or `action_len` not the bounds' `dims`
+// (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`); an actor output that is not finite
+// (`RLC_ERR_DIVERGED`).
+//
 // # Safety
-// As [`rlc_ddpg_act`].
+// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `obs` NULL or
+// `obs_len` readable floats; `out_action` NULL or `action_len` writable
+// floats that no other argument overlaps.
 rlc_status rlc_ddpg_act_greedy(struct rlc_ddpg *agent,
                                const float *obs,
                                size_t obs_len,
@@ -834,14 +906,23 @@ rlc_status rlc_ddpg_act_greedy(struct rlc_ddpg *agent,
 // (`action_len` floats, each within its bounds), the `reward`, `next_obs`
 // (`next_obs_len` floats), `terminated` (1 if `next_obs` is terminal: no
 // bootstrap) and `truncated` (1 if a time limit cut the episode: the
-// bootstrap is kept). Either flag ends the episode (and restarts the
-// noise process). Refused, changing nothing: lengths, NaN or infinite
-// values, an action outside the bounds (`RLC_ERR_INVALID_ACTION`), flags
-// other than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`).
+// bootstrap is kept). Either flag ends the episode (and restarts the noise
+// process). A refused transition changes nothing.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` or
+// `next_obs_len` not the actor's inputs or `action_len` not the bounds'
+// `dims` (`RLC_ERR_LENGTH`); a NaN or infinite observation, next
+// observation, reward or action (`RLC_ERR_NON_FINITE`); an action outside
+// the bounds (`RLC_ERR_INVALID_ACTION`); `terminated` or `truncated` other
+// than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`).
 //
 // # Safety
-// As [`rlc_ddpg_act`]; `action` NULL or `action_len` readable floats,
-// `next_obs` NULL or `next_obs_len` readable floats.
+// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `obs` NULL or
+// `obs_len` readable floats; `action` NULL or `action_len` readable
+// floats; `next_obs` NULL or `next_obs_len` readable floats.
 rlc_status rlc_ddpg_observe(struct rlc_ddpg *agent,
                             const float *obs,
                             size_t obs_len,
@@ -859,41 +940,77 @@ rlc_status rlc_ddpg_observe(struct rlc_ddpg *agent,
 // when none ran). On `RLC_ERR_DIVERGED` no non-finite value has entered a
 // network, target or optimizer state, and the outputs are untouched.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an update that
+// would write a value that is not finite (`RLC_ERR_DIVERGED`, as above).
+//
 // # Safety
-// As [`rlc_ddpg_act`]; `out_updates` and `out_loss` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `out_updates` and
+// `out_loss` NULL or valid for writing.
 rlc_status rlc_ddpg_train_when_due(struct rlc_ddpg *agent, uint32_t *out_updates, float *out_loss);
 
 // Ends an episode abandoned without a terminated or truncated transition:
 // the episode counter and per-episode schedules advance, the noise
 // process restarts.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_ddpg_act`].
+// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
+// of at least 8 readable bytes, which is then refused).
 rlc_status rlc_ddpg_end_episode(struct rlc_ddpg *agent);
 
 // Writes the steps, episodes and updates so far to `*out_counters`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_ddpg_act`]; `out_counters` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `out_counters`
+// NULL or valid for writing.
 rlc_status rlc_ddpg_counters(const struct rlc_ddpg *agent, struct rlc_counters *out_counters);
 
 // Writes the exploration rate ε now to `*out_epsilon`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_ddpg_act`]; `out_epsilon` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `out_epsilon` NULL
+// or valid for writing.
 rlc_status rlc_ddpg_epsilon(const struct rlc_ddpg *agent, float *out_epsilon);
 
 // Writes the agent's configuration to `*out_config`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_ddpg_act`]; `out_config` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `out_config` NULL
+// or valid for writing.
 rlc_status rlc_ddpg_config_of(const struct rlc_ddpg *agent, struct rlc_ddpg_config *out_config);
 
 // Writes the bytes of the actor saved as a policy
 // ([`rlc_ddpg_save_policy`]) to `*out_size`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_ddpg_act`]; `out_size` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `out_size` NULL or
+// valid for writing.
 rlc_status rlc_ddpg_policy_saved_size(const struct rlc_ddpg *agent, size_t *out_size);
 
 // Saves the actor alone as a policy (loadable by `rlc_mlp_load` on any
@@ -904,9 +1021,17 @@ rlc_status rlc_ddpg_policy_saved_size(const struct rlc_ddpg *agent, size_t *out_
 // `low[i] + (u[i] + 1)·(high[i] − low[i])/2`, what [`rlc_ddpg_act_greedy`]
 // returns. `out` is untouched on failure.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
+// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below
+// [`rlc_ddpg_policy_saved_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
+//
 // # Safety
-// As [`rlc_ddpg_act`]; `out` NULL or `out_len` writable bytes;
-// `out_written` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `out` NULL or
+// `out_len` writable bytes that no other argument overlaps; `out_written`
+// NULL or valid for writing.
 rlc_status rlc_ddpg_save_policy(const struct rlc_ddpg *agent,
                                 uint8_t *out,
                                 size_t out_len,
@@ -915,34 +1040,59 @@ rlc_status rlc_ddpg_save_policy(const struct rlc_ddpg *agent,
 // Writes the bytes of a checkpoint now ([`rlc_ddpg_save`]) to `*out_size`.
 // It grows with the replay until the replay is full.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_ddpg_act`]; `out_size` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `out_size` NULL or
+// valid for writing.
 rlc_status rlc_ddpg_saved_size(const struct rlc_ddpg *agent, size_t *out_size);
 
-// Saves a checkpoint (actor, critic, both targets, both optimizers, counters, generator, noise state, replay: everything an exact resumption needs; not the
-// hyperparameters) to `out` (`out_len` bytes, at least
+// Saves a checkpoint (actor, critic, both targets, both optimizers,
+// counters, generator, noise state, replay: everything an exact resumption
+// needs; not the hyperparameters) to `out` (`out_len` bytes, at least
 // [`rlc_ddpg_saved_size`]); writes the bytes used to `*out_written`. It
 // also loads as a policy (`rlc_mlp_load`: the actor). `out` is untouched
 // on failure.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
+// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below
+// [`rlc_ddpg_saved_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
+//
 // # Safety
-// As [`rlc_ddpg_act`]; `out` NULL or `out_len` writable bytes;
-// `out_written` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `out` NULL or
+// `out_len` writable bytes that no other argument overlaps; `out_written`
+// NULL or valid for writing.
 rlc_status rlc_ddpg_save(const struct rlc_ddpg *agent,
                          uint8_t *out,
                          size_t out_len,
                          size_t *out_written);
 
 // Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
-// than the checkpoint). The agent's configuration must have the saved
-// actor and critic shapes, optimizer kind and replay capacity
-// (`RLC_ERR_SHAPE_MISMATCH`); any other kind of saved bytes (a policy,
-// another agent's checkpoint) gives `RLC_ERR_WRONG_KIND`. The agent is
-// unchanged on failure; on success it continues exactly as the saved
+// than the checkpoint) into an agent whose configuration has the saved
+// actor and critic shapes, optimizer kind and replay capacity. The agent
+// is unchanged on failure; on success it continues exactly as the saved
 // agent would have (given the same configuration).
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `bytes_len`
+// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); bytes that are truncated,
+// damaged or malformed (`RLC_ERR_CORRUPT`), of another format version
+// (`RLC_ERR_VERSION`) or that hold a NaN or infinity
+// (`RLC_ERR_NON_FINITE`); a checkpoint of other actor or critic shapes,
+// optimizer kind or replay capacity (`RLC_ERR_SHAPE_MISMATCH`); a policy
+// or another agent's checkpoint (`RLC_ERR_WRONG_KIND`).
+//
 // # Safety
-// As [`rlc_ddpg_act`]; `bytes` NULL or `bytes_len` readable bytes.
+// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `bytes` NULL or
+// `bytes_len` readable bytes.
 rlc_status rlc_ddpg_load(struct rlc_ddpg *agent, const uint8_t *bytes, size_t bytes_len);
 
 // Fills `*out_config` with the defaults: the seed project's CartPole row
@@ -951,15 +1101,26 @@ rlc_status rlc_ddpg_load(struct rlc_ddpg *agent, const uint8_t *bytes, size_t by
 // learning from 32 transitions, target copied every 4 updates, replay of
 // 80,000, MSE).
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`).
+//
 // # Safety
-// `out_config` must be NULL or valid for writing an `rlc_dqn_config`.
+// `out_config` must be NULL or valid for writing.
 rlc_status rlc_dqn_config_default(struct rlc_dqn_config *out_config);
 
 // Validates `config` and writes the bytes (`*out_size`) and alignment
 // (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); a config with an unknown code
+// (`RLC_ERR_UNKNOWN_CODE`), a network that cannot be built
+// (`RLC_ERR_INVALID_SHAPE`), or a value out of its domain, a flag other
+// than 0 or 1, networks that do not fit the agent or a memory larger than
+// the address space (`RLC_ERR_INVALID_CONFIG`).
+//
 // # Safety
-// Each pointer must be NULL or valid for its type.
+// `config` must be NULL or valid for reading; `out_size` and `out_align`
+// NULL or valid for writing.
 rlc_status rlc_dqn_mem_size(const struct rlc_dqn_config *config,
                             size_t *out_size,
                             size_t *out_align);
@@ -975,9 +1136,16 @@ rlc_status rlc_dqn_mem_size(const struct rlc_dqn_config *config,
 // init no call allocates. On failure `*out_agent` is untouched and `mem`
 // holds no agent (calls on it are refused with `RLC_ERR_NOT_INITIALIZED`).
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_dqn_mem_size`]
+// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_SHAPE`,
+// `RLC_ERR_INVALID_CONFIG`); `mem_len` below what `rlc_dqn_mem_size` says
+// (`RLC_ERR_BUFFER_TOO_SMALL`).
+//
 // # Safety
-// `config` and `out_agent` must be NULL or valid for their types; `mem`
-// NULL or valid for reads and writes of `mem_len` bytes.
+// `config` must be NULL or valid for reading; `mem` NULL or valid for
+// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
+// writing.
 rlc_status rlc_dqn_init(const struct rlc_dqn_config *config,
                         uint64_t seed,
                         void *mem,
@@ -985,13 +1153,18 @@ rlc_status rlc_dqn_init(const struct rlc_dqn_config *config,
                         struct rlc_dqn **out_agent);
 
 // Writes an ε-greedy action for one observation (`obs_len` floats, the
-// network's input count) to `*out_action`. Refused: lengths
-// (`RLC_ERR_LENGTH`), NaN or infinite values (`RLC_ERR_NON_FINITE`).
+// network's input count) to `*out_action`.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+// the network's inputs (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`).
 //
 // # Safety
 // `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-// at least 8 bytes, which is then refused); `obs` NULL or `obs_len`
-// readable floats; `out_action` NULL or valid.
+// at least 8 readable bytes, which is then refused); `obs` NULL or
+// `obs_len` readable floats; `out_action` NULL or valid for writing.
 rlc_status rlc_dqn_act(struct rlc_dqn *agent,
                        const float *obs,
                        size_t obs_len,
@@ -1000,8 +1173,16 @@ rlc_status rlc_dqn_act(struct rlc_dqn *agent,
 // Writes the greedy action (first largest Q-value) for one observation to
 // `*out_action`; draws nothing from the generator.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+// the network's inputs (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`).
+//
 // # Safety
-// As [`rlc_dqn_act`].
+// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `obs` NULL or
+// `obs_len` readable floats; `out_action` NULL or valid for writing.
 rlc_status rlc_dqn_act_greedy(struct rlc_dqn *agent,
                               const float *obs,
                               size_t obs_len,
@@ -1010,8 +1191,18 @@ rlc_status rlc_dqn_act_greedy(struct rlc_dqn *agent,
 // Writes the online network's Q-values for one observation to `out_q`
 // (`q_len` must be the number of actions).
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+// the network's inputs or `q_len` not the number of actions
+// (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`).
+//
 // # Safety
-// As [`rlc_dqn_act`]; `out_q` NULL or `q_len` writable floats.
+// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `obs` NULL or
+// `obs_len` readable floats; `out_q` NULL or `q_len` writable floats that
+// no other argument overlaps.
 rlc_status rlc_dqn_q_values(struct rlc_dqn *agent,
                             const float *obs,
                             size_t obs_len,
@@ -1019,16 +1210,25 @@ rlc_status rlc_dqn_q_values(struct rlc_dqn *agent,
                             size_t q_len);
 
 // Records a transition: `obs` (`obs_len` floats), the `action` taken
-// (below the number of actions), the `reward`, `next_obs`
-// (`next_obs_len` floats), `terminated` (1 if `next_obs` is terminal: no
-// bootstrap) and `truncated` (1 if a time limit cut the episode: the
-// bootstrap is kept). Either flag ends the episode. Refused, changing
-// nothing: lengths, NaN or infinite values, an action out of range
-// (`RLC_ERR_INVALID_ACTION`), flags other than 0 or 1
+// (below the number of actions), the `reward`, `next_obs` (`next_obs_len`
+// floats), `terminated` (1 if `next_obs` is terminal: no bootstrap) and
+// `truncated` (1 if a time limit cut the episode: the bootstrap is kept).
+// Either flag ends the episode. A refused transition changes nothing.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` or
+// `next_obs_len` not the network's inputs (`RLC_ERR_LENGTH`); a NaN or
+// infinite observation, next observation or reward (`RLC_ERR_NON_FINITE`);
+// an action not below the number of actions (`RLC_ERR_INVALID_ACTION`);
+// `terminated` or `truncated` other than 0 or 1
 // (`RLC_ERR_INVALID_ARGUMENT`).
 //
 // # Safety
-// As [`rlc_dqn_act`]; `next_obs` NULL or `next_obs_len` readable floats.
+// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `obs` NULL or
+// `obs_len` readable floats; `next_obs` NULL or `next_obs_len` readable
+// floats.
 rlc_status rlc_dqn_observe(struct rlc_dqn *agent,
                            const float *obs,
                            size_t obs_len,
@@ -1040,50 +1240,85 @@ rlc_status rlc_dqn_observe(struct rlc_dqn *agent,
                            uint32_t truncated);
 
 // Runs the updates the schedule calls for now; writes how many ran to
-// `*out_updates` and their mean loss to `*out_loss` (0 when none ran).
-// An update whose loss, gradient, or any weight, optimizer moment or
-// target value it would write is not finite is refused with
-// `RLC_ERR_DIVERGED`: the agent is then exactly as before that update
-// (networks, optimizer, counters, generator, replay and its priorities;
-// it stays due), the
+// `*out_updates` and their mean loss to `*out_loss` (0 when none ran). An
+// update whose loss, gradient, or any weight, optimizer moment or target
+// value it would write is not finite is refused with `RLC_ERR_DIVERGED`:
+// the agent is then exactly as before that update (networks, optimizer,
+// counters, generator, replay and its priorities; it stays due), the
 // updates before it in this call stay applied, and the outputs are
 // untouched.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an update that
+// would write a value that is not finite (`RLC_ERR_DIVERGED`, as above).
+//
 // # Safety
-// As [`rlc_dqn_act`]; `out_updates` and `out_loss` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out_updates` and
+// `out_loss` NULL or valid for writing.
 rlc_status rlc_dqn_train_when_due(struct rlc_dqn *agent, uint32_t *out_updates, float *out_loss);
 
 // Ends an episode that was abandoned without a terminated or truncated
 // transition (a reset from outside); the episode counter and per-episode
 // schedules advance.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_dqn_act`].
+// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+// at least 8 readable bytes, which is then refused).
 rlc_status rlc_dqn_end_episode(struct rlc_dqn *agent);
 
 // Writes the steps, episodes and updates so far to `*out_counters`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_dqn_act`]; `out_counters` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out_counters` NULL
+// or valid for writing.
 rlc_status rlc_dqn_counters(const struct rlc_dqn *agent, struct rlc_counters *out_counters);
 
 // Writes the exploration rate ε now to `*out_epsilon`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_dqn_act`]; `out_epsilon` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out_epsilon` NULL or
+// valid for writing.
 rlc_status rlc_dqn_epsilon(const struct rlc_dqn *agent, float *out_epsilon);
 
 // Writes the agent's configuration to `*out_config`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_dqn_act`]; `out_config` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out_config` NULL or
+// valid for writing.
 rlc_status rlc_dqn_config_of(const struct rlc_dqn *agent, struct rlc_dqn_config *out_config);
 
 // Writes the bytes of a checkpoint now ([`rlc_dqn_save`]) to `*out_size`.
 // It grows with the replay until the replay is full.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_dqn_act`]; `out_size` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out_size` NULL or
+// valid for writing.
 rlc_status rlc_dqn_saved_size(const struct rlc_dqn *agent, size_t *out_size);
 
 // Saves a checkpoint (networks, optimizer, counters, generator, replay:
@@ -1091,37 +1326,76 @@ rlc_status rlc_dqn_saved_size(const struct rlc_dqn *agent, size_t *out_size);
 // (`out_len` bytes, at least [`rlc_dqn_saved_size`]); writes the bytes
 // used to `*out_written`. `out` is untouched on failure.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
+// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below [`rlc_dqn_saved_size`]
+// (`RLC_ERR_BUFFER_TOO_SMALL`).
+//
 // # Safety
-// As [`rlc_dqn_act`]; `out` NULL or `out_len` writable bytes;
-// `out_written` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out` NULL or
+// `out_len` writable bytes that no other argument overlaps; `out_written`
+// NULL or valid for writing.
 rlc_status rlc_dqn_save(const struct rlc_dqn *agent,
                         uint8_t *out,
                         size_t out_len,
                         size_t *out_written);
 
 // Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
-// than the checkpoint). The agent's configuration must have the saved
-// network, optimizer kind and replay capacity (`RLC_ERR_SHAPE_MISMATCH`);
-// a saved policy gives `RLC_ERR_WRONG_KIND`. The agent is unchanged on
-// failure; on success it continues exactly as the saved agent would have
-// (given the same configuration).
+// than the checkpoint) into an agent whose configuration has the saved
+// network, optimizer kind, replay capacity and prioritised replay or not.
+// The agent is unchanged on failure; on success it continues exactly as
+// the saved agent would have (given the same configuration).
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `bytes_len`
+// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); bytes that are truncated,
+// damaged or malformed (`RLC_ERR_CORRUPT`), of another format version
+// (`RLC_ERR_VERSION`) or that hold a NaN or infinity
+// (`RLC_ERR_NON_FINITE`); a checkpoint of another network, optimizer kind
+// or replay capacity, or with priorities into an agent without prioritised
+// replay or the other way round (`RLC_ERR_SHAPE_MISMATCH`); a policy or
+// another agent's checkpoint (`RLC_ERR_WRONG_KIND`).
 //
 // # Safety
-// As [`rlc_dqn_act`]; `bytes` NULL or `bytes_len` readable bytes.
+// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `bytes` NULL or
+// `bytes_len` readable bytes.
 rlc_status rlc_dqn_load(struct rlc_dqn *agent, const uint8_t *bytes, size_t bytes_len);
 
 // Writes the bytes of the online network saved as a policy
 // ([`rlc_dqn_save_policy`]) to `*out_size`.
 //
-// # Safety
-// As [`rlc_dqn_act`]; `out_size` NULL or valid.
-rlc_status rlc_dqn_policy_saved_size(const struct rlc_dqn *agent, size_t *out_size);
-
-// Saves the online network alone as a policy (loadable by `rlc_mlp_load`
-// on any target) to `out`; writes the bytes used to `*out_written`.
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
 //
 // # Safety
-// As [`rlc_dqn_save`].
+// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out_size` NULL or
+// valid for writing.
+rlc_status rlc_dqn_policy_saved_size(const struct rlc_dqn *agent, size_t *out_size);
+
+// Saves the online network alone as a policy (architecture and weights,
+// the kind `RLC_SAVED_POLICY`; loadable by `rlc_mlp_load` on any target)
+// to `out` (`out_len` bytes, at least [`rlc_dqn_policy_saved_size`]);
+// writes the bytes used to `*out_written`. `rlc_mlp_act` on the loaded
+// network gives [`rlc_dqn_act_greedy`]'s action. `out` is untouched on
+// failure.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
+// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below
+// [`rlc_dqn_policy_saved_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
+//
+// # Safety
+// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out` NULL or
+// `out_len` writable bytes that no other argument overlaps; `out_written`
+// NULL or valid for writing.
 rlc_status rlc_dqn_save_policy(const struct rlc_dqn *agent,
                                uint8_t *out,
                                size_t out_len,
@@ -1153,16 +1427,25 @@ const char *rlc_kernel_path_name(uint32_t path);
 // Fills `*out_config` with the default policy architecture: 4 inputs,
 // 64 ReLU, 64 ReLU, 2 linear outputs (a CartPole Q-network).
 //
-// # Safety
-// `out_config` must be NULL or valid for writing an `rlc_mlp_config`.
-rlc_status rlc_mlp_config_default(struct rlc_mlp_config *out_config);
-
-// Writes the bytes (`*out_size`) and alignment (`*out_align`, always
-// `RLC_MEM_ALIGN`) of the memory an `rlc_mlp` of `config` needs, after
-// validating `config` (`RLC_ERR_INVALID_SHAPE`, `RLC_ERR_UNKNOWN_CODE`).
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`).
 //
 // # Safety
-// Each pointer must be NULL or valid for its type.
+// `out_config` must be NULL or valid for writing.
+rlc_status rlc_mlp_config_default(struct rlc_mlp_config *out_config);
+
+// Validates `config` and writes the bytes (`*out_size`) and alignment
+// (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an `rlc_mlp` of
+// `config` needs.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); a config with an unknown activation or
+// initialiser code (`RLC_ERR_UNKNOWN_CODE`) or a network that cannot be
+// built (`RLC_ERR_INVALID_SHAPE`).
+//
+// # Safety
+// `config` must be NULL or valid for reading; `out_size` and `out_align`
+// NULL or valid for writing.
 rlc_status rlc_mlp_mem_size(const struct rlc_mlp_config *config,
                             size_t *out_size,
                             size_t *out_align);
@@ -1178,9 +1461,15 @@ rlc_status rlc_mlp_mem_size(const struct rlc_mlp_config *config,
 // `*out_mlp` is untouched and `mem` holds no object (calls on it are
 // refused with `RLC_ERR_NOT_INITIALIZED`).
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_mlp_mem_size`]
+// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_SHAPE`); `mem_len` below what
+// `rlc_mlp_mem_size` says (`RLC_ERR_BUFFER_TOO_SMALL`).
+//
 // # Safety
-// `config` and `out_mlp` must be NULL or valid for their types; `mem`
-// must be NULL or valid for reads and writes of `mem_len` bytes.
+// `config` must be NULL or valid for reading; `mem` NULL or valid for
+// reads and writes of `mem_len` bytes; `out_mlp` NULL or valid for
+// writing.
 rlc_status rlc_mlp_init(const struct rlc_mlp_config *config,
                         uint64_t seed,
                         void *mem,
@@ -1189,20 +1478,30 @@ rlc_status rlc_mlp_init(const struct rlc_mlp_config *config,
 
 // Writes the network's architecture to `*out_config`.
 //
-// # Safety
-// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of at
-// least 8 bytes, which is then refused); `out_config` NULL or valid.
-rlc_status rlc_mlp_config_of(const struct rlc_mlp *mlp, struct rlc_mlp_config *out_config);
-
-// Writes the `out_len` outputs (the network's output count) for one
-// observation of `obs_len` floats (its input count). Refused: lengths
-// (`RLC_ERR_LENGTH`), NaN or infinite observations (`RLC_ERR_NON_FINITE`).
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
 //
 // # Safety
 // `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
-// at least 8 bytes, which is then refused); `obs` NULL or `obs_len`
-// readable floats; `out` NULL or `out_len` writable floats overlapping
-// nothing else.
+// at least 8 readable bytes, which is then refused); `out_config` NULL or
+// valid for writing.
+rlc_status rlc_mlp_config_of(const struct rlc_mlp *mlp, struct rlc_mlp_config *out_config);
+
+// Writes the `out_len` outputs (the network's output count) for one
+// observation of `obs_len` floats (its input count) to `out`.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+// the network's inputs or `out_len` not its outputs (`RLC_ERR_LENGTH`); a
+// NaN or infinite observation (`RLC_ERR_NON_FINITE`).
+//
+// # Safety
+// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `obs` NULL or
+// `obs_len` readable floats; `out` NULL or `out_len` writable floats that
+// no other argument overlaps.
 rlc_status rlc_mlp_predict(struct rlc_mlp *mlp,
                            const float *obs,
                            size_t obs_len,
@@ -1212,34 +1511,69 @@ rlc_status rlc_mlp_predict(struct rlc_mlp *mlp,
 // Writes the greedy action for one observation to `*out_action`: the
 // index of the first largest output (a bare policy does not explore).
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+// the network's inputs (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`).
+//
 // # Safety
-// As [`rlc_mlp_predict`]; `out_action` NULL or valid.
+// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `obs` NULL or
+// `obs_len` readable floats; `out_action` NULL or valid for writing.
 rlc_status rlc_mlp_act(struct rlc_mlp *mlp, const float *obs, size_t obs_len, uint32_t *out_action);
 
 // Writes the number of parameters (weights and biases) to `*out_count`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_mlp_predict`]; `out_count` NULL or valid.
+// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out_count` NULL or
+// valid for writing.
 rlc_status rlc_mlp_param_count(const struct rlc_mlp *mlp, size_t *out_count);
 
 // Copies the parameters to `out` (`out_len` must be the parameter count),
 // layer after layer: `W` row-major (`inputs × units`), then `b`.
 //
-// # Safety
-// As [`rlc_mlp_predict`].
-rlc_status rlc_mlp_params(const struct rlc_mlp *mlp, float *out, size_t out_len);
-
-// Replaces the parameters with `params` (`params_len` must be the
-// parameter count; NaN and infinities are refused, changing nothing).
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` not
+// the parameter count (`RLC_ERR_LENGTH`).
 //
 // # Safety
-// As [`rlc_mlp_predict`]; `params` NULL or `params_len` readable floats.
+// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out` NULL or
+// `out_len` writable floats that no other argument overlaps.
+rlc_status rlc_mlp_params(const struct rlc_mlp *mlp, float *out, size_t out_len);
+
+// Replaces the parameters with `params` (`params_len` floats, the
+// parameter count; the layout of [`rlc_mlp_params`]).
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `params_len` not
+// the parameter count (`RLC_ERR_LENGTH`); a NaN or infinite parameter
+// (`RLC_ERR_NON_FINITE`).
+//
+// # Safety
+// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `params` NULL or
+// `params_len` readable floats.
 rlc_status rlc_mlp_set_params(struct rlc_mlp *mlp, const float *params, size_t params_len);
 
 // Writes the bytes [`rlc_mlp_save`] needs to `*out_size`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_mlp_predict`]; `out_size` NULL or valid.
+// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out_size` NULL or
+// valid for writing.
 rlc_status rlc_mlp_saved_size(const struct rlc_mlp *mlp, size_t *out_size);
 
 // Saves the architecture and weights (a policy, see `docs/c-api.md` for
@@ -1247,33 +1581,58 @@ rlc_status rlc_mlp_saved_size(const struct rlc_mlp *mlp, size_t *out_size);
 // and writes the bytes used to `*out_written`. `out` is untouched on
 // failure.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
+// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below [`rlc_mlp_saved_size`]
+// (`RLC_ERR_BUFFER_TOO_SMALL`).
+//
 // # Safety
-// As [`rlc_mlp_predict`]; `out` NULL or `out_len` writable bytes;
-// `out_written` NULL or valid.
+// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out` NULL or
+// `out_len` writable bytes that no other argument overlaps; `out_written`
+// NULL or valid for writing.
 rlc_status rlc_mlp_save(const struct rlc_mlp *mlp,
                         uint8_t *out,
                         size_t out_len,
                         size_t *out_written);
 
-// Replaces the weights with those saved in `bytes` (`bytes_len` bytes; a
-// saved policy or any agent's checkpoint, whose policy it takes). The saved
-// architecture must be this network's (inputs, units, activations), else
-// `RLC_ERR_SHAPE_MISMATCH`; damaged or truncated bytes give
-// `RLC_ERR_CORRUPT`, another format `RLC_ERR_VERSION`. The network is
-// unchanged on failure. `bytes` may be longer than the saved object.
+// Replaces the weights with those saved in `bytes` (`bytes_len` bytes,
+// possibly more than the saved object): a saved policy or a DQN, DDPG, TD3
+// or SAC checkpoint, whose policy (actor) it takes. The saved architecture
+// (inputs, units, activations) must be this network's. The network is
+// unchanged on failure.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `bytes_len`
+// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); bytes that are truncated,
+// damaged or malformed (`RLC_ERR_CORRUPT`), of another format version
+// (`RLC_ERR_VERSION`) or that hold a NaN or infinity
+// (`RLC_ERR_NON_FINITE`); an architecture other than this network's
+// (`RLC_ERR_SHAPE_MISMATCH`); a SARSA checkpoint, which holds no network
+// (`RLC_ERR_WRONG_KIND`).
 //
 // # Safety
-// As [`rlc_mlp_predict`]; `bytes` NULL or `bytes_len` readable bytes.
+// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `bytes` NULL or
+// `bytes_len` readable bytes.
 rlc_status rlc_mlp_load(struct rlc_mlp *mlp, const uint8_t *bytes, size_t bytes_len);
 
 // Writes to `*out_size` the bytes [`rlc_mlp_export_c`] needs: the C
-// source's length plus its terminating NUL. `prefix` (`prefix_len`
-// bytes, no NUL needed) names every generated symbol; it must be a C
-// identifier of at most 32 characters (`RLC_ERR_INVALID_ARGUMENT`).
+// source's length plus its terminating NUL. `prefix` (`prefix_len` bytes,
+// no NUL needed) names every generated symbol.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `prefix_len`
+// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); a prefix that is not a C
+// identifier of 1 to 32 ASCII characters (`RLC_ERR_INVALID_ARGUMENT`).
 //
 // # Safety
-// As [`rlc_mlp_predict`]; `prefix` NULL or `prefix_len` readable bytes;
-// `out_size` NULL or valid.
+// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `prefix` NULL or
+// `prefix_len` readable bytes; `out_size` NULL or valid for writing.
 rlc_status rlc_mlp_export_c_size(const struct rlc_mlp *mlp,
                                  const char *prefix,
                                  size_t prefix_len,
@@ -1285,8 +1644,18 @@ rlc_status rlc_mlp_export_c_size(const struct rlc_mlp *mlp,
 // writes the source's length (without the NUL) to `*out_written`. `out`
 // is untouched on failure.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `prefix_len` or
+// `out_len` above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); a prefix that is not a
+// C identifier of 1 to 32 ASCII characters (`RLC_ERR_INVALID_ARGUMENT`);
+// `out_len` below [`rlc_mlp_export_c_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
+//
 // # Safety
-// As [`rlc_mlp_export_c_size`]; `out` NULL or `out_len` writable bytes.
+// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `prefix` NULL or
+// `prefix_len` readable bytes; `out` NULL or `out_len` writable bytes that
+// no other argument overlaps; `out_written` NULL or valid for writing.
 rlc_status rlc_mlp_export_c(const struct rlc_mlp *mlp,
                             const char *prefix,
                             size_t prefix_len,
@@ -1297,9 +1666,15 @@ rlc_status rlc_mlp_export_c(const struct rlc_mlp *mlp,
 // Checks saved bytes completely (header, version, CRC, every section) and
 // writes what they hold to `*out_info`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `bytes_len` above `PTRDIFF_MAX`
+// (`RLC_ERR_LENGTH`); bytes that are truncated, damaged or malformed
+// (`RLC_ERR_CORRUPT`), of another format version (`RLC_ERR_VERSION`) or
+// that hold a NaN or infinity (`RLC_ERR_NON_FINITE`).
+//
 // # Safety
 // `bytes` must be NULL or `bytes_len` readable bytes; `out_info` NULL or
-// valid.
+// valid for writing.
 rlc_status rlc_saved_inspect(const uint8_t *bytes,
                              size_t bytes_len,
                              struct rlc_saved_info *out_info);
@@ -1307,27 +1682,42 @@ rlc_status rlc_saved_inspect(const uint8_t *bytes,
 // Fills `*out_config` with the defaults: 2 actions (CartPole, the seed's
 // baseline).
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`).
+//
 // # Safety
 // `out_config` must be NULL or valid for writing.
 rlc_status rlc_random_discrete_config_default(struct rlc_random_discrete_config *out_config);
 
-// Validates `config` (`RLC_ERR_INVALID_CONFIG` for 0 actions) and writes
-// the bytes (`*out_size`) and alignment (`*out_align`, `RLC_MEM_ALIGN`)
-// an agent needs.
+// Validates `config` and writes the bytes (`*out_size`) and alignment
+// (`*out_align`, `RLC_MEM_ALIGN`) an agent needs.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); a config of 0 actions (`RLC_ERR_INVALID_CONFIG`).
 //
 // # Safety
-// Each pointer must be NULL or valid for its type.
+// `config` must be NULL or valid for reading; `out_size` and `out_align`
+// NULL or valid for writing.
 rlc_status rlc_random_discrete_mem_size(const struct rlc_random_discrete_config *config,
                                         size_t *out_size,
                                         size_t *out_align);
 
-// Makes an agent of `config` in `mem` (at least
-// [`rlc_random_discrete_mem_size`] bytes, aligned to `RLC_MEM_ALIGN`),
-// drawing from a generator seeded by `seed`; writes the handle to
-// `*out_agent`. Ownership and failure as for `rlc_dqn_init`.
+// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
+// [`rlc_random_discrete_mem_size`] said, aligned to `RLC_MEM_ALIGN`),
+// drawing from a generator seeded by `seed`; writes the handle (`mem`
+// itself) to `*out_agent`. `mem` must stay valid and unmoved while the
+// agent is in use; on failure `*out_agent` is untouched and `mem` holds no
+// agent.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); a config of 0 actions (`RLC_ERR_INVALID_CONFIG`);
+// `mem_len` below what `rlc_random_discrete_mem_size` says
+// (`RLC_ERR_BUFFER_TOO_SMALL`).
 //
 // # Safety
-// As `rlc_dqn_init`.
+// `config` must be NULL or valid for reading; `mem` NULL or valid for
+// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
+// writing.
 rlc_status rlc_random_discrete_init(const struct rlc_random_discrete_config *config,
                                     uint64_t seed,
                                     void *mem,
@@ -1335,33 +1725,62 @@ rlc_status rlc_random_discrete_init(const struct rlc_random_discrete_config *con
                                     struct rlc_random_discrete **out_agent);
 
 // Writes a uniform action to `*out_action`, whatever the observation
-// (`obs_len` finite floats, any length; `RLC_ERR_NON_FINITE` otherwise).
+// (`obs_len` floats, any length).
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised discrete random agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` above
+// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`).
 //
 // # Safety
-// `agent` NULL or a handle from [`rlc_random_discrete_init`] (or any
-// memory of at least 8 bytes, then refused); `obs` NULL or `obs_len`
-// readable floats; `out_action` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_random_discrete_init`] (or
+// any memory of at least 8 readable bytes, which is then refused); `obs`
+// NULL or `obs_len` readable floats; `out_action` NULL or valid for
+// writing.
 rlc_status rlc_random_discrete_act(struct rlc_random_discrete *agent,
                                    const float *obs,
                                    size_t obs_len,
                                    uint32_t *out_action);
 
-// The same as [`rlc_random_discrete_act`] (a random policy is its own
-// evaluation policy): it draws from the generator too.
+// Writes a uniform action to `*out_action`, as [`rlc_random_discrete_act`]
+// does (a random policy is its own evaluation policy): it draws from the
+// generator too.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised discrete random agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` above
+// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`).
 //
 // # Safety
-// As [`rlc_random_discrete_act`].
+// `agent` must be NULL or a handle from [`rlc_random_discrete_init`] (or
+// any memory of at least 8 readable bytes, which is then refused); `obs`
+// NULL or `obs_len` readable floats; `out_action` NULL or valid for
+// writing.
 rlc_status rlc_random_discrete_act_greedy(struct rlc_random_discrete *agent,
                                           const float *obs,
                                           size_t obs_len,
                                           uint32_t *out_action);
 
-// Checks and counts a transition (arguments as `rlc_sarsa_observe`); a
-// terminated or truncated one counts an episode. Refused: NaN or infinite
-// values, an action out of range, flags other than 0 or 1.
+// Checks and counts a transition: `obs` (`obs_len` floats, any length),
+// the `action` taken, the `reward`, `next_obs` (`next_obs_len` floats),
+// `terminated` and `truncated` (0 or 1; either one counts an episode).
+// Nothing is learned.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised discrete random agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` or
+// `next_obs_len` above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); a NaN or infinite
+// observation, next observation or reward (`RLC_ERR_NON_FINITE`); an
+// action not below the number of actions (`RLC_ERR_INVALID_ACTION`);
+// `terminated` or `truncated` other than 0 or 1
+// (`RLC_ERR_INVALID_ARGUMENT`).
 //
 // # Safety
-// As [`rlc_random_discrete_act`]; `next_obs` NULL or `next_obs_len`
+// `agent` must be NULL or a handle from [`rlc_random_discrete_init`] (or
+// any memory of at least 8 readable bytes, which is then refused); `obs`
+// NULL or `obs_len` readable floats; `next_obs` NULL or `next_obs_len`
 // readable floats.
 rlc_status rlc_random_discrete_observe(struct rlc_random_discrete *agent,
                                        const float *obs,
@@ -1375,8 +1794,14 @@ rlc_status rlc_random_discrete_observe(struct rlc_random_discrete *agent,
 
 // Nothing is ever due: writes 0 to `*out_updates` and `*out_loss`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised discrete random agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_random_discrete_act`]; both outputs NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_random_discrete_init`] (or
+// any memory of at least 8 readable bytes, which is then refused);
+// `out_updates` and `out_loss` NULL or valid for writing.
 rlc_status rlc_random_discrete_train_when_due(struct rlc_random_discrete *agent,
                                               uint32_t *out_updates,
                                               float *out_loss);
@@ -1384,41 +1809,71 @@ rlc_status rlc_random_discrete_train_when_due(struct rlc_random_discrete *agent,
 // Counts an episode abandoned without a terminated or truncated
 // transition.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised discrete random agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_random_discrete_act`].
+// `agent` must be NULL or a handle from [`rlc_random_discrete_init`] (or
+// any memory of at least 8 readable bytes, which is then refused).
 rlc_status rlc_random_discrete_end_episode(struct rlc_random_discrete *agent);
 
 // Writes the steps and episodes so far (updates: always 0) to
 // `*out_counters`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised discrete random agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_random_discrete_act`]; `out_counters` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_random_discrete_init`] (or
+// any memory of at least 8 readable bytes, which is then refused);
+// `out_counters` NULL or valid for writing.
 rlc_status rlc_random_discrete_counters(const struct rlc_random_discrete *agent,
                                         struct rlc_counters *out_counters);
 
 // Fills `*out_config` with the defaults: one action in `[−1, 1]`
 // (MountainCarContinuous-v0).
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`).
+//
 // # Safety
 // `out_config` must be NULL or valid for writing.
 rlc_status rlc_random_continuous_config_default(struct rlc_random_continuous_config *out_config);
 
-// Validates `config` (`RLC_ERR_INVALID_CONFIG` for dims outside 1 to
-// `RLC_MAX_ACTION_DIMS` or bounds that are not finite with `low < high`)
-// and writes the bytes and alignment an agent needs.
+// Validates `config` and writes the bytes (`*out_size`) and alignment
+// (`*out_align`, `RLC_MEM_ALIGN`) an agent needs.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); a config whose `dims` is not 1 to
+// `RLC_MAX_ACTION_DIMS` or whose bounds are not finite with `low < high`
+// (`RLC_ERR_INVALID_CONFIG`).
 //
 // # Safety
-// Each pointer must be NULL or valid for its type.
+// `config` must be NULL or valid for reading; `out_size` and `out_align`
+// NULL or valid for writing.
 rlc_status rlc_random_continuous_mem_size(const struct rlc_random_continuous_config *config,
                                           size_t *out_size,
                                           size_t *out_align);
 
-// Makes an agent of `config` in `mem`, drawing from a generator seeded by
-// `seed`; writes the handle to `*out_agent`. As
-// [`rlc_random_discrete_init`].
+// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
+// [`rlc_random_continuous_mem_size`] said, aligned to `RLC_MEM_ALIGN`),
+// drawing from a generator seeded by `seed`; writes the handle (`mem`
+// itself) to `*out_agent`. `mem` must stay valid and unmoved while the
+// agent is in use; on failure `*out_agent` is untouched and `mem` holds no
+// agent.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); a config refused as by
+// [`rlc_random_continuous_mem_size`] (`RLC_ERR_INVALID_CONFIG`); `mem_len`
+// below what `rlc_random_continuous_mem_size` says
+// (`RLC_ERR_BUFFER_TOO_SMALL`).
 //
 // # Safety
-// As `rlc_dqn_init`.
+// `config` must be NULL or valid for reading; `mem` NULL or valid for
+// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
+// writing.
 rlc_status rlc_random_continuous_init(const struct rlc_random_continuous_config *config,
                                       uint64_t seed,
                                       void *mem,
@@ -1429,33 +1884,64 @@ rlc_status rlc_random_continuous_init(const struct rlc_random_continuous_config 
 // the config's `dims`), whatever the observation (`obs_len` finite
 // floats, any length).
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised continuous random
+// agent (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`);
+// `action_len` not the config's `dims`, or `obs_len` above `PTRDIFF_MAX`
+// (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`).
+//
 // # Safety
-// As [`rlc_random_discrete_act`]; `out_action` NULL or `action_len`
-// writable floats.
+// `agent` must be NULL or a handle from [`rlc_random_continuous_init`] (or
+// any memory of at least 8 readable bytes, which is then refused); `obs`
+// NULL or `obs_len` readable floats; `out_action` NULL or `action_len`
+// writable floats that no other argument overlaps.
 rlc_status rlc_random_continuous_act(struct rlc_random_continuous *agent,
                                      const float *obs,
                                      size_t obs_len,
                                      float *out_action,
                                      size_t action_len);
 
-// The same as [`rlc_random_continuous_act`].
+// Writes a uniform action in the box to `out_action`, as
+// [`rlc_random_continuous_act`] does (it draws from the generator too).
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised continuous random
+// agent (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`);
+// `action_len` not the config's `dims`, or `obs_len` above `PTRDIFF_MAX`
+// (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`).
 //
 // # Safety
-// As [`rlc_random_continuous_act`].
+// `agent` must be NULL or a handle from [`rlc_random_continuous_init`] (or
+// any memory of at least 8 readable bytes, which is then refused); `obs`
+// NULL or `obs_len` readable floats; `out_action` NULL or `action_len`
+// writable floats that no other argument overlaps.
 rlc_status rlc_random_continuous_act_greedy(struct rlc_random_continuous *agent,
                                             const float *obs,
                                             size_t obs_len,
                                             float *out_action,
                                             size_t action_len);
 
-// Checks and counts a transition whose action is `action` (`action_len`
-// floats, the config's `dims`, each within `[low, high]`, else
-// `RLC_ERR_INVALID_ACTION`; NaN is outside). Other arguments as
-// [`rlc_random_discrete_observe`].
+// Checks and counts a transition: `obs` (`obs_len` floats, any length),
+// the `action` taken (`action_len` floats, each within `[low, high]`), the
+// `reward`, `next_obs` (`next_obs_len` floats), `terminated` and
+// `truncated` (0 or 1; either one counts an episode). Nothing is learned.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised continuous random
+// agent (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`);
+// `action_len` not the config's `dims`, or `obs_len` or `next_obs_len`
+// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); a NaN or infinite observation,
+// next observation or reward (`RLC_ERR_NON_FINITE`); an action outside
+// `[low, high]`, NaN included (`RLC_ERR_INVALID_ACTION`); `terminated` or
+// `truncated` other than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`).
 //
 // # Safety
-// As [`rlc_random_discrete_observe`]; `action` NULL or `action_len`
-// readable floats.
+// `agent` must be NULL or a handle from [`rlc_random_continuous_init`] (or
+// any memory of at least 8 readable bytes, which is then refused); `obs`
+// NULL or `obs_len` readable floats; `action` NULL or `action_len`
+// readable floats; `next_obs` NULL or `next_obs_len` readable floats.
 rlc_status rlc_random_continuous_observe(struct rlc_random_continuous *agent,
                                          const float *obs,
                                          size_t obs_len,
@@ -1469,8 +1955,14 @@ rlc_status rlc_random_continuous_observe(struct rlc_random_continuous *agent,
 
 // Nothing is ever due: writes 0 to `*out_updates` and `*out_loss`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised continuous random
+// agent (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_random_continuous_act`]; both outputs NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_random_continuous_init`] (or
+// any memory of at least 8 readable bytes, which is then refused);
+// `out_updates` and `out_loss` NULL or valid for writing.
 rlc_status rlc_random_continuous_train_when_due(struct rlc_random_continuous *agent,
                                                 uint32_t *out_updates,
                                                 float *out_loss);
@@ -1478,15 +1970,26 @@ rlc_status rlc_random_continuous_train_when_due(struct rlc_random_continuous *ag
 // Counts an episode abandoned without a terminated or truncated
 // transition.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised continuous random
+// agent (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_random_continuous_act`].
+// `agent` must be NULL or a handle from [`rlc_random_continuous_init`] (or
+// any memory of at least 8 readable bytes, which is then refused).
 rlc_status rlc_random_continuous_end_episode(struct rlc_random_continuous *agent);
 
 // Writes the steps and episodes so far (updates: always 0) to
 // `*out_counters`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised continuous random
+// agent (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_random_continuous_act`]; `out_counters` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_random_continuous_init`] (or
+// any memory of at least 8 readable bytes, which is then refused);
+// `out_counters` NULL or valid for writing.
 rlc_status rlc_random_continuous_counters(const struct rlc_random_continuous *agent,
                                           struct rlc_counters *out_counters);
 
@@ -1500,15 +2003,26 @@ rlc_status rlc_random_continuous_counters(const struct rlc_random_continuous *ag
 // −1). Its replay needs about 36 MB; the tests use 64-64 networks and a
 // replay of 10,000.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`).
+//
 // # Safety
-// `out_config` must be NULL or valid for writing an `rlc_sac_config`.
+// `out_config` must be NULL or valid for writing.
 rlc_status rlc_sac_config_default(struct rlc_sac_config *out_config);
 
 // Validates `config` and writes the bytes (`*out_size`) and alignment
 // (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); a config with an unknown code
+// (`RLC_ERR_UNKNOWN_CODE`), a network that cannot be built
+// (`RLC_ERR_INVALID_SHAPE`), or a value out of its domain, a flag other
+// than 0 or 1, networks that do not fit the agent or a memory larger than
+// the address space (`RLC_ERR_INVALID_CONFIG`).
+//
 // # Safety
-// Each pointer must be NULL or valid for its type.
+// `config` must be NULL or valid for reading; `out_size` and `out_align`
+// NULL or valid for writing.
 rlc_status rlc_sac_mem_size(const struct rlc_sac_config *config,
                             size_t *out_size,
                             size_t *out_align);
@@ -1517,14 +2031,22 @@ rlc_status rlc_sac_mem_size(const struct rlc_sac_config *config,
 // [`rlc_sac_mem_size`] said, aligned to `RLC_MEM_ALIGN`): the policy and
 // both critics drawn from a generator seeded by `seed` (every later random
 // draw comes from it too), the target critics equal to the critics, α at
-// its initial value, an empty replay. Writes the
-// handle (`mem` itself) to `*out_agent`. Ownership and failure as for
-// `rlc_dqn_init`: `mem` must stay valid and unmoved while the agent is in
-// use; on failure `*out_agent` is untouched and `mem` holds no agent.
+// its initial value, an empty replay. Writes the handle (`mem` itself) to
+// `*out_agent`. The caller owns `mem`; it must stay valid and unmoved, and
+// be used for nothing else, while the agent is in use. After init no call
+// allocates. On failure `*out_agent` is untouched and `mem` holds no agent
+// (calls on it are refused with `RLC_ERR_NOT_INITIALIZED`).
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_sac_mem_size`]
+// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_SHAPE`,
+// `RLC_ERR_INVALID_CONFIG`); `mem_len` below what `rlc_sac_mem_size` says
+// (`RLC_ERR_BUFFER_TOO_SMALL`).
 //
 // # Safety
-// `config` and `out_agent` must be NULL or valid for their types; `mem`
-// NULL or valid for reads and writes of `mem_len` bytes.
+// `config` must be NULL or valid for reading; `mem` NULL or valid for
+// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
+// writing.
 rlc_status rlc_sac_init(const struct rlc_sac_config *config,
                         uint64_t seed,
                         void *mem,
@@ -1534,15 +2056,21 @@ rlc_status rlc_sac_init(const struct rlc_sac_config *config,
 // Writes a sampled action for one observation (`obs_len` floats, the
 // policy's inputs) to `out_action` (`action_len` floats, the bounds'
 // `dims`): uniform in the bounds during the first `random_steps` steps,
-// else `tanh(mean + σ·ε)` with `ε ~ N(0, I)`, mapped onto the bounds. Refused:
-// lengths (`RLC_ERR_LENGTH`), NaN or infinite observations
-// (`RLC_ERR_NON_FINITE`), an actor whose output is not finite
+// else `tanh(mean + σ·ε)` with `ε ~ N(0, I)`, mapped onto the bounds.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+// the policy's inputs or `action_len` not the bounds' `dims`
+// (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`); a policy output that is not finite
 // (`RLC_ERR_DIVERGED`).
 //
 // # Safety
 // `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
-// at least 8 bytes, which is then refused); `obs` NULL or `obs_len`
-// readable floats; `out_action` NULL or `action_len` writable floats.
+// at least 8 readable bytes, which is then refused); `obs` NULL or
+// `obs_len` readable floats; `out_action` NULL or `action_len` writable
+// floats that no other argument overlaps.
 rlc_status rlc_sac_act(struct rlc_sac *agent,
                        const float *obs,
                        size_t obs_len,
@@ -1553,8 +2081,19 @@ rlc_status rlc_sac_act(struct rlc_sac *agent,
 // bounds, to `out_action` (what SAC is evaluated with); draws nothing from
 // the generator.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+// the policy's inputs or `action_len` not the bounds' `dims`
+// (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`); a policy output that is not finite
+// (`RLC_ERR_DIVERGED`).
+//
 // # Safety
-// As [`rlc_sac_act`].
+// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `obs` NULL or
+// `obs_len` readable floats; `out_action` NULL or `action_len` writable
+// floats that no other argument overlaps.
 rlc_status rlc_sac_act_greedy(struct rlc_sac *agent,
                               const float *obs,
                               size_t obs_len,
@@ -1565,13 +2104,23 @@ rlc_status rlc_sac_act_greedy(struct rlc_sac *agent,
 // (`action_len` floats, each within its bounds), the `reward`, `next_obs`
 // (`next_obs_len` floats), `terminated` (1 if `next_obs` is terminal: no
 // bootstrap) and `truncated` (1 if a time limit cut the episode: the
-// bootstrap is kept). Either flag ends the episode. Refused, changing nothing: lengths, NaN or infinite
-// values, an action outside the bounds (`RLC_ERR_INVALID_ACTION`), flags
-// other than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`).
+// bootstrap is kept). Either flag ends the episode. A refused transition
+// changes nothing.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` or
+// `next_obs_len` not the policy's inputs or `action_len` not the bounds'
+// `dims` (`RLC_ERR_LENGTH`); a NaN or infinite observation, next
+// observation, reward or action (`RLC_ERR_NON_FINITE`); an action outside
+// the bounds (`RLC_ERR_INVALID_ACTION`); `terminated` or `truncated` other
+// than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`).
 //
 // # Safety
-// As [`rlc_sac_act`]; `action` NULL or `action_len` readable floats,
-// `next_obs` NULL or `next_obs_len` readable floats.
+// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `obs` NULL or
+// `obs_len` readable floats; `action` NULL or `action_len` readable
+// floats; `next_obs` NULL or `next_obs_len` readable floats.
 rlc_status rlc_sac_observe(struct rlc_sac *agent,
                            const float *obs,
                            size_t obs_len,
@@ -1591,40 +2140,76 @@ rlc_status rlc_sac_observe(struct rlc_sac *agent,
 // none ran). On `RLC_ERR_DIVERGED` no non-finite value has entered a
 // network, target, α or optimizer state, and the outputs are untouched.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an update that
+// would write a value that is not finite (`RLC_ERR_DIVERGED`, as above).
+//
 // # Safety
-// As [`rlc_sac_act`]; `out_updates` and `out_loss` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out_updates` and
+// `out_loss` NULL or valid for writing.
 rlc_status rlc_sac_train_when_due(struct rlc_sac *agent, uint32_t *out_updates, float *out_loss);
 
 // Ends an episode abandoned without a terminated or truncated transition:
 // the episode counter and per-episode schedules advance.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_sac_act`].
+// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+// at least 8 readable bytes, which is then refused).
 rlc_status rlc_sac_end_episode(struct rlc_sac *agent);
 
 // Writes the steps, episodes and updates so far to `*out_counters`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_sac_act`]; `out_counters` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out_counters` NULL
+// or valid for writing.
 rlc_status rlc_sac_counters(const struct rlc_sac *agent, struct rlc_counters *out_counters);
 
 // Writes the entropy coefficient α now to `*out_alpha`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_sac_act`]; `out_alpha` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out_alpha` NULL or
+// valid for writing.
 rlc_status rlc_sac_alpha(const struct rlc_sac *agent, float *out_alpha);
 
 // Writes the agent's configuration to `*out_config`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_sac_act`]; `out_config` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out_config` NULL or
+// valid for writing.
 rlc_status rlc_sac_config_of(const struct rlc_sac *agent, struct rlc_sac_config *out_config);
 
 // Writes the bytes of the policy network saved as a policy
 // ([`rlc_sac_save_policy`]) to `*out_size`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_sac_act`]; `out_size` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out_size` NULL or
+// valid for writing.
 rlc_status rlc_sac_policy_saved_size(const struct rlc_sac *agent, size_t *out_size);
 
 // Saves the policy network alone as a policy (loadable by `rlc_mlp_load`
@@ -1635,9 +2220,17 @@ rlc_status rlc_sac_policy_saved_size(const struct rlc_sac *agent, size_t *out_si
 // the action is `low[i] + (u[i] + 1)·(high[i] − low[i])/2`, what
 // [`rlc_sac_act_greedy`] returns. `out` is untouched on failure.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
+// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below
+// [`rlc_sac_policy_saved_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
+//
 // # Safety
-// As [`rlc_sac_act`]; `out` NULL or `out_len` writable bytes;
-// `out_written` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out` NULL or
+// `out_len` writable bytes that no other argument overlaps; `out_written`
+// NULL or valid for writing.
 rlc_status rlc_sac_save_policy(const struct rlc_sac *agent,
                                uint8_t *out,
                                size_t out_len,
@@ -1646,34 +2239,59 @@ rlc_status rlc_sac_save_policy(const struct rlc_sac *agent,
 // Writes the bytes of a checkpoint now ([`rlc_sac_save`]) to `*out_size`.
 // It grows with the replay until the replay is full.
 //
-// # Safety
-// As [`rlc_sac_act`]; `out_size` NULL or valid.
-rlc_status rlc_sac_saved_size(const struct rlc_sac *agent, size_t *out_size);
-
-// Saves a checkpoint (policy, both critics and their targets, every optimizer, ln α and its optimizer, counters, generator, replay: everything an exact resumption needs; not the
-// hyperparameters) to `out` (`out_len` bytes, at least
-// [`rlc_sac_saved_size`]); writes the bytes used to `*out_written`. It
-// also loads as a policy (`rlc_mlp_load`: the actor). `out` is untouched
-// on failure.
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
 //
 // # Safety
-// As [`rlc_sac_act`]; `out` NULL or `out_len` writable bytes;
-// `out_written` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out_size` NULL or
+// valid for writing.
+rlc_status rlc_sac_saved_size(const struct rlc_sac *agent, size_t *out_size);
+
+// Saves a checkpoint (policy, both critics and their targets, every
+// optimizer, ln α and its optimizer, counters, generator, replay:
+// everything an exact resumption needs; not the hyperparameters) to `out`
+// (`out_len` bytes, at least [`rlc_sac_saved_size`]); writes the bytes
+// used to `*out_written`. It also loads as a policy (`rlc_mlp_load`: the
+// actor). `out` is untouched on failure.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
+// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below [`rlc_sac_saved_size`]
+// (`RLC_ERR_BUFFER_TOO_SMALL`).
+//
+// # Safety
+// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out` NULL or
+// `out_len` writable bytes that no other argument overlaps; `out_written`
+// NULL or valid for writing.
 rlc_status rlc_sac_save(const struct rlc_sac *agent,
                         uint8_t *out,
                         size_t out_len,
                         size_t *out_written);
 
 // Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
-// than the checkpoint). The agent's configuration must have the saved
-// actor and critic shapes, optimizer kind and replay capacity
-// (`RLC_ERR_SHAPE_MISMATCH`); any other kind of saved bytes (a policy,
-// another agent's checkpoint) gives `RLC_ERR_WRONG_KIND`. The agent is
-// unchanged on failure; on success it continues exactly as the saved
+// than the checkpoint) into an agent whose configuration has the saved
+// actor and critic shapes, optimizer kind and replay capacity. The agent
+// is unchanged on failure; on success it continues exactly as the saved
 // agent would have (given the same configuration).
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `bytes_len`
+// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); bytes that are truncated,
+// damaged or malformed (`RLC_ERR_CORRUPT`), of another format version
+// (`RLC_ERR_VERSION`) or that hold a NaN or infinity
+// (`RLC_ERR_NON_FINITE`); a checkpoint of other actor or critic shapes,
+// optimizer kind or replay capacity (`RLC_ERR_SHAPE_MISMATCH`); a policy
+// or another agent's checkpoint (`RLC_ERR_WRONG_KIND`).
+//
 // # Safety
-// As [`rlc_sac_act`]; `bytes` NULL or `bytes_len` readable bytes.
+// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `bytes` NULL or
+// `bytes_len` readable bytes.
 rlc_status rlc_sac_load(struct rlc_sac *agent, const uint8_t *bytes, size_t bytes_len);
 
 // Fills `*out_config` with the defaults: the preset
@@ -1681,15 +2299,21 @@ rlc_status rlc_sac_load(struct rlc_sac *agent, const uint8_t *bytes, size_t byte
 // which barely learns; `RLC_SARSA_PRESET_MOUNTAIN_CAR_TILES` is the one
 // that solves MountainCar).
 //
-// # Safety
-// `out_config` must be NULL or valid for writing an `rlc_sarsa_config`.
-rlc_status rlc_sarsa_config_default(struct rlc_sarsa_config *out_config);
-
-// Fills `*out_config` with a preset, an `RLC_SARSA_PRESET_*` code
-// (`RLC_ERR_UNKNOWN_CODE` for any other value).
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`).
 //
 // # Safety
-// `out_config` must be NULL or valid for writing an `rlc_sarsa_config`.
+// `out_config` must be NULL or valid for writing.
+rlc_status rlc_sarsa_config_default(struct rlc_sarsa_config *out_config);
+
+// Fills `*out_config` with a preset, an `RLC_SARSA_PRESET_*` code.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); a `preset` that is no `RLC_SARSA_PRESET_*` code
+// (`RLC_ERR_UNKNOWN_CODE`).
+//
+// # Safety
+// `out_config` must be NULL or valid for writing.
 rlc_status rlc_sarsa_config_preset(uint32_t preset, struct rlc_sarsa_config *out_config);
 
 // Validates `config` and writes the bytes (`*out_size`) and alignment
@@ -1697,8 +2321,14 @@ rlc_status rlc_sarsa_config_preset(uint32_t preset, struct rlc_sarsa_config *out
 // weights (features × actions floats), the traces when λ > 0, two feature
 // vectors for RBF, and a header.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); a config with an unknown feature kind, trace
+// kind, schedule kind or clock (`RLC_ERR_UNKNOWN_CODE`) or a value out of
+// its domain (`RLC_ERR_INVALID_CONFIG`).
+//
 // # Safety
-// Each pointer must be NULL or valid for its type.
+// `config` must be NULL or valid for reading; `out_size` and `out_align`
+// NULL or valid for writing.
 rlc_status rlc_sarsa_mem_size(const struct rlc_sarsa_config *config,
                               size_t *out_size,
                               size_t *out_align);
@@ -1713,9 +2343,15 @@ rlc_status rlc_sarsa_mem_size(const struct rlc_sarsa_config *config,
 // On failure `*out_agent` is untouched and `mem` holds no agent (calls on
 // it are refused with `RLC_ERR_NOT_INITIALIZED`).
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_sarsa_mem_size`]
+// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_CONFIG`); `mem_len` below what
+// `rlc_sarsa_mem_size` says (`RLC_ERR_BUFFER_TOO_SMALL`).
+//
 // # Safety
-// `config` and `out_agent` must be NULL or valid for their types; `mem`
-// NULL or valid for reads and writes of `mem_len` bytes.
+// `config` must be NULL or valid for reading; `mem` NULL or valid for
+// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
+// writing.
 rlc_status rlc_sarsa_init(const struct rlc_sarsa_config *config,
                           uint64_t seed,
                           void *mem,
@@ -1725,14 +2361,19 @@ rlc_status rlc_sarsa_init(const struct rlc_sarsa_config *config,
 // Writes an ε-greedy action for one observation (`obs_len` floats, the
 // features' `dims`) to `*out_action`: the A′ that the last
 // [`rlc_sarsa_observe`] chose if `obs` is its next observation (SARSA is
-// on-policy), else a new draw; greedy ties are broken at random. Refused:
-// lengths (`RLC_ERR_LENGTH`), NaN or infinite values
-// (`RLC_ERR_NON_FINITE`). Values outside the box are clipped to it.
+// on-policy), else a new draw; greedy ties are broken at random. Values
+// outside the box are clipped to it.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+// the features' `dims` (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`).
 //
 // # Safety
 // `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-// of at least 8 bytes, which is then refused); `obs` NULL or `obs_len`
-// readable floats; `out_action` NULL or valid.
+// of at least 8 readable bytes, which is then refused); `obs` NULL or
+// `obs_len` readable floats; `out_action` NULL or valid for writing.
 rlc_status rlc_sarsa_act(struct rlc_sarsa *agent,
                          const float *obs,
                          size_t obs_len,
@@ -1741,8 +2382,16 @@ rlc_status rlc_sarsa_act(struct rlc_sarsa *agent,
 // Writes the greedy action (lowest index among the largest Q-values) for
 // one observation to `*out_action`; draws nothing from the generator.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+// the features' `dims` (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`).
+//
 // # Safety
-// As [`rlc_sarsa_act`].
+// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `obs` NULL or
+// `obs_len` readable floats; `out_action` NULL or valid for writing.
 rlc_status rlc_sarsa_act_greedy(struct rlc_sarsa *agent,
                                 const float *obs,
                                 size_t obs_len,
@@ -1751,8 +2400,18 @@ rlc_status rlc_sarsa_act_greedy(struct rlc_sarsa *agent,
 // Writes q̂(obs, a) for every action to `out_q` (`q_len` must be the
 // number of actions).
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+// the features' `dims` or `q_len` not the number of actions
+// (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`).
+//
 // # Safety
-// As [`rlc_sarsa_act`]; `out_q` NULL or `q_len` writable floats.
+// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `obs` NULL or
+// `obs_len` readable floats; `out_q` NULL or `q_len` writable floats that
+// no other argument overlaps.
 rlc_status rlc_sarsa_q_values(struct rlc_sarsa *agent,
                               const float *obs,
                               size_t obs_len,
@@ -1760,21 +2419,30 @@ rlc_status rlc_sarsa_q_values(struct rlc_sarsa *agent,
                               size_t q_len);
 
 // Learns from a transition: `obs` (`obs_len` floats), the `action` taken
-// (below the number of actions), the `reward`, `next_obs`
-// (`next_obs_len` floats), `terminated` (1: `next_obs` is terminal, no
-// bootstrap) and `truncated` (1: a time limit cut the episode; the update
-// bootstraps from `next_obs`). Unless terminated, it chooses A′ at
-// `next_obs`, which the next [`rlc_sarsa_act`] on `next_obs` returns, and
-// updates toward R + γ q̂(S′, A′). Either flag ends the episode (traces
-// cleared, α and ε move along their schedules). Refused, changing
-// nothing: lengths, NaN or infinite values, an action out of range
-// (`RLC_ERR_INVALID_ACTION`), flags other than 0 or 1
-// (`RLC_ERR_INVALID_ARGUMENT`), an update whose TD error, or any weight
-// or trace it would write, is not finite (`RLC_ERR_DIVERGED`: the agent
+// (below the number of actions), the `reward`, `next_obs` (`next_obs_len`
+// floats), `terminated` (1: `next_obs` is terminal, no bootstrap) and
+// `truncated` (1: a time limit cut the episode; the update bootstraps from
+// `next_obs`). Unless terminated, it chooses A′ at `next_obs`, which the
+// next [`rlc_sarsa_act`] on `next_obs` returns, and updates toward R + γ
+// q̂(S′, A′). Either flag ends the episode (traces cleared, α and ε move
+// along their schedules). A refused transition changes nothing.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` or
+// `next_obs_len` not the features' `dims` (`RLC_ERR_LENGTH`); a NaN or
+// infinite observation, next observation or reward (`RLC_ERR_NON_FINITE`);
+// an action not below the number of actions (`RLC_ERR_INVALID_ACTION`);
+// `terminated` or `truncated` other than 0 or 1
+// (`RLC_ERR_INVALID_ARGUMENT`); an update whose TD error, or any weight or
+// trace it would write, is not finite (`RLC_ERR_DIVERGED`: the agent
 // exactly as before, generator included).
 //
 // # Safety
-// As [`rlc_sarsa_act`]; `next_obs` NULL or `next_obs_len` readable floats.
+// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `obs` NULL or
+// `obs_len` readable floats; `next_obs` NULL or `next_obs_len` readable
+// floats.
 rlc_status rlc_sarsa_observe(struct rlc_sarsa *agent,
                              const float *obs,
                              size_t obs_len,
@@ -1789,8 +2457,14 @@ rlc_status rlc_sarsa_observe(struct rlc_sarsa *agent,
 // [`rlc_sarsa_observe`], so nothing is ever due; writes 0 to
 // `*out_updates` and `*out_loss`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_sarsa_act`]; `out_updates` and `out_loss` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `out_updates` and
+// `out_loss` NULL or valid for writing.
 rlc_status rlc_sarsa_train_when_due(struct rlc_sarsa *agent,
                                     uint32_t *out_updates,
                                     float *out_loss);
@@ -1799,55 +2473,103 @@ rlc_status rlc_sarsa_train_when_due(struct rlc_sarsa *agent,
 // transition: clears the traces and the pending A′, counts the episode,
 // moves α and ε along their schedules.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_sarsa_act`].
+// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+// of at least 8 readable bytes, which is then refused).
 rlc_status rlc_sarsa_end_episode(struct rlc_sarsa *agent);
 
 // Writes the steps, episodes and updates (one per observed transition) so
 // far to `*out_counters`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_sarsa_act`]; `out_counters` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `out_counters`
+// NULL or valid for writing.
 rlc_status rlc_sarsa_counters(const struct rlc_sarsa *agent, struct rlc_counters *out_counters);
 
 // Writes the exploration rate ε now to `*out_epsilon`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_sarsa_act`]; `out_epsilon` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `out_epsilon` NULL
+// or valid for writing.
 rlc_status rlc_sarsa_epsilon(const struct rlc_sarsa *agent, float *out_epsilon);
 
 // Writes the step size α now (before the feature normalisation) to
 // `*out_alpha`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_sarsa_act`]; `out_alpha` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `out_alpha` NULL
+// or valid for writing.
 rlc_status rlc_sarsa_alpha(const struct rlc_sarsa *agent, float *out_alpha);
 
 // Writes the agent's configuration to `*out_config`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_sarsa_act`]; `out_config` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `out_config` NULL
+// or valid for writing.
 rlc_status rlc_sarsa_config_of(const struct rlc_sarsa *agent, struct rlc_sarsa_config *out_config);
 
 // Writes the number of weights (features × actions) to `*out_count`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_sarsa_act`]; `out_count` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `out_count` NULL
+// or valid for writing.
 rlc_status rlc_sarsa_weight_count(const struct rlc_sarsa *agent, size_t *out_count);
 
 // Copies the weights to `out` (`out_len` must be
 // [`rlc_sarsa_weight_count`]), action by action: `out[a·F + i]` is the
 // weight of feature `i` for action `a`, F the feature count.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` not
+// the weight count (`RLC_ERR_LENGTH`).
+//
 // # Safety
-// As [`rlc_sarsa_act`]; `out` NULL or `out_len` writable floats.
+// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `out` NULL or
+// `out_len` writable floats that no other argument overlaps.
 rlc_status rlc_sarsa_weights(const struct rlc_sarsa *agent, float *out, size_t out_len);
 
 // Writes the bytes of a checkpoint ([`rlc_sarsa_save`]) to `*out_size`;
 // it depends only on the configuration.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_sarsa_act`]; `out_size` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `out_size` NULL or
+// valid for writing.
 rlc_status rlc_sarsa_saved_size(const struct rlc_sarsa *agent, size_t *out_size);
 
 // Saves a checkpoint (the features' description, the weights, the traces,
@@ -1856,25 +2578,44 @@ rlc_status rlc_sarsa_saved_size(const struct rlc_sarsa *agent, size_t *out_size)
 // (`out_len` bytes, at least [`rlc_sarsa_saved_size`]); writes the bytes
 // used to `*out_written`. `out` is untouched on failure.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
+// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below
+// [`rlc_sarsa_saved_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
+//
 // # Safety
-// As [`rlc_sarsa_act`]; `out` NULL or `out_len` writable bytes;
-// `out_written` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `out` NULL or
+// `out_len` writable bytes that no other argument overlaps; `out_written`
+// NULL or valid for writing.
 rlc_status rlc_sarsa_save(const struct rlc_sarsa *agent,
                           uint8_t *out,
                           size_t out_len,
                           size_t *out_written);
 
 // Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
-// than the checkpoint). The agent's configuration must have the saved
+// than the checkpoint) into an agent whose configuration has the saved
 // features (kind, dims, bounds, sizes, RBF variance), action count and
-// trace storage (λ > 0 or not), else `RLC_ERR_SHAPE_MISMATCH`; another
-// kind of saved object gives `RLC_ERR_WRONG_KIND`. The agent is unchanged
-// on failure; on success it continues exactly as the saved agent would
-// have (given the same configuration; α and ε are this agent's schedules
-// at the loaded episode count).
+// trace storage (λ > 0 or not). The agent is unchanged on failure; on
+// success it continues exactly as the saved agent would have (given the
+// same configuration; α and ε are this agent's schedules at the loaded
+// episode count).
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `bytes_len`
+// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); bytes that are truncated,
+// damaged or malformed (`RLC_ERR_CORRUPT`), of another format version
+// (`RLC_ERR_VERSION`) or that hold a NaN or infinity
+// (`RLC_ERR_NON_FINITE`); a checkpoint of other features, actions or trace
+// storage (`RLC_ERR_SHAPE_MISMATCH`); a policy or another agent's
+// checkpoint (`RLC_ERR_WRONG_KIND`).
 //
 // # Safety
-// As [`rlc_sarsa_act`]; `bytes` NULL or `bytes_len` readable bytes.
+// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+// of at least 8 readable bytes, which is then refused); `bytes` NULL or
+// `bytes_len` readable bytes.
 rlc_status rlc_sarsa_load(struct rlc_sarsa *agent, const uint8_t *bytes, size_t bytes_len);
 
 // A static, NUL-terminated English description of a status code;
@@ -1890,30 +2631,50 @@ const char *rlc_status_str(uint32_t code);
 // replay needs about 7 MB; RLtools' smaller Pendulum configuration
 // (64-64, batch 100, replay 10,000) is what the tests train.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`).
+//
 // # Safety
-// `out_config` must be NULL or valid for writing an `rlc_td3_config`.
+// `out_config` must be NULL or valid for writing.
 rlc_status rlc_td3_config_default(struct rlc_td3_config *out_config);
 
 // Validates `config` and writes the bytes (`*out_size`) and alignment
 // (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); a config with an unknown code
+// (`RLC_ERR_UNKNOWN_CODE`), a network that cannot be built
+// (`RLC_ERR_INVALID_SHAPE`), or a value out of its domain, a flag other
+// than 0 or 1, networks that do not fit the agent or a memory larger than
+// the address space (`RLC_ERR_INVALID_CONFIG`).
+//
 // # Safety
-// Each pointer must be NULL or valid for its type.
+// `config` must be NULL or valid for reading; `out_size` and `out_align`
+// NULL or valid for writing.
 rlc_status rlc_td3_mem_size(const struct rlc_td3_config *config,
                             size_t *out_size,
                             size_t *out_align);
 
 // Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
 // [`rlc_td3_mem_size`] said, aligned to `RLC_MEM_ALIGN`): the actor and
-// both critics drawn from a generator seeded by `seed` (every later random draw
-// comes from it too), targets equal to them, an empty replay. Writes the
-// handle (`mem` itself) to `*out_agent`. Ownership and failure as for
-// `rlc_dqn_init`: `mem` must stay valid and unmoved while the agent is in
-// use; on failure `*out_agent` is untouched and `mem` holds no agent.
+// both critics drawn from a generator seeded by `seed` (every later random
+// draw comes from it too), targets equal to them, an empty replay. Writes
+// the handle (`mem` itself) to `*out_agent`. The caller owns `mem`; it
+// must stay valid and unmoved, and be used for nothing else, while the
+// agent is in use. After init no call allocates. On failure `*out_agent`
+// is untouched and `mem` holds no agent (calls on it are refused with
+// `RLC_ERR_NOT_INITIALIZED`).
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_td3_mem_size`]
+// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_SHAPE`,
+// `RLC_ERR_INVALID_CONFIG`); `mem_len` below what `rlc_td3_mem_size` says
+// (`RLC_ERR_BUFFER_TOO_SMALL`).
 //
 // # Safety
-// `config` and `out_agent` must be NULL or valid for their types; `mem`
-// NULL or valid for reads and writes of `mem_len` bytes.
+// `config` must be NULL or valid for reading; `mem` NULL or valid for
+// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
+// writing.
 rlc_status rlc_td3_init(const struct rlc_td3_config *config,
                         uint64_t seed,
                         void *mem,
@@ -1923,15 +2684,21 @@ rlc_status rlc_td3_init(const struct rlc_td3_config *config,
 // Writes an exploratory action for one observation (`obs_len` floats, the
 // actor's inputs) to `out_action` (`action_len` floats, the bounds'
 // `dims`): uniform in the bounds during the first `random_steps` steps,
-// else `μ(s)` plus the exploration noise, within the bounds. Refused:
-// lengths (`RLC_ERR_LENGTH`), NaN or infinite observations
-// (`RLC_ERR_NON_FINITE`), an actor whose output is not finite
+// else `μ(s)` plus the exploration noise, within the bounds.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+// the actor's inputs or `action_len` not the bounds' `dims`
+// (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`); an actor output that is not finite
 // (`RLC_ERR_DIVERGED`).
 //
 // # Safety
 // `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
-// at least 8 bytes, which is then refused); `obs` NULL or `obs_len`
-// readable floats; `out_action` NULL or `action_len` writable floats.
+// at least 8 readable bytes, which is then refused); `obs` NULL or
+// `obs_len` readable floats; `out_action` NULL or `action_len` writable
+// floats that no other argument overlaps.
 rlc_status rlc_td3_act(struct rlc_td3 *agent,
                        const float *obs,
                        size_t obs_len,
@@ -1941,8 +2708,19 @@ rlc_status rlc_td3_act(struct rlc_td3 *agent,
 // Writes the greedy action `μ(s)`, mapped onto the bounds, to `out_action`;
 // draws nothing from the generator.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+// the actor's inputs or `action_len` not the bounds' `dims`
+// (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`); an actor output that is not finite
+// (`RLC_ERR_DIVERGED`).
+//
 // # Safety
-// As [`rlc_td3_act`].
+// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `obs` NULL or
+// `obs_len` readable floats; `out_action` NULL or `action_len` writable
+// floats that no other argument overlaps.
 rlc_status rlc_td3_act_greedy(struct rlc_td3 *agent,
                               const float *obs,
                               size_t obs_len,
@@ -1953,14 +2731,23 @@ rlc_status rlc_td3_act_greedy(struct rlc_td3 *agent,
 // (`action_len` floats, each within its bounds), the `reward`, `next_obs`
 // (`next_obs_len` floats), `terminated` (1 if `next_obs` is terminal: no
 // bootstrap) and `truncated` (1 if a time limit cut the episode: the
-// bootstrap is kept). Either flag ends the episode (and restarts the
-// noise process). Refused, changing nothing: lengths, NaN or infinite
-// values, an action outside the bounds (`RLC_ERR_INVALID_ACTION`), flags
-// other than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`).
+// bootstrap is kept). Either flag ends the episode (and restarts the noise
+// process). A refused transition changes nothing.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` or
+// `next_obs_len` not the actor's inputs or `action_len` not the bounds'
+// `dims` (`RLC_ERR_LENGTH`); a NaN or infinite observation, next
+// observation, reward or action (`RLC_ERR_NON_FINITE`); an action outside
+// the bounds (`RLC_ERR_INVALID_ACTION`); `terminated` or `truncated` other
+// than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`).
 //
 // # Safety
-// As [`rlc_td3_act`]; `action` NULL or `action_len` readable floats,
-// `next_obs` NULL or `next_obs_len` readable floats.
+// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `obs` NULL or
+// `obs_len` readable floats; `action` NULL or `action_len` readable
+// floats; `next_obs` NULL or `next_obs_len` readable floats.
 rlc_status rlc_td3_observe(struct rlc_td3 *agent,
                            const float *obs,
                            size_t obs_len,
@@ -1976,44 +2763,81 @@ rlc_status rlc_td3_observe(struct rlc_td3 *agent,
 // clipped double-Q target; every `policy_delay`-th also the actor through
 // the first critic, and all targets by τ); writes how many critic updates
 // ran to `*out_updates` and their mean loss (the two critics' losses
-// summed) to `*out_loss` (0 when none ran). On `RLC_ERR_DIVERGED` no non-finite value has entered a
-// network, target or optimizer state, and the outputs are untouched.
+// summed) to `*out_loss` (0 when none ran). On `RLC_ERR_DIVERGED` no
+// non-finite value has entered a network, target or optimizer state, and
+// the outputs are untouched.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an update that
+// would write a value that is not finite (`RLC_ERR_DIVERGED`, as above).
 //
 // # Safety
-// As [`rlc_td3_act`]; `out_updates` and `out_loss` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out_updates` and
+// `out_loss` NULL or valid for writing.
 rlc_status rlc_td3_train_when_due(struct rlc_td3 *agent, uint32_t *out_updates, float *out_loss);
 
 // Ends an episode abandoned without a terminated or truncated transition:
 // the episode counter and per-episode schedules advance, the noise
 // process restarts.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_td3_act`].
+// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+// at least 8 readable bytes, which is then refused).
 rlc_status rlc_td3_end_episode(struct rlc_td3 *agent);
 
 // Writes the steps, episodes and updates so far to `*out_counters`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_td3_act`]; `out_counters` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out_counters` NULL
+// or valid for writing.
 rlc_status rlc_td3_counters(const struct rlc_td3 *agent, struct rlc_counters *out_counters);
 
 // Writes the exploration rate ε now to `*out_epsilon`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_td3_act`]; `out_epsilon` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out_epsilon` NULL or
+// valid for writing.
 rlc_status rlc_td3_epsilon(const struct rlc_td3 *agent, float *out_epsilon);
 
 // Writes the agent's configuration to `*out_config`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_td3_act`]; `out_config` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out_config` NULL or
+// valid for writing.
 rlc_status rlc_td3_config_of(const struct rlc_td3 *agent, struct rlc_td3_config *out_config);
 
 // Writes the bytes of the actor saved as a policy
 // ([`rlc_td3_save_policy`]) to `*out_size`.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_td3_act`]; `out_size` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out_size` NULL or
+// valid for writing.
 rlc_status rlc_td3_policy_saved_size(const struct rlc_td3 *agent, size_t *out_size);
 
 // Saves the actor alone as a policy (loadable by `rlc_mlp_load` on any
@@ -2024,9 +2848,17 @@ rlc_status rlc_td3_policy_saved_size(const struct rlc_td3 *agent, size_t *out_si
 // `low[i] + (u[i] + 1)·(high[i] − low[i])/2`, what [`rlc_td3_act_greedy`]
 // returns. `out` is untouched on failure.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
+// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below
+// [`rlc_td3_policy_saved_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
+//
 // # Safety
-// As [`rlc_td3_act`]; `out` NULL or `out_len` writable bytes;
-// `out_written` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out` NULL or
+// `out_len` writable bytes that no other argument overlaps; `out_written`
+// NULL or valid for writing.
 rlc_status rlc_td3_save_policy(const struct rlc_td3 *agent,
                                uint8_t *out,
                                size_t out_len,
@@ -2035,34 +2867,59 @@ rlc_status rlc_td3_save_policy(const struct rlc_td3 *agent,
 // Writes the bytes of a checkpoint now ([`rlc_td3_save`]) to `*out_size`.
 // It grows with the replay until the replay is full.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
 // # Safety
-// As [`rlc_td3_act`]; `out_size` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out_size` NULL or
+// valid for writing.
 rlc_status rlc_td3_saved_size(const struct rlc_td3 *agent, size_t *out_size);
 
-// Saves a checkpoint (actor, both critics, every target and optimizer, counters, generator, noise state, replay: everything an exact resumption needs; not the
-// hyperparameters) to `out` (`out_len` bytes, at least
+// Saves a checkpoint (actor, both critics, every target and optimizer,
+// counters, generator, noise state, replay: everything an exact resumption
+// needs; not the hyperparameters) to `out` (`out_len` bytes, at least
 // [`rlc_td3_saved_size`]); writes the bytes used to `*out_written`. It
 // also loads as a policy (`rlc_mlp_load`: the actor). `out` is untouched
 // on failure.
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
+// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below [`rlc_td3_saved_size`]
+// (`RLC_ERR_BUFFER_TOO_SMALL`).
+//
 // # Safety
-// As [`rlc_td3_act`]; `out` NULL or `out_len` writable bytes;
-// `out_written` NULL or valid.
+// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `out` NULL or
+// `out_len` writable bytes that no other argument overlaps; `out_written`
+// NULL or valid for writing.
 rlc_status rlc_td3_save(const struct rlc_td3 *agent,
                         uint8_t *out,
                         size_t out_len,
                         size_t *out_written);
 
 // Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
-// than the checkpoint). The agent's configuration must have the saved
-// actor and critic shapes, optimizer kind and replay capacity
-// (`RLC_ERR_SHAPE_MISMATCH`); any other kind of saved bytes (a policy,
-// another agent's checkpoint) gives `RLC_ERR_WRONG_KIND`. The agent is
-// unchanged on failure; on success it continues exactly as the saved
+// than the checkpoint) into an agent whose configuration has the saved
+// actor and critic shapes, optimizer kind and replay capacity. The agent
+// is unchanged on failure; on success it continues exactly as the saved
 // agent would have (given the same configuration).
 //
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `bytes_len`
+// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); bytes that are truncated,
+// damaged or malformed (`RLC_ERR_CORRUPT`), of another format version
+// (`RLC_ERR_VERSION`) or that hold a NaN or infinity
+// (`RLC_ERR_NON_FINITE`); a checkpoint of other actor or critic shapes,
+// optimizer kind or replay capacity (`RLC_ERR_SHAPE_MISMATCH`); a policy
+// or another agent's checkpoint (`RLC_ERR_WRONG_KIND`).
+//
 // # Safety
-// As [`rlc_td3_act`]; `bytes` NULL or `bytes_len` readable bytes.
+// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+// at least 8 readable bytes, which is then refused); `bytes` NULL or
+// `bytes_len` readable bytes.
 rlc_status rlc_td3_load(struct rlc_td3 *agent, const uint8_t *bytes, size_t bytes_len);
 
 // The library's version, `major << 16 | minor << 8 | patch`; equal to

@@ -1645,6 +1645,23 @@ mod tests {
     }
 
     #[test]
+    fn a_checkpoint_loads_as_the_actors_policy() {
+        let cfg = small(gaussian(), 2);
+        let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
+        let mut agent = Ppo::new(cfg, &mut mem, 12).unwrap();
+        fill(&mut agent);
+        agent.train_when_due().unwrap();
+        let mut bytes = vec![0u8; agent.saved_len().unwrap()];
+        agent.save(&mut bytes).unwrap();
+        let info = crate::persist::inspect(&bytes).unwrap();
+        assert_eq!(info.kind, crate::persist::SavedKind::PpoCheckpoint);
+        assert_eq!(info.shape, cfg.actor);
+        let mut params = vec![0.0f32; cfg.actor.param_count()];
+        crate::persist::load_policy(&bytes, &cfg.actor, &mut params).unwrap();
+        assert_eq!(params, agent.actor_params());
+    }
+
+    #[test]
     fn buffers_start_on_cache_lines() {
         let cfg = small(gaussian(), 2);
         crate::memory::assert_carved_on_lines(Ppo::mem_len(&cfg), |mem| {

@@ -132,7 +132,8 @@ pub struct rlc_optimizer {
     pub weight_decay: f32,
     /// SGD's momentum in `[0, 1)`.
     pub momentum: f32,
-    /// SGD: 1 for Nesterov's form, 0 for classical momentum.
+    /// SGD: 1 for Nesterov's form, 0 for classical momentum (any other
+    /// value: `RLC_ERR_INVALID_CONFIG`). Ignored by Adam.
     pub nesterov: u32,
 }
 

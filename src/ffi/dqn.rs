@@ -69,16 +69,19 @@ pub struct rlc_dqn_config {
     pub huber_delta: f32,
     /// Clip the gradient's global norm to this; 0 disables clipping.
     pub max_grad_norm: f32,
-    /// 1 for Double DQN (van Hasselt et al. 2016), 0 for plain DQN.
+    /// 1 for Double DQN (van Hasselt et al. 2016), 0 for plain DQN (any
+    /// other value: `RLC_ERR_INVALID_CONFIG`).
     pub double_dqn: u32,
-    /// 1 to regress on the seed's blended target `0.1·Q + 0.9·y`, else 0.
+    /// 1 to regress on the seed's blended target `0.1·Q + 0.9·y`, else 0
+    /// (any other value: `RLC_ERR_INVALID_CONFIG`).
     pub seed_blended_target: u32,
     // Appended after ABI version 1: a program built against an older
     // header passes a shorter struct (`RLC_ABI_VERSION` says so).
     /// 1 for proportional prioritised replay (Schaul et al. 2016), 0 for
-    /// uniform sampling (the default); the three fields below are ignored
-    /// when 0. [`rlc_dqn_config_default`] fills them with Schaul et al.'s
-    /// α = 0.6 and β 0.4 → 1 (over 100,000 steps), ε = 10⁻⁶.
+    /// uniform sampling (the default; any other value:
+    /// `RLC_ERR_INVALID_CONFIG`); the three fields below are ignored when 0.
+    /// [`rlc_dqn_config_default`] fills them with Schaul et al.'s α = 0.6
+    /// and β 0.4 → 1 (over 100,000 steps), ε = 10⁻⁶.
     pub prioritized: u32,
     /// Prioritisation exponent α, finite and ≥ 0 (0: uniform).
     pub priority_alpha: f32,
@@ -213,8 +216,11 @@ unsafe fn dqn<'a>(handle: *const rlc_dqn) -> Result<&'a mut Dqn<'static>, rlc_st
 /// learning from 32 transitions, target copied every 4 updates, replay of
 /// 80,000, MSE).
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`).
+///
 /// # Safety
-/// `out_config` must be NULL or valid for writing an `rlc_dqn_config`.
+/// `out_config` must be NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_dqn_config_default(out_config: *mut rlc_dqn_config) -> rlc_status {
     status_of((|| {
@@ -228,8 +234,16 @@ pub unsafe extern "C" fn rlc_dqn_config_default(out_config: *mut rlc_dqn_config)
 /// Validates `config` and writes the bytes (`*out_size`) and alignment
 /// (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); a config with an unknown code
+/// (`RLC_ERR_UNKNOWN_CODE`), a network that cannot be built
+/// (`RLC_ERR_INVALID_SHAPE`), or a value out of its domain, a flag other
+/// than 0 or 1, networks that do not fit the agent or a memory larger than
+/// the address space (`RLC_ERR_INVALID_CONFIG`).
+///
 /// # Safety
-/// Each pointer must be NULL or valid for its type.
+/// `config` must be NULL or valid for reading; `out_size` and `out_align`
+/// NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_dqn_mem_size(
     config: *const rlc_dqn_config,
@@ -260,9 +274,16 @@ pub unsafe extern "C" fn rlc_dqn_mem_size(
 /// init no call allocates. On failure `*out_agent` is untouched and `mem`
 /// holds no agent (calls on it are refused with `RLC_ERR_NOT_INITIALIZED`).
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_dqn_mem_size`]
+/// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_SHAPE`,
+/// `RLC_ERR_INVALID_CONFIG`); `mem_len` below what `rlc_dqn_mem_size` says
+/// (`RLC_ERR_BUFFER_TOO_SMALL`).
+///
 /// # Safety
-/// `config` and `out_agent` must be NULL or valid for their types; `mem`
-/// NULL or valid for reads and writes of `mem_len` bytes.
+/// `config` must be NULL or valid for reading; `mem` NULL or valid for
+/// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
+/// writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_dqn_init(
     config: *const rlc_dqn_config,
@@ -287,13 +308,18 @@ pub unsafe extern "C" fn rlc_dqn_init(
 }
 
 /// Writes an ε-greedy action for one observation (`obs_len` floats, the
-/// network's input count) to `*out_action`. Refused: lengths
-/// (`RLC_ERR_LENGTH`), NaN or infinite values (`RLC_ERR_NON_FINITE`).
+/// network's input count) to `*out_action`.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+/// the network's inputs (`RLC_ERR_LENGTH`); a NaN or infinite observation
+/// (`RLC_ERR_NON_FINITE`).
 ///
 /// # Safety
 /// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-/// at least 8 bytes, which is then refused); `obs` NULL or `obs_len`
-/// readable floats; `out_action` NULL or valid.
+/// at least 8 readable bytes, which is then refused); `obs` NULL or
+/// `obs_len` readable floats; `out_action` NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_dqn_act(
     agent: *mut rlc_dqn,
@@ -312,8 +338,16 @@ pub unsafe extern "C" fn rlc_dqn_act(
 /// Writes the greedy action (first largest Q-value) for one observation to
 /// `*out_action`; draws nothing from the generator.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+/// the network's inputs (`RLC_ERR_LENGTH`); a NaN or infinite observation
+/// (`RLC_ERR_NON_FINITE`).
+///
 /// # Safety
-/// As [`rlc_dqn_act`].
+/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `obs` NULL or
+/// `obs_len` readable floats; `out_action` NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_dqn_act_greedy(
     agent: *mut rlc_dqn,
@@ -332,8 +366,18 @@ pub unsafe extern "C" fn rlc_dqn_act_greedy(
 /// Writes the online network's Q-values for one observation to `out_q`
 /// (`q_len` must be the number of actions).
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+/// the network's inputs or `q_len` not the number of actions
+/// (`RLC_ERR_LENGTH`); a NaN or infinite observation
+/// (`RLC_ERR_NON_FINITE`).
+///
 /// # Safety
-/// As [`rlc_dqn_act`]; `out_q` NULL or `q_len` writable floats.
+/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `obs` NULL or
+/// `obs_len` readable floats; `out_q` NULL or `q_len` writable floats that
+/// no other argument overlaps.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_dqn_q_values(
     agent: *mut rlc_dqn,
@@ -351,16 +395,25 @@ pub unsafe extern "C" fn rlc_dqn_q_values(
 }
 
 /// Records a transition: `obs` (`obs_len` floats), the `action` taken
-/// (below the number of actions), the `reward`, `next_obs`
-/// (`next_obs_len` floats), `terminated` (1 if `next_obs` is terminal: no
-/// bootstrap) and `truncated` (1 if a time limit cut the episode: the
-/// bootstrap is kept). Either flag ends the episode. Refused, changing
-/// nothing: lengths, NaN or infinite values, an action out of range
-/// (`RLC_ERR_INVALID_ACTION`), flags other than 0 or 1
+/// (below the number of actions), the `reward`, `next_obs` (`next_obs_len`
+/// floats), `terminated` (1 if `next_obs` is terminal: no bootstrap) and
+/// `truncated` (1 if a time limit cut the episode: the bootstrap is kept).
+/// Either flag ends the episode. A refused transition changes nothing.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` or
+/// `next_obs_len` not the network's inputs (`RLC_ERR_LENGTH`); a NaN or
+/// infinite observation, next observation or reward (`RLC_ERR_NON_FINITE`);
+/// an action not below the number of actions (`RLC_ERR_INVALID_ACTION`);
+/// `terminated` or `truncated` other than 0 or 1
 /// (`RLC_ERR_INVALID_ARGUMENT`).
 ///
 /// # Safety
-/// As [`rlc_dqn_act`]; `next_obs` NULL or `next_obs_len` readable floats.
+/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `obs` NULL or
+/// `obs_len` readable floats; `next_obs` NULL or `next_obs_len` readable
+/// floats.
 #[no_mangle]
 #[allow(clippy::too_many_arguments)] // one per field of a transition
 pub unsafe extern "C" fn rlc_dqn_observe(
@@ -396,17 +449,23 @@ pub unsafe extern "C" fn rlc_dqn_observe(
 }
 
 /// Runs the updates the schedule calls for now; writes how many ran to
-/// `*out_updates` and their mean loss to `*out_loss` (0 when none ran).
-/// An update whose loss, gradient, or any weight, optimizer moment or
-/// target value it would write is not finite is refused with
-/// `RLC_ERR_DIVERGED`: the agent is then exactly as before that update
-/// (networks, optimizer, counters, generator, replay and its priorities;
-/// it stays due), the
+/// `*out_updates` and their mean loss to `*out_loss` (0 when none ran). An
+/// update whose loss, gradient, or any weight, optimizer moment or target
+/// value it would write is not finite is refused with `RLC_ERR_DIVERGED`:
+/// the agent is then exactly as before that update (networks, optimizer,
+/// counters, generator, replay and its priorities; it stays due), the
 /// updates before it in this call stay applied, and the outputs are
 /// untouched.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an update that
+/// would write a value that is not finite (`RLC_ERR_DIVERGED`, as above).
+///
 /// # Safety
-/// As [`rlc_dqn_act`]; `out_updates` and `out_loss` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_updates` and
+/// `out_loss` NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_dqn_train_when_due(
     agent: *mut rlc_dqn,
@@ -430,8 +489,13 @@ pub unsafe extern "C" fn rlc_dqn_train_when_due(
 /// transition (a reset from outside); the episode counter and per-episode
 /// schedules advance.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_dqn_act`].
+/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_dqn_end_episode(agent: *mut rlc_dqn) -> rlc_status {
     status_of((|| {
@@ -444,8 +508,14 @@ pub unsafe extern "C" fn rlc_dqn_end_episode(agent: *mut rlc_dqn) -> rlc_status 
 
 /// Writes the steps, episodes and updates so far to `*out_counters`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_dqn_act`]; `out_counters` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_counters` NULL
+/// or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_dqn_counters(
     agent: *const rlc_dqn,
@@ -461,8 +531,14 @@ pub unsafe extern "C" fn rlc_dqn_counters(
 
 /// Writes the exploration rate ε now to `*out_epsilon`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_dqn_act`]; `out_epsilon` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_epsilon` NULL or
+/// valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_dqn_epsilon(
     agent: *const rlc_dqn,
@@ -478,8 +554,14 @@ pub unsafe extern "C" fn rlc_dqn_epsilon(
 
 /// Writes the agent's configuration to `*out_config`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_dqn_act`]; `out_config` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_config` NULL or
+/// valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_dqn_config_of(
     agent: *const rlc_dqn,
@@ -496,8 +578,14 @@ pub unsafe extern "C" fn rlc_dqn_config_of(
 /// Writes the bytes of a checkpoint now ([`rlc_dqn_save`]) to `*out_size`.
 /// It grows with the replay until the replay is full.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_dqn_act`]; `out_size` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_size` NULL or
+/// valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_dqn_saved_size(
     agent: *const rlc_dqn,
@@ -516,9 +604,17 @@ pub unsafe extern "C" fn rlc_dqn_saved_size(
 /// (`out_len` bytes, at least [`rlc_dqn_saved_size`]); writes the bytes
 /// used to `*out_written`. `out` is untouched on failure.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
+/// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below [`rlc_dqn_saved_size`]
+/// (`RLC_ERR_BUFFER_TOO_SMALL`).
+///
 /// # Safety
-/// As [`rlc_dqn_act`]; `out` NULL or `out_len` writable bytes;
-/// `out_written` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out` NULL or
+/// `out_len` writable bytes that no other argument overlaps; `out_written`
+/// NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_dqn_save(
     agent: *const rlc_dqn,
@@ -544,14 +640,26 @@ pub unsafe extern "C" fn rlc_dqn_save(
 }
 
 /// Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
-/// than the checkpoint). The agent's configuration must have the saved
-/// network, optimizer kind and replay capacity (`RLC_ERR_SHAPE_MISMATCH`);
-/// a saved policy gives `RLC_ERR_WRONG_KIND`. The agent is unchanged on
-/// failure; on success it continues exactly as the saved agent would have
-/// (given the same configuration).
+/// than the checkpoint) into an agent whose configuration has the saved
+/// network, optimizer kind, replay capacity and prioritised replay or not.
+/// The agent is unchanged on failure; on success it continues exactly as
+/// the saved agent would have (given the same configuration).
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `bytes_len`
+/// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); bytes that are truncated,
+/// damaged or malformed (`RLC_ERR_CORRUPT`), of another format version
+/// (`RLC_ERR_VERSION`) or that hold a NaN or infinity
+/// (`RLC_ERR_NON_FINITE`); a checkpoint of another network, optimizer kind
+/// or replay capacity, or with priorities into an agent without prioritised
+/// replay or the other way round (`RLC_ERR_SHAPE_MISMATCH`); a policy or
+/// another agent's checkpoint (`RLC_ERR_WRONG_KIND`).
 ///
 /// # Safety
-/// As [`rlc_dqn_act`]; `bytes` NULL or `bytes_len` readable bytes.
+/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `bytes` NULL or
+/// `bytes_len` readable bytes.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_dqn_load(
     agent: *mut rlc_dqn,
@@ -568,8 +676,14 @@ pub unsafe extern "C" fn rlc_dqn_load(
 /// Writes the bytes of the online network saved as a policy
 /// ([`rlc_dqn_save_policy`]) to `*out_size`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_dqn_act`]; `out_size` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_size` NULL or
+/// valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_dqn_policy_saved_size(
     agent: *const rlc_dqn,
@@ -583,11 +697,24 @@ pub unsafe extern "C" fn rlc_dqn_policy_saved_size(
     })())
 }
 
-/// Saves the online network alone as a policy (loadable by `rlc_mlp_load`
-/// on any target) to `out`; writes the bytes used to `*out_written`.
+/// Saves the online network alone as a policy (architecture and weights,
+/// the kind `RLC_SAVED_POLICY`; loadable by `rlc_mlp_load` on any target)
+/// to `out` (`out_len` bytes, at least [`rlc_dqn_policy_saved_size`]);
+/// writes the bytes used to `*out_written`. `rlc_mlp_act` on the loaded
+/// network gives [`rlc_dqn_act_greedy`]'s action. `out` is untouched on
+/// failure.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
+/// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below
+/// [`rlc_dqn_policy_saved_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
 ///
 /// # Safety
-/// As [`rlc_dqn_save`].
+/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out` NULL or
+/// `out_len` writable bytes that no other argument overlaps; `out_written`
+/// NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_dqn_save_policy(
     agent: *const rlc_dqn,

@@ -74,8 +74,11 @@ pub(crate) fn argmax(values: &[f32]) -> u32 {
 /// Fills `*out_config` with the default policy architecture: 4 inputs,
 /// 64 ReLU, 64 ReLU, 2 linear outputs (a CartPole Q-network).
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`).
+///
 /// # Safety
-/// `out_config` must be NULL or valid for writing an `rlc_mlp_config`.
+/// `out_config` must be NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_mlp_config_default(out_config: *mut rlc_mlp_config) -> rlc_status {
     status_of((|| {
@@ -101,12 +104,18 @@ pub unsafe extern "C" fn rlc_mlp_config_default(out_config: *mut rlc_mlp_config)
     })())
 }
 
-/// Writes the bytes (`*out_size`) and alignment (`*out_align`, always
-/// `RLC_MEM_ALIGN`) of the memory an `rlc_mlp` of `config` needs, after
-/// validating `config` (`RLC_ERR_INVALID_SHAPE`, `RLC_ERR_UNKNOWN_CODE`).
+/// Validates `config` and writes the bytes (`*out_size`) and alignment
+/// (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an `rlc_mlp` of
+/// `config` needs.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); a config with an unknown activation or
+/// initialiser code (`RLC_ERR_UNKNOWN_CODE`) or a network that cannot be
+/// built (`RLC_ERR_INVALID_SHAPE`).
 ///
 /// # Safety
-/// Each pointer must be NULL or valid for its type.
+/// `config` must be NULL or valid for reading; `out_size` and `out_align`
+/// NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_mlp_mem_size(
     config: *const rlc_mlp_config,
@@ -137,9 +146,15 @@ pub unsafe extern "C" fn rlc_mlp_mem_size(
 /// `*out_mlp` is untouched and `mem` holds no object (calls on it are
 /// refused with `RLC_ERR_NOT_INITIALIZED`).
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_mlp_mem_size`]
+/// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_SHAPE`); `mem_len` below what
+/// `rlc_mlp_mem_size` says (`RLC_ERR_BUFFER_TOO_SMALL`).
+///
 /// # Safety
-/// `config` and `out_mlp` must be NULL or valid for their types; `mem`
-/// must be NULL or valid for reads and writes of `mem_len` bytes.
+/// `config` must be NULL or valid for reading; `mem` NULL or valid for
+/// reads and writes of `mem_len` bytes; `out_mlp` NULL or valid for
+/// writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_mlp_init(
     config: *const rlc_mlp_config,
@@ -177,9 +192,14 @@ pub unsafe extern "C" fn rlc_mlp_init(
 
 /// Writes the network's architecture to `*out_config`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of at
-/// least 8 bytes, which is then refused); `out_config` NULL or valid.
+/// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_config` NULL or
+/// valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_mlp_config_of(
     mlp: *const rlc_mlp,
@@ -208,14 +228,19 @@ fn predict<'m>(m: &'m mut MlpState, obs: &[f32]) -> Result<&'m [f32], rlc_status
 }
 
 /// Writes the `out_len` outputs (the network's output count) for one
-/// observation of `obs_len` floats (its input count). Refused: lengths
-/// (`RLC_ERR_LENGTH`), NaN or infinite observations (`RLC_ERR_NON_FINITE`).
+/// observation of `obs_len` floats (its input count) to `out`.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+/// the network's inputs or `out_len` not its outputs (`RLC_ERR_LENGTH`); a
+/// NaN or infinite observation (`RLC_ERR_NON_FINITE`).
 ///
 /// # Safety
 /// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
-/// at least 8 bytes, which is then refused); `obs` NULL or `obs_len`
-/// readable floats; `out` NULL or `out_len` writable floats overlapping
-/// nothing else.
+/// at least 8 readable bytes, which is then refused); `obs` NULL or
+/// `obs_len` readable floats; `out` NULL or `out_len` writable floats that
+/// no other argument overlaps.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_mlp_predict(
     mlp: *mut rlc_mlp,
@@ -244,8 +269,16 @@ pub unsafe extern "C" fn rlc_mlp_predict(
 /// Writes the greedy action for one observation to `*out_action`: the
 /// index of the first largest output (a bare policy does not explore).
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+/// the network's inputs (`RLC_ERR_LENGTH`); a NaN or infinite observation
+/// (`RLC_ERR_NON_FINITE`).
+///
 /// # Safety
-/// As [`rlc_mlp_predict`]; `out_action` NULL or valid.
+/// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `obs` NULL or
+/// `obs_len` readable floats; `out_action` NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_mlp_act(
     mlp: *mut rlc_mlp,
@@ -264,8 +297,14 @@ pub unsafe extern "C" fn rlc_mlp_act(
 
 /// Writes the number of parameters (weights and biases) to `*out_count`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_mlp_predict`]; `out_count` NULL or valid.
+/// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_count` NULL or
+/// valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_mlp_param_count(
     mlp: *const rlc_mlp,
@@ -282,8 +321,15 @@ pub unsafe extern "C" fn rlc_mlp_param_count(
 /// Copies the parameters to `out` (`out_len` must be the parameter count),
 /// layer after layer: `W` row-major (`inputs × units`), then `b`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` not
+/// the parameter count (`RLC_ERR_LENGTH`).
+///
 /// # Safety
-/// As [`rlc_mlp_predict`].
+/// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out` NULL or
+/// `out_len` writable floats that no other argument overlaps.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_mlp_params(
     mlp: *const rlc_mlp,
@@ -301,11 +347,19 @@ pub unsafe extern "C" fn rlc_mlp_params(
     })())
 }
 
-/// Replaces the parameters with `params` (`params_len` must be the
-/// parameter count; NaN and infinities are refused, changing nothing).
+/// Replaces the parameters with `params` (`params_len` floats, the
+/// parameter count; the layout of [`rlc_mlp_params`]).
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `params_len` not
+/// the parameter count (`RLC_ERR_LENGTH`); a NaN or infinite parameter
+/// (`RLC_ERR_NON_FINITE`).
 ///
 /// # Safety
-/// As [`rlc_mlp_predict`]; `params` NULL or `params_len` readable floats.
+/// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `params` NULL or
+/// `params_len` readable floats.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_mlp_set_params(
     mlp: *mut rlc_mlp,
@@ -326,8 +380,14 @@ pub unsafe extern "C" fn rlc_mlp_set_params(
 
 /// Writes the bytes [`rlc_mlp_save`] needs to `*out_size`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_mlp_predict`]; `out_size` NULL or valid.
+/// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_size` NULL or
+/// valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_mlp_saved_size(
     mlp: *const rlc_mlp,
@@ -346,9 +406,17 @@ pub unsafe extern "C" fn rlc_mlp_saved_size(
 /// and writes the bytes used to `*out_written`. `out` is untouched on
 /// failure.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
+/// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below [`rlc_mlp_saved_size`]
+/// (`RLC_ERR_BUFFER_TOO_SMALL`).
+///
 /// # Safety
-/// As [`rlc_mlp_predict`]; `out` NULL or `out_len` writable bytes;
-/// `out_written` NULL or valid.
+/// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out` NULL or
+/// `out_len` writable bytes that no other argument overlaps; `out_written`
+/// NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_mlp_save(
     mlp: *const rlc_mlp,
@@ -373,15 +441,26 @@ pub unsafe extern "C" fn rlc_mlp_save(
     })())
 }
 
-/// Replaces the weights with those saved in `bytes` (`bytes_len` bytes; a
-/// saved policy or any agent's checkpoint, whose policy it takes). The saved
-/// architecture must be this network's (inputs, units, activations), else
-/// `RLC_ERR_SHAPE_MISMATCH`; damaged or truncated bytes give
-/// `RLC_ERR_CORRUPT`, another format `RLC_ERR_VERSION`. The network is
-/// unchanged on failure. `bytes` may be longer than the saved object.
+/// Replaces the weights with those saved in `bytes` (`bytes_len` bytes,
+/// possibly more than the saved object): a saved policy or a DQN, DDPG, TD3
+/// or SAC checkpoint, whose policy (actor) it takes. The saved architecture
+/// (inputs, units, activations) must be this network's. The network is
+/// unchanged on failure.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `bytes_len`
+/// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); bytes that are truncated,
+/// damaged or malformed (`RLC_ERR_CORRUPT`), of another format version
+/// (`RLC_ERR_VERSION`) or that hold a NaN or infinity
+/// (`RLC_ERR_NON_FINITE`); an architecture other than this network's
+/// (`RLC_ERR_SHAPE_MISMATCH`); a SARSA checkpoint, which holds no network
+/// (`RLC_ERR_WRONG_KIND`).
 ///
 /// # Safety
-/// As [`rlc_mlp_predict`]; `bytes` NULL or `bytes_len` readable bytes.
+/// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `bytes` NULL or
+/// `bytes_len` readable bytes.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_mlp_load(
     mlp: *mut rlc_mlp,
@@ -424,13 +503,19 @@ unsafe fn prefix_arg<'a>(prefix: *const c_char, prefix_len: usize) -> Result<&'a
 }
 
 /// Writes to `*out_size` the bytes [`rlc_mlp_export_c`] needs: the C
-/// source's length plus its terminating NUL. `prefix` (`prefix_len`
-/// bytes, no NUL needed) names every generated symbol; it must be a C
-/// identifier of at most 32 characters (`RLC_ERR_INVALID_ARGUMENT`).
+/// source's length plus its terminating NUL. `prefix` (`prefix_len` bytes,
+/// no NUL needed) names every generated symbol.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `prefix_len`
+/// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); a prefix that is not a C
+/// identifier of 1 to 32 ASCII characters (`RLC_ERR_INVALID_ARGUMENT`).
 ///
 /// # Safety
-/// As [`rlc_mlp_predict`]; `prefix` NULL or `prefix_len` readable bytes;
-/// `out_size` NULL or valid.
+/// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `prefix` NULL or
+/// `prefix_len` readable bytes; `out_size` NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_mlp_export_c_size(
     mlp: *const rlc_mlp,
@@ -459,8 +544,18 @@ pub unsafe extern "C" fn rlc_mlp_export_c_size(
 /// writes the source's length (without the NUL) to `*out_written`. `out`
 /// is untouched on failure.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `mlp` not an initialised `rlc_mlp`
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `prefix_len` or
+/// `out_len` above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); a prefix that is not a
+/// C identifier of 1 to 32 ASCII characters (`RLC_ERR_INVALID_ARGUMENT`);
+/// `out_len` below [`rlc_mlp_export_c_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
+///
 /// # Safety
-/// As [`rlc_mlp_export_c_size`]; `out` NULL or `out_len` writable bytes.
+/// `mlp` must be NULL or a handle from [`rlc_mlp_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `prefix` NULL or
+/// `prefix_len` readable bytes; `out` NULL or `out_len` writable bytes that
+/// no other argument overlaps; `out_written` NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_mlp_export_c(
     mlp: *const rlc_mlp,

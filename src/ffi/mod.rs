@@ -15,9 +15,14 @@
 //!   validating the config) and an `_init` that validates everything and
 //!   builds the object in memory the caller owns (a `static` array on a
 //!   microcontroller). The object holds pointers into that memory, so the
-//!   memory must not be moved (a moved object is refused); when it is no
-//!   longer used the caller simply reuses it. A failed init leaves no
-//!   object: calls on that memory are refused.
+//!   memory must not be moved (a moved object is refused with
+//!   `RLC_ERR_MOVED`); when it is no longer used the caller simply reuses
+//!   it. A failed init leaves no object: calls on that memory are refused
+//!   with `RLC_ERR_NOT_INITIALIZED`.
+//! - Statuses: each entry point's doc comment names every status it
+//!   returns and what returns it (`ffi-tests/check-status-docs` fails when
+//!   a status the C tests get from a function is not named there); what
+//!   all share is on [`rlc_status`].
 //! - Threads: objects are not thread-safe; one call at a time per object.
 //!   Distinct objects share nothing.
 //! - Panics: inputs are validated at this edge; this module and the saved

@@ -18,6 +18,10 @@ pub const RLC_SAVED_DDPG_CHECKPOINT: u32 = 4;
 pub const RLC_SAVED_TD3_CHECKPOINT: u32 = 5;
 /// Saved bytes hold a SAC checkpoint.
 pub const RLC_SAVED_SAC_CHECKPOINT: u32 = 6;
+/// Saved bytes hold a PPO checkpoint (the Rust core's `Ppo::save`; the C
+/// API has no PPO object yet: its policy section loads with
+/// [`rlc_mlp_load`](super::mlp::rlc_mlp_load)).
+pub const RLC_SAVED_PPO_CHECKPOINT: u32 = 7;
 const _: () = assert!(
     RLC_SAVED_POLICY == SavedKind::Policy as u32
         && RLC_SAVED_DQN_CHECKPOINT == SavedKind::DqnCheckpoint as u32
@@ -25,6 +29,7 @@ const _: () = assert!(
         && RLC_SAVED_DDPG_CHECKPOINT == SavedKind::DdpgCheckpoint as u32
         && RLC_SAVED_TD3_CHECKPOINT == SavedKind::Td3Checkpoint as u32
         && RLC_SAVED_SAC_CHECKPOINT == SavedKind::SacCheckpoint as u32
+        && RLC_SAVED_PPO_CHECKPOINT == SavedKind::PpoCheckpoint as u32
 );
 
 /// What saved bytes hold.
@@ -33,7 +38,8 @@ const _: () = assert!(
 pub struct rlc_saved_info {
     /// `RLC_SAVED_POLICY`, `RLC_SAVED_DQN_CHECKPOINT`,
     /// `RLC_SAVED_SARSA_CHECKPOINT`, `RLC_SAVED_DDPG_CHECKPOINT`,
-    /// `RLC_SAVED_TD3_CHECKPOINT` or `RLC_SAVED_SAC_CHECKPOINT`.
+    /// `RLC_SAVED_TD3_CHECKPOINT`, `RLC_SAVED_SAC_CHECKPOINT` or
+    /// `RLC_SAVED_PPO_CHECKPOINT`.
     pub kind: u32,
     /// The format version (`RLC_SAVE_FORMAT_VERSION`).
     pub version: u32,
@@ -60,9 +66,15 @@ pub struct rlc_saved_info {
 /// Checks saved bytes completely (header, version, CRC, every section) and
 /// writes what they hold to `*out_info`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `bytes_len` above `PTRDIFF_MAX`
+/// (`RLC_ERR_LENGTH`); bytes that are truncated, damaged or malformed
+/// (`RLC_ERR_CORRUPT`), of another format version (`RLC_ERR_VERSION`) or
+/// that hold a NaN or infinity (`RLC_ERR_NON_FINITE`).
+///
 /// # Safety
 /// `bytes` must be NULL or `bytes_len` readable bytes; `out_info` NULL or
-/// valid.
+/// valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_saved_inspect(
     bytes: *const u8,

@@ -122,6 +122,9 @@ unsafe fn continuous<'a>(
 /// Fills `*out_config` with the defaults: 2 actions (CartPole, the seed's
 /// baseline).
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`).
+///
 /// # Safety
 /// `out_config` must be NULL or valid for writing.
 #[no_mangle]
@@ -138,12 +141,15 @@ pub unsafe extern "C" fn rlc_random_discrete_config_default(
     })())
 }
 
-/// Validates `config` (`RLC_ERR_INVALID_CONFIG` for 0 actions) and writes
-/// the bytes (`*out_size`) and alignment (`*out_align`, `RLC_MEM_ALIGN`)
-/// an agent needs.
+/// Validates `config` and writes the bytes (`*out_size`) and alignment
+/// (`*out_align`, `RLC_MEM_ALIGN`) an agent needs.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); a config of 0 actions (`RLC_ERR_INVALID_CONFIG`).
 ///
 /// # Safety
-/// Each pointer must be NULL or valid for its type.
+/// `config` must be NULL or valid for reading; `out_size` and `out_align`
+/// NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_random_discrete_mem_size(
     config: *const rlc_random_discrete_config,
@@ -166,13 +172,22 @@ pub unsafe extern "C" fn rlc_random_discrete_mem_size(
     })())
 }
 
-/// Makes an agent of `config` in `mem` (at least
-/// [`rlc_random_discrete_mem_size`] bytes, aligned to `RLC_MEM_ALIGN`),
-/// drawing from a generator seeded by `seed`; writes the handle to
-/// `*out_agent`. Ownership and failure as for `rlc_dqn_init`.
+/// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
+/// [`rlc_random_discrete_mem_size`] said, aligned to `RLC_MEM_ALIGN`),
+/// drawing from a generator seeded by `seed`; writes the handle (`mem`
+/// itself) to `*out_agent`. `mem` must stay valid and unmoved while the
+/// agent is in use; on failure `*out_agent` is untouched and `mem` holds no
+/// agent.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); a config of 0 actions (`RLC_ERR_INVALID_CONFIG`);
+/// `mem_len` below what `rlc_random_discrete_mem_size` says
+/// (`RLC_ERR_BUFFER_TOO_SMALL`).
 ///
 /// # Safety
-/// As `rlc_dqn_init`.
+/// `config` must be NULL or valid for reading; `mem` NULL or valid for
+/// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
+/// writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_random_discrete_init(
     config: *const rlc_random_discrete_config,
@@ -201,12 +216,19 @@ pub unsafe extern "C" fn rlc_random_discrete_init(
 }
 
 /// Writes a uniform action to `*out_action`, whatever the observation
-/// (`obs_len` finite floats, any length; `RLC_ERR_NON_FINITE` otherwise).
+/// (`obs_len` floats, any length).
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised discrete random agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` above
+/// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); a NaN or infinite observation
+/// (`RLC_ERR_NON_FINITE`).
 ///
 /// # Safety
-/// `agent` NULL or a handle from [`rlc_random_discrete_init`] (or any
-/// memory of at least 8 bytes, then refused); `obs` NULL or `obs_len`
-/// readable floats; `out_action` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_random_discrete_init`] (or
+/// any memory of at least 8 readable bytes, which is then refused); `obs`
+/// NULL or `obs_len` readable floats; `out_action` NULL or valid for
+/// writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_random_discrete_act(
     agent: *mut rlc_random_discrete,
@@ -228,11 +250,21 @@ pub unsafe extern "C" fn rlc_random_discrete_act(
     })())
 }
 
-/// The same as [`rlc_random_discrete_act`] (a random policy is its own
-/// evaluation policy): it draws from the generator too.
+/// Writes a uniform action to `*out_action`, as [`rlc_random_discrete_act`]
+/// does (a random policy is its own evaluation policy): it draws from the
+/// generator too.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised discrete random agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` above
+/// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); a NaN or infinite observation
+/// (`RLC_ERR_NON_FINITE`).
 ///
 /// # Safety
-/// As [`rlc_random_discrete_act`].
+/// `agent` must be NULL or a handle from [`rlc_random_discrete_init`] (or
+/// any memory of at least 8 readable bytes, which is then refused); `obs`
+/// NULL or `obs_len` readable floats; `out_action` NULL or valid for
+/// writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_random_discrete_act_greedy(
     agent: *mut rlc_random_discrete,
@@ -254,12 +286,24 @@ pub unsafe extern "C" fn rlc_random_discrete_act_greedy(
     })())
 }
 
-/// Checks and counts a transition (arguments as `rlc_sarsa_observe`); a
-/// terminated or truncated one counts an episode. Refused: NaN or infinite
-/// values, an action out of range, flags other than 0 or 1.
+/// Checks and counts a transition: `obs` (`obs_len` floats, any length),
+/// the `action` taken, the `reward`, `next_obs` (`next_obs_len` floats),
+/// `terminated` and `truncated` (0 or 1; either one counts an episode).
+/// Nothing is learned.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised discrete random agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` or
+/// `next_obs_len` above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); a NaN or infinite
+/// observation, next observation or reward (`RLC_ERR_NON_FINITE`); an
+/// action not below the number of actions (`RLC_ERR_INVALID_ACTION`);
+/// `terminated` or `truncated` other than 0 or 1
+/// (`RLC_ERR_INVALID_ARGUMENT`).
 ///
 /// # Safety
-/// As [`rlc_random_discrete_act`]; `next_obs` NULL or `next_obs_len`
+/// `agent` must be NULL or a handle from [`rlc_random_discrete_init`] (or
+/// any memory of at least 8 readable bytes, which is then refused); `obs`
+/// NULL or `obs_len` readable floats; `next_obs` NULL or `next_obs_len`
 /// readable floats.
 #[no_mangle]
 #[allow(clippy::too_many_arguments)] // one per field of a transition
@@ -297,8 +341,14 @@ pub unsafe extern "C" fn rlc_random_discrete_observe(
 
 /// Nothing is ever due: writes 0 to `*out_updates` and `*out_loss`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised discrete random agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_random_discrete_act`]; both outputs NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_random_discrete_init`] (or
+/// any memory of at least 8 readable bytes, which is then refused);
+/// `out_updates` and `out_loss` NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_random_discrete_train_when_due(
     agent: *mut rlc_random_discrete,
@@ -324,8 +374,13 @@ pub unsafe extern "C" fn rlc_random_discrete_train_when_due(
 /// Counts an episode abandoned without a terminated or truncated
 /// transition.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised discrete random agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_random_discrete_act`].
+/// `agent` must be NULL or a handle from [`rlc_random_discrete_init`] (or
+/// any memory of at least 8 readable bytes, which is then refused).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_random_discrete_end_episode(
     agent: *mut rlc_random_discrete,
@@ -341,8 +396,14 @@ pub unsafe extern "C" fn rlc_random_discrete_end_episode(
 /// Writes the steps and episodes so far (updates: always 0) to
 /// `*out_counters`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised discrete random agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_random_discrete_act`]; `out_counters` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_random_discrete_init`] (or
+/// any memory of at least 8 readable bytes, which is then refused);
+/// `out_counters` NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_random_discrete_counters(
     agent: *const rlc_random_discrete,
@@ -361,6 +422,9 @@ pub unsafe extern "C" fn rlc_random_discrete_counters(
 /// Fills `*out_config` with the defaults: one action in `[−1, 1]`
 /// (MountainCarContinuous-v0).
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`).
+///
 /// # Safety
 /// `out_config` must be NULL or valid for writing.
 #[no_mangle]
@@ -377,12 +441,17 @@ pub unsafe extern "C" fn rlc_random_continuous_config_default(
     })())
 }
 
-/// Validates `config` (`RLC_ERR_INVALID_CONFIG` for dims outside 1 to
-/// `RLC_MAX_ACTION_DIMS` or bounds that are not finite with `low < high`)
-/// and writes the bytes and alignment an agent needs.
+/// Validates `config` and writes the bytes (`*out_size`) and alignment
+/// (`*out_align`, `RLC_MEM_ALIGN`) an agent needs.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); a config whose `dims` is not 1 to
+/// `RLC_MAX_ACTION_DIMS` or whose bounds are not finite with `low < high`
+/// (`RLC_ERR_INVALID_CONFIG`).
 ///
 /// # Safety
-/// Each pointer must be NULL or valid for its type.
+/// `config` must be NULL or valid for reading; `out_size` and `out_align`
+/// NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_random_continuous_mem_size(
     config: *const rlc_random_continuous_config,
@@ -402,12 +471,23 @@ pub unsafe extern "C" fn rlc_random_continuous_mem_size(
     })())
 }
 
-/// Makes an agent of `config` in `mem`, drawing from a generator seeded by
-/// `seed`; writes the handle to `*out_agent`. As
-/// [`rlc_random_discrete_init`].
+/// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
+/// [`rlc_random_continuous_mem_size`] said, aligned to `RLC_MEM_ALIGN`),
+/// drawing from a generator seeded by `seed`; writes the handle (`mem`
+/// itself) to `*out_agent`. `mem` must stay valid and unmoved while the
+/// agent is in use; on failure `*out_agent` is untouched and `mem` holds no
+/// agent.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); a config refused as by
+/// [`rlc_random_continuous_mem_size`] (`RLC_ERR_INVALID_CONFIG`); `mem_len`
+/// below what `rlc_random_continuous_mem_size` says
+/// (`RLC_ERR_BUFFER_TOO_SMALL`).
 ///
 /// # Safety
-/// As `rlc_dqn_init`.
+/// `config` must be NULL or valid for reading; `mem` NULL or valid for
+/// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
+/// writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_random_continuous_init(
     config: *const rlc_random_continuous_config,
@@ -436,9 +516,18 @@ pub unsafe extern "C" fn rlc_random_continuous_init(
 /// the config's `dims`), whatever the observation (`obs_len` finite
 /// floats, any length).
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised continuous random
+/// agent (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`);
+/// `action_len` not the config's `dims`, or `obs_len` above `PTRDIFF_MAX`
+/// (`RLC_ERR_LENGTH`); a NaN or infinite observation
+/// (`RLC_ERR_NON_FINITE`).
+///
 /// # Safety
-/// As [`rlc_random_discrete_act`]; `out_action` NULL or `action_len`
-/// writable floats.
+/// `agent` must be NULL or a handle from [`rlc_random_continuous_init`] (or
+/// any memory of at least 8 readable bytes, which is then refused); `obs`
+/// NULL or `obs_len` readable floats; `out_action` NULL or `action_len`
+/// writable floats that no other argument overlaps.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_random_continuous_act(
     agent: *mut rlc_random_continuous,
@@ -460,10 +549,21 @@ pub unsafe extern "C" fn rlc_random_continuous_act(
     })())
 }
 
-/// The same as [`rlc_random_continuous_act`].
+/// Writes a uniform action in the box to `out_action`, as
+/// [`rlc_random_continuous_act`] does (it draws from the generator too).
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised continuous random
+/// agent (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`);
+/// `action_len` not the config's `dims`, or `obs_len` above `PTRDIFF_MAX`
+/// (`RLC_ERR_LENGTH`); a NaN or infinite observation
+/// (`RLC_ERR_NON_FINITE`).
 ///
 /// # Safety
-/// As [`rlc_random_continuous_act`].
+/// `agent` must be NULL or a handle from [`rlc_random_continuous_init`] (or
+/// any memory of at least 8 readable bytes, which is then refused); `obs`
+/// NULL or `obs_len` readable floats; `out_action` NULL or `action_len`
+/// writable floats that no other argument overlaps.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_random_continuous_act_greedy(
     agent: *mut rlc_random_continuous,
@@ -485,14 +585,25 @@ pub unsafe extern "C" fn rlc_random_continuous_act_greedy(
     })())
 }
 
-/// Checks and counts a transition whose action is `action` (`action_len`
-/// floats, the config's `dims`, each within `[low, high]`, else
-/// `RLC_ERR_INVALID_ACTION`; NaN is outside). Other arguments as
-/// [`rlc_random_discrete_observe`].
+/// Checks and counts a transition: `obs` (`obs_len` floats, any length),
+/// the `action` taken (`action_len` floats, each within `[low, high]`), the
+/// `reward`, `next_obs` (`next_obs_len` floats), `terminated` and
+/// `truncated` (0 or 1; either one counts an episode). Nothing is learned.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised continuous random
+/// agent (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`);
+/// `action_len` not the config's `dims`, or `obs_len` or `next_obs_len`
+/// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); a NaN or infinite observation,
+/// next observation or reward (`RLC_ERR_NON_FINITE`); an action outside
+/// `[low, high]`, NaN included (`RLC_ERR_INVALID_ACTION`); `terminated` or
+/// `truncated` other than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`).
 ///
 /// # Safety
-/// As [`rlc_random_discrete_observe`]; `action` NULL or `action_len`
-/// readable floats.
+/// `agent` must be NULL or a handle from [`rlc_random_continuous_init`] (or
+/// any memory of at least 8 readable bytes, which is then refused); `obs`
+/// NULL or `obs_len` readable floats; `action` NULL or `action_len`
+/// readable floats; `next_obs` NULL or `next_obs_len` readable floats.
 #[no_mangle]
 #[allow(clippy::too_many_arguments)] // one per field of a transition
 pub unsafe extern "C" fn rlc_random_continuous_observe(
@@ -531,8 +642,14 @@ pub unsafe extern "C" fn rlc_random_continuous_observe(
 
 /// Nothing is ever due: writes 0 to `*out_updates` and `*out_loss`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised continuous random
+/// agent (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_random_continuous_act`]; both outputs NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_random_continuous_init`] (or
+/// any memory of at least 8 readable bytes, which is then refused);
+/// `out_updates` and `out_loss` NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_random_continuous_train_when_due(
     agent: *mut rlc_random_continuous,
@@ -558,8 +675,13 @@ pub unsafe extern "C" fn rlc_random_continuous_train_when_due(
 /// Counts an episode abandoned without a terminated or truncated
 /// transition.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised continuous random
+/// agent (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_random_continuous_act`].
+/// `agent` must be NULL or a handle from [`rlc_random_continuous_init`] (or
+/// any memory of at least 8 readable bytes, which is then refused).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_random_continuous_end_episode(
     agent: *mut rlc_random_continuous,
@@ -575,8 +697,14 @@ pub unsafe extern "C" fn rlc_random_continuous_end_episode(
 /// Writes the steps and episodes so far (updates: always 0) to
 /// `*out_counters`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised continuous random
+/// agent (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_random_continuous_act`]; `out_counters` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_random_continuous_init`] (or
+/// any memory of at least 8 readable bytes, which is then refused);
+/// `out_counters` NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_random_continuous_counters(
     agent: *const rlc_random_continuous,

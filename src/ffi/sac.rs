@@ -61,7 +61,8 @@ pub struct rlc_sac_config {
     /// Fixed: α, finite and ≥ 0. Auto: α at the start, finite and > 0.
     pub alpha: f32,
     /// Auto: 1 for the target entropy `−dims` (Haarnoja et al. 2018b, §5),
-    /// 0 for `target_entropy`. Ignored when fixed.
+    /// 0 for `target_entropy` (any other value: `RLC_ERR_INVALID_CONFIG`).
+    /// Ignored when fixed.
     pub auto_target_entropy: u32,
     /// Auto, with `auto_target_entropy` 0: the entropy target H̄, finite.
     pub target_entropy: f32,
@@ -198,8 +199,11 @@ unsafe fn sac<'a>(handle: *const rlc_sac) -> Result<&'a mut Sac<'static>, rlc_st
 /// −1). Its replay needs about 36 MB; the tests use 64-64 networks and a
 /// replay of 10,000.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`).
+///
 /// # Safety
-/// `out_config` must be NULL or valid for writing an `rlc_sac_config`.
+/// `out_config` must be NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sac_config_default(out_config: *mut rlc_sac_config) -> rlc_status {
     status_of((|| {
@@ -213,8 +217,16 @@ pub unsafe extern "C" fn rlc_sac_config_default(out_config: *mut rlc_sac_config)
 /// Validates `config` and writes the bytes (`*out_size`) and alignment
 /// (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); a config with an unknown code
+/// (`RLC_ERR_UNKNOWN_CODE`), a network that cannot be built
+/// (`RLC_ERR_INVALID_SHAPE`), or a value out of its domain, a flag other
+/// than 0 or 1, networks that do not fit the agent or a memory larger than
+/// the address space (`RLC_ERR_INVALID_CONFIG`).
+///
 /// # Safety
-/// Each pointer must be NULL or valid for its type.
+/// `config` must be NULL or valid for reading; `out_size` and `out_align`
+/// NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sac_mem_size(
     config: *const rlc_sac_config,
@@ -238,14 +250,22 @@ pub unsafe extern "C" fn rlc_sac_mem_size(
 /// [`rlc_sac_mem_size`] said, aligned to `RLC_MEM_ALIGN`): the policy and
 /// both critics drawn from a generator seeded by `seed` (every later random
 /// draw comes from it too), the target critics equal to the critics, α at
-/// its initial value, an empty replay. Writes the
-/// handle (`mem` itself) to `*out_agent`. Ownership and failure as for
-/// `rlc_dqn_init`: `mem` must stay valid and unmoved while the agent is in
-/// use; on failure `*out_agent` is untouched and `mem` holds no agent.
+/// its initial value, an empty replay. Writes the handle (`mem` itself) to
+/// `*out_agent`. The caller owns `mem`; it must stay valid and unmoved, and
+/// be used for nothing else, while the agent is in use. After init no call
+/// allocates. On failure `*out_agent` is untouched and `mem` holds no agent
+/// (calls on it are refused with `RLC_ERR_NOT_INITIALIZED`).
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_sac_mem_size`]
+/// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_SHAPE`,
+/// `RLC_ERR_INVALID_CONFIG`); `mem_len` below what `rlc_sac_mem_size` says
+/// (`RLC_ERR_BUFFER_TOO_SMALL`).
 ///
 /// # Safety
-/// `config` and `out_agent` must be NULL or valid for their types; `mem`
-/// NULL or valid for reads and writes of `mem_len` bytes.
+/// `config` must be NULL or valid for reading; `mem` NULL or valid for
+/// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
+/// writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sac_init(
     config: *const rlc_sac_config,
@@ -272,15 +292,21 @@ pub unsafe extern "C" fn rlc_sac_init(
 /// Writes a sampled action for one observation (`obs_len` floats, the
 /// policy's inputs) to `out_action` (`action_len` floats, the bounds'
 /// `dims`): uniform in the bounds during the first `random_steps` steps,
-/// else `tanh(mean + σ·ε)` with `ε ~ N(0, I)`, mapped onto the bounds. Refused:
-/// lengths (`RLC_ERR_LENGTH`), NaN or infinite observations
-/// (`RLC_ERR_NON_FINITE`), an actor whose output is not finite
+/// else `tanh(mean + σ·ε)` with `ε ~ N(0, I)`, mapped onto the bounds.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+/// the policy's inputs or `action_len` not the bounds' `dims`
+/// (`RLC_ERR_LENGTH`); a NaN or infinite observation
+/// (`RLC_ERR_NON_FINITE`); a policy output that is not finite
 /// (`RLC_ERR_DIVERGED`).
 ///
 /// # Safety
 /// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
-/// at least 8 bytes, which is then refused); `obs` NULL or `obs_len`
-/// readable floats; `out_action` NULL or `action_len` writable floats.
+/// at least 8 readable bytes, which is then refused); `obs` NULL or
+/// `obs_len` readable floats; `out_action` NULL or `action_len` writable
+/// floats that no other argument overlaps.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sac_act(
     agent: *mut rlc_sac,
@@ -301,8 +327,19 @@ pub unsafe extern "C" fn rlc_sac_act(
 /// bounds, to `out_action` (what SAC is evaluated with); draws nothing from
 /// the generator.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+/// the policy's inputs or `action_len` not the bounds' `dims`
+/// (`RLC_ERR_LENGTH`); a NaN or infinite observation
+/// (`RLC_ERR_NON_FINITE`); a policy output that is not finite
+/// (`RLC_ERR_DIVERGED`).
+///
 /// # Safety
-/// As [`rlc_sac_act`].
+/// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `obs` NULL or
+/// `obs_len` readable floats; `out_action` NULL or `action_len` writable
+/// floats that no other argument overlaps.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sac_act_greedy(
     agent: *mut rlc_sac,
@@ -323,13 +360,23 @@ pub unsafe extern "C" fn rlc_sac_act_greedy(
 /// (`action_len` floats, each within its bounds), the `reward`, `next_obs`
 /// (`next_obs_len` floats), `terminated` (1 if `next_obs` is terminal: no
 /// bootstrap) and `truncated` (1 if a time limit cut the episode: the
-/// bootstrap is kept). Either flag ends the episode. Refused, changing nothing: lengths, NaN or infinite
-/// values, an action outside the bounds (`RLC_ERR_INVALID_ACTION`), flags
-/// other than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`).
+/// bootstrap is kept). Either flag ends the episode. A refused transition
+/// changes nothing.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` or
+/// `next_obs_len` not the policy's inputs or `action_len` not the bounds'
+/// `dims` (`RLC_ERR_LENGTH`); a NaN or infinite observation, next
+/// observation, reward or action (`RLC_ERR_NON_FINITE`); an action outside
+/// the bounds (`RLC_ERR_INVALID_ACTION`); `terminated` or `truncated` other
+/// than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`).
 ///
 /// # Safety
-/// As [`rlc_sac_act`]; `action` NULL or `action_len` readable floats,
-/// `next_obs` NULL or `next_obs_len` readable floats.
+/// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `obs` NULL or
+/// `obs_len` readable floats; `action` NULL or `action_len` readable
+/// floats; `next_obs` NULL or `next_obs_len` readable floats.
 #[no_mangle]
 #[allow(clippy::too_many_arguments)] // one per field of a transition
 pub unsafe extern "C" fn rlc_sac_observe(
@@ -373,8 +420,15 @@ pub unsafe extern "C" fn rlc_sac_observe(
 /// none ran). On `RLC_ERR_DIVERGED` no non-finite value has entered a
 /// network, target, α or optimizer state, and the outputs are untouched.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an update that
+/// would write a value that is not finite (`RLC_ERR_DIVERGED`, as above).
+///
 /// # Safety
-/// As [`rlc_sac_act`]; `out_updates` and `out_loss` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_updates` and
+/// `out_loss` NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sac_train_when_due(
     agent: *mut rlc_sac,
@@ -392,8 +446,13 @@ pub unsafe extern "C" fn rlc_sac_train_when_due(
 /// Ends an episode abandoned without a terminated or truncated transition:
 /// the episode counter and per-episode schedules advance.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_sac_act`].
+/// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sac_end_episode(agent: *mut rlc_sac) -> rlc_status {
     status_of((|| {
@@ -406,8 +465,14 @@ pub unsafe extern "C" fn rlc_sac_end_episode(agent: *mut rlc_sac) -> rlc_status 
 
 /// Writes the steps, episodes and updates so far to `*out_counters`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_sac_act`]; `out_counters` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_counters` NULL
+/// or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sac_counters(
     agent: *const rlc_sac,
@@ -423,8 +488,14 @@ pub unsafe extern "C" fn rlc_sac_counters(
 
 /// Writes the entropy coefficient α now to `*out_alpha`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_sac_act`]; `out_alpha` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_alpha` NULL or
+/// valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sac_alpha(agent: *const rlc_sac, out_alpha: *mut f32) -> rlc_status {
     status_of((|| {
@@ -437,8 +508,14 @@ pub unsafe extern "C" fn rlc_sac_alpha(agent: *const rlc_sac, out_alpha: *mut f3
 
 /// Writes the agent's configuration to `*out_config`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_sac_act`]; `out_config` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_config` NULL or
+/// valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sac_config_of(
     agent: *const rlc_sac,
@@ -455,8 +532,14 @@ pub unsafe extern "C" fn rlc_sac_config_of(
 /// Writes the bytes of the policy network saved as a policy
 /// ([`rlc_sac_save_policy`]) to `*out_size`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_sac_act`]; `out_size` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_size` NULL or
+/// valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sac_policy_saved_size(
     agent: *const rlc_sac,
@@ -478,9 +561,17 @@ pub unsafe extern "C" fn rlc_sac_policy_saved_size(
 /// the action is `low[i] + (u[i] + 1)·(high[i] − low[i])/2`, what
 /// [`rlc_sac_act_greedy`] returns. `out` is untouched on failure.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
+/// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below
+/// [`rlc_sac_policy_saved_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
+///
 /// # Safety
-/// As [`rlc_sac_act`]; `out` NULL or `out_len` writable bytes;
-/// `out_written` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out` NULL or
+/// `out_len` writable bytes that no other argument overlaps; `out_written`
+/// NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sac_save_policy(
     agent: *const rlc_sac,
@@ -499,8 +590,14 @@ pub unsafe extern "C" fn rlc_sac_save_policy(
 /// Writes the bytes of a checkpoint now ([`rlc_sac_save`]) to `*out_size`.
 /// It grows with the replay until the replay is full.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_sac_act`]; `out_size` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_size` NULL or
+/// valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sac_saved_size(
     agent: *const rlc_sac,
@@ -514,15 +611,24 @@ pub unsafe extern "C" fn rlc_sac_saved_size(
     })())
 }
 
-/// Saves a checkpoint (policy, both critics and their targets, every optimizer, ln α and its optimizer, counters, generator, replay: everything an exact resumption needs; not the
-/// hyperparameters) to `out` (`out_len` bytes, at least
-/// [`rlc_sac_saved_size`]); writes the bytes used to `*out_written`. It
-/// also loads as a policy (`rlc_mlp_load`: the actor). `out` is untouched
-/// on failure.
+/// Saves a checkpoint (policy, both critics and their targets, every
+/// optimizer, ln α and its optimizer, counters, generator, replay:
+/// everything an exact resumption needs; not the hyperparameters) to `out`
+/// (`out_len` bytes, at least [`rlc_sac_saved_size`]); writes the bytes
+/// used to `*out_written`. It also loads as a policy (`rlc_mlp_load`: the
+/// actor). `out` is untouched on failure.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
+/// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below [`rlc_sac_saved_size`]
+/// (`RLC_ERR_BUFFER_TOO_SMALL`).
 ///
 /// # Safety
-/// As [`rlc_sac_act`]; `out` NULL or `out_len` writable bytes;
-/// `out_written` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out` NULL or
+/// `out_len` writable bytes that no other argument overlaps; `out_written`
+/// NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sac_save(
     agent: *const rlc_sac,
@@ -539,15 +645,25 @@ pub unsafe extern "C" fn rlc_sac_save(
 }
 
 /// Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
-/// than the checkpoint). The agent's configuration must have the saved
-/// actor and critic shapes, optimizer kind and replay capacity
-/// (`RLC_ERR_SHAPE_MISMATCH`); any other kind of saved bytes (a policy,
-/// another agent's checkpoint) gives `RLC_ERR_WRONG_KIND`. The agent is
-/// unchanged on failure; on success it continues exactly as the saved
+/// than the checkpoint) into an agent whose configuration has the saved
+/// actor and critic shapes, optimizer kind and replay capacity. The agent
+/// is unchanged on failure; on success it continues exactly as the saved
 /// agent would have (given the same configuration).
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `bytes_len`
+/// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); bytes that are truncated,
+/// damaged or malformed (`RLC_ERR_CORRUPT`), of another format version
+/// (`RLC_ERR_VERSION`) or that hold a NaN or infinity
+/// (`RLC_ERR_NON_FINITE`); a checkpoint of other actor or critic shapes,
+/// optimizer kind or replay capacity (`RLC_ERR_SHAPE_MISMATCH`); a policy
+/// or another agent's checkpoint (`RLC_ERR_WRONG_KIND`).
+///
 /// # Safety
-/// As [`rlc_sac_act`]; `bytes` NULL or `bytes_len` readable bytes.
+/// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `bytes` NULL or
+/// `bytes_len` readable bytes.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sac_load(
     agent: *mut rlc_sac,

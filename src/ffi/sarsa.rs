@@ -137,8 +137,11 @@ unsafe fn sarsa<'a>(handle: *const rlc_sarsa) -> Result<&'a mut Sarsa<'static>, 
 /// which barely learns; `RLC_SARSA_PRESET_MOUNTAIN_CAR_TILES` is the one
 /// that solves MountainCar).
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`).
+///
 /// # Safety
-/// `out_config` must be NULL or valid for writing an `rlc_sarsa_config`.
+/// `out_config` must be NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_config_default(out_config: *mut rlc_sarsa_config) -> rlc_status {
     status_of((|| {
@@ -149,11 +152,14 @@ pub unsafe extern "C" fn rlc_sarsa_config_default(out_config: *mut rlc_sarsa_con
     })())
 }
 
-/// Fills `*out_config` with a preset, an `RLC_SARSA_PRESET_*` code
-/// (`RLC_ERR_UNKNOWN_CODE` for any other value).
+/// Fills `*out_config` with a preset, an `RLC_SARSA_PRESET_*` code.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); a `preset` that is no `RLC_SARSA_PRESET_*` code
+/// (`RLC_ERR_UNKNOWN_CODE`).
 ///
 /// # Safety
-/// `out_config` must be NULL or valid for writing an `rlc_sarsa_config`.
+/// `out_config` must be NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_config_preset(
     preset: u32,
@@ -179,8 +185,14 @@ pub unsafe extern "C" fn rlc_sarsa_config_preset(
 /// weights (features × actions floats), the traces when λ > 0, two feature
 /// vectors for RBF, and a header.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); a config with an unknown feature kind, trace
+/// kind, schedule kind or clock (`RLC_ERR_UNKNOWN_CODE`) or a value out of
+/// its domain (`RLC_ERR_INVALID_CONFIG`).
+///
 /// # Safety
-/// Each pointer must be NULL or valid for its type.
+/// `config` must be NULL or valid for reading; `out_size` and `out_align`
+/// NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_mem_size(
     config: *const rlc_sarsa_config,
@@ -210,9 +222,15 @@ pub unsafe extern "C" fn rlc_sarsa_mem_size(
 /// On failure `*out_agent` is untouched and `mem` holds no agent (calls on
 /// it are refused with `RLC_ERR_NOT_INITIALIZED`).
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_sarsa_mem_size`]
+/// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_CONFIG`); `mem_len` below what
+/// `rlc_sarsa_mem_size` says (`RLC_ERR_BUFFER_TOO_SMALL`).
+///
 /// # Safety
-/// `config` and `out_agent` must be NULL or valid for their types; `mem`
-/// NULL or valid for reads and writes of `mem_len` bytes.
+/// `config` must be NULL or valid for reading; `mem` NULL or valid for
+/// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
+/// writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_init(
     config: *const rlc_sarsa_config,
@@ -240,14 +258,19 @@ pub unsafe extern "C" fn rlc_sarsa_init(
 /// Writes an ε-greedy action for one observation (`obs_len` floats, the
 /// features' `dims`) to `*out_action`: the A′ that the last
 /// [`rlc_sarsa_observe`] chose if `obs` is its next observation (SARSA is
-/// on-policy), else a new draw; greedy ties are broken at random. Refused:
-/// lengths (`RLC_ERR_LENGTH`), NaN or infinite values
-/// (`RLC_ERR_NON_FINITE`). Values outside the box are clipped to it.
+/// on-policy), else a new draw; greedy ties are broken at random. Values
+/// outside the box are clipped to it.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+/// the features' `dims` (`RLC_ERR_LENGTH`); a NaN or infinite observation
+/// (`RLC_ERR_NON_FINITE`).
 ///
 /// # Safety
 /// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-/// of at least 8 bytes, which is then refused); `obs` NULL or `obs_len`
-/// readable floats; `out_action` NULL or valid.
+/// of at least 8 readable bytes, which is then refused); `obs` NULL or
+/// `obs_len` readable floats; `out_action` NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_act(
     agent: *mut rlc_sarsa,
@@ -266,8 +289,16 @@ pub unsafe extern "C" fn rlc_sarsa_act(
 /// Writes the greedy action (lowest index among the largest Q-values) for
 /// one observation to `*out_action`; draws nothing from the generator.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+/// the features' `dims` (`RLC_ERR_LENGTH`); a NaN or infinite observation
+/// (`RLC_ERR_NON_FINITE`).
+///
 /// # Safety
-/// As [`rlc_sarsa_act`].
+/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+/// of at least 8 readable bytes, which is then refused); `obs` NULL or
+/// `obs_len` readable floats; `out_action` NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_act_greedy(
     agent: *mut rlc_sarsa,
@@ -286,8 +317,18 @@ pub unsafe extern "C" fn rlc_sarsa_act_greedy(
 /// Writes q̂(obs, a) for every action to `out_q` (`q_len` must be the
 /// number of actions).
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+/// the features' `dims` or `q_len` not the number of actions
+/// (`RLC_ERR_LENGTH`); a NaN or infinite observation
+/// (`RLC_ERR_NON_FINITE`).
+///
 /// # Safety
-/// As [`rlc_sarsa_act`]; `out_q` NULL or `q_len` writable floats.
+/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+/// of at least 8 readable bytes, which is then refused); `obs` NULL or
+/// `obs_len` readable floats; `out_q` NULL or `q_len` writable floats that
+/// no other argument overlaps.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_q_values(
     agent: *mut rlc_sarsa,
@@ -310,21 +351,30 @@ pub unsafe extern "C" fn rlc_sarsa_q_values(
 }
 
 /// Learns from a transition: `obs` (`obs_len` floats), the `action` taken
-/// (below the number of actions), the `reward`, `next_obs`
-/// (`next_obs_len` floats), `terminated` (1: `next_obs` is terminal, no
-/// bootstrap) and `truncated` (1: a time limit cut the episode; the update
-/// bootstraps from `next_obs`). Unless terminated, it chooses A′ at
-/// `next_obs`, which the next [`rlc_sarsa_act`] on `next_obs` returns, and
-/// updates toward R + γ q̂(S′, A′). Either flag ends the episode (traces
-/// cleared, α and ε move along their schedules). Refused, changing
-/// nothing: lengths, NaN or infinite values, an action out of range
-/// (`RLC_ERR_INVALID_ACTION`), flags other than 0 or 1
-/// (`RLC_ERR_INVALID_ARGUMENT`), an update whose TD error, or any weight
-/// or trace it would write, is not finite (`RLC_ERR_DIVERGED`: the agent
+/// (below the number of actions), the `reward`, `next_obs` (`next_obs_len`
+/// floats), `terminated` (1: `next_obs` is terminal, no bootstrap) and
+/// `truncated` (1: a time limit cut the episode; the update bootstraps from
+/// `next_obs`). Unless terminated, it chooses A′ at `next_obs`, which the
+/// next [`rlc_sarsa_act`] on `next_obs` returns, and updates toward R + γ
+/// q̂(S′, A′). Either flag ends the episode (traces cleared, α and ε move
+/// along their schedules). A refused transition changes nothing.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` or
+/// `next_obs_len` not the features' `dims` (`RLC_ERR_LENGTH`); a NaN or
+/// infinite observation, next observation or reward (`RLC_ERR_NON_FINITE`);
+/// an action not below the number of actions (`RLC_ERR_INVALID_ACTION`);
+/// `terminated` or `truncated` other than 0 or 1
+/// (`RLC_ERR_INVALID_ARGUMENT`); an update whose TD error, or any weight or
+/// trace it would write, is not finite (`RLC_ERR_DIVERGED`: the agent
 /// exactly as before, generator included).
 ///
 /// # Safety
-/// As [`rlc_sarsa_act`]; `next_obs` NULL or `next_obs_len` readable floats.
+/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+/// of at least 8 readable bytes, which is then refused); `obs` NULL or
+/// `obs_len` readable floats; `next_obs` NULL or `next_obs_len` readable
+/// floats.
 #[no_mangle]
 #[allow(clippy::too_many_arguments)] // one per field of a transition
 pub unsafe extern "C" fn rlc_sarsa_observe(
@@ -363,8 +413,14 @@ pub unsafe extern "C" fn rlc_sarsa_observe(
 /// [`rlc_sarsa_observe`], so nothing is ever due; writes 0 to
 /// `*out_updates` and `*out_loss`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_sarsa_act`]; `out_updates` and `out_loss` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+/// of at least 8 readable bytes, which is then refused); `out_updates` and
+/// `out_loss` NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_train_when_due(
     agent: *mut rlc_sarsa,
@@ -386,8 +442,13 @@ pub unsafe extern "C" fn rlc_sarsa_train_when_due(
 /// transition: clears the traces and the pending A′, counts the episode,
 /// moves α and ε along their schedules.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_sarsa_act`].
+/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+/// of at least 8 readable bytes, which is then refused).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_end_episode(agent: *mut rlc_sarsa) -> rlc_status {
     status_of((|| {
@@ -401,8 +462,14 @@ pub unsafe extern "C" fn rlc_sarsa_end_episode(agent: *mut rlc_sarsa) -> rlc_sta
 /// Writes the steps, episodes and updates (one per observed transition) so
 /// far to `*out_counters`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_sarsa_act`]; `out_counters` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+/// of at least 8 readable bytes, which is then refused); `out_counters`
+/// NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_counters(
     agent: *const rlc_sarsa,
@@ -418,8 +485,14 @@ pub unsafe extern "C" fn rlc_sarsa_counters(
 
 /// Writes the exploration rate ε now to `*out_epsilon`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_sarsa_act`]; `out_epsilon` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+/// of at least 8 readable bytes, which is then refused); `out_epsilon` NULL
+/// or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_epsilon(
     agent: *const rlc_sarsa,
@@ -436,8 +509,14 @@ pub unsafe extern "C" fn rlc_sarsa_epsilon(
 /// Writes the step size α now (before the feature normalisation) to
 /// `*out_alpha`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_sarsa_act`]; `out_alpha` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+/// of at least 8 readable bytes, which is then refused); `out_alpha` NULL
+/// or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_alpha(
     agent: *const rlc_sarsa,
@@ -453,8 +532,14 @@ pub unsafe extern "C" fn rlc_sarsa_alpha(
 
 /// Writes the agent's configuration to `*out_config`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_sarsa_act`]; `out_config` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+/// of at least 8 readable bytes, which is then refused); `out_config` NULL
+/// or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_config_of(
     agent: *const rlc_sarsa,
@@ -470,8 +555,14 @@ pub unsafe extern "C" fn rlc_sarsa_config_of(
 
 /// Writes the number of weights (features × actions) to `*out_count`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_sarsa_act`]; `out_count` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+/// of at least 8 readable bytes, which is then refused); `out_count` NULL
+/// or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_weight_count(
     agent: *const rlc_sarsa,
@@ -489,8 +580,15 @@ pub unsafe extern "C" fn rlc_sarsa_weight_count(
 /// [`rlc_sarsa_weight_count`]), action by action: `out[a·F + i]` is the
 /// weight of feature `i` for action `a`, F the feature count.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` not
+/// the weight count (`RLC_ERR_LENGTH`).
+///
 /// # Safety
-/// As [`rlc_sarsa_act`]; `out` NULL or `out_len` writable floats.
+/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+/// of at least 8 readable bytes, which is then refused); `out` NULL or
+/// `out_len` writable floats that no other argument overlaps.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_weights(
     agent: *const rlc_sarsa,
@@ -511,8 +609,14 @@ pub unsafe extern "C" fn rlc_sarsa_weights(
 /// Writes the bytes of a checkpoint ([`rlc_sarsa_save`]) to `*out_size`;
 /// it depends only on the configuration.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_sarsa_act`]; `out_size` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+/// of at least 8 readable bytes, which is then refused); `out_size` NULL or
+/// valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_saved_size(
     agent: *const rlc_sarsa,
@@ -532,9 +636,17 @@ pub unsafe extern "C" fn rlc_sarsa_saved_size(
 /// (`out_len` bytes, at least [`rlc_sarsa_saved_size`]); writes the bytes
 /// used to `*out_written`. `out` is untouched on failure.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
+/// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below
+/// [`rlc_sarsa_saved_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
+///
 /// # Safety
-/// As [`rlc_sarsa_act`]; `out` NULL or `out_len` writable bytes;
-/// `out_written` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+/// of at least 8 readable bytes, which is then refused); `out` NULL or
+/// `out_len` writable bytes that no other argument overlaps; `out_written`
+/// NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_save(
     agent: *const rlc_sarsa,
@@ -560,16 +672,27 @@ pub unsafe extern "C" fn rlc_sarsa_save(
 }
 
 /// Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
-/// than the checkpoint). The agent's configuration must have the saved
+/// than the checkpoint) into an agent whose configuration has the saved
 /// features (kind, dims, bounds, sizes, RBF variance), action count and
-/// trace storage (λ > 0 or not), else `RLC_ERR_SHAPE_MISMATCH`; another
-/// kind of saved object gives `RLC_ERR_WRONG_KIND`. The agent is unchanged
-/// on failure; on success it continues exactly as the saved agent would
-/// have (given the same configuration; α and ε are this agent's schedules
-/// at the loaded episode count).
+/// trace storage (λ > 0 or not). The agent is unchanged on failure; on
+/// success it continues exactly as the saved agent would have (given the
+/// same configuration; α and ε are this agent's schedules at the loaded
+/// episode count).
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `bytes_len`
+/// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); bytes that are truncated,
+/// damaged or malformed (`RLC_ERR_CORRUPT`), of another format version
+/// (`RLC_ERR_VERSION`) or that hold a NaN or infinity
+/// (`RLC_ERR_NON_FINITE`); a checkpoint of other features, actions or trace
+/// storage (`RLC_ERR_SHAPE_MISMATCH`); a policy or another agent's
+/// checkpoint (`RLC_ERR_WRONG_KIND`).
 ///
 /// # Safety
-/// As [`rlc_sarsa_act`]; `bytes` NULL or `bytes_len` readable bytes.
+/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
+/// of at least 8 readable bytes, which is then refused); `bytes` NULL or
+/// `bytes_len` readable bytes.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_load(
     agent: *mut rlc_sarsa,

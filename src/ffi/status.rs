@@ -8,35 +8,58 @@ use crate::Error;
 /// reused, and new ones are only appended. Functions return it as a
 /// `uint32_t` (the `rlc_status` typedef), and [`rlc_status_str`] takes a
 /// `uint32_t`, so that no out-of-range value ever becomes a Rust enum.
+///
+/// Each function's comment names the statuses it returns ("Refused: ...").
+/// Every function checks its pointers the same way: a NULL one (handle,
+/// config, memory, array, output) is `RLC_ERR_NULL`, one not aligned for
+/// its type `RLC_ERR_MISALIGNED` (handles and object memory to
+/// `RLC_MEM_ALIGN`); an array length whose bytes would exceed
+/// `PTRDIFF_MAX` is `RLC_ERR_LENGTH`. A handle "not an initialised" object
+/// of the function's type points to memory whose init failed or never ran,
+/// or to another type's object (`RLC_ERR_NOT_INITIALIZED`); a "moved" one
+/// to a byte copy of an object (`RLC_ERR_MOVED`). A refused call writes no
+/// output and changes nothing, except that a failed init leaves its memory
+/// holding no object and a `_train_when_due` refused with
+/// `RLC_ERR_DIVERGED` keeps the updates it made before the refused one.
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum rlc_status {
     /// Success.
     RLC_OK = 0,
-    /// A required pointer argument is NULL.
+    /// A pointer argument is NULL (a handle, config, object memory, array
+    /// even of length 0, output, export prefix).
     RLC_ERR_NULL = 1,
-    /// A pointer is not aligned for its type (object memory: to
-    /// `RLC_MEM_ALIGN`).
+    /// A pointer is not aligned for its type (handles and object memory:
+    /// to `RLC_MEM_ALIGN`).
     RLC_ERR_MISALIGNED = 2,
-    /// A caller buffer (object memory, saved bytes, text) is smaller than
-    /// the size query said.
+    /// A caller buffer is smaller than its size query says: init memory
+    /// (`_mem_size`), saved bytes (`_saved_size`, `_policy_saved_size`),
+    /// exported text (`rlc_mlp_export_c_size`).
     RLC_ERR_BUFFER_TOO_SMALL = 3,
-    /// An array's length is not the one the object's shape requires.
+    /// An array's length is not the one the object's shape requires, or its
+    /// bytes would exceed `PTRDIFF_MAX`.
     RLC_ERR_LENGTH = 4,
-    /// A network shape is invalid: no layers, a layer of zero units, more
-    /// than `RLC_MAX_LAYERS` layers, a size too large, bad dropout.
+    /// A network of a config cannot be built: no layers or more than
+    /// `RLC_MAX_LAYERS`, zero inputs or units, too wide or too many
+    /// parameters, dropout outside `[0, 1)`, a uniform initialiser's limit
+    /// outside `(0, FLT_MAX/2]`, a critic whose parts do not fit together.
     RLC_ERR_INVALID_SHAPE = 5,
     /// A code (activation, initialiser, schedule, clock, optimizer, target
     /// update, loss, feature kind, trace kind, SARSA preset, critic form,
-    /// noise, ε use, entropy coefficient) is not one the library knows.
+    /// noise, ε use, entropy coefficient, kernel path) is not one the
+    /// library knows.
     RLC_ERR_UNKNOWN_CODE = 6,
     /// A configuration value is out of its domain (NaN or negative
-    /// learning rate, capacity 0, batch larger than the capacity, …).
+    /// learning rate, capacity 0, batch larger than the capacity, …), a
+    /// config flag is other than 0 or 1, the config's networks do not fit
+    /// the agent, or its memory would be larger than the address space.
     RLC_ERR_INVALID_CONFIG = 7,
-    /// A plain argument is out of its domain (a flag other than 0 or 1, a
-    /// prefix that is not a C identifier).
+    /// An argument of a call (not a config) is out of its domain:
+    /// `terminated` or `truncated` other than 0 or 1, an export prefix that
+    /// is not a C identifier, a kernel path this build or CPU cannot run.
     RLC_ERR_INVALID_ARGUMENT = 8,
-    /// An observation, reward or parameter is NaN or infinite.
+    /// An observation, reward, continuous action, parameter or saved value
+    /// is NaN or infinite.
     RLC_ERR_NON_FINITE = 9,
     /// An action outside the action space.
     RLC_ERR_INVALID_ACTION = 10,
@@ -50,14 +73,15 @@ pub enum rlc_status {
     /// The object's memory was moved (copied) after init; objects hold
     /// pointers into their own memory and must stay where they were made.
     RLC_ERR_MOVED = 13,
-    /// Saved bytes are truncated, damaged (CRC) or malformed.
+    /// Saved bytes are truncated, damaged (magic, CRC) or malformed.
     RLC_ERR_CORRUPT = 14,
     /// Saved bytes have a format version this library does not read.
     RLC_ERR_VERSION = 15,
     /// Saved bytes hold an architecture (or sizes) other than the object's.
     RLC_ERR_SHAPE_MISMATCH = 16,
-    /// Saved bytes hold another kind of object (a policy where a checkpoint
-    /// is expected, a SARSA checkpoint where a network is).
+    /// Saved bytes hold another kind of object (a policy or another agent's
+    /// checkpoint where a checkpoint is expected, a SARSA checkpoint where
+    /// a network is).
     RLC_ERR_WRONG_KIND = 17,
 }
 

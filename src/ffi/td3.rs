@@ -169,8 +169,11 @@ unsafe fn td3<'a>(handle: *const rlc_td3) -> Result<&'a mut Td3<'static>, rlc_st
 /// replay needs about 7 MB; RLtools' smaller Pendulum configuration
 /// (64-64, batch 100, replay 10,000) is what the tests train.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`).
+///
 /// # Safety
-/// `out_config` must be NULL or valid for writing an `rlc_td3_config`.
+/// `out_config` must be NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_td3_config_default(out_config: *mut rlc_td3_config) -> rlc_status {
     status_of((|| {
@@ -184,8 +187,16 @@ pub unsafe extern "C" fn rlc_td3_config_default(out_config: *mut rlc_td3_config)
 /// Validates `config` and writes the bytes (`*out_size`) and alignment
 /// (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); a config with an unknown code
+/// (`RLC_ERR_UNKNOWN_CODE`), a network that cannot be built
+/// (`RLC_ERR_INVALID_SHAPE`), or a value out of its domain, a flag other
+/// than 0 or 1, networks that do not fit the agent or a memory larger than
+/// the address space (`RLC_ERR_INVALID_CONFIG`).
+///
 /// # Safety
-/// Each pointer must be NULL or valid for its type.
+/// `config` must be NULL or valid for reading; `out_size` and `out_align`
+/// NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_td3_mem_size(
     config: *const rlc_td3_config,
@@ -207,15 +218,24 @@ pub unsafe extern "C" fn rlc_td3_mem_size(
 
 /// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
 /// [`rlc_td3_mem_size`] said, aligned to `RLC_MEM_ALIGN`): the actor and
-/// both critics drawn from a generator seeded by `seed` (every later random draw
-/// comes from it too), targets equal to them, an empty replay. Writes the
-/// handle (`mem` itself) to `*out_agent`. Ownership and failure as for
-/// `rlc_dqn_init`: `mem` must stay valid and unmoved while the agent is in
-/// use; on failure `*out_agent` is untouched and `mem` holds no agent.
+/// both critics drawn from a generator seeded by `seed` (every later random
+/// draw comes from it too), targets equal to them, an empty replay. Writes
+/// the handle (`mem` itself) to `*out_agent`. The caller owns `mem`; it
+/// must stay valid and unmoved, and be used for nothing else, while the
+/// agent is in use. After init no call allocates. On failure `*out_agent`
+/// is untouched and `mem` holds no agent (calls on it are refused with
+/// `RLC_ERR_NOT_INITIALIZED`).
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_td3_mem_size`]
+/// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_SHAPE`,
+/// `RLC_ERR_INVALID_CONFIG`); `mem_len` below what `rlc_td3_mem_size` says
+/// (`RLC_ERR_BUFFER_TOO_SMALL`).
 ///
 /// # Safety
-/// `config` and `out_agent` must be NULL or valid for their types; `mem`
-/// NULL or valid for reads and writes of `mem_len` bytes.
+/// `config` must be NULL or valid for reading; `mem` NULL or valid for
+/// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
+/// writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_td3_init(
     config: *const rlc_td3_config,
@@ -242,15 +262,21 @@ pub unsafe extern "C" fn rlc_td3_init(
 /// Writes an exploratory action for one observation (`obs_len` floats, the
 /// actor's inputs) to `out_action` (`action_len` floats, the bounds'
 /// `dims`): uniform in the bounds during the first `random_steps` steps,
-/// else `μ(s)` plus the exploration noise, within the bounds. Refused:
-/// lengths (`RLC_ERR_LENGTH`), NaN or infinite observations
-/// (`RLC_ERR_NON_FINITE`), an actor whose output is not finite
+/// else `μ(s)` plus the exploration noise, within the bounds.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+/// the actor's inputs or `action_len` not the bounds' `dims`
+/// (`RLC_ERR_LENGTH`); a NaN or infinite observation
+/// (`RLC_ERR_NON_FINITE`); an actor output that is not finite
 /// (`RLC_ERR_DIVERGED`).
 ///
 /// # Safety
 /// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
-/// at least 8 bytes, which is then refused); `obs` NULL or `obs_len`
-/// readable floats; `out_action` NULL or `action_len` writable floats.
+/// at least 8 readable bytes, which is then refused); `obs` NULL or
+/// `obs_len` readable floats; `out_action` NULL or `action_len` writable
+/// floats that no other argument overlaps.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_td3_act(
     agent: *mut rlc_td3,
@@ -270,8 +296,19 @@ pub unsafe extern "C" fn rlc_td3_act(
 /// Writes the greedy action `μ(s)`, mapped onto the bounds, to `out_action`;
 /// draws nothing from the generator.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
+/// the actor's inputs or `action_len` not the bounds' `dims`
+/// (`RLC_ERR_LENGTH`); a NaN or infinite observation
+/// (`RLC_ERR_NON_FINITE`); an actor output that is not finite
+/// (`RLC_ERR_DIVERGED`).
+///
 /// # Safety
-/// As [`rlc_td3_act`].
+/// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `obs` NULL or
+/// `obs_len` readable floats; `out_action` NULL or `action_len` writable
+/// floats that no other argument overlaps.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_td3_act_greedy(
     agent: *mut rlc_td3,
@@ -292,14 +329,23 @@ pub unsafe extern "C" fn rlc_td3_act_greedy(
 /// (`action_len` floats, each within its bounds), the `reward`, `next_obs`
 /// (`next_obs_len` floats), `terminated` (1 if `next_obs` is terminal: no
 /// bootstrap) and `truncated` (1 if a time limit cut the episode: the
-/// bootstrap is kept). Either flag ends the episode (and restarts the
-/// noise process). Refused, changing nothing: lengths, NaN or infinite
-/// values, an action outside the bounds (`RLC_ERR_INVALID_ACTION`), flags
-/// other than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`).
+/// bootstrap is kept). Either flag ends the episode (and restarts the noise
+/// process). A refused transition changes nothing.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` or
+/// `next_obs_len` not the actor's inputs or `action_len` not the bounds'
+/// `dims` (`RLC_ERR_LENGTH`); a NaN or infinite observation, next
+/// observation, reward or action (`RLC_ERR_NON_FINITE`); an action outside
+/// the bounds (`RLC_ERR_INVALID_ACTION`); `terminated` or `truncated` other
+/// than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`).
 ///
 /// # Safety
-/// As [`rlc_td3_act`]; `action` NULL or `action_len` readable floats,
-/// `next_obs` NULL or `next_obs_len` readable floats.
+/// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `obs` NULL or
+/// `obs_len` readable floats; `action` NULL or `action_len` readable
+/// floats; `next_obs` NULL or `next_obs_len` readable floats.
 #[no_mangle]
 #[allow(clippy::too_many_arguments)] // one per field of a transition
 pub unsafe extern "C" fn rlc_td3_observe(
@@ -339,11 +385,19 @@ pub unsafe extern "C" fn rlc_td3_observe(
 /// clipped double-Q target; every `policy_delay`-th also the actor through
 /// the first critic, and all targets by τ); writes how many critic updates
 /// ran to `*out_updates` and their mean loss (the two critics' losses
-/// summed) to `*out_loss` (0 when none ran). On `RLC_ERR_DIVERGED` no non-finite value has entered a
-/// network, target or optimizer state, and the outputs are untouched.
+/// summed) to `*out_loss` (0 when none ran). On `RLC_ERR_DIVERGED` no
+/// non-finite value has entered a network, target or optimizer state, and
+/// the outputs are untouched.
+///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an update that
+/// would write a value that is not finite (`RLC_ERR_DIVERGED`, as above).
 ///
 /// # Safety
-/// As [`rlc_td3_act`]; `out_updates` and `out_loss` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_updates` and
+/// `out_loss` NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_td3_train_when_due(
     agent: *mut rlc_td3,
@@ -362,8 +416,13 @@ pub unsafe extern "C" fn rlc_td3_train_when_due(
 /// the episode counter and per-episode schedules advance, the noise
 /// process restarts.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_td3_act`].
+/// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_td3_end_episode(agent: *mut rlc_td3) -> rlc_status {
     status_of((|| {
@@ -376,8 +435,14 @@ pub unsafe extern "C" fn rlc_td3_end_episode(agent: *mut rlc_td3) -> rlc_status 
 
 /// Writes the steps, episodes and updates so far to `*out_counters`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_td3_act`]; `out_counters` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_counters` NULL
+/// or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_td3_counters(
     agent: *const rlc_td3,
@@ -393,8 +458,14 @@ pub unsafe extern "C" fn rlc_td3_counters(
 
 /// Writes the exploration rate ε now to `*out_epsilon`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_td3_act`]; `out_epsilon` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_epsilon` NULL or
+/// valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_td3_epsilon(
     agent: *const rlc_td3,
@@ -410,8 +481,14 @@ pub unsafe extern "C" fn rlc_td3_epsilon(
 
 /// Writes the agent's configuration to `*out_config`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_td3_act`]; `out_config` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_config` NULL or
+/// valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_td3_config_of(
     agent: *const rlc_td3,
@@ -428,8 +505,14 @@ pub unsafe extern "C" fn rlc_td3_config_of(
 /// Writes the bytes of the actor saved as a policy
 /// ([`rlc_td3_save_policy`]) to `*out_size`.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_td3_act`]; `out_size` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_size` NULL or
+/// valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_td3_policy_saved_size(
     agent: *const rlc_td3,
@@ -451,9 +534,17 @@ pub unsafe extern "C" fn rlc_td3_policy_saved_size(
 /// `low[i] + (u[i] + 1)·(high[i] − low[i])/2`, what [`rlc_td3_act_greedy`]
 /// returns. `out` is untouched on failure.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
+/// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below
+/// [`rlc_td3_policy_saved_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
+///
 /// # Safety
-/// As [`rlc_td3_act`]; `out` NULL or `out_len` writable bytes;
-/// `out_written` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out` NULL or
+/// `out_len` writable bytes that no other argument overlaps; `out_written`
+/// NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_td3_save_policy(
     agent: *const rlc_td3,
@@ -472,8 +563,14 @@ pub unsafe extern "C" fn rlc_td3_save_policy(
 /// Writes the bytes of a checkpoint now ([`rlc_td3_save`]) to `*out_size`.
 /// It grows with the replay until the replay is full.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+///
 /// # Safety
-/// As [`rlc_td3_act`]; `out_size` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out_size` NULL or
+/// valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_td3_saved_size(
     agent: *const rlc_td3,
@@ -487,15 +584,24 @@ pub unsafe extern "C" fn rlc_td3_saved_size(
     })())
 }
 
-/// Saves a checkpoint (actor, both critics, every target and optimizer, counters, generator, noise state, replay: everything an exact resumption needs; not the
-/// hyperparameters) to `out` (`out_len` bytes, at least
+/// Saves a checkpoint (actor, both critics, every target and optimizer,
+/// counters, generator, noise state, replay: everything an exact resumption
+/// needs; not the hyperparameters) to `out` (`out_len` bytes, at least
 /// [`rlc_td3_saved_size`]); writes the bytes used to `*out_written`. It
 /// also loads as a policy (`rlc_mlp_load`: the actor). `out` is untouched
 /// on failure.
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
+/// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below [`rlc_td3_saved_size`]
+/// (`RLC_ERR_BUFFER_TOO_SMALL`).
+///
 /// # Safety
-/// As [`rlc_td3_act`]; `out` NULL or `out_len` writable bytes;
-/// `out_written` NULL or valid.
+/// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `out` NULL or
+/// `out_len` writable bytes that no other argument overlaps; `out_written`
+/// NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_td3_save(
     agent: *const rlc_td3,
@@ -512,15 +618,25 @@ pub unsafe extern "C" fn rlc_td3_save(
 }
 
 /// Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
-/// than the checkpoint). The agent's configuration must have the saved
-/// actor and critic shapes, optimizer kind and replay capacity
-/// (`RLC_ERR_SHAPE_MISMATCH`); any other kind of saved bytes (a policy,
-/// another agent's checkpoint) gives `RLC_ERR_WRONG_KIND`. The agent is
-/// unchanged on failure; on success it continues exactly as the saved
+/// than the checkpoint) into an agent whose configuration has the saved
+/// actor and critic shapes, optimizer kind and replay capacity. The agent
+/// is unchanged on failure; on success it continues exactly as the saved
 /// agent would have (given the same configuration).
 ///
+/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+/// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
+/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `bytes_len`
+/// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); bytes that are truncated,
+/// damaged or malformed (`RLC_ERR_CORRUPT`), of another format version
+/// (`RLC_ERR_VERSION`) or that hold a NaN or infinity
+/// (`RLC_ERR_NON_FINITE`); a checkpoint of other actor or critic shapes,
+/// optimizer kind or replay capacity (`RLC_ERR_SHAPE_MISMATCH`); a policy
+/// or another agent's checkpoint (`RLC_ERR_WRONG_KIND`).
+///
 /// # Safety
-/// As [`rlc_td3_act`]; `bytes` NULL or `bytes_len` readable bytes.
+/// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
+/// at least 8 readable bytes, which is then refused); `bytes` NULL or
+/// `bytes_len` readable bytes.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_td3_load(
     agent: *mut rlc_td3,
