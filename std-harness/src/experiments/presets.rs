@@ -704,7 +704,25 @@ fn ppo_preset(
 /// The PPO presets: RL-Zoo's hyperparameters at its budgets.
 fn ppo_presets() -> Vec<Preset> {
     let n = ObsNorm::default();
+    let fast = Preset {
+        metric: Metric::TimeToSolve,
+        solve_threshold: Some(475.0),
+        solve: Some(SolveCheck {
+            every_steps: 1_024,
+            episodes: 20,
+            threshold: 475.0,
+            seed: 10_000,
+        }),
+        target: Some(1.0),
+        ..ppo_preset(
+            ("fast-cartpole-v1-ppo", "CartPole-v1", zoo_cartpole_ppo()),
+            100_000,
+            Some(100_000),
+            "zoo-cartpole-v1-ppo stopped at the first greedy evaluation (20 episodes, every 1,024 steps) whose mean reaches 475",
+        )
+    };
     vec![
+        fast,
         ppo_preset(
             (
                 "zoo-cartpole-v1-ppo",
