@@ -28,9 +28,11 @@ GENFLAGS := -ffp-contract=off
 
 # The C guide's examples: each <!-- example:NAME:begin --> ... <!-- example:NAME:end -->
 # block of docs/c-api.md becomes the program doc_NAME, which must exit with 0
-# and print what the guide's <!-- example:NAME:output --> block shows.
+# and print what the guide's <!-- example:NAME:output --> block shows. The
+# README's C example is the block "readme" of README.md, tested the same way.
 DOC      := $(ROOT)/docs/c-api.md
-EXAMPLES := $(shell sed -n 's/^<!-- example:\([a-z0-9_]*\):begin -->$$/\1/p' $(DOC))
+README   := $(ROOT)/README.md
+EXAMPLES := $(shell sed -n 's/^<!-- example:\([a-z0-9_]*\):begin -->$$/\1/p' $(DOC)) readme
 DOCSRC   := $(EXAMPLES:%=$(BUILD)/doc/%.c) $(EXAMPLES:%=$(BUILD)/doc/%.expected)
 
 PROGRAMS := test_api test_sarsa_api test_ac_api dqn_cartpole sarsa_mountain_car ac_pendulum \
@@ -47,20 +49,30 @@ lib:
 $(BUILD)/plain $(BUILD)/san $(BUILD)/vg $(BUILD)/doc:
 	mkdir -p $@
 
-# Example NAME as written in the guide ($(BUILD)/doc/NAME.block.c) and the
-# program that runs it ($(BUILD)/doc/NAME.c): the block itself if it has a
-# main(), else doc_fragment.c with the block as the body of its main().
+# Example $(2) of the file $(1) as written ($(BUILD)/doc/NAME.block.c) and
+# the program that runs it ($(BUILD)/doc/NAME.c): the block itself if it has
+# a main(), else doc_fragment.c with the block as the body of its main().
+define example_source
+sed -n '/^<!-- example:$(2):begin -->$$/,/^<!-- example:$(2):end -->$$/p' $(1) \
+  | sed '1,2d;$$d' | sed '$$d' > $(3:.c=.block.c)
+test -s $(3:.c=.block.c)
+if grep -q '^int main(' $(3:.c=.block.c); then cp $(3:.c=.block.c) $(3); \
+else printf '#define DOC_FRAGMENT "%s"\n#include "doc_fragment.c"\n' \
+  $(abspath $(3:.c=.block.c)) > $(3); fi
+endef
+# What the file $(1) says example $(2) prints.
+define example_output
+sed -n '/^<!-- example:$(2):output -->$$/,/^```$$/p' $(1) | sed '1,2d;$$d' > $(3)
+@test -s $(3) || { echo "$(1): example $(2) shows no output block" >&2; exit 1; }
+endef
+$(BUILD)/doc/readme.c: $(README) | $(BUILD)/doc
+	$(call example_source,$<,readme,$@)
+$(BUILD)/doc/readme.expected: $(README) | $(BUILD)/doc
+	$(call example_output,$<,readme,$@)
 $(BUILD)/doc/%.c: $(DOC) | $(BUILD)/doc
-	sed -n '/^<!-- example:$*:begin -->$$/,/^<!-- example:$*:end -->$$/p' $< \
-	  | sed '1,2d;$$d' | sed '$$d' > $(@:.c=.block.c)
-	test -s $(@:.c=.block.c)
-	if grep -q '^int main(' $(@:.c=.block.c); then cp $(@:.c=.block.c) $@; \
-	else printf '#define DOC_FRAGMENT "%s"\n#include "doc_fragment.c"\n' \
-	  $(abspath $(@:.c=.block.c)) > $@; fi
-# What the guide says example NAME prints.
+	$(call example_source,$<,$*,$@)
 $(BUILD)/doc/%.expected: $(DOC) | $(BUILD)/doc
-	sed -n '/^<!-- example:$*:output -->$$/,/^```$$/p' $< | sed '1,2d;$$d' > $@
-	@test -s $@ || { echo "$(DOC): example $* shows no output block" >&2; exit 1; }
+	$(call example_output,$<,$*,$@)
 
 src = $(if $(filter doc_%,$(1)),$(BUILD)/doc/$(1:doc_%=%).c,$(1).c)
 
@@ -68,7 +80,7 @@ src = $(if $(filter doc_%,$(1)),$(BUILD)/doc/$(1:doc_%=%).c,$(1).c)
 # must exit with 0 and print what the guide shows.
 run_doc = $(3) $(BUILD)/$(1)/doc_$(2) > $(BUILD)/$(1)/doc_$(2).out && \
 	diff -u $(BUILD)/doc/$(2).expected $(BUILD)/$(1)/doc_$(2).out && \
-	echo "docs/c-api.md example $(2): exit status 0, printed what the guide shows"
+	echo "example $(2) (docs/c-api.md; readme: README.md): exit status 0, printed what the text shows"
 
 # Three builds of each program: plain with the allocator interposed, with
 # sanitizers, and plain (not interposed) against the Valgrind library.
