@@ -23,13 +23,15 @@
 //! emulated targets' shorter checks; `--paths` lists the kernel paths this
 //! CPU runs and exits.
 
+use rlcore::agents::actor::ActionBounds;
 use rlcore::agents::ddpg::{Ddpg, DdpgConfig};
 use rlcore::agents::dqn::{Dqn, DqnConfig};
 use rlcore::agents::noise::Exploration;
+use rlcore::agents::ppo::{ObsNorm, Ppo, PpoConfig, PpoPolicy};
 use rlcore::agents::sac::{Sac, SacConfig};
 use rlcore::agents::sarsa::{Sarsa, SarsaConfig};
 use rlcore::agents::td3::{Td3, Td3Config};
-use rlcore::agents::Transition;
+use rlcore::agents::{ContinuousAgent, DiscreteAgent, Transition};
 use rlcore::features::{Features, Rbf, StateBox};
 use rlcore::linalg::{force_kernel_path, kernel_path, KernelPath};
 use rlcore::nn::{Activation, CriticShape, MlpShape};
@@ -133,56 +135,32 @@ impl Pendulum {
     }
 }
 
-/// A discrete agent's verbs.
-trait Discrete {
-    fn act(&mut self, obs: &[f32]) -> u32;
-    fn observe(&mut self, t: &Transition<'_, u32>);
-    fn train(&mut self) -> Option<f32>;
-}
-
-impl Discrete for Dqn<'_> {
-    fn act(&mut self, obs: &[f32]) -> u32 {
-        Dqn::act(self, obs).unwrap()
-    }
-    fn observe(&mut self, t: &Transition<'_, u32>) {
-        Dqn::observe(self, t).unwrap()
-    }
-    fn train(&mut self) -> Option<f32> {
-        self.train_when_due().unwrap()
-    }
-}
-
-impl Discrete for Sarsa<'_> {
-    fn act(&mut self, obs: &[f32]) -> u32 {
-        Sarsa::act(self, obs).unwrap()
-    }
-    fn observe(&mut self, t: &Transition<'_, u32>) {
-        Sarsa::observe(self, t).unwrap()
-    }
-    fn train(&mut self) -> Option<f32> {
-        self.train_when_due()
-    }
-}
-
 /// Runs `steps` CartPole steps; hashes actions, losses and returns.
-fn cartpole(agent: &mut impl Discrete, steps: usize, seed: u64, hash: &mut Hash) -> f32 {
+fn cartpole<'m>(
+    agent: &mut impl DiscreteAgent<'m>,
+    steps: usize,
+    seed: u64,
+    hash: &mut Hash,
+) -> f32 {
     let mut rng = Rng::new(seed);
     let mut env = CartPole::reset(&mut rng);
     let (mut episode, mut last) = (0.0, 0.0);
     for _ in 0..steps {
         let obs = env.s;
-        let action = agent.act(&obs);
+        let action = agent.act(&obs).unwrap();
         let (reward, terminated, truncated) = env.step(action);
-        agent.observe(&Transition {
-            obs: &obs,
-            action,
-            reward,
-            next_obs: &env.s,
-            terminated,
-            truncated,
-        });
+        agent
+            .observe(&Transition {
+                obs: &obs,
+                action,
+                reward,
+                next_obs: &env.s,
+                terminated,
+                truncated,
+            })
+            .unwrap();
         hash.word(action);
-        if let Some(loss) = agent.train() {
+        if let Some(loss) = agent.train_when_due().unwrap() {
             hash.word(loss.to_bits());
         }
         episode += reward;
@@ -195,52 +173,33 @@ fn cartpole(agent: &mut impl Discrete, steps: usize, seed: u64, hash: &mut Hash)
     last
 }
 
-/// A continuous agent's verbs.
-trait Continuous {
-    fn act(&mut self, obs: &[f32], action: &mut [f32]);
-    fn observe(&mut self, t: &Transition<'_, &[f32]>);
-    fn train(&mut self) -> Option<f32>;
-}
-
-macro_rules! continuous {
-    ($agent:ty) => {
-        impl Continuous for $agent {
-            fn act(&mut self, obs: &[f32], action: &mut [f32]) {
-                <$agent>::act(self, obs, action).unwrap()
-            }
-            fn observe(&mut self, t: &Transition<'_, &[f32]>) {
-                <$agent>::observe(self, t).unwrap()
-            }
-            fn train(&mut self) -> Option<f32> {
-                self.train_when_due().unwrap()
-            }
-        }
-    };
-}
-continuous!(Ddpg<'_>);
-continuous!(Td3<'_>);
-continuous!(Sac<'_>);
-
-fn pendulum(agent: &mut impl Continuous, steps: usize, seed: u64, hash: &mut Hash) -> f32 {
+fn pendulum<'m>(
+    agent: &mut impl ContinuousAgent<'m>,
+    steps: usize,
+    seed: u64,
+    hash: &mut Hash,
+) -> f32 {
     let mut rng = Rng::new(seed);
     let mut env = Pendulum::reset(&mut rng);
     let (mut episode, mut last) = (0.0, 0.0);
     for _ in 0..steps {
         let obs = env.obs();
         let mut action = [0.0];
-        agent.act(&obs, &mut action);
+        agent.act(&obs, &mut action).unwrap();
         let (reward, terminated, truncated) = env.step(action[0]);
         let next = env.obs();
-        agent.observe(&Transition {
-            obs: &obs,
-            action: &action,
-            reward,
-            next_obs: &next,
-            terminated,
-            truncated,
-        });
+        agent
+            .observe(&Transition {
+                obs: &obs,
+                action: &action,
+                reward,
+                next_obs: &next,
+                terminated,
+                truncated,
+            })
+            .unwrap();
         hash.floats(&action);
-        if let Some(loss) = agent.train() {
+        if let Some(loss) = agent.train_when_due().unwrap() {
             hash.word(loss.to_bits());
         }
         episode += reward;
@@ -352,6 +311,59 @@ fn main() {
     if wanted("sac pendulum") {
         sac(steps, seed);
     }
+    if wanted("ppo cartpole") {
+        ppo_cartpole(seed);
+    }
+    if wanted("ppo pendulum") {
+        ppo_pendulum(seed);
+    }
+}
+
+/// PPO with one environment: rollouts of 128 steps, minibatches of 32.
+fn ppo_cartpole(seed: u64) {
+    let cfg = PpoConfig {
+        n_envs: 1,
+        n_steps: 128,
+        batch_size: 32,
+        n_epochs: 4,
+        ..PpoConfig::default()
+    };
+    let mut mem = vec![0.0; Ppo::mem_len(&cfg)];
+    let mut agent = Ppo::new(cfg, &mut mem, seed).unwrap();
+    let mut hash = Hash::new();
+    let last = cartpole(&mut agent, 2_000, seed, &mut hash);
+    hash.floats(agent.actor_params());
+    hash.floats(agent.critic_params());
+    report("ppo cartpole", &hash, last);
+}
+
+/// A Gaussian PPO with observation normalisation and value clipping.
+fn ppo_pendulum(seed: u64) {
+    let cfg = PpoConfig {
+        actor: small_actor(1, Activation::Linear),
+        critic: MlpShape::new(3)
+            .dense(32, Activation::Tanh)
+            .dense(1, Activation::Linear),
+        policy: PpoPolicy::Gaussian {
+            bounds: ActionBounds::symmetric(1, 2.0),
+            log_std_init: 0.0,
+        },
+        n_envs: 1,
+        n_steps: 256,
+        batch_size: 64,
+        n_epochs: 4,
+        ent_coef: 0.01,
+        clip_range_vf: Some(0.5),
+        obs_norm: Some(ObsNorm::default()),
+        ..PpoConfig::default()
+    };
+    let mut mem = vec![0.0; Ppo::mem_len(&cfg)];
+    let mut agent = Ppo::new(cfg, &mut mem, seed).unwrap();
+    let mut hash = Hash::new();
+    let last = pendulum(&mut agent, 1_500, seed, &mut hash);
+    hash.floats(agent.actor_params());
+    hash.floats(agent.log_std());
+    report("ppo pendulum", &hash, last);
 }
 
 fn ddpg(steps: usize, seed: u64) {
