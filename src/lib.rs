@@ -14,7 +14,8 @@
 //! - [`Schedule`]: exploration and learning-rate schedules;
 //! - [`features`]: radial basis functions and tile coding for linear agents;
 //! - [`agents`]: DQN (optionally with prioritised replay), SARSA(λ) over
-//!   RBF or tile-coded features, DDPG, TD3, SAC and random baselines;
+//!   RBF or tile-coded features, DDPG, TD3, SAC, PPO and random baselines,
+//!   all under one contract ([`agents::Agent`]);
 //! - [`replay`], [`prioritized`], [`sum_tree`]: the replay ring buffer and
 //!   proportional prioritised replay over a sum tree;
 //! - [`ffi`]: the C API (`include/rlcore.h`);
