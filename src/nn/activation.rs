@@ -68,7 +68,7 @@ impl Activation {
                 }
             }),
             Activation::Silu => x.iter_mut().for_each(|v| *v *= sigmoid(*v)),
-            Activation::Tanh => x.iter_mut().for_each(|v| *v = libm::tanhf(*v)),
+            Activation::Tanh => super::tanh::tanh_in_place(x),
             Activation::Sigmoid => x.iter_mut().for_each(|v| *v = sigmoid(*v)),
             Activation::Softmax => {
                 for row in x.chunks_exact_mut(cols) {

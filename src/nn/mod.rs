@@ -16,6 +16,7 @@ mod init;
 pub mod loss;
 mod mlp;
 mod shape;
+mod tanh;
 
 pub use activation::{sigmoid, Activation, LEAKY_SLOPE};
 pub use critic::CriticShape;
