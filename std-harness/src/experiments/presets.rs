@@ -677,7 +677,25 @@ pub fn zoo_cartpole_ppo() -> PpoConfig {
     })
 }
 
-/// A PPO preset, scored by its greedy evaluation.
+/// RL-Zoo's published PPO score for an environment (`benchmark.md`: mean
+/// and standard deviation of the evaluation episodes of its one trained
+/// agent; LunarLander's are for v2, the environment before v3).
+fn zoo_ppo_score(env: &str) -> Option<(f64, f64)> {
+    Some(match env {
+        "CartPole-v1" => (500.0, 0.0),
+        "Pendulum-v1" => (-172.225, 104.159),
+        "Acrobot-v1" => (-73.506, 18.201),
+        "MountainCarContinuous-v0" => (88.343, 2.572),
+        "LunarLander-v3" => (242.119, 31.823),
+        "LunarLanderContinuous-v3" => (270.863, 32.072),
+        "BipedalWalker-v3" => (213.299, 129.490),
+        _ => return None,
+    })
+}
+
+/// A PPO preset, scored by its greedy evaluation; its target is RL-Zoo's
+/// published score less one standard deviation (within one of it, or
+/// better).
 fn ppo_preset(
     (name, env, cfg): (&'static str, &'static str, PpoConfig),
     steps: u64,
@@ -696,7 +714,7 @@ fn ppo_preset(
         solve: None,
         keep_best: None,
         seed_figure: None,
-        target: None,
+        target: zoo_ppo_score(env).map(|(mean, sd)| mean - sd),
         description,
     }
 }
