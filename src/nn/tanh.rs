@@ -12,7 +12,13 @@
 //! only needed on `[−0.52, 20]` here (`2|x|` for `|x| ≤ 10`, `−2|x|` for
 //! `|x| ≤ 0.26`), which leaves out its overflow and large-negative cases.
 //! The tests compare the two over a spread of every exponent and every
-//! edge; `exhaustive` (ignored, about a minute) over all 2³² inputs.
+//! edge; `exhaustive` (ignored, a few minutes) over all 2³² inputs.
+
+// The scalar targets use libm::tanhf itself.
+#![cfg_attr(
+    not(any(target_arch = "x86_64", target_arch = "aarch64")),
+    allow(dead_code)
+)]
 
 // expm1f's constants, by their bits.
 const LN2_HI: f32 = f32::from_bits(0x3f31_7180);
@@ -126,11 +132,17 @@ pub(crate) fn tanh(x: f32) -> f32 {
     }
 }
 
-/// `v = tanh(v)` for every value.
+/// `v = tanh(v)` for every value: vectorised where there are vectors (the
+/// same bits as `libm::tanhf`, which the scalar targets keep: on a
+/// Cortex-M computing every branch would cost more than taking one).
 pub(crate) fn tanh_in_place(values: &mut [f32]) {
-    crate::linalg::simd::dispatch!(each(values: &mut [f32]))
+    #[cfg(any(target_arch = "x86_64", target_arch = "aarch64"))]
+    crate::linalg::simd::dispatch!(each(values: &mut [f32]));
+    #[cfg(not(any(target_arch = "x86_64", target_arch = "aarch64")))]
+    values.iter_mut().for_each(|v| *v = libm::tanhf(*v));
 }
 
+#[cfg(any(target_arch = "x86_64", target_arch = "aarch64"))]
 #[inline(always)]
 fn each<I: crate::linalg::simd::Isa>(values: &mut [f32]) {
     for v in values.iter_mut() {
