@@ -76,16 +76,20 @@ fn inspect(bytes: &[u8]) {
     );
     assert_eq!(
         found.replay.is_some(),
-        !matches!(found.kind, SavedKind::Policy | SavedKind::SarsaCheckpoint)
+        !matches!(
+            found.kind,
+            SavedKind::Policy | SavedKind::SarsaCheckpoint | SavedKind::PpoCheckpoint
+        )
     );
     match found.kind {
-        // DDPG, TD3 and SAC checkpoints hold their actor as the policy
+        // DDPG, TD3, SAC and PPO checkpoints hold their actor as the policy
         // section: they load as policies too.
         SavedKind::Policy
         | SavedKind::DqnCheckpoint
         | SavedKind::DdpgCheckpoint
         | SavedKind::Td3Checkpoint
-        | SavedKind::SacCheckpoint => {
+        | SavedKind::SacCheckpoint
+        | SavedKind::PpoCheckpoint => {
             let count = found.shape.param_count();
             let mut params = vec![f32::NAN; count];
             persist::load_policy(bytes, &found.shape, &mut params)
