@@ -16,7 +16,7 @@
 
 // The scalar targets use libm::tanhf itself.
 #![cfg_attr(
-    not(any(target_arch = "x86_64", target_arch = "aarch64")),
+    any(not(any(target_arch = "x86_64", target_arch = "aarch64")), miri),
     allow(dead_code)
 )]
 
@@ -135,14 +135,17 @@ pub(crate) fn tanh(x: f32) -> f32 {
 /// `v = tanh(v)` for every value: vectorised where there are vectors (the
 /// same bits as `libm::tanhf`, which the scalar targets keep: on a
 /// Cortex-M computing every branch would cost more than taking one).
+///
+/// Under Miri too: it interprets every formula of every value, and the
+/// vectorised form is safe code, with nothing for Miri to check.
 pub(crate) fn tanh_in_place(values: &mut [f32]) {
-    #[cfg(any(target_arch = "x86_64", target_arch = "aarch64"))]
+    #[cfg(all(any(target_arch = "x86_64", target_arch = "aarch64"), not(miri)))]
     crate::linalg::simd::dispatch!(each(values: &mut [f32]));
-    #[cfg(not(any(target_arch = "x86_64", target_arch = "aarch64")))]
+    #[cfg(any(not(any(target_arch = "x86_64", target_arch = "aarch64")), miri))]
     values.iter_mut().for_each(|v| *v = libm::tanhf(*v));
 }
 
-#[cfg(any(target_arch = "x86_64", target_arch = "aarch64"))]
+#[cfg(all(any(target_arch = "x86_64", target_arch = "aarch64"), not(miri)))]
 #[inline(always)]
 fn each<I: crate::linalg::simd::Isa>(values: &mut [f32]) {
     for v in values.iter_mut() {
