@@ -873,10 +873,14 @@ impl<'a> Ppo<'a> {
             let old_logp = self.roll_logp[slot];
             let row = &outputs[r * out..(r + 1) * out];
             let g = &mut grad_out[r * out..(r + 1) * out];
+            // The categorical normaliser, once per row (the gradient reuses it).
+            let (max, log_z) = match cfg.policy {
+                PpoPolicy::Categorical => log_normaliser(row),
+                PpoPolicy::Gaussian { .. } => (0.0, 0.0),
+            };
             let (logp, entropy) = match cfg.policy {
                 PpoPolicy::Categorical => {
                     let action = self.roll_actions[slot] as usize;
-                    let (max, log_z) = log_normaliser(row);
                     let mut entropy = 0.0f32;
                     for &z in row {
                         let lp = z - max - log_z;
@@ -914,7 +918,6 @@ impl<'a> Ppo<'a> {
             match cfg.policy {
                 PpoPolicy::Categorical => {
                     let action = self.roll_actions[slot] as usize;
-                    let (max, log_z) = log_normaliser(row);
                     for (i, (gi, &z)) in g.iter_mut().zip(row).enumerate() {
                         let lp = z - max - log_z;
                         let p = libm::expf(lp);
