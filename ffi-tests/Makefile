@@ -35,7 +35,7 @@ README   := $(ROOT)/README.md
 EXAMPLES := $(shell sed -n 's/^<!-- example:\([a-z0-9_]*\):begin -->$$/\1/p' $(DOC)) readme
 DOCSRC   := $(EXAMPLES:%=$(BUILD)/doc/%.c) $(EXAMPLES:%=$(BUILD)/doc/%.expected)
 
-PROGRAMS := test_api test_sarsa_api test_ac_api dqn_cartpole sarsa_mountain_car ac_pendulum \
+PROGRAMS := test_api test_sarsa_api test_ac_api dqn_cartpole sarsa_mountain_car ac_pendulum ppo_cartpole \
             export_gen $(EXAMPLES:%=doc_%)
 HEADERS  := check.h cartpole.h mountain_car.h pendulum.h test_rng.h test_util.h heap_hooks.h \
             $(ROOT)/include/rlcore.h
@@ -122,6 +122,7 @@ plain: symbols $(addprefix $(BUILD)/plain/,$(PROGRAMS)) $(BUILD)/plain/header_cp
 	$(BUILD)/plain/ac_pendulum --agent td3
 	$(BUILD)/plain/ac_pendulum --agent ddpg
 	$(BUILD)/plain/ac_pendulum --agent sac
+	$(BUILD)/plain/ppo_cartpole
 	$(BUILD)/plain/export_gen $(BUILD)/plain
 	$(call export_check,$(BUILD)/plain,$(CFLAGS),$(LIB))
 	$(BUILD)/plain/export_check $(BUILD)/plain
@@ -150,6 +151,7 @@ sanitize: $(addprefix $(BUILD)/san/,$(PROGRAMS))
 	$(BUILD)/san/ac_pendulum --agent td3
 	$(BUILD)/san/ac_pendulum --agent ddpg
 	$(BUILD)/san/ac_pendulum --agent sac
+	$(BUILD)/san/ppo_cartpole --steps 20000
 	$(BUILD)/san/export_gen $(BUILD)/san
 	$(call export_check,$(BUILD)/san,$(SANFLAGS),$(LIB))
 	$(BUILD)/san/export_check $(BUILD)/san
@@ -174,6 +176,7 @@ valgrind:
 	$(VALGRIND) $(BUILD)/vg/ac_pendulum --agent td3 --steps 150 && \
 	$(VALGRIND) $(BUILD)/vg/ac_pendulum --agent ddpg --steps 150 && \
 	$(VALGRIND) $(BUILD)/vg/ac_pendulum --agent sac --steps 150 && \
+	$(VALGRIND) $(BUILD)/vg/ppo_cartpole --steps 1024 && \
 	$(VALGRIND) $(BUILD)/vg/export_gen $(BUILD)/vg && \
 	for e in $(EXAMPLES); do $(call run_doc,vg,$$e,$(VALGRIND)) || exit 1; done
 

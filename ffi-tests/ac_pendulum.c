@@ -4,7 +4,7 @@
  * EVAL_EPISODES episodes whose starts are seeded apart from training. The
  * default is TD3 at RLtools' Pendulum sizes (64-64 ReLU networks, batch
  * 100, replay 10,000, learning from step 102, 10,001 steps); its mean
- * return must reach -400 (the random agent, rlc_random_continuous, gets
+ * return must reach -400 (the random agent, rlc_random_continuous_*, gets
  * about -1,350 on the same evaluation episodes; it is printed too). DDPG
  * and SAC at the same sizes run the other two agents' APIs end to end, with
  * the thresholds in `thresholds` below (measured values in
@@ -50,9 +50,9 @@ static const float thresholds[] = {-400.0f, -400.0f, -800.0f};
 /* The agent behind one of three handle types, so that one loop drives any. */
 typedef struct {
     enum agent_kind kind;
-    rlc_td3 *td3;
-    rlc_ddpg *ddpg;
-    rlc_sac *sac;
+    rlc_agent *td3;
+    rlc_agent *ddpg;
+    rlc_agent *sac;
 } agent;
 
 static double seconds(void) {
@@ -188,14 +188,14 @@ static void make_agent(agent *a, uint64_t seed, size_t *bytes) {
 static rlc_status act(agent *a, int greedy, const float obs[3], float *torque) {
     switch (a->kind) {
     case AGENT_TD3:
-        return greedy ? rlc_td3_act_greedy(a->td3, obs, 3, torque, 1)
-                      : rlc_td3_act(a->td3, obs, 3, torque, 1);
+        return greedy ? rlc_agent_act_greedy_continuous(a->td3, obs, 3, torque, 1)
+                      : rlc_agent_act_continuous(a->td3, obs, 3, torque, 1);
     case AGENT_DDPG:
-        return greedy ? rlc_ddpg_act_greedy(a->ddpg, obs, 3, torque, 1)
-                      : rlc_ddpg_act(a->ddpg, obs, 3, torque, 1);
+        return greedy ? rlc_agent_act_greedy_continuous(a->ddpg, obs, 3, torque, 1)
+                      : rlc_agent_act_continuous(a->ddpg, obs, 3, torque, 1);
     default:
-        return greedy ? rlc_sac_act_greedy(a->sac, obs, 3, torque, 1)
-                      : rlc_sac_act(a->sac, obs, 3, torque, 1);
+        return greedy ? rlc_agent_act_greedy_continuous(a->sac, obs, 3, torque, 1)
+                      : rlc_agent_act_continuous(a->sac, obs, 3, torque, 1);
     }
 }
 
@@ -203,45 +203,45 @@ static rlc_status observe(agent *a, const float obs[3], float torque, float rewa
                           const float next[3], int truncated) {
     switch (a->kind) {
     case AGENT_TD3:
-        return rlc_td3_observe(a->td3, obs, 3, &torque, 1, reward, next, 3, 0, (uint32_t)truncated);
+        return rlc_agent_observe_continuous(a->td3, obs, 3, &torque, 1, reward, next, 3, 0, (uint32_t)truncated);
     case AGENT_DDPG:
-        return rlc_ddpg_observe(a->ddpg, obs, 3, &torque, 1, reward, next, 3, 0,
+        return rlc_agent_observe_continuous(a->ddpg, obs, 3, &torque, 1, reward, next, 3, 0,
                                 (uint32_t)truncated);
     default:
-        return rlc_sac_observe(a->sac, obs, 3, &torque, 1, reward, next, 3, 0, (uint32_t)truncated);
+        return rlc_agent_observe_continuous(a->sac, obs, 3, &torque, 1, reward, next, 3, 0, (uint32_t)truncated);
     }
 }
 
 static rlc_status train(agent *a, uint32_t *updates, float *loss) {
     switch (a->kind) {
     case AGENT_TD3:
-        return rlc_td3_train_when_due(a->td3, updates, loss);
+        return rlc_agent_train_when_due(a->td3, updates, loss);
     case AGENT_DDPG:
-        return rlc_ddpg_train_when_due(a->ddpg, updates, loss);
+        return rlc_agent_train_when_due(a->ddpg, updates, loss);
     default:
-        return rlc_sac_train_when_due(a->sac, updates, loss);
+        return rlc_agent_train_when_due(a->sac, updates, loss);
     }
 }
 
 static rlc_status counters(const agent *a, rlc_counters *out) {
     switch (a->kind) {
     case AGENT_TD3:
-        return rlc_td3_counters(a->td3, out);
+        return rlc_agent_counters(a->td3, out);
     case AGENT_DDPG:
-        return rlc_ddpg_counters(a->ddpg, out);
+        return rlc_agent_counters(a->ddpg, out);
     default:
-        return rlc_sac_counters(a->sac, out);
+        return rlc_agent_counters(a->sac, out);
     }
 }
 
 static rlc_status save_policy(const agent *a, size_t *len) {
     switch (a->kind) {
     case AGENT_TD3:
-        return rlc_td3_save_policy(a->td3, policy_bytes, sizeof policy_bytes, len);
+        return rlc_agent_save_policy(a->td3, policy_bytes, sizeof policy_bytes, len);
     case AGENT_DDPG:
-        return rlc_ddpg_save_policy(a->ddpg, policy_bytes, sizeof policy_bytes, len);
+        return rlc_agent_save_policy(a->ddpg, policy_bytes, sizeof policy_bytes, len);
     default:
-        return rlc_sac_save_policy(a->sac, policy_bytes, sizeof policy_bytes, len);
+        return rlc_agent_save_policy(a->sac, policy_bytes, sizeof policy_bytes, len);
     }
 }
 
@@ -262,7 +262,7 @@ static float policy_torque(rlc_mlp *policy, enum agent_kind kind, const float ob
  * is not NULL) over EVAL_EPISODES episodes seeded by `seed`. With both
  * the agent and the policy, also counts the steps where they differ by
  * more than `tolerance`. */
-static float evaluate(agent *a, rlc_mlp *policy, rlc_random_continuous *random, uint64_t seed,
+static float evaluate(agent *a, rlc_mlp *policy, rlc_agent *random, uint64_t seed,
                       float tolerance, unsigned long *mismatches) {
     test_rng rng;
     pendulum env;
@@ -276,7 +276,7 @@ static float evaluate(agent *a, rlc_mlp *policy, rlc_random_continuous *random, 
             float obs[3], torque = 0.0f;
             pendulum_obs(&env, obs);
             if (random != NULL) {
-                OK(rlc_random_continuous_act(random, obs, 3, &torque, 1));
+                OK(rlc_agent_act_continuous(random, obs, 3, &torque, 1));
             } else {
                 OK(act(a, 1, obs, &torque));
                 if (policy != NULL) {
@@ -298,7 +298,7 @@ int main(int argc, char **argv) {
     rlc_saved_info info;
     rlc_mlp *policy = NULL;
     rlc_random_continuous_config random_cfg;
-    rlc_random_continuous *random = NULL;
+    rlc_agent *random = NULL;
     size_t bytes = 0, policy_len = 0, size = 0, align = 0;
     test_rng rng;
     pendulum env;

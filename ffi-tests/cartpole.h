@@ -9,7 +9,9 @@
 
 #include "test_rng.h"
 
+#ifndef CARTPOLE_MAX_STEPS
 #define CARTPOLE_MAX_STEPS 200
+#endif
 
 /* The sine and cosine the step uses: the C library's unless the program
  * names others (the firmware does, so that the host and the Cortex-M4F,

@@ -94,7 +94,7 @@ static void write_file(const char *dir, const char *name, const void *data, size
 /* Saves the greedy policy, loads it into an rlc_mlp, and checks that the
  * two act identically over greedy evaluation episodes; returns their mean
  * return. */
-static float check_policy(rlc_dqn *agent) {
+static float check_policy(rlc_agent *agent) {
     rlc_saved_info info;
     rlc_mlp *policy = NULL;
     size_t len = 0, size = 0, align = 0, text_len = 0;
@@ -104,7 +104,7 @@ static float check_policy(rlc_dqn *agent) {
     int episode;
     unsigned long mismatches = 0;
 
-    OK(rlc_dqn_save_policy(agent, policy_bytes, sizeof policy_bytes, &len));
+    OK(rlc_agent_save_policy(agent, policy_bytes, sizeof policy_bytes, &len));
     OK(rlc_saved_inspect(policy_bytes, len, &info));
     OK(rlc_mlp_mem_size(&info.network, &size, &align));
     CHECK(size <= sizeof policy_mem);
@@ -117,7 +117,7 @@ static float check_policy(rlc_dqn *agent) {
         while (!terminated && !truncated) {
             uint32_t a = 0, b = 1;
             cartpole_obs(&env, obs);
-            OK(rlc_dqn_act_greedy(agent, obs, 4, &a));
+            OK(rlc_agent_act_greedy_discrete(agent, obs, 4, &a));
             OK(rlc_mlp_act(policy, obs, 4, &b));
             mismatches += a != b;
             total += cartpole_step(&env, a, &terminated, &truncated);
@@ -134,7 +134,7 @@ static float check_policy(rlc_dqn *agent) {
 
 int main(int argc, char **argv) {
     rlc_dqn_config cfg;
-    rlc_dqn *agent = NULL;
+    rlc_agent *agent = NULL;
     size_t size = 0, align = 0;
     test_rng rng = {12345};
     cartpole env;
@@ -179,12 +179,12 @@ int main(int argc, char **argv) {
         while (!terminated && !truncated) {
             uint32_t action = 0, updates = 0;
             float reward, loss = 0.0f;
-            OK(rlc_dqn_act(agent, obs, 4, &action));
+            OK(rlc_agent_act_discrete(agent, obs, 4, &action));
             reward = cartpole_step(&env, action, &terminated, &truncated);
             cartpole_obs(&env, next);
-            OK(rlc_dqn_observe(agent, obs, 4, action, reward, next, 4, (uint32_t)terminated,
+            OK(rlc_agent_observe_discrete(agent, obs, 4, action, reward, next, 4, (uint32_t)terminated,
                                (uint32_t)truncated));
-            OK(rlc_dqn_train_when_due(agent, &updates, &loss));
+            OK(rlc_agent_train_when_due(agent, &updates, &loss));
             episode_return += reward;
             memcpy(obs, next, sizeof obs);
             total_steps += 1;

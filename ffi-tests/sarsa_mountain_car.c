@@ -4,7 +4,7 @@
  * the preset RLC_SARSA_PRESET_MOUNTAIN_CAR_TILES (8 tilings of 8 x 8 tiles,
  * alpha 0.5, gamma 1, epsilon 0, one-step SARSA) for a fixed number of
  * episodes, and the mean return of the last 100 must reach THRESHOLD. The
- * random agent (rlc_random_discrete) runs the same episodes for comparison;
+ * random agent (rlc_random_discrete_*) runs the same episodes for comparison;
  * its return is -200 but for the rare episode that reaches the goal. The
  * allocator is watched from init to the end: the library must not call it.
  *
@@ -34,7 +34,7 @@ static double seconds(void) {
 }
 
 /* One training episode of a SARSA agent; returns its return. */
-static double sarsa_episode(rlc_sarsa *agent, mountain_car *env, test_rng *rng,
+static double sarsa_episode(rlc_agent *agent, mountain_car *env, test_rng *rng,
                             unsigned long *steps) {
     float obs[2], next[2];
     int terminated = 0, truncated = 0;
@@ -44,10 +44,10 @@ static double sarsa_episode(rlc_sarsa *agent, mountain_car *env, test_rng *rng,
     while (!terminated && !truncated) {
         uint32_t action = 99;
         float reward;
-        OK(rlc_sarsa_act(agent, obs, 2, &action));
+        OK(rlc_agent_act_discrete(agent, obs, 2, &action));
         reward = mountain_car_step(env, action, &terminated, &truncated);
         mountain_car_obs(env, next);
-        OK(rlc_sarsa_observe(agent, obs, 2, action, reward, next, 2, (uint32_t)terminated,
+        OK(rlc_agent_observe_discrete(agent, obs, 2, action, reward, next, 2, (uint32_t)terminated,
                              (uint32_t)truncated));
         episode_return += reward;
         memcpy(obs, next, sizeof obs);
@@ -57,7 +57,7 @@ static double sarsa_episode(rlc_sarsa *agent, mountain_car *env, test_rng *rng,
 }
 
 /* One episode of the random agent, through the same verbs. */
-static double random_episode(rlc_random_discrete *agent, mountain_car *env, test_rng *rng) {
+static double random_episode(rlc_agent *agent, mountain_car *env, test_rng *rng) {
     float obs[2], next[2];
     int terminated = 0, truncated = 0;
     double episode_return = 0.0;
@@ -66,10 +66,10 @@ static double random_episode(rlc_random_discrete *agent, mountain_car *env, test
     while (!terminated && !truncated) {
         uint32_t action = 99;
         float reward;
-        OK(rlc_random_discrete_act(agent, obs, 2, &action));
+        OK(rlc_agent_act_discrete(agent, obs, 2, &action));
         reward = mountain_car_step(env, action, &terminated, &truncated);
         mountain_car_obs(env, next);
-        OK(rlc_random_discrete_observe(agent, obs, 2, action, reward, next, 2,
+        OK(rlc_agent_observe_discrete(agent, obs, 2, action, reward, next, 2,
                                        (uint32_t)terminated, (uint32_t)truncated));
         episode_return += reward;
         memcpy(obs, next, sizeof obs);
@@ -78,7 +78,7 @@ static double random_episode(rlc_random_discrete *agent, mountain_car *env, test
 }
 
 /* Mean greedy return of `episodes` evaluation episodes (no learning). */
-static double greedy_mean(rlc_sarsa *agent, int episodes) {
+static double greedy_mean(rlc_agent *agent, int episodes) {
     test_rng rng = {777};
     mountain_car env;
     double total = 0.0;
@@ -90,7 +90,7 @@ static double greedy_mean(rlc_sarsa *agent, int episodes) {
         while (!terminated && !truncated) {
             uint32_t action = 99;
             mountain_car_obs(&env, obs);
-            OK(rlc_sarsa_act_greedy(agent, obs, 2, &action));
+            OK(rlc_agent_act_greedy_discrete(agent, obs, 2, &action));
             total += mountain_car_step(&env, action, &terminated, &truncated);
         }
     }
@@ -99,9 +99,9 @@ static double greedy_mean(rlc_sarsa *agent, int episodes) {
 
 int main(int argc, char **argv) {
     rlc_sarsa_config cfg;
-    rlc_sarsa *agent = NULL;
+    rlc_agent *agent = NULL;
     rlc_random_discrete_config random_cfg;
-    rlc_random_discrete *random_agent = NULL;
+    rlc_agent *random_agent = NULL;
     rlc_counters counters;
     size_t size = 0, align = 0, random_size = 0;
     test_rng rng = {2024}, random_rng = {2024};
@@ -160,7 +160,7 @@ int main(int argc, char **argv) {
         }
     }
     greedy = greedy_mean(agent, 100);
-    OK(rlc_sarsa_counters(agent, &counters));
+    OK(rlc_agent_counters(agent, &counters));
     heap_watching = 0;
     sarsa_first /= WINDOW;
     sarsa_last /= WINDOW;

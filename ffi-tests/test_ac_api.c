@@ -1,4 +1,4 @@
-/* The C API of the actor-critic agents (rlc_ddpg, rlc_td3, rlc_sac): every
+/* The C API of the actor-critic agents (rlc_ddpg_*, rlc_td3_*, rlc_sac_*): every
  * status they can return, provoked through each entry point that returns
  * it, with outputs checked untouched on failure; invalid configurations
  * (shared parts, then each agent's own); the verbs over continuous actions;
@@ -229,40 +229,40 @@ static rlc_status shared_case(int i, shared_fields f) {
  * untouched and the memory without an agent. */
 static void refused_ddpg(const rlc_ddpg_config *c, rlc_status want, int line) {
     size_t size = 7, align = 7;
-    rlc_ddpg *out = (rlc_ddpg *)offset_ptr(NULL, 0x40);
+    rlc_agent *out = (rlc_agent *)offset_ptr(NULL, 0x40);
     rlc_counters counters;
     check_status(rlc_ddpg_mem_size(c, &size, &align), want, "rlc_ddpg_mem_size", __FILE__, line);
     check_true(size == 7 && align == 7, "size query outputs untouched", __FILE__, line);
     check_status(rlc_ddpg_init(c, 1, mem_c, sizeof mem_c, &out), want, "rlc_ddpg_init", __FILE__,
                  line);
-    check_true(out == (rlc_ddpg *)offset_ptr(NULL, 0x40), "init output untouched", __FILE__, line);
-    check_status(rlc_ddpg_counters((rlc_ddpg *)mem_c, &counters), RLC_ERR_NOT_INITIALIZED,
+    check_true(out == (rlc_agent *)offset_ptr(NULL, 0x40), "init output untouched", __FILE__, line);
+    check_status(rlc_agent_counters((rlc_agent *)mem_c, &counters), RLC_ERR_NOT_INITIALIZED,
                  "counters after failed init", __FILE__, line);
 }
 
 static void refused_td3(const rlc_td3_config *c, rlc_status want, int line) {
     size_t size = 7, align = 7;
-    rlc_td3 *out = (rlc_td3 *)offset_ptr(NULL, 0x40);
+    rlc_agent *out = (rlc_agent *)offset_ptr(NULL, 0x40);
     rlc_counters counters;
     check_status(rlc_td3_mem_size(c, &size, &align), want, "rlc_td3_mem_size", __FILE__, line);
     check_true(size == 7 && align == 7, "size query outputs untouched", __FILE__, line);
     check_status(rlc_td3_init(c, 1, mem_c, sizeof mem_c, &out), want, "rlc_td3_init", __FILE__,
                  line);
-    check_true(out == (rlc_td3 *)offset_ptr(NULL, 0x40), "init output untouched", __FILE__, line);
-    check_status(rlc_td3_counters((rlc_td3 *)mem_c, &counters), RLC_ERR_NOT_INITIALIZED,
+    check_true(out == (rlc_agent *)offset_ptr(NULL, 0x40), "init output untouched", __FILE__, line);
+    check_status(rlc_agent_counters((rlc_agent *)mem_c, &counters), RLC_ERR_NOT_INITIALIZED,
                  "counters after failed init", __FILE__, line);
 }
 
 static void refused_sac(const rlc_sac_config *c, rlc_status want, int line) {
     size_t size = 7, align = 7;
-    rlc_sac *out = (rlc_sac *)offset_ptr(NULL, 0x40);
+    rlc_agent *out = (rlc_agent *)offset_ptr(NULL, 0x40);
     rlc_counters counters;
     check_status(rlc_sac_mem_size(c, &size, &align), want, "rlc_sac_mem_size", __FILE__, line);
     check_true(size == 7 && align == 7, "size query outputs untouched", __FILE__, line);
     check_status(rlc_sac_init(c, 1, mem_c, sizeof mem_c, &out), want, "rlc_sac_init", __FILE__,
                  line);
-    check_true(out == (rlc_sac *)offset_ptr(NULL, 0x40), "init output untouched", __FILE__, line);
-    check_status(rlc_sac_counters((rlc_sac *)mem_c, &counters), RLC_ERR_NOT_INITIALIZED,
+    check_true(out == (rlc_agent *)offset_ptr(NULL, 0x40), "init output untouched", __FILE__, line);
+    check_status(rlc_agent_counters((rlc_agent *)mem_c, &counters), RLC_ERR_NOT_INITIALIZED,
                  "counters after failed init", __FILE__, line);
 }
 
@@ -309,7 +309,7 @@ static void refused_sac(const rlc_sac_config *c, rlc_status want, int line) {
 
 static void ddpg_configs(void) {
     rlc_ddpg_config c, base = small_ddpg(), got;
-    rlc_ddpg *agent = NULL, *untouched = (rlc_ddpg *)offset_ptr(NULL, 0x80);
+    rlc_agent *agent = NULL, *untouched = (rlc_agent *)offset_ptr(NULL, 0x80);
     size_t size = 0, align = 0;
     unsigned char raw[sizeof(rlc_ddpg_config) + 8];
     float eps = -1.0f;
@@ -350,8 +350,8 @@ static void ddpg_configs(void) {
     EXPECT(RLC_ERR_MISALIGNED, rlc_ddpg_init(&base, 1, offset_ptr(mem_a, 4), size, &untouched));
     EXPECT(RLC_ERR_BUFFER_TOO_SMALL, rlc_ddpg_init(&base, 1, mem_a, size - 1, &untouched));
     EXPECT(RLC_ERR_BUFFER_TOO_SMALL, rlc_ddpg_init(&base, 1, mem_a, 0, &untouched));
-    CHECK(untouched == (rlc_ddpg *)offset_ptr(NULL, 0x80));
-    EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_ddpg_end_episode((rlc_ddpg *)mem_a));
+    CHECK(untouched == (rlc_agent *)offset_ptr(NULL, 0x80));
+    EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_agent_end_episode((rlc_agent *)mem_a));
     OK(rlc_ddpg_init(&base, 1, mem_a, size, &agent));
     CHECK((void *)agent == (void *)mem_a);
     OK(rlc_ddpg_config_of(agent, &got));
@@ -364,9 +364,9 @@ static void ddpg_configs(void) {
     CHECK(got.exploration.noise == RLC_NOISE_ORNSTEIN_UHLENBECK && got.exploration.dt == 0.1f);
     CHECK(got.random_steps == 4 && got.learning_starts == 8);
     EXPECT(RLC_ERR_NULL, rlc_ddpg_config_of(agent, NULL));
-    OK(rlc_ddpg_epsilon(agent, &eps));
+    OK(rlc_agent_epsilon(agent, &eps));
     CHECK(eps == 1.0f);
-    EXPECT(RLC_ERR_NULL, rlc_ddpg_epsilon(agent, NULL));
+    EXPECT(RLC_ERR_NULL, rlc_agent_epsilon(agent, NULL));
     /* A failed re-init over a live agent leaves no agent behind. */
     OK(rlc_ddpg_init(&base, 1, mem_c, sizeof mem_c, &agent));
 
@@ -383,7 +383,7 @@ static void ddpg_configs(void) {
 
 static void td3_configs(void) {
     rlc_td3_config c, base = small_td3(), got;
-    rlc_td3 *agent = NULL, *untouched = (rlc_td3 *)offset_ptr(NULL, 0x80);
+    rlc_agent *agent = NULL, *untouched = (rlc_agent *)offset_ptr(NULL, 0x80);
     size_t size = 0, align = 0;
     float eps = -1.0f;
 
@@ -410,17 +410,17 @@ static void td3_configs(void) {
     EXPECT(RLC_ERR_NULL, rlc_td3_init(&base, 1, mem_a, size, NULL));
     EXPECT(RLC_ERR_MISALIGNED, rlc_td3_init(&base, 1, offset_ptr(mem_a, 2), size, &untouched));
     EXPECT(RLC_ERR_BUFFER_TOO_SMALL, rlc_td3_init(&base, 1, mem_a, size - 1, &untouched));
-    CHECK(untouched == (rlc_td3 *)offset_ptr(NULL, 0x80));
-    EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_td3_end_episode((rlc_td3 *)mem_a));
+    CHECK(untouched == (rlc_agent *)offset_ptr(NULL, 0x80));
+    EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_agent_end_episode((rlc_agent *)mem_a));
     OK(rlc_td3_init(&base, 1, mem_a, size, &agent));
     OK(rlc_td3_config_of(agent, &got));
     CHECK(same_network(&got.actor, &base.actor) && got.critic.form == RLC_CRITIC_CONCAT);
     CHECK(same_network(&got.critic.trunk, &base.critic.trunk) && got.critic.state_dim == OBS);
     CHECK(got.policy_delay == 3 && got.target_noise == 0.2f && got.action_bounds.dims == ACT);
     EXPECT(RLC_ERR_NULL, rlc_td3_config_of(agent, NULL));
-    OK(rlc_td3_epsilon(agent, &eps));
+    OK(rlc_agent_epsilon(agent, &eps));
     CHECK(eps == 1.0f);
-    EXPECT(RLC_ERR_NULL, rlc_td3_epsilon(NULL, &eps));
+    EXPECT(RLC_ERR_NULL, rlc_agent_epsilon(NULL, &eps));
     OK(rlc_td3_init(&base, 1, mem_c, sizeof mem_c, &agent));
 
     EXPLORATION_CASES(td3, base);
@@ -451,7 +451,7 @@ static void td3_configs(void) {
 
 static void sac_configs(void) {
     rlc_sac_config c, base = small_sac(), got;
-    rlc_sac *agent = NULL, *untouched = (rlc_sac *)offset_ptr(NULL, 0x80);
+    rlc_agent *agent = NULL, *untouched = (rlc_agent *)offset_ptr(NULL, 0x80);
     size_t size = 0, align = 0;
     float alpha = -1.0f;
     int i;
@@ -477,8 +477,8 @@ static void sac_configs(void) {
     EXPECT(RLC_ERR_NULL, rlc_sac_init(&base, 1, mem_a, size, NULL));
     EXPECT(RLC_ERR_MISALIGNED, rlc_sac_init(&base, 1, offset_ptr(mem_a, 1), size, &untouched));
     EXPECT(RLC_ERR_BUFFER_TOO_SMALL, rlc_sac_init(&base, 1, mem_a, size - 1, &untouched));
-    CHECK(untouched == (rlc_sac *)offset_ptr(NULL, 0x80));
-    EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_sac_end_episode((rlc_sac *)mem_a));
+    CHECK(untouched == (rlc_agent *)offset_ptr(NULL, 0x80));
+    EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_agent_end_episode((rlc_agent *)mem_a));
     OK(rlc_sac_init(&base, 1, mem_a, size, &agent));
     OK(rlc_sac_config_of(agent, &got));
     CHECK(same_network(&got.actor, &base.actor) && got.entropy == RLC_ENTROPY_AUTO);
@@ -558,58 +558,59 @@ typedef struct {
     rlc_status (*load)(void *a, const uint8_t *bytes, size_t len);
 } agent_ops;
 
-/* A call of rlc_<T>_<verb>, noted under that name for check-status-docs
+/* A call of rlc_agent_<verb>, noted under that name for check-status-docs
  * (the checks see only "ops->verb"). */
-#define NOTED(T, verb, args) check_note("rlc_" #T "_" #verb, rlc_##T##_##verb args)
+#define NOTED(verb, args) check_note("rlc_agent_" #verb, rlc_agent_##verb args)
+
+/* The verbs are rlc_agent's, the same for the three kinds; the wrappers
+ * only convert the handle. */
+static rlc_status act_w(void *a, const float *o, size_t n, float *out, size_t m) {
+    return NOTED(act_continuous, ((rlc_agent *)a, o, n, out, m));
+}
+static rlc_status greedy_w(void *a, const float *o, size_t n, float *out, size_t m) {
+    return NOTED(act_greedy_continuous, ((rlc_agent *)a, o, n, out, m));
+}
+static rlc_status observe_w(void *a, const float *o, size_t n, const float *act, size_t m,
+                            float r, const float *next, size_t k, uint32_t term, uint32_t trunc) {
+    return NOTED(observe_continuous, ((rlc_agent *)a, o, n, act, m, r, next, k, term, trunc));
+}
+static rlc_status train_w(void *a, uint32_t *u, float *l) {
+    return NOTED(train_when_due, ((rlc_agent *)a, u, l));
+}
+static rlc_status end_w(void *a) { return NOTED(end_episode, ((rlc_agent *)a)); }
+static rlc_status counters_w(const void *a, rlc_counters *out) {
+    return NOTED(counters, ((const rlc_agent *)a, out));
+}
+static rlc_status policy_size_w(const void *a, size_t *out) {
+    return NOTED(policy_saved_size, ((const rlc_agent *)a, out));
+}
+static rlc_status save_policy_w(const void *a, uint8_t *out, size_t n, size_t *w) {
+    return NOTED(save_policy, ((const rlc_agent *)a, out, n, w));
+}
+static rlc_status saved_size_w(const void *a, size_t *out) {
+    return NOTED(saved_size, ((const rlc_agent *)a, out));
+}
+static rlc_status save_w(const void *a, uint8_t *out, size_t n, size_t *w) {
+    return NOTED(save, ((const rlc_agent *)a, out, n, w));
+}
+static rlc_status load_w(void *a, const uint8_t *bytes, size_t n) {
+    return NOTED(load, ((rlc_agent *)a, bytes, n));
+}
 
 #define AGENT_OPS(T, KIND, SAC)                                                                 \
     static void *T##_init_w(uint64_t seed, void *mem, size_t len, int other_capacity) {       \
         rlc_##T##_config c = small_##T();                                                      \
-        rlc_##T *h = NULL;                                                                     \
+        rlc_agent *h = NULL;                                                                   \
         if (other_capacity) {                                                                  \
             c.replay_capacity = 65;                                                            \
         }                                                                                      \
         OK(rlc_##T##_init(&c, seed, mem, len, &h));                                            \
         return h;                                                                              \
     }                                                                                          \
-    static rlc_status T##_act_w(void *a, const float *o, size_t n, float *out, size_t m) {     \
-        return NOTED(T, act, ((rlc_##T *)a, o, n, out, m));                                    \
-    }                                                                                          \
-    static rlc_status T##_greedy_w(void *a, const float *o, size_t n, float *out, size_t m) {  \
-        return NOTED(T, act_greedy, ((rlc_##T *)a, o, n, out, m));                             \
-    }                                                                                          \
-    static rlc_status T##_observe_w(void *a, const float *o, size_t n, const float *act,       \
-                                    size_t m, float r, const float *next, size_t k,            \
-                                    uint32_t term, uint32_t trunc) {                           \
-        return NOTED(T, observe, ((rlc_##T *)a, o, n, act, m, r, next, k, term, trunc));       \
-    }                                                                                          \
-    static rlc_status T##_train_w(void *a, uint32_t *u, float *l) {                            \
-        return NOTED(T, train_when_due, ((rlc_##T *)a, u, l));                                 \
-    }                                                                                          \
-    static rlc_status T##_end_w(void *a) { return NOTED(T, end_episode, ((rlc_##T *)a)); }     \
-    static rlc_status T##_counters_w(const void *a, rlc_counters *out) {                       \
-        return NOTED(T, counters, ((const rlc_##T *)a, out));                                  \
-    }                                                                                          \
-    static rlc_status T##_policy_size_w(const void *a, size_t *out) {                          \
-        return NOTED(T, policy_saved_size, ((const rlc_##T *)a, out));                         \
-    }                                                                                          \
-    static rlc_status T##_save_policy_w(const void *a, uint8_t *out, size_t n, size_t *w) {    \
-        return NOTED(T, save_policy, ((const rlc_##T *)a, out, n, w));                         \
-    }                                                                                          \
-    static rlc_status T##_saved_size_w(const void *a, size_t *out) {                           \
-        return NOTED(T, saved_size, ((const rlc_##T *)a, out));                                \
-    }                                                                                          \
-    static rlc_status T##_save_w(const void *a, uint8_t *out, size_t n, size_t *w) {           \
-        return NOTED(T, save, ((const rlc_##T *)a, out, n, w));                                \
-    }                                                                                          \
-    static rlc_status T##_load_w(void *a, const uint8_t *bytes, size_t n) {                    \
-        return NOTED(T, load, ((rlc_##T *)a, bytes, n));                                       \
-    }                                                                                          \
-    static const agent_ops T##_ops = {#T,           KIND,           SAC,                        \
-                                      T##_init_w,   T##_act_w,      T##_greedy_w,               \
-                                      T##_observe_w, T##_train_w,   T##_end_w,                  \
-                                      T##_counters_w, T##_policy_size_w, T##_save_policy_w,     \
-                                      T##_saved_size_w, T##_save_w, T##_load_w}
+    static const agent_ops T##_ops = {#T,         KIND,          SAC,         T##_init_w,     \
+                                      act_w,      greedy_w,      observe_w,   train_w,        \
+                                      end_w,      counters_w,    policy_size_w, save_policy_w, \
+                                      saved_size_w, save_w,      load_w}
 
 AGENT_OPS(ddpg, RLC_SAVED_DDPG_CHECKPOINT, 0);
 AGENT_OPS(td3, RLC_SAVED_TD3_CHECKPOINT, 0);
@@ -958,13 +959,13 @@ static void divergence(const agent_ops *ops) {
 /* A DQN checkpoint, the first "other kind" the actor-critic agents refuse. */
 static void dqn_checkpoint(void) {
     rlc_dqn_config c;
-    rlc_dqn *agent = NULL;
+    rlc_agent *agent = NULL;
     rlc_dqn_config_default(&c);
     c.network.inputs = OBS;
     c.replay_capacity = 16;
     c.batch_size = 4;
     OK(rlc_dqn_init(&c, 1, mem_a, sizeof mem_a, &agent));
-    OK(rlc_dqn_save(agent, other_kind, sizeof other_kind, &other_kind_len));
+    OK(rlc_agent_save(agent, other_kind, sizeof other_kind, &other_kind_len));
 }
 
 int main(void) {

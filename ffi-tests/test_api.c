@@ -77,7 +77,7 @@ static void versions(void) {
     }
     CHECK(strcmp(rlc_status_str(RLC_STATUS_COUNT), "unknown status") == 0);
     CHECK(strcmp(rlc_status_str(UINT32_MAX), "unknown status") == 0);
-    CHECK(RLC_ERR_WRONG_KIND + 1 == RLC_STATUS_COUNT);
+    CHECK(RLC_ERR_UNSUPPORTED + 1 == RLC_STATUS_COUNT);
 }
 
 /* A config that fails mem_size and init with `want`, init leaving *out and
@@ -305,20 +305,20 @@ static void mlp_objects(void) {
 /* A DQN config that fails mem_size and init with `want`. */
 static void refused_dqn_config(const rlc_dqn_config *c, rlc_status want, int line) {
     size_t size = 7, align = 7;
-    rlc_dqn *out = (rlc_dqn *)offset_ptr(NULL, 0x40);
+    rlc_agent *out = (rlc_agent *)offset_ptr(NULL, 0x40);
     rlc_counters counters;
     check_status(rlc_dqn_mem_size(c, &size, &align), want, "rlc_dqn_mem_size", __FILE__, line);
     check_true(size == 7 && align == 7, "size query outputs untouched", __FILE__, line);
     check_status(rlc_dqn_init(c, 1, mem_c, sizeof mem_c, &out), want, "rlc_dqn_init", __FILE__,
                  line);
-    check_true(out == (rlc_dqn *)offset_ptr(NULL, 0x40), "init output untouched", __FILE__, line);
-    check_status(rlc_dqn_counters((rlc_dqn *)mem_c, &counters), RLC_ERR_NOT_INITIALIZED,
+    check_true(out == (rlc_agent *)offset_ptr(NULL, 0x40), "init output untouched", __FILE__, line);
+    check_status(rlc_agent_counters((rlc_agent *)mem_c, &counters), RLC_ERR_NOT_INITIALIZED,
                  "counters after failed init", __FILE__, line);
 }
 
 static void dqn_configs(void) {
     rlc_dqn_config c, base = small_dqn();
-    rlc_dqn *agent = NULL;
+    rlc_agent *agent = NULL;
     size_t size = 0, align = 0;
 
     EXPECT(RLC_ERR_NULL, rlc_dqn_config_default(NULL));
@@ -434,7 +434,7 @@ static void dqn_configs(void) {
 
 static void dqn_agents(void) {
     rlc_dqn_config c = small_dqn(), got;
-    rlc_dqn *agent = NULL, *agent2 = NULL, *untouched = (rlc_dqn *)offset_ptr(NULL, 0x80);
+    rlc_agent *agent = NULL, *agent2 = NULL, *untouched = (rlc_agent *)offset_ptr(NULL, 0x80);
     rlc_mlp *policy = NULL;
     rlc_counters counters, before;
     rlc_saved_info info;
@@ -453,162 +453,162 @@ static void dqn_agents(void) {
     EXPECT(RLC_ERR_MISALIGNED, rlc_dqn_init(&c, 1, offset_ptr(mem_a, 4), size, &untouched));
     EXPECT(RLC_ERR_BUFFER_TOO_SMALL, rlc_dqn_init(&c, 1, mem_a, size - 1, &untouched));
     EXPECT(RLC_ERR_BUFFER_TOO_SMALL, rlc_dqn_init(&c, 1, mem_a, 0, &untouched));
-    CHECK(untouched == (rlc_dqn *)offset_ptr(NULL, 0x80));
-    EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_dqn_act((rlc_dqn *)mem_a, obs, 3, &action));
+    CHECK(untouched == (rlc_agent *)offset_ptr(NULL, 0x80));
+    EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_agent_act_discrete((rlc_agent *)mem_a, obs, 3, &action));
     OK(rlc_dqn_init(&c, 1, mem_a, size, &agent));
     OK(rlc_dqn_config_of(agent, &got));
     CHECK(same_network(&got.network, &c.network) && got.batch_size == 8);
 
     /* act, act_greedy, q_values: pointers, lengths, non-finite values. */
-    OK(rlc_dqn_act(agent, obs, 3, &action));
+    OK(rlc_agent_act_discrete(agent, obs, 3, &action));
     CHECK(action < 2);
-    OK(rlc_dqn_act_greedy(agent, obs, 3, &action));
-    OK(rlc_dqn_q_values(agent, obs, 3, q, 2));
+    OK(rlc_agent_act_greedy_discrete(agent, obs, 3, &action));
+    OK(rlc_agent_q_values(agent, obs, 3, q, 2));
     CHECK(q[action] >= q[1 - action]);
     action = 99;
     q2[0] = q2[1] = 42.0f;
-    EXPECT(RLC_ERR_NULL, rlc_dqn_act(NULL, obs, 3, &action));
-    EXPECT(RLC_ERR_NULL, rlc_dqn_act(agent, NULL, 3, &action));
-    EXPECT(RLC_ERR_NULL, rlc_dqn_act(agent, obs, 3, NULL));
-    EXPECT(RLC_ERR_NULL, rlc_dqn_act_greedy(agent, NULL, 3, &action));
-    EXPECT(RLC_ERR_NULL, rlc_dqn_act_greedy(agent, obs, 3, NULL));
-    EXPECT(RLC_ERR_NULL, rlc_dqn_q_values(agent, obs, 3, NULL, 2));
-    EXPECT(RLC_ERR_MISALIGNED, rlc_dqn_act((rlc_dqn *)offset_ptr(mem_a, 2), obs, 3, &action));
-    EXPECT(RLC_ERR_MISALIGNED, rlc_dqn_act(agent, (const float *)offset_ptr(raw, 1), 3, &action));
-    EXPECT(RLC_ERR_MISALIGNED, rlc_dqn_act(agent, obs, 3, (uint32_t *)offset_ptr(raw, 3)));
-    EXPECT(RLC_ERR_LENGTH, rlc_dqn_act(agent, obs, 2, &action));
-    EXPECT(RLC_ERR_LENGTH, rlc_dqn_act_greedy(agent, obs, 4, &action));
-    EXPECT(RLC_ERR_LENGTH, rlc_dqn_q_values(agent, obs, 3, q2, 3));
+    EXPECT(RLC_ERR_NULL, rlc_agent_act_discrete(NULL, obs, 3, &action));
+    EXPECT(RLC_ERR_NULL, rlc_agent_act_discrete(agent, NULL, 3, &action));
+    EXPECT(RLC_ERR_NULL, rlc_agent_act_discrete(agent, obs, 3, NULL));
+    EXPECT(RLC_ERR_NULL, rlc_agent_act_greedy_discrete(agent, NULL, 3, &action));
+    EXPECT(RLC_ERR_NULL, rlc_agent_act_greedy_discrete(agent, obs, 3, NULL));
+    EXPECT(RLC_ERR_NULL, rlc_agent_q_values(agent, obs, 3, NULL, 2));
+    EXPECT(RLC_ERR_MISALIGNED, rlc_agent_act_discrete((rlc_agent *)offset_ptr(mem_a, 2), obs, 3, &action));
+    EXPECT(RLC_ERR_MISALIGNED, rlc_agent_act_discrete(agent, (const float *)offset_ptr(raw, 1), 3, &action));
+    EXPECT(RLC_ERR_MISALIGNED, rlc_agent_act_discrete(agent, obs, 3, (uint32_t *)offset_ptr(raw, 3)));
+    EXPECT(RLC_ERR_LENGTH, rlc_agent_act_discrete(agent, obs, 2, &action));
+    EXPECT(RLC_ERR_LENGTH, rlc_agent_act_greedy_discrete(agent, obs, 4, &action));
+    EXPECT(RLC_ERR_LENGTH, rlc_agent_q_values(agent, obs, 3, q2, 3));
     memcpy(bad, obs, sizeof bad);
     bad[0] = (float)NAN;
-    EXPECT(RLC_ERR_NON_FINITE, rlc_dqn_act(agent, bad, 3, &action));
-    EXPECT(RLC_ERR_NON_FINITE, rlc_dqn_q_values(agent, bad, 3, q2, 2));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_act_discrete(agent, bad, 3, &action));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_q_values(agent, bad, 3, q2, 2));
     bad[0] = (float)INFINITY;
-    EXPECT(RLC_ERR_NON_FINITE, rlc_dqn_act_greedy(agent, bad, 3, &action));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_act_greedy_discrete(agent, bad, 3, &action));
     CHECK(action == 99 && q2[0] == 42.0f && q2[1] == 42.0f);
-    EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_dqn_act((rlc_dqn *)mem_b, obs, 3, &action));
+    EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_agent_act_discrete((rlc_agent *)mem_b, obs, 3, &action));
 
     /* observe: every refusal changes nothing. */
-    OK(rlc_dqn_counters(agent, &before));
-    EXPECT(RLC_ERR_INVALID_ACTION, rlc_dqn_observe(agent, obs, 3, 2, 1.0f, next, 3, 0, 0));
-    EXPECT(RLC_ERR_INVALID_ACTION, rlc_dqn_observe(agent, obs, 3, UINT32_MAX, 1.0f, next, 3, 0, 0));
-    EXPECT(RLC_ERR_NON_FINITE, rlc_dqn_observe(agent, obs, 3, 1, (float)NAN, next, 3, 0, 0));
-    EXPECT(RLC_ERR_NON_FINITE, rlc_dqn_observe(agent, obs, 3, 1, (float)INFINITY, next, 3, 0, 0));
-    EXPECT(RLC_ERR_NON_FINITE, rlc_dqn_observe(agent, obs, 3, 1, -(float)INFINITY, next, 3, 0, 0));
+    OK(rlc_agent_counters(agent, &before));
+    EXPECT(RLC_ERR_INVALID_ACTION, rlc_agent_observe_discrete(agent, obs, 3, 2, 1.0f, next, 3, 0, 0));
+    EXPECT(RLC_ERR_INVALID_ACTION, rlc_agent_observe_discrete(agent, obs, 3, UINT32_MAX, 1.0f, next, 3, 0, 0));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_observe_discrete(agent, obs, 3, 1, (float)NAN, next, 3, 0, 0));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_observe_discrete(agent, obs, 3, 1, (float)INFINITY, next, 3, 0, 0));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_observe_discrete(agent, obs, 3, 1, -(float)INFINITY, next, 3, 0, 0));
     bad[0] = (float)NAN;
-    EXPECT(RLC_ERR_NON_FINITE, rlc_dqn_observe(agent, bad, 3, 1, 1.0f, next, 3, 0, 0));
-    EXPECT(RLC_ERR_NON_FINITE, rlc_dqn_observe(agent, obs, 3, 1, 1.0f, bad, 3, 0, 0));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_observe_discrete(agent, bad, 3, 1, 1.0f, next, 3, 0, 0));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_observe_discrete(agent, obs, 3, 1, 1.0f, bad, 3, 0, 0));
     bad[0] = (float)INFINITY;
-    EXPECT(RLC_ERR_NON_FINITE, rlc_dqn_observe(agent, obs, 3, 1, 1.0f, bad, 3, 1, 0));
-    EXPECT(RLC_ERR_INVALID_ARGUMENT, rlc_dqn_observe(agent, obs, 3, 1, 1.0f, next, 3, 2, 0));
-    EXPECT(RLC_ERR_INVALID_ARGUMENT, rlc_dqn_observe(agent, obs, 3, 1, 1.0f, next, 3, 0, 7));
-    EXPECT(RLC_ERR_LENGTH, rlc_dqn_observe(agent, obs, 2, 1, 1.0f, next, 3, 0, 0));
-    EXPECT(RLC_ERR_LENGTH, rlc_dqn_observe(agent, obs, 3, 1, 1.0f, next, 4, 0, 0));
-    EXPECT(RLC_ERR_NULL, rlc_dqn_observe(NULL, obs, 3, 1, 1.0f, next, 3, 0, 0));
-    EXPECT(RLC_ERR_NULL, rlc_dqn_observe(agent, NULL, 3, 1, 1.0f, next, 3, 0, 0));
-    EXPECT(RLC_ERR_NULL, rlc_dqn_observe(agent, obs, 3, 1, 1.0f, NULL, 3, 0, 0));
-    OK(rlc_dqn_counters(agent, &counters));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_observe_discrete(agent, obs, 3, 1, 1.0f, bad, 3, 1, 0));
+    EXPECT(RLC_ERR_INVALID_ARGUMENT, rlc_agent_observe_discrete(agent, obs, 3, 1, 1.0f, next, 3, 2, 0));
+    EXPECT(RLC_ERR_INVALID_ARGUMENT, rlc_agent_observe_discrete(agent, obs, 3, 1, 1.0f, next, 3, 0, 7));
+    EXPECT(RLC_ERR_LENGTH, rlc_agent_observe_discrete(agent, obs, 2, 1, 1.0f, next, 3, 0, 0));
+    EXPECT(RLC_ERR_LENGTH, rlc_agent_observe_discrete(agent, obs, 3, 1, 1.0f, next, 4, 0, 0));
+    EXPECT(RLC_ERR_NULL, rlc_agent_observe_discrete(NULL, obs, 3, 1, 1.0f, next, 3, 0, 0));
+    EXPECT(RLC_ERR_NULL, rlc_agent_observe_discrete(agent, NULL, 3, 1, 1.0f, next, 3, 0, 0));
+    EXPECT(RLC_ERR_NULL, rlc_agent_observe_discrete(agent, obs, 3, 1, 1.0f, NULL, 3, 0, 0));
+    OK(rlc_agent_counters(agent, &counters));
     CHECK(memcmp(&counters, &before, sizeof counters) == 0 && counters.steps == 0);
-    EXPECT(RLC_ERR_NULL, rlc_dqn_counters(agent, NULL));
-    EXPECT(RLC_ERR_NULL, rlc_dqn_counters(NULL, &counters));
+    EXPECT(RLC_ERR_NULL, rlc_agent_counters(agent, NULL));
+    EXPECT(RLC_ERR_NULL, rlc_agent_counters(NULL, &counters));
 
     /* train_when_due before learning starts: nothing ran. */
-    EXPECT(RLC_ERR_NULL, rlc_dqn_train_when_due(agent, NULL, &loss));
-    EXPECT(RLC_ERR_NULL, rlc_dqn_train_when_due(agent, &updates, NULL));
-    OK(rlc_dqn_train_when_due(agent, &updates, &loss));
+    EXPECT(RLC_ERR_NULL, rlc_agent_train_when_due(agent, NULL, &loss));
+    EXPECT(RLC_ERR_NULL, rlc_agent_train_when_due(agent, &updates, NULL));
+    OK(rlc_agent_train_when_due(agent, &updates, &loss));
     CHECK(updates == 0 && loss == 0.0f);
     for (i = 0; i < 40; ++i) {
         obs[0] = (float)(i % 5) * 0.1f;
-        OK(rlc_dqn_act(agent, obs, 3, &action));
-        OK(rlc_dqn_observe(agent, obs, 3, action, (float)(action == (uint32_t)(i % 2)), next, 3,
+        OK(rlc_agent_act_discrete(agent, obs, 3, &action));
+        OK(rlc_agent_observe_discrete(agent, obs, 3, action, (float)(action == (uint32_t)(i % 2)), next, 3,
                            (uint32_t)(i % 9 == 8), (uint32_t)(i % 13 == 12)));
-        OK(rlc_dqn_train_when_due(agent, &updates, &loss));
+        OK(rlc_agent_train_when_due(agent, &updates, &loss));
     }
     CHECK(updates == 1 && loss > 0.0f && isfinite(loss));
-    OK(rlc_dqn_counters(agent, &counters));
+    OK(rlc_agent_counters(agent, &counters));
     CHECK(counters.steps == 40 && counters.updates == 33 && counters.episodes == 4 + 3);
-    EXPECT(RLC_ERR_NULL, rlc_dqn_end_episode(NULL));
-    OK(rlc_dqn_end_episode(agent));
-    OK(rlc_dqn_counters(agent, &counters));
+    EXPECT(RLC_ERR_NULL, rlc_agent_end_episode(NULL));
+    OK(rlc_agent_end_episode(agent));
+    OK(rlc_agent_counters(agent, &counters));
     CHECK(counters.episodes == 8);
-    OK(rlc_dqn_epsilon(agent, &eps));
+    OK(rlc_agent_epsilon(agent, &eps));
     CHECK(eps > 0.9f && eps <= 1.0f);
-    EXPECT(RLC_ERR_NULL, rlc_dqn_epsilon(agent, NULL));
+    EXPECT(RLC_ERR_NULL, rlc_agent_epsilon(agent, NULL));
 
     /* Checkpoint: save, load into a fresh agent, same bytes and actions. */
-    OK(rlc_dqn_saved_size(agent, &saved_len));
-    EXPECT(RLC_ERR_NULL, rlc_dqn_saved_size(agent, NULL));
+    OK(rlc_agent_saved_size(agent, &saved_len));
+    EXPECT(RLC_ERR_NULL, rlc_agent_saved_size(agent, NULL));
     memset(bytes_a, 0xcd, saved_len);
     written = 4321;
-    EXPECT(RLC_ERR_BUFFER_TOO_SMALL, rlc_dqn_save(agent, bytes_a, saved_len - 1, &written));
-    EXPECT(RLC_ERR_NULL, rlc_dqn_save(agent, NULL, saved_len, &written));
-    EXPECT(RLC_ERR_NULL, rlc_dqn_save(agent, bytes_a, saved_len, NULL));
+    EXPECT(RLC_ERR_BUFFER_TOO_SMALL, rlc_agent_save(agent, bytes_a, saved_len - 1, &written));
+    EXPECT(RLC_ERR_NULL, rlc_agent_save(agent, NULL, saved_len, &written));
+    EXPECT(RLC_ERR_NULL, rlc_agent_save(agent, bytes_a, saved_len, NULL));
     CHECK(written == 4321 && bytes_a[0] == 0xcd);
-    OK(rlc_dqn_save(agent, bytes_a, saved_len, &written));
+    OK(rlc_agent_save(agent, bytes_a, saved_len, &written));
     CHECK(written == saved_len);
     OK(rlc_saved_inspect(bytes_a, saved_len, &info));
     CHECK(info.kind == RLC_SAVED_DQN_CHECKPOINT && info.size == saved_len);
     /* 40 transitions in a replay of 64, no priorities. */
     CHECK(info.replay_capacity == 64 && info.replay_len == 40 && info.prioritized == 0);
     OK(rlc_dqn_init(&c, 77, mem_b, size, &agent2));
-    OK(rlc_dqn_load(agent2, bytes_a, saved_len));
-    OK(rlc_dqn_save(agent2, bytes_b, sizeof bytes_b, &saved_len2));
+    OK(rlc_agent_load(agent2, bytes_a, saved_len));
+    OK(rlc_agent_save(agent2, bytes_b, sizeof bytes_b, &saved_len2));
     CHECK(saved_len2 == saved_len && memcmp(bytes_a, bytes_b, saved_len) == 0);
     for (i = 0; i < 30; ++i) { /* the two continue identically */
         obs[1] = (float)(i % 4) * 0.2f;
-        OK(rlc_dqn_act(agent, obs, 3, &action));
-        OK(rlc_dqn_act(agent2, obs, 3, &action2));
+        OK(rlc_agent_act_discrete(agent, obs, 3, &action));
+        OK(rlc_agent_act_discrete(agent2, obs, 3, &action2));
         CHECK(action == action2);
-        OK(rlc_dqn_observe(agent, obs, 3, action, 0.5f, next, 3, 0, 0));
-        OK(rlc_dqn_observe(agent2, obs, 3, action2, 0.5f, next, 3, 0, 0));
-        OK(rlc_dqn_train_when_due(agent, &updates, &loss));
-        OK(rlc_dqn_train_when_due(agent2, &updates, &eps));
+        OK(rlc_agent_observe_discrete(agent, obs, 3, action, 0.5f, next, 3, 0, 0));
+        OK(rlc_agent_observe_discrete(agent2, obs, 3, action2, 0.5f, next, 3, 0, 0));
+        OK(rlc_agent_train_when_due(agent, &updates, &loss));
+        OK(rlc_agent_train_when_due(agent2, &updates, &eps));
         CHECK(loss == eps);
     }
-    OK(rlc_dqn_q_values(agent, obs, 3, q, 2));
-    OK(rlc_dqn_q_values(agent2, obs, 3, q2, 2));
+    OK(rlc_agent_q_values(agent, obs, 3, q, 2));
+    OK(rlc_agent_q_values(agent2, obs, 3, q2, 2));
     CHECK(memcmp(q, q2, sizeof q) == 0);
 
     /* Damaged checkpoints: refused, the agent unchanged. */
     OK(rlc_dqn_init(&c, 5, mem_b, size, &agent2));
-    OK(rlc_dqn_save(agent2, bytes_b, sizeof bytes_b, &saved_len2));
-    EXPECT(RLC_ERR_NULL, rlc_dqn_load(agent2, NULL, saved_len));
-    EXPECT(RLC_ERR_NULL, rlc_dqn_load(NULL, bytes_a, saved_len));
-    EXPECT(RLC_ERR_CORRUPT, rlc_dqn_load(agent2, bytes_a, saved_len - 1));
-    EXPECT(RLC_ERR_CORRUPT, rlc_dqn_load(agent2, bytes_a, 27));
+    OK(rlc_agent_save(agent2, bytes_b, sizeof bytes_b, &saved_len2));
+    EXPECT(RLC_ERR_NULL, rlc_agent_load(agent2, NULL, saved_len));
+    EXPECT(RLC_ERR_NULL, rlc_agent_load(NULL, bytes_a, saved_len));
+    EXPECT(RLC_ERR_CORRUPT, rlc_agent_load(agent2, bytes_a, saved_len - 1));
+    EXPECT(RLC_ERR_CORRUPT, rlc_agent_load(agent2, bytes_a, 27));
     for (i = 12; i < (int)saved_len; i += 97) {
         bytes_a[i] ^= 0x04;
-        EXPECT(RLC_ERR_CORRUPT, rlc_dqn_load(agent2, bytes_a, saved_len));
+        EXPECT(RLC_ERR_CORRUPT, rlc_agent_load(agent2, bytes_a, saved_len));
         bytes_a[i] ^= 0x04;
     }
     bytes_a[8] ^= 0x02;
-    EXPECT(RLC_ERR_VERSION, rlc_dqn_load(agent2, bytes_a, saved_len));
+    EXPECT(RLC_ERR_VERSION, rlc_agent_load(agent2, bytes_a, saved_len));
     bytes_a[8] ^= 0x02;
     {
         size_t check_len = 0;
-        OK(rlc_dqn_save(agent2, bytes_a + saved_len, sizeof bytes_a - saved_len, &check_len));
+        OK(rlc_agent_save(agent2, bytes_a + saved_len, sizeof bytes_a - saved_len, &check_len));
         CHECK(check_len == saved_len2 && memcmp(bytes_a + saved_len, bytes_b, saved_len2) == 0);
     }
     /* Another capacity: the sizes do not match. */
     {
         rlc_dqn_config other = c;
-        rlc_dqn *agent3 = NULL;
+        rlc_agent *agent3 = NULL;
         other.replay_capacity = 65;
         OK(rlc_dqn_init(&other, 1, mem_c, sizeof mem_c, &agent3));
-        EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_dqn_load(agent3, bytes_a, saved_len));
+        EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_agent_load(agent3, bytes_a, saved_len));
         other = c;
         other.network.layers[0].units = 9;
         OK(rlc_dqn_init(&other, 1, mem_c, sizeof mem_c, &agent3));
-        EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_dqn_load(agent3, bytes_a, saved_len));
+        EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_agent_load(agent3, bytes_a, saved_len));
     }
 
     /* The policy alone: loads into an rlc_mlp and acts as the agent does;
      * it is not a checkpoint. */
-    OK(rlc_dqn_policy_saved_size(agent, &policy_len));
-    EXPECT(RLC_ERR_BUFFER_TOO_SMALL, rlc_dqn_save_policy(agent, bytes_b, policy_len - 1, &written));
-    OK(rlc_dqn_save_policy(agent, bytes_b, sizeof bytes_b, &written));
+    OK(rlc_agent_policy_saved_size(agent, &policy_len));
+    EXPECT(RLC_ERR_BUFFER_TOO_SMALL, rlc_agent_save_policy(agent, bytes_b, policy_len - 1, &written));
+    OK(rlc_agent_save_policy(agent, bytes_b, sizeof bytes_b, &written));
     CHECK(written == policy_len);
-    EXPECT(RLC_ERR_WRONG_KIND, rlc_dqn_load(agent2, bytes_b, policy_len));
+    EXPECT(RLC_ERR_WRONG_KIND, rlc_agent_load(agent2, bytes_b, policy_len));
     OK(rlc_saved_inspect(bytes_b, policy_len, &info));
     CHECK(info.kind == RLC_SAVED_POLICY && same_network(&info.network, &c.network));
     CHECK(info.replay_capacity == 0 && info.replay_len == 0 && info.prioritized == 0);
@@ -618,32 +618,32 @@ static void dqn_agents(void) {
     for (i = 0; i < 50; ++i) {
         obs[0] = (float)i * 0.03f - 0.7f;
         obs[2] = (float)(i % 7) * 0.1f;
-        OK(rlc_dqn_act_greedy(agent, obs, 3, &action));
+        OK(rlc_agent_act_greedy_discrete(agent, obs, 3, &action));
         OK(rlc_mlp_act(policy, obs, 3, &action2));
         CHECK(action == action2);
-        OK(rlc_dqn_q_values(agent, obs, 3, q, 2));
+        OK(rlc_agent_q_values(agent, obs, 3, q, 2));
         OK(rlc_mlp_predict(policy, obs, 3, q2, 2));
         CHECK(memcmp(q, q2, sizeof q) == 0);
     }
     /* A whole checkpoint also loads as a policy. */
-    OK(rlc_dqn_save(agent, bytes_a, sizeof bytes_a, &written));
+    OK(rlc_agent_save(agent, bytes_a, sizeof bytes_a, &written));
     OK(rlc_mlp_load(policy, bytes_a, written));
 
     /* Wrong object types and moved memory. */
-    EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_dqn_act((rlc_dqn *)policy, obs, 3, &action));
+    EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_agent_act_discrete((rlc_agent *)policy, obs, 3, &action));
     EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_mlp_act((rlc_mlp *)agent, obs, 3, &action));
     memcpy(mem_b, mem_a, size);
-    EXPECT(RLC_ERR_MOVED, rlc_dqn_act((rlc_dqn *)mem_b, obs, 3, &action));
-    EXPECT(RLC_ERR_MOVED, rlc_dqn_observe((rlc_dqn *)mem_b, obs, 3, 0, 0.0f, next, 3, 0, 0));
+    EXPECT(RLC_ERR_MOVED, rlc_agent_act_discrete((rlc_agent *)mem_b, obs, 3, &action));
+    EXPECT(RLC_ERR_MOVED, rlc_agent_observe_discrete((rlc_agent *)mem_b, obs, 3, 0, 0.0f, next, 3, 0, 0));
 }
 
 /* Saves the agent's whole checkpoint to `out` (networks, optimizer
  * moments and step count, counters, updates due, generator, replay). */
-static size_t checkpoint(const rlc_dqn *agent, uint8_t *out, size_t len) {
+static size_t checkpoint(const rlc_agent *agent, uint8_t *out, size_t len) {
     size_t size = 0, written = 0;
-    OK(rlc_dqn_saved_size(agent, &size));
+    OK(rlc_agent_saved_size(agent, &size));
     CHECK(size <= len);
-    OK(rlc_dqn_save(agent, out, len, &written));
+    OK(rlc_agent_save(agent, out, len, &written));
     CHECK(written == size);
     return written;
 }
@@ -654,7 +654,7 @@ static size_t checkpoint(const rlc_dqn *agent, uint8_t *out, size_t len) {
  * round), and its memory was enough. */
 static void dqn_prioritized(void) {
     rlc_dqn_config c = small_dqn(), uniform = small_dqn(), got;
-    rlc_dqn *agent = NULL, *copy = NULL, *plain = NULL;
+    rlc_agent *agent = NULL, *copy = NULL, *plain = NULL;
     rlc_saved_info info;
     size_t size = 0, align = 0, len = 0, len2 = 0, plain_len = 0;
     float obs[3] = {0.1f, 0.2f, -0.3f}, next[3] = {0.2f, 0.1f, -0.2f}, loss = 0.0f, loss2 = 0.0f;
@@ -670,26 +670,26 @@ static void dqn_prioritized(void) {
     CHECK(got.prioritized == 1 && got.priority_alpha == 0.7f && got.priority_beta.steps == 50);
     for (i = 0; i < 60; ++i) {
         obs[0] = (float)(i % 5) * 0.1f;
-        OK(rlc_dqn_act(agent, obs, 3, &action));
-        OK(rlc_dqn_observe(agent, obs, 3, action, (float)(action == (uint32_t)(i % 2)), next, 3,
+        OK(rlc_agent_act_discrete(agent, obs, 3, &action));
+        OK(rlc_agent_observe_discrete(agent, obs, 3, action, (float)(action == (uint32_t)(i % 2)), next, 3,
                            (uint32_t)(i % 9 == 8), 0));
-        OK(rlc_dqn_train_when_due(agent, &updates, &loss));
+        OK(rlc_agent_train_when_due(agent, &updates, &loss));
     }
     CHECK(updates == 1 && loss > 0.0f && isfinite(loss));
     len = checkpoint(agent, bytes_a, sizeof bytes_a);
     OK(rlc_dqn_init(&c, 99, mem_b, size, &copy));
-    OK(rlc_dqn_load(copy, bytes_a, len));
+    OK(rlc_agent_load(copy, bytes_a, len));
     len2 = checkpoint(copy, bytes_b, sizeof bytes_b);
     CHECK(len2 == len && memcmp(bytes_a, bytes_b, len) == 0);
     for (i = 0; i < 40; ++i) { /* the same batches, priorities and losses */
         obs[1] = (float)(i % 4) * 0.2f;
-        OK(rlc_dqn_act(agent, obs, 3, &action));
-        OK(rlc_dqn_act(copy, obs, 3, &action2));
+        OK(rlc_agent_act_discrete(agent, obs, 3, &action));
+        OK(rlc_agent_act_discrete(copy, obs, 3, &action2));
         CHECK(action == action2);
-        OK(rlc_dqn_observe(agent, obs, 3, action, (float)(i % 3), next, 3, 0, 0));
-        OK(rlc_dqn_observe(copy, obs, 3, action2, (float)(i % 3), next, 3, 0, 0));
-        OK(rlc_dqn_train_when_due(agent, &updates, &loss));
-        OK(rlc_dqn_train_when_due(copy, &updates, &loss2));
+        OK(rlc_agent_observe_discrete(agent, obs, 3, action, (float)(i % 3), next, 3, 0, 0));
+        OK(rlc_agent_observe_discrete(copy, obs, 3, action2, (float)(i % 3), next, 3, 0, 0));
+        OK(rlc_agent_train_when_due(agent, &updates, &loss));
+        OK(rlc_agent_train_when_due(copy, &updates, &loss2));
         CHECK(loss == loss2);
     }
     len = checkpoint(agent, bytes_a, sizeof bytes_a);
@@ -701,13 +701,13 @@ static void dqn_prioritized(void) {
     CHECK(info.replay_capacity == 64 && info.replay_len == 64);
 
     OK(rlc_dqn_init(&uniform, 3, mem_c, sizeof mem_c, &plain));
-    EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_dqn_load(plain, bytes_a, len));
+    EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_agent_load(plain, bytes_a, len));
     plain_len = checkpoint(plain, bytes_b, sizeof bytes_b);
     OK(rlc_saved_inspect(bytes_b, plain_len, &info));
     CHECK(info.prioritized == 0 && info.replay_capacity == 64 && info.replay_len == 0);
-    EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_dqn_load(copy, bytes_b, plain_len));
+    EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_agent_load(copy, bytes_b, plain_len));
     bytes_a[len - 8] ^= 0x01; /* a priority's bit */
-    EXPECT(RLC_ERR_CORRUPT, rlc_dqn_load(copy, bytes_a, len));
+    EXPECT(RLC_ERR_CORRUPT, rlc_agent_load(copy, bytes_a, len));
 
     /* The sizes docs/c-api.md gives: prioritised replay adds 8 bytes per
      * replay slot and 8 per batch row to the agent's memory, and 4 per
@@ -716,8 +716,8 @@ static void dqn_prioritized(void) {
     CHECK(size == plain_len + 8 * 64 + 8 * 8);
     OK(rlc_dqn_init(&c, 3, mem_b, size, &copy));
     for (i = 0; i < 5; ++i) {
-        OK(rlc_dqn_observe(plain, obs, 3, 0, 0.5f, next, 3, 0, 0));
-        OK(rlc_dqn_observe(copy, obs, 3, 0, 0.5f, next, 3, 0, 0));
+        OK(rlc_agent_observe_discrete(plain, obs, 3, 0, 0.5f, next, 3, 0, 0));
+        OK(rlc_agent_observe_discrete(copy, obs, 3, 0, 0.5f, next, 3, 0, 0));
     }
     CHECK(checkpoint(copy, bytes_a, sizeof bytes_a) ==
           checkpoint(plain, bytes_b, sizeof bytes_b) + 4 * 5 + 20);
@@ -738,7 +738,7 @@ static void divergence(void) {
 
     for (k = 0; k < 2; ++k) {
         rlc_dqn_config c = small_dqn();
-        rlc_dqn *agent = NULL;
+        rlc_agent *agent = NULL;
         uint32_t updates = 77;
         size_t len, len2;
         int attempt;
@@ -747,10 +747,10 @@ static void divergence(void) {
         OK(rlc_dqn_init(&c, 9, mem_a, sizeof mem_a, &agent));
         for (i = 0; i < 8; ++i) {
             uint32_t action = 0;
-            OK(rlc_dqn_act(agent, obs, 3, &action));
-            OK(rlc_dqn_observe(agent, obs, 3, action, rewards[k], obs, 3, 1, 0));
+            OK(rlc_agent_act_discrete(agent, obs, 3, &action));
+            OK(rlc_agent_observe_discrete(agent, obs, 3, action, rewards[k], obs, 3, 1, 0));
             if (i < 7) {
-                OK(rlc_dqn_train_when_due(agent, &updates, &loss));
+                OK(rlc_agent_train_when_due(agent, &updates, &loss));
                 CHECK(updates == 0);
             }
         }
@@ -758,7 +758,7 @@ static void divergence(void) {
         loss = 123.0f;
         len = checkpoint(agent, bytes_a, sizeof bytes_a);
         for (attempt = 0; attempt < 2; ++attempt) {
-            EXPECT(RLC_ERR_DIVERGED, rlc_dqn_train_when_due(agent, &updates, &loss));
+            EXPECT(RLC_ERR_DIVERGED, rlc_agent_train_when_due(agent, &updates, &loss));
             CHECK(updates == 77 && loss == 123.0f);
             len2 = checkpoint(agent, bytes_b, sizeof bytes_b);
             CHECK(len2 == len && memcmp(bytes_a, bytes_b, len) == 0);

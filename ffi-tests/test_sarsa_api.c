@@ -1,5 +1,5 @@
-/* The C API of the SARSA agent (rlc_sarsa) and of the random agents
- * (rlc_random_discrete, rlc_random_continuous): every status they can
+/* The C API of the SARSA agent (rlc_sarsa_*) and of the random agents
+ * (rlc_random_discrete_*, rlc_random_continuous_*): every status they can
  * return, provoked through each entry point that returns it, with outputs
  * checked untouched on failure; invalid configurations; checkpoints saved
  * mid-episode and resumed bit for bit; saved bytes truncated, bit-flipped,
@@ -53,15 +53,15 @@ static void obs_at(unsigned i, float obs[2]) {
 /* `steps` transitions of the walk from step `start`, in episodes of 17
  * steps (terminated and truncated in turn); with `trace`, the actions are
  * stored. */
-static void run(rlc_sarsa *agent, unsigned start, unsigned steps, uint32_t *trace) {
+static void run(rlc_agent *agent, unsigned start, unsigned steps, uint32_t *trace) {
     unsigned i;
     for (i = start; i < start + steps; ++i) {
         float obs[2], next[2];
         uint32_t action = 99, end = i % 17 == 16;
         obs_at(i, obs);
         obs_at(i + 1, next);
-        OK(rlc_sarsa_act(agent, obs, 2, &action));
-        OK(rlc_sarsa_observe(agent, obs, 2, action, action == 2 ? -0.5f : -1.0f, next, 2,
+        OK(rlc_agent_act_discrete(agent, obs, 2, &action));
+        OK(rlc_agent_observe_discrete(agent, obs, 2, action, action == 2 ? -0.5f : -1.0f, next, 2,
                              end && i % 2 == 0, end && i % 2 == 1));
         if (trace != NULL) {
             trace[i - start] = action;
@@ -73,22 +73,22 @@ static void run(rlc_sarsa *agent, unsigned start, unsigned steps, uint32_t *trac
  * *out untouched and the memory without an agent. */
 static void refused_sarsa_config(const rlc_sarsa_config *c, rlc_status want, int line) {
     size_t size = 7, align = 7;
-    rlc_sarsa *out = (rlc_sarsa *)offset_ptr(NULL, 0x40);
+    rlc_agent *out = (rlc_agent *)offset_ptr(NULL, 0x40);
     rlc_counters counters;
     check_status(rlc_sarsa_mem_size(c, &size, &align), want, "rlc_sarsa_mem_size", __FILE__,
                  line);
     check_true(size == 7 && align == 7, "size query outputs untouched", __FILE__, line);
     check_status(rlc_sarsa_init(c, 1, mem_c, sizeof mem_c, &out), want, "rlc_sarsa_init",
                  __FILE__, line);
-    check_true(out == (rlc_sarsa *)offset_ptr(NULL, 0x40), "init output untouched", __FILE__,
+    check_true(out == (rlc_agent *)offset_ptr(NULL, 0x40), "init output untouched", __FILE__,
                line);
-    check_status(rlc_sarsa_counters((rlc_sarsa *)mem_c, &counters), RLC_ERR_NOT_INITIALIZED,
+    check_status(rlc_agent_counters((rlc_agent *)mem_c, &counters), RLC_ERR_NOT_INITIALIZED,
                  "counters after failed init", __FILE__, line);
 }
 
 static void sarsa_configs(void) {
     rlc_sarsa_config c, tiles = tiles_preset(), rbf, got;
-    rlc_sarsa *agent = NULL;
+    rlc_agent *agent = NULL;
     size_t size = 0, align = 0;
     uint32_t preset;
     unsigned char raw[sizeof(rlc_sarsa_config) + 8];
@@ -237,7 +237,7 @@ static void sarsa_configs(void) {
 
 static void sarsa_agents(void) {
     rlc_sarsa_config c = tiles_preset();
-    rlc_sarsa *agent = NULL, *untouched = (rlc_sarsa *)offset_ptr(NULL, 0x80);
+    rlc_agent *agent = NULL, *untouched = (rlc_agent *)offset_ptr(NULL, 0x80);
     rlc_counters counters, before;
     size_t size = 0, align = 0, count = 0;
     float obs[2] = {-0.5f, 0.01f}, next[2] = {-0.49f, 0.02f}, bad[2], q[3], q2[3];
@@ -254,119 +254,119 @@ static void sarsa_agents(void) {
     EXPECT(RLC_ERR_MISALIGNED, rlc_sarsa_init(&c, 1, offset_ptr(mem_a, 4), size, &untouched));
     EXPECT(RLC_ERR_BUFFER_TOO_SMALL, rlc_sarsa_init(&c, 1, mem_a, size - 1, &untouched));
     EXPECT(RLC_ERR_BUFFER_TOO_SMALL, rlc_sarsa_init(&c, 1, mem_a, 0, &untouched));
-    CHECK(untouched == (rlc_sarsa *)offset_ptr(NULL, 0x80));
-    EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_sarsa_act((rlc_sarsa *)mem_a, obs, 2, &action));
+    CHECK(untouched == (rlc_agent *)offset_ptr(NULL, 0x80));
+    EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_agent_act_discrete((rlc_agent *)mem_a, obs, 2, &action));
     OK(rlc_sarsa_init(&c, 1, mem_a, size, &agent));
     CHECK((void *)agent == (void *)mem_a);
     /* The checkpoint's size, from the layout in docs/c-api.md: header and
      * CRC, 4 section headers, features (d = 2), weights, no traces, state. */
-    OK(rlc_sarsa_saved_size(agent, &count));
+    OK(rlc_agent_saved_size(agent, &count));
     CHECK(count == 24 + 4 + 4 * 8 + (28 + 8 * 2) + (4 + 4 * 1944) + 4 + (56 + 4 * 2));
 
     /* act, act_greedy, q_values: pointers, lengths, non-finite values. */
-    OK(rlc_sarsa_act(agent, obs, 2, &action));
+    OK(rlc_agent_act_discrete(agent, obs, 2, &action));
     CHECK(action < 3);
-    OK(rlc_sarsa_act_greedy(agent, obs, 2, &action));
+    OK(rlc_agent_act_greedy_discrete(agent, obs, 2, &action));
     CHECK(action == 0); /* zero weights: the lowest tied action */
-    OK(rlc_sarsa_q_values(agent, obs, 2, q, 3));
+    OK(rlc_agent_q_values(agent, obs, 2, q, 3));
     CHECK(q[0] == 0.0f && q[1] == 0.0f && q[2] == 0.0f);
     action = 99;
     q2[0] = q2[1] = q2[2] = 42.0f;
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_act(NULL, obs, 2, &action));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_act(agent, NULL, 2, &action));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_act(agent, obs, 2, NULL));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_act_greedy(NULL, obs, 2, &action));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_act_greedy(agent, NULL, 2, &action));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_act_greedy(agent, obs, 2, NULL));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_q_values(NULL, obs, 2, q2, 3));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_q_values(agent, NULL, 2, q2, 3));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_q_values(agent, obs, 2, NULL, 3));
-    EXPECT(RLC_ERR_MISALIGNED, rlc_sarsa_act((rlc_sarsa *)offset_ptr(mem_a, 2), obs, 2, &action));
+    EXPECT(RLC_ERR_NULL, rlc_agent_act_discrete(NULL, obs, 2, &action));
+    EXPECT(RLC_ERR_NULL, rlc_agent_act_discrete(agent, NULL, 2, &action));
+    EXPECT(RLC_ERR_NULL, rlc_agent_act_discrete(agent, obs, 2, NULL));
+    EXPECT(RLC_ERR_NULL, rlc_agent_act_greedy_discrete(NULL, obs, 2, &action));
+    EXPECT(RLC_ERR_NULL, rlc_agent_act_greedy_discrete(agent, NULL, 2, &action));
+    EXPECT(RLC_ERR_NULL, rlc_agent_act_greedy_discrete(agent, obs, 2, NULL));
+    EXPECT(RLC_ERR_NULL, rlc_agent_q_values(NULL, obs, 2, q2, 3));
+    EXPECT(RLC_ERR_NULL, rlc_agent_q_values(agent, NULL, 2, q2, 3));
+    EXPECT(RLC_ERR_NULL, rlc_agent_q_values(agent, obs, 2, NULL, 3));
+    EXPECT(RLC_ERR_MISALIGNED, rlc_agent_act_discrete((rlc_agent *)offset_ptr(mem_a, 2), obs, 2, &action));
     EXPECT(RLC_ERR_MISALIGNED,
-           rlc_sarsa_act(agent, (const float *)offset_ptr(raw, 1), 2, &action));
-    EXPECT(RLC_ERR_MISALIGNED, rlc_sarsa_act(agent, obs, 2, (uint32_t *)offset_ptr(raw, 3)));
-    EXPECT(RLC_ERR_MISALIGNED, rlc_sarsa_q_values(agent, obs, 2, (float *)offset_ptr(raw, 2), 3));
-    EXPECT(RLC_ERR_LENGTH, rlc_sarsa_act(agent, obs, 1, &action));
-    EXPECT(RLC_ERR_LENGTH, rlc_sarsa_act_greedy(agent, obs, 3, &action));
-    EXPECT(RLC_ERR_LENGTH, rlc_sarsa_act(agent, obs, SIZE_MAX, &action));
-    EXPECT(RLC_ERR_LENGTH, rlc_sarsa_q_values(agent, obs, 2, q2, 2));
-    EXPECT(RLC_ERR_LENGTH, rlc_sarsa_q_values(agent, obs, 2, q2, 4));
+           rlc_agent_act_discrete(agent, (const float *)offset_ptr(raw, 1), 2, &action));
+    EXPECT(RLC_ERR_MISALIGNED, rlc_agent_act_discrete(agent, obs, 2, (uint32_t *)offset_ptr(raw, 3)));
+    EXPECT(RLC_ERR_MISALIGNED, rlc_agent_q_values(agent, obs, 2, (float *)offset_ptr(raw, 2), 3));
+    EXPECT(RLC_ERR_LENGTH, rlc_agent_act_discrete(agent, obs, 1, &action));
+    EXPECT(RLC_ERR_LENGTH, rlc_agent_act_greedy_discrete(agent, obs, 3, &action));
+    EXPECT(RLC_ERR_LENGTH, rlc_agent_act_discrete(agent, obs, SIZE_MAX, &action));
+    EXPECT(RLC_ERR_LENGTH, rlc_agent_q_values(agent, obs, 2, q2, 2));
+    EXPECT(RLC_ERR_LENGTH, rlc_agent_q_values(agent, obs, 2, q2, 4));
     memcpy(bad, obs, sizeof bad);
     bad[1] = (float)NAN;
-    EXPECT(RLC_ERR_NON_FINITE, rlc_sarsa_act(agent, bad, 2, &action));
-    EXPECT(RLC_ERR_NON_FINITE, rlc_sarsa_q_values(agent, bad, 2, q2, 3));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_act_discrete(agent, bad, 2, &action));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_q_values(agent, bad, 2, q2, 3));
     bad[1] = (float)INFINITY;
-    EXPECT(RLC_ERR_NON_FINITE, rlc_sarsa_act_greedy(agent, bad, 2, &action));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_act_greedy_discrete(agent, bad, 2, &action));
     bad[1] = -(float)INFINITY;
-    EXPECT(RLC_ERR_NON_FINITE, rlc_sarsa_act(agent, bad, 2, &action));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_act_discrete(agent, bad, 2, &action));
     CHECK(action == 99 && q2[0] == 42.0f && q2[1] == 42.0f && q2[2] == 42.0f);
     /* Outside the box is fine (clipped to it). */
     bad[0] = 100.0f, bad[1] = -100.0f;
-    OK(rlc_sarsa_act_greedy(agent, bad, 2, &action));
+    OK(rlc_agent_act_greedy_discrete(agent, bad, 2, &action));
 
     /* observe: every refusal changes nothing. */
-    OK(rlc_sarsa_counters(agent, &before));
-    EXPECT(RLC_ERR_INVALID_ACTION, rlc_sarsa_observe(agent, obs, 2, 3, -1.0f, next, 2, 0, 0));
+    OK(rlc_agent_counters(agent, &before));
+    EXPECT(RLC_ERR_INVALID_ACTION, rlc_agent_observe_discrete(agent, obs, 2, 3, -1.0f, next, 2, 0, 0));
     EXPECT(RLC_ERR_INVALID_ACTION,
-           rlc_sarsa_observe(agent, obs, 2, UINT32_MAX, -1.0f, next, 2, 0, 0));
-    EXPECT(RLC_ERR_NON_FINITE, rlc_sarsa_observe(agent, obs, 2, 1, (float)NAN, next, 2, 0, 0));
+           rlc_agent_observe_discrete(agent, obs, 2, UINT32_MAX, -1.0f, next, 2, 0, 0));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_observe_discrete(agent, obs, 2, 1, (float)NAN, next, 2, 0, 0));
     EXPECT(RLC_ERR_NON_FINITE,
-           rlc_sarsa_observe(agent, obs, 2, 1, (float)INFINITY, next, 2, 0, 0));
+           rlc_agent_observe_discrete(agent, obs, 2, 1, (float)INFINITY, next, 2, 0, 0));
     EXPECT(RLC_ERR_NON_FINITE,
-           rlc_sarsa_observe(agent, obs, 2, 1, -(float)INFINITY, next, 2, 1, 0));
+           rlc_agent_observe_discrete(agent, obs, 2, 1, -(float)INFINITY, next, 2, 1, 0));
     bad[0] = (float)NAN;
-    EXPECT(RLC_ERR_NON_FINITE, rlc_sarsa_observe(agent, bad, 2, 1, -1.0f, next, 2, 0, 0));
-    EXPECT(RLC_ERR_NON_FINITE, rlc_sarsa_observe(agent, obs, 2, 1, -1.0f, bad, 2, 0, 0));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_observe_discrete(agent, bad, 2, 1, -1.0f, next, 2, 0, 0));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_observe_discrete(agent, obs, 2, 1, -1.0f, bad, 2, 0, 0));
     bad[0] = (float)INFINITY;
-    EXPECT(RLC_ERR_NON_FINITE, rlc_sarsa_observe(agent, obs, 2, 1, -1.0f, bad, 2, 1, 0));
-    EXPECT(RLC_ERR_INVALID_ARGUMENT, rlc_sarsa_observe(agent, obs, 2, 1, -1.0f, next, 2, 2, 0));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_observe_discrete(agent, obs, 2, 1, -1.0f, bad, 2, 1, 0));
+    EXPECT(RLC_ERR_INVALID_ARGUMENT, rlc_agent_observe_discrete(agent, obs, 2, 1, -1.0f, next, 2, 2, 0));
     EXPECT(RLC_ERR_INVALID_ARGUMENT,
-           rlc_sarsa_observe(agent, obs, 2, 1, -1.0f, next, 2, 0, UINT32_MAX));
-    EXPECT(RLC_ERR_LENGTH, rlc_sarsa_observe(agent, obs, 1, 1, -1.0f, next, 2, 0, 0));
-    EXPECT(RLC_ERR_LENGTH, rlc_sarsa_observe(agent, obs, 2, 1, -1.0f, next, 3, 0, 0));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_observe(NULL, obs, 2, 1, -1.0f, next, 2, 0, 0));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_observe(agent, NULL, 2, 1, -1.0f, next, 2, 0, 0));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_observe(agent, obs, 2, 1, -1.0f, NULL, 2, 0, 0));
-    EXPECT(RLC_ERR_MISALIGNED, rlc_sarsa_observe(agent, obs, 2, 1, -1.0f,
+           rlc_agent_observe_discrete(agent, obs, 2, 1, -1.0f, next, 2, 0, UINT32_MAX));
+    EXPECT(RLC_ERR_LENGTH, rlc_agent_observe_discrete(agent, obs, 1, 1, -1.0f, next, 2, 0, 0));
+    EXPECT(RLC_ERR_LENGTH, rlc_agent_observe_discrete(agent, obs, 2, 1, -1.0f, next, 3, 0, 0));
+    EXPECT(RLC_ERR_NULL, rlc_agent_observe_discrete(NULL, obs, 2, 1, -1.0f, next, 2, 0, 0));
+    EXPECT(RLC_ERR_NULL, rlc_agent_observe_discrete(agent, NULL, 2, 1, -1.0f, next, 2, 0, 0));
+    EXPECT(RLC_ERR_NULL, rlc_agent_observe_discrete(agent, obs, 2, 1, -1.0f, NULL, 2, 0, 0));
+    EXPECT(RLC_ERR_MISALIGNED, rlc_agent_observe_discrete(agent, obs, 2, 1, -1.0f,
                                                  (const float *)offset_ptr(raw, 1), 2, 0, 0));
-    OK(rlc_sarsa_counters(agent, &counters));
+    OK(rlc_agent_counters(agent, &counters));
     CHECK(memcmp(&counters, &before, sizeof counters) == 0 && counters.steps == 0);
-    OK(rlc_sarsa_q_values(agent, obs, 2, q, 3));
+    OK(rlc_agent_q_values(agent, obs, 2, q, 3));
     CHECK(q[0] == 0.0f && q[1] == 0.0f && q[2] == 0.0f);
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_counters(agent, NULL));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_counters(NULL, &counters));
+    EXPECT(RLC_ERR_NULL, rlc_agent_counters(agent, NULL));
+    EXPECT(RLC_ERR_NULL, rlc_agent_counters(NULL, &counters));
 
     /* One terminal update with alpha 0.5: q(obs, 2) moves by 0.5 * delta. */
-    OK(rlc_sarsa_observe(agent, obs, 2, 2, -8.0f, next, 2, 1, 0));
-    OK(rlc_sarsa_q_values(agent, obs, 2, q, 3));
+    OK(rlc_agent_observe_discrete(agent, obs, 2, 2, -8.0f, next, 2, 1, 0));
+    OK(rlc_agent_q_values(agent, obs, 2, q, 3));
     CHECK(q[0] == 0.0f && q[1] == 0.0f && q[2] == -4.0f);
     /* A non-terminal one: A' is chosen at next, and act on next returns it. */
-    OK(rlc_sarsa_observe(agent, next, 2, 2, -1.0f, obs, 2, 0, 0));
+    OK(rlc_agent_observe_discrete(agent, next, 2, 2, -1.0f, obs, 2, 0, 0));
     for (i = 0; i < 5; ++i) {
         uint32_t again = 98;
-        OK(rlc_sarsa_act(agent, obs, 2, &action));
-        OK(rlc_sarsa_act(agent, obs, 2, &again));
+        OK(rlc_agent_act_discrete(agent, obs, 2, &action));
+        OK(rlc_agent_act_discrete(agent, obs, 2, &again));
         CHECK(action == again && action < 2); /* greedy at obs: not action 2 */
     }
-    OK(rlc_sarsa_counters(agent, &counters));
+    OK(rlc_agent_counters(agent, &counters));
     CHECK(counters.steps == 2 && counters.updates == 2 && counters.episodes == 1);
 
     /* train_when_due: nothing is ever due. */
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_train_when_due(NULL, &updates, &loss));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_train_when_due(agent, NULL, &loss));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_train_when_due(agent, &updates, NULL));
+    EXPECT(RLC_ERR_NULL, rlc_agent_train_when_due(NULL, &updates, &loss));
+    EXPECT(RLC_ERR_NULL, rlc_agent_train_when_due(agent, NULL, &loss));
+    EXPECT(RLC_ERR_NULL, rlc_agent_train_when_due(agent, &updates, NULL));
     CHECK(updates == 99 && loss == -1.0f);
-    OK(rlc_sarsa_train_when_due(agent, &updates, &loss));
+    OK(rlc_agent_train_when_due(agent, &updates, &loss));
     CHECK(updates == 0 && loss == 0.0f);
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_end_episode(NULL));
-    OK(rlc_sarsa_end_episode(agent));
-    OK(rlc_sarsa_counters(agent, &counters));
+    EXPECT(RLC_ERR_NULL, rlc_agent_end_episode(NULL));
+    OK(rlc_agent_end_episode(agent));
+    OK(rlc_agent_counters(agent, &counters));
     CHECK(counters.episodes == 2);
     OK(rlc_sarsa_alpha(agent, &alpha));
-    OK(rlc_sarsa_epsilon(agent, &eps));
+    OK(rlc_agent_epsilon(agent, &eps));
     CHECK(alpha == 0.5f && eps == 0.0f);
     EXPECT(RLC_ERR_NULL, rlc_sarsa_alpha(agent, NULL));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_epsilon(agent, NULL));
+    EXPECT(RLC_ERR_NULL, rlc_agent_epsilon(agent, NULL));
     EXPECT(RLC_ERR_NULL, rlc_sarsa_alpha(NULL, &alpha));
     EXPECT(RLC_ERR_NULL, rlc_sarsa_config_of(agent, NULL));
 
@@ -396,41 +396,64 @@ static void sarsa_agents(void) {
     /* Schedules move per episode (the seed's epsilon: 0.995 per episode). */
     {
         rlc_sarsa_config seed_cfg;
-        rlc_sarsa *seed_agent = NULL;
+        rlc_agent *seed_agent = NULL;
         OK(rlc_sarsa_config_default(&seed_cfg));
         OK(rlc_sarsa_init(&seed_cfg, 2, mem_b, sizeof mem_b, &seed_agent));
-        OK(rlc_sarsa_epsilon(seed_agent, &eps));
+        OK(rlc_agent_epsilon(seed_agent, &eps));
         CHECK(eps == 1.0f);
-        OK(rlc_sarsa_end_episode(seed_agent));
-        OK(rlc_sarsa_epsilon(seed_agent, &eps));
+        OK(rlc_agent_end_episode(seed_agent));
+        OK(rlc_agent_epsilon(seed_agent, &eps));
         CHECK(fabsf(eps - 0.995f) < 1e-6f);
         /* RBF features: the verbs work the same way. */
-        OK(rlc_sarsa_act(seed_agent, obs, 2, &action));
-        OK(rlc_sarsa_observe(seed_agent, obs, 2, action, -1.0f, next, 2, 0, 0));
-        OK(rlc_sarsa_q_values(seed_agent, obs, 2, q, 3));
+        OK(rlc_agent_act_discrete(seed_agent, obs, 2, &action));
+        OK(rlc_agent_observe_discrete(seed_agent, obs, 2, action, -1.0f, next, 2, 0, 0));
+        OK(rlc_agent_q_values(seed_agent, obs, 2, q, 3));
         CHECK(q[action] < 0.0f && isfinite(q[action]));
     }
 
-    /* Another type's object, and a moved one, are refused. */
+    /* One handle for every kind: the verbs take any agent; a verb the kind
+     * lacks is refused with RLC_ERR_UNSUPPORTED, a kind's own entry point
+     * on another kind, and an agent as a network, with
+     * RLC_ERR_NOT_INITIALIZED. */
     {
         rlc_random_discrete_config rc;
-        rlc_random_discrete *r = NULL;
+        rlc_sarsa_config got;
+        rlc_agent *r = NULL;
+        uint32_t kind = 0, space = 9;
+        size_t obs_len = 9, n_actions = 0, count = 0, bytes = 0;
+        float alpha = 0.0f;
         rc.actions = 3;
         OK(rlc_random_discrete_init(&rc, 1, mem_b, sizeof mem_b, &r));
-        EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_sarsa_act((rlc_sarsa *)r, obs, 2, &action));
-        EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_random_discrete_act((rlc_random_discrete *)agent,
-                                                                obs, 2, &action));
-        EXPECT(RLC_ERR_NOT_INITIALIZED,
-               rlc_random_continuous_act((rlc_random_continuous *)r, obs, 2, q, 1));
-        EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_dqn_act((rlc_dqn *)agent, obs, 2, &action));
+        OK(rlc_agent_kind(r, &kind));
+        CHECK(kind == RLC_AGENT_RANDOM_DISCRETE);
+        OK(rlc_agent_kind(agent, &kind));
+        CHECK(kind == RLC_AGENT_SARSA);
+        OK(rlc_agent_spaces(r, &obs_len, &space, &n_actions));
+        CHECK(obs_len == 0 && space == RLC_ACTIONS_DISCRETE && n_actions == 3);
+        OK(rlc_agent_spaces(agent, &obs_len, &space, &n_actions));
+        CHECK(obs_len == 2 && space == RLC_ACTIONS_DISCRETE && n_actions == 3);
+        OK(rlc_agent_act_discrete(r, obs, 2, &action));
+        CHECK(action < 3);
+        EXPECT(RLC_ERR_UNSUPPORTED, rlc_agent_act_continuous(r, obs, 2, q, 1));
+        EXPECT(RLC_ERR_UNSUPPORTED, rlc_agent_act_greedy_continuous(agent, obs, 2, q, 1));
+        EXPECT(RLC_ERR_UNSUPPORTED,
+               rlc_agent_observe_continuous(agent, obs, 2, q, 1, -1.0f, next, 2, 0, 0));
+        EXPECT(RLC_ERR_UNSUPPORTED, rlc_agent_q_values(r, obs, 2, q, 3));
+        EXPECT(RLC_ERR_UNSUPPORTED, rlc_agent_epsilon(r, &alpha));
+        EXPECT(RLC_ERR_UNSUPPORTED, rlc_agent_saved_size(r, &bytes));
+        EXPECT(RLC_ERR_UNSUPPORTED, rlc_agent_policy_saved_size(agent, &bytes));
+        EXPECT(RLC_ERR_UNSUPPORTED, rlc_agent_policy_saved_size(r, &bytes));
+        EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_sarsa_weight_count(r, &count));
+        EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_sarsa_alpha(r, &alpha));
+        EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_sarsa_config_of(r, &got));
         EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_mlp_act((rlc_mlp *)agent, obs, 2, &action));
     }
     memcpy(mem_b, mem_a, size);
-    EXPECT(RLC_ERR_MOVED, rlc_sarsa_act((rlc_sarsa *)mem_b, obs, 2, &action));
-    EXPECT(RLC_ERR_MOVED, rlc_sarsa_observe((rlc_sarsa *)mem_b, obs, 2, 0, -1.0f, next, 2, 0, 0));
-    EXPECT(RLC_ERR_MOVED, rlc_sarsa_save((rlc_sarsa *)mem_b, bytes_a, sizeof bytes_a, &count));
+    EXPECT(RLC_ERR_MOVED, rlc_agent_act_discrete((rlc_agent *)mem_b, obs, 2, &action));
+    EXPECT(RLC_ERR_MOVED, rlc_agent_observe_discrete((rlc_agent *)mem_b, obs, 2, 0, -1.0f, next, 2, 0, 0));
+    EXPECT(RLC_ERR_MOVED, rlc_agent_save((rlc_agent *)mem_b, bytes_a, sizeof bytes_a, &count));
     memset(mem_b, 0, sizeof mem_b);
-    EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_sarsa_end_episode((rlc_sarsa *)mem_b));
+    EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_agent_end_episode((rlc_agent *)mem_b));
 }
 
 /* A TD error that overflows is refused with RLC_ERR_DIVERGED, the agent
@@ -438,27 +461,27 @@ static void sarsa_agents(void) {
  * non-terminal transition into A with reward 3e38 has R + q(A, A') = inf. */
 static void divergence(void) {
     rlc_sarsa_config c = tiles_preset();
-    rlc_sarsa *agent = NULL;
+    rlc_agent *agent = NULL;
     float a[2] = {-0.5f, 0.0f}, b[2] = {0.2f, 0.03f}, q[3];
     size_t count = 0, len = 0, len2 = 0;
     rlc_counters counters;
 
     c.alpha.start = 1.0f;
     OK(rlc_sarsa_init(&c, 4, mem_a, sizeof mem_a, &agent));
-    OK(rlc_sarsa_observe(agent, a, 2, 0, 3.0e38f, b, 2, 1, 0));
-    OK(rlc_sarsa_q_values(agent, a, 2, q, 3));
+    OK(rlc_agent_observe_discrete(agent, a, 2, 0, 3.0e38f, b, 2, 1, 0));
+    OK(rlc_agent_q_values(agent, a, 2, q, 3));
     CHECK(q[0] > 2.9e38f && isfinite(q[0]));
     OK(rlc_sarsa_weight_count(agent, &count));
     OK(rlc_sarsa_weights(agent, weights_a, count));
-    OK(rlc_sarsa_saved_size(agent, &len));
-    OK(rlc_sarsa_save(agent, bytes_a, sizeof bytes_a, &len));
-    EXPECT(RLC_ERR_DIVERGED, rlc_sarsa_observe(agent, b, 2, 1, 3.0e38f, a, 2, 0, 0));
+    OK(rlc_agent_saved_size(agent, &len));
+    OK(rlc_agent_save(agent, bytes_a, sizeof bytes_a, &len));
+    EXPECT(RLC_ERR_DIVERGED, rlc_agent_observe_discrete(agent, b, 2, 1, 3.0e38f, a, 2, 0, 0));
     OK(rlc_sarsa_weights(agent, weights_b, count));
     CHECK(memcmp(weights_a, weights_b, count * sizeof(float)) == 0);
-    OK(rlc_sarsa_counters(agent, &counters));
+    OK(rlc_agent_counters(agent, &counters));
     CHECK(counters.updates == 1 && counters.steps == 1);
     /* Every byte of the checkpoint (weights, counters, generator). */
-    OK(rlc_sarsa_save(agent, bytes_b, sizeof bytes_b, &len2));
+    OK(rlc_agent_save(agent, bytes_b, sizeof bytes_b, &len2));
     CHECK(len2 == len && memcmp(bytes_a, bytes_b, len) == 0);
 }
 
@@ -467,7 +490,7 @@ static void divergence(void) {
  * bit; every damage is refused with its status, the agent unchanged. */
 static void sarsa_checkpoints(void) {
     rlc_sarsa_config c = tiles_lambda(), other;
-    rlc_sarsa *agent = NULL, *agent2 = NULL, *agent3 = NULL;
+    rlc_agent *agent = NULL, *agent2 = NULL, *agent3 = NULL;
     rlc_saved_info info;
     size_t size = 0, align = 0, saved_len = 0, len2 = 0, written = 0, count = 0, i;
     uint32_t trace_a[200], trace_b[200];
@@ -475,21 +498,21 @@ static void sarsa_checkpoints(void) {
     OK(rlc_sarsa_mem_size(&c, &size, &align));
     OK(rlc_sarsa_init(&c, 5, mem_a, sizeof mem_a, &agent));
     run(agent, 0, 40, NULL); /* mid-episode: step 40 of an episode of 17 */
-    OK(rlc_sarsa_saved_size(agent, &saved_len));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_saved_size(agent, NULL));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_saved_size(NULL, &saved_len));
+    OK(rlc_agent_saved_size(agent, &saved_len));
+    EXPECT(RLC_ERR_NULL, rlc_agent_saved_size(agent, NULL));
+    EXPECT(RLC_ERR_NULL, rlc_agent_saved_size(NULL, &saved_len));
     CHECK(saved_len > 2 * 1944 * sizeof(float) && saved_len < sizeof bytes_a);
     memset(bytes_a, 0xcd, saved_len + 8);
     written = 4321;
-    EXPECT(RLC_ERR_BUFFER_TOO_SMALL, rlc_sarsa_save(agent, bytes_a, saved_len - 1, &written));
-    EXPECT(RLC_ERR_BUFFER_TOO_SMALL, rlc_sarsa_save(agent, bytes_a, 0, &written));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_save(agent, NULL, saved_len, &written));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_save(agent, bytes_a, saved_len, NULL));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_save(NULL, bytes_a, saved_len, &written));
+    EXPECT(RLC_ERR_BUFFER_TOO_SMALL, rlc_agent_save(agent, bytes_a, saved_len - 1, &written));
+    EXPECT(RLC_ERR_BUFFER_TOO_SMALL, rlc_agent_save(agent, bytes_a, 0, &written));
+    EXPECT(RLC_ERR_NULL, rlc_agent_save(agent, NULL, saved_len, &written));
+    EXPECT(RLC_ERR_NULL, rlc_agent_save(agent, bytes_a, saved_len, NULL));
+    EXPECT(RLC_ERR_NULL, rlc_agent_save(NULL, bytes_a, saved_len, &written));
     EXPECT(RLC_ERR_MISALIGNED,
-           rlc_sarsa_save(agent, bytes_a, saved_len, (size_t *)offset_ptr(&written, 1)));
+           rlc_agent_save(agent, bytes_a, saved_len, (size_t *)offset_ptr(&written, 1)));
     CHECK(written == 4321 && bytes_a[0] == 0xcd && bytes_a[saved_len - 1] == 0xcd);
-    OK(rlc_sarsa_save(agent, bytes_a, saved_len + 8, &written));
+    OK(rlc_agent_save(agent, bytes_a, saved_len + 8, &written));
     CHECK(written == saved_len && bytes_a[saved_len] == 0xcd);
     CHECK(memcmp(bytes_a, "RLCSAVE\x1a", 8) == 0);
     CHECK(read_u32(bytes_a + 8) == RLC_SAVE_FORMAT_VERSION);
@@ -505,8 +528,8 @@ static void sarsa_checkpoints(void) {
     /* Resumption: another seed, another history, then the load. */
     OK(rlc_sarsa_init(&c, 77, mem_b, sizeof mem_b, &agent2));
     run(agent2, 3, 9, NULL);
-    OK(rlc_sarsa_load(agent2, bytes_a, saved_len));
-    OK(rlc_sarsa_save(agent2, bytes_b, sizeof bytes_b, &len2));
+    OK(rlc_agent_load(agent2, bytes_a, saved_len));
+    OK(rlc_agent_save(agent2, bytes_b, sizeof bytes_b, &len2));
     CHECK(len2 == saved_len && memcmp(bytes_a, bytes_b, saved_len) == 0);
     run(agent, 40, 200, trace_a);
     run(agent2, 40, 200, trace_b);
@@ -518,83 +541,83 @@ static void sarsa_checkpoints(void) {
     {
         rlc_counters ca, cb;
         float ea = 0.0f, eb = 1.0f;
-        OK(rlc_sarsa_counters(agent, &ca));
-        OK(rlc_sarsa_counters(agent2, &cb));
+        OK(rlc_agent_counters(agent, &ca));
+        OK(rlc_agent_counters(agent2, &cb));
         CHECK(memcmp(&ca, &cb, sizeof ca) == 0 && ca.steps == 240);
-        OK(rlc_sarsa_epsilon(agent, &ea));
-        OK(rlc_sarsa_epsilon(agent2, &eb));
+        OK(rlc_agent_epsilon(agent, &ea));
+        OK(rlc_agent_epsilon(agent2, &eb));
         CHECK(ea == eb && ea < 0.5f);
     }
 
     /* Damaged checkpoints: each refused, the agent unchanged. */
     OK(rlc_sarsa_init(&c, 6, mem_b, sizeof mem_b, &agent2));
     run(agent2, 0, 5, NULL);
-    OK(rlc_sarsa_save(agent2, bytes_b, sizeof bytes_b, &len2));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_load(agent2, NULL, saved_len));
-    EXPECT(RLC_ERR_NULL, rlc_sarsa_load(NULL, bytes_a, saved_len));
-    EXPECT(RLC_ERR_CORRUPT, rlc_sarsa_load(agent2, bytes_a, saved_len - 1)); /* truncated */
-    EXPECT(RLC_ERR_CORRUPT, rlc_sarsa_load(agent2, bytes_a, 27));
-    EXPECT(RLC_ERR_CORRUPT, rlc_sarsa_load(agent2, bytes_a, 0));
+    OK(rlc_agent_save(agent2, bytes_b, sizeof bytes_b, &len2));
+    EXPECT(RLC_ERR_NULL, rlc_agent_load(agent2, NULL, saved_len));
+    EXPECT(RLC_ERR_NULL, rlc_agent_load(NULL, bytes_a, saved_len));
+    EXPECT(RLC_ERR_CORRUPT, rlc_agent_load(agent2, bytes_a, saved_len - 1)); /* truncated */
+    EXPECT(RLC_ERR_CORRUPT, rlc_agent_load(agent2, bytes_a, 27));
+    EXPECT(RLC_ERR_CORRUPT, rlc_agent_load(agent2, bytes_a, 0));
     EXPECT(RLC_ERR_CORRUPT, rlc_saved_inspect(bytes_a, saved_len / 2, &info));
     for (i = 0; i < saved_len * 8; i += 61) { /* bit flips everywhere */
         bytes_a[i / 8] ^= (uint8_t)(1u << (i % 8));
         if (i / 8 >= 8 && i / 8 < 12) {
-            EXPECT(RLC_ERR_VERSION, rlc_sarsa_load(agent2, bytes_a, saved_len));
+            EXPECT(RLC_ERR_VERSION, rlc_agent_load(agent2, bytes_a, saved_len));
         } else {
-            EXPECT(RLC_ERR_CORRUPT, rlc_sarsa_load(agent2, bytes_a, saved_len));
+            EXPECT(RLC_ERR_CORRUPT, rlc_agent_load(agent2, bytes_a, saved_len));
         }
         bytes_a[i / 8] ^= (uint8_t)(1u << (i % 8));
     }
     bytes_a[8] = RLC_SAVE_FORMAT_VERSION + 1; /* a future version, resealed */
     reseal(bytes_a, saved_len);
-    EXPECT(RLC_ERR_VERSION, rlc_sarsa_load(agent2, bytes_a, saved_len));
+    EXPECT(RLC_ERR_VERSION, rlc_agent_load(agent2, bytes_a, saved_len));
     EXPECT(RLC_ERR_VERSION, rlc_saved_inspect(bytes_a, saved_len, &info));
     bytes_a[8] = RLC_SAVE_FORMAT_VERSION;
     reseal(bytes_a, saved_len);
     write_u32(bytes_a + AT_FIRST_WEIGHT, 0x7fc00000u); /* a NaN weight, resealed */
     reseal(bytes_a, saved_len);
-    EXPECT(RLC_ERR_NON_FINITE, rlc_sarsa_load(agent2, bytes_a, saved_len));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_load(agent2, bytes_a, saved_len));
     EXPECT(RLC_ERR_NON_FINITE, rlc_saved_inspect(bytes_a, saved_len, &info));
-    OK(rlc_sarsa_save(agent, bytes_a, sizeof bytes_a, &saved_len)); /* undamaged again */
+    OK(rlc_agent_save(agent, bytes_a, sizeof bytes_a, &saved_len)); /* undamaged again */
     write_u32(bytes_a + AT_TILINGS, 0); /* zero tilings, resealed */
     reseal(bytes_a, saved_len);
-    EXPECT(RLC_ERR_CORRUPT, rlc_sarsa_load(agent2, bytes_a, saved_len));
+    EXPECT(RLC_ERR_CORRUPT, rlc_agent_load(agent2, bytes_a, saved_len));
     write_u32(bytes_a + AT_TILINGS, 8);
     write_u32(bytes_a + AT_FEATURE_KIND, 7); /* an unknown feature kind, resealed */
     reseal(bytes_a, saved_len);
-    EXPECT(RLC_ERR_CORRUPT, rlc_sarsa_load(agent2, bytes_a, saved_len));
+    EXPECT(RLC_ERR_CORRUPT, rlc_agent_load(agent2, bytes_a, saved_len));
     write_u32(bytes_a + AT_FEATURE_KIND, RLC_FEATURES_TILES);
     reseal(bytes_a, saved_len);
     {
         size_t check_len = 0;
-        OK(rlc_sarsa_save(agent2, bytes_b + len2, sizeof bytes_b - len2, &check_len));
+        OK(rlc_agent_save(agent2, bytes_b + len2, sizeof bytes_b - len2, &check_len));
         CHECK(check_len == len2 && memcmp(bytes_b, bytes_b + len2, len2) == 0); /* unchanged */
     }
-    OK(rlc_sarsa_load(agent2, bytes_a, sizeof bytes_a)); /* longer input: fine */
+    OK(rlc_agent_load(agent2, bytes_a, sizeof bytes_a)); /* longer input: fine */
 
     /* Another shape: tiles, box, traces, actions, feature kind. */
     other = c, other.features.tiles_per_dim = 7;
     OK(rlc_sarsa_init(&other, 1, mem_c, sizeof mem_c, &agent3));
-    EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_sarsa_load(agent3, bytes_a, saved_len));
+    EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_agent_load(agent3, bytes_a, saved_len));
     other = c, other.features.low[1] = -0.08f;
     OK(rlc_sarsa_init(&other, 1, mem_c, sizeof mem_c, &agent3));
-    EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_sarsa_load(agent3, bytes_a, saved_len));
+    EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_agent_load(agent3, bytes_a, saved_len));
     other = c, other.features.tile_table = 648;
     OK(rlc_sarsa_init(&other, 1, mem_c, sizeof mem_c, &agent3));
-    EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_sarsa_load(agent3, bytes_a, saved_len));
+    EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_agent_load(agent3, bytes_a, saved_len));
     other = c, other.lambda = 0.0f; /* no traces kept */
     OK(rlc_sarsa_init(&other, 1, mem_c, sizeof mem_c, &agent3));
-    EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_sarsa_load(agent3, bytes_a, saved_len));
+    EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_agent_load(agent3, bytes_a, saved_len));
     other = c, other.actions = 4;
     OK(rlc_sarsa_init(&other, 1, mem_c, sizeof mem_c, &agent3));
-    EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_sarsa_load(agent3, bytes_a, saved_len));
+    EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_agent_load(agent3, bytes_a, saved_len));
     OK(rlc_sarsa_config_default(&other)); /* RBF */
     OK(rlc_sarsa_init(&other, 1, mem_c, sizeof mem_c, &agent3));
-    EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_sarsa_load(agent3, bytes_a, saved_len));
+    EXPECT(RLC_ERR_SHAPE_MISMATCH, rlc_agent_load(agent3, bytes_a, saved_len));
     /* Hyperparameters are not part of the shape. */
     other = c, other.gamma = 0.9f, other.alpha.start = 0.1f, other.traces = RLC_TRACES_ACCUMULATING;
     OK(rlc_sarsa_init(&other, 1, mem_c, sizeof mem_c, &agent3));
-    OK(rlc_sarsa_load(agent3, bytes_a, saved_len));
+    OK(rlc_agent_load(agent3, bytes_a, saved_len));
 
     /* Another kind: a SARSA checkpoint is no policy or DQN checkpoint, and
      * neither is a SARSA checkpoint. */
@@ -602,26 +625,26 @@ static void sarsa_checkpoints(void) {
         rlc_mlp_config mc;
         rlc_mlp *net = NULL;
         rlc_dqn_config dc;
-        rlc_dqn *dqn = NULL;
+        rlc_agent *dqn = NULL;
         size_t policy_len = 0, dqn_len = 0;
         OK(rlc_mlp_config_default(&mc));
         OK(rlc_mlp_init(&mc, 1, mem_c, sizeof mem_c, &net));
         EXPECT(RLC_ERR_WRONG_KIND, rlc_mlp_load(net, bytes_a, saved_len));
         OK(rlc_mlp_save(net, bytes_b, sizeof bytes_b, &policy_len));
-        EXPECT(RLC_ERR_WRONG_KIND, rlc_sarsa_load(agent2, bytes_b, policy_len));
+        EXPECT(RLC_ERR_WRONG_KIND, rlc_agent_load(agent2, bytes_b, policy_len));
         OK(rlc_dqn_config_default(&dc));
         dc.replay_capacity = 100;
         OK(rlc_dqn_init(&dc, 1, mem_c, sizeof mem_c, &dqn));
-        EXPECT(RLC_ERR_WRONG_KIND, rlc_dqn_load(dqn, bytes_a, saved_len));
-        OK(rlc_dqn_save(dqn, bytes_b, sizeof bytes_b, &dqn_len));
-        EXPECT(RLC_ERR_WRONG_KIND, rlc_sarsa_load(agent2, bytes_b, dqn_len));
+        EXPECT(RLC_ERR_WRONG_KIND, rlc_agent_load(dqn, bytes_a, saved_len));
+        OK(rlc_agent_save(dqn, bytes_b, sizeof bytes_b, &dqn_len));
+        EXPECT(RLC_ERR_WRONG_KIND, rlc_agent_load(agent2, bytes_b, dqn_len));
     }
 }
 
 /* A random-agent config that fails mem_size and init. */
 static void refused_discrete(uint32_t actions, int line) {
     rlc_random_discrete_config c;
-    rlc_random_discrete *out = (rlc_random_discrete *)offset_ptr(NULL, 0x40);
+    rlc_agent *out = (rlc_agent *)offset_ptr(NULL, 0x40);
     rlc_counters counters;
     size_t size = 7, align = 7;
     c.actions = actions;
@@ -630,16 +653,16 @@ static void refused_discrete(uint32_t actions, int line) {
     check_true(size == 7 && align == 7, "size query outputs untouched", __FILE__, line);
     check_status(rlc_random_discrete_init(&c, 1, mem_c, sizeof mem_c, &out),
                  RLC_ERR_INVALID_CONFIG, "rlc_random_discrete_init", __FILE__, line);
-    check_true(out == (rlc_random_discrete *)offset_ptr(NULL, 0x40), "init output untouched",
+    check_true(out == (rlc_agent *)offset_ptr(NULL, 0x40), "init output untouched",
                __FILE__, line);
-    check_status(rlc_random_discrete_counters((rlc_random_discrete *)mem_c, &counters),
+    check_status(rlc_agent_counters((rlc_agent *)mem_c, &counters),
                  RLC_ERR_NOT_INITIALIZED, "counters after failed init", __FILE__, line);
 }
 
 static void random_discrete(void) {
     rlc_random_discrete_config c;
-    rlc_random_discrete *agent = NULL, *twin = NULL;
-    rlc_random_discrete *untouched = (rlc_random_discrete *)offset_ptr(NULL, 0x80);
+    rlc_agent *agent = NULL, *twin = NULL;
+    rlc_agent *untouched = (rlc_agent *)offset_ptr(NULL, 0x80);
     rlc_counters counters;
     size_t size = 0, align = 0;
     float obs[3] = {0.1f, -0.2f, 0.3f}, bad[3] = {0.0f, (float)NAN, 0.0f}, loss = -1.0f;
@@ -668,8 +691,8 @@ static void random_discrete(void) {
            rlc_random_discrete_init(&c, 1, offset_ptr(mem_a, 4), size, &untouched));
     EXPECT(RLC_ERR_BUFFER_TOO_SMALL, rlc_random_discrete_init(&c, 1, mem_a, size - 1, &untouched));
     EXPECT(RLC_ERR_BUFFER_TOO_SMALL, rlc_random_discrete_init(&c, 1, mem_a, 0, &untouched));
-    CHECK(untouched == (rlc_random_discrete *)offset_ptr(NULL, 0x80));
-    EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_random_discrete_act((rlc_random_discrete *)mem_a, obs, 3,
+    CHECK(untouched == (rlc_agent *)offset_ptr(NULL, 0x80));
+    EXPECT(RLC_ERR_NOT_INITIALIZED, rlc_agent_act_discrete((rlc_agent *)mem_a, obs, 3,
                                                             &action));
     OK(rlc_random_discrete_init(&c, 1, mem_a, size, &agent));
     OK(rlc_random_discrete_init(&c, 1, mem_b, size, &twin));
@@ -677,62 +700,62 @@ static void random_discrete(void) {
     /* Uniform over the actions, the same draws from the same seed, greedy
      * is the same policy; any observation length. */
     for (i = 0; i < 3000; ++i) {
-        OK(rlc_random_discrete_act(agent, obs, (size_t)(i % 4), &action));
-        OK(rlc_random_discrete_act_greedy(twin, obs, 3, &twin_action));
+        OK(rlc_agent_act_discrete(agent, obs, (size_t)(i % 4), &action));
+        OK(rlc_agent_act_greedy_discrete(twin, obs, 3, &twin_action));
         CHECK(action == twin_action && action < 3);
         seen[action < 3 ? action : 0] += 1;
     }
     CHECK(seen[0] > 850 && seen[1] > 850 && seen[2] > 850); /* each ~1000, sd ~26 */
     action = 99;
-    EXPECT(RLC_ERR_NON_FINITE, rlc_random_discrete_act(agent, bad, 3, &action));
-    EXPECT(RLC_ERR_NON_FINITE, rlc_random_discrete_act_greedy(agent, bad, 2, &action));
-    EXPECT(RLC_ERR_NULL, rlc_random_discrete_act(NULL, obs, 3, &action));
-    EXPECT(RLC_ERR_NULL, rlc_random_discrete_act(agent, NULL, 3, &action));
-    EXPECT(RLC_ERR_NULL, rlc_random_discrete_act(agent, obs, 3, NULL));
-    EXPECT(RLC_ERR_NULL, rlc_random_discrete_act_greedy(agent, obs, 3, NULL));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_act_discrete(agent, bad, 3, &action));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_act_greedy_discrete(agent, bad, 2, &action));
+    EXPECT(RLC_ERR_NULL, rlc_agent_act_discrete(NULL, obs, 3, &action));
+    EXPECT(RLC_ERR_NULL, rlc_agent_act_discrete(agent, NULL, 3, &action));
+    EXPECT(RLC_ERR_NULL, rlc_agent_act_discrete(agent, obs, 3, NULL));
+    EXPECT(RLC_ERR_NULL, rlc_agent_act_greedy_discrete(agent, obs, 3, NULL));
     EXPECT(RLC_ERR_MISALIGNED,
-           rlc_random_discrete_act(agent, (const float *)offset_ptr(raw, 1), 3, &action));
+           rlc_agent_act_discrete(agent, (const float *)offset_ptr(raw, 1), 3, &action));
     EXPECT(RLC_ERR_MISALIGNED,
-           rlc_random_discrete_act(agent, obs, 3, (uint32_t *)offset_ptr(raw, 2)));
-    EXPECT(RLC_ERR_LENGTH, rlc_random_discrete_act(agent, obs, SIZE_MAX, &action));
+           rlc_agent_act_discrete(agent, obs, 3, (uint32_t *)offset_ptr(raw, 2)));
+    EXPECT(RLC_ERR_LENGTH, rlc_agent_act_discrete(agent, obs, SIZE_MAX, &action));
     CHECK(action == 99);
 
     /* observe: checks and counts. */
-    EXPECT(RLC_ERR_INVALID_ACTION, rlc_random_discrete_observe(agent, obs, 3, 3, 1.0f, obs, 3, 0, 0));
+    EXPECT(RLC_ERR_INVALID_ACTION, rlc_agent_observe_discrete(agent, obs, 3, 3, 1.0f, obs, 3, 0, 0));
     EXPECT(RLC_ERR_NON_FINITE,
-           rlc_random_discrete_observe(agent, obs, 3, 0, (float)NAN, obs, 3, 0, 0));
+           rlc_agent_observe_discrete(agent, obs, 3, 0, (float)NAN, obs, 3, 0, 0));
     EXPECT(RLC_ERR_NON_FINITE,
-           rlc_random_discrete_observe(agent, obs, 3, 0, (float)INFINITY, obs, 3, 0, 0));
-    EXPECT(RLC_ERR_NON_FINITE, rlc_random_discrete_observe(agent, bad, 3, 0, 1.0f, obs, 3, 0, 0));
-    EXPECT(RLC_ERR_NON_FINITE, rlc_random_discrete_observe(agent, obs, 3, 0, 1.0f, bad, 3, 0, 0));
+           rlc_agent_observe_discrete(agent, obs, 3, 0, (float)INFINITY, obs, 3, 0, 0));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_observe_discrete(agent, bad, 3, 0, 1.0f, obs, 3, 0, 0));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_observe_discrete(agent, obs, 3, 0, 1.0f, bad, 3, 0, 0));
     EXPECT(RLC_ERR_INVALID_ARGUMENT,
-           rlc_random_discrete_observe(agent, obs, 3, 0, 1.0f, obs, 3, 2, 0));
+           rlc_agent_observe_discrete(agent, obs, 3, 0, 1.0f, obs, 3, 2, 0));
     EXPECT(RLC_ERR_INVALID_ARGUMENT,
-           rlc_random_discrete_observe(agent, obs, 3, 0, 1.0f, obs, 3, 0, 9));
-    EXPECT(RLC_ERR_NULL, rlc_random_discrete_observe(NULL, obs, 3, 0, 1.0f, obs, 3, 0, 0));
-    EXPECT(RLC_ERR_NULL, rlc_random_discrete_observe(agent, NULL, 3, 0, 1.0f, obs, 3, 0, 0));
-    EXPECT(RLC_ERR_NULL, rlc_random_discrete_observe(agent, obs, 3, 0, 1.0f, NULL, 3, 0, 0));
-    OK(rlc_random_discrete_counters(agent, &counters));
+           rlc_agent_observe_discrete(agent, obs, 3, 0, 1.0f, obs, 3, 0, 9));
+    EXPECT(RLC_ERR_NULL, rlc_agent_observe_discrete(NULL, obs, 3, 0, 1.0f, obs, 3, 0, 0));
+    EXPECT(RLC_ERR_NULL, rlc_agent_observe_discrete(agent, NULL, 3, 0, 1.0f, obs, 3, 0, 0));
+    EXPECT(RLC_ERR_NULL, rlc_agent_observe_discrete(agent, obs, 3, 0, 1.0f, NULL, 3, 0, 0));
+    OK(rlc_agent_counters(agent, &counters));
     CHECK(counters.steps == 0 && counters.episodes == 0 && counters.updates == 0);
-    OK(rlc_random_discrete_observe(agent, obs, 3, 2, 1.0f, obs, 3, 0, 0));
-    OK(rlc_random_discrete_observe(agent, obs, 3, 0, 1.0f, obs, 3, 0, 1));
-    OK(rlc_random_discrete_observe(agent, obs, 3, 1, 1.0f, obs, 3, 1, 0));
-    EXPECT(RLC_ERR_NULL, rlc_random_discrete_end_episode(NULL));
-    OK(rlc_random_discrete_end_episode(agent));
-    EXPECT(RLC_ERR_NULL, rlc_random_discrete_train_when_due(agent, NULL, &loss));
-    EXPECT(RLC_ERR_NULL, rlc_random_discrete_train_when_due(agent, &updates, NULL));
-    OK(rlc_random_discrete_train_when_due(agent, &updates, &loss));
+    OK(rlc_agent_observe_discrete(agent, obs, 3, 2, 1.0f, obs, 3, 0, 0));
+    OK(rlc_agent_observe_discrete(agent, obs, 3, 0, 1.0f, obs, 3, 0, 1));
+    OK(rlc_agent_observe_discrete(agent, obs, 3, 1, 1.0f, obs, 3, 1, 0));
+    EXPECT(RLC_ERR_NULL, rlc_agent_end_episode(NULL));
+    OK(rlc_agent_end_episode(agent));
+    EXPECT(RLC_ERR_NULL, rlc_agent_train_when_due(agent, NULL, &loss));
+    EXPECT(RLC_ERR_NULL, rlc_agent_train_when_due(agent, &updates, NULL));
+    OK(rlc_agent_train_when_due(agent, &updates, &loss));
     CHECK(updates == 0 && loss == 0.0f);
-    OK(rlc_random_discrete_counters(agent, &counters));
+    OK(rlc_agent_counters(agent, &counters));
     CHECK(counters.steps == 3 && counters.episodes == 3 && counters.updates == 0);
-    EXPECT(RLC_ERR_NULL, rlc_random_discrete_counters(agent, NULL));
-    EXPECT(RLC_ERR_NULL, rlc_random_discrete_counters(NULL, &counters));
+    EXPECT(RLC_ERR_NULL, rlc_agent_counters(agent, NULL));
+    EXPECT(RLC_ERR_NULL, rlc_agent_counters(NULL, &counters));
     memcpy(mem_c, mem_a, size);
-    EXPECT(RLC_ERR_MOVED, rlc_random_discrete_act((rlc_random_discrete *)mem_c, obs, 3, &action));
+    EXPECT(RLC_ERR_MOVED, rlc_agent_act_discrete((rlc_agent *)mem_c, obs, 3, &action));
 }
 
 static void refused_continuous(const rlc_random_continuous_config *c, int line) {
-    rlc_random_continuous *out = (rlc_random_continuous *)offset_ptr(NULL, 0x40);
+    rlc_agent *out = (rlc_agent *)offset_ptr(NULL, 0x40);
     rlc_counters counters;
     size_t size = 7, align = 7;
     check_status(rlc_random_continuous_mem_size(c, &size, &align), RLC_ERR_INVALID_CONFIG,
@@ -740,16 +763,16 @@ static void refused_continuous(const rlc_random_continuous_config *c, int line) 
     check_true(size == 7 && align == 7, "size query outputs untouched", __FILE__, line);
     check_status(rlc_random_continuous_init(c, 1, mem_c, sizeof mem_c, &out),
                  RLC_ERR_INVALID_CONFIG, "rlc_random_continuous_init", __FILE__, line);
-    check_true(out == (rlc_random_continuous *)offset_ptr(NULL, 0x40), "init output untouched",
+    check_true(out == (rlc_agent *)offset_ptr(NULL, 0x40), "init output untouched",
                __FILE__, line);
-    check_status(rlc_random_continuous_counters((rlc_random_continuous *)mem_c, &counters),
+    check_status(rlc_agent_counters((rlc_agent *)mem_c, &counters),
                  RLC_ERR_NOT_INITIALIZED, "counters after failed init", __FILE__, line);
 }
 
 static void random_continuous(void) {
     rlc_random_continuous_config c, base;
-    rlc_random_continuous *agent = NULL, *twin = NULL;
-    rlc_random_continuous *untouched = (rlc_random_continuous *)offset_ptr(NULL, 0x80);
+    rlc_agent *agent = NULL, *twin = NULL;
+    rlc_agent *untouched = (rlc_agent *)offset_ptr(NULL, 0x80);
     rlc_counters counters;
     size_t size = 0, align = 0;
     float obs[3] = {1.0f, 0.0f, 0.5f}, bad[3] = {(float)INFINITY, 0.0f, 0.0f};
@@ -787,15 +810,15 @@ static void random_continuous(void) {
            rlc_random_continuous_init(&base, 1, offset_ptr(mem_a, 4), size, &untouched));
     EXPECT(RLC_ERR_BUFFER_TOO_SMALL,
            rlc_random_continuous_init(&base, 1, mem_a, size - 1, &untouched));
-    CHECK(untouched == (rlc_random_continuous *)offset_ptr(NULL, 0x80));
+    CHECK(untouched == (rlc_agent *)offset_ptr(NULL, 0x80));
     OK(rlc_random_continuous_init(&base, 4, mem_a, size, &agent));
     OK(rlc_random_continuous_init(&base, 4, mem_b, size, &twin));
 
     /* In the box, covering it; the same draws from the same seed. */
     for (i = 0; i < 4000; ++i) {
         int j;
-        OK(rlc_random_continuous_act(agent, obs, 3, act, 2));
-        OK(rlc_random_continuous_act_greedy(twin, obs, 3, act2, 2));
+        OK(rlc_agent_act_continuous(agent, obs, 3, act, 2));
+        OK(rlc_agent_act_greedy_continuous(twin, obs, 3, act2, 2));
         CHECK(memcmp(act, act2, sizeof act) == 0);
         for (j = 0; j < 2; ++j) {
             CHECK(act[j] >= base.low[j] && act[j] < base.high[j]);
@@ -805,48 +828,48 @@ static void random_continuous(void) {
     }
     CHECK(lo[0] < -1.99f && hi[0] > 1.99f && lo[1] < 0.001f && hi[1] > 0.499f);
     act[0] = act[1] = 42.0f;
-    EXPECT(RLC_ERR_LENGTH, rlc_random_continuous_act(agent, obs, 3, act, 1));
-    EXPECT(RLC_ERR_LENGTH, rlc_random_continuous_act_greedy(agent, obs, 3, act, 3));
-    EXPECT(RLC_ERR_NON_FINITE, rlc_random_continuous_act(agent, bad, 3, act, 2));
-    EXPECT(RLC_ERR_NULL, rlc_random_continuous_act(NULL, obs, 3, act, 2));
-    EXPECT(RLC_ERR_NULL, rlc_random_continuous_act(agent, NULL, 3, act, 2));
-    EXPECT(RLC_ERR_NULL, rlc_random_continuous_act(agent, obs, 3, NULL, 2));
+    EXPECT(RLC_ERR_LENGTH, rlc_agent_act_continuous(agent, obs, 3, act, 1));
+    EXPECT(RLC_ERR_LENGTH, rlc_agent_act_greedy_continuous(agent, obs, 3, act, 3));
+    EXPECT(RLC_ERR_NON_FINITE, rlc_agent_act_continuous(agent, bad, 3, act, 2));
+    EXPECT(RLC_ERR_NULL, rlc_agent_act_continuous(NULL, obs, 3, act, 2));
+    EXPECT(RLC_ERR_NULL, rlc_agent_act_continuous(agent, NULL, 3, act, 2));
+    EXPECT(RLC_ERR_NULL, rlc_agent_act_continuous(agent, obs, 3, NULL, 2));
     EXPECT(RLC_ERR_MISALIGNED,
-           rlc_random_continuous_act(agent, obs, 3, (float *)offset_ptr(act2, 1), 2));
+           rlc_agent_act_continuous(agent, obs, 3, (float *)offset_ptr(act2, 1), 2));
     CHECK(act[0] == 42.0f && act[1] == 42.0f);
 
     /* observe: the action must lie in the closed box. */
-    OK(rlc_random_continuous_observe(agent, obs, 3, inside, 2, -1.0f, obs, 3, 0, 0));
+    OK(rlc_agent_observe_continuous(agent, obs, 3, inside, 2, -1.0f, obs, 3, 0, 0));
     EXPECT(RLC_ERR_INVALID_ACTION,
-           rlc_random_continuous_observe(agent, obs, 3, outside, 2, -1.0f, obs, 3, 0, 0));
+           rlc_agent_observe_continuous(agent, obs, 3, outside, 2, -1.0f, obs, 3, 0, 0));
     EXPECT(RLC_ERR_INVALID_ACTION,
-           rlc_random_continuous_observe(agent, obs, 3, nan_action, 2, -1.0f, obs, 3, 0, 0));
+           rlc_agent_observe_continuous(agent, obs, 3, nan_action, 2, -1.0f, obs, 3, 0, 0));
     EXPECT(RLC_ERR_LENGTH,
-           rlc_random_continuous_observe(agent, obs, 3, inside, 1, -1.0f, obs, 3, 0, 0));
+           rlc_agent_observe_continuous(agent, obs, 3, inside, 1, -1.0f, obs, 3, 0, 0));
     EXPECT(RLC_ERR_NON_FINITE,
-           rlc_random_continuous_observe(agent, obs, 3, inside, 2, (float)NAN, obs, 3, 0, 0));
+           rlc_agent_observe_continuous(agent, obs, 3, inside, 2, (float)NAN, obs, 3, 0, 0));
     EXPECT(RLC_ERR_NON_FINITE,
-           rlc_random_continuous_observe(agent, bad, 3, inside, 2, -1.0f, obs, 3, 0, 0));
+           rlc_agent_observe_continuous(agent, bad, 3, inside, 2, -1.0f, obs, 3, 0, 0));
     EXPECT(RLC_ERR_NON_FINITE,
-           rlc_random_continuous_observe(agent, obs, 3, inside, 2, -1.0f, bad, 3, 0, 0));
+           rlc_agent_observe_continuous(agent, obs, 3, inside, 2, -1.0f, bad, 3, 0, 0));
     EXPECT(RLC_ERR_INVALID_ARGUMENT,
-           rlc_random_continuous_observe(agent, obs, 3, inside, 2, -1.0f, obs, 3, 3, 0));
+           rlc_agent_observe_continuous(agent, obs, 3, inside, 2, -1.0f, obs, 3, 3, 0));
     EXPECT(RLC_ERR_NULL,
-           rlc_random_continuous_observe(agent, obs, 3, NULL, 2, -1.0f, obs, 3, 0, 0));
+           rlc_agent_observe_continuous(agent, obs, 3, NULL, 2, -1.0f, obs, 3, 0, 0));
     EXPECT(RLC_ERR_NULL,
-           rlc_random_continuous_observe(NULL, obs, 3, inside, 2, -1.0f, obs, 3, 0, 0));
-    OK(rlc_random_continuous_observe(agent, obs, 3, inside, 2, -1.0f, obs, 3, 1, 0));
-    OK(rlc_random_continuous_end_episode(agent));
-    EXPECT(RLC_ERR_NULL, rlc_random_continuous_end_episode(NULL));
-    OK(rlc_random_continuous_train_when_due(agent, &updates, &loss));
+           rlc_agent_observe_continuous(NULL, obs, 3, inside, 2, -1.0f, obs, 3, 0, 0));
+    OK(rlc_agent_observe_continuous(agent, obs, 3, inside, 2, -1.0f, obs, 3, 1, 0));
+    OK(rlc_agent_end_episode(agent));
+    EXPECT(RLC_ERR_NULL, rlc_agent_end_episode(NULL));
+    OK(rlc_agent_train_when_due(agent, &updates, &loss));
     CHECK(updates == 0 && loss == 0.0f);
-    EXPECT(RLC_ERR_NULL, rlc_random_continuous_train_when_due(agent, NULL, &loss));
-    OK(rlc_random_continuous_counters(agent, &counters));
+    EXPECT(RLC_ERR_NULL, rlc_agent_train_when_due(agent, NULL, &loss));
+    OK(rlc_agent_counters(agent, &counters));
     CHECK(counters.steps == 2 && counters.episodes == 2 && counters.updates == 0);
-    EXPECT(RLC_ERR_NULL, rlc_random_continuous_counters(agent, NULL));
+    EXPECT(RLC_ERR_NULL, rlc_agent_counters(agent, NULL));
     memcpy(mem_c, mem_a, size);
     EXPECT(RLC_ERR_MOVED,
-           rlc_random_continuous_act((rlc_random_continuous *)mem_c, obs, 3, act, 2));
+           rlc_agent_act_continuous((rlc_agent *)mem_c, obs, 3, act, 2));
 }
 
 int main(void) {

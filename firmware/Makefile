@@ -61,10 +61,14 @@ all: $(foreach b,$(BOARDS),$(addprefix $(OUT)/$(b)/,$(addsuffix .elf,$(IMAGES)))
 # depends on them only if cargo changed them.
 $(LIB_HOST): FORCE
 	cd $(ROOT) && cargo build -p rlcore-capi --release --quiet
+# The firmware's libraries leave out the agents' checkpoints
+# (--no-default-features: no c-checkpoints), which no image uses: a
+# program links every verb of the agent kinds it initialises, and
+# checkpoints are the one large verb.
 $(LIB_m4): FORCE
-	cd $(ROOT) && cargo rustc -p rlcore-capi --release --quiet --target thumbv7em-none-eabihf --crate-type staticlib
+	cd $(ROOT) && cargo rustc -p rlcore-capi --release --quiet --target thumbv7em-none-eabihf --crate-type staticlib --no-default-features
 $(LIB_m33): FORCE
-	cd $(ROOT) && cargo rustc -p rlcore-capi --release --quiet --target thumbv8m.main-none-eabihf --crate-type staticlib
+	cd $(ROOT) && cargo rustc -p rlcore-capi --release --quiet --target thumbv8m.main-none-eabihf --crate-type staticlib --no-default-features
 
 $(OUT) $(GEN) $(HOST) $(OUT)/m4 $(OUT)/m33:
 	mkdir -p $@

@@ -104,7 +104,7 @@ static void bench_inference(void) {
  * counting the instructions of the calls that made them. */
 static void bench_training(void) {
     rlc_dqn_config cfg;
-    rlc_dqn *agent = 0;
+    rlc_agent *agent = 0;
     size_t size = 0, align = 0;
     test_rng rng = {5};
     cartpole env;
@@ -126,17 +126,17 @@ static void bench_training(void) {
             uint32_t action = 0, updates = 0;
             float reward, loss = 0.0f;
             t0 = board_instructions();
-            require_ok(rlc_dqn_act(agent, obs, 4, &action), "rlc_dqn_act");
+            require_ok(rlc_agent_act_discrete(agent, obs, 4, &action), "rlc_agent_act_discrete");
             act_total += board_instructions() - t0;
             reward = cartpole_step(&env, action, &terminated, &truncated);
             cartpole_obs(&env, next);
             t0 = board_instructions();
-            require_ok(rlc_dqn_observe(agent, obs, 4, action, reward, next, 4,
+            require_ok(rlc_agent_observe_discrete(agent, obs, 4, action, reward, next, 4,
                                        (uint32_t)terminated, (uint32_t)truncated),
-                       "rlc_dqn_observe");
+                       "rlc_agent_observe_discrete");
             observe_total += board_instructions() - t0;
             t0 = board_instructions();
-            require_ok(rlc_dqn_train_when_due(agent, &updates, &loss), "rlc_dqn_train_when_due");
+            require_ok(rlc_agent_train_when_due(agent, &updates, &loss), "rlc_agent_train_when_due");
             if (updates > 0) {
                 update_total += board_instructions() - t0;
                 updates_done += updates;
@@ -155,9 +155,9 @@ static void bench_training(void) {
     print_u64(update_total / updates_done);
     print_str(" instructions per training update (mean of ");
     print_u64(updates_done);
-    print_str("); rlc_dqn_act ");
+    print_str("); rlc_agent_act_discrete ");
     print_u64(act_total / steps);
-    print_str(", rlc_dqn_observe ");
+    print_str(", rlc_agent_observe_discrete ");
     print_u64(observe_total / steps);
     print_str(" per environment step\n");
 }

@@ -80,7 +80,7 @@ static void configure(rlc_dqn_config *cfg) {
 
 static void train(void) {
     rlc_dqn_config cfg;
-    rlc_dqn *agent = NULL;
+    rlc_agent *agent = NULL;
     size_t size = 0, align = 0;
     test_rng rng = {12345};
     cartpole env;
@@ -100,18 +100,18 @@ static void train(void) {
         while (!terminated && !truncated) {
             uint32_t action = 0, updates = 0;
             float reward, loss = 0.0f;
-            ok(rlc_dqn_act(agent, obs, 4, &action), "act");
+            ok(rlc_agent_act_discrete(agent, obs, 4, &action), "act");
             reward = cartpole_step(&env, action, &terminated, &truncated);
             cartpole_obs(&env, next);
-            ok(rlc_dqn_observe(agent, obs, 4, action, reward, next, 4, (uint32_t)terminated,
+            ok(rlc_agent_observe_discrete(agent, obs, 4, action, reward, next, 4, (uint32_t)terminated,
                                (uint32_t)truncated),
                "observe");
-            ok(rlc_dqn_train_when_due(agent, &updates, &loss), "train");
+            ok(rlc_agent_train_when_due(agent, &updates, &loss), "train");
             episode_return += reward;
             memcpy(obs, next, sizeof obs);
         }
         if (episode + 1 == EARLY_EPISODE) {
-            ok(rlc_dqn_save_policy(agent, early_bytes, sizeof early_bytes, &early_len), "save early");
+            ok(rlc_agent_save_policy(agent, early_bytes, sizeof early_bytes, &early_len), "save early");
         }
         if (episode >= 100) {
             window_sum -= returns[episode % 100];
@@ -122,7 +122,7 @@ static void train(void) {
             solved_at = episode + 1;
         }
     }
-    ok(rlc_dqn_save_policy(agent, trained_bytes, sizeof trained_bytes, &trained_len), "save");
+    ok(rlc_agent_save_policy(agent, trained_bytes, sizeof trained_bytes, &trained_len), "save");
     if (solved_at < 0) {
         fail("the host DQN did not reach the criterion within its budget");
     }

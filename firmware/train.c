@@ -31,7 +31,7 @@ static uint8_t policy_bytes[6144];
 
 int main(void) {
     rlc_dqn_config cfg;
-    rlc_dqn *agent = 0;
+    rlc_agent *agent = 0;
     rlc_counters counters;
     size_t size = 0, align = 0, policy_len = 0;
     test_rng rng = {ENV_SEED};
@@ -68,13 +68,13 @@ int main(void) {
         while (!terminated && !truncated) {
             uint32_t action = 0, updates = 0;
             float reward, loss = 0.0f;
-            require_ok(rlc_dqn_act(agent, obs, 4, &action), "rlc_dqn_act");
+            require_ok(rlc_agent_act_discrete(agent, obs, 4, &action), "rlc_agent_act_discrete");
             reward = cartpole_step(&env, action, &terminated, &truncated);
             cartpole_obs(&env, next);
-            require_ok(rlc_dqn_observe(agent, obs, 4, action, reward, next, 4, (uint32_t)terminated,
+            require_ok(rlc_agent_observe_discrete(agent, obs, 4, action, reward, next, 4, (uint32_t)terminated,
                                        (uint32_t)truncated),
-                       "rlc_dqn_observe");
-            require_ok(rlc_dqn_train_when_due(agent, &updates, &loss), "rlc_dqn_train_when_due");
+                       "rlc_agent_observe_discrete");
+            require_ok(rlc_agent_train_when_due(agent, &updates, &loss), "rlc_agent_train_when_due");
             episode_return += reward;
             memcpy(obs, next, sizeof obs);
         }
@@ -104,9 +104,9 @@ int main(void) {
             print_nl();
         }
     }
-    require_ok(rlc_dqn_counters(agent, &counters), "rlc_dqn_counters");
-    require_ok(rlc_dqn_save_policy(agent, policy_bytes, sizeof policy_bytes, &policy_len),
-               "rlc_dqn_save_policy");
+    require_ok(rlc_agent_counters(agent, &counters), "rlc_agent_counters");
+    require_ok(rlc_agent_save_policy(agent, policy_bytes, sizeof policy_bytes, &policy_len),
+               "rlc_agent_save_policy");
     if (solved_at > 0) {
         print_str("solved: mean return of episodes ");
         print_u64((uint64_t)(solved_at - WINDOW + 1));

@@ -34,7 +34,7 @@ static uint64_t agent_mem[AGENT_BYTES / 8];
 
 int main(void) {
     rlc_sarsa_config cfg;
-    rlc_sarsa *agent = 0;
+    rlc_agent *agent = 0;
     rlc_counters counters;
     size_t size = 0, align = 0;
     uint32_t q_crc = 0;
@@ -61,12 +61,12 @@ int main(void) {
         while (!terminated && !truncated) {
             uint32_t action = 0;
             float reward;
-            require_ok(rlc_sarsa_act(agent, obs, 4, &action), "rlc_sarsa_act");
+            require_ok(rlc_agent_act_discrete(agent, obs, 4, &action), "rlc_agent_act_discrete");
             reward = cartpole_step(&env, action, &terminated, &truncated);
             cartpole_obs(&env, next);
-            require_ok(rlc_sarsa_observe(agent, obs, 4, action, reward, next, 4, (uint32_t)terminated,
+            require_ok(rlc_agent_observe_discrete(agent, obs, 4, action, reward, next, 4, (uint32_t)terminated,
                                          (uint32_t)truncated),
-                       "rlc_sarsa_observe");
+                       "rlc_agent_observe_discrete");
             episode_return += reward;
             memcpy(obs, next, sizeof obs);
         }
@@ -96,7 +96,7 @@ int main(void) {
             print_nl();
         }
     }
-    require_ok(rlc_sarsa_counters(agent, &counters), "rlc_sarsa_counters");
+    require_ok(rlc_agent_counters(agent, &counters), "rlc_agent_counters");
     /* The learnt values at 256 probe states stand for the weights (a copy of
      * all 20,000 would not fit beside the agent in 192 KiB). */
     for (episode = 0; episode < 256; ++episode) {
@@ -105,7 +105,7 @@ int main(void) {
         cartpole_obs(&env, state);
         state[1] *= 40.0f; /* spread the probes over the velocities too */
         state[3] *= 40.0f;
-        require_ok(rlc_sarsa_q_values(agent, state, 4, q, 2), "rlc_sarsa_q_values");
+        require_ok(rlc_agent_q_values(agent, state, 4, q, 2), "rlc_agent_q_values");
         q_crc = crc32_update(q_crc, q, sizeof q);
     }
     if (solved_at > 0) {

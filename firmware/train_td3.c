@@ -91,7 +91,7 @@ static void configure(rlc_td3_config *c) {
 
 int main(void) {
     rlc_td3_config cfg;
-    rlc_td3 *agent = 0;
+    rlc_agent *agent = 0;
     rlc_counters counters;
     size_t size = 0, align = 0, policy_len = 0;
     test_rng rng = {ENV_SEED};
@@ -130,13 +130,13 @@ int main(void) {
         for (t = 0; t < EPISODE_STEPS; ++t) {
             float action[1], reward, loss = 0.0f;
             uint32_t updates = 0;
-            require_ok(rlc_td3_act(agent, obs, 3, action, 1), "rlc_td3_act");
+            require_ok(rlc_agent_act_continuous(agent, obs, 3, action, 1), "rlc_agent_act_continuous");
             reward = pendulum_step(&env, action[0]);
             pendulum_obs(&env, next);
-            require_ok(rlc_td3_observe(agent, obs, 3, action, 1, reward, next, 3, 0,
+            require_ok(rlc_agent_observe_continuous(agent, obs, 3, action, 1, reward, next, 3, 0,
                                        (uint32_t)(t + 1 == EPISODE_STEPS)),
-                       "rlc_td3_observe");
-            require_ok(rlc_td3_train_when_due(agent, &updates, &loss), "rlc_td3_train_when_due");
+                       "rlc_agent_observe_continuous");
+            require_ok(rlc_agent_train_when_due(agent, &updates, &loss), "rlc_agent_train_when_due");
             episode_return += reward;
             memcpy(obs, next, sizeof obs);
         }
@@ -158,9 +158,9 @@ int main(void) {
             print_nl();
         }
     }
-    require_ok(rlc_td3_counters(agent, &counters), "rlc_td3_counters");
-    require_ok(rlc_td3_save_policy(agent, policy_bytes, sizeof policy_bytes, &policy_len),
-               "rlc_td3_save_policy");
+    require_ok(rlc_agent_counters(agent, &counters), "rlc_agent_counters");
+    require_ok(rlc_agent_save_policy(agent, policy_bytes, sizeof policy_bytes, &policy_len),
+               "rlc_agent_save_policy");
     print_str("mean return of episodes 1-5 ");
     print_fixed(first, 1);
     print_str(", of episodes 16-20 ");

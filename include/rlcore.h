@@ -39,6 +39,38 @@
 // (the seed project's DDPG).
 #define RLC_EPSILON_GATE 1
 
+// [`rlc_agent_kind`]: a DQN agent (`rlc_dqn_init`).
+#define RLC_AGENT_DQN 1
+
+// [`rlc_agent_kind`]: a SARSA agent (`rlc_sarsa_init`).
+#define RLC_AGENT_SARSA 2
+
+// [`rlc_agent_kind`]: the random agent over discrete actions.
+#define RLC_AGENT_RANDOM_DISCRETE 3
+
+// [`rlc_agent_kind`]: the random agent over a box of actions.
+#define RLC_AGENT_RANDOM_CONTINUOUS 4
+
+// [`rlc_agent_kind`]: a DDPG agent (`rlc_ddpg_init`).
+#define RLC_AGENT_DDPG 5
+
+// [`rlc_agent_kind`]: a TD3 agent (`rlc_td3_init`).
+#define RLC_AGENT_TD3 6
+
+// [`rlc_agent_kind`]: a SAC agent (`rlc_sac_init`).
+#define RLC_AGENT_SAC 7
+
+// [`rlc_agent_kind`]: a PPO agent (`rlc_ppo_init`).
+#define RLC_AGENT_PPO 8
+
+// [`rlc_agent_spaces`]: actions are indices `0..n` (the `_discrete`
+// verbs).
+#define RLC_ACTIONS_DISCRETE 0
+
+// [`rlc_agent_spaces`]: actions are vectors of `n` floats in a box (the
+// `_continuous` verbs).
+#define RLC_ACTIONS_CONTINUOUS 1
+
 // Most layers one network can have (the length of `rlc_mlp_config.layers`).
 #define RLC_MAX_LAYERS 8
 
@@ -167,6 +199,15 @@
 // [`rlc_mlp_load`](super::mlp::rlc_mlp_load)).
 #define RLC_SAVED_PPO_CHECKPOINT 7
 
+// `rlc_ppo_config.policy`: a categorical policy over `actor` outputs
+// (its logits), for discrete actions.
+#define RLC_PPO_CATEGORICAL 0
+
+// `rlc_ppo_config.policy`: a diagonal Gaussian whose mean is the actor's
+// output and whose log standard deviations are learned parameters of
+// their own (independent of the state, as SB3's default), for a box.
+#define RLC_PPO_GAUSSIAN 1
+
 // Most action dimensions of a continuous random agent (the length of
 // `rlc_random_continuous_config.low` and `.high`).
 #define RLC_MAX_ACTION_DIMS 8
@@ -203,7 +244,7 @@
 #define RLC_SARSA_PRESET_CARTPOLE_TILES 3
 
 // The number of status values (one more than the largest).
-#define RLC_STATUS_COUNT 18
+#define RLC_STATUS_COUNT 19
 
 // Major version of the library this header belongs to.
 #define RLC_VERSION_MAJOR 0
@@ -221,8 +262,13 @@
 // status and code values); raised on any incompatible change. 2:
 // `rlc_dqn_config` gained the prioritised-replay fields at its end. 3:
 // `rlc_saved_info` gained the replay's capacity, length and whether it is
-// prioritised, at its end.
-#define RLC_ABI_VERSION 3
+// prioritised, at its end. 4: one handle for every agent, `rlc_agent`,
+// whose verbs (`rlc_agent_act_discrete`, `rlc_agent_save`, ...) replace
+// each kind's (`rlc_dqn_act`, `rlc_dqn_save`, ...); each kind keeps its
+// `_config_default`, `_mem_size`, `_init` and `_config_of`; the status
+// `RLC_ERR_UNSUPPORTED`; the PPO agent; an object's header holds its
+// table of verbs (every memory size grew by one pointer pair).
+#define RLC_ABI_VERSION 4
 
 // Version of the saved-bytes format this library writes and reads.
 #define RLC_SAVE_FORMAT_VERSION 1
@@ -308,6 +354,12 @@ enum rlc_status
     // checkpoint where a checkpoint is expected, a SARSA checkpoint where
     // a network is).
     RLC_ERR_WRONG_KIND = 17,
+    // The agent's kind has no such verb: a discrete action asked of an
+    // agent over a box (or the reverse), Q-values of an actor-critic, a
+    // policy of the random agent, checkpoints of the random agent or of
+    // a library built without the `c-checkpoints` feature. Nothing
+    // changed.
+    RLC_ERR_UNSUPPORTED = 18,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -317,40 +369,25 @@ typedef uint32_t rlc_status;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
-// A DDPG agent living in caller memory (opaque; a pointer to the start of
-// that memory). Not thread-safe: one call at a time per agent; distinct
-// agents are independent.
-typedef struct rlc_ddpg rlc_ddpg;
-
-// A DQN agent living in caller memory (opaque; a pointer to the start of
-// that memory). Not thread-safe: one call at a time per agent; distinct
-// agents are independent (the library has no global state).
-typedef struct rlc_dqn rlc_dqn;
+// An agent of any kind living in caller memory (opaque; a pointer to the
+// start of that memory), made by a kind's `_init` (`rlc_dqn_init`,
+// `rlc_ppo_init`, ...). Not thread-safe: one call at a time per agent;
+// distinct agents are independent.
+typedef struct rlc_agent rlc_agent;
 
 // An inference-only network living in caller memory (opaque; a pointer to
 // the start of that memory). Not thread-safe: one call at a time.
 typedef struct rlc_mlp rlc_mlp;
 
-// A continuous random agent in caller memory (opaque). Not thread-safe.
-typedef struct rlc_random_continuous rlc_random_continuous;
-
-// A discrete random agent in caller memory (opaque). Not thread-safe.
-typedef struct rlc_random_discrete rlc_random_discrete;
-
-// A SAC agent living in caller memory (opaque; a pointer to the start of
-// that memory). Not thread-safe: one call at a time per agent; distinct
-// agents are independent.
-typedef struct rlc_sac rlc_sac;
-
-// A SARSA agent living in caller memory (opaque; a pointer to the start of
-// that memory). Not thread-safe: one call at a time per agent; distinct
-// agents are independent.
-typedef struct rlc_sarsa rlc_sarsa;
-
-// A TD3 agent living in caller memory (opaque; a pointer to the start of
-// that memory). Not thread-safe: one call at a time per agent; distinct
-// agents are independent.
-typedef struct rlc_td3 rlc_td3;
+// Counters every agent keeps.
+typedef struct rlc_counters {
+    // Transitions observed.
+    uint64_t steps;
+    // Episodes ended.
+    uint64_t episodes;
+    // Gradient (or TD) updates made.
+    uint64_t updates;
+} rlc_counters;
 
 // One dense layer.
 typedef struct rlc_layer {
@@ -490,7 +527,7 @@ typedef struct rlc_ddpg_config {
     // The critic's learning rate; values finite and ≥ 0, the same clock as
     // `actor_learning_rate`.
     struct rlc_schedule critic_learning_rate;
-    // Exploration noise of [`rlc_ddpg_act`].
+    // Exploration noise of [`rlc_agent_act_continuous`].
     struct rlc_exploration exploration;
     // Transitions observed before the first update.
     uint32_t learning_starts;
@@ -507,16 +544,6 @@ typedef struct rlc_ddpg_config {
     // Clip each network's gradient to this global norm; 0 disables it.
     float max_grad_norm;
 } rlc_ddpg_config;
-
-// Counters every agent keeps.
-typedef struct rlc_counters {
-    // Transitions observed.
-    uint64_t steps;
-    // Episodes ended.
-    uint64_t episodes;
-    // Gradient (or TD) updates made.
-    uint64_t updates;
-} rlc_counters;
 
 // Hyperparameters of a DQN agent. [`rlc_dqn_config_default`] fills the
 // seed project's CartPole values; every field is validated by
@@ -590,7 +617,7 @@ typedef struct rlc_saved_info {
     // actor's), for the kinds that hold a network: pass
     // it to `rlc_mlp_mem_size` and `rlc_mlp_init`, then `rlc_mlp_load`. A
     // SARSA checkpoint holds none: `inputs` and `layer_count` are 0 (load
-    // it with `rlc_sarsa_load` into an agent of its configuration).
+    // it with `rlc_agent_load` into an agent of its configuration).
     struct rlc_mlp_config network;
     // A DQN, DDPG, TD3 or SAC checkpoint's replay capacity: the agent that
     // loads it needs the same `replay_capacity`. 0 for a policy and a SARSA
@@ -603,6 +630,69 @@ typedef struct rlc_saved_info {
     // `prioritized` = 1 loads it; an agent without, not), else 0.
     uint32_t prioritized;
 } rlc_saved_info;
+
+// Hyperparameters of a PPO agent. [`rlc_ppo_config_default`] fills the
+// core's `PpoConfig::default()` (RL-Zoo's CartPole-v1); every field is
+// validated by [`rlc_ppo_mem_size`] and [`rlc_ppo_init`].
+typedef struct rlc_ppo_config {
+    // The actor: observation inputs; one linear output per action
+    // (categorical: the logits) or per dimension (Gaussian: the mean).
+    struct rlc_mlp_config actor;
+    // The critic: observation inputs, one linear output (the value).
+    struct rlc_mlp_config critic;
+    // `RLC_PPO_CATEGORICAL` or `RLC_PPO_GAUSSIAN`.
+    uint32_t policy;
+    // The box of a Gaussian policy (ignored by a categorical one): actions
+    // are clipped to it for the environment, while the log-probability
+    // uses the unclipped sample.
+    struct rlc_action_bounds action_bounds;
+    // Initial log standard deviation of a Gaussian policy; finite.
+    float log_std_init;
+    // Environments stepped in turn, > 0.
+    uint32_t n_envs;
+    // Steps of each environment per rollout, > 0.
+    uint32_t n_steps;
+    // Transitions per minibatch, 1 to `n_envs × n_steps`.
+    uint32_t batch_size;
+    // Passes over the rollout per update, > 0.
+    uint32_t n_epochs;
+    // Discount γ in `[0, 1]`.
+    float gamma;
+    // GAE's λ in `[0, 1]`.
+    float gae_lambda;
+    // The clip range ε of the surrogate, by environment steps (the clock
+    // must be `RLC_CLOCK_STEPS`); values > 0.
+    struct rlc_schedule clip_range;
+    // Clip the value's change to this range; 0 leaves it unclipped.
+    float clip_range_vf;
+    // 1 to normalise advantages per minibatch, else 0.
+    uint32_t normalize_advantage;
+    // Entropy bonus coefficient, finite.
+    float ent_coef;
+    // Value loss coefficient, finite and ≥ 0.
+    float vf_coef;
+    // Clip the gradient to this global norm; 0 disables it.
+    float max_grad_norm;
+    // Stop an update's epochs when the approximate KL divergence passes
+    // 1.5 × this; 0 disables it.
+    float target_kl;
+    // Adam's learning rate, by environment steps (`RLC_CLOCK_STEPS`);
+    // values finite and ≥ 0.
+    struct rlc_schedule learning_rate;
+    // Adam's β₁ and β₂ in `[0, 1)`, ε > 0.
+    float adam_beta1;
+    // See `adam_beta1`.
+    float adam_beta2;
+    // See `adam_beta1`.
+    float adam_eps;
+    // 1 to normalise observations by their running mean and variance
+    // (then clipped to ±`obs_norm_clip`), else 0.
+    uint32_t obs_norm;
+    // The clip of normalised observations, > 0.
+    float obs_norm_clip;
+    // Added to the variance before its square root, > 0.
+    float obs_norm_epsilon;
+} rlc_ppo_config;
 
 // Configuration of a discrete random agent.
 typedef struct rlc_random_discrete_config {
@@ -764,7 +854,7 @@ typedef struct rlc_td3_config {
     // The critics' learning rate; values finite and ≥ 0, the same clock as
     // `actor_learning_rate`.
     struct rlc_schedule critic_learning_rate;
-    // Exploration noise of [`rlc_td3_act`].
+    // Exploration noise of [`rlc_agent_act_continuous`].
     struct rlc_exploration exploration;
     // Transitions observed before the first update.
     uint32_t learning_starts;
@@ -795,6 +885,350 @@ typedef struct rlc_td3_config {
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
+
+// Writes the agent's kind (an `RLC_AGENT_*` code) to `*out_kind`.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
+// # Safety
+// As every `rlc_agent_*` entry point: `agent` NULL or a handle from an
+// `_init` (or at least 8 readable bytes), `out_kind` NULL or writable.
+rlc_status rlc_agent_kind(const struct rlc_agent *agent, uint32_t *out_kind);
+
+// Writes the observation length the agent reads (`*out_obs_len`; 0 for
+// the random agents, which read none and accept any length), its action
+// space (`*out_actions`, `RLC_ACTIONS_DISCRETE` or
+// `RLC_ACTIONS_CONTINUOUS`) and its size (`*out_action_len`: the number
+// of actions, or the dimensions of the box).
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
+// # Safety
+// As every `rlc_agent_*` entry point; the three outputs NULL or writable.
+rlc_status rlc_agent_spaces(const struct rlc_agent *agent,
+                            size_t *out_obs_len,
+                            uint32_t *out_actions,
+                            size_t *out_action_len);
+
+// Writes an exploratory action for one observation (`obs_len` floats) to
+// `*out_action`: ε-greedy for DQN and SARSA, a sample of the policy for
+// PPO, uniform for the random agent. Draws from the agent's generator.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an agent over
+// a box of actions (`RLC_ERR_UNSUPPORTED`); `obs_len` not the agent's
+// observation length (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`); a network output that is not finite
+// (`RLC_ERR_DIVERGED`).
+//
+// # Safety
+// As every `rlc_agent_*` entry point; `obs` NULL or `obs_len` readable
+// floats, `out_action` NULL or writable.
+rlc_status rlc_agent_act_discrete(struct rlc_agent *agent,
+                                  const float *obs,
+                                  size_t obs_len,
+                                  uint32_t *out_action);
+
+// Writes the greedy action for one observation to `*out_action` (the
+// first largest Q-value, or the policy's most likely action); draws
+// nothing from the generator.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an agent over
+// a box of actions (`RLC_ERR_UNSUPPORTED`); `obs_len` not the agent's
+// observation length (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`); a network output that is not finite
+// (`RLC_ERR_DIVERGED`).
+//
+// # Safety
+// As [`rlc_agent_act_discrete`].
+rlc_status rlc_agent_act_greedy_discrete(struct rlc_agent *agent,
+                                         const float *obs,
+                                         size_t obs_len,
+                                         uint32_t *out_action);
+
+// Writes an exploratory action for one observation (`obs_len` floats) to
+// `out_action` (`action_len` floats, the box's dimensions), in the box:
+// uniform during the first `random_steps` steps, then the actor plus its
+// noise (DDPG, TD3), a sample of the policy (SAC, PPO), or uniform (the
+// random agent). Draws from the agent's generator.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an agent over
+// discrete actions (`RLC_ERR_UNSUPPORTED`); `obs_len` not the agent's
+// observation length or `action_len` not the box's dimensions
+// (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`); a network output that is not finite
+// (`RLC_ERR_DIVERGED`).
+//
+// # Safety
+// As every `rlc_agent_*` entry point; `obs` NULL or `obs_len` readable
+// floats, `out_action` NULL or `action_len` writable floats.
+rlc_status rlc_agent_act_continuous(struct rlc_agent *agent,
+                                    const float *obs,
+                                    size_t obs_len,
+                                    float *out_action,
+                                    size_t action_len);
+
+// Writes the greedy action for one observation to `out_action`: the
+// actor's output (DDPG, TD3), the squashed mean (SAC), the mean clipped
+// to the box (PPO), the box's centre (the random agent); draws nothing
+// from the generator.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an agent over
+// discrete actions (`RLC_ERR_UNSUPPORTED`); `obs_len` not the agent's
+// observation length or `action_len` not the box's dimensions
+// (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`); a network output that is not finite
+// (`RLC_ERR_DIVERGED`).
+//
+// # Safety
+// As [`rlc_agent_act_continuous`].
+rlc_status rlc_agent_act_greedy_continuous(struct rlc_agent *agent,
+                                           const float *obs,
+                                           size_t obs_len,
+                                           float *out_action,
+                                           size_t action_len);
+
+// Records a transition with a discrete action: `obs` (`obs_len` floats),
+// the `action` taken, the `reward`, `next_obs` (`next_obs_len` floats),
+// `terminated` (1 if `next_obs` is terminal: no bootstrap) and
+// `truncated` (1 if the episode was cut at a time limit: bootstrap from
+// `next_obs`). Either ends the episode. SARSA learns here; the others
+// store the transition (PPO in its rollout, for the next environment in
+// turn). Nothing changes on failure.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an agent over
+// a box of actions (`RLC_ERR_UNSUPPORTED`); a length that is not the
+// agent's observation length (`RLC_ERR_LENGTH`); `action` not below the
+// number of actions, or, for PPO, not the action it drew last for this
+// environment (`RLC_ERR_INVALID_ACTION`); `terminated` or `truncated`
+// other than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`); a NaN or infinite value
+// (`RLC_ERR_NON_FINITE`); a SARSA update that would not be finite
+// (`RLC_ERR_DIVERGED`).
+//
+// # Safety
+// As every `rlc_agent_*` entry point; `obs` and `next_obs` NULL or their
+// lengths of readable floats.
+rlc_status rlc_agent_observe_discrete(struct rlc_agent *agent,
+                                      const float *obs,
+                                      size_t obs_len,
+                                      uint32_t action,
+                                      float reward,
+                                      const float *next_obs,
+                                      size_t next_obs_len,
+                                      uint32_t terminated,
+                                      uint32_t truncated);
+
+// Records a transition with an action from the box (`action_len`
+// floats, in environment units, within the bounds); the other arguments
+// as [`rlc_agent_observe_discrete`]'s. Nothing changes on failure.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an agent over
+// discrete actions (`RLC_ERR_UNSUPPORTED`); a length that is not the
+// agent's (`RLC_ERR_LENGTH`); an action outside the bounds, or, for
+// PPO, not the action it returned last (`RLC_ERR_INVALID_ACTION`);
+// `terminated` or `truncated` other than 0 or 1
+// (`RLC_ERR_INVALID_ARGUMENT`); a NaN or infinite value
+// (`RLC_ERR_NON_FINITE`).
+//
+// # Safety
+// As every `rlc_agent_*` entry point; `obs`, `action` and `next_obs`
+// NULL or their lengths of readable floats.
+rlc_status rlc_agent_observe_continuous(struct rlc_agent *agent,
+                                        const float *obs,
+                                        size_t obs_len,
+                                        const float *action,
+                                        size_t action_len,
+                                        float reward,
+                                        const float *next_obs,
+                                        size_t next_obs_len,
+                                        uint32_t terminated,
+                                        uint32_t truncated);
+
+// Writes the Q-values of one observation to `out_q` (`q_len`, the number
+// of actions): DQN's online network, SARSA's linear values.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an agent with
+// no Q-values (`RLC_ERR_UNSUPPORTED`); `obs_len` or `q_len` not the
+// agent's (`RLC_ERR_LENGTH`); a NaN or infinite observation
+// (`RLC_ERR_NON_FINITE`).
+//
+// # Safety
+// As every `rlc_agent_*` entry point; `obs` NULL or `obs_len` readable
+// floats, `out_q` NULL or `q_len` writable floats.
+rlc_status rlc_agent_q_values(struct rlc_agent *agent,
+                              const float *obs,
+                              size_t obs_len,
+                              float *out_q,
+                              size_t q_len);
+
+// Runs the training the schedule says is due now (none, one or more
+// updates: `train_every`, `gradient_steps`, `learning_starts`; PPO's
+// whole update when its rollout is full) and writes how many ran
+// (`*out_updates`) and their mean loss (`*out_loss`, 0 if none ran).
+// SARSA and the random agent learn in `observe` or not at all, and
+// report no updates here.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an update
+// that would make a value not finite (`RLC_ERR_DIVERGED`: that update
+// is not applied; the ones before it in this call are kept and counted
+// in the agent's counters; PPO refuses its whole update).
+//
+// # Safety
+// As every `rlc_agent_*` entry point; both outputs NULL or writable.
+rlc_status rlc_agent_train_when_due(struct rlc_agent *agent,
+                                    uint32_t *out_updates,
+                                    float *out_loss);
+
+// Ends an episode that was abandoned without a terminated or truncated
+// transition (a reset from outside); the episode counter and per-episode
+// schedules advance.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
+// # Safety
+// As every `rlc_agent_*` entry point.
+rlc_status rlc_agent_end_episode(struct rlc_agent *agent);
+
+// Writes the steps, episodes and updates so far to `*out_counters`.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
+// # Safety
+// As every `rlc_agent_*` entry point; `out_counters` NULL or writable.
+rlc_status rlc_agent_counters(const struct rlc_agent *agent, struct rlc_counters *out_counters);
+
+// Writes the exploration rate ε now to `*out_epsilon` (DQN, SARSA, DDPG
+// and TD3, whose exploration follows an ε schedule).
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an agent with
+// no ε (`RLC_ERR_UNSUPPORTED`).
+//
+// # Safety
+// As every `rlc_agent_*` entry point; `out_epsilon` NULL or writable.
+rlc_status rlc_agent_epsilon(const struct rlc_agent *agent, float *out_epsilon);
+
+// Writes the bytes of a checkpoint now ([`rlc_agent_save`]) to
+// `*out_size`. It grows with a replay until the replay is full.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); the random
+// agent, which has no state to save, or a library built without the
+// `c-checkpoints` feature (`RLC_ERR_UNSUPPORTED`).
+//
+// # Safety
+// As every `rlc_agent_*` entry point; `out_size` NULL or writable.
+rlc_status rlc_agent_saved_size(const struct rlc_agent *agent, size_t *out_size);
+
+// Saves a checkpoint (networks, optimizer moments, counters, generator,
+// replay or rollout, normaliser statistics: everything an exact
+// resumption needs; not the hyperparameters) to `out` (`out_len` bytes,
+// at least [`rlc_agent_saved_size`]); writes the bytes used to
+// `*out_written`. `out` is untouched on failure.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); no checkpoints
+// (`RLC_ERR_UNSUPPORTED`, as for [`rlc_agent_saved_size`]); `out_len`
+// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below the
+// checkpoint's size (`RLC_ERR_BUFFER_TOO_SMALL`).
+//
+// # Safety
+// As every `rlc_agent_*` entry point; `out` NULL or `out_len` writable
+// bytes, `out_written` NULL or writable.
+rlc_status rlc_agent_save(const struct rlc_agent *agent,
+                          uint8_t *out,
+                          size_t out_len,
+                          size_t *out_written);
+
+// Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
+// than the checkpoint) into an agent of the same kind and configuration
+// (networks, optimizer kind, replay capacity, ...). The agent is
+// unchanged on failure; on success it continues exactly as the saved one
+// would have.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); no checkpoints
+// (`RLC_ERR_UNSUPPORTED`, as for [`rlc_agent_saved_size`]); `bytes_len`
+// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); bytes that are truncated,
+// damaged or malformed, or state that breaks an invariant
+// (`RLC_ERR_CORRUPT`), of another format version (`RLC_ERR_VERSION`) or
+// that hold a NaN or infinity (`RLC_ERR_NON_FINITE`); a checkpoint of
+// other networks, features, optimizer kind, replay capacity or rollout
+// size, or with priorities into an agent without prioritised replay or
+// the other way round (`RLC_ERR_SHAPE_MISMATCH`); a policy or another
+// kind's checkpoint (`RLC_ERR_WRONG_KIND`).
+//
+// # Safety
+// As every `rlc_agent_*` entry point; `bytes` NULL or `bytes_len`
+// readable bytes.
+rlc_status rlc_agent_load(struct rlc_agent *agent, const uint8_t *bytes, size_t bytes_len);
+
+// Writes the bytes of the agent's policy network saved alone
+// ([`rlc_agent_save_policy`]) to `*out_size`.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an agent with
+// no policy network (SARSA, the random agent: `RLC_ERR_UNSUPPORTED`).
+//
+// # Safety
+// As every `rlc_agent_*` entry point; `out_size` NULL or writable.
+rlc_status rlc_agent_policy_saved_size(const struct rlc_agent *agent, size_t *out_size);
+
+// Saves the agent's policy network alone (architecture and weights, the
+// kind `RLC_SAVED_POLICY`, loadable by `rlc_mlp_load` on any target) to
+// `out` (`out_len` bytes, at least [`rlc_agent_policy_saved_size`]);
+// writes the bytes used to `*out_written`. The network is DQN's online
+// network (`rlc_mlp_act` on it gives the greedy action); the actor of
+// DDPG and TD3 (outputs in `[−1, 1]`: `low + (u + 1)·(high − low)/2` is
+// the greedy action); SAC's actor (`2·dims` outputs, the means then the
+// log standard deviations: the greedy action is `tanh(mean)` mapped so);
+// PPO's actor (the logits, or the Gaussian's mean, clipped to the box
+// for the greedy action). PPO's observation normaliser is not part of it:
+// normalise before `rlc_mlp_predict` as the agent does. `out` is
+// untouched on failure.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); no policy
+// network (`RLC_ERR_UNSUPPORTED`); `out_len` above `PTRDIFF_MAX`
+// (`RLC_ERR_LENGTH`); `out_len` below the policy's size
+// (`RLC_ERR_BUFFER_TOO_SMALL`).
+//
+// # Safety
+// As every `rlc_agent_*` entry point; `out` NULL or `out_len` writable
+// bytes, `out_written` NULL or writable.
+rlc_status rlc_agent_save_policy(const struct rlc_agent *agent,
+                                 uint8_t *out,
+                                 size_t out_len,
+                                 size_t *out_written);
 
 // Fills `*out_config` with the defaults, the core's `DdpgConfig::default()`:
 // the seed project's Table III Pendulum row (3 observations, one torque in
@@ -854,139 +1288,7 @@ rlc_status rlc_ddpg_init(const struct rlc_ddpg_config *config,
                          uint64_t seed,
                          void *mem,
                          size_t mem_len,
-                         struct rlc_ddpg **out_agent);
-
-// Writes an exploratory action for one observation (`obs_len` floats, the
-// actor's inputs) to `out_action` (`action_len` floats, the bounds'
-// `dims`): uniform in the bounds during the first `random_steps` steps,
-// else `μ(s)` plus the exploration noise, within the bounds.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
-// the actor's inputs or `action_len` not the bounds' `dims`
-// (`RLC_ERR_LENGTH`); a NaN or infinite observation
-// (`RLC_ERR_NON_FINITE`); an actor output that is not finite
-// (`RLC_ERR_DIVERGED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `obs` NULL or
-// `obs_len` readable floats; `out_action` NULL or `action_len` writable
-// floats that no other argument overlaps.
-rlc_status rlc_ddpg_act(struct rlc_ddpg *agent,
-                        const float *obs,
-                        size_t obs_len,
-                        float *out_action,
-                        size_t action_len);
-
-// Writes the greedy action `μ(s)`, mapped onto the bounds, to `out_action`;
-// draws nothing from the generator.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
-// the actor's inputs or `action_len` not the bounds' `dims`
-// (`RLC_ERR_LENGTH`); a NaN or infinite observation
-// (`RLC_ERR_NON_FINITE`); an actor output that is not finite
-// (`RLC_ERR_DIVERGED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `obs` NULL or
-// `obs_len` readable floats; `out_action` NULL or `action_len` writable
-// floats that no other argument overlaps.
-rlc_status rlc_ddpg_act_greedy(struct rlc_ddpg *agent,
-                               const float *obs,
-                               size_t obs_len,
-                               float *out_action,
-                               size_t action_len);
-
-// Records a transition: `obs` (`obs_len` floats), the `action` taken
-// (`action_len` floats, each within its bounds), the `reward`, `next_obs`
-// (`next_obs_len` floats), `terminated` (1 if `next_obs` is terminal: no
-// bootstrap) and `truncated` (1 if a time limit cut the episode: the
-// bootstrap is kept). Either flag ends the episode (and restarts the noise
-// process). A refused transition changes nothing.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` or
-// `next_obs_len` not the actor's inputs or `action_len` not the bounds'
-// `dims` (`RLC_ERR_LENGTH`); a NaN or infinite observation, next
-// observation, reward or action (`RLC_ERR_NON_FINITE`); an action outside
-// the bounds (`RLC_ERR_INVALID_ACTION`); `terminated` or `truncated` other
-// than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `obs` NULL or
-// `obs_len` readable floats; `action` NULL or `action_len` readable
-// floats; `next_obs` NULL or `next_obs_len` readable floats.
-rlc_status rlc_ddpg_observe(struct rlc_ddpg *agent,
-                            const float *obs,
-                            size_t obs_len,
-                            const float *action,
-                            size_t action_len,
-                            float reward,
-                            const float *next_obs,
-                            size_t next_obs_len,
-                            uint32_t terminated,
-                            uint32_t truncated);
-
-// Runs the updates the schedule calls for now (each: the critic, then the
-// actor through the updated critic, then both targets by τ); writes how
-// many ran to `*out_updates` and their mean critic loss to `*out_loss` (0
-// when none ran). On `RLC_ERR_DIVERGED` no non-finite value has entered a
-// network, target or optimizer state, and the outputs are untouched.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an update that
-// would write a value that is not finite (`RLC_ERR_DIVERGED`, as above).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `out_updates` and
-// `out_loss` NULL or valid for writing.
-rlc_status rlc_ddpg_train_when_due(struct rlc_ddpg *agent, uint32_t *out_updates, float *out_loss);
-
-// Ends an episode abandoned without a terminated or truncated transition:
-// the episode counter and per-episode schedules advance, the noise
-// process restarts.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-// of at least 8 readable bytes, which is then refused).
-rlc_status rlc_ddpg_end_episode(struct rlc_ddpg *agent);
-
-// Writes the steps, episodes and updates so far to `*out_counters`.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `out_counters`
-// NULL or valid for writing.
-rlc_status rlc_ddpg_counters(const struct rlc_ddpg *agent, struct rlc_counters *out_counters);
-
-// Writes the exploration rate ε now to `*out_epsilon`.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `out_epsilon` NULL
-// or valid for writing.
-rlc_status rlc_ddpg_epsilon(const struct rlc_ddpg *agent, float *out_epsilon);
+                         struct rlc_agent **out_agent);
 
 // Writes the agent's configuration to `*out_config`.
 //
@@ -998,102 +1300,7 @@ rlc_status rlc_ddpg_epsilon(const struct rlc_ddpg *agent, float *out_epsilon);
 // `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
 // of at least 8 readable bytes, which is then refused); `out_config` NULL
 // or valid for writing.
-rlc_status rlc_ddpg_config_of(const struct rlc_ddpg *agent, struct rlc_ddpg_config *out_config);
-
-// Writes the bytes of the actor saved as a policy
-// ([`rlc_ddpg_save_policy`]) to `*out_size`.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `out_size` NULL or
-// valid for writing.
-rlc_status rlc_ddpg_policy_saved_size(const struct rlc_ddpg *agent, size_t *out_size);
-
-// Saves the actor alone as a policy (loadable by `rlc_mlp_load` on any
-// target) to `out` (`out_len` bytes, at least
-// [`rlc_ddpg_policy_saved_size`]); writes the bytes used to
-// `*out_written`. `rlc_mlp_predict` on it gives the actor's outputs
-// `u[i]` in `[−1, 1]`; the action is
-// `low[i] + (u[i] + 1)·(high[i] − low[i])/2`, what [`rlc_ddpg_act_greedy`]
-// returns. `out` is untouched on failure.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
-// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below
-// [`rlc_ddpg_policy_saved_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `out` NULL or
-// `out_len` writable bytes that no other argument overlaps; `out_written`
-// NULL or valid for writing.
-rlc_status rlc_ddpg_save_policy(const struct rlc_ddpg *agent,
-                                uint8_t *out,
-                                size_t out_len,
-                                size_t *out_written);
-
-// Writes the bytes of a checkpoint now ([`rlc_ddpg_save`]) to `*out_size`.
-// It grows with the replay until the replay is full.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `out_size` NULL or
-// valid for writing.
-rlc_status rlc_ddpg_saved_size(const struct rlc_ddpg *agent, size_t *out_size);
-
-// Saves a checkpoint (actor, critic, both targets, both optimizers,
-// counters, generator, noise state, replay: everything an exact resumption
-// needs; not the hyperparameters) to `out` (`out_len` bytes, at least
-// [`rlc_ddpg_saved_size`]); writes the bytes used to `*out_written`. It
-// also loads as a policy (`rlc_mlp_load`: the actor). `out` is untouched
-// on failure.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
-// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below
-// [`rlc_ddpg_saved_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `out` NULL or
-// `out_len` writable bytes that no other argument overlaps; `out_written`
-// NULL or valid for writing.
-rlc_status rlc_ddpg_save(const struct rlc_ddpg *agent,
-                         uint8_t *out,
-                         size_t out_len,
-                         size_t *out_written);
-
-// Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
-// than the checkpoint) into an agent whose configuration has the saved
-// actor and critic shapes, optimizer kind and replay capacity. The agent
-// is unchanged on failure; on success it continues exactly as the saved
-// agent would have (given the same configuration).
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `bytes_len`
-// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); bytes that are truncated,
-// damaged or malformed (`RLC_ERR_CORRUPT`), of another format version
-// (`RLC_ERR_VERSION`) or that hold a NaN or infinity
-// (`RLC_ERR_NON_FINITE`); a checkpoint of other actor or critic shapes,
-// optimizer kind or replay capacity (`RLC_ERR_SHAPE_MISMATCH`); a policy
-// or another agent's checkpoint (`RLC_ERR_WRONG_KIND`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `bytes` NULL or
-// `bytes_len` readable bytes.
-rlc_status rlc_ddpg_load(struct rlc_ddpg *agent, const uint8_t *bytes, size_t bytes_len);
+rlc_status rlc_ddpg_config_of(const struct rlc_agent *agent, struct rlc_ddpg_config *out_config);
 
 // Fills `*out_config` with the defaults: the seed project's CartPole row
 // (4 → 12 → 24 → 2 ReLU, Adam at 0.002 decayed linearly to 0.00185 over
@@ -1150,151 +1357,7 @@ rlc_status rlc_dqn_init(const struct rlc_dqn_config *config,
                         uint64_t seed,
                         void *mem,
                         size_t mem_len,
-                        struct rlc_dqn **out_agent);
-
-// Writes an ε-greedy action for one observation (`obs_len` floats, the
-// network's input count) to `*out_action`.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
-// the network's inputs (`RLC_ERR_LENGTH`); a NaN or infinite observation
-// (`RLC_ERR_NON_FINITE`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `obs` NULL or
-// `obs_len` readable floats; `out_action` NULL or valid for writing.
-rlc_status rlc_dqn_act(struct rlc_dqn *agent,
-                       const float *obs,
-                       size_t obs_len,
-                       uint32_t *out_action);
-
-// Writes the greedy action (first largest Q-value) for one observation to
-// `*out_action`; draws nothing from the generator.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
-// the network's inputs (`RLC_ERR_LENGTH`); a NaN or infinite observation
-// (`RLC_ERR_NON_FINITE`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `obs` NULL or
-// `obs_len` readable floats; `out_action` NULL or valid for writing.
-rlc_status rlc_dqn_act_greedy(struct rlc_dqn *agent,
-                              const float *obs,
-                              size_t obs_len,
-                              uint32_t *out_action);
-
-// Writes the online network's Q-values for one observation to `out_q`
-// (`q_len` must be the number of actions).
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
-// the network's inputs or `q_len` not the number of actions
-// (`RLC_ERR_LENGTH`); a NaN or infinite observation
-// (`RLC_ERR_NON_FINITE`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `obs` NULL or
-// `obs_len` readable floats; `out_q` NULL or `q_len` writable floats that
-// no other argument overlaps.
-rlc_status rlc_dqn_q_values(struct rlc_dqn *agent,
-                            const float *obs,
-                            size_t obs_len,
-                            float *out_q,
-                            size_t q_len);
-
-// Records a transition: `obs` (`obs_len` floats), the `action` taken
-// (below the number of actions), the `reward`, `next_obs` (`next_obs_len`
-// floats), `terminated` (1 if `next_obs` is terminal: no bootstrap) and
-// `truncated` (1 if a time limit cut the episode: the bootstrap is kept).
-// Either flag ends the episode. A refused transition changes nothing.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` or
-// `next_obs_len` not the network's inputs (`RLC_ERR_LENGTH`); a NaN or
-// infinite observation, next observation or reward (`RLC_ERR_NON_FINITE`);
-// an action not below the number of actions (`RLC_ERR_INVALID_ACTION`);
-// `terminated` or `truncated` other than 0 or 1
-// (`RLC_ERR_INVALID_ARGUMENT`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `obs` NULL or
-// `obs_len` readable floats; `next_obs` NULL or `next_obs_len` readable
-// floats.
-rlc_status rlc_dqn_observe(struct rlc_dqn *agent,
-                           const float *obs,
-                           size_t obs_len,
-                           uint32_t action,
-                           float reward,
-                           const float *next_obs,
-                           size_t next_obs_len,
-                           uint32_t terminated,
-                           uint32_t truncated);
-
-// Runs the updates the schedule calls for now; writes how many ran to
-// `*out_updates` and their mean loss to `*out_loss` (0 when none ran). An
-// update whose loss, gradient, or any weight, optimizer moment or target
-// value it would write is not finite is refused with `RLC_ERR_DIVERGED`:
-// the agent is then exactly as before that update (networks, optimizer,
-// counters, generator, replay and its priorities; it stays due), the
-// updates before it in this call stay applied, and the outputs are
-// untouched.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an update that
-// would write a value that is not finite (`RLC_ERR_DIVERGED`, as above).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out_updates` and
-// `out_loss` NULL or valid for writing.
-rlc_status rlc_dqn_train_when_due(struct rlc_dqn *agent, uint32_t *out_updates, float *out_loss);
-
-// Ends an episode that was abandoned without a terminated or truncated
-// transition (a reset from outside); the episode counter and per-episode
-// schedules advance.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-// at least 8 readable bytes, which is then refused).
-rlc_status rlc_dqn_end_episode(struct rlc_dqn *agent);
-
-// Writes the steps, episodes and updates so far to `*out_counters`.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out_counters` NULL
-// or valid for writing.
-rlc_status rlc_dqn_counters(const struct rlc_dqn *agent, struct rlc_counters *out_counters);
-
-// Writes the exploration rate ε now to `*out_epsilon`.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out_epsilon` NULL or
-// valid for writing.
-rlc_status rlc_dqn_epsilon(const struct rlc_dqn *agent, float *out_epsilon);
+                        struct rlc_agent **out_agent);
 
 // Writes the agent's configuration to `*out_config`.
 //
@@ -1306,100 +1369,7 @@ rlc_status rlc_dqn_epsilon(const struct rlc_dqn *agent, float *out_epsilon);
 // `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
 // at least 8 readable bytes, which is then refused); `out_config` NULL or
 // valid for writing.
-rlc_status rlc_dqn_config_of(const struct rlc_dqn *agent, struct rlc_dqn_config *out_config);
-
-// Writes the bytes of a checkpoint now ([`rlc_dqn_save`]) to `*out_size`.
-// It grows with the replay until the replay is full.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out_size` NULL or
-// valid for writing.
-rlc_status rlc_dqn_saved_size(const struct rlc_dqn *agent, size_t *out_size);
-
-// Saves a checkpoint (networks, optimizer, counters, generator, replay:
-// everything an exact resumption needs; not the hyperparameters) to `out`
-// (`out_len` bytes, at least [`rlc_dqn_saved_size`]); writes the bytes
-// used to `*out_written`. `out` is untouched on failure.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
-// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below [`rlc_dqn_saved_size`]
-// (`RLC_ERR_BUFFER_TOO_SMALL`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out` NULL or
-// `out_len` writable bytes that no other argument overlaps; `out_written`
-// NULL or valid for writing.
-rlc_status rlc_dqn_save(const struct rlc_dqn *agent,
-                        uint8_t *out,
-                        size_t out_len,
-                        size_t *out_written);
-
-// Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
-// than the checkpoint) into an agent whose configuration has the saved
-// network, optimizer kind, replay capacity and prioritised replay or not.
-// The agent is unchanged on failure; on success it continues exactly as
-// the saved agent would have (given the same configuration).
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `bytes_len`
-// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); bytes that are truncated,
-// damaged or malformed (`RLC_ERR_CORRUPT`), of another format version
-// (`RLC_ERR_VERSION`) or that hold a NaN or infinity
-// (`RLC_ERR_NON_FINITE`); a checkpoint of another network, optimizer kind
-// or replay capacity, or with priorities into an agent without prioritised
-// replay or the other way round (`RLC_ERR_SHAPE_MISMATCH`); a policy or
-// another agent's checkpoint (`RLC_ERR_WRONG_KIND`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `bytes` NULL or
-// `bytes_len` readable bytes.
-rlc_status rlc_dqn_load(struct rlc_dqn *agent, const uint8_t *bytes, size_t bytes_len);
-
-// Writes the bytes of the online network saved as a policy
-// ([`rlc_dqn_save_policy`]) to `*out_size`.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out_size` NULL or
-// valid for writing.
-rlc_status rlc_dqn_policy_saved_size(const struct rlc_dqn *agent, size_t *out_size);
-
-// Saves the online network alone as a policy (architecture and weights,
-// the kind `RLC_SAVED_POLICY`; loadable by `rlc_mlp_load` on any target)
-// to `out` (`out_len` bytes, at least [`rlc_dqn_policy_saved_size`]);
-// writes the bytes used to `*out_written`. `rlc_mlp_act` on the loaded
-// network gives [`rlc_dqn_act_greedy`]'s action. `out` is untouched on
-// failure.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
-// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below
-// [`rlc_dqn_policy_saved_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out` NULL or
-// `out_len` writable bytes that no other argument overlaps; `out_written`
-// NULL or valid for writing.
-rlc_status rlc_dqn_save_policy(const struct rlc_dqn *agent,
-                               uint8_t *out,
-                               size_t out_len,
-                               size_t *out_written);
+rlc_status rlc_dqn_config_of(const struct rlc_agent *agent, struct rlc_dqn_config *out_config);
 
 // The kernel path the library takes now (an `RLC_KERNEL_*` code): the
 // fastest this build has for this CPU (chosen once, from CPUID on x86-64),
@@ -1679,6 +1649,77 @@ rlc_status rlc_saved_inspect(const uint8_t *bytes,
                              size_t bytes_len,
                              struct rlc_saved_info *out_info);
 
+// Fills `*out_config` with the defaults, the core's `PpoConfig::default()`:
+// RL-Zoo's CartPole-v1 (4 observations, 2 actions; actor and critic
+// 64-64 tanh; 8 environments × 32 steps, minibatches of 256, 20 epochs;
+// γ = 0.98, λ = 0.8; clip range and learning rate (10⁻³) decaying
+// linearly to 0 over 100,000 steps; Adam with ε = 10⁻⁵; no
+// normalisation).
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`).
+//
+// # Safety
+// `out_config` must be NULL or valid for writing.
+rlc_status rlc_ppo_config_default(struct rlc_ppo_config *out_config);
+
+// Validates `config` and writes the bytes (`*out_size`) and alignment
+// (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs:
+// both networks with their Adam moments and gradients, the rollout, the
+// minibatch buffers, the normaliser's statistics.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); a config with an unknown code
+// (`RLC_ERR_UNKNOWN_CODE`), a network that cannot be built
+// (`RLC_ERR_INVALID_SHAPE`), or a value out of its domain, a flag other
+// than 0 or 1, a schedule by episodes, networks that do not fit the
+// agent or a memory larger than the address space
+// (`RLC_ERR_INVALID_CONFIG`).
+//
+// # Safety
+// `config` must be NULL or valid for reading; `out_size` and `out_align`
+// NULL or valid for writing.
+rlc_status rlc_ppo_mem_size(const struct rlc_ppo_config *config,
+                            size_t *out_size,
+                            size_t *out_align);
+
+// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
+// [`rlc_ppo_mem_size`] said, aligned to `RLC_MEM_ALIGN`): both networks
+// drawn from a generator seeded by `seed` (every later random draw comes
+// from it too), an empty rollout. Writes the handle (`mem` itself) to
+// `*out_agent`. The caller owns `mem`; it must stay valid and unmoved,
+// and be used for nothing else, while the agent is in use. After init no
+// call allocates. On failure `*out_agent` is untouched and `mem` holds no
+// agent (calls on it are refused with `RLC_ERR_NOT_INITIALIZED`).
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_ppo_mem_size`]
+// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_SHAPE`,
+// `RLC_ERR_INVALID_CONFIG`); `mem_len` below what `rlc_ppo_mem_size` says
+// (`RLC_ERR_BUFFER_TOO_SMALL`).
+//
+// # Safety
+// `config` must be NULL or valid for reading; `mem` NULL or valid for
+// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
+// writing.
+rlc_status rlc_ppo_init(const struct rlc_ppo_config *config,
+                        uint64_t seed,
+                        void *mem,
+                        size_t mem_len,
+                        struct rlc_agent **out_agent);
+
+// Writes the agent's configuration to `*out_config`.
+//
+// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
+// `RLC_ERR_MISALIGNED`); `agent` not an initialised PPO agent
+// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+//
+// # Safety
+// `agent` must be NULL or a handle from an `_init` (or any memory of at
+// least 8 readable bytes, which is then refused); `out_config` NULL or
+// valid for writing.
+rlc_status rlc_ppo_config_of(const struct rlc_agent *agent, struct rlc_ppo_config *out_config);
+
 // Fills `*out_config` with the defaults: 2 actions (CartPole, the seed's
 // baseline).
 //
@@ -1722,115 +1763,7 @@ rlc_status rlc_random_discrete_init(const struct rlc_random_discrete_config *con
                                     uint64_t seed,
                                     void *mem,
                                     size_t mem_len,
-                                    struct rlc_random_discrete **out_agent);
-
-// Writes a uniform action to `*out_action`, whatever the observation
-// (`obs_len` floats, any length).
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised discrete random agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` above
-// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); a NaN or infinite observation
-// (`RLC_ERR_NON_FINITE`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_random_discrete_init`] (or
-// any memory of at least 8 readable bytes, which is then refused); `obs`
-// NULL or `obs_len` readable floats; `out_action` NULL or valid for
-// writing.
-rlc_status rlc_random_discrete_act(struct rlc_random_discrete *agent,
-                                   const float *obs,
-                                   size_t obs_len,
-                                   uint32_t *out_action);
-
-// Writes a uniform action to `*out_action`, as [`rlc_random_discrete_act`]
-// does (a random policy is its own evaluation policy): it draws from the
-// generator too.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised discrete random agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` above
-// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); a NaN or infinite observation
-// (`RLC_ERR_NON_FINITE`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_random_discrete_init`] (or
-// any memory of at least 8 readable bytes, which is then refused); `obs`
-// NULL or `obs_len` readable floats; `out_action` NULL or valid for
-// writing.
-rlc_status rlc_random_discrete_act_greedy(struct rlc_random_discrete *agent,
-                                          const float *obs,
-                                          size_t obs_len,
-                                          uint32_t *out_action);
-
-// Checks and counts a transition: `obs` (`obs_len` floats, any length),
-// the `action` taken, the `reward`, `next_obs` (`next_obs_len` floats),
-// `terminated` and `truncated` (0 or 1; either one counts an episode).
-// Nothing is learned.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised discrete random agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` or
-// `next_obs_len` above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); a NaN or infinite
-// observation, next observation or reward (`RLC_ERR_NON_FINITE`); an
-// action not below the number of actions (`RLC_ERR_INVALID_ACTION`);
-// `terminated` or `truncated` other than 0 or 1
-// (`RLC_ERR_INVALID_ARGUMENT`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_random_discrete_init`] (or
-// any memory of at least 8 readable bytes, which is then refused); `obs`
-// NULL or `obs_len` readable floats; `next_obs` NULL or `next_obs_len`
-// readable floats.
-rlc_status rlc_random_discrete_observe(struct rlc_random_discrete *agent,
-                                       const float *obs,
-                                       size_t obs_len,
-                                       uint32_t action,
-                                       float reward,
-                                       const float *next_obs,
-                                       size_t next_obs_len,
-                                       uint32_t terminated,
-                                       uint32_t truncated);
-
-// Nothing is ever due: writes 0 to `*out_updates` and `*out_loss`.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised discrete random agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_random_discrete_init`] (or
-// any memory of at least 8 readable bytes, which is then refused);
-// `out_updates` and `out_loss` NULL or valid for writing.
-rlc_status rlc_random_discrete_train_when_due(struct rlc_random_discrete *agent,
-                                              uint32_t *out_updates,
-                                              float *out_loss);
-
-// Counts an episode abandoned without a terminated or truncated
-// transition.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised discrete random agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_random_discrete_init`] (or
-// any memory of at least 8 readable bytes, which is then refused).
-rlc_status rlc_random_discrete_end_episode(struct rlc_random_discrete *agent);
-
-// Writes the steps and episodes so far (updates: always 0) to
-// `*out_counters`.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised discrete random agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_random_discrete_init`] (or
-// any memory of at least 8 readable bytes, which is then refused);
-// `out_counters` NULL or valid for writing.
-rlc_status rlc_random_discrete_counters(const struct rlc_random_discrete *agent,
-                                        struct rlc_counters *out_counters);
+                                    struct rlc_agent **out_agent);
 
 // Fills `*out_config` with the defaults: one action in `[−1, 1]`
 // (MountainCarContinuous-v0).
@@ -1878,120 +1811,7 @@ rlc_status rlc_random_continuous_init(const struct rlc_random_continuous_config 
                                       uint64_t seed,
                                       void *mem,
                                       size_t mem_len,
-                                      struct rlc_random_continuous **out_agent);
-
-// Writes a uniform action in the box to `out_action` (`action_len` must be
-// the config's `dims`), whatever the observation (`obs_len` finite
-// floats, any length).
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised continuous random
-// agent (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`);
-// `action_len` not the config's `dims`, or `obs_len` above `PTRDIFF_MAX`
-// (`RLC_ERR_LENGTH`); a NaN or infinite observation
-// (`RLC_ERR_NON_FINITE`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_random_continuous_init`] (or
-// any memory of at least 8 readable bytes, which is then refused); `obs`
-// NULL or `obs_len` readable floats; `out_action` NULL or `action_len`
-// writable floats that no other argument overlaps.
-rlc_status rlc_random_continuous_act(struct rlc_random_continuous *agent,
-                                     const float *obs,
-                                     size_t obs_len,
-                                     float *out_action,
-                                     size_t action_len);
-
-// Writes a uniform action in the box to `out_action`, as
-// [`rlc_random_continuous_act`] does (it draws from the generator too).
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised continuous random
-// agent (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`);
-// `action_len` not the config's `dims`, or `obs_len` above `PTRDIFF_MAX`
-// (`RLC_ERR_LENGTH`); a NaN or infinite observation
-// (`RLC_ERR_NON_FINITE`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_random_continuous_init`] (or
-// any memory of at least 8 readable bytes, which is then refused); `obs`
-// NULL or `obs_len` readable floats; `out_action` NULL or `action_len`
-// writable floats that no other argument overlaps.
-rlc_status rlc_random_continuous_act_greedy(struct rlc_random_continuous *agent,
-                                            const float *obs,
-                                            size_t obs_len,
-                                            float *out_action,
-                                            size_t action_len);
-
-// Checks and counts a transition: `obs` (`obs_len` floats, any length),
-// the `action` taken (`action_len` floats, each within `[low, high]`), the
-// `reward`, `next_obs` (`next_obs_len` floats), `terminated` and
-// `truncated` (0 or 1; either one counts an episode). Nothing is learned.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised continuous random
-// agent (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`);
-// `action_len` not the config's `dims`, or `obs_len` or `next_obs_len`
-// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); a NaN or infinite observation,
-// next observation or reward (`RLC_ERR_NON_FINITE`); an action outside
-// `[low, high]`, NaN included (`RLC_ERR_INVALID_ACTION`); `terminated` or
-// `truncated` other than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_random_continuous_init`] (or
-// any memory of at least 8 readable bytes, which is then refused); `obs`
-// NULL or `obs_len` readable floats; `action` NULL or `action_len`
-// readable floats; `next_obs` NULL or `next_obs_len` readable floats.
-rlc_status rlc_random_continuous_observe(struct rlc_random_continuous *agent,
-                                         const float *obs,
-                                         size_t obs_len,
-                                         const float *action,
-                                         size_t action_len,
-                                         float reward,
-                                         const float *next_obs,
-                                         size_t next_obs_len,
-                                         uint32_t terminated,
-                                         uint32_t truncated);
-
-// Nothing is ever due: writes 0 to `*out_updates` and `*out_loss`.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised continuous random
-// agent (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_random_continuous_init`] (or
-// any memory of at least 8 readable bytes, which is then refused);
-// `out_updates` and `out_loss` NULL or valid for writing.
-rlc_status rlc_random_continuous_train_when_due(struct rlc_random_continuous *agent,
-                                                uint32_t *out_updates,
-                                                float *out_loss);
-
-// Counts an episode abandoned without a terminated or truncated
-// transition.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised continuous random
-// agent (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_random_continuous_init`] (or
-// any memory of at least 8 readable bytes, which is then refused).
-rlc_status rlc_random_continuous_end_episode(struct rlc_random_continuous *agent);
-
-// Writes the steps and episodes so far (updates: always 0) to
-// `*out_counters`.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised continuous random
-// agent (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_random_continuous_init`] (or
-// any memory of at least 8 readable bytes, which is then refused);
-// `out_counters` NULL or valid for writing.
-rlc_status rlc_random_continuous_counters(const struct rlc_random_continuous *agent,
-                                          struct rlc_counters *out_counters);
+                                      struct rlc_agent **out_agent);
 
 // Fills `*out_config` with the defaults, the core's `SacConfig::default()`:
 // RL-Zoo's Pendulum-v1 row over Stable-Baselines3's defaults (3
@@ -2051,129 +1871,7 @@ rlc_status rlc_sac_init(const struct rlc_sac_config *config,
                         uint64_t seed,
                         void *mem,
                         size_t mem_len,
-                        struct rlc_sac **out_agent);
-
-// Writes a sampled action for one observation (`obs_len` floats, the
-// policy's inputs) to `out_action` (`action_len` floats, the bounds'
-// `dims`): uniform in the bounds during the first `random_steps` steps,
-// else `tanh(mean + σ·ε)` with `ε ~ N(0, I)`, mapped onto the bounds.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
-// the policy's inputs or `action_len` not the bounds' `dims`
-// (`RLC_ERR_LENGTH`); a NaN or infinite observation
-// (`RLC_ERR_NON_FINITE`); a policy output that is not finite
-// (`RLC_ERR_DIVERGED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `obs` NULL or
-// `obs_len` readable floats; `out_action` NULL or `action_len` writable
-// floats that no other argument overlaps.
-rlc_status rlc_sac_act(struct rlc_sac *agent,
-                       const float *obs,
-                       size_t obs_len,
-                       float *out_action,
-                       size_t action_len);
-
-// Writes the deterministic action `tanh(mean(s))`, mapped onto the
-// bounds, to `out_action` (what SAC is evaluated with); draws nothing from
-// the generator.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
-// the policy's inputs or `action_len` not the bounds' `dims`
-// (`RLC_ERR_LENGTH`); a NaN or infinite observation
-// (`RLC_ERR_NON_FINITE`); a policy output that is not finite
-// (`RLC_ERR_DIVERGED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `obs` NULL or
-// `obs_len` readable floats; `out_action` NULL or `action_len` writable
-// floats that no other argument overlaps.
-rlc_status rlc_sac_act_greedy(struct rlc_sac *agent,
-                              const float *obs,
-                              size_t obs_len,
-                              float *out_action,
-                              size_t action_len);
-
-// Records a transition: `obs` (`obs_len` floats), the `action` taken
-// (`action_len` floats, each within its bounds), the `reward`, `next_obs`
-// (`next_obs_len` floats), `terminated` (1 if `next_obs` is terminal: no
-// bootstrap) and `truncated` (1 if a time limit cut the episode: the
-// bootstrap is kept). Either flag ends the episode. A refused transition
-// changes nothing.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` or
-// `next_obs_len` not the policy's inputs or `action_len` not the bounds'
-// `dims` (`RLC_ERR_LENGTH`); a NaN or infinite observation, next
-// observation, reward or action (`RLC_ERR_NON_FINITE`); an action outside
-// the bounds (`RLC_ERR_INVALID_ACTION`); `terminated` or `truncated` other
-// than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `obs` NULL or
-// `obs_len` readable floats; `action` NULL or `action_len` readable
-// floats; `next_obs` NULL or `next_obs_len` readable floats.
-rlc_status rlc_sac_observe(struct rlc_sac *agent,
-                           const float *obs,
-                           size_t obs_len,
-                           const float *action,
-                           size_t action_len,
-                           float reward,
-                           const float *next_obs,
-                           size_t next_obs_len,
-                           uint32_t terminated,
-                           uint32_t truncated);
-
-// Runs the updates the schedule calls for now (each: both critics on the
-// soft target, then the policy through the updated critics, then α when
-// tuned, and the target critics by τ every `target_update_every`
-// updates); writes how many ran to `*out_updates` and their mean critic
-// loss (the two critics' `½·mean (Q − y)²` summed) to `*out_loss` (0 when
-// none ran). On `RLC_ERR_DIVERGED` no non-finite value has entered a
-// network, target, α or optimizer state, and the outputs are untouched.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an update that
-// would write a value that is not finite (`RLC_ERR_DIVERGED`, as above).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out_updates` and
-// `out_loss` NULL or valid for writing.
-rlc_status rlc_sac_train_when_due(struct rlc_sac *agent, uint32_t *out_updates, float *out_loss);
-
-// Ends an episode abandoned without a terminated or truncated transition:
-// the episode counter and per-episode schedules advance.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
-// at least 8 readable bytes, which is then refused).
-rlc_status rlc_sac_end_episode(struct rlc_sac *agent);
-
-// Writes the steps, episodes and updates so far to `*out_counters`.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out_counters` NULL
-// or valid for writing.
-rlc_status rlc_sac_counters(const struct rlc_sac *agent, struct rlc_counters *out_counters);
+                        struct rlc_agent **out_agent);
 
 // Writes the entropy coefficient α now to `*out_alpha`.
 //
@@ -2185,7 +1883,7 @@ rlc_status rlc_sac_counters(const struct rlc_sac *agent, struct rlc_counters *ou
 // `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
 // at least 8 readable bytes, which is then refused); `out_alpha` NULL or
 // valid for writing.
-rlc_status rlc_sac_alpha(const struct rlc_sac *agent, float *out_alpha);
+rlc_status rlc_sac_alpha(const struct rlc_agent *agent, float *out_alpha);
 
 // Writes the agent's configuration to `*out_config`.
 //
@@ -2197,102 +1895,7 @@ rlc_status rlc_sac_alpha(const struct rlc_sac *agent, float *out_alpha);
 // `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
 // at least 8 readable bytes, which is then refused); `out_config` NULL or
 // valid for writing.
-rlc_status rlc_sac_config_of(const struct rlc_sac *agent, struct rlc_sac_config *out_config);
-
-// Writes the bytes of the policy network saved as a policy
-// ([`rlc_sac_save_policy`]) to `*out_size`.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out_size` NULL or
-// valid for writing.
-rlc_status rlc_sac_policy_saved_size(const struct rlc_sac *agent, size_t *out_size);
-
-// Saves the policy network alone as a policy (loadable by `rlc_mlp_load`
-// on any target) to `out` (`out_len` bytes, at least
-// [`rlc_sac_policy_saved_size`]); writes the bytes used to
-// `*out_written`. `rlc_mlp_predict` on it gives `2·dims` outputs, the
-// means then the log standard deviations; with `u[i] = tanh(mean[i])`
-// the action is `low[i] + (u[i] + 1)·(high[i] − low[i])/2`, what
-// [`rlc_sac_act_greedy`] returns. `out` is untouched on failure.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
-// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below
-// [`rlc_sac_policy_saved_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out` NULL or
-// `out_len` writable bytes that no other argument overlaps; `out_written`
-// NULL or valid for writing.
-rlc_status rlc_sac_save_policy(const struct rlc_sac *agent,
-                               uint8_t *out,
-                               size_t out_len,
-                               size_t *out_written);
-
-// Writes the bytes of a checkpoint now ([`rlc_sac_save`]) to `*out_size`.
-// It grows with the replay until the replay is full.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out_size` NULL or
-// valid for writing.
-rlc_status rlc_sac_saved_size(const struct rlc_sac *agent, size_t *out_size);
-
-// Saves a checkpoint (policy, both critics and their targets, every
-// optimizer, ln α and its optimizer, counters, generator, replay:
-// everything an exact resumption needs; not the hyperparameters) to `out`
-// (`out_len` bytes, at least [`rlc_sac_saved_size`]); writes the bytes
-// used to `*out_written`. It also loads as a policy (`rlc_mlp_load`: the
-// actor). `out` is untouched on failure.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
-// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below [`rlc_sac_saved_size`]
-// (`RLC_ERR_BUFFER_TOO_SMALL`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out` NULL or
-// `out_len` writable bytes that no other argument overlaps; `out_written`
-// NULL or valid for writing.
-rlc_status rlc_sac_save(const struct rlc_sac *agent,
-                        uint8_t *out,
-                        size_t out_len,
-                        size_t *out_written);
-
-// Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
-// than the checkpoint) into an agent whose configuration has the saved
-// actor and critic shapes, optimizer kind and replay capacity. The agent
-// is unchanged on failure; on success it continues exactly as the saved
-// agent would have (given the same configuration).
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `bytes_len`
-// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); bytes that are truncated,
-// damaged or malformed (`RLC_ERR_CORRUPT`), of another format version
-// (`RLC_ERR_VERSION`) or that hold a NaN or infinity
-// (`RLC_ERR_NON_FINITE`); a checkpoint of other actor or critic shapes,
-// optimizer kind or replay capacity (`RLC_ERR_SHAPE_MISMATCH`); a policy
-// or another agent's checkpoint (`RLC_ERR_WRONG_KIND`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `bytes` NULL or
-// `bytes_len` readable bytes.
-rlc_status rlc_sac_load(struct rlc_sac *agent, const uint8_t *bytes, size_t bytes_len);
+rlc_status rlc_sac_config_of(const struct rlc_agent *agent, struct rlc_sac_config *out_config);
 
 // Fills `*out_config` with the defaults: the preset
 // `RLC_SARSA_PRESET_SEED_MOUNTAIN_CAR` (the seed project's Table I row,
@@ -2356,156 +1959,7 @@ rlc_status rlc_sarsa_init(const struct rlc_sarsa_config *config,
                           uint64_t seed,
                           void *mem,
                           size_t mem_len,
-                          struct rlc_sarsa **out_agent);
-
-// Writes an ε-greedy action for one observation (`obs_len` floats, the
-// features' `dims`) to `*out_action`: the A′ that the last
-// [`rlc_sarsa_observe`] chose if `obs` is its next observation (SARSA is
-// on-policy), else a new draw; greedy ties are broken at random. Values
-// outside the box are clipped to it.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
-// the features' `dims` (`RLC_ERR_LENGTH`); a NaN or infinite observation
-// (`RLC_ERR_NON_FINITE`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `obs` NULL or
-// `obs_len` readable floats; `out_action` NULL or valid for writing.
-rlc_status rlc_sarsa_act(struct rlc_sarsa *agent,
-                         const float *obs,
-                         size_t obs_len,
-                         uint32_t *out_action);
-
-// Writes the greedy action (lowest index among the largest Q-values) for
-// one observation to `*out_action`; draws nothing from the generator.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
-// the features' `dims` (`RLC_ERR_LENGTH`); a NaN or infinite observation
-// (`RLC_ERR_NON_FINITE`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `obs` NULL or
-// `obs_len` readable floats; `out_action` NULL or valid for writing.
-rlc_status rlc_sarsa_act_greedy(struct rlc_sarsa *agent,
-                                const float *obs,
-                                size_t obs_len,
-                                uint32_t *out_action);
-
-// Writes q̂(obs, a) for every action to `out_q` (`q_len` must be the
-// number of actions).
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
-// the features' `dims` or `q_len` not the number of actions
-// (`RLC_ERR_LENGTH`); a NaN or infinite observation
-// (`RLC_ERR_NON_FINITE`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `obs` NULL or
-// `obs_len` readable floats; `out_q` NULL or `q_len` writable floats that
-// no other argument overlaps.
-rlc_status rlc_sarsa_q_values(struct rlc_sarsa *agent,
-                              const float *obs,
-                              size_t obs_len,
-                              float *out_q,
-                              size_t q_len);
-
-// Learns from a transition: `obs` (`obs_len` floats), the `action` taken
-// (below the number of actions), the `reward`, `next_obs` (`next_obs_len`
-// floats), `terminated` (1: `next_obs` is terminal, no bootstrap) and
-// `truncated` (1: a time limit cut the episode; the update bootstraps from
-// `next_obs`). Unless terminated, it chooses A′ at `next_obs`, which the
-// next [`rlc_sarsa_act`] on `next_obs` returns, and updates toward R + γ
-// q̂(S′, A′). Either flag ends the episode (traces cleared, α and ε move
-// along their schedules). A refused transition changes nothing.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` or
-// `next_obs_len` not the features' `dims` (`RLC_ERR_LENGTH`); a NaN or
-// infinite observation, next observation or reward (`RLC_ERR_NON_FINITE`);
-// an action not below the number of actions (`RLC_ERR_INVALID_ACTION`);
-// `terminated` or `truncated` other than 0 or 1
-// (`RLC_ERR_INVALID_ARGUMENT`); an update whose TD error, or any weight or
-// trace it would write, is not finite (`RLC_ERR_DIVERGED`: the agent
-// exactly as before, generator included).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `obs` NULL or
-// `obs_len` readable floats; `next_obs` NULL or `next_obs_len` readable
-// floats.
-rlc_status rlc_sarsa_observe(struct rlc_sarsa *agent,
-                             const float *obs,
-                             size_t obs_len,
-                             uint32_t action,
-                             float reward,
-                             const float *next_obs,
-                             size_t next_obs_len,
-                             uint32_t terminated,
-                             uint32_t truncated);
-
-// For loops written for replay agents: SARSA learns in
-// [`rlc_sarsa_observe`], so nothing is ever due; writes 0 to
-// `*out_updates` and `*out_loss`.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `out_updates` and
-// `out_loss` NULL or valid for writing.
-rlc_status rlc_sarsa_train_when_due(struct rlc_sarsa *agent,
-                                    uint32_t *out_updates,
-                                    float *out_loss);
-
-// Ends an episode that was abandoned without a terminated or truncated
-// transition: clears the traces and the pending A′, counts the episode,
-// moves α and ε along their schedules.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-// of at least 8 readable bytes, which is then refused).
-rlc_status rlc_sarsa_end_episode(struct rlc_sarsa *agent);
-
-// Writes the steps, episodes and updates (one per observed transition) so
-// far to `*out_counters`.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `out_counters`
-// NULL or valid for writing.
-rlc_status rlc_sarsa_counters(const struct rlc_sarsa *agent, struct rlc_counters *out_counters);
-
-// Writes the exploration rate ε now to `*out_epsilon`.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `out_epsilon` NULL
-// or valid for writing.
-rlc_status rlc_sarsa_epsilon(const struct rlc_sarsa *agent, float *out_epsilon);
+                          struct rlc_agent **out_agent);
 
 // Writes the step size α now (before the feature normalisation) to
 // `*out_alpha`.
@@ -2518,7 +1972,7 @@ rlc_status rlc_sarsa_epsilon(const struct rlc_sarsa *agent, float *out_epsilon);
 // `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
 // of at least 8 readable bytes, which is then refused); `out_alpha` NULL
 // or valid for writing.
-rlc_status rlc_sarsa_alpha(const struct rlc_sarsa *agent, float *out_alpha);
+rlc_status rlc_sarsa_alpha(const struct rlc_agent *agent, float *out_alpha);
 
 // Writes the agent's configuration to `*out_config`.
 //
@@ -2530,7 +1984,7 @@ rlc_status rlc_sarsa_alpha(const struct rlc_sarsa *agent, float *out_alpha);
 // `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
 // of at least 8 readable bytes, which is then refused); `out_config` NULL
 // or valid for writing.
-rlc_status rlc_sarsa_config_of(const struct rlc_sarsa *agent, struct rlc_sarsa_config *out_config);
+rlc_status rlc_sarsa_config_of(const struct rlc_agent *agent, struct rlc_sarsa_config *out_config);
 
 // Writes the number of weights (features × actions) to `*out_count`.
 //
@@ -2542,7 +1996,7 @@ rlc_status rlc_sarsa_config_of(const struct rlc_sarsa *agent, struct rlc_sarsa_c
 // `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
 // of at least 8 readable bytes, which is then refused); `out_count` NULL
 // or valid for writing.
-rlc_status rlc_sarsa_weight_count(const struct rlc_sarsa *agent, size_t *out_count);
+rlc_status rlc_sarsa_weight_count(const struct rlc_agent *agent, size_t *out_count);
 
 // Copies the weights to `out` (`out_len` must be
 // [`rlc_sarsa_weight_count`]), action by action: `out[a·F + i]` is the
@@ -2557,66 +2011,7 @@ rlc_status rlc_sarsa_weight_count(const struct rlc_sarsa *agent, size_t *out_cou
 // `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
 // of at least 8 readable bytes, which is then refused); `out` NULL or
 // `out_len` writable floats that no other argument overlaps.
-rlc_status rlc_sarsa_weights(const struct rlc_sarsa *agent, float *out, size_t out_len);
-
-// Writes the bytes of a checkpoint ([`rlc_sarsa_save`]) to `*out_size`;
-// it depends only on the configuration.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `out_size` NULL or
-// valid for writing.
-rlc_status rlc_sarsa_saved_size(const struct rlc_sarsa *agent, size_t *out_size);
-
-// Saves a checkpoint (the features' description, the weights, the traces,
-// the counters, the pending A′ and the generator: everything an exact
-// resumption needs, mid-episode too; not the hyperparameters) to `out`
-// (`out_len` bytes, at least [`rlc_sarsa_saved_size`]); writes the bytes
-// used to `*out_written`. `out` is untouched on failure.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
-// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below
-// [`rlc_sarsa_saved_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `out` NULL or
-// `out_len` writable bytes that no other argument overlaps; `out_written`
-// NULL or valid for writing.
-rlc_status rlc_sarsa_save(const struct rlc_sarsa *agent,
-                          uint8_t *out,
-                          size_t out_len,
-                          size_t *out_written);
-
-// Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
-// than the checkpoint) into an agent whose configuration has the saved
-// features (kind, dims, bounds, sizes, RBF variance), action count and
-// trace storage (λ > 0 or not). The agent is unchanged on failure; on
-// success it continues exactly as the saved agent would have (given the
-// same configuration; α and ε are this agent's schedules at the loaded
-// episode count).
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `bytes_len`
-// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); bytes that are truncated,
-// damaged or malformed (`RLC_ERR_CORRUPT`), of another format version
-// (`RLC_ERR_VERSION`) or that hold a NaN or infinity
-// (`RLC_ERR_NON_FINITE`); a checkpoint of other features, actions or trace
-// storage (`RLC_ERR_SHAPE_MISMATCH`); a policy or another agent's
-// checkpoint (`RLC_ERR_WRONG_KIND`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `bytes` NULL or
-// `bytes_len` readable bytes.
-rlc_status rlc_sarsa_load(struct rlc_sarsa *agent, const uint8_t *bytes, size_t bytes_len);
+rlc_status rlc_sarsa_weights(const struct rlc_agent *agent, float *out, size_t out_len);
 
 // A static, NUL-terminated English description of a status code;
 // `"unknown status"` for a value that is not one. Never NULL.
@@ -2679,141 +2074,7 @@ rlc_status rlc_td3_init(const struct rlc_td3_config *config,
                         uint64_t seed,
                         void *mem,
                         size_t mem_len,
-                        struct rlc_td3 **out_agent);
-
-// Writes an exploratory action for one observation (`obs_len` floats, the
-// actor's inputs) to `out_action` (`action_len` floats, the bounds'
-// `dims`): uniform in the bounds during the first `random_steps` steps,
-// else `μ(s)` plus the exploration noise, within the bounds.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
-// the actor's inputs or `action_len` not the bounds' `dims`
-// (`RLC_ERR_LENGTH`); a NaN or infinite observation
-// (`RLC_ERR_NON_FINITE`); an actor output that is not finite
-// (`RLC_ERR_DIVERGED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `obs` NULL or
-// `obs_len` readable floats; `out_action` NULL or `action_len` writable
-// floats that no other argument overlaps.
-rlc_status rlc_td3_act(struct rlc_td3 *agent,
-                       const float *obs,
-                       size_t obs_len,
-                       float *out_action,
-                       size_t action_len);
-
-// Writes the greedy action `μ(s)`, mapped onto the bounds, to `out_action`;
-// draws nothing from the generator.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
-// the actor's inputs or `action_len` not the bounds' `dims`
-// (`RLC_ERR_LENGTH`); a NaN or infinite observation
-// (`RLC_ERR_NON_FINITE`); an actor output that is not finite
-// (`RLC_ERR_DIVERGED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `obs` NULL or
-// `obs_len` readable floats; `out_action` NULL or `action_len` writable
-// floats that no other argument overlaps.
-rlc_status rlc_td3_act_greedy(struct rlc_td3 *agent,
-                              const float *obs,
-                              size_t obs_len,
-                              float *out_action,
-                              size_t action_len);
-
-// Records a transition: `obs` (`obs_len` floats), the `action` taken
-// (`action_len` floats, each within its bounds), the `reward`, `next_obs`
-// (`next_obs_len` floats), `terminated` (1 if `next_obs` is terminal: no
-// bootstrap) and `truncated` (1 if a time limit cut the episode: the
-// bootstrap is kept). Either flag ends the episode (and restarts the noise
-// process). A refused transition changes nothing.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` or
-// `next_obs_len` not the actor's inputs or `action_len` not the bounds'
-// `dims` (`RLC_ERR_LENGTH`); a NaN or infinite observation, next
-// observation, reward or action (`RLC_ERR_NON_FINITE`); an action outside
-// the bounds (`RLC_ERR_INVALID_ACTION`); `terminated` or `truncated` other
-// than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `obs` NULL or
-// `obs_len` readable floats; `action` NULL or `action_len` readable
-// floats; `next_obs` NULL or `next_obs_len` readable floats.
-rlc_status rlc_td3_observe(struct rlc_td3 *agent,
-                           const float *obs,
-                           size_t obs_len,
-                           const float *action,
-                           size_t action_len,
-                           float reward,
-                           const float *next_obs,
-                           size_t next_obs_len,
-                           uint32_t terminated,
-                           uint32_t truncated);
-
-// Runs the updates the schedule calls for now (each: both critics on the
-// clipped double-Q target; every `policy_delay`-th also the actor through
-// the first critic, and all targets by τ); writes how many critic updates
-// ran to `*out_updates` and their mean loss (the two critics' losses
-// summed) to `*out_loss` (0 when none ran). On `RLC_ERR_DIVERGED` no
-// non-finite value has entered a network, target or optimizer state, and
-// the outputs are untouched.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an update that
-// would write a value that is not finite (`RLC_ERR_DIVERGED`, as above).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out_updates` and
-// `out_loss` NULL or valid for writing.
-rlc_status rlc_td3_train_when_due(struct rlc_td3 *agent, uint32_t *out_updates, float *out_loss);
-
-// Ends an episode abandoned without a terminated or truncated transition:
-// the episode counter and per-episode schedules advance, the noise
-// process restarts.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
-// at least 8 readable bytes, which is then refused).
-rlc_status rlc_td3_end_episode(struct rlc_td3 *agent);
-
-// Writes the steps, episodes and updates so far to `*out_counters`.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out_counters` NULL
-// or valid for writing.
-rlc_status rlc_td3_counters(const struct rlc_td3 *agent, struct rlc_counters *out_counters);
-
-// Writes the exploration rate ε now to `*out_epsilon`.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out_epsilon` NULL or
-// valid for writing.
-rlc_status rlc_td3_epsilon(const struct rlc_td3 *agent, float *out_epsilon);
+                        struct rlc_agent **out_agent);
 
 // Writes the agent's configuration to `*out_config`.
 //
@@ -2825,102 +2086,7 @@ rlc_status rlc_td3_epsilon(const struct rlc_td3 *agent, float *out_epsilon);
 // `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
 // at least 8 readable bytes, which is then refused); `out_config` NULL or
 // valid for writing.
-rlc_status rlc_td3_config_of(const struct rlc_td3 *agent, struct rlc_td3_config *out_config);
-
-// Writes the bytes of the actor saved as a policy
-// ([`rlc_td3_save_policy`]) to `*out_size`.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out_size` NULL or
-// valid for writing.
-rlc_status rlc_td3_policy_saved_size(const struct rlc_td3 *agent, size_t *out_size);
-
-// Saves the actor alone as a policy (loadable by `rlc_mlp_load` on any
-// target) to `out` (`out_len` bytes, at least
-// [`rlc_td3_policy_saved_size`]); writes the bytes used to
-// `*out_written`. `rlc_mlp_predict` on it gives the actor's outputs
-// `u[i]` in `[−1, 1]`; the action is
-// `low[i] + (u[i] + 1)·(high[i] − low[i])/2`, what [`rlc_td3_act_greedy`]
-// returns. `out` is untouched on failure.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
-// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below
-// [`rlc_td3_policy_saved_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out` NULL or
-// `out_len` writable bytes that no other argument overlaps; `out_written`
-// NULL or valid for writing.
-rlc_status rlc_td3_save_policy(const struct rlc_td3 *agent,
-                               uint8_t *out,
-                               size_t out_len,
-                               size_t *out_written);
-
-// Writes the bytes of a checkpoint now ([`rlc_td3_save`]) to `*out_size`.
-// It grows with the replay until the replay is full.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out_size` NULL or
-// valid for writing.
-rlc_status rlc_td3_saved_size(const struct rlc_td3 *agent, size_t *out_size);
-
-// Saves a checkpoint (actor, both critics, every target and optimizer,
-// counters, generator, noise state, replay: everything an exact resumption
-// needs; not the hyperparameters) to `out` (`out_len` bytes, at least
-// [`rlc_td3_saved_size`]); writes the bytes used to `*out_written`. It
-// also loads as a policy (`rlc_mlp_load`: the actor). `out` is untouched
-// on failure.
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
-// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below [`rlc_td3_saved_size`]
-// (`RLC_ERR_BUFFER_TOO_SMALL`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out` NULL or
-// `out_len` writable bytes that no other argument overlaps; `out_written`
-// NULL or valid for writing.
-rlc_status rlc_td3_save(const struct rlc_td3 *agent,
-                        uint8_t *out,
-                        size_t out_len,
-                        size_t *out_written);
-
-// Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
-// than the checkpoint) into an agent whose configuration has the saved
-// actor and critic shapes, optimizer kind and replay capacity. The agent
-// is unchanged on failure; on success it continues exactly as the saved
-// agent would have (given the same configuration).
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `bytes_len`
-// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); bytes that are truncated,
-// damaged or malformed (`RLC_ERR_CORRUPT`), of another format version
-// (`RLC_ERR_VERSION`) or that hold a NaN or infinity
-// (`RLC_ERR_NON_FINITE`); a checkpoint of other actor or critic shapes,
-// optimizer kind or replay capacity (`RLC_ERR_SHAPE_MISMATCH`); a policy
-// or another agent's checkpoint (`RLC_ERR_WRONG_KIND`).
-//
-// # Safety
-// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `bytes` NULL or
-// `bytes_len` readable bytes.
-rlc_status rlc_td3_load(struct rlc_td3 *agent, const uint8_t *bytes, size_t bytes_len);
+rlc_status rlc_td3_config_of(const struct rlc_agent *agent, struct rlc_td3_config *out_config);
 
 // The library's version, `major << 16 | minor << 8 | patch`; equal to
 // `RLC_VERSION` when header and library agree.

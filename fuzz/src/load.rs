@@ -4,7 +4,7 @@
 //! fuzzer gets past it into the section parsers), bit 1 first sets the
 //! stored total length to the input's. The rest are the saved bytes, which
 //! go to `persist::inspect`, `rlc_saved_inspect`, `persist::load_policy`,
-//! `rlc_mlp_load`, `rlc_dqn_load` and `rlc_sarsa_load` (the objects built
+//! `rlc_mlp_load`, `rlc_agent_load` and `rlc_agent_load` (the objects built
 //! from the configs the seed corpus was saved with, `seeds.rs`), and
 //! the checks:
 //!
@@ -179,15 +179,15 @@ fn into_mlp(bytes: &[u8]) {
     }
 }
 
-fn dqn_checkpoint(agent: *mut rlc_dqn) -> Vec<u8> {
+fn dqn_checkpoint(agent: *mut rlc_agent) -> Vec<u8> {
     let mut size = 0;
     // Safety: the live agent; live buffers.
     unsafe {
-        assert_eq!(rlc_dqn_saved_size(agent, &mut size), rlc_status::RLC_OK);
+        assert_eq!(rlc_agent_saved_size(agent, &mut size), rlc_status::RLC_OK);
         let mut out = vec![0u8; size];
         let mut written = 0;
         assert_eq!(
-            rlc_dqn_save(agent, out.as_mut_ptr(), size, &mut written),
+            rlc_agent_save(agent, out.as_mut_ptr(), size, &mut written),
             rlc_status::RLC_OK
         );
         out
@@ -216,7 +216,7 @@ fn into_dqn(bytes: &[u8]) {
             rlc_status::RLC_OK
         );
         let before = dqn_checkpoint(agent);
-        let s = rlc_dqn_load(agent, bytes.as_ptr(), bytes.len());
+        let s = rlc_agent_load(agent, bytes.as_ptr(), bytes.len());
         let after = dqn_checkpoint(agent);
         if s == rlc_status::RLC_OK {
             saved::assert_valid(&after, RLC_SAVED_DQN_CHECKPOINT);
@@ -226,15 +226,15 @@ fn into_dqn(bytes: &[u8]) {
     }
 }
 
-fn sarsa_checkpoint(agent: *mut rlc_sarsa) -> Vec<u8> {
+fn sarsa_checkpoint(agent: *mut rlc_agent) -> Vec<u8> {
     let mut size = 0;
     // Safety: the live agent; live buffers.
     unsafe {
-        assert_eq!(rlc_sarsa_saved_size(agent, &mut size), rlc_status::RLC_OK);
+        assert_eq!(rlc_agent_saved_size(agent, &mut size), rlc_status::RLC_OK);
         let mut out = vec![0u8; size];
         let mut written = 0;
         assert_eq!(
-            rlc_sarsa_save(agent, out.as_mut_ptr(), size, &mut written),
+            rlc_agent_save(agent, out.as_mut_ptr(), size, &mut written),
             rlc_status::RLC_OK
         );
         out
@@ -263,7 +263,7 @@ fn into_sarsa(bytes: &[u8]) {
                 rlc_status::RLC_OK
             );
             let before = sarsa_checkpoint(agent);
-            let s = rlc_sarsa_load(agent, bytes.as_ptr(), bytes.len());
+            let s = rlc_agent_load(agent, bytes.as_ptr(), bytes.len());
             let after = sarsa_checkpoint(agent);
             if s == rlc_status::RLC_OK {
                 saved::assert_valid(&after, RLC_SAVED_SARSA_CHECKPOINT);

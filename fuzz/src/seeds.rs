@@ -115,7 +115,7 @@ mod tests {
             for step in 0..6u32 {
                 let obs = [step as f32 * 0.1, -0.2];
                 let next = [step as f32 * 0.1 + 0.1, 0.3];
-                let s = rlc_dqn_observe(
+                let s = rlc_agent_observe_discrete(
                     dqn,
                     obs.as_ptr(),
                     2,
@@ -129,22 +129,22 @@ mod tests {
                 assert_eq!(s, rlc_status::RLC_OK);
                 let (mut n, mut loss) = (0, 0.0);
                 assert_eq!(
-                    rlc_dqn_train_when_due(dqn, &mut n, &mut loss),
+                    rlc_agent_train_when_due(dqn, &mut n, &mut loss),
                     rlc_status::RLC_OK
                 );
             }
             seeds.push((
                 "dqn",
                 save(
-                    |s| rlc_dqn_saved_size(dqn, s),
-                    |o, l, w| rlc_dqn_save(dqn, o, l, w),
+                    |s| rlc_agent_saved_size(dqn, s),
+                    |o, l, w| rlc_agent_save(dqn, o, l, w),
                 ),
             ));
             seeds.push((
                 "dqn-policy",
                 save(
-                    |s| rlc_dqn_policy_saved_size(dqn, s),
-                    |o, l, w| rlc_dqn_save_policy(dqn, o, l, w),
+                    |s| rlc_agent_policy_saved_size(dqn, s),
+                    |o, l, w| rlc_agent_save_policy(dqn, o, l, w),
                 ),
             ));
 
@@ -164,18 +164,27 @@ mod tests {
                     let next = [-0.4 + step as f32 * 0.1, 0.02];
                     let mut a = 0;
                     assert_eq!(
-                        rlc_sarsa_act(agent, obs.as_ptr(), 2, &mut a),
+                        rlc_agent_act_discrete(agent, obs.as_ptr(), 2, &mut a),
                         rlc_status::RLC_OK
                     );
-                    let s =
-                        rlc_sarsa_observe(agent, obs.as_ptr(), 2, a, -1.0, next.as_ptr(), 2, 0, 0);
+                    let s = rlc_agent_observe_discrete(
+                        agent,
+                        obs.as_ptr(),
+                        2,
+                        a,
+                        -1.0,
+                        next.as_ptr(),
+                        2,
+                        0,
+                        0,
+                    );
                     assert_eq!(s, rlc_status::RLC_OK);
                 }
                 seeds.push((
                     name,
                     save(
-                        |s| rlc_sarsa_saved_size(agent, s),
-                        |o, l, w| rlc_sarsa_save(agent, o, l, w),
+                        |s| rlc_agent_saved_size(agent, s),
+                        |o, l, w| rlc_agent_save(agent, o, l, w),
                     ),
                 ));
             }

@@ -69,6 +69,12 @@ pub trait Agent<'m>: Sized {
     /// Ends an episode the caller abandons without a terminated or
     /// truncated transition.
     fn end_episode(&mut self);
+
+    /// The exploration rate ε now, for agents that explore by an ε
+    /// schedule (DQN, SARSA, DDPG and TD3); `None` for the others.
+    fn epsilon(&self) -> Option<f32> {
+        None
+    }
 }
 
 /// An agent over a discrete action space.
@@ -140,6 +146,9 @@ impl<'m> Agent<'m> for Dqn<'m> {
     fn end_episode(&mut self) {
         Dqn::end_episode(self)
     }
+    fn epsilon(&self) -> Option<f32> {
+        Some(Dqn::epsilon(self))
+    }
 }
 
 impl<'m> DiscreteAgent<'m> for Dqn<'m> {
@@ -199,6 +208,9 @@ impl<'m> Agent<'m> for Sarsa<'m> {
     }
     fn end_episode(&mut self) {
         Sarsa::end_episode(self)
+    }
+    fn epsilon(&self) -> Option<f32> {
+        Some(self.alpha_epsilon().1)
     }
 }
 
@@ -275,7 +287,7 @@ impl<'m> DiscreteAgent<'m> for DiscreteRandom {
 
 /// DDPG, TD3 and SAC: the same contract over their inherent methods.
 macro_rules! actor_critic_contract {
-    ($agent:ident, $config:ty, $name:literal) => {
+    ($agent:ident, $config:ty, $name:literal, |$a:ident| $epsilon:expr) => {
         impl<'m> Agent<'m> for $agent<'m> {
             type Config = $config;
             const NAME: &'static str = $name;
@@ -302,6 +314,10 @@ macro_rules! actor_critic_contract {
             }
             fn end_episode(&mut self) {
                 $agent::end_episode(self)
+            }
+            fn epsilon(&self) -> Option<f32> {
+                let $a = self;
+                $epsilon
             }
         }
 
@@ -334,9 +350,9 @@ macro_rules! actor_critic_contract {
     };
 }
 
-actor_critic_contract!(Ddpg, DdpgConfig, "DDPG");
-actor_critic_contract!(Td3, Td3Config, "TD3");
-actor_critic_contract!(Sac, SacConfig, "SAC");
+actor_critic_contract!(Ddpg, DdpgConfig, "DDPG", |a| Some(a.epsilon()));
+actor_critic_contract!(Td3, Td3Config, "TD3", |a| Some(a.epsilon()));
+actor_critic_contract!(Sac, SacConfig, "SAC", |_a| None);
 
 impl<'m> Agent<'m> for ContinuousRandom {
     type Config = ContinuousRandomConfig;

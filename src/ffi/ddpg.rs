@@ -1,17 +1,18 @@
-//! `rlc_ddpg`: Deep Deterministic Policy Gradient (Lillicrap et al. 2015,
-//! Algorithm 1) in caller memory, following `rlc_dqn`'s pattern with
+//! `rlc_ddpg_*`: Deep Deterministic Policy Gradient (Lillicrap et al. 2015,
+//! Algorithm 1) in caller memory, following `rlc_dqn_*`'s pattern with
 //! continuous actions (`float` arrays in environment units).
 
 use core::ffi::c_void;
 
+use super::agent::{self, rlc_agent};
+
 use super::actor_critic::{
-    self as ac, count, learning_rates, rlc_action_bounds, rlc_critic_config, rlc_exploration,
+    count, learning_rates, rlc_action_bounds, rlc_critic_config, rlc_exploration,
 };
-use super::args::{read, Out};
-use super::config::{rlc_counters, rlc_mlp_config, rlc_optimizer, rlc_schedule};
+use super::config::{rlc_mlp_config, rlc_optimizer, rlc_schedule};
 use super::dqn::{RLC_LOSS_HUBER, RLC_LOSS_MSE};
-use super::object::{self, tag, Object, RLC_MEM_ALIGN};
-use super::{rlc_status, status_of};
+use super::object::tag;
+use super::rlc_status;
 use crate::agents::ddpg::{Ddpg, DdpgConfig};
 use crate::nn::loss::Regression;
 
@@ -45,7 +46,7 @@ pub struct rlc_ddpg_config {
     /// The critic's learning rate; values finite and ≥ 0, the same clock as
     /// `actor_learning_rate`.
     pub critic_learning_rate: rlc_schedule,
-    /// Exploration noise of [`rlc_ddpg_act`].
+    /// Exploration noise of [`rlc_agent_act_continuous`].
     pub exploration: rlc_exploration,
     /// Transitions observed before the first update.
     pub learning_starts: u32,
@@ -143,25 +144,6 @@ impl rlc_ddpg_config {
     }
 }
 
-/// A DDPG agent living in caller memory (opaque; a pointer to the start of
-/// that memory). Not thread-safe: one call at a time per agent; distinct
-/// agents are independent.
-// Not `#[repr(C)]`: cbindgen then declares it as an incomplete type.
-pub struct rlc_ddpg {
-    _private: [u8; 0],
-}
-
-type DdpgObject = Object<Ddpg<'static>>;
-
-/// The agent behind a handle.
-///
-/// # Safety
-/// See [`object::get`].
-unsafe fn ddpg<'a>(handle: *const rlc_ddpg) -> Result<&'a mut Ddpg<'static>, rlc_status> {
-    // Safety: forwarded contract.
-    unsafe { object::get(handle.cast_mut().cast::<DdpgObject>(), tag::DDPG) }
-}
-
 /// Fills `*out_config` with the defaults, the core's `DdpgConfig::default()`:
 /// the seed project's Table III Pendulum row (3 observations, one torque in
 /// `[−2, 2]`; actor 3 → 256 → 256 → 1 tanh; branched critic with a state
@@ -179,12 +161,8 @@ unsafe fn ddpg<'a>(handle: *const rlc_ddpg) -> Result<&'a mut Ddpg<'static>, rlc
 /// `out_config` must be NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_ddpg_config_default(out_config: *mut rlc_ddpg_config) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let out = unsafe { Out::new(out_config)? };
-        out.write(rlc_ddpg_config::from_core(&DdpgConfig::default()));
-        Ok(())
-    })())
+    // Safety: the caller's contract.
+    unsafe { agent::config_default::<Ddpg, _>(out_config, rlc_ddpg_config::from_core) }
 }
 
 /// Validates `config` and writes the bytes (`*out_size`) and alignment
@@ -206,17 +184,8 @@ pub unsafe extern "C" fn rlc_ddpg_mem_size(
     out_size: *mut usize,
     out_align: *mut usize,
 ) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (config, size_slot, align_slot) =
-            unsafe { (read(config)?, Out::new(out_size)?, Out::new(out_align)?) };
-        let cfg = config.to_core()?;
-        let size =
-            DdpgObject::mem_size(Ddpg::mem_len(&cfg)).ok_or(rlc_status::RLC_ERR_INVALID_CONFIG)?;
-        size_slot.write(size);
-        align_slot.write(RLC_MEM_ALIGN);
-        Ok(())
-    })())
+    // Safety: the caller's contract.
+    unsafe { agent::mem_size::<Ddpg, _>(config, rlc_ddpg_config::to_core, out_size, out_align) }
 }
 
 /// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
@@ -245,239 +214,20 @@ pub unsafe extern "C" fn rlc_ddpg_init(
     seed: u64,
     mem: *mut c_void,
     mem_len: usize,
-    out_agent: *mut *mut rlc_ddpg,
+    out_agent: *mut *mut rlc_agent,
 ) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        unsafe { object::claim(mem, mem_len)? };
-        // Safety: the caller's contract.
-        let (config, out) = unsafe { (read(config)?, Out::new(out_agent)?) };
-        let cfg = config.to_core()?;
-        let build = |arena: &'static mut [f32]| Ok(Ddpg::new(cfg, arena, seed)?);
-        // Safety: `mem` was checked by `claim`; its validity is the caller's
-        // contract.
-        let object = unsafe { object::build(mem, mem_len, tag::DDPG, Ddpg::mem_len(&cfg), build)? };
-        out.write(object.cast::<rlc_ddpg>());
-        Ok(())
-    })())
-}
-
-/// Writes an exploratory action for one observation (`obs_len` floats, the
-/// actor's inputs) to `out_action` (`action_len` floats, the bounds'
-/// `dims`): uniform in the bounds during the first `random_steps` steps,
-/// else `μ(s)` plus the exploration noise, within the bounds.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
-/// the actor's inputs or `action_len` not the bounds' `dims`
-/// (`RLC_ERR_LENGTH`); a NaN or infinite observation
-/// (`RLC_ERR_NON_FINITE`); an actor output that is not finite
-/// (`RLC_ERR_DIVERGED`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `obs` NULL or
-/// `obs_len` readable floats; `out_action` NULL or `action_len` writable
-/// floats that no other argument overlaps.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_ddpg_act(
-    agent: *mut rlc_ddpg,
-    obs: *const f32,
-    obs_len: usize,
-    out_action: *mut f32,
-    action_len: usize,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let a = unsafe { ddpg(agent)? };
-        // Safety: the caller's contract.
-        unsafe { ac::act(a, false, obs, obs_len, out_action, action_len) }
-    })())
-}
-
-/// Writes the greedy action `μ(s)`, mapped onto the bounds, to `out_action`;
-/// draws nothing from the generator.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
-/// the actor's inputs or `action_len` not the bounds' `dims`
-/// (`RLC_ERR_LENGTH`); a NaN or infinite observation
-/// (`RLC_ERR_NON_FINITE`); an actor output that is not finite
-/// (`RLC_ERR_DIVERGED`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `obs` NULL or
-/// `obs_len` readable floats; `out_action` NULL or `action_len` writable
-/// floats that no other argument overlaps.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_ddpg_act_greedy(
-    agent: *mut rlc_ddpg,
-    obs: *const f32,
-    obs_len: usize,
-    out_action: *mut f32,
-    action_len: usize,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let a = unsafe { ddpg(agent)? };
-        // Safety: the caller's contract.
-        unsafe { ac::act(a, true, obs, obs_len, out_action, action_len) }
-    })())
-}
-
-/// Records a transition: `obs` (`obs_len` floats), the `action` taken
-/// (`action_len` floats, each within its bounds), the `reward`, `next_obs`
-/// (`next_obs_len` floats), `terminated` (1 if `next_obs` is terminal: no
-/// bootstrap) and `truncated` (1 if a time limit cut the episode: the
-/// bootstrap is kept). Either flag ends the episode (and restarts the noise
-/// process). A refused transition changes nothing.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` or
-/// `next_obs_len` not the actor's inputs or `action_len` not the bounds'
-/// `dims` (`RLC_ERR_LENGTH`); a NaN or infinite observation, next
-/// observation, reward or action (`RLC_ERR_NON_FINITE`); an action outside
-/// the bounds (`RLC_ERR_INVALID_ACTION`); `terminated` or `truncated` other
-/// than 0 or 1 (`RLC_ERR_INVALID_ARGUMENT`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `obs` NULL or
-/// `obs_len` readable floats; `action` NULL or `action_len` readable
-/// floats; `next_obs` NULL or `next_obs_len` readable floats.
-#[no_mangle]
-#[allow(clippy::too_many_arguments)] // one per field of a transition
-pub unsafe extern "C" fn rlc_ddpg_observe(
-    agent: *mut rlc_ddpg,
-    obs: *const f32,
-    obs_len: usize,
-    action: *const f32,
-    action_len: usize,
-    reward: f32,
-    next_obs: *const f32,
-    next_obs_len: usize,
-    terminated: u32,
-    truncated: u32,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let a = unsafe { ddpg(agent)? };
-        // Safety: the caller's contract.
-        unsafe {
-            ac::observe(
-                a,
-                obs,
-                obs_len,
-                action,
-                action_len,
-                reward,
-                next_obs,
-                next_obs_len,
-                terminated,
-                truncated,
-            )
-        }
-    })())
-}
-
-/// Runs the updates the schedule calls for now (each: the critic, then the
-/// actor through the updated critic, then both targets by τ); writes how
-/// many ran to `*out_updates` and their mean critic loss to `*out_loss` (0
-/// when none ran). On `RLC_ERR_DIVERGED` no non-finite value has entered a
-/// network, target or optimizer state, and the outputs are untouched.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an update that
-/// would write a value that is not finite (`RLC_ERR_DIVERGED`, as above).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `out_updates` and
-/// `out_loss` NULL or valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_ddpg_train_when_due(
-    agent: *mut rlc_ddpg,
-    out_updates: *mut u32,
-    out_loss: *mut f32,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let a = unsafe { ddpg(agent)? };
-        // Safety: the caller's contract.
-        unsafe { ac::train_when_due(a, out_updates, out_loss) }
-    })())
-}
-
-/// Ends an episode abandoned without a terminated or truncated transition:
-/// the episode counter and per-episode schedules advance, the noise
-/// process restarts.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused).
-#[no_mangle]
-pub unsafe extern "C" fn rlc_ddpg_end_episode(agent: *mut rlc_ddpg) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let a = unsafe { ddpg(agent)? };
-        a.end_episode();
-        Ok(())
-    })())
-}
-
-/// Writes the steps, episodes and updates so far to `*out_counters`.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `out_counters`
-/// NULL or valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_ddpg_counters(
-    agent: *const rlc_ddpg,
-    out_counters: *mut rlc_counters,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, out) = unsafe { (ddpg(agent)?, Out::new(out_counters)?) };
-        out.write(a.counters().into());
-        Ok(())
-    })())
-}
-
-/// Writes the exploration rate ε now to `*out_epsilon`.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `out_epsilon` NULL
-/// or valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_ddpg_epsilon(
-    agent: *const rlc_ddpg,
-    out_epsilon: *mut f32,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, out) = unsafe { (ddpg(agent)?, Out::new(out_epsilon)?) };
-        out.write(a.epsilon());
-        Ok(())
-    })())
+    // Safety: the caller's contract.
+    unsafe {
+        agent::init::<Ddpg, _>(
+            tag::DDPG,
+            config,
+            rlc_ddpg_config::to_core,
+            seed,
+            mem,
+            mem_len,
+            out_agent,
+        )
+    }
 }
 
 /// Writes the agent's configuration to `*out_config`.
@@ -492,162 +242,9 @@ pub unsafe extern "C" fn rlc_ddpg_epsilon(
 /// or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_ddpg_config_of(
-    agent: *const rlc_ddpg,
+    agent: *const rlc_agent,
     out_config: *mut rlc_ddpg_config,
 ) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, out) = unsafe { (ddpg(agent)?, Out::new(out_config)?) };
-        out.write(rlc_ddpg_config::from_core(a.config()));
-        Ok(())
-    })())
-}
-
-/// Writes the bytes of the actor saved as a policy
-/// ([`rlc_ddpg_save_policy`]) to `*out_size`.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `out_size` NULL or
-/// valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_ddpg_policy_saved_size(
-    agent: *const rlc_ddpg,
-    out_size: *mut usize,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, out) = unsafe { (ddpg(agent)?, Out::new(out_size)?) };
-        out.write(ac::policy_saved_len(a));
-        Ok(())
-    })())
-}
-
-/// Saves the actor alone as a policy (loadable by `rlc_mlp_load` on any
-/// target) to `out` (`out_len` bytes, at least
-/// [`rlc_ddpg_policy_saved_size`]); writes the bytes used to
-/// `*out_written`. `rlc_mlp_predict` on it gives the actor's outputs
-/// `u[i]` in `[−1, 1]`; the action is
-/// `low[i] + (u[i] + 1)·(high[i] − low[i])/2`, what [`rlc_ddpg_act_greedy`]
-/// returns. `out` is untouched on failure.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
-/// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below
-/// [`rlc_ddpg_policy_saved_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `out` NULL or
-/// `out_len` writable bytes that no other argument overlaps; `out_written`
-/// NULL or valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_ddpg_save_policy(
-    agent: *const rlc_ddpg,
-    out: *mut u8,
-    out_len: usize,
-    out_written: *mut usize,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let a = unsafe { ddpg(agent)? };
-        // Safety: the caller's contract.
-        unsafe { ac::save_policy(a, out, out_len, out_written) }
-    })())
-}
-
-/// Writes the bytes of a checkpoint now ([`rlc_ddpg_save`]) to `*out_size`.
-/// It grows with the replay until the replay is full.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `out_size` NULL or
-/// valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_ddpg_saved_size(
-    agent: *const rlc_ddpg,
-    out_size: *mut usize,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, out) = unsafe { (ddpg(agent)?, Out::new(out_size)?) };
-        out.write(a.saved_len()?);
-        Ok(())
-    })())
-}
-
-/// Saves a checkpoint (actor, critic, both targets, both optimizers,
-/// counters, generator, noise state, replay: everything an exact resumption
-/// needs; not the hyperparameters) to `out` (`out_len` bytes, at least
-/// [`rlc_ddpg_saved_size`]); writes the bytes used to `*out_written`. It
-/// also loads as a policy (`rlc_mlp_load`: the actor). `out` is untouched
-/// on failure.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
-/// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below
-/// [`rlc_ddpg_saved_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `out` NULL or
-/// `out_len` writable bytes that no other argument overlaps; `out_written`
-/// NULL or valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_ddpg_save(
-    agent: *const rlc_ddpg,
-    out: *mut u8,
-    out_len: usize,
-    out_written: *mut usize,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let a = unsafe { ddpg(agent)? };
-        // Safety: the caller's contract.
-        unsafe { ac::save(a, out, out_len, out_written) }
-    })())
-}
-
-/// Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
-/// than the checkpoint) into an agent whose configuration has the saved
-/// actor and critic shapes, optimizer kind and replay capacity. The agent
-/// is unchanged on failure; on success it continues exactly as the saved
-/// agent would have (given the same configuration).
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `bytes_len`
-/// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); bytes that are truncated,
-/// damaged or malformed (`RLC_ERR_CORRUPT`), of another format version
-/// (`RLC_ERR_VERSION`) or that hold a NaN or infinity
-/// (`RLC_ERR_NON_FINITE`); a checkpoint of other actor or critic shapes,
-/// optimizer kind or replay capacity (`RLC_ERR_SHAPE_MISMATCH`); a policy
-/// or another agent's checkpoint (`RLC_ERR_WRONG_KIND`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `bytes` NULL or
-/// `bytes_len` readable bytes.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_ddpg_load(
-    agent: *mut rlc_ddpg,
-    bytes: *const u8,
-    bytes_len: usize,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let a = unsafe { ddpg(agent)? };
-        // Safety: the caller's contract.
-        unsafe { ac::load(a, bytes, bytes_len) }
-    })())
+    // Safety: the caller's contract.
+    unsafe { agent::config_of::<Ddpg, _>(agent, tag::DDPG, out_config, rlc_ddpg_config::from_core) }
 }

@@ -1,4 +1,4 @@
-//! `rlc_dqn`: a DQN agent (Mnih et al. 2015) in caller memory.
+//! `rlc_dqn_*`: a DQN agent (Mnih et al. 2015) in caller memory.
 //!
 //! The pattern every agent of the C API follows: a `#[repr(C)]` config made
 //! of the shared pieces (`rlc_mlp_config`, `rlc_schedule`, `rlc_optimizer`)
@@ -10,15 +10,14 @@
 
 use core::ffi::c_void;
 
-use super::args::{array, array_mut, flag, read, Out};
-use super::config::{rlc_counters, rlc_mlp_config, rlc_optimizer, rlc_schedule};
-use super::object::{self, tag, Object, RLC_MEM_ALIGN};
-use super::{rlc_status, status_of};
+use super::agent::{self, rlc_agent};
+
+use super::args::flag;
+use super::config::{rlc_mlp_config, rlc_optimizer, rlc_schedule};
+use super::object::tag;
+use super::rlc_status;
 use crate::agents::dqn::{Dqn, DqnConfig, TargetUpdate};
-use crate::agents::Transition;
 use crate::nn::loss::Regression;
-use crate::nn::MlpRef;
-use crate::persist;
 use crate::prioritized::PrioritizedConfig;
 
 /// Target network copied every `target_update_every` updates.
@@ -191,25 +190,6 @@ impl rlc_dqn_config {
     }
 }
 
-/// A DQN agent living in caller memory (opaque; a pointer to the start of
-/// that memory). Not thread-safe: one call at a time per agent; distinct
-/// agents are independent (the library has no global state).
-// Not `#[repr(C)]`: cbindgen then declares it as an incomplete type.
-pub struct rlc_dqn {
-    _private: [u8; 0],
-}
-
-type DqnObject = Object<Dqn<'static>>;
-
-/// The agent behind a handle.
-///
-/// # Safety
-/// See [`object::get`].
-unsafe fn dqn<'a>(handle: *const rlc_dqn) -> Result<&'a mut Dqn<'static>, rlc_status> {
-    // Safety: forwarded contract.
-    unsafe { object::get(handle.cast_mut().cast::<DqnObject>(), tag::DQN) }
-}
-
 /// Fills `*out_config` with the defaults: the seed project's CartPole row
 /// (4 → 12 → 24 → 2 ReLU, Adam at 0.002 decayed linearly to 0.00185 over
 /// 300 episodes, γ = 0.95, ε from 1 to 0.01 over 300 episodes, batch 32,
@@ -223,12 +203,8 @@ unsafe fn dqn<'a>(handle: *const rlc_dqn) -> Result<&'a mut Dqn<'static>, rlc_st
 /// `out_config` must be NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_dqn_config_default(out_config: *mut rlc_dqn_config) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let out = unsafe { Out::new(out_config)? };
-        out.write(rlc_dqn_config::from_core(&DqnConfig::default()));
-        Ok(())
-    })())
+    // Safety: the caller's contract.
+    unsafe { agent::config_default::<Dqn, _>(out_config, rlc_dqn_config::from_core) }
 }
 
 /// Validates `config` and writes the bytes (`*out_size`) and alignment
@@ -250,17 +226,8 @@ pub unsafe extern "C" fn rlc_dqn_mem_size(
     out_size: *mut usize,
     out_align: *mut usize,
 ) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (config, size_slot, align_slot) =
-            unsafe { (read(config)?, Out::new(out_size)?, Out::new(out_align)?) };
-        let cfg = config.to_core()?;
-        let size =
-            DqnObject::mem_size(Dqn::mem_len(&cfg)).ok_or(rlc_status::RLC_ERR_INVALID_CONFIG)?;
-        size_slot.write(size);
-        align_slot.write(RLC_MEM_ALIGN);
-        Ok(())
-    })())
+    // Safety: the caller's contract.
+    unsafe { agent::mem_size::<Dqn, _>(config, rlc_dqn_config::to_core, out_size, out_align) }
 }
 
 /// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
@@ -290,266 +257,20 @@ pub unsafe extern "C" fn rlc_dqn_init(
     seed: u64,
     mem: *mut c_void,
     mem_len: usize,
-    out_agent: *mut *mut rlc_dqn,
+    out_agent: *mut *mut rlc_agent,
 ) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        unsafe { object::claim(mem, mem_len)? };
-        // Safety: the caller's contract.
-        let (config, out) = unsafe { (read(config)?, Out::new(out_agent)?) };
-        let cfg = config.to_core()?;
-        let build = |arena: &'static mut [f32]| Ok(Dqn::new(cfg, arena, seed)?);
-        // Safety: `mem` was checked by `claim`; its validity is the caller's
-        // contract.
-        let object = unsafe { object::build(mem, mem_len, tag::DQN, Dqn::mem_len(&cfg), build)? };
-        out.write(object.cast::<rlc_dqn>());
-        Ok(())
-    })())
-}
-
-/// Writes an ε-greedy action for one observation (`obs_len` floats, the
-/// network's input count) to `*out_action`.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
-/// the network's inputs (`RLC_ERR_LENGTH`); a NaN or infinite observation
-/// (`RLC_ERR_NON_FINITE`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-/// at least 8 readable bytes, which is then refused); `obs` NULL or
-/// `obs_len` readable floats; `out_action` NULL or valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_dqn_act(
-    agent: *mut rlc_dqn,
-    obs: *const f32,
-    obs_len: usize,
-    out_action: *mut u32,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, obs, out) = unsafe { (dqn(agent)?, array(obs, obs_len)?, Out::new(out_action)?) };
-        out.write(a.act(obs)?);
-        Ok(())
-    })())
-}
-
-/// Writes the greedy action (first largest Q-value) for one observation to
-/// `*out_action`; draws nothing from the generator.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
-/// the network's inputs (`RLC_ERR_LENGTH`); a NaN or infinite observation
-/// (`RLC_ERR_NON_FINITE`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-/// at least 8 readable bytes, which is then refused); `obs` NULL or
-/// `obs_len` readable floats; `out_action` NULL or valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_dqn_act_greedy(
-    agent: *mut rlc_dqn,
-    obs: *const f32,
-    obs_len: usize,
-    out_action: *mut u32,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, obs, out) = unsafe { (dqn(agent)?, array(obs, obs_len)?, Out::new(out_action)?) };
-        out.write(a.act_greedy(obs)?);
-        Ok(())
-    })())
-}
-
-/// Writes the online network's Q-values for one observation to `out_q`
-/// (`q_len` must be the number of actions).
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
-/// the network's inputs or `q_len` not the number of actions
-/// (`RLC_ERR_LENGTH`); a NaN or infinite observation
-/// (`RLC_ERR_NON_FINITE`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-/// at least 8 readable bytes, which is then refused); `obs` NULL or
-/// `obs_len` readable floats; `out_q` NULL or `q_len` writable floats that
-/// no other argument overlaps.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_dqn_q_values(
-    agent: *mut rlc_dqn,
-    obs: *const f32,
-    obs_len: usize,
-    out_q: *mut f32,
-    q_len: usize,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, obs, out) =
-            unsafe { (dqn(agent)?, array(obs, obs_len)?, array_mut(out_q, q_len)?) };
-        Ok(a.q_values(obs, out)?)
-    })())
-}
-
-/// Records a transition: `obs` (`obs_len` floats), the `action` taken
-/// (below the number of actions), the `reward`, `next_obs` (`next_obs_len`
-/// floats), `terminated` (1 if `next_obs` is terminal: no bootstrap) and
-/// `truncated` (1 if a time limit cut the episode: the bootstrap is kept).
-/// Either flag ends the episode. A refused transition changes nothing.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` or
-/// `next_obs_len` not the network's inputs (`RLC_ERR_LENGTH`); a NaN or
-/// infinite observation, next observation or reward (`RLC_ERR_NON_FINITE`);
-/// an action not below the number of actions (`RLC_ERR_INVALID_ACTION`);
-/// `terminated` or `truncated` other than 0 or 1
-/// (`RLC_ERR_INVALID_ARGUMENT`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-/// at least 8 readable bytes, which is then refused); `obs` NULL or
-/// `obs_len` readable floats; `next_obs` NULL or `next_obs_len` readable
-/// floats.
-#[no_mangle]
-#[allow(clippy::too_many_arguments)] // one per field of a transition
-pub unsafe extern "C" fn rlc_dqn_observe(
-    agent: *mut rlc_dqn,
-    obs: *const f32,
-    obs_len: usize,
-    action: u32,
-    reward: f32,
-    next_obs: *const f32,
-    next_obs_len: usize,
-    terminated: u32,
-    truncated: u32,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, obs, next_obs) = unsafe {
-            (
-                dqn(agent)?,
-                array(obs, obs_len)?,
-                array(next_obs, next_obs_len)?,
-            )
-        };
-        let (terminated, truncated) = (flag(terminated)?, flag(truncated)?);
-        Ok(a.observe(&Transition {
-            obs,
-            action,
-            reward,
-            next_obs,
-            terminated,
-            truncated,
-        })?)
-    })())
-}
-
-/// Runs the updates the schedule calls for now; writes how many ran to
-/// `*out_updates` and their mean loss to `*out_loss` (0 when none ran). An
-/// update whose loss, gradient, or any weight, optimizer moment or target
-/// value it would write is not finite is refused with `RLC_ERR_DIVERGED`:
-/// the agent is then exactly as before that update (networks, optimizer,
-/// counters, generator, replay and its priorities; it stays due), the
-/// updates before it in this call stay applied, and the outputs are
-/// untouched.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); an update that
-/// would write a value that is not finite (`RLC_ERR_DIVERGED`, as above).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-/// at least 8 readable bytes, which is then refused); `out_updates` and
-/// `out_loss` NULL or valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_dqn_train_when_due(
-    agent: *mut rlc_dqn,
-    out_updates: *mut u32,
-    out_loss: *mut f32,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, updates_slot, loss_slot) =
-            unsafe { (dqn(agent)?, Out::new(out_updates)?, Out::new(out_loss)?) };
-        let before = a.counters().updates;
-        let loss = a.train_when_due()?;
-        let ran = a.counters().updates.saturating_sub(before);
-        updates_slot.write(u32::try_from(ran).unwrap_or(u32::MAX));
-        loss_slot.write(loss.unwrap_or(0.0));
-        Ok(())
-    })())
-}
-
-/// Ends an episode that was abandoned without a terminated or truncated
-/// transition (a reset from outside); the episode counter and per-episode
-/// schedules advance.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-/// at least 8 readable bytes, which is then refused).
-#[no_mangle]
-pub unsafe extern "C" fn rlc_dqn_end_episode(agent: *mut rlc_dqn) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let a = unsafe { dqn(agent)? };
-        a.end_episode();
-        Ok(())
-    })())
-}
-
-/// Writes the steps, episodes and updates so far to `*out_counters`.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-/// at least 8 readable bytes, which is then refused); `out_counters` NULL
-/// or valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_dqn_counters(
-    agent: *const rlc_dqn,
-    out_counters: *mut rlc_counters,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, out) = unsafe { (dqn(agent)?, Out::new(out_counters)?) };
-        out.write(a.counters().into());
-        Ok(())
-    })())
-}
-
-/// Writes the exploration rate ε now to `*out_epsilon`.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-/// at least 8 readable bytes, which is then refused); `out_epsilon` NULL or
-/// valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_dqn_epsilon(
-    agent: *const rlc_dqn,
-    out_epsilon: *mut f32,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, out) = unsafe { (dqn(agent)?, Out::new(out_epsilon)?) };
-        out.write(a.epsilon());
-        Ok(())
-    })())
+    // Safety: the caller's contract.
+    unsafe {
+        agent::init::<Dqn, _>(
+            tag::DQN,
+            config,
+            rlc_dqn_config::to_core,
+            seed,
+            mem,
+            mem_len,
+            out_agent,
+        )
+    }
 }
 
 /// Writes the agent's configuration to `*out_config`.
@@ -564,181 +285,9 @@ pub unsafe extern "C" fn rlc_dqn_epsilon(
 /// valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_dqn_config_of(
-    agent: *const rlc_dqn,
+    agent: *const rlc_agent,
     out_config: *mut rlc_dqn_config,
 ) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, out) = unsafe { (dqn(agent)?, Out::new(out_config)?) };
-        out.write(rlc_dqn_config::from_core(a.config()));
-        Ok(())
-    })())
-}
-
-/// Writes the bytes of a checkpoint now ([`rlc_dqn_save`]) to `*out_size`.
-/// It grows with the replay until the replay is full.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-/// at least 8 readable bytes, which is then refused); `out_size` NULL or
-/// valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_dqn_saved_size(
-    agent: *const rlc_dqn,
-    out_size: *mut usize,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, out) = unsafe { (dqn(agent)?, Out::new(out_size)?) };
-        out.write(a.saved_len()?);
-        Ok(())
-    })())
-}
-
-/// Saves a checkpoint (networks, optimizer, counters, generator, replay:
-/// everything an exact resumption needs; not the hyperparameters) to `out`
-/// (`out_len` bytes, at least [`rlc_dqn_saved_size`]); writes the bytes
-/// used to `*out_written`. `out` is untouched on failure.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
-/// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below [`rlc_dqn_saved_size`]
-/// (`RLC_ERR_BUFFER_TOO_SMALL`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-/// at least 8 readable bytes, which is then refused); `out` NULL or
-/// `out_len` writable bytes that no other argument overlaps; `out_written`
-/// NULL or valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_dqn_save(
-    agent: *const rlc_dqn,
-    out: *mut u8,
-    out_len: usize,
-    out_written: *mut usize,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, out, written) = unsafe {
-            (
-                dqn(agent)?,
-                array_mut(out, out_len)?,
-                Out::new(out_written)?,
-            )
-        };
-        if out.len() < a.saved_len()? {
-            return Err(rlc_status::RLC_ERR_BUFFER_TOO_SMALL);
-        }
-        written.write(a.save(out)?);
-        Ok(())
-    })())
-}
-
-/// Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
-/// than the checkpoint) into an agent whose configuration has the saved
-/// network, optimizer kind, replay capacity and prioritised replay or not.
-/// The agent is unchanged on failure; on success it continues exactly as
-/// the saved agent would have (given the same configuration).
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `bytes_len`
-/// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); bytes that are truncated,
-/// damaged or malformed (`RLC_ERR_CORRUPT`), of another format version
-/// (`RLC_ERR_VERSION`) or that hold a NaN or infinity
-/// (`RLC_ERR_NON_FINITE`); a checkpoint of another network, optimizer kind
-/// or replay capacity, or with priorities into an agent without prioritised
-/// replay or the other way round (`RLC_ERR_SHAPE_MISMATCH`); a policy or
-/// another agent's checkpoint (`RLC_ERR_WRONG_KIND`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-/// at least 8 readable bytes, which is then refused); `bytes` NULL or
-/// `bytes_len` readable bytes.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_dqn_load(
-    agent: *mut rlc_dqn,
-    bytes: *const u8,
-    bytes_len: usize,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, bytes) = unsafe { (dqn(agent)?, array(bytes, bytes_len)?) };
-        Ok(a.load(bytes)?)
-    })())
-}
-
-/// Writes the bytes of the online network saved as a policy
-/// ([`rlc_dqn_save_policy`]) to `*out_size`.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-/// at least 8 readable bytes, which is then refused); `out_size` NULL or
-/// valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_dqn_policy_saved_size(
-    agent: *const rlc_dqn,
-    out_size: *mut usize,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, out) = unsafe { (dqn(agent)?, Out::new(out_size)?) };
-        out.write(persist::policy_saved_len(&a.config().network));
-        Ok(())
-    })())
-}
-
-/// Saves the online network alone as a policy (architecture and weights,
-/// the kind `RLC_SAVED_POLICY`; loadable by `rlc_mlp_load` on any target)
-/// to `out` (`out_len` bytes, at least [`rlc_dqn_policy_saved_size`]);
-/// writes the bytes used to `*out_written`. `rlc_mlp_act` on the loaded
-/// network gives [`rlc_dqn_act_greedy`]'s action. `out` is untouched on
-/// failure.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
-/// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below
-/// [`rlc_dqn_policy_saved_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-/// at least 8 readable bytes, which is then refused); `out` NULL or
-/// `out_len` writable bytes that no other argument overlaps; `out_written`
-/// NULL or valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_dqn_save_policy(
-    agent: *const rlc_dqn,
-    out: *mut u8,
-    out_len: usize,
-    out_written: *mut usize,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, out, written) = unsafe {
-            (
-                dqn(agent)?,
-                array_mut(out, out_len)?,
-                Out::new(out_written)?,
-            )
-        };
-        let network = &a.config().network;
-        if out.len() < persist::policy_saved_len(network) {
-            return Err(rlc_status::RLC_ERR_BUFFER_TOO_SMALL);
-        }
-        written.write(persist::save_policy(
-            MlpRef::new(network, a.params())?,
-            out,
-        )?);
-        Ok(())
-    })())
+    // Safety: the caller's contract.
+    unsafe { agent::config_of::<Dqn, _>(agent, tag::DQN, out_config, rlc_dqn_config::from_core) }
 }

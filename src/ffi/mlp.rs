@@ -184,7 +184,11 @@ pub unsafe extern "C" fn rlc_mlp_init(
         };
         // Safety: `mem` was checked by `claim`; its validity is the caller's
         // contract.
-        let object = unsafe { object::build(mem, mem_len, tag::MLP, arena_floats(&shape), build)? };
+        let object = unsafe {
+            object::build(mem, mem_len, tag::MLP, arena_floats(&shape), build, |_| {
+                None
+            })?
+        };
         out.write(object.cast::<rlc_mlp>());
         Ok(())
     })())

@@ -51,6 +51,7 @@
 #![allow(non_camel_case_types)]
 
 mod actor_critic;
+mod agent;
 mod args;
 mod config;
 mod ddpg;
@@ -60,6 +61,7 @@ mod kernels;
 mod mlp;
 mod object;
 mod persist;
+mod ppo;
 mod random;
 mod sac;
 mod sarsa;
@@ -72,6 +74,7 @@ pub use actor_critic::{
     RLC_EPSILON_GATE, RLC_EPSILON_SCALE, RLC_MAX_ACTOR_ACTION_DIMS, RLC_NOISE_GAUSSIAN,
     RLC_NOISE_NONE, RLC_NOISE_ORNSTEIN_UHLENBECK,
 };
+pub use agent::*;
 pub use config::*;
 pub use ddpg::*;
 pub use dqn::*;
@@ -84,6 +87,7 @@ pub use mlp::{
 };
 pub use object::RLC_MEM_ALIGN;
 pub use persist::*;
+pub use ppo::*;
 pub use random::*;
 pub use sac::*;
 pub use sarsa::*;
@@ -240,7 +244,7 @@ mod tests {
             );
             assert_eq!(written + 1, text_len);
 
-            // rlc_dqn: 2 inputs, 4 ReLU, 2 actions, replay of 8, batch 2.
+            // rlc_dqn_*: 2 inputs, 4 ReLU, 2 actions, replay of 8, batch 2.
             let mut dc = MaybeUninit::<rlc_dqn_config>::uninit();
             assert_eq!(rlc_dqn_config_default(dc.as_mut_ptr()), OK);
             let mut dc = dc.assume_init();
@@ -263,9 +267,12 @@ mod tests {
             let next = [0.25f32, 0.0];
             let (mut updates, mut loss) = (0u32, 0.0f32);
             for step in 0..4u32 {
-                assert_eq!(rlc_dqn_act(dqn, obs.as_ptr(), 2, &mut action), OK);
                 assert_eq!(
-                    rlc_dqn_observe(
+                    rlc_agent_act_discrete(dqn, obs.as_ptr(), 2, &mut action),
+                    OK
+                );
+                assert_eq!(
+                    rlc_agent_observe_discrete(
                         dqn,
                         obs.as_ptr(),
                         2,
@@ -278,52 +285,65 @@ mod tests {
                     ),
                     OK
                 );
-                assert_eq!(rlc_dqn_train_when_due(dqn, &mut updates, &mut loss), OK);
+                assert_eq!(rlc_agent_train_when_due(dqn, &mut updates, &mut loss), OK);
             }
             assert_eq!(
-                rlc_dqn_observe(dqn, obs.as_ptr(), 2, 0, f32::NAN, next.as_ptr(), 2, 0, 0),
+                rlc_agent_observe_discrete(
+                    dqn,
+                    obs.as_ptr(),
+                    2,
+                    0,
+                    f32::NAN,
+                    next.as_ptr(),
+                    2,
+                    0,
+                    0
+                ),
                 rlc_status::RLC_ERR_NON_FINITE
             );
-            assert_eq!(rlc_dqn_act_greedy(dqn, obs.as_ptr(), 2, &mut action), OK);
+            assert_eq!(
+                rlc_agent_act_greedy_discrete(dqn, obs.as_ptr(), 2, &mut action),
+                OK
+            );
             let mut q = [0.0f32; 2];
             assert_eq!(
-                rlc_dqn_q_values(dqn, obs.as_ptr(), 2, q.as_mut_ptr(), 2),
+                rlc_agent_q_values(dqn, obs.as_ptr(), 2, q.as_mut_ptr(), 2),
                 OK
             );
-            assert_eq!(rlc_dqn_end_episode(dqn), OK);
+            assert_eq!(rlc_agent_end_episode(dqn), OK);
             let mut counters = rlc_counters::default();
-            assert_eq!(rlc_dqn_counters(dqn, &mut counters), OK);
+            assert_eq!(rlc_agent_counters(dqn, &mut counters), OK);
             assert_eq!((counters.steps, counters.episodes), (4, 2));
             let mut epsilon = 0.0;
-            assert_eq!(rlc_dqn_epsilon(dqn, &mut epsilon), OK);
+            assert_eq!(rlc_agent_epsilon(dqn, &mut epsilon), OK);
             let mut dqn_config = MaybeUninit::<rlc_dqn_config>::uninit();
             assert_eq!(rlc_dqn_config_of(dqn, dqn_config.as_mut_ptr()), OK);
-            assert_eq!(rlc_dqn_saved_size(dqn, &mut saved_len), OK);
+            assert_eq!(rlc_agent_saved_size(dqn, &mut saved_len), OK);
             let mut saved = vec![0u8; saved_len];
             assert_eq!(
-                rlc_dqn_save(dqn, saved.as_mut_ptr(), saved_len, &mut written),
+                rlc_agent_save(dqn, saved.as_mut_ptr(), saved_len, &mut written),
                 OK
             );
-            assert_eq!(rlc_dqn_load(dqn, saved.as_ptr(), written), OK);
+            assert_eq!(rlc_agent_load(dqn, saved.as_ptr(), written), OK);
             assert_eq!(
                 rlc_saved_inspect(saved.as_ptr(), written, info.as_mut_ptr()),
                 OK
             );
-            assert_eq!(rlc_dqn_policy_saved_size(dqn, &mut saved_len), OK);
+            assert_eq!(rlc_agent_policy_saved_size(dqn, &mut saved_len), OK);
             let mut policy = vec![0u8; saved_len];
             assert_eq!(
-                rlc_dqn_save_policy(dqn, policy.as_mut_ptr(), saved_len, &mut written),
+                rlc_agent_save_policy(dqn, policy.as_mut_ptr(), saved_len, &mut written),
                 OK
             );
             assert_eq!(
-                rlc_dqn_load(dqn, policy.as_ptr(), written),
+                rlc_agent_load(dqn, policy.as_ptr(), written),
                 rlc_status::RLC_ERR_WRONG_KIND
             );
             // A copy of the agent's memory is refused as moved; the agent's
             // memory is not an MLP.
             let mut copy = mem.clone();
             assert_eq!(
-                rlc_dqn_act(ptr_of(&mut copy).cast(), obs.as_ptr(), 2, &mut action),
+                rlc_agent_act_discrete(ptr_of(&mut copy).cast(), obs.as_ptr(), 2, &mut action),
                 rlc_status::RLC_ERR_MOVED
             );
             assert_eq!(
@@ -331,7 +351,7 @@ mod tests {
                 rlc_status::RLC_ERR_NOT_INITIALIZED
             );
 
-            // rlc_sarsa: the MountainCar tile preset with 2 tilings of 2².
+            // rlc_sarsa_*: the MountainCar tile preset with 2 tilings of 2².
             let mut sc = MaybeUninit::<rlc_sarsa_config>::uninit();
             assert_eq!(rlc_sarsa_config_default(sc.as_mut_ptr()), OK);
             assert_eq!(
@@ -352,41 +372,54 @@ mod tests {
             let obs = [-0.5f32, 0.0];
             let next = [-0.45f32, 0.01];
             for _ in 0..3 {
-                assert_eq!(rlc_sarsa_act(sarsa, obs.as_ptr(), 2, &mut action), OK);
                 assert_eq!(
-                    rlc_sarsa_observe(sarsa, obs.as_ptr(), 2, action, -1.0, next.as_ptr(), 2, 0, 0),
+                    rlc_agent_act_discrete(sarsa, obs.as_ptr(), 2, &mut action),
+                    OK
+                );
+                assert_eq!(
+                    rlc_agent_observe_discrete(
+                        sarsa,
+                        obs.as_ptr(),
+                        2,
+                        action,
+                        -1.0,
+                        next.as_ptr(),
+                        2,
+                        0,
+                        0
+                    ),
                     OK
                 );
             }
             assert_eq!(
-                rlc_sarsa_act_greedy(sarsa, obs.as_ptr(), 2, &mut action),
+                rlc_agent_act_greedy_discrete(sarsa, obs.as_ptr(), 2, &mut action),
                 OK
             );
             let mut q = [0.0f32; 3];
             assert_eq!(
-                rlc_sarsa_q_values(sarsa, obs.as_ptr(), 2, q.as_mut_ptr(), 3),
+                rlc_agent_q_values(sarsa, obs.as_ptr(), 2, q.as_mut_ptr(), 3),
                 OK
             );
-            assert_eq!(rlc_sarsa_train_when_due(sarsa, &mut updates, &mut loss), OK);
-            assert_eq!(rlc_sarsa_end_episode(sarsa), OK);
-            assert_eq!(rlc_sarsa_counters(sarsa, &mut counters), OK);
+            assert_eq!(rlc_agent_train_when_due(sarsa, &mut updates, &mut loss), OK);
+            assert_eq!(rlc_agent_end_episode(sarsa), OK);
+            assert_eq!(rlc_agent_counters(sarsa, &mut counters), OK);
             let mut value = 0.0;
-            assert_eq!(rlc_sarsa_epsilon(sarsa, &mut value), OK);
+            assert_eq!(rlc_agent_epsilon(sarsa, &mut value), OK);
             assert_eq!(rlc_sarsa_alpha(sarsa, &mut value), OK);
             let mut sarsa_config = MaybeUninit::<rlc_sarsa_config>::uninit();
             assert_eq!(rlc_sarsa_config_of(sarsa, sarsa_config.as_mut_ptr()), OK);
             assert_eq!(rlc_sarsa_weight_count(sarsa, &mut count), OK);
             let mut weights = vec![0.0f32; count];
             assert_eq!(rlc_sarsa_weights(sarsa, weights.as_mut_ptr(), count), OK);
-            assert_eq!(rlc_sarsa_saved_size(sarsa, &mut saved_len), OK);
+            assert_eq!(rlc_agent_saved_size(sarsa, &mut saved_len), OK);
             let mut saved = vec![0u8; saved_len];
             assert_eq!(
-                rlc_sarsa_save(sarsa, saved.as_mut_ptr(), saved_len, &mut written),
+                rlc_agent_save(sarsa, saved.as_mut_ptr(), saved_len, &mut written),
                 OK
             );
-            assert_eq!(rlc_sarsa_load(sarsa, saved.as_ptr(), written), OK);
+            assert_eq!(rlc_agent_load(sarsa, saved.as_ptr(), written), OK);
             assert_eq!(
-                rlc_sarsa_load(sarsa, saved.as_ptr(), written - 1),
+                rlc_agent_load(sarsa, saved.as_ptr(), written - 1),
                 rlc_status::RLC_ERR_CORRUPT
             );
 
@@ -401,16 +434,13 @@ mod tests {
                 rlc_random_discrete_init(&rc, 4, ptr_of(&mut mem), size, &mut rd),
                 OK
             );
+            assert_eq!(rlc_agent_act_discrete(rd, obs.as_ptr(), 2, &mut action), OK);
             assert_eq!(
-                rlc_random_discrete_act(rd, obs.as_ptr(), 2, &mut action),
+                rlc_agent_act_greedy_discrete(rd, obs.as_ptr(), 2, &mut action),
                 OK
             );
             assert_eq!(
-                rlc_random_discrete_act_greedy(rd, obs.as_ptr(), 2, &mut action),
-                OK
-            );
-            assert_eq!(
-                rlc_random_discrete_observe(
+                rlc_agent_observe_discrete(
                     rd,
                     obs.as_ptr(),
                     2,
@@ -423,12 +453,9 @@ mod tests {
                 ),
                 OK
             );
-            assert_eq!(
-                rlc_random_discrete_train_when_due(rd, &mut updates, &mut loss),
-                OK
-            );
-            assert_eq!(rlc_random_discrete_end_episode(rd), OK);
-            assert_eq!(rlc_random_discrete_counters(rd, &mut counters), OK);
+            assert_eq!(rlc_agent_train_when_due(rd, &mut updates, &mut loss), OK);
+            assert_eq!(rlc_agent_end_episode(rd), OK);
+            assert_eq!(rlc_agent_counters(rd, &mut counters), OK);
             let mut cc = MaybeUninit::<rlc_random_continuous_config>::uninit();
             assert_eq!(rlc_random_continuous_config_default(cc.as_mut_ptr()), OK);
             let cc = cc.assume_init();
@@ -444,15 +471,15 @@ mod tests {
             );
             let mut a = [0.0f32; 1];
             assert_eq!(
-                rlc_random_continuous_act(rcont, obs.as_ptr(), 2, a.as_mut_ptr(), 1),
+                rlc_agent_act_continuous(rcont, obs.as_ptr(), 2, a.as_mut_ptr(), 1),
                 OK
             );
             assert_eq!(
-                rlc_random_continuous_act_greedy(rcont, obs.as_ptr(), 2, a.as_mut_ptr(), 1),
+                rlc_agent_act_greedy_continuous(rcont, obs.as_ptr(), 2, a.as_mut_ptr(), 1),
                 OK
             );
             assert_eq!(
-                rlc_random_continuous_observe(
+                rlc_agent_observe_continuous(
                     rcont,
                     obs.as_ptr(),
                     2,
@@ -466,14 +493,11 @@ mod tests {
                 ),
                 OK
             );
+            assert_eq!(rlc_agent_train_when_due(rcont, &mut updates, &mut loss), OK);
+            assert_eq!(rlc_agent_end_episode(rcont), OK);
+            assert_eq!(rlc_agent_counters(rcont, &mut counters), OK);
             assert_eq!(
-                rlc_random_continuous_train_when_due(rcont, &mut updates, &mut loss),
-                OK
-            );
-            assert_eq!(rlc_random_continuous_end_episode(rcont), OK);
-            assert_eq!(rlc_random_continuous_counters(rcont, &mut counters), OK);
-            assert_eq!(
-                rlc_random_continuous_counters(ptr::null_mut(), &mut counters),
+                rlc_agent_counters(ptr::null_mut(), &mut counters),
                 rlc_status::RLC_ERR_NULL
             );
         }

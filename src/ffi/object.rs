@@ -5,8 +5,12 @@
 //! or network holding slices into the rest), then its `f32` arena:
 //!
 //! ```text
-//! | tag: u64 | home: usize | value: T | padding to 8 | arena: f32 × n |
+//! | tag: u64 | home: usize | agent: *dyn | value: T | padding to 8 | arena: f32 × n |
 //! ```
+//!
+//! `agent` is the value seen as an agent (`super::agent`'s table of verbs,
+//! installed by the kind's `init`), or nothing for a network: the one
+//! `rlc_agent` surface calls through it without knowing the kind.
 //!
 //! `init` clears the tag first and writes it last, after everything else
 //! succeeded, so that a failed init never leaves a usable object behind and
@@ -16,7 +20,9 @@
 //! `RLC_ERR_MOVED`.
 
 use core::mem::{align_of, size_of, MaybeUninit};
+use core::ptr::NonNull;
 
+use super::agent::CAgent;
 use super::rlc_status;
 
 /// The alignment that object memory needs, in bytes (a `uint64_t` array,
@@ -28,8 +34,13 @@ pub const RLC_MEM_ALIGN: usize = 8;
 pub(crate) struct Object<T> {
     tag: u64,
     home: usize,
+    agent: Option<NonNull<dyn CAgent>>,
     value: MaybeUninit<T>,
 }
+
+/// The header alone: the leading fields of every `Object<T>` (`repr(C)`
+/// places them alike whatever `T` is).
+pub(crate) type Header = Object<()>;
 
 /// Tags of the object types ("RLC" and a type name, as ASCII).
 pub(crate) mod tag {
@@ -41,6 +52,19 @@ pub(crate) mod tag {
     pub(crate) const DDPG: u64 = u64::from_le_bytes(*b"RLC_DDP\x01");
     pub(crate) const TD3: u64 = u64::from_le_bytes(*b"RLC_TD3\x01");
     pub(crate) const SAC: u64 = u64::from_le_bytes(*b"RLC_SAC\x01");
+    pub(crate) const PPO: u64 = u64::from_le_bytes(*b"RLC_PPO\x01");
+    /// Every tag, for [`super::header`].
+    pub(crate) const ALL: [u64; 9] = [
+        MLP,
+        DQN,
+        SARSA,
+        RANDOM_DISCRETE,
+        RANDOM_CONTINUOUS,
+        DDPG,
+        TD3,
+        SAC,
+        PPO,
+    ];
 }
 
 impl<T> Object<T> {
@@ -83,7 +107,8 @@ pub(crate) unsafe fn claim(mem: *mut core::ffi::c_void, mem_len: usize) -> Resul
 
 /// Builds an object in `mem` (already checked by [`claim`]): zeroes the
 /// arena of `floats` floats after the header, lets `build` make the value
-/// over it, then writes the header, tag last.
+/// over it, then writes the header, tag last; `erase` gives the value's
+/// place as an agent (or `None`).
 ///
 /// # Safety
 /// `mem` must be valid for reads and writes of `mem_len` bytes, aligned to
@@ -95,6 +120,7 @@ pub(crate) unsafe fn build<T>(
     tag: u64,
     floats: usize,
     build: impl FnOnce(&'static mut [f32]) -> Result<T, rlc_status>,
+    erase: impl FnOnce(NonNull<T>) -> Option<NonNull<dyn CAgent>>,
 ) -> Result<*mut Object<T>, rlc_status> {
     let needed = Object::<T>::mem_size(floats).ok_or(rlc_status::RLC_ERR_INVALID_CONFIG)?;
     if mem_len < needed {
@@ -114,11 +140,48 @@ pub(crate) unsafe fn build<T>(
     // bounds; the fields are written one by one through raw pointers, as
     // the memory may be uninitialised.
     unsafe {
-        core::ptr::addr_of_mut!((*object).value).write(MaybeUninit::new(value));
+        let slot = core::ptr::addr_of_mut!((*object).value);
+        slot.write(MaybeUninit::new(value));
+        let place = NonNull::new_unchecked(slot.cast::<T>());
+        core::ptr::addr_of_mut!((*object).agent).write(erase(place));
         core::ptr::addr_of_mut!((*object).home).write(object as usize);
         core::ptr::addr_of_mut!((*object).tag).write(tag);
     }
     Ok(object)
+}
+
+/// The header behind a handle, if it is an object made here and not moved
+/// (of any type: the caller checks the tag).
+///
+/// # Safety
+/// `handle`, if not NULL and aligned, must be valid for reads of 8 bytes,
+/// and, if its tag is one of [`tag`]'s, be an object built by [`build`]
+/// whose memory is still valid and used by no one else during the call.
+pub(crate) unsafe fn header(
+    handle: *mut Header,
+) -> Result<(u64, Option<NonNull<dyn CAgent>>), rlc_status> {
+    if handle.is_null() {
+        return Err(rlc_status::RLC_ERR_NULL);
+    }
+    if !(handle as usize).is_multiple_of(RLC_MEM_ALIGN) {
+        return Err(rlc_status::RLC_ERR_MISALIGNED);
+    }
+    // Safety: non-NULL, aligned, 8 readable bytes (the caller's contract).
+    let found = unsafe { core::ptr::addr_of!((*handle).tag).read() };
+    if !tag::ALL.contains(&found) {
+        return Err(rlc_status::RLC_ERR_NOT_INITIALIZED);
+    }
+    // Safety: a known tag, so `build` wrote the whole header.
+    let (home, agent) = unsafe {
+        (
+            core::ptr::addr_of!((*handle).home).read(),
+            core::ptr::addr_of!((*handle).agent).read(),
+        )
+    };
+    if home != handle as usize {
+        return Err(rlc_status::RLC_ERR_MOVED);
+    }
+    Ok((found, agent))
 }
 
 /// The object behind a handle, if it is one of this type, made here.

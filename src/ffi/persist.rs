@@ -49,7 +49,7 @@ pub struct rlc_saved_info {
     /// actor's), for the kinds that hold a network: pass
     /// it to `rlc_mlp_mem_size` and `rlc_mlp_init`, then `rlc_mlp_load`. A
     /// SARSA checkpoint holds none: `inputs` and `layer_count` are 0 (load
-    /// it with `rlc_sarsa_load` into an agent of its configuration).
+    /// it with `rlc_agent_load` into an agent of its configuration).
     pub network: rlc_mlp_config,
     /// A DQN, DDPG, TD3 or SAC checkpoint's replay capacity: the agent that
     /// loads it needs the same `replay_capacity`. 0 for a policy and a SARSA

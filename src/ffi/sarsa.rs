@@ -1,6 +1,6 @@
-//! `rlc_sarsa`: episodic semi-gradient SARSA(λ) with a linear action-value
+//! `rlc_sarsa_*`: episodic semi-gradient SARSA(λ) with a linear action-value
 //! function over RBF or tile features (Sutton & Barto 2018, §10.1 and
-//! §12.7) in caller memory, following `rlc_dqn`'s pattern.
+//! §12.7) in caller memory, following `rlc_dqn_*`'s pattern.
 //!
 //! SARSA learns inside `observe` (one TD update per transition);
 //! `train_when_due` exists so that a training loop written for DQN runs
@@ -8,13 +8,14 @@
 
 use core::ffi::c_void;
 
-use super::args::{array, array_mut, flag, read, Out};
-use super::config::{rlc_counters, rlc_schedule};
+use super::agent::{self, rlc_agent};
+
+use super::args::{array_mut, Out};
+use super::config::rlc_schedule;
 use super::features::rlc_features;
-use super::object::{self, tag, Object, RLC_MEM_ALIGN};
+use super::object::tag;
 use super::{rlc_status, status_of};
 use crate::agents::sarsa::{Sarsa, SarsaConfig, Traces};
-use crate::agents::Transition;
 use crate::{Clock, Schedule};
 
 /// Traces `z ← γλz + ∇q̂`: valid for either feature kind.
@@ -113,25 +114,6 @@ impl rlc_sarsa_config {
     }
 }
 
-/// A SARSA agent living in caller memory (opaque; a pointer to the start of
-/// that memory). Not thread-safe: one call at a time per agent; distinct
-/// agents are independent.
-// Not `#[repr(C)]`: cbindgen then declares it as an incomplete type.
-pub struct rlc_sarsa {
-    _private: [u8; 0],
-}
-
-type SarsaObject = Object<Sarsa<'static>>;
-
-/// The agent behind a handle.
-///
-/// # Safety
-/// See [`object::get`].
-unsafe fn sarsa<'a>(handle: *const rlc_sarsa) -> Result<&'a mut Sarsa<'static>, rlc_status> {
-    // Safety: forwarded contract.
-    unsafe { object::get(handle.cast_mut().cast::<SarsaObject>(), tag::SARSA) }
-}
-
 /// Fills `*out_config` with the defaults: the preset
 /// `RLC_SARSA_PRESET_SEED_MOUNTAIN_CAR` (the seed project's Table I row,
 /// which barely learns; `RLC_SARSA_PRESET_MOUNTAIN_CAR_TILES` is the one
@@ -144,12 +126,8 @@ unsafe fn sarsa<'a>(handle: *const rlc_sarsa) -> Result<&'a mut Sarsa<'static>, 
 /// `out_config` must be NULL or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_config_default(out_config: *mut rlc_sarsa_config) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let out = unsafe { Out::new(out_config)? };
-        out.write(rlc_sarsa_config::from_core(&SarsaConfig::default()));
-        Ok(())
-    })())
+    // Safety: the caller's contract.
+    unsafe { agent::config_default::<Sarsa, _>(out_config, rlc_sarsa_config::from_core) }
 }
 
 /// Fills `*out_config` with a preset, an `RLC_SARSA_PRESET_*` code.
@@ -199,17 +177,8 @@ pub unsafe extern "C" fn rlc_sarsa_mem_size(
     out_size: *mut usize,
     out_align: *mut usize,
 ) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (config, size_slot, align_slot) =
-            unsafe { (read(config)?, Out::new(out_size)?, Out::new(out_align)?) };
-        let cfg = config.to_core()?;
-        let size = SarsaObject::mem_size(Sarsa::mem_len(&cfg))
-            .ok_or(rlc_status::RLC_ERR_INVALID_CONFIG)?;
-        size_slot.write(size);
-        align_slot.write(RLC_MEM_ALIGN);
-        Ok(())
-    })())
+    // Safety: the caller's contract.
+    unsafe { agent::mem_size::<Sarsa, _>(config, rlc_sarsa_config::to_core, out_size, out_align) }
 }
 
 /// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
@@ -237,273 +206,20 @@ pub unsafe extern "C" fn rlc_sarsa_init(
     seed: u64,
     mem: *mut c_void,
     mem_len: usize,
-    out_agent: *mut *mut rlc_sarsa,
+    out_agent: *mut *mut rlc_agent,
 ) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        unsafe { object::claim(mem, mem_len)? };
-        // Safety: the caller's contract.
-        let (config, out) = unsafe { (read(config)?, Out::new(out_agent)?) };
-        let cfg = config.to_core()?;
-        let build = |arena: &'static mut [f32]| Ok(Sarsa::new(cfg, arena, seed)?);
-        // Safety: `mem` was checked by `claim`; its validity is the caller's
-        // contract.
-        let object =
-            unsafe { object::build(mem, mem_len, tag::SARSA, Sarsa::mem_len(&cfg), build)? };
-        out.write(object.cast::<rlc_sarsa>());
-        Ok(())
-    })())
-}
-
-/// Writes an ε-greedy action for one observation (`obs_len` floats, the
-/// features' `dims`) to `*out_action`: the A′ that the last
-/// [`rlc_sarsa_observe`] chose if `obs` is its next observation (SARSA is
-/// on-policy), else a new draw; greedy ties are broken at random. Values
-/// outside the box are clipped to it.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
-/// the features' `dims` (`RLC_ERR_LENGTH`); a NaN or infinite observation
-/// (`RLC_ERR_NON_FINITE`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `obs` NULL or
-/// `obs_len` readable floats; `out_action` NULL or valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_sarsa_act(
-    agent: *mut rlc_sarsa,
-    obs: *const f32,
-    obs_len: usize,
-    out_action: *mut u32,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, obs, out) = unsafe { (sarsa(agent)?, array(obs, obs_len)?, Out::new(out_action)?) };
-        out.write(a.act(obs)?);
-        Ok(())
-    })())
-}
-
-/// Writes the greedy action (lowest index among the largest Q-values) for
-/// one observation to `*out_action`; draws nothing from the generator.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
-/// the features' `dims` (`RLC_ERR_LENGTH`); a NaN or infinite observation
-/// (`RLC_ERR_NON_FINITE`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `obs` NULL or
-/// `obs_len` readable floats; `out_action` NULL or valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_sarsa_act_greedy(
-    agent: *mut rlc_sarsa,
-    obs: *const f32,
-    obs_len: usize,
-    out_action: *mut u32,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, obs, out) = unsafe { (sarsa(agent)?, array(obs, obs_len)?, Out::new(out_action)?) };
-        out.write(a.act_greedy(obs)?);
-        Ok(())
-    })())
-}
-
-/// Writes q̂(obs, a) for every action to `out_q` (`q_len` must be the
-/// number of actions).
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` not
-/// the features' `dims` or `q_len` not the number of actions
-/// (`RLC_ERR_LENGTH`); a NaN or infinite observation
-/// (`RLC_ERR_NON_FINITE`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `obs` NULL or
-/// `obs_len` readable floats; `out_q` NULL or `q_len` writable floats that
-/// no other argument overlaps.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_sarsa_q_values(
-    agent: *mut rlc_sarsa,
-    obs: *const f32,
-    obs_len: usize,
-    out_q: *mut f32,
-    q_len: usize,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, obs, out) = unsafe {
-            (
-                sarsa(agent)?,
-                array(obs, obs_len)?,
-                array_mut(out_q, q_len)?,
-            )
-        };
-        Ok(a.q_values(obs, out)?)
-    })())
-}
-
-/// Learns from a transition: `obs` (`obs_len` floats), the `action` taken
-/// (below the number of actions), the `reward`, `next_obs` (`next_obs_len`
-/// floats), `terminated` (1: `next_obs` is terminal, no bootstrap) and
-/// `truncated` (1: a time limit cut the episode; the update bootstraps from
-/// `next_obs`). Unless terminated, it chooses A′ at `next_obs`, which the
-/// next [`rlc_sarsa_act`] on `next_obs` returns, and updates toward R + γ
-/// q̂(S′, A′). Either flag ends the episode (traces cleared, α and ε move
-/// along their schedules). A refused transition changes nothing.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `obs_len` or
-/// `next_obs_len` not the features' `dims` (`RLC_ERR_LENGTH`); a NaN or
-/// infinite observation, next observation or reward (`RLC_ERR_NON_FINITE`);
-/// an action not below the number of actions (`RLC_ERR_INVALID_ACTION`);
-/// `terminated` or `truncated` other than 0 or 1
-/// (`RLC_ERR_INVALID_ARGUMENT`); an update whose TD error, or any weight or
-/// trace it would write, is not finite (`RLC_ERR_DIVERGED`: the agent
-/// exactly as before, generator included).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `obs` NULL or
-/// `obs_len` readable floats; `next_obs` NULL or `next_obs_len` readable
-/// floats.
-#[no_mangle]
-#[allow(clippy::too_many_arguments)] // one per field of a transition
-pub unsafe extern "C" fn rlc_sarsa_observe(
-    agent: *mut rlc_sarsa,
-    obs: *const f32,
-    obs_len: usize,
-    action: u32,
-    reward: f32,
-    next_obs: *const f32,
-    next_obs_len: usize,
-    terminated: u32,
-    truncated: u32,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, obs, next_obs) = unsafe {
-            (
-                sarsa(agent)?,
-                array(obs, obs_len)?,
-                array(next_obs, next_obs_len)?,
-            )
-        };
-        let (terminated, truncated) = (flag(terminated)?, flag(truncated)?);
-        Ok(a.observe(&Transition {
-            obs,
-            action,
-            reward,
-            next_obs,
-            terminated,
-            truncated,
-        })?)
-    })())
-}
-
-/// For loops written for replay agents: SARSA learns in
-/// [`rlc_sarsa_observe`], so nothing is ever due; writes 0 to
-/// `*out_updates` and `*out_loss`.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `out_updates` and
-/// `out_loss` NULL or valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_sarsa_train_when_due(
-    agent: *mut rlc_sarsa,
-    out_updates: *mut u32,
-    out_loss: *mut f32,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, updates_slot, loss_slot) =
-            unsafe { (sarsa(agent)?, Out::new(out_updates)?, Out::new(out_loss)?) };
-        let loss = a.train_when_due();
-        updates_slot.write(0);
-        loss_slot.write(loss.unwrap_or(0.0));
-        Ok(())
-    })())
-}
-
-/// Ends an episode that was abandoned without a terminated or truncated
-/// transition: clears the traces and the pending A′, counts the episode,
-/// moves α and ε along their schedules.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused).
-#[no_mangle]
-pub unsafe extern "C" fn rlc_sarsa_end_episode(agent: *mut rlc_sarsa) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let a = unsafe { sarsa(agent)? };
-        a.end_episode();
-        Ok(())
-    })())
-}
-
-/// Writes the steps, episodes and updates (one per observed transition) so
-/// far to `*out_counters`.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `out_counters`
-/// NULL or valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_sarsa_counters(
-    agent: *const rlc_sarsa,
-    out_counters: *mut rlc_counters,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, out) = unsafe { (sarsa(agent)?, Out::new(out_counters)?) };
-        out.write(a.counters().into());
-        Ok(())
-    })())
-}
-
-/// Writes the exploration rate ε now to `*out_epsilon`.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `out_epsilon` NULL
-/// or valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_sarsa_epsilon(
-    agent: *const rlc_sarsa,
-    out_epsilon: *mut f32,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, out) = unsafe { (sarsa(agent)?, Out::new(out_epsilon)?) };
-        out.write(a.alpha_epsilon().1);
-        Ok(())
-    })())
+    // Safety: the caller's contract.
+    unsafe {
+        agent::init::<Sarsa, _>(
+            tag::SARSA,
+            config,
+            rlc_sarsa_config::to_core,
+            seed,
+            mem,
+            mem_len,
+            out_agent,
+        )
+    }
 }
 
 /// Writes the step size α now (before the feature normalisation) to
@@ -519,12 +235,17 @@ pub unsafe extern "C" fn rlc_sarsa_epsilon(
 /// or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_alpha(
-    agent: *const rlc_sarsa,
+    agent: *const rlc_agent,
     out_alpha: *mut f32,
 ) -> rlc_status {
     status_of((|| {
         // Safety: the caller's contract.
-        let (a, out) = unsafe { (sarsa(agent)?, Out::new(out_alpha)?) };
+        let (a, out) = unsafe {
+            (
+                agent::of_kind::<Sarsa>(agent, tag::SARSA)?,
+                Out::new(out_alpha)?,
+            )
+        };
         out.write(a.alpha_epsilon().0);
         Ok(())
     })())
@@ -542,15 +263,13 @@ pub unsafe extern "C" fn rlc_sarsa_alpha(
 /// or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_config_of(
-    agent: *const rlc_sarsa,
+    agent: *const rlc_agent,
     out_config: *mut rlc_sarsa_config,
 ) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, out) = unsafe { (sarsa(agent)?, Out::new(out_config)?) };
-        out.write(rlc_sarsa_config::from_core(a.config()));
-        Ok(())
-    })())
+    // Safety: the caller's contract.
+    unsafe {
+        agent::config_of::<Sarsa, _>(agent, tag::SARSA, out_config, rlc_sarsa_config::from_core)
+    }
 }
 
 /// Writes the number of weights (features × actions) to `*out_count`.
@@ -565,12 +284,17 @@ pub unsafe extern "C" fn rlc_sarsa_config_of(
 /// or valid for writing.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_weight_count(
-    agent: *const rlc_sarsa,
+    agent: *const rlc_agent,
     out_count: *mut usize,
 ) -> rlc_status {
     status_of((|| {
         // Safety: the caller's contract.
-        let (a, out) = unsafe { (sarsa(agent)?, Out::new(out_count)?) };
+        let (a, out) = unsafe {
+            (
+                agent::of_kind::<Sarsa>(agent, tag::SARSA)?,
+                Out::new(out_count)?,
+            )
+        };
         out.write(a.weights().len());
         Ok(())
     })())
@@ -591,117 +315,22 @@ pub unsafe extern "C" fn rlc_sarsa_weight_count(
 /// `out_len` writable floats that no other argument overlaps.
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_weights(
-    agent: *const rlc_sarsa,
+    agent: *const rlc_agent,
     out: *mut f32,
     out_len: usize,
 ) -> rlc_status {
     status_of((|| {
         // Safety: the caller's contract.
-        let (a, out) = unsafe { (sarsa(agent)?, array_mut(out, out_len)?) };
+        let (a, out) = unsafe {
+            (
+                agent::of_kind::<Sarsa>(agent, tag::SARSA)?,
+                array_mut(out, out_len)?,
+            )
+        };
         if out.len() != a.weights().len() {
             return Err(rlc_status::RLC_ERR_LENGTH);
         }
         out.copy_from_slice(a.weights());
         Ok(())
-    })())
-}
-
-/// Writes the bytes of a checkpoint ([`rlc_sarsa_save`]) to `*out_size`;
-/// it depends only on the configuration.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `out_size` NULL or
-/// valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_sarsa_saved_size(
-    agent: *const rlc_sarsa,
-    out_size: *mut usize,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, out) = unsafe { (sarsa(agent)?, Out::new(out_size)?) };
-        out.write(a.saved_len()?);
-        Ok(())
-    })())
-}
-
-/// Saves a checkpoint (the features' description, the weights, the traces,
-/// the counters, the pending A′ and the generator: everything an exact
-/// resumption needs, mid-episode too; not the hyperparameters) to `out`
-/// (`out_len` bytes, at least [`rlc_sarsa_saved_size`]); writes the bytes
-/// used to `*out_written`. `out` is untouched on failure.
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `out_len` above
-/// `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); `out_len` below
-/// [`rlc_sarsa_saved_size`] (`RLC_ERR_BUFFER_TOO_SMALL`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `out` NULL or
-/// `out_len` writable bytes that no other argument overlaps; `out_written`
-/// NULL or valid for writing.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_sarsa_save(
-    agent: *const rlc_sarsa,
-    out: *mut u8,
-    out_len: usize,
-    out_written: *mut usize,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, out, written) = unsafe {
-            (
-                sarsa(agent)?,
-                array_mut(out, out_len)?,
-                Out::new(out_written)?,
-            )
-        };
-        if out.len() < a.saved_len()? {
-            return Err(rlc_status::RLC_ERR_BUFFER_TOO_SMALL);
-        }
-        written.write(a.save(out)?);
-        Ok(())
-    })())
-}
-
-/// Restores a checkpoint from `bytes` (`bytes_len` bytes, possibly more
-/// than the checkpoint) into an agent whose configuration has the saved
-/// features (kind, dims, bounds, sizes, RBF variance), action count and
-/// trace storage (λ > 0 or not). The agent is unchanged on failure; on
-/// success it continues exactly as the saved agent would have (given the
-/// same configuration; α and ε are this agent's schedules at the loaded
-/// episode count).
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`); `bytes_len`
-/// above `PTRDIFF_MAX` (`RLC_ERR_LENGTH`); bytes that are truncated,
-/// damaged or malformed (`RLC_ERR_CORRUPT`), of another format version
-/// (`RLC_ERR_VERSION`) or that hold a NaN or infinity
-/// (`RLC_ERR_NON_FINITE`); a checkpoint of other features, actions or trace
-/// storage (`RLC_ERR_SHAPE_MISMATCH`); a policy or another agent's
-/// checkpoint (`RLC_ERR_WRONG_KIND`).
-///
-/// # Safety
-/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `bytes` NULL or
-/// `bytes_len` readable bytes.
-#[no_mangle]
-pub unsafe extern "C" fn rlc_sarsa_load(
-    agent: *mut rlc_sarsa,
-    bytes: *const u8,
-    bytes_len: usize,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, bytes) = unsafe { (sarsa(agent)?, array(bytes, bytes_len)?) };
-        Ok(a.load(bytes)?)
     })())
 }

@@ -83,10 +83,16 @@ pub enum rlc_status {
     /// checkpoint where a checkpoint is expected, a SARSA checkpoint where
     /// a network is).
     RLC_ERR_WRONG_KIND = 17,
+    /// The agent's kind has no such verb: a discrete action asked of an
+    /// agent over a box (or the reverse), Q-values of an actor-critic, a
+    /// policy of the random agent, checkpoints of the random agent or of
+    /// a library built without the `c-checkpoints` feature. Nothing
+    /// changed.
+    RLC_ERR_UNSUPPORTED = 18,
 }
 
 /// The number of status values (one more than the largest).
-pub const RLC_STATUS_COUNT: u32 = 18;
+pub const RLC_STATUS_COUNT: u32 = 19;
 
 impl From<Error> for rlc_status {
     fn from(e: Error) -> Self {
@@ -136,6 +142,7 @@ pub extern "C" fn rlc_status_str(code: u32) -> *const c_char {
         15 => c"saved bytes have an unsupported format version",
         16 => c"saved bytes have another shape",
         17 => c"saved bytes hold another kind of object",
+        18 => c"this kind of agent has no such operation",
         _ => c"unknown status",
     };
     text.as_ptr()
@@ -161,6 +168,6 @@ mod tests {
                 assert_ne!(message(a), message(b));
             }
         }
-        assert_eq!(rlc_status::RLC_ERR_WRONG_KIND as u32 + 1, RLC_STATUS_COUNT);
+        assert_eq!(rlc_status::RLC_ERR_UNSUPPORTED as u32 + 1, RLC_STATUS_COUNT);
     }
 }

@@ -16,8 +16,13 @@ pub const RLC_VERSION: u32 =
 /// status and code values); raised on any incompatible change. 2:
 /// `rlc_dqn_config` gained the prioritised-replay fields at its end. 3:
 /// `rlc_saved_info` gained the replay's capacity, length and whether it is
-/// prioritised, at its end.
-pub const RLC_ABI_VERSION: u32 = 3;
+/// prioritised, at its end. 4: one handle for every agent, `rlc_agent`,
+/// whose verbs (`rlc_agent_act_discrete`, `rlc_agent_save`, ...) replace
+/// each kind's (`rlc_dqn_act`, `rlc_dqn_save`, ...); each kind keeps its
+/// `_config_default`, `_mem_size`, `_init` and `_config_of`; the status
+/// `RLC_ERR_UNSUPPORTED`; the PPO agent; an object's header holds its
+/// table of verbs (every memory size grew by one pointer pair).
+pub const RLC_ABI_VERSION: u32 = 4;
 /// Version of the saved-bytes format this library writes and reads.
 pub const RLC_SAVE_FORMAT_VERSION: u32 = 1;
 

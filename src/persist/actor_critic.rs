@@ -391,6 +391,10 @@ impl<'b> Checkpoint<'b> {
 
     /// Parses the sections of a `kind` checkpoint after its policy section
     /// (the actor).
+    // Not inlined: `rlc_saved_inspect` calls every kind's parse from one
+    // function, whose stack frame would otherwise hold all of them at once
+    // (2.6 KB instead of 1.3 on a Cortex-M4).
+    #[inline(never)]
     pub(super) fn parse(
         body: &mut Reader<'b>,
         kind: SavedKind,

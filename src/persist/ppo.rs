@@ -53,6 +53,10 @@ pub(super) struct Checkpoint<'a> {
 
 impl<'a> Checkpoint<'a> {
     /// Parses the sections after the policy.
+    // Not inlined: `rlc_saved_inspect` calls every kind's parse from one
+    // function, whose stack frame would otherwise hold all of them at once
+    // (2.6 KB instead of 1.3 on a Cortex-M4).
+    #[inline(never)]
     pub(super) fn parse(body: &mut Reader<'a>) -> Result<Self, Error> {
         let critic = {
             let mut r = section(body, tag::VALUE)?;

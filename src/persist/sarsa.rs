@@ -154,6 +154,10 @@ fn read_features(r: &mut Reader<'_>) -> Result<(Features, u32), Error> {
 
 impl<'a> Checkpoint<'a> {
     /// Parses the sections of a SARSA checkpoint (after the header).
+    // Not inlined: `rlc_saved_inspect` calls every kind's parse from one
+    // function, whose stack frame would otherwise hold all of them at once
+    // (2.6 KB instead of 1.3 on a Cortex-M4).
+    #[inline(never)]
     pub(super) fn parse(body: &mut Reader<'a>) -> Result<Self, Error> {
         let mut r = section(body, tag::FEATURES)?;
         let (features, actions) = read_features(&mut r)?;

@@ -1,4 +1,4 @@
-//! `rlc_ddpg`, `rlc_td3` and `rlc_sac`: every entry point, with small
+//! `rlc_ddpg_*`, `rlc_td3_*` and `rlc_sac_*`: every entry point, with small
 //! actors, critics (concatenated and branched) and replays so that
 //! training, saving and loading happen within a few calls.
 //!
@@ -223,7 +223,7 @@ pub struct SacApi;
 
 impl Agent for DdpgApi {
     type Config = rlc_ddpg_config;
-    type Handle = rlc_ddpg;
+    type Handle = rlc_agent;
     const SAVED_KIND: u32 = RLC_SAVED_DDPG_CHECKPOINT;
     const ACTOR_OUTPUTS_PER_DIM: u32 = 1;
     const CONFIG_DEFAULT: unsafe extern "C" fn(*mut rlc_ddpg_config) -> rlc_status =
@@ -238,22 +238,23 @@ impl Agent for DdpgApi {
         u64,
         *mut c_void,
         usize,
-        *mut *mut rlc_ddpg,
+        *mut *mut rlc_agent,
     ) -> rlc_status = rlc_ddpg_init;
-    const ACT: ActFn<rlc_ddpg> = rlc_ddpg_act;
-    const ACT_GREEDY: ActFn<rlc_ddpg> = rlc_ddpg_act_greedy;
-    const OBSERVE: ObserveFn<rlc_ddpg> = rlc_ddpg_observe;
-    const TRAIN_WHEN_DUE: unsafe extern "C" fn(*mut rlc_ddpg, *mut u32, *mut f32) -> rlc_status =
-        rlc_ddpg_train_when_due;
-    const END_EPISODE: unsafe extern "C" fn(*mut rlc_ddpg) -> rlc_status = rlc_ddpg_end_episode;
-    const COUNTERS: QueryFn<rlc_ddpg, rlc_counters> = rlc_ddpg_counters;
-    const RATE: QueryFn<rlc_ddpg, f32> = rlc_ddpg_epsilon;
-    const CONFIG_OF: QueryFn<rlc_ddpg, rlc_ddpg_config> = rlc_ddpg_config_of;
-    const SAVED_SIZE: QueryFn<rlc_ddpg, usize> = rlc_ddpg_saved_size;
-    const SAVE: SaveFn<rlc_ddpg> = rlc_ddpg_save;
-    const LOAD: unsafe extern "C" fn(*mut rlc_ddpg, *const u8, usize) -> rlc_status = rlc_ddpg_load;
-    const POLICY_SAVED_SIZE: QueryFn<rlc_ddpg, usize> = rlc_ddpg_policy_saved_size;
-    const SAVE_POLICY: SaveFn<rlc_ddpg> = rlc_ddpg_save_policy;
+    const ACT: ActFn<rlc_agent> = rlc_agent_act_continuous;
+    const ACT_GREEDY: ActFn<rlc_agent> = rlc_agent_act_greedy_continuous;
+    const OBSERVE: ObserveFn<rlc_agent> = rlc_agent_observe_continuous;
+    const TRAIN_WHEN_DUE: unsafe extern "C" fn(*mut rlc_agent, *mut u32, *mut f32) -> rlc_status =
+        rlc_agent_train_when_due;
+    const END_EPISODE: unsafe extern "C" fn(*mut rlc_agent) -> rlc_status = rlc_agent_end_episode;
+    const COUNTERS: QueryFn<rlc_agent, rlc_counters> = rlc_agent_counters;
+    const RATE: QueryFn<rlc_agent, f32> = rlc_agent_epsilon;
+    const CONFIG_OF: QueryFn<rlc_agent, rlc_ddpg_config> = rlc_ddpg_config_of;
+    const SAVED_SIZE: QueryFn<rlc_agent, usize> = rlc_agent_saved_size;
+    const SAVE: SaveFn<rlc_agent> = rlc_agent_save;
+    const LOAD: unsafe extern "C" fn(*mut rlc_agent, *const u8, usize) -> rlc_status =
+        rlc_agent_load;
+    const POLICY_SAVED_SIZE: QueryFn<rlc_agent, usize> = rlc_agent_policy_saved_size;
+    const SAVE_POLICY: SaveFn<rlc_agent> = rlc_agent_save_policy;
 
     fn common(c: &mut rlc_ddpg_config) -> Common<'_> {
         common_fields!(c)
@@ -272,7 +273,7 @@ impl Agent for DdpgApi {
 
 impl Agent for Td3Api {
     type Config = rlc_td3_config;
-    type Handle = rlc_td3;
+    type Handle = rlc_agent;
     const SAVED_KIND: u32 = RLC_SAVED_TD3_CHECKPOINT;
     const ACTOR_OUTPUTS_PER_DIM: u32 = 1;
     const CONFIG_DEFAULT: unsafe extern "C" fn(*mut rlc_td3_config) -> rlc_status =
@@ -287,22 +288,23 @@ impl Agent for Td3Api {
         u64,
         *mut c_void,
         usize,
-        *mut *mut rlc_td3,
+        *mut *mut rlc_agent,
     ) -> rlc_status = rlc_td3_init;
-    const ACT: ActFn<rlc_td3> = rlc_td3_act;
-    const ACT_GREEDY: ActFn<rlc_td3> = rlc_td3_act_greedy;
-    const OBSERVE: ObserveFn<rlc_td3> = rlc_td3_observe;
-    const TRAIN_WHEN_DUE: unsafe extern "C" fn(*mut rlc_td3, *mut u32, *mut f32) -> rlc_status =
-        rlc_td3_train_when_due;
-    const END_EPISODE: unsafe extern "C" fn(*mut rlc_td3) -> rlc_status = rlc_td3_end_episode;
-    const COUNTERS: QueryFn<rlc_td3, rlc_counters> = rlc_td3_counters;
-    const RATE: QueryFn<rlc_td3, f32> = rlc_td3_epsilon;
-    const CONFIG_OF: QueryFn<rlc_td3, rlc_td3_config> = rlc_td3_config_of;
-    const SAVED_SIZE: QueryFn<rlc_td3, usize> = rlc_td3_saved_size;
-    const SAVE: SaveFn<rlc_td3> = rlc_td3_save;
-    const LOAD: unsafe extern "C" fn(*mut rlc_td3, *const u8, usize) -> rlc_status = rlc_td3_load;
-    const POLICY_SAVED_SIZE: QueryFn<rlc_td3, usize> = rlc_td3_policy_saved_size;
-    const SAVE_POLICY: SaveFn<rlc_td3> = rlc_td3_save_policy;
+    const ACT: ActFn<rlc_agent> = rlc_agent_act_continuous;
+    const ACT_GREEDY: ActFn<rlc_agent> = rlc_agent_act_greedy_continuous;
+    const OBSERVE: ObserveFn<rlc_agent> = rlc_agent_observe_continuous;
+    const TRAIN_WHEN_DUE: unsafe extern "C" fn(*mut rlc_agent, *mut u32, *mut f32) -> rlc_status =
+        rlc_agent_train_when_due;
+    const END_EPISODE: unsafe extern "C" fn(*mut rlc_agent) -> rlc_status = rlc_agent_end_episode;
+    const COUNTERS: QueryFn<rlc_agent, rlc_counters> = rlc_agent_counters;
+    const RATE: QueryFn<rlc_agent, f32> = rlc_agent_epsilon;
+    const CONFIG_OF: QueryFn<rlc_agent, rlc_td3_config> = rlc_td3_config_of;
+    const SAVED_SIZE: QueryFn<rlc_agent, usize> = rlc_agent_saved_size;
+    const SAVE: SaveFn<rlc_agent> = rlc_agent_save;
+    const LOAD: unsafe extern "C" fn(*mut rlc_agent, *const u8, usize) -> rlc_status =
+        rlc_agent_load;
+    const POLICY_SAVED_SIZE: QueryFn<rlc_agent, usize> = rlc_agent_policy_saved_size;
+    const SAVE_POLICY: SaveFn<rlc_agent> = rlc_agent_save_policy;
 
     fn common(c: &mut rlc_td3_config) -> Common<'_> {
         common_fields!(c)
@@ -324,7 +326,7 @@ impl Agent for Td3Api {
 
 impl Agent for SacApi {
     type Config = rlc_sac_config;
-    type Handle = rlc_sac;
+    type Handle = rlc_agent;
     const SAVED_KIND: u32 = RLC_SAVED_SAC_CHECKPOINT;
     const ACTOR_OUTPUTS_PER_DIM: u32 = 2;
     const CONFIG_DEFAULT: unsafe extern "C" fn(*mut rlc_sac_config) -> rlc_status =
@@ -339,22 +341,23 @@ impl Agent for SacApi {
         u64,
         *mut c_void,
         usize,
-        *mut *mut rlc_sac,
+        *mut *mut rlc_agent,
     ) -> rlc_status = rlc_sac_init;
-    const ACT: ActFn<rlc_sac> = rlc_sac_act;
-    const ACT_GREEDY: ActFn<rlc_sac> = rlc_sac_act_greedy;
-    const OBSERVE: ObserveFn<rlc_sac> = rlc_sac_observe;
-    const TRAIN_WHEN_DUE: unsafe extern "C" fn(*mut rlc_sac, *mut u32, *mut f32) -> rlc_status =
-        rlc_sac_train_when_due;
-    const END_EPISODE: unsafe extern "C" fn(*mut rlc_sac) -> rlc_status = rlc_sac_end_episode;
-    const COUNTERS: QueryFn<rlc_sac, rlc_counters> = rlc_sac_counters;
-    const RATE: QueryFn<rlc_sac, f32> = rlc_sac_alpha;
-    const CONFIG_OF: QueryFn<rlc_sac, rlc_sac_config> = rlc_sac_config_of;
-    const SAVED_SIZE: QueryFn<rlc_sac, usize> = rlc_sac_saved_size;
-    const SAVE: SaveFn<rlc_sac> = rlc_sac_save;
-    const LOAD: unsafe extern "C" fn(*mut rlc_sac, *const u8, usize) -> rlc_status = rlc_sac_load;
-    const POLICY_SAVED_SIZE: QueryFn<rlc_sac, usize> = rlc_sac_policy_saved_size;
-    const SAVE_POLICY: SaveFn<rlc_sac> = rlc_sac_save_policy;
+    const ACT: ActFn<rlc_agent> = rlc_agent_act_continuous;
+    const ACT_GREEDY: ActFn<rlc_agent> = rlc_agent_act_greedy_continuous;
+    const OBSERVE: ObserveFn<rlc_agent> = rlc_agent_observe_continuous;
+    const TRAIN_WHEN_DUE: unsafe extern "C" fn(*mut rlc_agent, *mut u32, *mut f32) -> rlc_status =
+        rlc_agent_train_when_due;
+    const END_EPISODE: unsafe extern "C" fn(*mut rlc_agent) -> rlc_status = rlc_agent_end_episode;
+    const COUNTERS: QueryFn<rlc_agent, rlc_counters> = rlc_agent_counters;
+    const RATE: QueryFn<rlc_agent, f32> = rlc_sac_alpha;
+    const CONFIG_OF: QueryFn<rlc_agent, rlc_sac_config> = rlc_sac_config_of;
+    const SAVED_SIZE: QueryFn<rlc_agent, usize> = rlc_agent_saved_size;
+    const SAVE: SaveFn<rlc_agent> = rlc_agent_save;
+    const LOAD: unsafe extern "C" fn(*mut rlc_agent, *const u8, usize) -> rlc_status =
+        rlc_agent_load;
+    const POLICY_SAVED_SIZE: QueryFn<rlc_agent, usize> = rlc_agent_policy_saved_size;
+    const SAVE_POLICY: SaveFn<rlc_agent> = rlc_agent_save_policy;
 
     fn common(c: &mut rlc_sac_config) -> Common<'_> {
         common_fields!(c)

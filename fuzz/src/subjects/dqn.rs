@@ -1,4 +1,4 @@
-//! `rlc_dqn`: every entry point, with small networks and replays so that
+//! `rlc_dqn_*`: every entry point, with small networks and replays so that
 //! training, saving and loading happen within a few calls.
 
 use core::ffi::c_void;
@@ -19,30 +19,30 @@ pub struct Dqn<const PER: bool = false> {
     counters: rlc_counters,
     /// The last checkpoint it saved (for loads, intact or damaged).
     saved: Vec<u8>,
-    /// The last policy it saved (a kind `rlc_dqn_load` must refuse).
+    /// The last policy it saved (a kind `rlc_agent_load` must refuse).
     policy: Vec<u8>,
 }
 
-fn counters(handle: *mut rlc_dqn) -> rlc_counters {
+fn counters(handle: *mut rlc_agent) -> rlc_counters {
     let mut c = rlc_counters::default();
     // Safety: `handle` is the live agent; `c` a live local.
     assert_eq!(
-        unsafe { rlc_dqn_counters(handle, &mut c) },
+        unsafe { rlc_agent_counters(handle, &mut c) },
         rlc_status::RLC_OK
     );
     c
 }
 
 /// The agent's checkpoint.
-fn checkpoint(handle: *mut rlc_dqn) -> Vec<u8> {
+fn checkpoint(handle: *mut rlc_agent) -> Vec<u8> {
     let mut size = 0;
     // Safety: `handle` is the live agent; the buffers are live locals.
     unsafe {
-        assert_eq!(rlc_dqn_saved_size(handle, &mut size), rlc_status::RLC_OK);
+        assert_eq!(rlc_agent_saved_size(handle, &mut size), rlc_status::RLC_OK);
         let mut bytes = vec![0u8; size];
         let mut written = 0;
         assert_eq!(
-            rlc_dqn_save(handle, bytes.as_mut_ptr(), size, &mut written),
+            rlc_agent_save(handle, bytes.as_mut_ptr(), size, &mut written),
             rlc_status::RLC_OK
         );
         assert_eq!(written, size);
@@ -52,7 +52,7 @@ fn checkpoint(handle: *mut rlc_dqn) -> Vec<u8> {
 
 impl<const PER: bool> Subject for Dqn<PER> {
     type Config = rlc_dqn_config;
-    type Handle = rlc_dqn;
+    type Handle = rlc_agent;
 
     fn config(inp: &mut Input<'_>) -> rlc_dqn_config {
         let mut c = unsafe {
@@ -109,7 +109,7 @@ impl<const PER: bool> Subject for Dqn<PER> {
         seed: u64,
         mem: *mut c_void,
         len: usize,
-        out: *mut *mut rlc_dqn,
+        out: *mut *mut rlc_agent,
     ) -> rlc_status {
         // Safety: forwarded.
         unsafe { rlc_dqn_init(c, seed, mem, len, out) }
@@ -140,7 +140,7 @@ impl<const PER: bool> Subject for Dqn<PER> {
     unsafe fn op(
         &mut self,
         op: u32,
-        h: *mut rlc_dqn,
+        h: *mut rlc_agent,
         real: bool,
         inp: &mut Input<'_>,
         call: &mut Call,
@@ -154,9 +154,9 @@ impl<const PER: bool> Subject for Dqn<PER> {
                     let (obs, len) = call.floats(inp, self.obs_dim);
                     let out = call.out::<u32>(inp);
                     let s = if op == 0 {
-                        rlc_dqn_act(h, obs, len, out)
+                        rlc_agent_act_discrete(h, obs, len, out)
                     } else {
-                        rlc_dqn_act_greedy(h, obs, len, out)
+                        rlc_agent_act_greedy_discrete(h, obs, len, out)
                     };
                     if real && s == rlc_status::RLC_OK {
                         if let Some(a) = read_out(out) {
@@ -168,7 +168,7 @@ impl<const PER: bool> Subject for Dqn<PER> {
                 2 => {
                     let (obs, len) = call.floats(inp, self.obs_dim);
                     let (q, q_len) = call.out_near::<f32>(inp, actions as usize);
-                    rlc_dqn_q_values(h, obs, len, q, q_len)
+                    rlc_agent_q_values(h, obs, len, q, q_len)
                 }
                 3..=6 => {
                     let (obs, obs_len) = call.floats(inp, self.obs_dim);
@@ -176,7 +176,7 @@ impl<const PER: bool> Subject for Dqn<PER> {
                     let action = inp.u32_in(0, actions.saturating_sub(1));
                     let reward = inp.float_in(-1.0, 1.0);
                     let (terminated, truncated) = (inp.flag(), inp.flag());
-                    let s = rlc_dqn_observe(
+                    let s = rlc_agent_observe_discrete(
                         h, obs, obs_len, action, reward, next, next_len, terminated, truncated,
                     );
                     if real && s == rlc_status::RLC_OK {
@@ -190,7 +190,7 @@ impl<const PER: bool> Subject for Dqn<PER> {
                     let updates = call.out::<u32>(inp);
                     let loss = call.out::<f32>(inp);
                     let before = real.then(|| checkpoint(h));
-                    let s = rlc_dqn_train_when_due(h, updates, loss);
+                    let s = rlc_agent_train_when_due(h, updates, loss);
                     if let (Some(before), rlc_status::RLC_ERR_DIVERGED) = (before, s) {
                         // The updates before the refused one stay applied
                         // (the gradient steps of one call); the refused one
@@ -207,7 +207,7 @@ impl<const PER: bool> Subject for Dqn<PER> {
                         }
                         self.counters = now;
                         let (mut n, mut l) = (u32::MAX, f32::NAN);
-                        let again = rlc_dqn_train_when_due(h, &mut n, &mut l);
+                        let again = rlc_agent_train_when_due(h, &mut n, &mut l);
                         assert_eq!(again, rlc_status::RLC_ERR_DIVERGED, "asked again");
                         assert_eq!((n, l.to_bits()), (u32::MAX, f32::NAN.to_bits()));
                         assert!(checkpoint(h) == after, "a refused update changed the agent");
@@ -225,17 +225,17 @@ impl<const PER: bool> Subject for Dqn<PER> {
                     s
                 }
                 9 => {
-                    let s = rlc_dqn_end_episode(h);
+                    let s = rlc_agent_end_episode(h);
                     if real && s == rlc_status::RLC_OK {
                         self.counters.episodes += 1;
                         assert_eq!(counters(h), self.counters);
                     }
                     s
                 }
-                10 => rlc_dqn_counters(h, call.out(inp)),
+                10 => rlc_agent_counters(h, call.out(inp)),
                 11 => {
                     let out = call.out::<f32>(inp);
-                    let s = rlc_dqn_epsilon(h, out);
+                    let s = rlc_agent_epsilon(h, out);
                     if real && s == rlc_status::RLC_OK {
                         let e = read_out(out).expect("valid on success");
                         assert!((0.0..=1.0).contains(&e), "epsilon {e}");
@@ -243,12 +243,12 @@ impl<const PER: bool> Subject for Dqn<PER> {
                     s
                 }
                 12 => rlc_dqn_config_of(h, call.out(inp)),
-                13 => rlc_dqn_saved_size(h, call.out(inp)),
+                13 => rlc_agent_saved_size(h, call.out(inp)),
                 14 => {
                     let expected = if real { checkpoint(h).len() } else { 64 };
                     let (out, out_len) = call.out_near::<u8>(inp, expected);
                     let written = call.out::<usize>(inp);
-                    let s = rlc_dqn_save(h, out, out_len, written);
+                    let s = rlc_agent_save(h, out, out_len, written);
                     if real && s == rlc_status::RLC_OK {
                         let n = read_out(written).expect("valid on success");
                         assert_eq!(n, expected);
@@ -261,7 +261,7 @@ impl<const PER: bool> Subject for Dqn<PER> {
                 15 => {
                     let (bytes, must_fail) = saved::damaged(inp, &self.saved, &self.policy);
                     let (p, len) = call.input(inp, &bytes);
-                    let s = rlc_dqn_load(h, p, len);
+                    let s = rlc_agent_load(h, p, len);
                     if real {
                         if must_fail {
                             assert_ne!(s, rlc_status::RLC_OK, "damaged checkpoint loaded");
@@ -272,11 +272,11 @@ impl<const PER: bool> Subject for Dqn<PER> {
                     }
                     s
                 }
-                16 => rlc_dqn_policy_saved_size(h, call.out(inp)),
+                16 => rlc_agent_policy_saved_size(h, call.out(inp)),
                 _ => {
                     let (out, out_len) = call.out_near::<u8>(inp, 1024);
                     let written = call.out::<usize>(inp);
-                    let s = rlc_dqn_save_policy(h, out, out_len, written);
+                    let s = rlc_agent_save_policy(h, out, out_len, written);
                     if real && s == rlc_status::RLC_OK {
                         let n = read_out(written).expect("valid on success");
                         let bytes = core::slice::from_raw_parts(out, n).to_vec();
@@ -289,15 +289,15 @@ impl<const PER: bool> Subject for Dqn<PER> {
         }
     }
 
-    unsafe fn state(&mut self, h: *mut rlc_dqn) -> Vec<u8> {
+    unsafe fn state(&mut self, h: *mut rlc_agent) -> Vec<u8> {
         checkpoint(h)
     }
 
-    unsafe fn check(&mut self, h: *mut rlc_dqn) {
+    unsafe fn check(&mut self, h: *mut rlc_agent) {
         let bytes = checkpoint(h);
         saved::assert_valid(&bytes, RLC_SAVED_DQN_CHECKPOINT);
         // Safety: the live agent and a live buffer.
-        let s = unsafe { rlc_dqn_load(h, bytes.as_ptr(), bytes.len()) };
+        let s = unsafe { rlc_agent_load(h, bytes.as_ptr(), bytes.len()) };
         assert_eq!(s, rlc_status::RLC_OK, "its own checkpoint");
         assert!(
             checkpoint(h) == bytes,

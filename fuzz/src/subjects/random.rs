@@ -1,4 +1,4 @@
-//! `rlc_random_discrete` and `rlc_random_continuous`. The continuous one
+//! `rlc_random_discrete_*` and `rlc_random_continuous_*`. The continuous one
 //! shows the verbs of a continuous-action agent (actions written to and
 //! read from float arrays, checked against the box), which DDPG, TD3 and
 //! SAC share.
@@ -34,7 +34,7 @@ fn counter_bytes(c: rlc_counters) -> Vec<u8> {
 
 impl Subject for Discrete {
     type Config = rlc_random_discrete_config;
-    type Handle = rlc_random_discrete;
+    type Handle = rlc_agent;
 
     fn config(inp: &mut Input<'_>) -> rlc_random_discrete_config {
         rlc_random_discrete_config {
@@ -56,7 +56,7 @@ impl Subject for Discrete {
         seed: u64,
         mem: *mut c_void,
         len: usize,
-        out: *mut *mut rlc_random_discrete,
+        out: *mut *mut rlc_agent,
     ) -> rlc_status {
         // Safety: forwarded.
         unsafe { rlc_random_discrete_init(c, seed, mem, len, out) }
@@ -78,7 +78,7 @@ impl Subject for Discrete {
     unsafe fn op(
         &mut self,
         op: u32,
-        h: *mut rlc_random_discrete,
+        h: *mut rlc_agent,
         real: bool,
         inp: &mut Input<'_>,
         call: &mut Call,
@@ -92,9 +92,9 @@ impl Subject for Discrete {
                     let (obs, len) = call.floats(inp, len);
                     let out = call.out::<u32>(inp);
                     let s = if op == 0 {
-                        rlc_random_discrete_act(h, obs, len, out)
+                        rlc_agent_act_discrete(h, obs, len, out)
                     } else {
-                        rlc_random_discrete_act_greedy(h, obs, len, out)
+                        rlc_agent_act_greedy_discrete(h, obs, len, out)
                     };
                     if real && s == rlc_status::RLC_OK {
                         if let Some(a) = read_out(out) {
@@ -110,7 +110,7 @@ impl Subject for Discrete {
                     let action = inp.u32_in(0, self.actions);
                     let reward = inp.float_in(-1.0, 1.0);
                     let (terminated, truncated) = (inp.flag(), inp.flag());
-                    let s = rlc_random_discrete_observe(
+                    let s = rlc_agent_observe_discrete(
                         h, obs, obs_len, action, reward, next, next_len, terminated, truncated,
                     );
                     if real && s == rlc_status::RLC_OK {
@@ -123,10 +123,10 @@ impl Subject for Discrete {
                 3 => {
                     let updates = call.out::<u32>(inp);
                     let loss = call.out::<f32>(inp);
-                    rlc_random_discrete_train_when_due(h, updates, loss)
+                    rlc_agent_train_when_due(h, updates, loss)
                 }
                 4 => {
-                    let s = rlc_random_discrete_end_episode(h);
+                    let s = rlc_agent_end_episode(h);
                     if real && s == rlc_status::RLC_OK {
                         self.counters.episodes += 1;
                     }
@@ -134,7 +134,7 @@ impl Subject for Discrete {
                 }
                 _ => {
                     let out = call.out::<rlc_counters>(inp);
-                    let s = rlc_random_discrete_counters(h, out);
+                    let s = rlc_agent_counters(h, out);
                     if real && s == rlc_status::RLC_OK {
                         if let Some(c) = read_out(out) {
                             assert_eq!(c, self.counters);
@@ -146,17 +146,14 @@ impl Subject for Discrete {
         }
     }
 
-    unsafe fn state(&mut self, h: *mut rlc_random_discrete) -> Vec<u8> {
+    unsafe fn state(&mut self, h: *mut rlc_agent) -> Vec<u8> {
         let mut c = rlc_counters::default();
         // Safety: the live agent; a live local.
-        assert_eq!(
-            unsafe { rlc_random_discrete_counters(h, &mut c) },
-            rlc_status::RLC_OK
-        );
+        assert_eq!(unsafe { rlc_agent_counters(h, &mut c) }, rlc_status::RLC_OK);
         counter_bytes(c)
     }
 
-    unsafe fn check(&mut self, h: *mut rlc_random_discrete) {
+    unsafe fn check(&mut self, h: *mut rlc_agent) {
         // Safety: forwarded.
         let now = unsafe { self.state(h) };
         assert_eq!(now, counter_bytes(self.counters));
@@ -165,7 +162,7 @@ impl Subject for Discrete {
 
 impl Subject for Continuous {
     type Config = rlc_random_continuous_config;
-    type Handle = rlc_random_continuous;
+    type Handle = rlc_agent;
 
     fn config(inp: &mut Input<'_>) -> rlc_random_continuous_config {
         let mut c = rlc_random_continuous_config {
@@ -194,7 +191,7 @@ impl Subject for Continuous {
         seed: u64,
         mem: *mut c_void,
         len: usize,
-        out: *mut *mut rlc_random_continuous,
+        out: *mut *mut rlc_agent,
     ) -> rlc_status {
         // Safety: forwarded.
         unsafe { rlc_random_continuous_init(c, seed, mem, len, out) }
@@ -218,7 +215,7 @@ impl Subject for Continuous {
     unsafe fn op(
         &mut self,
         op: u32,
-        h: *mut rlc_random_continuous,
+        h: *mut rlc_agent,
         real: bool,
         inp: &mut Input<'_>,
         call: &mut Call,
@@ -233,9 +230,9 @@ impl Subject for Continuous {
                     let (obs, len) = call.floats(inp, len);
                     let (out, out_len) = call.out_near::<f32>(inp, dims);
                     let s = if op == 0 {
-                        rlc_random_continuous_act(h, obs, len, out, out_len)
+                        rlc_agent_act_continuous(h, obs, len, out, out_len)
                     } else {
-                        rlc_random_continuous_act_greedy(h, obs, len, out, out_len)
+                        rlc_agent_act_greedy_continuous(h, obs, len, out, out_len)
                     };
                     if real && s == rlc_status::RLC_OK {
                         assert_eq!(out_len, dims);
@@ -261,7 +258,7 @@ impl Subject for Continuous {
                     let (a, a_len) = call.input(inp, &action);
                     let reward = inp.float_in(-1.0, 1.0);
                     let (terminated, truncated) = (inp.flag(), inp.flag());
-                    let s = rlc_random_continuous_observe(
+                    let s = rlc_agent_observe_continuous(
                         h, obs, obs_len, a, a_len, reward, next, next_len, terminated, truncated,
                     );
                     if real && s == rlc_status::RLC_OK {
@@ -273,10 +270,10 @@ impl Subject for Continuous {
                 3 => {
                     let updates = call.out::<u32>(inp);
                     let loss = call.out::<f32>(inp);
-                    rlc_random_continuous_train_when_due(h, updates, loss)
+                    rlc_agent_train_when_due(h, updates, loss)
                 }
                 4 => {
-                    let s = rlc_random_continuous_end_episode(h);
+                    let s = rlc_agent_end_episode(h);
                     if real && s == rlc_status::RLC_OK {
                         self.counters.episodes += 1;
                     }
@@ -284,7 +281,7 @@ impl Subject for Continuous {
                 }
                 _ => {
                     let out = call.out::<rlc_counters>(inp);
-                    let s = rlc_random_continuous_counters(h, out);
+                    let s = rlc_agent_counters(h, out);
                     if real && s == rlc_status::RLC_OK {
                         if let Some(c) = read_out(out) {
                             assert_eq!(c, self.counters);
@@ -296,17 +293,14 @@ impl Subject for Continuous {
         }
     }
 
-    unsafe fn state(&mut self, h: *mut rlc_random_continuous) -> Vec<u8> {
+    unsafe fn state(&mut self, h: *mut rlc_agent) -> Vec<u8> {
         let mut c = rlc_counters::default();
         // Safety: the live agent; a live local.
-        assert_eq!(
-            unsafe { rlc_random_continuous_counters(h, &mut c) },
-            rlc_status::RLC_OK
-        );
+        assert_eq!(unsafe { rlc_agent_counters(h, &mut c) }, rlc_status::RLC_OK);
         counter_bytes(c)
     }
 
-    unsafe fn check(&mut self, h: *mut rlc_random_continuous) {
+    unsafe fn check(&mut self, h: *mut rlc_agent) {
         // Safety: forwarded.
         let now = unsafe { self.state(h) };
         assert_eq!(now, counter_bytes(self.counters));

@@ -1,4 +1,4 @@
-//! `rlc_sarsa`: every entry point, RBF and tile features, with and without
+//! `rlc_sarsa_*`: every entry point, RBF and tile features, with and without
 //! traces.
 
 use core::ffi::c_void;
@@ -19,25 +19,25 @@ pub struct Sarsa {
     saved: Vec<u8>,
 }
 
-fn counters(handle: *mut rlc_sarsa) -> rlc_counters {
+fn counters(handle: *mut rlc_agent) -> rlc_counters {
     let mut c = rlc_counters::default();
     // Safety: the live agent; a live local.
     assert_eq!(
-        unsafe { rlc_sarsa_counters(handle, &mut c) },
+        unsafe { rlc_agent_counters(handle, &mut c) },
         rlc_status::RLC_OK
     );
     c
 }
 
-fn checkpoint(handle: *mut rlc_sarsa) -> Vec<u8> {
+fn checkpoint(handle: *mut rlc_agent) -> Vec<u8> {
     let mut size = 0;
     // Safety: the live agent; live buffers.
     unsafe {
-        assert_eq!(rlc_sarsa_saved_size(handle, &mut size), rlc_status::RLC_OK);
+        assert_eq!(rlc_agent_saved_size(handle, &mut size), rlc_status::RLC_OK);
         let mut bytes = vec![0u8; size];
         let mut written = 0;
         assert_eq!(
-            rlc_sarsa_save(handle, bytes.as_mut_ptr(), size, &mut written),
+            rlc_agent_save(handle, bytes.as_mut_ptr(), size, &mut written),
             rlc_status::RLC_OK
         );
         assert_eq!(written, size);
@@ -47,7 +47,7 @@ fn checkpoint(handle: *mut rlc_sarsa) -> Vec<u8> {
 
 impl Subject for Sarsa {
     type Config = rlc_sarsa_config;
-    type Handle = rlc_sarsa;
+    type Handle = rlc_agent;
 
     fn config(inp: &mut Input<'_>) -> rlc_sarsa_config {
         let mut c = unsafe {
@@ -115,7 +115,7 @@ impl Subject for Sarsa {
         seed: u64,
         mem: *mut c_void,
         len: usize,
-        out: *mut *mut rlc_sarsa,
+        out: *mut *mut rlc_agent,
     ) -> rlc_status {
         // Safety: forwarded.
         unsafe { rlc_sarsa_init(c, seed, mem, len, out) }
@@ -139,7 +139,7 @@ impl Subject for Sarsa {
     unsafe fn op(
         &mut self,
         op: u32,
-        h: *mut rlc_sarsa,
+        h: *mut rlc_agent,
         real: bool,
         inp: &mut Input<'_>,
         call: &mut Call,
@@ -153,9 +153,9 @@ impl Subject for Sarsa {
                     let (obs, len) = call.floats(inp, self.dims);
                     let out = call.out::<u32>(inp);
                     let s = if op == 0 {
-                        rlc_sarsa_act(h, obs, len, out)
+                        rlc_agent_act_discrete(h, obs, len, out)
                     } else {
-                        rlc_sarsa_act_greedy(h, obs, len, out)
+                        rlc_agent_act_greedy_discrete(h, obs, len, out)
                     };
                     if real && s == rlc_status::RLC_OK {
                         if let Some(a) = read_out(out) {
@@ -167,7 +167,7 @@ impl Subject for Sarsa {
                 2 => {
                     let (obs, len) = call.floats(inp, self.dims);
                     let (q, q_len) = call.out_near::<f32>(inp, actions as usize);
-                    rlc_sarsa_q_values(h, obs, len, q, q_len)
+                    rlc_agent_q_values(h, obs, len, q, q_len)
                 }
                 3..=6 => {
                     let (obs, obs_len) = call.floats(inp, self.dims);
@@ -175,7 +175,7 @@ impl Subject for Sarsa {
                     let action = inp.u32_in(0, actions.saturating_sub(1));
                     let reward = inp.float_in(-1.0, 1.0);
                     let (terminated, truncated) = (inp.flag(), inp.flag());
-                    let s = rlc_sarsa_observe(
+                    let s = rlc_agent_observe_discrete(
                         h, obs, obs_len, action, reward, next, next_len, terminated, truncated,
                     );
                     if real && s == rlc_status::RLC_OK {
@@ -189,22 +189,22 @@ impl Subject for Sarsa {
                 7 => {
                     let updates = call.out::<u32>(inp);
                     let loss = call.out::<f32>(inp);
-                    let s = rlc_sarsa_train_when_due(h, updates, loss);
+                    let s = rlc_agent_train_when_due(h, updates, loss);
                     if real && s == rlc_status::RLC_OK {
                         assert_eq!(read_out(updates), Some(0));
                     }
                     s
                 }
                 8 => {
-                    let s = rlc_sarsa_end_episode(h);
+                    let s = rlc_agent_end_episode(h);
                     if real && s == rlc_status::RLC_OK {
                         self.counters.episodes += 1;
                         assert_eq!(counters(h), self.counters);
                     }
                     s
                 }
-                9 => rlc_sarsa_counters(h, call.out(inp)),
-                10 => rlc_sarsa_epsilon(h, call.out(inp)),
+                9 => rlc_agent_counters(h, call.out(inp)),
+                10 => rlc_agent_epsilon(h, call.out(inp)),
                 11 => rlc_sarsa_alpha(h, call.out(inp)),
                 12 => rlc_sarsa_config_of(h, call.out(inp)),
                 13 => rlc_sarsa_weight_count(h, call.out(inp)),
@@ -219,12 +219,12 @@ impl Subject for Sarsa {
                     let (out, len) = call.out_near::<f32>(inp, expected);
                     rlc_sarsa_weights(h, out, len)
                 }
-                15 => rlc_sarsa_saved_size(h, call.out(inp)),
+                15 => rlc_agent_saved_size(h, call.out(inp)),
                 16 => {
                     let expected = if real { checkpoint(h).len() } else { 64 };
                     let (out, out_len) = call.out_near::<u8>(inp, expected);
                     let written = call.out::<usize>(inp);
-                    let s = rlc_sarsa_save(h, out, out_len, written);
+                    let s = rlc_agent_save(h, out, out_len, written);
                     if real && s == rlc_status::RLC_OK {
                         let n = read_out(written).expect("valid on success");
                         assert_eq!(n, expected);
@@ -237,7 +237,7 @@ impl Subject for Sarsa {
                 _ => {
                     let (bytes, must_fail) = saved::damaged(inp, &self.saved, &[]);
                     let (p, len) = call.input(inp, &bytes);
-                    let s = rlc_sarsa_load(h, p, len);
+                    let s = rlc_agent_load(h, p, len);
                     if real {
                         if must_fail {
                             assert_ne!(s, rlc_status::RLC_OK, "damaged checkpoint loaded");
@@ -252,15 +252,15 @@ impl Subject for Sarsa {
         }
     }
 
-    unsafe fn state(&mut self, h: *mut rlc_sarsa) -> Vec<u8> {
+    unsafe fn state(&mut self, h: *mut rlc_agent) -> Vec<u8> {
         checkpoint(h)
     }
 
-    unsafe fn check(&mut self, h: *mut rlc_sarsa) {
+    unsafe fn check(&mut self, h: *mut rlc_agent) {
         let bytes = checkpoint(h);
         saved::assert_valid(&bytes, RLC_SAVED_SARSA_CHECKPOINT);
         // Safety: the live agent and a live buffer.
-        let s = unsafe { rlc_sarsa_load(h, bytes.as_ptr(), bytes.len()) };
+        let s = unsafe { rlc_agent_load(h, bytes.as_ptr(), bytes.len()) };
         assert_eq!(s, rlc_status::RLC_OK, "its own checkpoint");
         assert!(
             checkpoint(h) == bytes,
