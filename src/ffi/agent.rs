@@ -232,109 +232,116 @@ c_agent!(Ppo<'static>, RLC_AGENT_PPO, checkpoint: true, discrete, continuous);
 // ---------------------------------------------------------------------
 // What each kind's four entry points share.
 
-/// `rlc_<kind>_config_default`: the core's default configuration in C form.
-///
-/// # Safety
-/// `out_config` must be NULL or valid for writing.
-pub(crate) unsafe fn config_default<A: Agent<'static>, C>(
-    out_config: *mut C,
-    to_c: impl FnOnce(&A::Config) -> C,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let out = unsafe { Out::new(out_config)? };
-        out.write(to_c(&A::Config::default()));
-        Ok(())
-    })())
+/// A kind of agent as its own entry points see it: its object tag and the
+/// conversions of its configuration. Each kind's file has one as a
+/// `const`, and its `_config_default`, `_mem_size`, `_init` and
+/// `_config_of` are one call each.
+pub(crate) struct Kind<A: Agent<'static>, C> {
+    /// The object tag (`object::tag`).
+    pub(crate) tag: u64,
+    /// The C configuration to the core's, validated.
+    pub(crate) to_core: fn(C) -> Result<A::Config, rlc_status>,
+    /// The core configuration to the C one.
+    pub(crate) from_core: fn(&A::Config) -> C,
 }
 
-/// `rlc_<kind>_mem_size`: validates the C configuration and writes the
-/// object's bytes and alignment.
-///
-/// # Safety
-/// `config` must be NULL or valid for reading; `out_size` and `out_align`
-/// NULL or valid for writing.
-pub(crate) unsafe fn mem_size<A: Agent<'static>, C: Copy>(
-    config: *const C,
-    to_core: impl FnOnce(C) -> Result<A::Config, rlc_status>,
-    out_size: *mut usize,
-    out_align: *mut usize,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (config, size_slot, align_slot) =
-            unsafe { (read(config)?, Out::new(out_size)?, Out::new(out_align)?) };
-        let cfg = to_core(config)?;
-        let size =
-            Object::<A>::mem_size(A::mem_len(&cfg)).ok_or(rlc_status::RLC_ERR_INVALID_CONFIG)?;
-        size_slot.write(size);
-        align_slot.write(RLC_MEM_ALIGN);
-        Ok(())
-    })())
-}
+impl<A: Agent<'static> + CAgent + 'static, C: Copy> Kind<A, C> {
+    /// `rlc_<kind>_config_default`: the core's default configuration.
+    ///
+    /// # Safety
+    /// `out_config` must be NULL or valid for writing.
+    pub(crate) unsafe fn config_default(&self, out_config: *mut C) -> rlc_status {
+        status_of((|| {
+            // Safety: the caller's contract.
+            let out = unsafe { Out::new(out_config)? };
+            out.write((self.from_core)(&A::Config::default()));
+            Ok(())
+        })())
+    }
 
-/// `rlc_<kind>_init`: validates the C configuration and builds the agent
-/// in `mem`, its verbs installed, tagged `tag`.
-///
-/// # Safety
-/// `config` must be NULL or valid for reading; `mem` NULL or valid for
-/// reads and writes of `mem_len` bytes (and then owned by the agent);
-/// `out_agent` NULL or valid for writing.
-pub(crate) unsafe fn init<A: Agent<'static> + CAgent + 'static, C: Copy>(
-    tag: u64,
-    config: *const C,
-    to_core: impl FnOnce(C) -> Result<A::Config, rlc_status>,
-    seed: u64,
-    mem: *mut c_void,
-    mem_len: usize,
-    out_agent: *mut *mut rlc_agent,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        unsafe { object::claim(mem, mem_len)? };
-        // Safety: the caller's contract.
-        let (config, out) = unsafe { (read(config)?, Out::new(out_agent)?) };
-        let cfg = to_core(config)?;
-        let floats = A::mem_len(&cfg);
-        let build = |arena: &'static mut [f32]| Ok(A::new(cfg, arena, seed)?);
-        let erase = |place: NonNull<A>| Some(place as NonNull<dyn CAgent>);
-        // Safety: `mem` was checked by `claim`; its validity is the caller's
-        // contract.
-        let object = unsafe { object::build(mem, mem_len, tag, floats, build, erase)? };
-        out.write(object.cast::<rlc_agent>());
-        Ok(())
-    })())
-}
+    /// `rlc_<kind>_mem_size`: validates the configuration and writes the
+    /// object's bytes and alignment.
+    ///
+    /// # Safety
+    /// `config` must be NULL or valid for reading; `out_size` and
+    /// `out_align` NULL or valid for writing.
+    pub(crate) unsafe fn mem_size(
+        &self,
+        config: *const C,
+        out_size: *mut usize,
+        out_align: *mut usize,
+    ) -> rlc_status {
+        status_of((|| {
+            // Safety: the caller's contract.
+            let (config, size_slot, align_slot) =
+                unsafe { (read(config)?, Out::new(out_size)?, Out::new(out_align)?) };
+            let cfg = (self.to_core)(config)?;
+            let size = Object::<A>::mem_size(A::mem_len(&cfg))
+                .ok_or(rlc_status::RLC_ERR_INVALID_CONFIG)?;
+            size_slot.write(size);
+            align_slot.write(RLC_MEM_ALIGN);
+            Ok(())
+        })())
+    }
 
-/// The agent of one kind behind a handle, for that kind's own entry points
-/// (`rlc_dqn_config_of`, `rlc_sarsa_weights`, ...).
-///
-/// # Safety
-/// See [`object::get`].
-pub(crate) unsafe fn of_kind<'a, A>(
-    handle: *const rlc_agent,
-    tag: u64,
-) -> Result<&'a mut A, rlc_status> {
-    // Safety: forwarded contract.
-    unsafe { object::get(handle.cast_mut().cast::<Object<A>>(), tag) }
-}
+    /// `rlc_<kind>_init`: validates the configuration and builds the agent
+    /// in `mem`, its verbs installed.
+    ///
+    /// # Safety
+    /// `config` must be NULL or valid for reading; `mem` NULL or valid for
+    /// reads and writes of `mem_len` bytes (and then owned by the agent);
+    /// `out_agent` NULL or valid for writing.
+    pub(crate) unsafe fn init(
+        &self,
+        config: *const C,
+        seed: u64,
+        mem: *mut c_void,
+        mem_len: usize,
+        out_agent: *mut *mut rlc_agent,
+    ) -> rlc_status {
+        status_of((|| {
+            // Safety: the caller's contract.
+            unsafe { object::claim(mem, mem_len)? };
+            // Safety: the caller's contract.
+            let (config, out) = unsafe { (read(config)?, Out::new(out_agent)?) };
+            let cfg = (self.to_core)(config)?;
+            let floats = A::mem_len(&cfg);
+            let build = |arena: &'static mut [f32]| Ok(A::new(cfg, arena, seed)?);
+            let erase = |place: NonNull<A>| Some(place as NonNull<dyn CAgent>);
+            // Safety: `mem` was checked by `claim`; its validity is the
+            // caller's contract.
+            let object = unsafe { object::build(mem, mem_len, self.tag, floats, build, erase)? };
+            out.write(object.cast::<rlc_agent>());
+            Ok(())
+        })())
+    }
 
-/// `rlc_<kind>_config_of`: the agent's configuration in C form.
-///
-/// # Safety
-/// See [`object::get`]; `out_config` NULL or valid for writing.
-pub(crate) unsafe fn config_of<A: Agent<'static> + 'static, C>(
-    handle: *const rlc_agent,
-    tag: u64,
-    out_config: *mut C,
-    to_c: impl FnOnce(&A::Config) -> C,
-) -> rlc_status {
-    status_of((|| {
-        // Safety: the caller's contract.
-        let (a, out) = unsafe { (of_kind::<A>(handle, tag)?, Out::new(out_config)?) };
-        out.write(to_c(a.config()));
-        Ok(())
-    })())
+    /// The agent behind a handle if it is of this kind, for the kind's own
+    /// entry points (`rlc_sarsa_weights`, ...).
+    ///
+    /// # Safety
+    /// See [`object::get`].
+    pub(crate) unsafe fn get<'a>(&self, handle: *const rlc_agent) -> Result<&'a mut A, rlc_status> {
+        // Safety: forwarded contract.
+        unsafe { object::get(handle.cast_mut().cast::<Object<A>>(), self.tag) }
+    }
+
+    /// `rlc_<kind>_config_of`: the agent's configuration.
+    ///
+    /// # Safety
+    /// See [`object::get`]; `out_config` NULL or valid for writing.
+    pub(crate) unsafe fn config_of(
+        &self,
+        handle: *const rlc_agent,
+        out_config: *mut C,
+    ) -> rlc_status {
+        status_of((|| {
+            // Safety: the caller's contract.
+            let (a, out) = unsafe { (self.get(handle)?, Out::new(out_config)?) };
+            out.write((self.from_core)(a.config()));
+            Ok(())
+        })())
+    }
 }
 
 /// The agent behind a handle, of whatever kind.

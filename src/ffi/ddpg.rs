@@ -4,7 +4,7 @@
 
 use core::ffi::c_void;
 
-use super::agent::{self, rlc_agent};
+use super::agent::{rlc_agent, Kind};
 
 use super::actor_critic::{
     count, learning_rates, rlc_action_bounds, rlc_critic_config, rlc_exploration,
@@ -144,6 +144,13 @@ impl rlc_ddpg_config {
     }
 }
 
+/// The kind's tag and configuration conversions.
+const DDPG: Kind<Ddpg<'static>, rlc_ddpg_config> = Kind {
+    tag: tag::DDPG,
+    to_core: rlc_ddpg_config::to_core,
+    from_core: rlc_ddpg_config::from_core,
+};
+
 /// Fills `*out_config` with the defaults, the core's `DdpgConfig::default()`:
 /// the seed project's Table III Pendulum row (3 observations, one torque in
 /// `[−2, 2]`; actor 3 → 256 → 256 → 1 tanh; branched critic with a state
@@ -162,7 +169,7 @@ impl rlc_ddpg_config {
 #[no_mangle]
 pub unsafe extern "C" fn rlc_ddpg_config_default(out_config: *mut rlc_ddpg_config) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe { agent::config_default::<Ddpg, _>(out_config, rlc_ddpg_config::from_core) }
+    unsafe { DDPG.config_default(out_config) }
 }
 
 /// Validates `config` and writes the bytes (`*out_size`) and alignment
@@ -185,7 +192,7 @@ pub unsafe extern "C" fn rlc_ddpg_mem_size(
     out_align: *mut usize,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe { agent::mem_size::<Ddpg, _>(config, rlc_ddpg_config::to_core, out_size, out_align) }
+    unsafe { DDPG.mem_size(config, out_size, out_align) }
 }
 
 /// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
@@ -217,17 +224,7 @@ pub unsafe extern "C" fn rlc_ddpg_init(
     out_agent: *mut *mut rlc_agent,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe {
-        agent::init::<Ddpg, _>(
-            tag::DDPG,
-            config,
-            rlc_ddpg_config::to_core,
-            seed,
-            mem,
-            mem_len,
-            out_agent,
-        )
-    }
+    unsafe { DDPG.init(config, seed, mem, mem_len, out_agent) }
 }
 
 /// Writes the agent's configuration to `*out_config`.
@@ -246,5 +243,5 @@ pub unsafe extern "C" fn rlc_ddpg_config_of(
     out_config: *mut rlc_ddpg_config,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe { agent::config_of::<Ddpg, _>(agent, tag::DDPG, out_config, rlc_ddpg_config::from_core) }
+    unsafe { DDPG.config_of(agent, out_config) }
 }

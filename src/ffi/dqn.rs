@@ -10,7 +10,7 @@
 
 use core::ffi::c_void;
 
-use super::agent::{self, rlc_agent};
+use super::agent::{rlc_agent, Kind};
 
 use super::args::flag;
 use super::config::{rlc_mlp_config, rlc_optimizer, rlc_schedule};
@@ -190,6 +190,13 @@ impl rlc_dqn_config {
     }
 }
 
+/// The kind's tag and configuration conversions.
+const DQN: Kind<Dqn<'static>, rlc_dqn_config> = Kind {
+    tag: tag::DQN,
+    to_core: rlc_dqn_config::to_core,
+    from_core: rlc_dqn_config::from_core,
+};
+
 /// Fills `*out_config` with the defaults: the seed project's CartPole row
 /// (4 → 12 → 24 → 2 ReLU, Adam at 0.002 decayed linearly to 0.00185 over
 /// 300 episodes, γ = 0.95, ε from 1 to 0.01 over 300 episodes, batch 32,
@@ -204,7 +211,7 @@ impl rlc_dqn_config {
 #[no_mangle]
 pub unsafe extern "C" fn rlc_dqn_config_default(out_config: *mut rlc_dqn_config) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe { agent::config_default::<Dqn, _>(out_config, rlc_dqn_config::from_core) }
+    unsafe { DQN.config_default(out_config) }
 }
 
 /// Validates `config` and writes the bytes (`*out_size`) and alignment
@@ -227,7 +234,7 @@ pub unsafe extern "C" fn rlc_dqn_mem_size(
     out_align: *mut usize,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe { agent::mem_size::<Dqn, _>(config, rlc_dqn_config::to_core, out_size, out_align) }
+    unsafe { DQN.mem_size(config, out_size, out_align) }
 }
 
 /// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
@@ -260,17 +267,7 @@ pub unsafe extern "C" fn rlc_dqn_init(
     out_agent: *mut *mut rlc_agent,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe {
-        agent::init::<Dqn, _>(
-            tag::DQN,
-            config,
-            rlc_dqn_config::to_core,
-            seed,
-            mem,
-            mem_len,
-            out_agent,
-        )
-    }
+    unsafe { DQN.init(config, seed, mem, mem_len, out_agent) }
 }
 
 /// Writes the agent's configuration to `*out_config`.
@@ -289,5 +286,5 @@ pub unsafe extern "C" fn rlc_dqn_config_of(
     out_config: *mut rlc_dqn_config,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe { agent::config_of::<Dqn, _>(agent, tag::DQN, out_config, rlc_dqn_config::from_core) }
+    unsafe { DQN.config_of(agent, out_config) }
 }

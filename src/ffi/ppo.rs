@@ -10,7 +10,7 @@
 use core::ffi::c_void;
 
 use super::actor_critic::{count, rlc_action_bounds, RLC_MAX_ACTOR_ACTION_DIMS};
-use super::agent::{self, rlc_agent};
+use super::agent::{rlc_agent, Kind};
 use super::args::flag;
 use super::config::{rlc_mlp_config, rlc_schedule};
 use super::object::tag;
@@ -200,6 +200,13 @@ impl rlc_ppo_config {
     }
 }
 
+/// The kind's tag and configuration conversions.
+const PPO: Kind<Ppo<'static>, rlc_ppo_config> = Kind {
+    tag: tag::PPO,
+    to_core: rlc_ppo_config::to_core,
+    from_core: rlc_ppo_config::from_core,
+};
+
 /// Fills `*out_config` with the defaults, the core's `PpoConfig::default()`:
 /// RL-Zoo's CartPole-v1 (4 observations, 2 actions; actor and critic
 /// 64-64 tanh; 8 environments × 32 steps, minibatches of 256, 20 epochs;
@@ -215,7 +222,7 @@ impl rlc_ppo_config {
 #[no_mangle]
 pub unsafe extern "C" fn rlc_ppo_config_default(out_config: *mut rlc_ppo_config) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe { agent::config_default::<Ppo, _>(out_config, rlc_ppo_config::from_core) }
+    unsafe { PPO.config_default(out_config) }
 }
 
 /// Validates `config` and writes the bytes (`*out_size`) and alignment
@@ -241,7 +248,7 @@ pub unsafe extern "C" fn rlc_ppo_mem_size(
     out_align: *mut usize,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe { agent::mem_size::<Ppo, _>(config, rlc_ppo_config::to_core, out_size, out_align) }
+    unsafe { PPO.mem_size(config, out_size, out_align) }
 }
 
 /// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
@@ -272,17 +279,7 @@ pub unsafe extern "C" fn rlc_ppo_init(
     out_agent: *mut *mut rlc_agent,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe {
-        agent::init::<Ppo, _>(
-            tag::PPO,
-            config,
-            rlc_ppo_config::to_core,
-            seed,
-            mem,
-            mem_len,
-            out_agent,
-        )
-    }
+    unsafe { PPO.init(config, seed, mem, mem_len, out_agent) }
 }
 
 /// Writes the agent's configuration to `*out_config`.
@@ -301,5 +298,5 @@ pub unsafe extern "C" fn rlc_ppo_config_of(
     out_config: *mut rlc_ppo_config,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe { agent::config_of::<Ppo, _>(agent, tag::PPO, out_config, rlc_ppo_config::from_core) }
+    unsafe { PPO.config_of(agent, out_config) }
 }

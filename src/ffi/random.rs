@@ -11,7 +11,7 @@
 
 use core::ffi::c_void;
 
-use super::agent::{self, rlc_agent};
+use super::agent::{rlc_agent, Kind};
 
 use super::object::tag;
 use super::rlc_status;
@@ -86,6 +86,20 @@ impl rlc_random_continuous_config {
 
 // ---- discrete ----------------------------------------------------------
 
+/// The kind's tag and configuration conversions.
+const RANDOM_DISCRETE: Kind<DiscreteRandom, rlc_random_discrete_config> = Kind {
+    tag: tag::RANDOM_DISCRETE,
+    to_core: rlc_random_discrete_config::to_core,
+    from_core: rlc_random_discrete_config::from_core,
+};
+
+/// The kind's tag and configuration conversions.
+const RANDOM_CONTINUOUS: Kind<ContinuousRandom, rlc_random_continuous_config> = Kind {
+    tag: tag::RANDOM_CONTINUOUS,
+    to_core: rlc_random_continuous_config::to_core,
+    from_core: rlc_random_continuous_config::from_core,
+};
+
 /// Fills `*out_config` with the defaults: 2 actions (CartPole, the seed's
 /// baseline).
 ///
@@ -99,12 +113,7 @@ pub unsafe extern "C" fn rlc_random_discrete_config_default(
     out_config: *mut rlc_random_discrete_config,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe {
-        agent::config_default::<DiscreteRandom, _>(
-            out_config,
-            rlc_random_discrete_config::from_core,
-        )
-    }
+    unsafe { RANDOM_DISCRETE.config_default(out_config) }
 }
 
 /// Validates `config` and writes the bytes (`*out_size`) and alignment
@@ -123,14 +132,7 @@ pub unsafe extern "C" fn rlc_random_discrete_mem_size(
     out_align: *mut usize,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe {
-        agent::mem_size::<DiscreteRandom, _>(
-            config,
-            rlc_random_discrete_config::to_core,
-            out_size,
-            out_align,
-        )
-    }
+    unsafe { RANDOM_DISCRETE.mem_size(config, out_size, out_align) }
 }
 
 /// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
@@ -158,17 +160,7 @@ pub unsafe extern "C" fn rlc_random_discrete_init(
     out_agent: *mut *mut rlc_agent,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe {
-        agent::init::<DiscreteRandom, _>(
-            tag::RANDOM_DISCRETE,
-            config,
-            rlc_random_discrete_config::to_core,
-            seed,
-            mem,
-            mem_len,
-            out_agent,
-        )
-    }
+    unsafe { RANDOM_DISCRETE.init(config, seed, mem, mem_len, out_agent) }
 }
 
 // ---- continuous --------------------------------------------------------
@@ -186,12 +178,7 @@ pub unsafe extern "C" fn rlc_random_continuous_config_default(
     out_config: *mut rlc_random_continuous_config,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe {
-        agent::config_default::<ContinuousRandom, _>(
-            out_config,
-            rlc_random_continuous_config::from_core,
-        )
-    }
+    unsafe { RANDOM_CONTINUOUS.config_default(out_config) }
 }
 
 /// Validates `config` and writes the bytes (`*out_size`) and alignment
@@ -212,14 +199,7 @@ pub unsafe extern "C" fn rlc_random_continuous_mem_size(
     out_align: *mut usize,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe {
-        agent::mem_size::<ContinuousRandom, _>(
-            config,
-            rlc_random_continuous_config::to_core,
-            out_size,
-            out_align,
-        )
-    }
+    unsafe { RANDOM_CONTINUOUS.mem_size(config, out_size, out_align) }
 }
 
 /// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
@@ -248,15 +228,5 @@ pub unsafe extern "C" fn rlc_random_continuous_init(
     out_agent: *mut *mut rlc_agent,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe {
-        agent::init::<ContinuousRandom, _>(
-            tag::RANDOM_CONTINUOUS,
-            config,
-            rlc_random_continuous_config::to_core,
-            seed,
-            mem,
-            mem_len,
-            out_agent,
-        )
-    }
+    unsafe { RANDOM_CONTINUOUS.init(config, seed, mem, mem_len, out_agent) }
 }

@@ -6,7 +6,7 @@
 
 use core::ffi::c_void;
 
-use super::agent::{self, rlc_agent};
+use super::agent::{rlc_agent, Kind};
 
 use super::actor_critic::{count, learning_rates, rlc_action_bounds, rlc_critic_config};
 use super::args::{flag, Out};
@@ -170,6 +170,13 @@ impl rlc_sac_config {
     }
 }
 
+/// The kind's tag and configuration conversions.
+const SAC: Kind<Sac<'static>, rlc_sac_config> = Kind {
+    tag: tag::SAC,
+    to_core: rlc_sac_config::to_core,
+    from_core: rlc_sac_config::from_core,
+};
+
 /// Fills `*out_config` with the defaults, the core's `SacConfig::default()`:
 /// RL-Zoo's Pendulum-v1 row over Stable-Baselines3's defaults (3
 /// observations, one torque in `[−2, 2]`; policy 256 → 256 → 2 and
@@ -188,7 +195,7 @@ impl rlc_sac_config {
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sac_config_default(out_config: *mut rlc_sac_config) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe { agent::config_default::<Sac, _>(out_config, rlc_sac_config::from_core) }
+    unsafe { SAC.config_default(out_config) }
 }
 
 /// Validates `config` and writes the bytes (`*out_size`) and alignment
@@ -211,7 +218,7 @@ pub unsafe extern "C" fn rlc_sac_mem_size(
     out_align: *mut usize,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe { agent::mem_size::<Sac, _>(config, rlc_sac_config::to_core, out_size, out_align) }
+    unsafe { SAC.mem_size(config, out_size, out_align) }
 }
 
 /// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
@@ -243,17 +250,7 @@ pub unsafe extern "C" fn rlc_sac_init(
     out_agent: *mut *mut rlc_agent,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe {
-        agent::init::<Sac, _>(
-            tag::SAC,
-            config,
-            rlc_sac_config::to_core,
-            seed,
-            mem,
-            mem_len,
-            out_agent,
-        )
-    }
+    unsafe { SAC.init(config, seed, mem, mem_len, out_agent) }
 }
 
 /// Writes the entropy coefficient α now to `*out_alpha`.
@@ -270,12 +267,7 @@ pub unsafe extern "C" fn rlc_sac_init(
 pub unsafe extern "C" fn rlc_sac_alpha(agent: *const rlc_agent, out_alpha: *mut f32) -> rlc_status {
     status_of((|| {
         // Safety: the caller's contract.
-        let (a, out) = unsafe {
-            (
-                agent::of_kind::<Sac>(agent, tag::SAC)?,
-                Out::new(out_alpha)?,
-            )
-        };
+        let (a, out) = unsafe { (SAC.get(agent)?, Out::new(out_alpha)?) };
         out.write(a.alpha());
         Ok(())
     })())
@@ -297,5 +289,5 @@ pub unsafe extern "C" fn rlc_sac_config_of(
     out_config: *mut rlc_sac_config,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe { agent::config_of::<Sac, _>(agent, tag::SAC, out_config, rlc_sac_config::from_core) }
+    unsafe { SAC.config_of(agent, out_config) }
 }

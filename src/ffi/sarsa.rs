@@ -8,7 +8,7 @@
 
 use core::ffi::c_void;
 
-use super::agent::{self, rlc_agent};
+use super::agent::{rlc_agent, Kind};
 
 use super::args::{array_mut, Out};
 use super::config::rlc_schedule;
@@ -114,6 +114,13 @@ impl rlc_sarsa_config {
     }
 }
 
+/// The kind's tag and configuration conversions.
+const SARSA: Kind<Sarsa<'static>, rlc_sarsa_config> = Kind {
+    tag: tag::SARSA,
+    to_core: rlc_sarsa_config::to_core,
+    from_core: rlc_sarsa_config::from_core,
+};
+
 /// Fills `*out_config` with the defaults: the preset
 /// `RLC_SARSA_PRESET_SEED_MOUNTAIN_CAR` (the seed project's Table I row,
 /// which barely learns; `RLC_SARSA_PRESET_MOUNTAIN_CAR_TILES` is the one
@@ -127,7 +134,7 @@ impl rlc_sarsa_config {
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_config_default(out_config: *mut rlc_sarsa_config) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe { agent::config_default::<Sarsa, _>(out_config, rlc_sarsa_config::from_core) }
+    unsafe { SARSA.config_default(out_config) }
 }
 
 /// Fills `*out_config` with a preset, an `RLC_SARSA_PRESET_*` code.
@@ -178,7 +185,7 @@ pub unsafe extern "C" fn rlc_sarsa_mem_size(
     out_align: *mut usize,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe { agent::mem_size::<Sarsa, _>(config, rlc_sarsa_config::to_core, out_size, out_align) }
+    unsafe { SARSA.mem_size(config, out_size, out_align) }
 }
 
 /// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
@@ -209,17 +216,7 @@ pub unsafe extern "C" fn rlc_sarsa_init(
     out_agent: *mut *mut rlc_agent,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe {
-        agent::init::<Sarsa, _>(
-            tag::SARSA,
-            config,
-            rlc_sarsa_config::to_core,
-            seed,
-            mem,
-            mem_len,
-            out_agent,
-        )
-    }
+    unsafe { SARSA.init(config, seed, mem, mem_len, out_agent) }
 }
 
 /// Writes the step size α now (before the feature normalisation) to
@@ -240,12 +237,7 @@ pub unsafe extern "C" fn rlc_sarsa_alpha(
 ) -> rlc_status {
     status_of((|| {
         // Safety: the caller's contract.
-        let (a, out) = unsafe {
-            (
-                agent::of_kind::<Sarsa>(agent, tag::SARSA)?,
-                Out::new(out_alpha)?,
-            )
-        };
+        let (a, out) = unsafe { (SARSA.get(agent)?, Out::new(out_alpha)?) };
         out.write(a.alpha_epsilon().0);
         Ok(())
     })())
@@ -267,9 +259,7 @@ pub unsafe extern "C" fn rlc_sarsa_config_of(
     out_config: *mut rlc_sarsa_config,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe {
-        agent::config_of::<Sarsa, _>(agent, tag::SARSA, out_config, rlc_sarsa_config::from_core)
-    }
+    unsafe { SARSA.config_of(agent, out_config) }
 }
 
 /// Writes the number of weights (features × actions) to `*out_count`.
@@ -289,12 +279,7 @@ pub unsafe extern "C" fn rlc_sarsa_weight_count(
 ) -> rlc_status {
     status_of((|| {
         // Safety: the caller's contract.
-        let (a, out) = unsafe {
-            (
-                agent::of_kind::<Sarsa>(agent, tag::SARSA)?,
-                Out::new(out_count)?,
-            )
-        };
+        let (a, out) = unsafe { (SARSA.get(agent)?, Out::new(out_count)?) };
         out.write(a.weights().len());
         Ok(())
     })())
@@ -321,12 +306,7 @@ pub unsafe extern "C" fn rlc_sarsa_weights(
 ) -> rlc_status {
     status_of((|| {
         // Safety: the caller's contract.
-        let (a, out) = unsafe {
-            (
-                agent::of_kind::<Sarsa>(agent, tag::SARSA)?,
-                array_mut(out, out_len)?,
-            )
-        };
+        let (a, out) = unsafe { (SARSA.get(agent)?, array_mut(out, out_len)?) };
         if out.len() != a.weights().len() {
             return Err(rlc_status::RLC_ERR_LENGTH);
         }

@@ -5,7 +5,7 @@
 
 use core::ffi::c_void;
 
-use super::agent::{self, rlc_agent};
+use super::agent::{rlc_agent, Kind};
 
 use super::actor_critic::{
     count, learning_rates, rlc_action_bounds, rlc_critic_config, rlc_exploration,
@@ -142,6 +142,13 @@ impl rlc_td3_config {
     }
 }
 
+/// The kind's tag and configuration conversions.
+const TD3: Kind<Td3<'static>, rlc_td3_config> = Kind {
+    tag: tag::TD3,
+    to_core: rlc_td3_config::to_core,
+    from_core: rlc_td3_config::from_core,
+};
+
 /// Fills `*out_config` with the defaults, the core's `Td3Config::default()`:
 /// RL-Zoo's Pendulum preset (3 observations, one torque in `[−2, 2]`; actor
 /// and concatenated critics 400 → 300 ReLU; Adam at 10⁻³ for all; γ = 0.98,
@@ -159,7 +166,7 @@ impl rlc_td3_config {
 #[no_mangle]
 pub unsafe extern "C" fn rlc_td3_config_default(out_config: *mut rlc_td3_config) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe { agent::config_default::<Td3, _>(out_config, rlc_td3_config::from_core) }
+    unsafe { TD3.config_default(out_config) }
 }
 
 /// Validates `config` and writes the bytes (`*out_size`) and alignment
@@ -182,7 +189,7 @@ pub unsafe extern "C" fn rlc_td3_mem_size(
     out_align: *mut usize,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe { agent::mem_size::<Td3, _>(config, rlc_td3_config::to_core, out_size, out_align) }
+    unsafe { TD3.mem_size(config, out_size, out_align) }
 }
 
 /// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
@@ -214,17 +221,7 @@ pub unsafe extern "C" fn rlc_td3_init(
     out_agent: *mut *mut rlc_agent,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe {
-        agent::init::<Td3, _>(
-            tag::TD3,
-            config,
-            rlc_td3_config::to_core,
-            seed,
-            mem,
-            mem_len,
-            out_agent,
-        )
-    }
+    unsafe { TD3.init(config, seed, mem, mem_len, out_agent) }
 }
 
 /// Writes the agent's configuration to `*out_config`.
@@ -243,5 +240,5 @@ pub unsafe extern "C" fn rlc_td3_config_of(
     out_config: *mut rlc_td3_config,
 ) -> rlc_status {
     // Safety: the caller's contract.
-    unsafe { agent::config_of::<Td3, _>(agent, tag::TD3, out_config, rlc_td3_config::from_core) }
+    unsafe { TD3.config_of(agent, out_config) }
 }
