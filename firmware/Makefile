@@ -49,13 +49,13 @@ GENERATED := $(GEN)/policy_data.c $(GEN)/vectors.c $(GEN)/episodes.c $(GEN)/expo
 HEADERS  := board.h util.h env.h episode.h gen_data.h portable_math.h $(ROOT)/ffi-tests/cartpole.h \
             $(ROOT)/include/rlcore.h mps2_an386.ld
 
-IMAGES   := test_kernels test_infer test_loop train train_per train_sarsa train_td3 bench infer_only \
+IMAGES   := test_kernels test_infer test_loop train train_per train_sarsa train_td3 train_ppo bench infer_only \
             infer_only_export
 BOARDS   := m4 m33
 
 .PHONY: all footprint clean FORCE
 all: $(foreach b,$(BOARDS),$(addprefix $(OUT)/$(b)/,$(addsuffix .elf,$(IMAGES)))) \
-     $(HOST)/train $(HOST)/train_per $(HOST)/train_sarsa $(HOST)/train_td3
+     $(HOST)/train $(HOST)/train_per $(HOST)/train_sarsa $(HOST)/train_td3 $(HOST)/train_ppo
 
 # Cargo decides whether the libraries are stale; make then rebuilds what
 # depends on them only if cargo changed them.
@@ -94,6 +94,8 @@ $(HOST)/train_sarsa: train_sarsa.c board_host.c print.c util.c $(HEADERS) $(LIB_
 	$(HOSTCC) $(HOSTCFLAGS) -o $@ train_sarsa.c board_host.c print.c util.c $(LIB_HOST) -lm
 $(HOST)/train_td3: train_td3.c board_host.c print.c util.c $(HEADERS) $(LIB_HOST) | $(HOST)
 	$(HOSTCC) $(HOSTCFLAGS) -o $@ train_td3.c board_host.c print.c util.c $(LIB_HOST) -lm
+$(HOST)/train_ppo: train_ppo.c board_host.c print.c util.c $(HEADERS) $(LIB_HOST) | $(HOST)
+	$(HOSTCC) $(HOSTCFLAGS) -o $@ train_ppo.c board_host.c print.c util.c $(LIB_HOST) -lm
 
 # Each image's own sources (besides the board's), and the extra flags of
 # the training runs.
@@ -106,6 +108,7 @@ SRC_train := train.c train_config.h
 SRC_train_per := train.c train_config.h
 SRC_train_sarsa := train_sarsa.c
 SRC_train_td3 := train_td3.c
+SRC_train_ppo := train_ppo.c
 SRC_bench := bench.c train_config.h $(GEN)/exported_policy.c
 SRC_infer_only := infer_only.c $(GEN)/policy_data.c
 SRC_infer_only_export := infer_only_export.c $(GEN)/exported_policy.c
@@ -121,6 +124,7 @@ STACK_train := 8192
 STACK_train_per := 8192
 STACK_train_sarsa := 4096
 STACK_train_td3 := 26624
+STACK_train_ppo := 8192
 STACK_bench := 8192
 STACK_infer_only := 6144
 STACK_infer_only_export := 1536

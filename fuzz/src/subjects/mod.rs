@@ -14,6 +14,7 @@
 pub mod actor_critic;
 pub mod dqn;
 pub mod mlp;
+pub mod ppo;
 pub mod random;
 pub mod sarsa;
 

@@ -1,0 +1,340 @@
+//! `rlc_ppo_*` with the `rlc_agent_*` verbs: categorical and Gaussian
+//! policies, small networks and rollouts (so that updates, saves and loads
+//! happen within a few calls), observation normalisation on or off, and
+//! transitions that mostly carry the action just drawn (PPO refuses any
+//! other) and sometimes not.
+
+use core::ffi::c_void;
+
+use rlcore::ffi::*;
+
+use super::{network, schedule, small};
+use crate::call::{read_out, Call};
+use crate::driver::Subject;
+use crate::input::Input;
+use crate::saved;
+
+/// The model of a live PPO agent.
+pub struct Ppo {
+    obs_dim: usize,
+    gaussian: bool,
+    /// Actions (categorical) or dimensions (Gaussian).
+    actions: u32,
+    low: Vec<f32>,
+    high: Vec<f32>,
+    /// The last action drawn, to observe it back.
+    last: Vec<f32>,
+    counters: rlc_counters,
+    saved: Vec<u8>,
+    policy: Vec<u8>,
+}
+
+fn counters(handle: *mut rlc_agent) -> rlc_counters {
+    let mut c = rlc_counters::default();
+    // Safety: `handle` is the live agent; `c` a live local.
+    assert_eq!(
+        unsafe { rlc_agent_counters(handle, &mut c) },
+        rlc_status::RLC_OK
+    );
+    c
+}
+
+fn checkpoint(handle: *mut rlc_agent) -> Vec<u8> {
+    let mut size = 0;
+    // Safety: `handle` is the live agent; the buffers are live locals.
+    unsafe {
+        assert_eq!(rlc_agent_saved_size(handle, &mut size), rlc_status::RLC_OK);
+        let mut bytes = vec![0u8; size];
+        let mut written = 0;
+        assert_eq!(
+            rlc_agent_save(handle, bytes.as_mut_ptr(), size, &mut written),
+            rlc_status::RLC_OK
+        );
+        assert_eq!(written, size);
+        bytes
+    }
+}
+
+impl Subject for Ppo {
+    type Config = rlc_ppo_config;
+    type Handle = rlc_agent;
+
+    fn config(inp: &mut Input<'_>) -> rlc_ppo_config {
+        let mut c = unsafe {
+            let mut c = core::mem::MaybeUninit::<rlc_ppo_config>::zeroed();
+            // Safety: a live local.
+            assert_eq!(rlc_ppo_config_default(c.as_mut_ptr()), rlc_status::RLC_OK);
+            c.assume_init()
+        };
+        let obs = inp.range(1, 4);
+        c.policy = if inp.chance(1, 16) {
+            inp.u32_in(0, 3)
+        } else {
+            inp.u32_in(0, 1)
+        };
+        let outputs = if c.policy == RLC_PPO_GAUSSIAN {
+            inp.range(1, 3)
+        } else {
+            inp.range(2, 4)
+        };
+        c.actor = network(inp, c.actor, obs, outputs, true);
+        c.critic = network(inp, c.critic, obs, 1, true);
+        c.action_bounds.dims = inp.u32_in(outputs, outputs);
+        for i in 0..RLC_MAX_ACTOR_ACTION_DIMS.min(4) {
+            c.action_bounds.low[i] = inp.float_in(-2.0, 0.0);
+            c.action_bounds.high[i] = inp.float_in(0.1, 2.0);
+        }
+        c.log_std_init = inp.float_in(-1.0, 0.5);
+        c.n_envs = inp.u32_in(1, 3);
+        c.n_steps = inp.u32_in(1, 8);
+        c.batch_size = inp.u32_in(1, (c.n_envs * c.n_steps).clamp(1, 24));
+        c.n_epochs = inp.u32_in(1, 3);
+        c.gamma = inp.float_in(0.0, 1.0);
+        c.gae_lambda = inp.float_in(0.0, 1.0);
+        c.clip_range = schedule(inp, c.clip_range, 0.05, 0.5);
+        c.clip_range_vf = if inp.chance(1, 2) {
+            0.0
+        } else {
+            inp.float_in(0.0, 1.0)
+        };
+        c.normalize_advantage = inp.flag();
+        c.ent_coef = inp.float_in(0.0, 0.1);
+        c.vf_coef = inp.float_in(0.0, 1.0);
+        c.max_grad_norm = inp.float_in(0.0, 2.0);
+        c.target_kl = if inp.chance(1, 2) {
+            0.0
+        } else {
+            inp.float_in(0.0, 0.1)
+        };
+        c.learning_rate = schedule(inp, c.learning_rate, 0.0, 0.05);
+        c.obs_norm = inp.flag();
+        c.obs_norm_clip = inp.float_in(0.5, 10.0);
+        c.obs_norm_epsilon = inp.float_in(1e-8, 1e-2);
+        c
+    }
+
+    unsafe fn mem_size(
+        c: *const rlc_ppo_config,
+        size: *mut usize,
+        align: *mut usize,
+    ) -> rlc_status {
+        // Safety: forwarded.
+        unsafe { rlc_ppo_mem_size(c, size, align) }
+    }
+
+    unsafe fn init(
+        c: *const rlc_ppo_config,
+        seed: u64,
+        mem: *mut c_void,
+        len: usize,
+        out: *mut *mut rlc_agent,
+    ) -> rlc_status {
+        // Safety: forwarded.
+        unsafe { rlc_ppo_init(c, seed, mem, len, out) }
+    }
+
+    fn new(c: &rlc_ppo_config) -> Self {
+        let count = (c.actor.layer_count as usize).clamp(1, RLC_MAX_LAYERS);
+        let gaussian = c.policy == RLC_PPO_GAUSSIAN;
+        let actions = c.actor.layers[count - 1].units.min(1 << 20);
+        let dims = if gaussian { small(actions) } else { 0 };
+        let dims = dims.min(RLC_MAX_ACTOR_ACTION_DIMS);
+        Self {
+            obs_dim: small(c.actor.inputs),
+            gaussian,
+            actions,
+            low: c.action_bounds.low[..dims].to_vec(),
+            high: c.action_bounds.high[..dims].to_vec(),
+            last: Vec::new(),
+            counters: rlc_counters::default(),
+            saved: Vec::new(),
+            policy: Vec::new(),
+        }
+    }
+
+    const OPS: u32 = 17;
+
+    fn mutates(op: u32) -> bool {
+        matches!(op, 0 | 2 | 4..=9 | 14)
+    }
+
+    unsafe fn op(
+        &mut self,
+        op: u32,
+        h: *mut rlc_agent,
+        real: bool,
+        inp: &mut Input<'_>,
+        call: &mut Call,
+    ) -> rlc_status {
+        let dims = self.low.len();
+        // Safety (every call below): the handle is the driver's, each
+        // pointer from `call` is NULL, misaligned or valid for its length.
+        unsafe {
+            match op {
+                0 | 1 => {
+                    let (obs, len) = call.floats(inp, self.obs_dim);
+                    let out = call.out::<u32>(inp);
+                    let s = if op == 0 {
+                        rlc_agent_act_discrete(h, obs, len, out)
+                    } else {
+                        rlc_agent_act_greedy_discrete(h, obs, len, out)
+                    };
+                    if real && s == rlc_status::RLC_OK {
+                        assert!(!self.gaussian, "a discrete action from a Gaussian PPO");
+                        let a = read_out(out).expect("valid on success");
+                        assert!(a < self.actions, "action {a} of {}", self.actions);
+                        if op == 0 {
+                            self.last = vec![a as f32];
+                        }
+                    }
+                    s
+                }
+                2 | 3 => {
+                    let (obs, len) = call.floats(inp, self.obs_dim);
+                    let (out, out_len) = call.out_near::<f32>(inp, dims.max(1));
+                    let s = if op == 2 {
+                        rlc_agent_act_continuous(h, obs, len, out, out_len)
+                    } else {
+                        rlc_agent_act_greedy_continuous(h, obs, len, out, out_len)
+                    };
+                    if real && s == rlc_status::RLC_OK {
+                        assert!(self.gaussian, "a continuous action from a categorical PPO");
+                        let a = core::slice::from_raw_parts(out, out_len).to_vec();
+                        for (i, v) in a.iter().enumerate() {
+                            assert!(
+                                *v >= self.low[i] && *v <= self.high[i],
+                                "action {v} outside [{}, {}]",
+                                self.low[i],
+                                self.high[i]
+                            );
+                        }
+                        if op == 2 {
+                            self.last = a;
+                        }
+                    }
+                    s
+                }
+                4..=7 => {
+                    let (obs, obs_len) = call.floats(inp, self.obs_dim);
+                    let (next, next_len) = call.floats(inp, self.obs_dim);
+                    let reward = inp.float_in(-1.0, 1.0);
+                    let (terminated, truncated) = (inp.flag(), inp.flag());
+                    // Mostly the action just drawn, else any.
+                    let own = !self.last.is_empty() && !inp.chance(1, 8);
+                    let s = if op <= 5 {
+                        let action = if own {
+                            self.last[0] as u32
+                        } else {
+                            inp.u32_in(0, self.actions.saturating_sub(1))
+                        };
+                        rlc_agent_observe_discrete(
+                            h, obs, obs_len, action, reward, next, next_len, terminated, truncated,
+                        )
+                    } else {
+                        let action: Vec<f32> = if own {
+                            self.last.clone()
+                        } else {
+                            (0..dims)
+                                .map(|i| inp.float_in(self.low[i], self.high[i]))
+                                .collect()
+                        };
+                        let (a, a_len) = call.input(inp, &action);
+                        rlc_agent_observe_continuous(
+                            h, obs, obs_len, a, a_len, reward, next, next_len, terminated,
+                            truncated,
+                        )
+                    };
+                    if real && s == rlc_status::RLC_OK {
+                        self.last.clear();
+                        self.counters.steps += 1;
+                        let now = counters(h);
+                        assert_eq!(now.steps, self.counters.steps);
+                        self.counters = now;
+                    }
+                    s
+                }
+                8 => {
+                    let updates = call.out::<u32>(inp);
+                    let loss = call.out::<f32>(inp);
+                    let s = rlc_agent_train_when_due(h, updates, loss);
+                    if real && s == rlc_status::RLC_OK {
+                        let n = read_out(updates).expect("valid on success");
+                        let l = read_out(loss).expect("valid on success");
+                        assert!(l.is_finite(), "loss {l}");
+                        self.counters.updates += u64::from(n);
+                        assert_eq!(counters(h), self.counters);
+                    }
+                    s
+                }
+                9 => {
+                    let s = rlc_agent_end_episode(h);
+                    if real && s == rlc_status::RLC_OK {
+                        self.counters = counters(h);
+                    }
+                    s
+                }
+                10 => rlc_agent_counters(h, call.out(inp)),
+                11 => rlc_ppo_config_of(h, call.out(inp)),
+                12 => rlc_agent_saved_size(h, call.out(inp)),
+                13 => {
+                    let expected = if real { checkpoint(h).len() } else { 64 };
+                    let (out, out_len) = call.out_near::<u8>(inp, expected);
+                    let written = call.out::<usize>(inp);
+                    let s = rlc_agent_save(h, out, out_len, written);
+                    if real && s == rlc_status::RLC_OK {
+                        let n = read_out(written).expect("valid on success");
+                        assert_eq!(n, expected);
+                        let bytes = core::slice::from_raw_parts(out, n).to_vec();
+                        saved::assert_valid(&bytes, RLC_SAVED_PPO_CHECKPOINT);
+                        self.saved = bytes;
+                    }
+                    s
+                }
+                14 => {
+                    let (bytes, must_fail) = saved::damaged(inp, &self.saved, &self.policy);
+                    let (p, len) = call.input(inp, &bytes);
+                    let s = rlc_agent_load(h, p, len);
+                    if real {
+                        if must_fail {
+                            assert_ne!(s, rlc_status::RLC_OK, "damaged checkpoint loaded");
+                        }
+                        if s == rlc_status::RLC_OK {
+                            self.counters = counters(h);
+                            self.last.clear();
+                        }
+                    }
+                    s
+                }
+                15 => rlc_agent_policy_saved_size(h, call.out(inp)),
+                _ => {
+                    let (out, out_len) = call.out_near::<u8>(inp, 1024);
+                    let written = call.out::<usize>(inp);
+                    let s = rlc_agent_save_policy(h, out, out_len, written);
+                    if real && s == rlc_status::RLC_OK {
+                        let n = read_out(written).expect("valid on success");
+                        let bytes = core::slice::from_raw_parts(out, n).to_vec();
+                        saved::assert_valid(&bytes, RLC_SAVED_POLICY);
+                        self.policy = bytes;
+                    }
+                    s
+                }
+            }
+        }
+    }
+
+    unsafe fn state(&mut self, h: *mut rlc_agent) -> Vec<u8> {
+        checkpoint(h)
+    }
+
+    unsafe fn check(&mut self, h: *mut rlc_agent) {
+        let bytes = checkpoint(h);
+        saved::assert_valid(&bytes, RLC_SAVED_PPO_CHECKPOINT);
+        // Safety: the live agent and a live buffer.
+        let s = unsafe { rlc_agent_load(h, bytes.as_ptr(), bytes.len()) };
+        assert_eq!(s, rlc_status::RLC_OK, "its own checkpoint");
+        assert!(
+            checkpoint(h) == bytes,
+            "a reloaded checkpoint changed the agent"
+        );
+    }
+}
