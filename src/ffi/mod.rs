@@ -500,6 +500,93 @@ mod tests {
                 rlc_agent_counters(ptr::null_mut(), &mut counters),
                 rlc_status::RLC_ERR_NULL
             );
+
+            // rlc_ppo: 2 inputs, 4 tanh, 3 actions; 2 environments × 2
+            // steps, so that the fourth transition runs an update.
+            let mut pc = MaybeUninit::<rlc_ppo_config>::uninit();
+            assert_eq!(rlc_ppo_config_default(pc.as_mut_ptr()), OK);
+            let mut pc = pc.assume_init();
+            for net in [&mut pc.actor, &mut pc.critic] {
+                net.inputs = 2;
+                net.layer_count = 2;
+                net.layers[0].units = 4;
+                net.layers[1] = net.layers[2];
+                net.layers[2] = net.layers[3]; // unused slots read back as zeros
+            }
+            pc.actor.layers[1].units = 3;
+            pc.n_envs = 2;
+            pc.n_steps = 2;
+            pc.batch_size = 2;
+            pc.n_epochs = 1;
+            pc.obs_norm = 1;
+            assert_eq!(rlc_ppo_mem_size(&pc, &mut size, &mut align), OK);
+            let mut mem = memory(size);
+            let mut ppo = ptr::null_mut();
+            assert_eq!(rlc_ppo_init(&pc, 9, ptr_of(&mut mem), size, &mut ppo), OK);
+            let (mut kind, mut space, mut obs_len, mut n) = (0, 9, 0, 0);
+            assert_eq!(rlc_agent_kind(ppo, &mut kind), OK);
+            assert_eq!(kind, RLC_AGENT_PPO);
+            assert_eq!(rlc_agent_spaces(ppo, &mut obs_len, &mut space, &mut n), OK);
+            assert_eq!((obs_len, space, n), (2, RLC_ACTIONS_DISCRETE, 3));
+            let mut ran = 0;
+            for step in 0..4 {
+                let mut action = 0;
+                assert_eq!(
+                    rlc_agent_act_discrete(ppo, obs.as_ptr(), 2, &mut action),
+                    OK
+                );
+                assert_eq!(
+                    rlc_agent_observe_discrete(
+                        ppo,
+                        obs.as_ptr(),
+                        2,
+                        action,
+                        1.0,
+                        next.as_ptr(),
+                        2,
+                        0,
+                        u32::from(step == 3)
+                    ),
+                    OK
+                );
+                assert_eq!(rlc_agent_train_when_due(ppo, &mut updates, &mut loss), OK);
+                ran += updates;
+            }
+            assert!(ran > 0);
+            assert_eq!(
+                rlc_agent_act_continuous(ppo, obs.as_ptr(), 2, a.as_mut_ptr(), 1),
+                rlc_status::RLC_ERR_UNSUPPORTED
+            );
+            let mut eps = 0.0;
+            assert_eq!(
+                rlc_agent_epsilon(ppo, &mut eps),
+                rlc_status::RLC_ERR_UNSUPPORTED
+            );
+            let mut saved_len = 0;
+            assert_eq!(rlc_agent_saved_size(ppo, &mut saved_len), OK);
+            let mut saved = vec![0u8; saved_len];
+            let mut written = 0;
+            assert_eq!(
+                rlc_agent_save(ppo, saved.as_mut_ptr(), saved_len, &mut written),
+                OK
+            );
+            assert_eq!(rlc_agent_load(ppo, saved.as_ptr(), written), OK);
+            let mut policy_len = 0;
+            assert_eq!(rlc_agent_policy_saved_size(ppo, &mut policy_len), OK);
+            let mut policy = vec![0u8; policy_len];
+            assert_eq!(
+                rlc_agent_save_policy(ppo, policy.as_mut_ptr(), policy_len, &mut written),
+                OK
+            );
+            let mut pc_out = MaybeUninit::<rlc_ppo_config>::uninit();
+            assert_eq!(rlc_ppo_config_of(ppo, pc_out.as_mut_ptr()), OK);
+            assert_eq!(pc_out.assume_init(), pc);
+            // Another kind's own entry point refuses it.
+            let mut dc = MaybeUninit::<rlc_dqn_config>::uninit();
+            assert_eq!(
+                rlc_dqn_config_of(ppo, dc.as_mut_ptr()),
+                rlc_status::RLC_ERR_NOT_INITIALIZED
+            );
         }
     }
 }
