@@ -8,9 +8,9 @@
 #include "rlcore.h"
 #include "util.h"
 
-/* 19,280 bytes: what rlc_mlp_mem_size asks for a 4-64-64-2 policy on this
+/* 19,288 bytes: what rlc_mlp_mem_size asks for a 4-64-64-2 policy on this
  * target (checked at start-up). */
-static uint64_t policy_mem[2410];
+static uint64_t policy_mem[2411];
 
 int main(void) {
     static const float states[3][4] = {
