@@ -527,7 +527,7 @@ typedef struct rlc_ddpg_config {
     // The critic's learning rate; values finite and ≥ 0, the same clock as
     // `actor_learning_rate`.
     struct rlc_schedule critic_learning_rate;
-    // Exploration noise of [`rlc_agent_act_continuous`].
+    // Exploration noise of `rlc_agent_act_continuous`.
     struct rlc_exploration exploration;
     // Transitions observed before the first update.
     uint32_t learning_starts;
@@ -854,7 +854,7 @@ typedef struct rlc_td3_config {
     // The critics' learning rate; values finite and ≥ 0, the same clock as
     // `actor_learning_rate`.
     struct rlc_schedule critic_learning_rate;
-    // Exploration noise of [`rlc_agent_act_continuous`].
+    // Exploration noise of `rlc_agent_act_continuous`.
     struct rlc_exploration exploration;
     // Transitions observed before the first update.
     uint32_t learning_starts;

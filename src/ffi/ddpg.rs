@@ -46,7 +46,7 @@ pub struct rlc_ddpg_config {
     /// The critic's learning rate; values finite and ≥ 0, the same clock as
     /// `actor_learning_rate`.
     pub critic_learning_rate: rlc_schedule,
-    /// Exploration noise of [`rlc_agent_act_continuous`].
+    /// Exploration noise of `rlc_agent_act_continuous`.
     pub exploration: rlc_exploration,
     /// Transitions observed before the first update.
     pub learning_starts: u32,
