@@ -87,7 +87,7 @@ impl Subject for Ppo {
         c.log_std_init = inp.float_in(-1.0, 0.5);
         c.n_envs = inp.u32_in(1, 3);
         c.n_steps = inp.u32_in(1, 8);
-        c.batch_size = inp.u32_in(1, (c.n_envs * c.n_steps).clamp(1, 24));
+        c.batch_size = inp.u32_in(1, c.n_envs.saturating_mul(c.n_steps).clamp(1, 24));
         c.n_epochs = inp.u32_in(1, 3);
         c.gamma = inp.float_in(0.0, 1.0);
         c.gae_lambda = inp.float_in(0.0, 1.0);
