@@ -150,8 +150,9 @@ pub(crate) unsafe fn build<T>(
     Ok(object)
 }
 
-/// The header behind a handle, if it is an object made here and not moved
-/// (of any type: the caller checks the tag).
+/// The tag and verbs behind a handle, if it is an agent (of any kind) made
+/// here and not moved; a network, or memory holding no object, is
+/// `RLC_ERR_NOT_INITIALIZED`.
 ///
 /// # Safety
 /// `handle`, if not NULL and aligned, must be valid for reads of 8 bytes,
@@ -178,6 +179,12 @@ pub(crate) unsafe fn header(
             core::ptr::addr_of!((*handle).agent).read(),
         )
     };
+    // An object that is not an agent (a network) is "not an initialised
+    // agent" whether or not it was moved, as a kind's own entry points
+    // answer for another type's object.
+    if agent.is_none() {
+        return Err(rlc_status::RLC_ERR_NOT_INITIALIZED);
+    }
     if home != handle as usize {
         return Err(rlc_status::RLC_ERR_MOVED);
     }
