@@ -561,7 +561,10 @@ impl<'a> Ppo<'a> {
                 let new_mean = mean + delta / total;
                 let m2 = var * self.obs_count + delta * delta * self.obs_count / total;
                 *m = new_mean as f32;
-                *v = (m2 / total) as f32;
+                // Saturated: observations near `f32::MAX` would make the
+                // variance infinite, and no non-finite value enters an
+                // agent. No ordinary observation gets near it.
+                *v = (m2 / total).min(f64::from(f32::MAX)) as f32;
             }
             self.obs_count = total;
         }
@@ -1266,6 +1269,27 @@ mod tests {
             learning_rate: Schedule::Constant(3e-3),
             ..PpoConfig::default()
         }
+    }
+
+    #[test]
+    fn observations_near_f32_max_keep_the_statistics_finite() {
+        // Found by the ffi_ppo fuzz target: two exploring acts on
+        // observations of ±3·10³⁸ made the running variance infinite.
+        let cfg = PpoConfig {
+            obs_norm: Some(ObsNorm::default()),
+            ..small(PpoPolicy::Categorical, 2)
+        };
+        let mut mem = vec![0.0; Ppo::mem_len(&cfg)];
+        let mut agent = Ppo::new(cfg, &mut mem, 1).unwrap();
+        for obs in [[3e38f32, -3e38, 0.0], [-3e38, 3e38, f32::MAX]] {
+            DiscreteAgent::act(&mut agent, &obs).unwrap();
+            agent.end_episode();
+        }
+        let (mean, var) = agent.obs_stats().unwrap();
+        assert!(mean.iter().chain(var).all(|v| v.is_finite()));
+        let mut bytes = vec![0u8; agent.saved_len().unwrap()];
+        let n = agent.save(&mut bytes).unwrap();
+        crate::persist::inspect(&bytes[..n]).unwrap();
     }
 
     fn gaussian() -> PpoPolicy {
