@@ -353,6 +353,22 @@ const fn buffer_lens(cfg: &PpoConfig) -> [usize; BUFFERS] {
     ]
 }
 
+/// RunningMeanStd's update with a batch of one (its variance 0), from a
+/// mean and variance over `count` observations. The variance saturates at
+/// `f32::MAX`: observations near `f32::MAX` would make it infinite, and no
+/// non-finite value enters an agent (no ordinary observation gets near it).
+fn running_stats(mean: f32, var: f32, x: f32, count: f64) -> (f32, f32) {
+    let total = count + 1.0;
+    let (mean, var) = (f64::from(mean), f64::from(var));
+    let delta = f64::from(x) - mean;
+    let new_mean = mean + delta / total;
+    let m2 = var * count + delta * delta * count / total;
+    (
+        new_mean as f32,
+        (m2 / total).min(f64::from(f32::MAX)) as f32,
+    )
+}
+
 /// PPO in caller memory. See the module documentation.
 pub struct Ppo<'a> {
     cfg: PpoConfig,
@@ -547,36 +563,34 @@ impl<'a> Ppo<'a> {
             self.one_obs.copy_from_slice(obs);
             return;
         };
-        if update {
-            // RunningMeanStd with a batch of one (its variance 0).
-            let total = self.obs_count + 1.0;
-            for ((m, v), &x) in self
-                .obs_mean
-                .iter_mut()
-                .zip(self.obs_var.iter_mut())
-                .zip(obs)
-            {
-                let (mean, var) = (f64::from(*m), f64::from(*v));
-                let delta = f64::from(x) - mean;
-                let new_mean = mean + delta / total;
-                let m2 = var * self.obs_count + delta * delta * self.obs_count / total;
-                *m = new_mean as f32;
-                // Saturated: observations near `f32::MAX` would make the
-                // variance infinite, and no non-finite value enters an
-                // agent. No ordinary observation gets near it.
-                *v = (m2 / total).min(f64::from(f32::MAX)) as f32;
-            }
-            self.obs_count = total;
-        }
-        for ((y, &x), (&m, &v)) in self
-            .one_obs
-            .iter_mut()
-            .zip(obs)
-            .zip(self.obs_mean.iter().zip(self.obs_var.iter()))
-        {
+        let count = self.obs_count;
+        for (i, (y, &x)) in self.one_obs.iter_mut().zip(obs).enumerate() {
+            let (m, v) = if update {
+                running_stats(self.obs_mean[i], self.obs_var[i], x, count)
+            } else {
+                (self.obs_mean[i], self.obs_var[i])
+            };
             let z = (x - m) / crate::linalg::simd::sqrtf(v + norm.epsilon);
             *y = z.clamp(-norm.clip, norm.clip);
         }
+    }
+
+    /// Writes the statistics `normalise(obs, true)` used (once an act that
+    /// drew on them succeeded).
+    fn commit_stats(&mut self, obs: &[f32]) {
+        if self.cfg.obs_norm.is_none() {
+            return;
+        }
+        let count = self.obs_count;
+        for ((m, v), &x) in self
+            .obs_mean
+            .iter_mut()
+            .zip(self.obs_var.iter_mut())
+            .zip(obs)
+        {
+            (*m, *v) = running_stats(*m, *v, x, count);
+        }
+        self.obs_count = count + 1.0;
     }
 
     /// The actor's outputs for `one_obs`, into `one_out`.
@@ -599,11 +613,12 @@ impl<'a> Ppo<'a> {
 
     /// Starts a transition: the slot's observation, value and, from the
     /// actor's outputs already in `one_out`, nothing else yet.
-    fn begin(&mut self) -> usize {
+    fn begin(&mut self, obs: &[f32], value: f32) -> usize {
+        self.commit_stats(obs);
         let slot = self.filled;
         let o = self.cfg.obs_dim();
         self.roll_obs[slot * o..(slot + 1) * o].copy_from_slice(self.one_obs);
-        self.roll_values[slot] = self.value_of_one();
+        self.roll_values[slot] = value;
         slot
     }
 
@@ -617,7 +632,13 @@ impl<'a> Ppo<'a> {
         self.check_room()?;
         self.normalise(obs, true);
         self.actor_of_one();
-        let slot = self.begin();
+        // Everything the rollout stores is checked before anything is
+        // written: a network whose outputs overflow refuses the act.
+        let value = self.value_of_one();
+        if !value.is_finite() || !self.one_out.iter().all(|v| v.is_finite()) {
+            return Err(Error::Diverged);
+        }
+        let slot = self.begin(obs, value);
         let logits = &*self.one_out;
         let (max, log_z) = log_normaliser(logits);
         // Inverse transform sampling over the softmax, one uniform draw.
@@ -653,8 +674,9 @@ impl<'a> Ppo<'a> {
         self.check_room()?;
         self.normalise(obs, true);
         self.actor_of_one();
-        let slot = self.begin();
+        let value = self.value_of_one();
         let a = self.cfg.actor.param_count();
+        let before = self.rng.clone();
         let mut logp = 0.0f32;
         let mut sample = [0.0f32; MAX_ACTION_DIM];
         for (j, s) in sample[..d].iter_mut().enumerate() {
@@ -663,6 +685,12 @@ impl<'a> Ppo<'a> {
             *s = self.one_out[j] + libm::expf(log_std) * eps;
             logp += -0.5 * eps * eps - log_std - HALF_LN_2PI;
         }
+        // Checked before anything is written; the draws are undone.
+        if !value.is_finite() || !logp.is_finite() || !sample[..d].iter().all(|v| v.is_finite()) {
+            self.rng = before;
+            return Err(Error::Diverged);
+        }
+        let slot = self.begin(obs, value);
         self.roll_actions[slot * d..(slot + 1) * d].copy_from_slice(&sample[..d]);
         self.roll_logp[slot] = logp;
         clip_to(&bounds, &sample[..d], out);
@@ -1290,6 +1318,39 @@ mod tests {
         let mut bytes = vec![0u8; agent.saved_len().unwrap()];
         let n = agent.save(&mut bytes).unwrap();
         crate::persist::inspect(&bytes[..n]).unwrap();
+    }
+
+    #[test]
+    fn an_act_whose_network_overflows_is_refused_and_changes_nothing() {
+        // Found by the ffi_ppo fuzz target: weights near f32::MAX made the
+        // logits infinite, and the act stored them in the rollout.
+        for policy in [PpoPolicy::Categorical, gaussian()] {
+            let outputs = if policy == PpoPolicy::Categorical {
+                3
+            } else {
+                2
+            };
+            let cfg = PpoConfig {
+                obs_norm: Some(ObsNorm::default()),
+                ..small(policy, outputs)
+            };
+            let mut mem = vec![0.0; Ppo::mem_len(&cfg)];
+            let mut agent = Ppo::new(cfg, &mut mem, 1).unwrap();
+            let a = agent.cfg.actor.param_count();
+            agent.params[..a].fill(1e38);
+            let mut before = vec![0u8; agent.saved_len().unwrap()];
+            agent.save(&mut before).unwrap();
+            let obs = [1.0f32, -1.0, 0.5];
+            let refused = if policy == PpoPolicy::Categorical {
+                DiscreteAgent::act(&mut agent, &obs).map(|_| ())
+            } else {
+                ContinuousAgent::act(&mut agent, &obs, &mut [0.0; 2])
+            };
+            assert_eq!(refused, Err(Error::Diverged));
+            let mut after = vec![0u8; before.len()];
+            agent.save(&mut after).unwrap();
+            assert!(before == after, "a refused act changed the agent");
+        }
     }
 
     fn gaussian() -> PpoPolicy {
