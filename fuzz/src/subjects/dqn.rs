@@ -4,7 +4,7 @@
 use core::ffi::c_void;
 use rlcore::ffi::*;
 
-use super::{network, optimizer, schedule, small};
+use super::{checkpoint, counters, network, optimizer, schedule, small};
 use crate::call::{read_out, Call};
 use crate::driver::Subject;
 use crate::input::Input;
@@ -21,33 +21,6 @@ pub struct Dqn<const PER: bool = false> {
     saved: Vec<u8>,
     /// The last policy it saved (a kind `rlc_agent_load` must refuse).
     policy: Vec<u8>,
-}
-
-fn counters(handle: *mut rlc_agent) -> rlc_counters {
-    let mut c = rlc_counters::default();
-    // Safety: `handle` is the live agent; `c` a live local.
-    assert_eq!(
-        unsafe { rlc_agent_counters(handle, &mut c) },
-        rlc_status::RLC_OK
-    );
-    c
-}
-
-/// The agent's checkpoint.
-fn checkpoint(handle: *mut rlc_agent) -> Vec<u8> {
-    let mut size = 0;
-    // Safety: `handle` is the live agent; the buffers are live locals.
-    unsafe {
-        assert_eq!(rlc_agent_saved_size(handle, &mut size), rlc_status::RLC_OK);
-        let mut bytes = vec![0u8; size];
-        let mut written = 0;
-        assert_eq!(
-            rlc_agent_save(handle, bytes.as_mut_ptr(), size, &mut written),
-            rlc_status::RLC_OK
-        );
-        assert_eq!(written, size);
-        bytes
-    }
 }
 
 impl<const PER: bool> Subject for Dqn<PER> {

@@ -97,3 +97,31 @@ pub fn optimizer(inp: &mut Input<'_>, base: rlc_optimizer) -> rlc_optimizer {
 pub fn small(value: u32) -> usize {
     (value as usize).min(1 << 20)
 }
+
+/// The live agent's counters.
+pub fn counters(handle: *mut rlc_agent) -> rlc_counters {
+    let mut c = rlc_counters::default();
+    // Safety: `handle` is the live agent; `c` a live local.
+    assert_eq!(
+        unsafe { rlc_agent_counters(handle, &mut c) },
+        rlc_status::RLC_OK
+    );
+    c
+}
+
+/// The agent's checkpoint.
+pub fn checkpoint(handle: *mut rlc_agent) -> Vec<u8> {
+    let mut size = 0;
+    // Safety: `handle` is the live agent; the buffers are live locals.
+    unsafe {
+        assert_eq!(rlc_agent_saved_size(handle, &mut size), rlc_status::RLC_OK);
+        let mut bytes = vec![0u8; size];
+        let mut written = 0;
+        assert_eq!(
+            rlc_agent_save(handle, bytes.as_mut_ptr(), size, &mut written),
+            rlc_status::RLC_OK
+        );
+        assert_eq!(written, size);
+        bytes
+    }
+}

@@ -5,7 +5,7 @@ use core::ffi::c_void;
 
 use rlcore::ffi::*;
 
-use super::small;
+use super::{checkpoint, counters, small};
 use crate::call::{read_out, Call};
 use crate::driver::Subject;
 use crate::input::Input;
@@ -17,32 +17,6 @@ pub struct Sarsa {
     actions: u32,
     counters: rlc_counters,
     saved: Vec<u8>,
-}
-
-fn counters(handle: *mut rlc_agent) -> rlc_counters {
-    let mut c = rlc_counters::default();
-    // Safety: the live agent; a live local.
-    assert_eq!(
-        unsafe { rlc_agent_counters(handle, &mut c) },
-        rlc_status::RLC_OK
-    );
-    c
-}
-
-fn checkpoint(handle: *mut rlc_agent) -> Vec<u8> {
-    let mut size = 0;
-    // Safety: the live agent; live buffers.
-    unsafe {
-        assert_eq!(rlc_agent_saved_size(handle, &mut size), rlc_status::RLC_OK);
-        let mut bytes = vec![0u8; size];
-        let mut written = 0;
-        assert_eq!(
-            rlc_agent_save(handle, bytes.as_mut_ptr(), size, &mut written),
-            rlc_status::RLC_OK
-        );
-        assert_eq!(written, size);
-        bytes
-    }
 }
 
 impl Subject for Sarsa {
