@@ -2,23 +2,21 @@
 //! the seed's Algorithm 4): a tanh actor scaled to the action bounds, a
 //! critic `Q(s, a)` in either [`CriticShape`] form, replay, soft target
 //! updates, and exploration noise.
+//!
+//! DDPG's update is TD3's with one critic, no target policy smoothing and
+//! a policy delay of 1, so [`Ddpg`] is a [`Td3`] built that way
+//! (`td3::Family::Ddpg`): this file holds its configuration, its defaults
+//! and its names. The determinism hashes (`examples/determinism.rs`) are
+//! the same bits as when DDPG had an update of its own.
 
-use super::actor::{
-    check_deterministic_actor, deterministic_policy_gradient, invalid, ActionBounds, DpgScratch,
-    MAX_ACTION_DIM,
-};
-use super::noise::{EpsilonUse, Exploration, Noise, NoiseProcess};
-use super::off_policy::{
-    carved_slack, checked_batch_len, checked_experience_len, checked_sum, clock, experience_len,
-    slack, take, too_large, Common, Experience, TrainSchedule, Trained,
-};
-use super::{Counters, MeanLoss, Transition};
-use crate::error::check_len;
+use super::actor::ActionBounds;
+use super::noise::{EpsilonUse, Exploration, NoiseProcess};
+use super::td3::{Family, Td3, Td3Config};
+use super::{Counters, Transition};
 use crate::nn::loss::Regression;
-use crate::nn::{Activation, CriticShape, Init, MlpRef, MlpShape};
+use crate::nn::{Activation, CriticShape, Init, MlpShape};
 use crate::optim::{AdamConfig, Optimizer};
-use crate::replay::ReplayShape;
-use crate::{Clock, Error, Rng, Schedule};
+use crate::{Clock, Error, Schedule};
 
 /// Hyperparameters of [`Ddpg`].
 ///
@@ -148,43 +146,33 @@ impl Default for DdpgConfig {
 impl DdpgConfig {
     /// Checks every value and that the sizes fit together.
     pub fn validate(&self) -> Result<(), Error> {
-        self.action_bounds.validate()?;
-        self.critic.validate()?;
-        if self.critic.action_dim() != self.action_bounds.dim() {
-            return Err(invalid(
-                "critic",
-                "action inputs must equal the action dimension",
-            ));
-        }
-        check_deterministic_actor(
-            &self.actor,
-            self.critic.state_dim(),
-            self.action_bounds.dim(),
-        )?;
-        self.common().validate()?;
-        self.optimizer.validate()?;
-        self.actor_learning_rate
-            .validate("actor_learning_rate", 0.0, f32::MAX)?;
-        self.critic_learning_rate
-            .validate("critic_learning_rate", 0.0, f32::MAX)?;
-        self.exploration.validate()?;
-        if let Regression::Huber { delta } = self.loss {
-            if !(delta.is_finite() && delta > 0.0) {
-                return Err(invalid("loss", "Huber delta must be finite and > 0"));
-            }
-        }
-        Layout::checked_total(self).ok_or_else(too_large)?;
-        Ok(())
+        self.td3().validate_for(Family::Ddpg)
     }
 
-    fn common(&self) -> Common {
-        Common {
+    /// The TD3 configuration that runs this DDPG: one critic (the family
+    /// says so), a policy delay of 1, no target noise.
+    pub(crate) const fn td3(&self) -> Td3Config {
+        Td3Config {
+            actor: self.actor,
+            critic: self.critic,
+            action_bounds: self.action_bounds,
             replay_capacity: self.replay_capacity,
             batch_size: self.batch_size,
             gamma: self.gamma,
             tau: self.tau,
+            optimizer: self.optimizer,
+            actor_learning_rate: self.actor_learning_rate,
+            critic_learning_rate: self.critic_learning_rate,
+            learning_rate_clock: self.learning_rate_clock,
+            exploration: self.exploration,
+            learning_starts: self.learning_starts,
+            random_steps: self.random_steps,
             train_every: self.train_every,
             gradient_steps: self.gradient_steps,
+            policy_delay: 1,
+            target_noise: 0.0,
+            target_noise_clip: 0.0,
+            loss: self.loss,
             max_grad_norm: self.max_grad_norm,
         }
     }
@@ -198,109 +186,6 @@ impl DdpgConfig {
     pub const fn action_dim(&self) -> usize {
         self.action_bounds.dim()
     }
-}
-
-/// Lengths of the buffers carved out of the caller's memory, in order.
-struct Layout {
-    actor: usize,
-    critic: usize,
-    actor_tape: usize,
-    critic_tape: usize,
-    scratch: usize,
-    batch_actions: usize,
-    batch: usize,
-    experience: usize,
-}
-
-impl Layout {
-    const fn of(cfg: &DdpgConfig) -> Self {
-        let b = cfg.batch_size;
-        let (a, c) = (&cfg.actor, &cfg.critic);
-        let scratch = if a.scratch_len(b) > c.scratch_len(b) {
-            a.scratch_len(b)
-        } else {
-            c.scratch_len(b)
-        };
-        let replay = ReplayShape {
-            capacity: cfg.replay_capacity,
-            obs_dim: cfg.obs_dim(),
-            action_dim: cfg.action_dim(),
-        };
-        Layout {
-            actor: Trained::mem_len(a.param_count(), true, false, &cfg.optimizer),
-            // The critic's step is staged: the actor learns through it
-            // before it is taken.
-            critic: Trained::mem_len(c.param_count(), true, true, &cfg.optimizer),
-            actor_tape: a.tape_len(b),
-            critic_tape: c.tape_len(b),
-            scratch,
-            batch_actions: b * cfg.action_dim(),
-            batch: b,
-            experience: experience_len(replay, b),
-        }
-    }
-
-    /// [`Layout::total`] with every product and sum checked (`None` if the
-    /// memory would not fit one slice: a large replay or batch on a 32-bit
-    /// target).
-    fn checked_total(cfg: &DdpgConfig) -> Option<usize> {
-        let (a, c, b) = (&cfg.actor, &cfg.critic, cfg.batch_size);
-        let replay = ReplayShape {
-            capacity: cfg.replay_capacity,
-            obs_dim: cfg.obs_dim(),
-            action_dim: cfg.action_dim(),
-        };
-        checked_sum(&[
-            Some(slack(WORK_BUFFERS)),
-            Some(Trained::mem_len(
-                a.param_count(),
-                true,
-                false,
-                &cfg.optimizer,
-            )),
-            Some(Trained::mem_len(
-                c.param_count(),
-                true,
-                true,
-                &cfg.optimizer,
-            )),
-            checked_batch_len(|n| a.tape_len(n), b),
-            checked_batch_len(|n| c.tape_len(n), b),
-            checked_batch_len(|n| a.scratch_len(n).max(c.scratch_len(n)), b),
-            b.checked_mul(2 * cfg.action_dim() + 2),
-            checked_experience_len(replay, b),
-        ])
-    }
-
-    const fn total(&self) -> usize {
-        // Two networks; two tapes and a prediction scratch; next actions
-        // and dL/da; next-state values (then targets) and dL/dQ; replay and
-        // batch.
-        slack(WORK_BUFFERS)
-            + self.actor
-            + self.critic
-            + self.actor_tape
-            + self.critic_tape
-            + self.scratch
-            + 2 * self.batch_actions
-            + 2 * self.batch
-            + self.experience
-    }
-}
-
-/// Buffers of [`Work`], each on a cache line.
-const WORK_BUFFERS: usize = 7;
-
-/// Working buffers of an update.
-#[derive(Debug)]
-struct Work<'a> {
-    actor_tape: &'a mut [f32],
-    critic_tape: &'a mut [f32],
-    scratch: &'a mut [f32],
-    next_actions: &'a mut [f32],
-    grad_actions: &'a mut [f32],
-    targets: &'a mut [f32],
-    grad_q: &'a mut [f32],
 }
 
 /// A DDPG agent over caller memory.
@@ -328,76 +213,24 @@ struct Work<'a> {
 #[derive(Debug)]
 pub struct Ddpg<'a> {
     cfg: DdpgConfig,
-    // The fields that a checkpoint saves are visible to `crate::persist`.
-    pub(crate) rng: Rng,
-    pub(crate) noise: Noise,
-    pub(crate) actor: Trained<'a>,
-    pub(crate) critic: Trained<'a>,
-    work: Work<'a>,
-    pub(crate) experience: Experience<'a>,
-    pub(crate) actor_loss: Option<f32>,
+    /// The agent: `cfg.td3()` with one critic. Its fields are what a
+    /// checkpoint saves.
+    pub(crate) td3: Td3<'a>,
 }
 
 impl<'a> Ddpg<'a> {
     /// Floats of memory an agent with `cfg` needs (assuming `cfg` is valid;
     /// [`Ddpg::new`] checks).
     pub const fn mem_len(cfg: &DdpgConfig) -> usize {
-        Layout::of(cfg).total()
+        Td3::mem_len_for(&cfg.td3(), Family::Ddpg)
     }
 
     /// An agent with freshly initialised networks (targets equal to them),
     /// an empty replay and a generator seeded from `seed`. `mem` must have
     /// exactly [`Ddpg::mem_len`] floats; its contents are overwritten.
     pub fn new(cfg: DdpgConfig, mem: &'a mut [f32], seed: u64) -> Result<Self, Error> {
-        cfg.validate()?;
-        let layout = Layout::of(&cfg);
-        check_len("agent memory", layout.total(), mem.len())?;
-        let mut rest = mem;
-        let opt = &cfg.optimizer;
-        let mut actor = Trained::carve(&mut rest, cfg.actor.param_count(), true, false, opt);
-        let mut critic = Trained::carve(&mut rest, cfg.critic.param_count(), true, true, opt);
-        let work = Work {
-            actor_tape: take(&mut rest, layout.actor_tape),
-            critic_tape: take(&mut rest, layout.critic_tape),
-            scratch: take(&mut rest, layout.scratch),
-            next_actions: take(&mut rest, layout.batch_actions),
-            grad_actions: take(&mut rest, layout.batch_actions),
-            targets: take(&mut rest, layout.batch),
-            grad_q: take(&mut rest, layout.batch),
-        };
-        let schedule = TrainSchedule {
-            batch_size: cfg.batch_size,
-            learning_starts: cfg.learning_starts,
-            random_steps: cfg.random_steps,
-            train_every: cfg.train_every,
-            gradient_steps: cfg.gradient_steps,
-        };
-        let experience = Experience::new(
-            cfg.obs_dim(),
-            cfg.action_bounds,
-            cfg.replay_capacity,
-            schedule,
-            &mut rest,
-        )?;
-        debug_assert!(
-            rest.len() <= carved_slack(2, WORK_BUFFERS),
-            "Layout::total counts every buffer once"
-        );
-        let mut rng = Rng::new(seed);
-        cfg.actor.init_params(actor.params, &mut rng)?;
-        cfg.critic.init_params(critic.params, &mut rng)?;
-        actor.init();
-        critic.init();
-        Ok(Self {
-            cfg,
-            rng,
-            noise: Noise::new(cfg.exploration, cfg.action_dim())?,
-            actor,
-            critic,
-            work,
-            experience,
-            actor_loss: None,
-        })
+        let td3 = Td3::new_for(cfg.td3(), mem, seed, Family::Ddpg)?;
+        Ok(Self { cfg, td3 })
     }
 
     /// The configuration.
@@ -407,92 +240,54 @@ impl<'a> Ddpg<'a> {
 
     /// Steps, episodes and updates so far.
     pub fn counters(&self) -> Counters {
-        self.experience.counters
+        self.td3.counters()
     }
 
     /// The actor's parameters.
     pub fn actor_params(&self) -> &[f32] {
-        self.actor.params
+        self.td3.actor_params()
     }
 
     /// The critic's parameters.
     pub fn critic_params(&self) -> &[f32] {
-        self.critic.params
+        self.td3.critic_params(0)
     }
 
     /// The target actor's parameters.
     pub fn target_actor_params(&self) -> &[f32] {
-        self.actor.target
+        self.td3.target_actor_params()
     }
 
     /// The target critic's parameters.
     pub fn target_critic_params(&self) -> &[f32] {
-        self.critic.target
+        self.td3.target_critic_params(0)
     }
 
     /// The replay buffer (actions in `[−1, 1]`).
     pub fn replay(&self) -> &crate::replay::Replay<'a> {
-        &self.experience.replay
+        self.td3.replay()
     }
 
-    /// The actor's loss `−mean Q(s, μ(s))` of the last update, if any.
+    /// The actor's loss `−mean Q(s, μ(s))` of the last update.
     pub fn actor_loss(&self) -> Option<f32> {
-        self.actor_loss
+        self.td3.actor_loss()
     }
 
     /// The exploration rate now.
     pub fn epsilon(&self) -> f32 {
-        let e = &self.cfg.exploration;
-        e.epsilon
-            .value(clock(&self.experience.counters, e.epsilon_clock))
-    }
-
-    fn learning_rates(&self) -> (f32, f32) {
-        let t = clock(&self.experience.counters, self.cfg.learning_rate_clock);
-        (
-            self.cfg.actor_learning_rate.value(t),
-            self.cfg.critic_learning_rate.value(t),
-        )
-    }
-
-    /// The actor's action in `[−1, 1]` into `unit`.
-    fn unit_action(&mut self, obs: &[f32], unit: &mut [f32]) -> Result<(), Error> {
-        let net = MlpRef::new(&self.cfg.actor, self.actor.params)?;
-        let len = self.cfg.actor.scratch_len(1);
-        net.predict(obs, 1, unit, &mut self.work.scratch[..len])?;
-        if crate::linalg::all_finite(unit) {
-            Ok(())
-        } else {
-            Err(Error::Diverged)
-        }
+        self.td3.epsilon()
     }
 
     /// The greedy action `μ(s)` in environment units, into `action`.
     pub fn act_greedy(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), Error> {
-        self.experience.check_act(obs, action)?;
-        let mut unit = [0.0; MAX_ACTION_DIM];
-        let unit = &mut unit[..self.cfg.action_dim()];
-        self.unit_action(obs, unit)?;
-        self.experience.bounds.to_env(unit, action);
-        Ok(())
+        self.td3.act_greedy(obs, action)
     }
 
     /// An exploratory action into `action`: uniform in the bounds during
     /// [`DdpgConfig::random_steps`], else `μ(s)` plus noise, clipped to the
     /// bounds (Lillicrap et al. 2015, Algorithm 1: `a = μ(s) + N`).
     pub fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), Error> {
-        self.experience.check_act(obs, action)?;
-        if self.experience.in_random_phase() {
-            self.experience.random_action(&mut self.rng, action);
-            return Ok(());
-        }
-        let mut unit = [0.0; MAX_ACTION_DIM];
-        let unit = &mut unit[..self.cfg.action_dim()];
-        self.unit_action(obs, unit)?;
-        let epsilon = self.epsilon();
-        self.noise.perturb(epsilon, &mut self.rng, unit);
-        self.experience.bounds.to_env(unit, action);
-        Ok(())
+        self.td3.act(obs, action)
     }
 
     /// Stores a transition. A terminated or truncated transition ends the
@@ -500,133 +295,25 @@ impl<'a> Ddpg<'a> {
     /// process restarts). Refused, changing nothing: wrong lengths, NaN or
     /// infinite values, an action outside the bounds.
     pub fn observe(&mut self, t: &Transition<'_, &[f32]>) -> Result<(), Error> {
-        if self.experience.observe(t)? {
-            self.noise.reset();
-        }
-        Ok(())
+        self.td3.observe(t)
     }
 
     /// Ends an episode that the caller abandons without a terminated or
     /// truncated transition.
     pub fn end_episode(&mut self) {
-        self.experience.counters.episodes += 1;
-        self.noise.reset();
+        self.td3.end_episode()
     }
 
-    /// Runs the updates due now and returns their mean critic loss, or
-    /// `None` if none was due. An update whose losses, gradients, or new
-    /// parameters or optimizer moments (actor's or critic's) would not be
-    /// finite is refused with [`Error::Diverged`]: the agent is then exactly
-    /// as before that update (networks, targets, optimizers, counters,
-    /// generator; it and the updates after it stay due), the updates before
-    /// it in the round stay applied.
+    /// Runs the updates due now (Lillicrap et al. 2015, Algorithm 1, inner
+    /// loop) and returns their mean critic loss, or `None` if none was due.
+    /// An update whose losses, gradients, or new parameters or optimizer
+    /// moments (actor's or critic's) would not be finite is refused with
+    /// [`Error::Diverged`]: the agent is then exactly as before that update
+    /// (networks, targets, optimizers, counters, generator; it and the
+    /// updates after it stay due), the updates before it in the round stay
+    /// applied.
     pub fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
-        let due = self.experience.due();
-        if due == 0 {
-            return Ok(None);
-        }
-        let mut loss = MeanLoss::default();
-        for done in 0..due {
-            let rng = self.rng.clone();
-            match self.update() {
-                Ok(l) => loss.add(l),
-                Err(e) => {
-                    self.rng = rng;
-                    self.experience.set_due(due - done);
-                    return Err(e);
-                }
-            }
-        }
-        self.experience.set_due(0);
-        Ok(Some(loss.mean()))
-    }
-
-    /// One update (Lillicrap et al. 2015, Algorithm 1, inner loop); returns
-    /// the critic loss.
-    fn update(&mut self) -> Result<f32, Error> {
-        let cfg = &self.cfg;
-        let (actor_lr, critic_lr) = self.learning_rates();
-        self.experience.sample(&mut self.rng)?;
-        let b = cfg.batch_size;
-        let batch = &self.experience.batch;
-        let w = &mut self.work;
-        let (actor, critic) = (&mut self.actor, &mut self.critic);
-
-        // y = r + γ·(1 − terminated)·Q'(s', μ'(s')).
-        let target_actor = MlpRef::new(&cfg.actor, actor.target)?;
-        target_actor.predict(batch.next_obs, b, w.next_actions, w.scratch)?;
-        cfg.critic.predict(
-            critic.target,
-            batch.next_obs,
-            w.next_actions,
-            b,
-            w.targets,
-            w.scratch,
-        )?;
-        for ((y, &r), &nd) in w
-            .targets
-            .iter_mut()
-            .zip(&*batch.rewards)
-            .zip(&*batch.not_done)
-        {
-            *y = r + cfg.gamma * nd * *y;
-        }
-
-        // Critic: minimise mean L(Q(s, a), y).
-        let q =
-            cfg.critic
-                .forward_train(critic.params, batch.obs, batch.actions, b, w.critic_tape)?;
-        let scale = 1.0 / b as f32;
-        let mut total = 0.0;
-        for ((g, &q), &y) in w.grad_q.iter_mut().zip(q).zip(&*w.targets) {
-            let (value, slope) = cfg.loss.eval(q, y);
-            total += value;
-            *g = slope * scale;
-        }
-        let loss = total * scale;
-        if !loss.is_finite() {
-            return Err(Error::Diverged);
-        }
-        critic.grads.fill(0.0);
-        cfg.critic.backward(
-            critic.params,
-            batch.obs,
-            batch.actions,
-            b,
-            w.critic_tape,
-            w.grad_q,
-            Some(critic.grads),
-            None,
-        )?;
-        // The critic's step is checked and staged, not taken: if the
-        // actor's diverges, neither is.
-        critic.check(&cfg.optimizer, critic_lr, cfg.max_grad_norm, true)?;
-
-        // Actor: the deterministic policy gradient through the updated
-        // critic (its staged parameters).
-        actor.grads.fill(0.0);
-        let mean_q = deterministic_policy_gradient(
-            MlpRef::new(&cfg.actor, actor.params)?,
-            &cfg.critic,
-            critic.staged(),
-            batch.obs,
-            b,
-            DpgScratch {
-                actor_tape: w.actor_tape,
-                critic_tape: w.critic_tape,
-                grad_q: w.grad_q,
-                grad_actions: w.grad_actions,
-            },
-            actor.grads,
-        )?;
-        actor.step(&cfg.optimizer, actor_lr, cfg.max_grad_norm)?;
-        critic.commit(&cfg.optimizer, critic_lr);
-        self.experience.counters.updates += 1;
-        self.actor_loss = Some(-mean_q);
-
-        actor.soft_update(cfg.tau);
-        critic.soft_update(cfg.tau);
-        Ok(loss)
+        self.td3.train_when_due()
     }
 }
 
@@ -662,11 +349,11 @@ mod tests {
         crate::memory::assert_carved_on_lines(Ddpg::mem_len(&cfg), |mem| {
             let agent = Ddpg::new(cfg, mem, 1).unwrap();
             [
-                &*agent.actor.params,
-                &*agent.critic.params,
-                &*agent.critic.grads,
-                &*agent.work.grad_q,
-                &*agent.experience.replay.obs,
+                &*agent.td3.actor.params,
+                &*agent.td3.critic1.params,
+                &*agent.td3.critic1.grads,
+                &*agent.td3.critic1.target,
+                &*agent.td3.experience.replay.obs,
             ]
             .map(<[f32]>::as_ptr)
             .to_vec()
@@ -947,19 +634,12 @@ mod tests {
         ));
     }
 
-    /// The checked size agrees with the one `mem_len` computes, and a
-    /// memory larger than a slice can address is refused by `validate`
+    /// A memory larger than a slice can address is refused by `validate`
     /// instead of wrapping around (which a 32-bit target would do with a
     /// large C replay capacity).
     #[test]
-    fn checked_size_is_the_size_and_too_large_is_refused() {
-        for cfg in [
-            point_config(concat()),
-            point_config(branched()),
-            DdpgConfig::default(),
-        ] {
-            assert_eq!(Layout::checked_total(&cfg), Some(Ddpg::mem_len(&cfg)));
-        }
+    fn too_large_is_refused() {
+        // (td3.rs checks the checked size against `mem_len` for DDPG too.)
         let huge = DdpgConfig {
             replay_capacity: usize::MAX / 8,
             ..point_config(concat())
@@ -975,11 +655,11 @@ mod tests {
 
     /// Every bit of the agent's state but scratch buffers.
     fn state_bits(a: &Ddpg<'_>) -> Vec<u32> {
-        let mut out: Vec<u32> = a.rng.state().iter().map(|&b| u32::from(b)).collect();
-        a.actor.bits(&mut out);
-        a.critic.bits(&mut out);
-        a.experience.bits(&mut out);
-        out.push(a.actor_loss.map_or(u32::MAX, f32::to_bits));
+        let mut out: Vec<u32> = a.td3.rng.state().iter().map(|&b| u32::from(b)).collect();
+        a.td3.actor.bits(&mut out);
+        a.td3.critic1.bits(&mut out);
+        a.td3.experience.bits(&mut out);
+        out.push(a.td3.actor_loss.map_or(u32::MAX, f32::to_bits));
         out
     }
 
@@ -1007,11 +687,11 @@ mod tests {
             for _ in 0..8 {
                 agent.observe(&transition(reward)).unwrap();
             }
-            assert_eq!(agent.experience.due(), 1);
+            assert_eq!(agent.td3.experience.due(), 1);
             match case {
-                1 => agent.critic.params[0] = f32::MAX,
+                1 => agent.td3.critic1.params[0] = f32::MAX,
                 2 => {
-                    poison_action_input(agent.critic.params);
+                    poison_action_input(agent.td3.critic1.params);
                 }
                 _ => {}
             }
@@ -1022,12 +702,12 @@ mod tests {
                     state_bits(&agent) == before,
                     "case {case}: the agent changed"
                 );
-                assert_eq!(agent.experience.due(), 1);
+                assert_eq!(agent.td3.experience.due(), 1);
             }
             if case == 2 {
                 assert_ne!(
-                    agent.critic.staged(),
-                    &*agent.critic.params,
+                    agent.td3.critic1.staged(),
+                    &*agent.td3.critic1.params,
                     "staged, then dropped"
                 );
             }
@@ -1048,9 +728,9 @@ mod tests {
         // Hidden weights of f32::MAX make every ReLU unit infinite (ReLU
         // maps NaN to 0, so they must all be positive); output weights of
         // alternating sign then add +∞ and −∞.
-        let n = agent.actor.params.len();
+        let n = agent.td3.actor.params.len();
         let outputs = agent.cfg.actor.outputs();
-        let (hidden, last) = agent.actor.params.split_at_mut(n - 33 * outputs);
+        let (hidden, last) = agent.td3.actor.params.split_at_mut(n - 33 * outputs);
         hidden.fill(f32::MAX);
         for (i, w) in last.iter_mut().enumerate() {
             *w = if i % 2 == 0 { f32::MAX } else { -f32::MAX };

@@ -2,6 +2,10 @@
 //! critics whose minimum forms the target (clipped double Q-learning),
 //! actor and target updates every `policy_delay` critic updates, and
 //! clipped Gaussian noise on the target action (target policy smoothing).
+//!
+//! [`Td3`] is also the update DDPG runs ([`Family::Ddpg`]: one critic, no
+//! smoothing, a policy delay of 1), so the two share every line but their
+//! configurations; `ddpg.rs` holds DDPG's configuration and names.
 
 use super::actor::{
     check_deterministic_actor, deterministic_policy_gradient, invalid, ActionBounds, DpgScratch,
@@ -122,6 +126,11 @@ impl Default for Td3Config {
 impl Td3Config {
     /// Checks every value and that the sizes fit together.
     pub fn validate(&self) -> Result<(), Error> {
+        self.validate_for(Family::Td3)
+    }
+
+    /// [`Td3Config::validate`] for the agent `family` builds.
+    pub(super) fn validate_for(&self, family: Family) -> Result<(), Error> {
         self.action_bounds.validate()?;
         self.critic.validate()?;
         if self.critic.action_dim() != self.action_bounds.dim() {
@@ -166,7 +175,7 @@ impl Td3Config {
                 return Err(invalid("loss", "Huber delta must be finite and > 0"));
             }
         }
-        Layout::checked_total(self).ok_or_else(too_large)?;
+        Layout::checked_total(self, family).ok_or_else(too_large)?;
         Ok(())
     }
 
@@ -181,6 +190,22 @@ impl Td3Config {
     }
 }
 
+/// The two agents this update is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Family {
+    /// One critic, no target policy smoothing; the configuration's
+    /// `policy_delay` is 1 (Lillicrap et al. 2015).
+    Ddpg,
+    /// Twin critics and target policy smoothing (Fujimoto et al. 2018).
+    Td3,
+}
+
+impl Family {
+    const fn twin(self) -> bool {
+        matches!(self, Family::Td3)
+    }
+}
+
 /// Lengths of the buffers carved out of the caller's memory, in order.
 struct Layout {
     actor: usize,
@@ -191,11 +216,14 @@ struct Layout {
     scratch: usize,
     batch_actions: usize,
     batch: usize,
+    next_q2: usize,
     experience: usize,
+    work_buffers: usize,
 }
 
 impl Layout {
-    const fn of(cfg: &Td3Config) -> Self {
+    const fn of(cfg: &Td3Config, family: Family) -> Self {
+        let twin = family.twin();
         let b = cfg.batch_size;
         let (a, c) = (&cfg.actor, &cfg.critic);
         let scratch = if a.scratch_len(b) > c.scratch_len(b) {
@@ -213,20 +241,27 @@ impl Layout {
             // The first critic's step is staged: the actor learns through
             // it before it is taken.
             critic1: Trained::mem_len(c.param_count(), true, true, &cfg.optimizer),
-            critic2: Trained::mem_len(c.param_count(), true, false, &cfg.optimizer),
+            critic2: if twin {
+                Trained::mem_len(c.param_count(), true, false, &cfg.optimizer)
+            } else {
+                0
+            },
             actor_tape: a.tape_len(b),
             critic_tape: c.tape_len(b),
             scratch,
             batch_actions: b * cfg.action_dim(),
             batch: b,
+            next_q2: if twin { b } else { 0 },
             experience: experience_len(replay, b),
+            work_buffers: work_buffers(family),
         }
     }
 
     /// [`Layout::total`] with every product and sum checked (`None` if the
     /// memory would not fit one slice: a large replay or batch on a 32-bit
     /// target).
-    fn checked_total(cfg: &Td3Config) -> Option<usize> {
+    fn checked_total(cfg: &Td3Config, family: Family) -> Option<usize> {
+        let twin = family.twin();
         let (a, c, b) = (&cfg.actor, &cfg.critic, cfg.batch_size);
         let replay = ReplayShape {
             capacity: cfg.replay_capacity,
@@ -234,9 +269,12 @@ impl Layout {
             action_dim: cfg.action_dim(),
         };
         let staged = Trained::mem_len(c.param_count(), true, true, &cfg.optimizer);
-        let critic = Trained::mem_len(c.param_count(), true, false, &cfg.optimizer);
+        let critic = match twin {
+            true => Trained::mem_len(c.param_count(), true, false, &cfg.optimizer),
+            false => 0,
+        };
         checked_sum(&[
-            Some(slack(WORK_BUFFERS)),
+            Some(slack(work_buffers(family))),
             Some(Trained::mem_len(
                 a.param_count(),
                 true,
@@ -248,17 +286,17 @@ impl Layout {
             checked_batch_len(|n| a.tape_len(n), b),
             checked_batch_len(|n| c.tape_len(n), b),
             checked_batch_len(|n| a.scratch_len(n).max(c.scratch_len(n)), b),
-            b.checked_mul(2 * cfg.action_dim() + 3),
+            b.checked_mul(2 * cfg.action_dim() + 2 + usize::from(twin)),
             checked_experience_len(replay, b),
         ])
     }
 
     const fn total(&self) -> usize {
-        // The actor and two critics; two tapes (one shared by the critics,
-        // which train one after the other) and a prediction scratch; next
-        // actions and dL/da; the two target critics' values (the first
-        // then holds the targets) and dL/dQ; replay and batch.
-        slack(WORK_BUFFERS)
+        // The actor and one or two critics; two tapes (one shared by the
+        // critics, which train one after the other) and a prediction
+        // scratch; next actions and dL/da; the target critics' values (the
+        // first then holds the targets) and dL/dQ; replay and batch.
+        slack(self.work_buffers)
             + self.actor
             + self.critic1
             + self.critic2
@@ -266,13 +304,17 @@ impl Layout {
             + self.critic_tape
             + self.scratch
             + 2 * self.batch_actions
-            + 3 * self.batch
+            + 2 * self.batch
+            + self.next_q2
             + self.experience
     }
 }
 
-/// Buffers of [`Work`], each on a cache line.
-const WORK_BUFFERS: usize = 8;
+/// Buffers of [`Work`], each on a cache line: `next_q2` only with twin
+/// critics.
+const fn work_buffers(family: Family) -> usize {
+    7 + family.twin() as usize
+}
 
 /// Working buffers of an update.
 #[derive(Debug)]
@@ -283,6 +325,7 @@ struct Work<'a> {
     next_actions: &'a mut [f32],
     grad_actions: &'a mut [f32],
     targets: &'a mut [f32],
+    /// Empty for DDPG.
     next_q2: &'a mut [f32],
     grad_q: &'a mut [f32],
 }
@@ -323,12 +366,14 @@ struct Work<'a> {
 #[derive(Debug)]
 pub struct Td3<'a> {
     cfg: Td3Config,
+    family: Family,
     // The fields that a checkpoint saves are visible to `crate::persist`.
     pub(crate) rng: Rng,
     pub(crate) noise: Noise,
     pub(crate) actor: Trained<'a>,
     pub(crate) critic1: Trained<'a>,
-    pub(crate) critic2: Trained<'a>,
+    /// `None` for DDPG.
+    pub(crate) critic2: Option<Trained<'a>>,
     work: Work<'a>,
     pub(crate) experience: Experience<'a>,
     pub(crate) actor_loss: Option<f32>,
@@ -338,21 +383,38 @@ impl<'a> Td3<'a> {
     /// Floats of memory an agent with `cfg` needs (assuming `cfg` is valid;
     /// [`Td3::new`] checks).
     pub const fn mem_len(cfg: &Td3Config) -> usize {
-        Layout::of(cfg).total()
+        Self::mem_len_for(cfg, Family::Td3)
+    }
+
+    /// [`Td3::mem_len`] of the agent `family` builds.
+    pub(super) const fn mem_len_for(cfg: &Td3Config, family: Family) -> usize {
+        Layout::of(cfg, family).total()
     }
 
     /// An agent with freshly initialised networks (targets equal to them),
     /// an empty replay and a generator seeded from `seed`. `mem` must have
     /// exactly [`Td3::mem_len`] floats; its contents are overwritten.
     pub fn new(cfg: Td3Config, mem: &'a mut [f32], seed: u64) -> Result<Self, Error> {
-        cfg.validate()?;
-        let layout = Layout::of(&cfg);
+        Self::new_for(cfg, mem, seed, Family::Td3)
+    }
+
+    /// [`Td3::new`] of the agent `family` builds.
+    pub(super) fn new_for(
+        cfg: Td3Config,
+        mem: &'a mut [f32],
+        seed: u64,
+        family: Family,
+    ) -> Result<Self, Error> {
+        cfg.validate_for(family)?;
+        let layout = Layout::of(&cfg, family);
         check_len("agent memory", layout.total(), mem.len())?;
         let mut rest = mem;
         let opt = &cfg.optimizer;
         let mut actor = Trained::carve(&mut rest, cfg.actor.param_count(), true, false, opt);
         let mut critic1 = Trained::carve(&mut rest, cfg.critic.param_count(), true, true, opt);
-        let mut critic2 = Trained::carve(&mut rest, cfg.critic.param_count(), true, false, opt);
+        let mut critic2 = family
+            .twin()
+            .then(|| Trained::carve(&mut rest, cfg.critic.param_count(), true, false, opt));
         let work = Work {
             actor_tape: take(&mut rest, layout.actor_tape),
             critic_tape: take(&mut rest, layout.critic_tape),
@@ -360,7 +422,7 @@ impl<'a> Td3<'a> {
             next_actions: take(&mut rest, layout.batch_actions),
             grad_actions: take(&mut rest, layout.batch_actions),
             targets: take(&mut rest, layout.batch),
-            next_q2: take(&mut rest, layout.batch),
+            next_q2: take(&mut rest, layout.next_q2),
             grad_q: take(&mut rest, layout.batch),
         };
         let schedule = TrainSchedule {
@@ -378,18 +440,23 @@ impl<'a> Td3<'a> {
             &mut rest,
         )?;
         debug_assert!(
-            rest.len() <= carved_slack(3, WORK_BUFFERS),
+            rest.len() <= carved_slack(2 + family.twin() as usize, layout.work_buffers),
             "Layout::total counts every buffer once"
         );
         let mut rng = Rng::new(seed);
         cfg.actor.init_params(actor.params, &mut rng)?;
         cfg.critic.init_params(critic1.params, &mut rng)?;
-        cfg.critic.init_params(critic2.params, &mut rng)?;
+        if let Some(critic2) = &mut critic2 {
+            cfg.critic.init_params(critic2.params, &mut rng)?;
+        }
         actor.init();
         critic1.init();
-        critic2.init();
+        if let Some(critic2) = &mut critic2 {
+            critic2.init();
+        }
         Ok(Self {
             cfg,
+            family,
             rng,
             noise: Noise::new(cfg.exploration, cfg.action_dim())?,
             actor,
@@ -423,19 +490,19 @@ impl<'a> Td3<'a> {
 
     /// Critic `index` (0 or 1)'s parameters.
     pub fn critic_params(&self, index: usize) -> &[f32] {
-        if index == 0 {
-            self.critic1.params
-        } else {
-            self.critic2.params
-        }
+        self.critic(index).params
     }
 
     /// Target critic `index` (0 or 1)'s parameters.
     pub fn target_critic_params(&self, index: usize) -> &[f32] {
-        if index == 0 {
-            self.critic1.target
-        } else {
-            self.critic2.target
+        self.critic(index).target
+    }
+
+    /// Critic `index`: the first for any index when there is one.
+    fn critic(&self, index: usize) -> &Trained<'a> {
+        match (index, &self.critic2) {
+            (1, Some(second)) => second,
+            _ => &self.critic1,
         }
     }
 
@@ -565,10 +632,12 @@ impl<'a> Td3<'a> {
             w.next_actions,
             w.scratch,
         )?;
-        let c = cfg.target_noise_clip;
-        for a in w.next_actions.iter_mut() {
-            let noise = clamp(cfg.target_noise * rng.normal(), -c, c);
-            *a = (*a + noise).clamp(-1.0, 1.0);
+        if self.family.twin() {
+            let c = cfg.target_noise_clip;
+            for a in w.next_actions.iter_mut() {
+                let noise = clamp(cfg.target_noise * rng.normal(), -c, c);
+                *a = (*a + noise).clamp(-1.0, 1.0);
+            }
         }
         // Clipped double Q-learning: y = r + γ·(1 − terminated)·min_j Q'_j(s', ã).
         let critic = &cfg.critic;
@@ -580,28 +649,31 @@ impl<'a> Td3<'a> {
             w.targets,
             w.scratch,
         )?;
-        critic.predict(
-            critic2.target,
-            batch.next_obs,
-            w.next_actions,
-            b,
-            w.next_q2,
-            w.scratch,
-        )?;
-        for (((y, &q2), &r), &nd) in w
+        if let Some(critic2) = critic2.as_ref() {
+            critic.predict(
+                critic2.target,
+                batch.next_obs,
+                w.next_actions,
+                b,
+                w.next_q2,
+                w.scratch,
+            )?;
+            for (y, &q2) in w.targets.iter_mut().zip(&*w.next_q2) {
+                *y = if *y < q2 { *y } else { q2 };
+            }
+        }
+        for ((y, &r), &nd) in w
             .targets
             .iter_mut()
-            .zip(&*w.next_q2)
             .zip(&*batch.rewards)
             .zip(&*batch.not_done)
         {
-            let next = if *y < q2 { *y } else { q2 };
-            *y = r + cfg.gamma * nd * next;
+            *y = r + cfg.gamma * nd * *y;
         }
 
         // Both critics regress to the same targets; they step together.
         let mut loss = 0.0;
-        for net in [&mut *critic1, &mut *critic2] {
+        for net in core::iter::once(&mut *critic1).chain(critic2.as_mut()) {
             let q = critic.forward_train(net.params, batch.obs, batch.actions, b, w.critic_tape)?;
             let scale = 1.0 / b as f32;
             let mut total = 0.0;
@@ -632,7 +704,9 @@ impl<'a> Td3<'a> {
         let updates = self.experience.counters.updates + 1;
         let policy_update = updates.is_multiple_of(u64::from(cfg.policy_delay));
         critic1.check(&cfg.optimizer, critic_lr, cfg.max_grad_norm, policy_update)?;
-        critic2.check(&cfg.optimizer, critic_lr, cfg.max_grad_norm, false)?;
+        if let Some(critic2) = critic2.as_mut() {
+            critic2.check(&cfg.optimizer, critic_lr, cfg.max_grad_norm, false)?;
+        }
 
         // Delayed policy updates: the actor follows Q₁ only, through its
         // updated (staged) parameters.
@@ -657,13 +731,17 @@ impl<'a> Td3<'a> {
             actor_loss = Some(-mean_q);
         }
         critic1.commit(&cfg.optimizer, critic_lr);
-        critic2.commit(&cfg.optimizer, critic_lr);
+        if let Some(critic2) = critic2.as_mut() {
+            critic2.commit(&cfg.optimizer, critic_lr);
+        }
         self.experience.counters.updates = updates;
         if policy_update {
             self.actor_loss = actor_loss;
             actor.soft_update(cfg.tau);
             critic1.soft_update(cfg.tau);
-            critic2.soft_update(cfg.tau);
+            if let Some(critic2) = critic2.as_mut() {
+                critic2.soft_update(cfg.tau);
+            }
         }
         Ok(loss)
     }
@@ -702,7 +780,7 @@ mod tests {
             [
                 &*agent.actor.params,
                 &*agent.critic1.params,
-                &*agent.critic2.grads,
+                &*agent.critic2.as_ref().unwrap().grads,
                 &*agent.work.critic_tape,
                 &*agent.experience.replay.obs,
             ]
@@ -900,7 +978,26 @@ mod tests {
     #[test]
     fn checked_size_is_the_size_and_too_large_is_refused() {
         for cfg in [point_config(), Td3Config::default()] {
-            assert_eq!(Layout::checked_total(&cfg), Some(Td3::mem_len(&cfg)));
+            assert_eq!(
+                Layout::checked_total(&cfg, Family::Td3),
+                Some(Td3::mem_len(&cfg))
+            );
+        }
+        // DDPG's family, with either critic form.
+        for cfg in [
+            crate::agents::ddpg::DdpgConfig::default(),
+            crate::agents::ddpg::DdpgConfig {
+                critic: point_config().critic,
+                actor: point_config().actor,
+                action_bounds: point_config().action_bounds,
+                ..crate::agents::ddpg::DdpgConfig::default()
+            },
+        ] {
+            let cfg = cfg.td3();
+            assert_eq!(
+                Layout::checked_total(&cfg, Family::Ddpg),
+                Some(Td3::mem_len_for(&cfg, Family::Ddpg))
+            );
         }
         let huge = Td3Config {
             replay_capacity: usize::MAX / 8,
@@ -920,7 +1017,7 @@ mod tests {
         let mut out: Vec<u32> = a.rng.state().iter().map(|&b| u32::from(b)).collect();
         a.actor.bits(&mut out);
         a.critic1.bits(&mut out);
-        a.critic2.bits(&mut out);
+        a.critic2.as_ref().unwrap().bits(&mut out);
         a.experience.bits(&mut out);
         out.push(a.actor_loss.map_or(u32::MAX, f32::to_bits));
         out

@@ -616,41 +616,18 @@ fn shapes_of(
 }
 
 impl<'a> Ddpg<'a> {
-    fn shapes(&self) -> Shapes {
-        let c = self.config();
-        let (kind, dim) = (SavedKind::DdpgCheckpoint, c.action_dim());
-        shapes_of(
-            kind,
-            c.actor,
-            c.critic,
-            &c.optimizer,
-            c.replay_capacity,
-            dim,
-        )
-    }
-
+    // DDPG is the TD3 update with one critic: its parts are TD3's, under
+    // its own kind.
     fn parts(&self) -> Parts<'_, 'a> {
-        Parts {
-            shapes: self.shapes(),
-            actor: &self.actor,
-            critics: [Some(&self.critic), None],
-            experience: &self.experience,
-            rng: &self.rng,
-            extra: Extra::Noise(self.noise.ou),
-        }
+        let mut parts = self.td3.parts();
+        parts.shapes.kind = SavedKind::DdpgCheckpoint;
+        parts
     }
 
     fn parts_mut(&mut self) -> PartsMut<'_, 'a> {
-        PartsMut {
-            shapes: self.shapes(),
-            actor: &mut self.actor,
-            critics: [Some(&mut self.critic), None],
-            experience: &mut self.experience,
-            rng: &mut self.rng,
-            noise: Some(&mut self.noise.ou),
-            alpha: None,
-            actor_loss: &mut self.actor_loss,
-        }
+        let mut parts = self.td3.parts_mut();
+        parts.shapes.kind = SavedKind::DdpgCheckpoint;
+        parts
     }
 }
 
@@ -672,7 +649,7 @@ impl<'a> Td3<'a> {
         Parts {
             shapes: self.shapes(),
             actor: &self.actor,
-            critics: [Some(&self.critic1), Some(&self.critic2)],
+            critics: [Some(&self.critic1), self.critic2.as_ref()],
             experience: &self.experience,
             rng: &self.rng,
             extra: Extra::Noise(self.noise.ou),
@@ -683,7 +660,7 @@ impl<'a> Td3<'a> {
         PartsMut {
             shapes: self.shapes(),
             actor: &mut self.actor,
-            critics: [Some(&mut self.critic1), Some(&mut self.critic2)],
+            critics: [Some(&mut self.critic1), self.critic2.as_mut()],
             experience: &mut self.experience,
             rng: &mut self.rng,
             noise: Some(&mut self.noise.ou),
