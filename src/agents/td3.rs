@@ -241,17 +241,13 @@ impl Layout {
             // The first critic's step is staged: the actor learns through
             // it before it is taken.
             critic1: Trained::mem_len(c.param_count(), true, true, &cfg.optimizer),
-            critic2: if twin {
-                Trained::mem_len(c.param_count(), true, false, &cfg.optimizer)
-            } else {
-                0
-            },
+            critic2: twin as usize * Trained::mem_len(c.param_count(), true, false, &cfg.optimizer),
             actor_tape: a.tape_len(b),
             critic_tape: c.tape_len(b),
             scratch,
             batch_actions: b * cfg.action_dim(),
             batch: b,
-            next_q2: if twin { b } else { 0 },
+            next_q2: twin as usize * b,
             experience: experience_len(replay, b),
             work_buffers: work_buffers(family),
         }
@@ -269,10 +265,8 @@ impl Layout {
             action_dim: cfg.action_dim(),
         };
         let staged = Trained::mem_len(c.param_count(), true, true, &cfg.optimizer);
-        let critic = match twin {
-            true => Trained::mem_len(c.param_count(), true, false, &cfg.optimizer),
-            false => 0,
-        };
+        let critic =
+            usize::from(twin) * Trained::mem_len(c.param_count(), true, false, &cfg.optimizer);
         checked_sum(&[
             Some(slack(work_buffers(family))),
             Some(Trained::mem_len(
@@ -366,13 +360,13 @@ struct Work<'a> {
 #[derive(Debug)]
 pub struct Td3<'a> {
     cfg: Td3Config,
-    family: Family,
     // The fields that a checkpoint saves are visible to `crate::persist`.
     pub(crate) rng: Rng,
     pub(crate) noise: Noise,
     pub(crate) actor: Trained<'a>,
     pub(crate) critic1: Trained<'a>,
-    /// `None` for DDPG.
+    /// `None` for DDPG (which is how the agent knows its family: no field
+    /// more in the caller's memory).
     pub(crate) critic2: Option<Trained<'a>>,
     work: Work<'a>,
     pub(crate) experience: Experience<'a>,
@@ -456,7 +450,6 @@ impl<'a> Td3<'a> {
         }
         Ok(Self {
             cfg,
-            family,
             rng,
             noise: Noise::new(cfg.exploration, cfg.action_dim())?,
             actor,
@@ -632,7 +625,7 @@ impl<'a> Td3<'a> {
             w.next_actions,
             w.scratch,
         )?;
-        if self.family.twin() {
+        if critic2.is_some() {
             let c = cfg.target_noise_clip;
             for a in w.next_actions.iter_mut() {
                 let noise = clamp(cfg.target_noise * rng.normal(), -c, c);
