@@ -27,7 +27,7 @@ use rlcore::agents::actor::ActionBounds;
 use rlcore::agents::ddpg::{Ddpg, DdpgConfig};
 use rlcore::agents::dqn::{Dqn, DqnConfig};
 use rlcore::agents::noise::Exploration;
-use rlcore::agents::ppo::{ObsNorm, Ppo, PpoConfig, PpoPolicy};
+use rlcore::agents::ppo::{ObsNorm, Ppo, PpoConfig, PpoPolicy, RewardNorm};
 use rlcore::agents::sac::{Sac, SacConfig};
 use rlcore::agents::sarsa::{Sarsa, SarsaConfig};
 use rlcore::agents::td3::{Td3, Td3Config};
@@ -315,7 +315,10 @@ fn main() {
         ppo_cartpole(seed);
     }
     if wanted("ppo pendulum") {
-        ppo_pendulum(seed);
+        ppo_pendulum(seed, None, "ppo pendulum");
+    }
+    if wanted("ppo pendulum rnorm") {
+        ppo_pendulum(seed, Some(RewardNorm::default()), "ppo pendulum rnorm");
     }
 }
 
@@ -337,8 +340,9 @@ fn ppo_cartpole(seed: u64) {
     report("ppo cartpole", &hash, last);
 }
 
-/// A Gaussian PPO with observation normalisation and value clipping.
-fn ppo_pendulum(seed: u64) {
+/// A Gaussian PPO with observation normalisation and value clipping (and
+/// reward normalisation, if given).
+fn ppo_pendulum(seed: u64, reward_norm: Option<RewardNorm>, name: &str) {
     let cfg = PpoConfig {
         actor: small_actor(1, Activation::Linear),
         critic: MlpShape::new(3)
@@ -355,6 +359,7 @@ fn ppo_pendulum(seed: u64) {
         ent_coef: 0.01,
         clip_range_vf: Some(0.5),
         obs_norm: Some(ObsNorm::default()),
+        reward_norm,
         ..PpoConfig::default()
     };
     let mut mem = vec![0.0; Ppo::mem_len(&cfg)];
@@ -363,7 +368,7 @@ fn ppo_pendulum(seed: u64) {
     let last = pendulum(&mut agent, 1_500, seed, &mut hash);
     hash.floats(agent.actor_params());
     hash.floats(agent.log_std());
-    report("ppo pendulum", &hash, last);
+    report(name, &hash, last);
 }
 
 fn ddpg(steps: usize, seed: u64) {

@@ -136,6 +136,12 @@ static void config_checks(void) {
     refused(&c, RLC_ERR_UNKNOWN_CODE, __LINE__);
     c = base, c.obs_norm = 2;
     refused(&c, RLC_ERR_INVALID_CONFIG, __LINE__);
+    c = base, c.reward_norm = 2;
+    refused(&c, RLC_ERR_INVALID_CONFIG, __LINE__);
+    c = base, c.reward_norm = 1, c.reward_norm_clip = 0.0f;
+    refused(&c, RLC_ERR_INVALID_CONFIG, __LINE__);
+    c = base, c.reward_norm = 1, c.reward_norm_epsilon = -1.0f;
+    refused(&c, RLC_ERR_INVALID_CONFIG, __LINE__);
     c = base, c.normalize_advantage = 2;
     refused(&c, RLC_ERR_INVALID_CONFIG, __LINE__);
     c = base, c.actor.layers[c.actor.layer_count - 1].units = 3; /* 3 logits, critic fine */
@@ -281,6 +287,7 @@ static void gaussian_checks(void) {
     c.batch_size = 32;
     c.n_epochs = 2;
     c.obs_norm = 1;
+    c.reward_norm = 1; /* Pendulum's rewards, scaled by the return's deviation */
     OK(rlc_ppo_mem_size(&c, &size, &align));
     OK(rlc_ppo_init(&c, 5, mem_b, sizeof mem_b, &agent));
     OK(rlc_agent_spaces(agent, &size, &space, &size));

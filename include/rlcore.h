@@ -692,6 +692,14 @@ typedef struct rlc_ppo_config {
     float obs_norm_clip;
     // Added to the variance before its square root, > 0.
     float obs_norm_epsilon;
+    // 1 to scale rewards by the running deviation of each environment's
+    // discounted return (SB3's `VecNormalize(norm_reward=True)` with the
+    // agent's `gamma`; then clipped to ±`reward_norm_clip`), else 0.
+    uint32_t reward_norm;
+    // The clip of scaled rewards, > 0.
+    float reward_norm_clip;
+    // Added to the return's variance before its square root, > 0.
+    float reward_norm_epsilon;
 } rlc_ppo_config;
 
 // Configuration of a discrete random agent.

@@ -17,7 +17,7 @@ use super::actor::ActionBounds;
 use super::ddpg::{Ddpg, DdpgConfig};
 use super::dqn::{Dqn, DqnConfig};
 use super::noise::Exploration;
-use super::ppo::{Ppo, PpoConfig, PpoPolicy};
+use super::ppo::{ObsNorm, Ppo, PpoConfig, PpoPolicy, RewardNorm};
 use super::random::{
     ContinuousRandom, ContinuousRandomConfig, DiscreteRandom, DiscreteRandomConfig,
 };
@@ -555,6 +555,14 @@ fn ppo_keeps_the_contract() {
     };
     continuous_contract::<Ppo<'static>>(ppo_config(gaussian), 2, LIMIT);
     continuous_checkpoint::<Ppo<'static>>(ppo_config(gaussian), 2);
+    // With both normalisers, whose statistics the checkpoint carries.
+    let normalised = PpoConfig {
+        obs_norm: Some(ObsNorm::default()),
+        reward_norm: Some(RewardNorm::default()),
+        ..ppo_config(gaussian)
+    };
+    continuous_contract::<Ppo<'static>>(normalised, 2, LIMIT);
+    continuous_checkpoint::<Ppo<'static>>(normalised, 2);
 }
 
 #[test]

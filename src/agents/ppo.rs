@@ -4,8 +4,9 @@
 //! advantages, then `n_epochs` passes over shuffled minibatches, each one
 //! Adam step on `policy loss + ent_coef · (−entropy) + vf_coef · value
 //! loss` with the gradient clipped to a global norm; optionally an early
-//! stop when the approximate KL divergence passes `1.5 · target_kl`, and
-//! running normalisation of observations.
+//! stop when the approximate KL divergence passes `1.5 · target_kl`,
+//! running normalisation of observations, and scaling of rewards by the
+//! running deviation of each environment's discounted return.
 //!
 //! The policy is categorical over the actor's outputs (discrete actions)
 //! or a diagonal Gaussian whose mean the actor outputs and whose log
@@ -25,7 +26,8 @@
 //! In caller memory, each buffer on a 64-byte line: the parameters `θ`
 //! (actor, then the log standard deviations, then the critic), their
 //! gradients, Adam's moments, a copy of `θ` and the moments for refusing a
-//! diverged update, the observation statistics, the rollout (observations,
+//! diverged update, the observation statistics, each environment's
+//! discounted return (with reward normalisation), the rollout (observations,
 //! actions, log-probabilities, values, rewards, episode ends, advantages,
 //! returns, last values), the minibatch buffers and tapes, and the
 //! shuffled indices.
@@ -78,6 +80,31 @@ pub struct ObsNorm {
 }
 
 impl Default for ObsNorm {
+    fn default() -> Self {
+        Self {
+            clip: 10.0,
+            epsilon: 1e-8,
+        }
+    }
+}
+
+/// Reward normalisation (SB3's `VecNormalize(norm_reward=True)`, with
+/// RL-Zoo's discount, the agent's `gamma`): each environment keeps a
+/// discounted return `R ← γ·R + r`, zeroed when its episode ends; every
+/// transition `observe` stores updates a running variance of `R` (from
+/// count 10⁻⁴, mean 0, variance 1) and stores the reward as
+/// `clip(r / √(var + epsilon), −clip, clip)`. A time limit's bootstrap
+/// `γ·V(s')` is added after the scaling, in the value's own units (as SB3
+/// adds it to the normalised reward).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RewardNorm {
+    /// Bound of the scaled rewards (SB3: 10).
+    pub clip: f32,
+    /// Added to the variance (SB3: 10⁻⁸).
+    pub epsilon: f32,
+}
+
+impl Default for RewardNorm {
     fn default() -> Self {
         Self {
             clip: 10.0,
@@ -139,6 +166,9 @@ pub struct PpoConfig {
     pub adam: AdamConfig,
     /// Running normalisation of observations; `None` does not.
     pub obs_norm: Option<ObsNorm>,
+    /// Scaling of rewards by the running deviation of the discounted
+    /// return; `None` does not.
+    pub reward_norm: Option<RewardNorm>,
 }
 
 impl Default for PpoConfig {
@@ -180,6 +210,7 @@ impl Default for PpoConfig {
                 ..AdamConfig::default()
             },
             obs_norm: None,
+            reward_norm: None,
         }
     }
 }
@@ -301,10 +332,19 @@ impl PpoConfig {
         self.learning_rate
             .validate("learning_rate", 0.0, f32::MAX)?;
         self.adam.validate()?;
+        let positive = |v: f32| v > 0.0 && v.is_finite();
         if let Some(n) = self.obs_norm {
-            if !(n.clip > 0.0 && n.clip.is_finite() && n.epsilon > 0.0 && n.epsilon.is_finite()) {
+            if !(positive(n.clip) && positive(n.epsilon)) {
                 return Err(invalid(
                     "obs_norm",
+                    "clip and epsilon must be finite and > 0",
+                ));
+            }
+        }
+        if let Some(n) = self.reward_norm {
+            if !(positive(n.clip) && positive(n.epsilon)) {
+                return Err(invalid(
+                    "reward_norm",
                     "clip and epsilon must be finite and > 0",
                 ));
             }
@@ -314,7 +354,17 @@ impl PpoConfig {
 }
 
 /// Buffers carved from the caller's memory, in this order.
-const BUFFERS: usize = 24;
+const BUFFERS: usize = 25;
+
+/// The buffers `cfg` carves: the last, each environment's return, only
+/// with reward normalisation (an empty buffer needs no slack).
+const fn buffers(cfg: &PpoConfig) -> usize {
+    if cfg.reward_norm.is_some() {
+        BUFFERS
+    } else {
+        BUFFERS - 1
+    }
+}
 
 /// Lengths of the buffers, in the order [`Ppo::new`] carves them.
 const fn buffer_lens(cfg: &PpoConfig) -> [usize; BUFFERS] {
@@ -350,6 +400,11 @@ const fn buffer_lens(cfg: &PpoConfig) -> [usize; BUFFERS] {
         o,                         // a normalised observation
         out,                       // the actor's outputs for one observation
         cfg.critic.scratch_len(1), // the critic's scratch for one observation
+        if cfg.reward_norm.is_some() {
+            cfg.n_envs // each environment's discounted return
+        } else {
+            0
+        },
     ]
 }
 
@@ -367,6 +422,33 @@ fn running_stats(mean: f32, var: f32, x: f32, count: f64) -> (f32, f32) {
         new_mean as f32,
         (m2 / total).min(f64::from(f32::MAX)) as f32,
     )
+}
+
+/// A running mean and variance of one value (the discounted return).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct RunningStats {
+    pub(crate) mean: f32,
+    pub(crate) var: f32,
+    pub(crate) count: f64,
+}
+
+impl RunningStats {
+    /// SB3's `RunningMeanStd()`: count 10⁻⁴, mean 0, variance 1.
+    const START: Self = Self {
+        mean: 0.0,
+        var: 1.0,
+        count: 1e-4,
+    };
+
+    /// The statistics with `x` added.
+    fn with(self, x: f32) -> Self {
+        let (mean, var) = running_stats(self.mean, self.var, x, self.count);
+        Self {
+            mean,
+            var,
+            count: self.count + 1.0,
+        }
+    }
 }
 
 /// PPO in caller memory. See the module documentation.
@@ -397,6 +479,11 @@ pub struct Ppo<'a> {
     one_obs: &'a mut [f32],
     one_out: &'a mut [f32],
     critic_scratch: &'a mut [f32],
+    /// Each environment's discounted return (empty without reward
+    /// normalisation).
+    env_returns: &'a mut [f32],
+    /// The running variance of those returns.
+    return_stats: RunningStats,
     /// Transitions stored in the current rollout; the next slot.
     filled: usize,
     /// `act` chose the action of slot `filled`, which `observe` completes.
@@ -420,7 +507,7 @@ impl<'a> Ppo<'a> {
     /// Floats of memory for `cfg`.
     pub const fn mem_len(cfg: &PpoConfig) -> usize {
         let lens = buffer_lens(cfg);
-        let mut total = slack(BUFFERS);
+        let mut total = slack(buffers(cfg));
         let mut i = 0;
         while i < BUFFERS {
             total += lens[i];
@@ -465,6 +552,8 @@ impl<'a> Ppo<'a> {
             one_obs: next(21),
             one_out: next(22),
             critic_scratch: next(23),
+            env_returns: next(24),
+            return_stats: RunningStats::START,
             filled: 0,
             pending: false,
             adam_steps: 0,
@@ -490,6 +579,8 @@ impl<'a> Ppo<'a> {
         self.moments.fill(0.0);
         self.obs_mean.fill(0.0);
         self.obs_var.fill(1.0);
+        self.env_returns.fill(0.0);
+        self.return_stats = RunningStats::START;
         self.rng = rng;
         Ok(())
     }
@@ -742,6 +833,22 @@ impl<'a> Ppo<'a> {
             0.0
         };
         let ended = terminated || truncated;
+        let env = slot % self.cfg.n_envs;
+        // Reward normalisation: the return and its statistics, kept until
+        // every check has passed.
+        let (reward, returns) = match self.cfg.reward_norm {
+            None => (reward, None),
+            Some(norm) => {
+                let ret = self.cfg.gamma * self.env_returns[env] + reward;
+                if !ret.is_finite() {
+                    return Err(Error::NonFinite("reward"));
+                }
+                let stats = self.return_stats.with(ret);
+                let scale = crate::linalg::simd::sqrtf(stats.var + norm.epsilon);
+                let scaled = (reward / scale).clamp(-norm.clip, norm.clip);
+                (scaled, Some((ret, stats)))
+            }
+        };
         // A time limit: bootstrap from the cut-off state inside the reward.
         let reward = if truncated && !terminated {
             reward + self.cfg.gamma * next_value
@@ -751,10 +858,13 @@ impl<'a> Ppo<'a> {
         if !reward.is_finite() {
             return Err(Error::NonFinite("reward"));
         }
+        if let Some((ret, stats)) = returns {
+            self.env_returns[env] = if ended { 0.0 } else { ret };
+            self.return_stats = stats;
+        }
         self.roll_rewards[slot] = reward;
         self.roll_ends[slot] = if ended { 1.0 } else { 0.0 };
         if last_step {
-            let env = slot % self.cfg.n_envs;
             self.last_values[env] = if ended { 0.0 } else { next_value };
         }
         self.filled += 1;
@@ -1193,6 +1303,8 @@ pub(crate) struct StateMut<'s> {
     pub(crate) adam_steps: &'s mut u32,
     pub(crate) rng: &'s mut Rng,
     pub(crate) obs_count: &'s mut f64,
+    pub(crate) env_returns: &'s mut [f32],
+    pub(crate) return_stats: &'s mut RunningStats,
     pub(crate) last_kl: &'s mut f32,
     pub(crate) last_epochs: &'s mut u32,
     pub(crate) counters: &'s mut Counters,
@@ -1220,6 +1332,9 @@ impl<'a> Ppo<'a> {
     }
     pub(crate) fn obs_count(&self) -> f64 {
         self.obs_count
+    }
+    pub(crate) fn returns(&self) -> (&[f32], RunningStats) {
+        (self.env_returns, self.return_stats)
     }
     pub(crate) fn rollout_actions(&self) -> &[f32] {
         self.roll_actions
@@ -1255,6 +1370,8 @@ impl<'a> Ppo<'a> {
             adam_steps: &mut self.adam_steps,
             rng: &mut self.rng,
             obs_count: &mut self.obs_count,
+            env_returns: self.env_returns,
+            return_stats: &mut self.return_stats,
             last_kl: &mut self.last_kl,
             last_epochs: &mut self.last_epochs,
             counters: &mut self.counters,
@@ -1673,6 +1790,131 @@ mod tests {
         DiscreteAgent::act_greedy(&mut agent, &[5.0, 5.0, 5.0]).unwrap();
         let (mean, var) = agent.obs_stats().unwrap();
         assert_eq!((mean.to_vec(), var.to_vec()), before);
+    }
+
+    /// Reward normalisation against SB3's `VecNormalize` computed here in
+    /// f64: per environment `R ← γR + r` (zeroed at an episode's end), a
+    /// running variance of `R` from count 10⁻⁴, and the stored reward
+    /// `clip(r / √(var + ε), ±clip)`, the time limit's bootstrap added
+    /// after.
+    #[test]
+    fn rewards_are_scaled_by_the_running_return_deviation() {
+        let cfg = PpoConfig {
+            reward_norm: Some(RewardNorm {
+                clip: 2.5,
+                epsilon: 1e-8,
+            }),
+            ..small(PpoPolicy::Categorical, 3)
+        };
+        let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
+        let mut agent = Ppo::new(cfg, &mut mem, 9).unwrap();
+        let (n_envs, gamma) = (cfg.n_envs, f64::from(cfg.gamma));
+        let (mut returns, mut mean, mut var, mut count) = (vec![0.0f64; n_envs], 0.0, 1.0, 1e-4);
+        for t in 0..cfg.rollout_len() {
+            let (o, next) = (obs_at(t), obs_at(t + 1));
+            // Rewards of both signs and sizes, one of them past the clip;
+            // episodes of each environment end by termination or by a
+            // time limit.
+            let reward = [3.0f32, -0.5, 12.0, 0.25, -7.0][t % 5];
+            let (terminated, truncated) = (t == 6, t == 9);
+            let v_next = agent.value(&next).unwrap();
+            let a = DiscreteAgent::act(&mut agent, &o).unwrap();
+            let tr = Transition {
+                obs: &o,
+                action: a,
+                reward,
+                next_obs: &next,
+                terminated,
+                truncated,
+            };
+            DiscreteAgent::observe(&mut agent, &tr).unwrap();
+
+            let env = t % n_envs;
+            returns[env] = gamma * returns[env] + f64::from(reward);
+            let total = count + 1.0;
+            let delta = returns[env] - mean;
+            mean += delta / total;
+            var = (var * count + delta * delta * count / total) / total;
+            count = total;
+            let mut want = (f64::from(reward) / (var + 1e-8).sqrt()).clamp(-2.5, 2.5);
+            if truncated {
+                want += gamma * f64::from(v_next);
+            }
+            if terminated || truncated {
+                returns[env] = 0.0;
+            }
+            let got = f64::from(agent.roll_rewards[t]);
+            assert!((got - want).abs() < 1e-5, "step {t}: {got} against {want}");
+            let stored: Vec<f64> = agent.env_returns.iter().map(|&r| f64::from(r)).collect();
+            for (g, w) in stored.iter().zip(&returns) {
+                assert!(
+                    (g - w).abs() < 1e-4,
+                    "step {t}: returns {stored:?} against {returns:?}"
+                );
+            }
+        }
+        assert!(agent.roll_rewards.contains(&2.5), "one reward was clipped");
+    }
+
+    /// A finite reward whose discounted return overflows is refused, and
+    /// nothing changes; without reward normalisation the memory is what it
+    /// was before the option existed (no buffer, no slack).
+    #[test]
+    fn a_return_that_overflows_is_refused_and_changes_nothing() {
+        let cfg = PpoConfig {
+            reward_norm: Some(RewardNorm::default()),
+            n_envs: 1,
+            batch_size: 8,
+            ..small(PpoPolicy::Categorical, 3)
+        };
+        let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
+        let mut agent = Ppo::new(cfg, &mut mem, 10).unwrap();
+        let (o, next) = (obs_at(0), obs_at(1));
+        let a = DiscreteAgent::act(&mut agent, &o).unwrap();
+        let first = Transition {
+            obs: &o,
+            action: a,
+            reward: f32::MAX,
+            next_obs: &next,
+            terminated: false,
+            truncated: false,
+        };
+        DiscreteAgent::observe(&mut agent, &first).unwrap();
+        let a = DiscreteAgent::act(&mut agent, &o).unwrap();
+        let mut pending = vec![0u8; agent.saved_len().unwrap()];
+        agent.save(&mut pending).unwrap();
+        let t = Transition {
+            obs: &o,
+            action: a,
+            reward: f32::MAX,
+            next_obs: &next,
+            terminated: false,
+            truncated: false,
+        };
+        assert_eq!(
+            DiscreteAgent::observe(&mut agent, &t),
+            Err(Error::NonFinite("reward"))
+        );
+        let mut after = vec![0u8; pending.len()];
+        agent.save(&mut after).unwrap();
+        assert!(after == pending, "a refused observe changed the agent");
+        // The transition can still be completed with a reward that fits.
+        let t = Transition { reward: 1.0, ..t };
+        DiscreteAgent::observe(&mut agent, &t).unwrap();
+
+        let plain = PpoConfig {
+            reward_norm: None,
+            ..cfg
+        };
+        assert_eq!(
+            Ppo::mem_len(&cfg),
+            Ppo::mem_len(&plain) + cfg.n_envs + slack(1)
+        );
+        // A checkpoint with returns loads only into an agent that keeps
+        // them.
+        let mut other_mem = vec![0.0f32; Ppo::mem_len(&plain)];
+        let mut other = Ppo::new(plain, &mut other_mem, 11).unwrap();
+        assert_eq!(other.load(&after), Err(Error::ShapeMismatch));
     }
 
     #[test]

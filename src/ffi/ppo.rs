@@ -15,7 +15,7 @@ use super::args::flag;
 use super::config::{rlc_mlp_config, rlc_schedule};
 use super::object::tag;
 use super::rlc_status;
-use crate::agents::ppo::{ObsNorm, Ppo, PpoConfig, PpoPolicy};
+use crate::agents::ppo::{ObsNorm, Ppo, PpoConfig, PpoPolicy, RewardNorm};
 use crate::optim::AdamConfig;
 use crate::{Clock, Schedule};
 
@@ -90,6 +90,14 @@ pub struct rlc_ppo_config {
     pub obs_norm_clip: f32,
     /// Added to the variance before its square root, > 0.
     pub obs_norm_epsilon: f32,
+    /// 1 to scale rewards by the running deviation of each environment's
+    /// discounted return (SB3's `VecNormalize(norm_reward=True)` with the
+    /// agent's `gamma`; then clipped to ±`reward_norm_clip`), else 0.
+    pub reward_norm: u32,
+    /// The clip of scaled rewards, > 0.
+    pub reward_norm_clip: f32,
+    /// Added to the return's variance before its square root, > 0.
+    pub reward_norm_epsilon: f32,
 }
 
 /// Zero for "off" in the C form of an optional value.
@@ -107,6 +115,7 @@ impl rlc_ppo_config {
             } => (RLC_PPO_GAUSSIAN, Some(bounds), *log_std_init),
         };
         let norm = c.obs_norm.unwrap_or_default();
+        let reward_norm = c.reward_norm.unwrap_or_default();
         Self {
             actor: rlc_mlp_config::from_shape(&c.actor),
             critic: rlc_mlp_config::from_shape(&c.critic),
@@ -140,6 +149,9 @@ impl rlc_ppo_config {
             obs_norm: u32::from(c.obs_norm.is_some()),
             obs_norm_clip: norm.clip,
             obs_norm_epsilon: norm.epsilon,
+            reward_norm: u32::from(c.reward_norm.is_some()),
+            reward_norm_clip: reward_norm.clip,
+            reward_norm_epsilon: reward_norm.epsilon,
         }
     }
 
@@ -193,6 +205,10 @@ impl rlc_ppo_config {
             obs_norm: config_flag(self.obs_norm)?.then_some(ObsNorm {
                 clip: self.obs_norm_clip,
                 epsilon: self.obs_norm_epsilon,
+            }),
+            reward_norm: config_flag(self.reward_norm)?.then_some(RewardNorm {
+                clip: self.reward_norm_clip,
+                epsilon: self.reward_norm_epsilon,
             }),
         };
         cfg.validate()?;

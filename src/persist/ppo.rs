@@ -9,7 +9,9 @@
 //! is pending, the generator's 24 bytes, the observation count's `f64`
 //! bits as a `u64`, the last update's KL (`f32`) and epochs, then `L` and
 //! the `L` log standard deviations, `O` and the observation means and
-//! variances, `2O` floats); the rollout (tag 15: environments, steps,
+//! variances, `2O` floats, the discounted return's count (`f64` bits),
+//! mean and variance (`f32`), then `E` and the `E` environments' returns,
+//! `E` 0 without reward normalisation); the rollout (tag 15: environments, steps,
 //! observation length, floats per action, then every slot's observations,
 //! actions, log-probabilities, values, rewards and episode ends, and the
 //! environments' last values).
@@ -20,7 +22,7 @@ use super::{
     check_room, container_len, open, read_rng, section, tag, write_crc, write_header, write_rng,
     write_section_header, SavedKind,
 };
-use crate::agents::ppo::Ppo;
+use crate::agents::ppo::{Ppo, RunningStats};
 use crate::nn::MlpRef;
 use crate::{Error, Rng};
 
@@ -44,6 +46,8 @@ pub(super) struct Checkpoint<'a> {
     last_epochs: u32,
     log_std: &'a [u8],
     obs_stats: &'a [u8],
+    return_stats: RunningStats,
+    env_returns: &'a [u8],
     n_envs: usize,
     n_steps: usize,
     obs_dim: usize,
@@ -98,9 +102,25 @@ impl<'a> Checkpoint<'a> {
         let log_std = r.f32_bytes(log_std_len)?;
         let obs_dim = r.size()?;
         let obs_stats = r.f32_bytes(obs_dim.checked_mul(2).ok_or(Error::Corrupt("sizes"))?)?;
+        let return_stats = RunningStats {
+            count: f64::from_bits(r.u64()?),
+            mean: r.f32()?,
+            var: r.f32()?,
+        };
+        if !(return_stats.count.is_finite() && return_stats.count > 0.0) {
+            return Err(Error::Corrupt("return count"));
+        }
+        if !(return_stats.mean.is_finite() && return_stats.var.is_finite())
+            || return_stats.var < 0.0
+        {
+            return Err(Error::Corrupt("return statistics"));
+        }
+        let env_returns_len = r.size()?;
+        let env_returns = r.f32_bytes(env_returns_len)?;
         r.finish("state section length")?;
         check_f32s(log_std)?;
         check_f32s(obs_stats)?;
+        check_f32s(env_returns)?;
 
         let mut r = section(body, tag::ROLLOUT)?;
         let (n_envs, n_steps, rollout_obs, action_width) =
@@ -134,6 +154,8 @@ impl<'a> Checkpoint<'a> {
             last_epochs,
             log_std,
             obs_stats,
+            return_stats,
+            env_returns,
             n_envs,
             n_steps,
             obs_dim,
@@ -141,6 +163,21 @@ impl<'a> Checkpoint<'a> {
             rollout,
         })
     }
+}
+
+/// Bytes of the state section's payload.
+fn state_len(agent: &Ppo<'_>) -> usize {
+    let o = agent.config().obs_dim();
+    24 + 8
+        + 24
+        + 8
+        + 8
+        + 4
+        + 4 * agent.log_std().len()
+        + 4
+        + 8 * o
+        + 20
+        + 4 * agent.returns().0.len()
 }
 
 impl Ppo<'_> {
@@ -154,7 +191,7 @@ impl Ppo<'_> {
             policy::payload_len(&cfg.actor),
             policy::payload_len(&cfg.critic),
             12 + 8 * params,
-            24 + 8 + 24 + 8 + 8 + 4 + 4 * self.log_std().len() + 4 + 8 * o,
+            state_len(self),
             16 + 4 * (n * (o + width + 4) + cfg.n_envs),
         ];
         container_len(&payloads).ok_or(Error::InvalidConfig {
@@ -189,11 +226,7 @@ impl Ppo<'_> {
         let log_std = self.log_std();
         let (mean, var) = self.raw_obs_stats();
         let counters = self.counters();
-        write_section_header(
-            &mut w,
-            tag::PPO_STATE,
-            24 + 8 + 24 + 8 + 8 + 4 + 4 * log_std.len() + 4 + 8 * o,
-        )?;
+        write_section_header(&mut w, tag::PPO_STATE, state_len(self))?;
         w.u64(counters.steps)?;
         w.u64(counters.episodes)?;
         w.u64(counters.updates)?;
@@ -209,6 +242,12 @@ impl Ppo<'_> {
         w.size(o)?;
         w.f32s(mean)?;
         w.f32s(var)?;
+        let (returns, stats) = self.returns();
+        w.u64(stats.count.to_bits())?;
+        w.f32(stats.mean)?;
+        w.f32(stats.var)?;
+        w.size(returns.len())?;
+        w.f32s(returns)?;
 
         let n = cfg.rollout_len();
         let actions = self.rollout_actions();
@@ -249,6 +288,7 @@ impl Ppo<'_> {
             || c.moments.len() != 4 * 2 * self.all_params().len()
             || c.log_std.len() != 4 * self.log_std().len()
             || c.obs_dim != cfg.obs_dim()
+            || c.env_returns.len() != 4 * self.returns().0.len()
             || (c.n_envs, c.n_steps) != (cfg.n_envs, cfg.n_steps)
             || c.action_width * n != self.rollout_actions().len()
         {
@@ -266,6 +306,8 @@ impl Ppo<'_> {
         let o = cfg.obs_dim();
         read_f32s(c.obs_stats.get(..4 * o).unwrap_or(&[]), state.obs_mean)?;
         read_f32s(c.obs_stats.get(4 * o..).unwrap_or(&[]), state.obs_var)?;
+        read_f32s(c.env_returns, state.env_returns)?;
+        *state.return_stats = c.return_stats;
         let mut at = 0;
         for part in state.rollout {
             let bytes = c

@@ -84,6 +84,10 @@ impl Subject for Ppo {
         c.obs_norm = inp.flag();
         c.obs_norm_clip = inp.float_in(0.5, 10.0);
         c.obs_norm_epsilon = inp.float_in(1e-8, 1e-2);
+        // Drawn last, so the committed corpus decodes as before up to here.
+        c.reward_norm = inp.flag();
+        c.reward_norm_clip = inp.float_in(0.5, 10.0);
+        c.reward_norm_epsilon = inp.float_in(1e-8, 1e-2);
         c
     }
 

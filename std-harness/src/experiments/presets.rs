@@ -8,7 +8,7 @@ use rlcore::agents::actor::ActionBounds;
 use rlcore::agents::ddpg::DdpgConfig;
 use rlcore::agents::dqn::{DqnConfig, TargetUpdate};
 use rlcore::agents::noise::{EpsilonUse, Exploration, NoiseProcess};
-use rlcore::agents::ppo::{ObsNorm, PpoConfig, PpoPolicy};
+use rlcore::agents::ppo::{ObsNorm, PpoConfig, PpoPolicy, RewardNorm};
 use rlcore::agents::sac::SacConfig;
 use rlcore::agents::sarsa::SarsaConfig;
 use rlcore::agents::td3::Td3Config;
@@ -614,8 +614,9 @@ pub fn seed_bipedal_ddpg() -> DdpgConfig {
 /// (±0.01, for SB3's orthogonal gain 0.01: a near-uniform first policy),
 /// Adam ε 10⁻⁵, clip range 0.2, batch 64, 10 epochs, GAE λ 0.95, γ 0.99,
 /// value weight 0.5, gradient norm 0.5 unless the row says otherwise.
-/// RL-Zoo's `normalize: true` normalises observations and rewards; only
-/// observations are normalised here.
+/// RL-Zoo's `normalize: true` (VecNormalize: observations, and rewards by
+/// the discounted return with the agent's γ) is `obs_norm` and
+/// `reward_norm` with SB3's defaults.
 fn zoo_ppo(
     obs: usize,
     policy: PpoPolicy,
@@ -722,6 +723,7 @@ fn ppo_preset(
 /// The PPO presets: RL-Zoo's hyperparameters at its budgets.
 fn ppo_presets() -> Vec<Preset> {
     let n = ObsNorm::default();
+    let r = RewardNorm::default();
     let fast = Preset {
         metric: Metric::TimeToSolve,
         solve_threshold: Some(475.0),
@@ -772,11 +774,12 @@ fn ppo_presets() -> Vec<Preset> {
                 c.n_epochs = 4;
                 c.gae_lambda = 0.94;
                 c.obs_norm = Some(n);
+                c.reward_norm = Some(r);
             }),
             ),
             1_000_000,
             None,
-            "RL-Zoo's Acrobot-v1 PPO: 16 envs x 256 steps, 4 epochs, lambda 0.94, observations normalised (not rewards), 1M steps",
+            "RL-Zoo's Acrobot-v1 PPO: 16 envs x 256 steps, 4 epochs, lambda 0.94, observations and rewards normalised, 1M steps",
         ),
         ppo_preset(
             (
@@ -792,11 +795,12 @@ fn ppo_presets() -> Vec<Preset> {
                 c.max_grad_norm = 5.0;
                 c.vf_coef = 0.19;
                 c.obs_norm = Some(n);
+                c.reward_norm = Some(r);
             }),
             ),
             20_000,
             None,
-            "RL-Zoo's MountainCarContinuous-v0 PPO: 1 env x 8 steps, 10 epochs, gamma 0.9999, lr 7.77e-5, ent 0.00429, clip 0.1, log std from -3.29, observations normalised, 20k steps; batch 8 where RL-Zoo asks 256 of an 8-step rollout; no gSDE",
+            "RL-Zoo's MountainCarContinuous-v0 PPO: 1 env x 8 steps, 10 epochs, gamma 0.9999, lr 7.77e-5, ent 0.00429, clip 0.1, log std from -3.29, observations and rewards normalised, 20k steps; batch 8 where RL-Zoo asks 256 of an 8-step rollout; no gSDE",
         ),
         ppo_preset(
             (
@@ -836,11 +840,12 @@ fn ppo_presets() -> Vec<Preset> {
                 c.gamma = 0.999;
                 c.clip_range = Schedule::Constant(0.18);
                 c.obs_norm = Some(n);
+                c.reward_norm = Some(r);
             }),
             ),
             5_000_000,
             None,
-            "RL-Zoo's BipedalWalker-v3 PPO: 32 envs x 2048 steps, batch 64, 10 epochs, gamma 0.999, lr 3e-4, clip 0.18, observations normalised (not rewards), 5M steps",
+            "RL-Zoo's BipedalWalker-v3 PPO: 32 envs x 2048 steps, batch 64, 10 epochs, gamma 0.999, lr 3e-4, clip 0.18, observations and rewards normalised, 5M steps",
         ),
     ]
 }
