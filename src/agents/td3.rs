@@ -3,7 +3,7 @@
 //! actor and target updates every `policy_delay` critic updates, and
 //! clipped Gaussian noise on the target action (target policy smoothing).
 //!
-//! [`Td3`] is also the update DDPG runs ([`Family::Ddpg`]: one critic, no
+//! [`Td3`] is also the update DDPG runs (`Family::Ddpg`: one critic, no
 //! smoothing, a policy delay of 1), so the two share every line but their
 //! configurations; `ddpg.rs` holds DDPG's configuration and names.
 
