@@ -340,26 +340,6 @@ mod tests {
     }
 
     /// A DDPG for the point problem with either critic form.
-    /// Every buffer starts on a cache line, whatever the alignment of the
-    /// memory: the last one carved (the replay) is aligned only if the
-    /// slack counted for the skips before it sufficed.
-    #[test]
-    fn buffers_start_on_cache_lines() {
-        let cfg = point_config(branched());
-        crate::memory::assert_carved_on_lines(Ddpg::mem_len(&cfg), |mem| {
-            let agent = Ddpg::new(cfg, mem, 1).unwrap();
-            [
-                &*agent.td3.actor.params,
-                &*agent.td3.critic1.params,
-                &*agent.td3.critic1.grads,
-                &*agent.td3.critic1.target,
-                &*agent.td3.experience.replay.obs,
-            ]
-            .map(<[f32]>::as_ptr)
-            .to_vec()
-        });
-    }
-
     fn point_config(critic: CriticShape) -> DdpgConfig {
         DdpgConfig {
             actor: MlpShape::new(1)
@@ -653,91 +633,7 @@ mod tests {
         ));
     }
 
-    /// Every bit of the agent's state but scratch buffers.
-    fn state_bits(a: &Ddpg<'_>) -> Vec<u32> {
-        let mut out: Vec<u32> = a.td3.rng.state().iter().map(|&b| u32::from(b)).collect();
-        a.td3.actor.bits(&mut out);
-        a.td3.critic1.bits(&mut out);
-        a.td3.experience.bits(&mut out);
-        out.push(a.td3.actor_loss.map_or(u32::MAX, f32::to_bits));
-        out
-    }
-
-    /// An update that diverges (a reward of f32::MAX, whose loss overflows;
-    /// a critic weight of f32::MAX, whose Q overflows; an actor gradient
-    /// whose square overflows Adam's moment after the critic's step was
-    /// checked and staged) is refused, and changes no bit of the agent:
-    /// networks, targets, optimizer moments and step counts, replay,
-    /// counters, the update still due, the generator. Asked again, it is
-    /// refused again the same way.
-    #[test]
-    fn a_diverged_update_changes_nothing() {
-        use super::super::off_policy::divergence::{poison_action_input, transition};
-        for case in 0..3 {
-            let cfg = DdpgConfig {
-                learning_starts: 8,
-                random_steps: 0,
-                batch_size: 4,
-                replay_capacity: 16,
-                ..point_config(concat())
-            };
-            let mut mem = vec![0.0; Ddpg::mem_len(&cfg)];
-            let mut agent = Ddpg::new(cfg, &mut mem, 5).unwrap();
-            let reward = if case == 0 { f32::MAX } else { -0.5 };
-            for _ in 0..8 {
-                agent.observe(&transition(reward)).unwrap();
-            }
-            assert_eq!(agent.td3.experience.due(), 1);
-            match case {
-                1 => agent.td3.critic1.params[0] = f32::MAX,
-                2 => {
-                    poison_action_input(agent.td3.critic1.params);
-                }
-                _ => {}
-            }
-            let before = state_bits(&agent);
-            for _ in 0..2 {
-                assert_eq!(agent.train_when_due(), Err(Error::Diverged), "case {case}");
-                assert!(
-                    state_bits(&agent) == before,
-                    "case {case}: the agent changed"
-                );
-                assert_eq!(agent.td3.experience.due(), 1);
-            }
-            if case == 2 {
-                assert_ne!(
-                    agent.td3.critic1.staged(),
-                    &*agent.td3.critic1.params,
-                    "staged, then dropped"
-                );
-            }
-        }
-    }
-
-    /// An actor whose output is not finite (finite weights whose sums
-    /// overflow and cancel into NaN) gives no action: `Diverged`, the output
-    /// untouched.
-    #[test]
-    fn a_non_finite_action_is_refused() {
-        let cfg = DdpgConfig {
-            random_steps: 0,
-            ..point_config(concat())
-        };
-        let mut mem = vec![0.0; Ddpg::mem_len(&cfg)];
-        let mut agent = Ddpg::new(cfg, &mut mem, 5).unwrap();
-        // Hidden weights of f32::MAX make every ReLU unit infinite (ReLU
-        // maps NaN to 0, so they must all be positive); output weights of
-        // alternating sign then add +∞ and −∞.
-        let n = agent.td3.actor.params.len();
-        let outputs = agent.cfg.actor.outputs();
-        let (hidden, last) = agent.td3.actor.params.split_at_mut(n - 33 * outputs);
-        hidden.fill(f32::MAX);
-        for (i, w) in last.iter_mut().enumerate() {
-            *w = if i % 2 == 0 { f32::MAX } else { -f32::MAX };
-        }
-        let mut action = [7.0];
-        assert_eq!(agent.act_greedy(&[0.5], &mut action), Err(Error::Diverged));
-        assert_eq!(agent.act(&[0.5], &mut action), Err(Error::Diverged));
-        assert_eq!(action, [7.0]);
-    }
+    // The update's mechanics (buffers on cache lines, a diverged update
+    // changing nothing, a non-finite action refused) are TD3's tests, run
+    // there for both families.
 }

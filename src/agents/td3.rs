@@ -762,24 +762,38 @@ mod tests {
         }
     }
 
+    /// The tests of the update's mechanics run for both families: DDPG
+    /// (one critic) is this agent too.
+    const FAMILIES: [Family; 2] = [Family::Td3, Family::Ddpg];
+
+    /// An agent of `family` (DDPG's with `cfg`'s fields but its own).
+    fn build<'m>(cfg: Td3Config, family: Family, mem: &'m mut Vec<f32>, seed: u64) -> Td3<'m> {
+        mem.resize(Td3::mem_len_for(&cfg, family), 0.0);
+        Td3::new_for(cfg, mem, seed, family).unwrap()
+    }
+
     /// Every buffer starts on a cache line, whatever the alignment of the
     /// memory: the last one carved (the replay) is aligned only if the
     /// slack counted for the skips before it sufficed.
     #[test]
     fn buffers_start_on_cache_lines() {
         let cfg = point_config();
-        crate::memory::assert_carved_on_lines(Td3::mem_len(&cfg), |mem| {
-            let agent = Td3::new(cfg, mem, 1).unwrap();
-            [
-                &*agent.actor.params,
-                &*agent.critic1.params,
-                &*agent.critic2.as_ref().unwrap().grads,
-                &*agent.work.critic_tape,
-                &*agent.experience.replay.obs,
-            ]
-            .map(<[f32]>::as_ptr)
-            .to_vec()
-        });
+        for family in FAMILIES {
+            crate::memory::assert_carved_on_lines(Td3::mem_len_for(&cfg, family), |mem| {
+                let agent = Td3::new_for(cfg, mem, 1, family).unwrap();
+                let last_critic = agent.critic2.as_ref().unwrap_or(&agent.critic1);
+                [
+                    &*agent.actor.params,
+                    &*agent.critic1.params,
+                    &*last_critic.grads,
+                    &*agent.work.critic_tape,
+                    &*agent.work.grad_q,
+                    &*agent.experience.replay.obs,
+                ]
+                .map(<[f32]>::as_ptr)
+                .to_vec()
+            });
+        }
     }
 
     fn point_config() -> Td3Config {
@@ -1010,7 +1024,9 @@ mod tests {
         let mut out: Vec<u32> = a.rng.state().iter().map(|&b| u32::from(b)).collect();
         a.actor.bits(&mut out);
         a.critic1.bits(&mut out);
-        a.critic2.as_ref().unwrap().bits(&mut out);
+        if let Some(critic2) = &a.critic2 {
+            critic2.bits(&mut out);
+        }
         a.experience.bits(&mut out);
         out.push(a.actor_loss.map_or(u32::MAX, f32::to_bits));
         out
@@ -1026,7 +1042,7 @@ mod tests {
     #[test]
     fn a_diverged_update_changes_nothing() {
         use super::super::off_policy::divergence::{poison_action_input, transition};
-        for case in 0..3 {
+        for (case, family) in (0..3).flat_map(|c| FAMILIES.map(|f| (c, f))) {
             let cfg = Td3Config {
                 learning_starts: 8,
                 random_steps: 0,
@@ -1035,8 +1051,8 @@ mod tests {
                 policy_delay: 1,
                 ..point_config()
             };
-            let mut mem = vec![0.0; Td3::mem_len(&cfg)];
-            let mut agent = Td3::new(cfg, &mut mem, 5).unwrap();
+            let mut mem = Vec::new();
+            let mut agent = build(cfg, family, &mut mem, 5);
             let reward = if case == 0 { f32::MAX } else { -0.5 };
             for _ in 0..8 {
                 agent.observe(&transition(reward)).unwrap();
@@ -1051,10 +1067,14 @@ mod tests {
             }
             let before = state_bits(&agent);
             for _ in 0..2 {
-                assert_eq!(agent.train_when_due(), Err(Error::Diverged), "case {case}");
+                assert_eq!(
+                    agent.train_when_due(),
+                    Err(Error::Diverged),
+                    "case {case}, {family:?}"
+                );
                 assert!(
                     state_bits(&agent) == before,
-                    "case {case}: the agent changed"
+                    "case {case}, {family:?}: the agent changed"
                 );
                 assert_eq!(agent.experience.due(), 1);
             }
@@ -1077,21 +1097,23 @@ mod tests {
             random_steps: 0,
             ..point_config()
         };
-        let mut mem = vec![0.0; Td3::mem_len(&cfg)];
-        let mut agent = Td3::new(cfg, &mut mem, 5).unwrap();
-        // Hidden weights of f32::MAX make every ReLU unit infinite (ReLU
-        // maps NaN to 0, so they must all be positive); output weights of
-        // alternating sign then add +∞ and −∞.
-        let n = agent.actor.params.len();
-        let outputs = agent.cfg.actor.outputs();
-        let (hidden, last) = agent.actor.params.split_at_mut(n - 33 * outputs);
-        hidden.fill(f32::MAX);
-        for (i, w) in last.iter_mut().enumerate() {
-            *w = if i % 2 == 0 { f32::MAX } else { -f32::MAX };
+        for family in FAMILIES {
+            let mut mem = Vec::new();
+            let mut agent = build(cfg, family, &mut mem, 5);
+            // Hidden weights of f32::MAX make every ReLU unit infinite (ReLU
+            // maps NaN to 0, so they must all be positive); output weights of
+            // alternating sign then add +∞ and −∞.
+            let n = agent.actor.params.len();
+            let outputs = agent.cfg.actor.outputs();
+            let (hidden, last) = agent.actor.params.split_at_mut(n - 33 * outputs);
+            hidden.fill(f32::MAX);
+            for (i, w) in last.iter_mut().enumerate() {
+                *w = if i % 2 == 0 { f32::MAX } else { -f32::MAX };
+            }
+            let mut action = [7.0];
+            assert_eq!(agent.act_greedy(&[0.5], &mut action), Err(Error::Diverged));
+            assert_eq!(agent.act(&[0.5], &mut action), Err(Error::Diverged));
+            assert_eq!(action, [7.0]);
         }
-        let mut action = [7.0];
-        assert_eq!(agent.act_greedy(&[0.5], &mut action), Err(Error::Diverged));
-        assert_eq!(agent.act(&[0.5], &mut action), Err(Error::Diverged));
-        assert_eq!(action, [7.0]);
     }
 }
