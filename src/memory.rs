@@ -20,6 +20,43 @@ pub(crate) const fn slack(blocks: usize) -> usize {
     blocks * (LINE - 1)
 }
 
+/// Layouts are stated once, in saturating arithmetic (`saturating_mul`,
+/// [`batch_len`], [`sum`]): a length that would overflow `usize` is
+/// `usize::MAX`, and so is every sum it enters, which [`fitting`] then
+/// refuses; a length that fits was computed exactly. So one `const fn`
+/// gives both an agent's `mem_len` and the check that a configuration from
+/// outside (the C API) fits in memory.
+///
+/// `len(batch)` of a buffer whose length is affine in the batch size,
+/// `len(b) = len(0) + b·(len(1) − len(0))`, from its lengths at 0 and 1
+/// rows (the networks' tapes and scratch), saturating.
+pub(crate) const fn batch_len(at_0: usize, at_1: usize, batch: usize) -> usize {
+    at_1.saturating_sub(at_0)
+        .saturating_mul(batch)
+        .saturating_add(at_0)
+}
+
+/// The saturating sum of buffer lengths.
+pub(crate) const fn sum(parts: &[usize]) -> usize {
+    let mut total: usize = 0;
+    let mut i = 0;
+    while i < parts.len() {
+        total = total.saturating_add(parts[i]);
+        i += 1;
+    }
+    total
+}
+
+/// `floats` if their bytes fit one slice (at most `isize::MAX`), the
+/// layout's total being exact then.
+pub(crate) const fn fitting(floats: usize) -> Option<usize> {
+    if floats <= isize::MAX as usize / core::mem::size_of::<f32>() {
+        Some(floats)
+    } else {
+        None
+    }
+}
+
 /// Takes `len` floats of `*rest`, from the first 64-byte boundary unless
 /// fewer than `len` floats would remain (then from the start: the buffer is
 /// only slower). An empty buffer skips nothing.
@@ -89,5 +126,19 @@ mod tests {
         let mut rest = &mut store[1..11];
         assert_eq!(take(&mut rest, 10).len(), 10);
         assert!(rest.is_empty());
+    }
+
+    /// Exact while the lengths fit; `usize::MAX` from the first overflow
+    /// on, which `fitting` refuses.
+    #[test]
+    fn layout_arithmetic_saturates_and_fitting_refuses_it() {
+        assert_eq!(sum(&[1, 2, 3]), 6);
+        assert_eq!(sum(&[usize::MAX - 1, 1, 5]), usize::MAX);
+        assert_eq!(batch_len(7, 10, 4), 19);
+        assert_eq!(batch_len(7, 10, usize::MAX / 2), usize::MAX);
+        let most = isize::MAX as usize / 4;
+        assert_eq!(fitting(most), Some(most));
+        assert_eq!(fitting(most + 1), None);
+        assert_eq!(fitting(sum(&[most, batch_len(0, 3, usize::MAX)])), None);
     }
 }

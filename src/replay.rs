@@ -26,9 +26,10 @@ pub struct ReplayShape {
 }
 
 impl ReplayShape {
-    /// Floats of storage: `capacity × (2·obs_dim + action_dim + 2)`.
+    /// Floats of storage: `capacity × (2·obs_dim + action_dim + 2)`
+    /// (`usize::MAX` if that overflows).
     pub const fn mem_len(&self) -> usize {
-        self.capacity * self.floats_per_transition()
+        self.capacity.saturating_mul(self.floats_per_transition())
     }
 
     /// Floats stored per transition.

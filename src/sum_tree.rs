@@ -50,7 +50,7 @@ pub struct SumTree<'a> {
 impl<'a> SumTree<'a> {
     /// Floats of memory a tree over `leaves` priorities needs: `2·leaves`.
     pub const fn mem_len(leaves: usize) -> usize {
-        2 * leaves
+        leaves.saturating_mul(2)
     }
 
     /// A tree with every priority 0 over `mem` ([`SumTree::mem_len`]

@@ -619,7 +619,7 @@ mod tests {
     /// large C replay capacity).
     #[test]
     fn too_large_is_refused() {
-        // (td3.rs checks the checked size against `mem_len` for DDPG too.)
+        // (td3.rs checks the layout for DDPG too.)
         let huge = DdpgConfig {
             replay_capacity: usize::MAX / 8,
             ..point_config(concat())

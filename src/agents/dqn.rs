@@ -5,7 +5,7 @@
 
 use super::{Counters, MeanLoss, Transition};
 use crate::error::{check_finite, check_len};
-use crate::memory::{slack, take};
+use crate::memory::{batch_len, fitting, slack, sum, take};
 use crate::nn::loss::Regression;
 use crate::nn::{soft_update, Activation, MlpRef, MlpShape};
 use crate::optim::{clip_global_norm, AdamConfig, Optimizer};
@@ -241,68 +241,31 @@ struct Layout {
 }
 
 impl Layout {
+    /// The lengths for `cfg`, saturating (see [`crate::memory::sum`]).
     const fn of(cfg: &DqnConfig) -> Self {
         let net = &cfg.network;
         let b = cfg.batch_size;
+        let prioritized = cfg.prioritized.is_some() as usize;
         Layout {
             params: net.param_count(),
             optimizer_state: cfg.optimizer.state_len(net.param_count()),
-            tape: net.tape_len(b),
-            scratch: net.scratch_len(b),
+            tape: batch_len(net.tape_len(0), net.tape_len(1), b),
+            scratch: batch_len(net.scratch_len(0), net.scratch_len(1), b),
             act_scratch: net.scratch_len(1) + net.outputs(),
-            batch_q: b * net.outputs(),
-            batch_obs: b * net.inputs(),
+            batch_q: b.saturating_mul(net.outputs()),
+            batch_obs: b.saturating_mul(net.inputs()),
             batch: b,
             replay: cfg.replay_shape().mem_len(),
-            priorities: if cfg.prioritized.is_some() {
-                Priorities::mem_len(cfg.replay_capacity)
-            } else {
-                0
-            },
-            batch_prioritized: if cfg.prioritized.is_some() { b } else { 0 },
+            priorities: prioritized * Priorities::mem_len(cfg.replay_capacity),
+            batch_prioritized: prioritized * b,
         }
     }
 
-    /// [`Layout::total`] with overflow checks, for configurations that come
-    /// from outside (the C API): `None` if the count overflows `usize` or
-    /// the bytes exceed `isize::MAX`. `cfg.network` must be valid (its
-    /// batch-independent sizes are then below 2^30). The network's buffers
-    /// are affine in the batch size (`len(b) = b·(len(1) − c) + c`), so the
-    /// shape's own functions at batch 1 give the per-row sizes and only the
-    /// products with the batch and the capacity need checking.
-    fn checked_total(cfg: &DqnConfig) -> Option<usize> {
-        let net = &cfg.network;
-        let b = cfg.batch_size;
-        let per_row_tape = net.tape_len(1) - net.max_weights();
-        let tape = b
-            .checked_mul(per_row_tape)?
-            .checked_add(net.max_weights())?;
-        let scratch = b.checked_mul(net.scratch_len(1))?;
-        let batch_q = b.checked_mul(net.outputs())?;
-        let batch_obs = b.checked_mul(net.inputs())?;
-        let replay = cfg
-            .replay_capacity
-            .checked_mul(cfg.replay_shape().floats_per_transition())?;
-        let (priorities, batch_prioritized) = if cfg.prioritized.is_some() {
-            (cfg.replay_capacity.checked_mul(2)?, b.checked_mul(2)?)
-        } else {
-            (0, 0)
-        };
-        let params = net.param_count();
-        let total = params
-            .checked_mul(3)?
-            .checked_add(cfg.optimizer.state_len(params))?
-            .checked_add(tape)?
-            .checked_add(scratch)?
-            .checked_add(net.scratch_len(1) + net.outputs())?
-            .checked_add(batch_q.checked_mul(3)?)?
-            .checked_add(batch_obs.checked_mul(2)?)?
-            .checked_add(b.checked_mul(3)?)?
-            .checked_add(replay)?
-            .checked_add(priorities)?
-            .checked_add(batch_prioritized)?
-            .checked_add(slack(Self::BUFFERS))?;
-        (total <= isize::MAX as usize / core::mem::size_of::<f32>()).then_some(total)
+    /// The floats of memory for `cfg`, if they fit one slice (configurations
+    /// from outside, the C API, may not). `cfg.network` must be valid (its
+    /// batch-independent sizes are then below 2^30).
+    const fn checked_total(cfg: &DqnConfig) -> Option<usize> {
+        fitting(Self::of(cfg).total())
     }
 
     /// Buffers [`Dqn::new`] carves (see [`Layout::total`]; the
@@ -315,18 +278,20 @@ impl Layout {
         // observation batches; actions, rewards, masks; with prioritised
         // replay its tree, and a batch's weights and slots; each on a
         // cache line.
-        slack(Self::BUFFERS)
-            + 3 * self.params
-            + self.optimizer_state
-            + self.tape
-            + self.scratch
-            + self.act_scratch
-            + 3 * self.batch_q
-            + 2 * self.batch_obs
-            + 3 * self.batch
-            + self.replay
-            + self.priorities
-            + 2 * self.batch_prioritized
+        sum(&[
+            slack(Self::BUFFERS),
+            self.params.saturating_mul(3),
+            self.optimizer_state,
+            self.tape,
+            self.scratch,
+            self.act_scratch,
+            self.batch_q.saturating_mul(3),
+            self.batch_obs.saturating_mul(2),
+            self.batch.saturating_mul(3),
+            self.replay,
+            self.priorities,
+            self.batch_prioritized.saturating_mul(2),
+        ])
     }
 }
 
@@ -1171,11 +1136,13 @@ mod tests {
         ));
     }
 
-    /// The overflow-checked size agrees with the plain one (the affine
-    /// decomposition of the tape is right, dropout included), and a
-    /// configuration whose memory cannot be addressed is refused.
+    /// The layout's saturating lengths, from the network's at 0 and 1 rows,
+    /// are its exact lengths at the batch size (the affine decomposition of
+    /// the tape is right, dropout included), and a configuration whose
+    /// memory cannot be addressed, from a large replay or a large batch, is
+    /// refused.
     #[test]
-    fn checked_size_matches_and_refuses_overflow() {
+    fn layout_is_exact_and_refuses_overflow() {
         let with_dropout = MlpShape::new(5)
             .dense(33, Activation::Tanh)
             .dropout(0.2)
@@ -1195,19 +1162,27 @@ mod tests {
                 ..corridor_config()
             };
             cfg.validate().unwrap();
+            let layout = Layout::of(&cfg);
+            assert_eq!(layout.tape, network.tape_len(batch_size));
+            assert_eq!(layout.scratch, network.scratch_len(batch_size));
             assert_eq!(Layout::checked_total(&cfg), Some(Dqn::mem_len(&cfg)));
         }
-        let huge = DqnConfig {
-            replay_capacity: usize::MAX / 4,
-            ..corridor_config()
-        };
-        assert!(matches!(
-            huge.validate(),
-            Err(Error::InvalidConfig {
-                field: "replay_capacity",
-                ..
-            })
-        ));
+        for (replay_capacity, batch_size) in
+            [(usize::MAX / 4, 32), (usize::MAX / 2, usize::MAX / 2)]
+        {
+            let huge = DqnConfig {
+                replay_capacity,
+                batch_size,
+                ..corridor_config()
+            };
+            assert!(matches!(
+                huge.validate(),
+                Err(Error::InvalidConfig {
+                    field: "replay_capacity",
+                    ..
+                })
+            ));
+        }
     }
 
     fn checkpoint(agent: &Dqn<'_>) -> Vec<u8> {

@@ -10,7 +10,7 @@ use crate::optim::{clip_global_norm, Optimizer};
 use crate::replay::{Batch, Replay, ReplayShape};
 use crate::{Clock, Error, Rng};
 
-pub(super) use crate::memory::{slack, take};
+pub(super) use crate::memory::{batch_len, fitting, slack, sum, take};
 
 /// The value of a counter for a schedule.
 pub(super) fn clock(counters: &Counters, clock: Clock) -> u32 {
@@ -72,9 +72,14 @@ pub(super) struct TrainSchedule {
     pub gradient_steps: u32,
 }
 
-/// Floats of the replay and the sampled batch.
+/// Floats of the replay and the sampled batch (saturating, as every
+/// layout: see [`crate::memory::sum`]).
 pub(super) const fn experience_len(shape: ReplayShape, batch: usize) -> usize {
-    shape.mem_len() + batch * (2 * shape.obs_dim + shape.action_dim + 2) + slack(EXPERIENCE_BUFFERS)
+    sum(&[
+        shape.mem_len(),
+        batch.saturating_mul(2 * shape.obs_dim + shape.action_dim + 2),
+        slack(EXPERIENCE_BUFFERS),
+    ])
 }
 
 /// Buffers [`Experience::new`] carves: five of the batch and the replay.
@@ -90,40 +95,8 @@ pub(super) const fn carved_slack(networks: usize, work: usize) -> usize {
 /// Buffers [`Trained::carve`] takes.
 const TRAINED_BUFFERS: usize = 5;
 
-/// [`experience_len`] with the products checked.
-pub(super) fn checked_experience_len(shape: ReplayShape, batch: usize) -> Option<usize> {
-    let row = shape.floats_per_transition();
-    shape
-        .capacity
-        .checked_add(batch)?
-        .checked_mul(row)?
-        .checked_add(slack(EXPERIENCE_BUFFERS))
-}
-
-/// `len(batch)` for a buffer whose length is affine in the batch size,
-/// `len(b) = len(0) + b·(len(1) − len(0))` (the networks' tapes and
-/// scratch, and their maximum), with the product checked; `len(0)` and
-/// `len(1)` are small for valid shapes.
-pub(super) fn checked_batch_len(len: impl Fn(usize) -> usize, batch: usize) -> Option<usize> {
-    let (fixed, one) = (len(0), len(1));
-    one.checked_sub(fixed)?
-        .checked_mul(batch)?
-        .checked_add(fixed)
-}
-
-/// The sum of buffer lengths, if it does not overflow and its bytes fit
-/// one slice. The agents' layouts are sums of nonnegative terms, so a
-/// total that passes this check was computed without overflow by their
-/// unchecked `const fn`s too.
-pub(super) fn checked_sum(parts: &[Option<usize>]) -> Option<usize> {
-    let mut total: usize = 0;
-    for &part in parts {
-        total = total.checked_add(part?)?;
-    }
-    (total <= isize::MAX as usize / core::mem::size_of::<f32>()).then_some(total)
-}
-
-/// The error of a configuration whose memory [`checked_sum`] refused.
+/// The error of a configuration whose memory does not fit one slice
+/// ([`crate::memory::fitting`] refused it).
 pub(super) fn too_large() -> Error {
     invalid(
         "replay_capacity",
@@ -281,7 +254,11 @@ impl<'a> Trained<'a> {
     ) -> usize {
         let copies = 2 + target as usize + staged as usize;
         // Five buffers (see `carve`), the absent ones empty.
-        copies * params + optimizer.state_len(params) + slack(TRAINED_BUFFERS)
+        sum(&[
+            copies.saturating_mul(params),
+            optimizer.state_len(params),
+            slack(TRAINED_BUFFERS),
+        ])
     }
 
     /// Carves the buffers out of `rest`; parameters, target and state are

@@ -44,7 +44,7 @@ use super::contract::{ActionSpace, Agent, Checkpoint, ContinuousAgent, DiscreteA
 use super::rollout::gae;
 use super::{Counters, MeanLoss, Transition};
 use crate::error::{check_finite, check_len};
-use crate::memory::{slack, take};
+use crate::memory::{batch_len, fitting, slack, sum, take};
 use crate::nn::{Activation, MlpRef, MlpShape};
 use crate::optim::{clip_global_norm, AdamConfig, Optimizer};
 use crate::{Error, Rng, Schedule};
@@ -349,6 +349,12 @@ impl PpoConfig {
                 ));
             }
         }
+        if fitting(Ppo::mem_len(self)).is_none() {
+            return Err(invalid(
+                "n_envs, n_steps",
+                "the agent's memory would exceed what one f32 slice can address",
+            ));
+        }
         Ok(())
     }
 }
@@ -366,40 +372,42 @@ const fn buffers(cfg: &PpoConfig) -> usize {
     }
 }
 
-/// Lengths of the buffers, in the order [`Ppo::new`] carves them.
+/// Lengths of the buffers, in the order [`Ppo::new`] carves them,
+/// saturating (see [`crate::memory::sum`]).
 const fn buffer_lens(cfg: &PpoConfig) -> [usize; BUFFERS] {
     let p = cfg.param_len();
     let n = cfg.rollout_len();
     let o = cfg.obs_dim();
     let b = cfg.batch_size;
     let out = cfg.actor.outputs();
-    let actor_tape = cfg.actor.tape_len(b);
-    let critic_tape = cfg.critic.tape_len(b);
+    let (a, c) = (&cfg.actor, &cfg.critic);
+    let actor_tape = batch_len(a.tape_len(0), a.tape_len(1), b);
+    let critic_tape = batch_len(c.tape_len(0), c.tape_len(1), b);
     [
-        p,                         // params
-        p,                         // grads
-        2 * p,                     // Adam moments
-        3 * p,                     // the copy for a refused update
-        o,                         // observation mean
-        o,                         // observation variance
-        n * o,                     // rollout observations
-        n * cfg.action_width(),    // rollout actions
-        n,                         // log-probabilities
-        n,                         // values
-        n,                         // rewards
-        n,                         // episode ends
-        n,                         // advantages
-        n,                         // returns
-        cfg.n_envs,                // last values
-        n,                         // shuffled indices
-        b * o,                     // minibatch observations
-        b * out,                   // actor output gradients
-        b,                         // critic output gradients
-        actor_tape,                // actor tape (also acting's scratch)
-        critic_tape,               // critic tape
-        o,                         // a normalised observation
-        out,                       // the actor's outputs for one observation
-        cfg.critic.scratch_len(1), // the critic's scratch for one observation
+        p,                                    // params
+        p,                                    // grads
+        p.saturating_mul(2),                  // Adam moments
+        p.saturating_mul(3),                  // the copy for a refused update
+        o,                                    // observation mean
+        o,                                    // observation variance
+        n.saturating_mul(o),                  // rollout observations
+        n.saturating_mul(cfg.action_width()), // rollout actions
+        n,                                    // log-probabilities
+        n,                                    // values
+        n,                                    // rewards
+        n,                                    // episode ends
+        n,                                    // advantages
+        n,                                    // returns
+        cfg.n_envs,                           // last values
+        n,                                    // shuffled indices
+        b.saturating_mul(o),                  // minibatch observations
+        b.saturating_mul(out),                // actor output gradients
+        b,                                    // critic output gradients
+        actor_tape,                           // actor tape (also acting's scratch)
+        critic_tape,                          // critic tape
+        o,                                    // a normalised observation
+        out,                                  // the actor's outputs for one observation
+        cfg.critic.scratch_len(1),            // the critic's scratch for one observation
         if cfg.reward_norm.is_some() {
             cfg.n_envs // each environment's discounted return
         } else {
@@ -506,14 +514,7 @@ struct Minibatch {
 impl<'a> Ppo<'a> {
     /// Floats of memory for `cfg`.
     pub const fn mem_len(cfg: &PpoConfig) -> usize {
-        let lens = buffer_lens(cfg);
-        let mut total = slack(buffers(cfg));
-        let mut i = 0;
-        while i < BUFFERS {
-            total += lens[i];
-            i += 1;
-        }
-        total
+        sum(&buffer_lens(cfg)).saturating_add(slack(buffers(cfg)))
     }
 
     /// Validates `cfg` and builds the agent in `mem` (at least

@@ -12,8 +12,8 @@
 
 use super::actor::{invalid, ActionBounds, MAX_ACTION_DIM};
 use super::off_policy::{
-    carved_slack, checked_batch_len, checked_experience_len, checked_sum, clock, experience_len,
-    slack, take, too_large, Common, Experience, TrainSchedule, Trained,
+    batch_len, carved_slack, clock, experience_len, fitting, slack, sum, take, too_large, Common,
+    Experience, TrainSchedule, Trained,
 };
 use super::squashed_gaussian;
 use super::{Counters, MeanLoss, Transition};
@@ -238,14 +238,14 @@ struct Layout {
 }
 
 impl Layout {
+    /// The lengths for `cfg`, saturating (see [`crate::memory::sum`]).
     const fn of(cfg: &SacConfig) -> Self {
         let b = cfg.batch_size;
         let (a, c) = (&cfg.actor, &cfg.critic);
-        let scratch = if a.scratch_len(b) > c.scratch_len(b) {
-            a.scratch_len(b)
-        } else {
-            c.scratch_len(b)
-        };
+        let (actor_scratch, critic_scratch) = (
+            batch_len(a.scratch_len(0), a.scratch_len(1), b),
+            batch_len(c.scratch_len(0), c.scratch_len(1), b),
+        );
         let replay = ReplayShape {
             capacity: cfg.replay_capacity,
             obs_dim: cfg.obs_dim(),
@@ -256,45 +256,24 @@ impl Layout {
             // The critics' steps are staged: the policy learns through
             // them before they are taken.
             critic: Trained::mem_len(c.param_count(), true, true, &cfg.optimizer),
-            actor_tape: a.tape_len(b),
-            critic_tape: c.tape_len(b),
-            scratch,
-            batch_rows: 2 * b * cfg.action_dim(),
-            batch_actions: b * cfg.action_dim(),
+            actor_tape: batch_len(a.tape_len(0), a.tape_len(1), b),
+            critic_tape: batch_len(c.tape_len(0), c.tape_len(1), b),
+            scratch: if actor_scratch > critic_scratch {
+                actor_scratch
+            } else {
+                critic_scratch
+            },
+            batch_rows: b.saturating_mul(2 * cfg.action_dim()),
+            batch_actions: b.saturating_mul(cfg.action_dim()),
             batch: b,
             experience: experience_len(replay, b),
         }
     }
 
-    /// [`Layout::total`] with every product and sum checked (`None` if the
-    /// memory would not fit one slice: a large replay or batch on a 32-bit
-    /// target).
-    fn checked_total(cfg: &SacConfig) -> Option<usize> {
-        let (a, c, b) = (&cfg.actor, &cfg.critic, cfg.batch_size);
-        let replay = ReplayShape {
-            capacity: cfg.replay_capacity,
-            obs_dim: cfg.obs_dim(),
-            action_dim: cfg.action_dim(),
-        };
-        // Both critics' steps are staged.
-        let critic = Trained::mem_len(c.param_count(), true, true, &cfg.optimizer);
-        checked_sum(&[
-            Some(slack(WORK_BUFFERS)),
-            Some(Trained::mem_len(
-                a.param_count(),
-                false,
-                false,
-                &cfg.optimizer,
-            )),
-            Some(critic),
-            Some(critic),
-            checked_batch_len(|n| a.tape_len(n), b),
-            checked_batch_len(|n| c.tape_len(n), b),
-            checked_batch_len(|n| a.scratch_len(n).max(c.scratch_len(n)), b),
-            // 2 rows of 2·d, 5 of d, 7 single values per batch row.
-            b.checked_mul(9 * cfg.action_dim() + 7),
-            checked_experience_len(replay, b),
-        ])
+    /// The floats of memory for `cfg`, if they fit one slice (not a large
+    /// replay or batch on a 32-bit target).
+    const fn checked_total(cfg: &SacConfig) -> Option<usize> {
+        fitting(Self::of(cfg).total())
     }
 
     const fn total(&self) -> usize {
@@ -303,16 +282,19 @@ impl Layout {
         // then holds dL/d row); ε, ã, a', and dQ₁/da, dQ₂/da; log π(ã|s),
         // log π(a'|s'), the two target values, dL/dQ, Q₁ and Q₂ at ã;
         // replay and batch.
-        slack(WORK_BUFFERS)
-            + self.actor
-            + 2 * self.critic
-            + self.actor_tape
-            + self.critic_tape
-            + self.scratch
-            + 2 * self.batch_rows
-            + 5 * self.batch_actions
-            + 7 * self.batch
-            + self.experience
+        sum(&[
+            slack(WORK_BUFFERS),
+            self.actor,
+            self.critic,
+            self.critic,
+            self.actor_tape,
+            self.critic_tape,
+            self.scratch,
+            self.batch_rows.saturating_mul(2),
+            self.batch_actions.saturating_mul(5),
+            self.batch.saturating_mul(7),
+            self.experience,
+        ])
     }
 }
 
@@ -1163,21 +1145,30 @@ mod tests {
     /// instead of wrapping around (which a 32-bit target would do with a
     /// large C replay capacity).
     #[test]
-    fn checked_size_is_the_size_and_too_large_is_refused() {
+    fn layout_is_exact_and_too_large_is_refused() {
         for cfg in [point_config(), SacConfig::default()] {
-            assert_eq!(Layout::checked_total(&cfg), Some(Sac::mem_len(&cfg)));
+            let (a, c, b) = (&cfg.actor, &cfg.critic, cfg.batch_size);
+            let layout = Layout::of(&cfg);
+            assert_eq!(layout.actor_tape, a.tape_len(b));
+            assert_eq!(layout.critic_tape, c.tape_len(b));
+            assert_eq!(layout.scratch, a.scratch_len(b).max(c.scratch_len(b)));
         }
-        let huge = SacConfig {
-            replay_capacity: usize::MAX / 8,
-            ..point_config()
-        };
-        assert!(matches!(
-            huge.validate(),
-            Err(Error::InvalidConfig {
-                field: "replay_capacity",
-                ..
-            })
-        ));
+        for (replay_capacity, batch_size) in
+            [(usize::MAX / 8, 64), (usize::MAX / 2, usize::MAX / 2)]
+        {
+            let huge = SacConfig {
+                replay_capacity,
+                batch_size,
+                ..point_config()
+            };
+            assert!(matches!(
+                huge.validate(),
+                Err(Error::InvalidConfig {
+                    field: "replay_capacity",
+                    ..
+                })
+            ));
+        }
     }
 
     /// Every bit of the agent's state but scratch buffers.

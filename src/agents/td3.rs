@@ -13,8 +13,8 @@ use super::actor::{
 };
 use super::noise::{Exploration, Noise};
 use super::off_policy::{
-    carved_slack, checked_batch_len, checked_experience_len, checked_sum, clock, experience_len,
-    slack, take, too_large, Common, Experience, TrainSchedule, Trained,
+    batch_len, carved_slack, clock, experience_len, fitting, slack, sum, take, too_large, Common,
+    Experience, TrainSchedule, Trained,
 };
 use super::{Counters, MeanLoss, Transition};
 use crate::error::check_len;
@@ -222,15 +222,15 @@ struct Layout {
 }
 
 impl Layout {
+    /// The lengths for `cfg`, saturating (see [`crate::memory::sum`]).
     const fn of(cfg: &Td3Config, family: Family) -> Self {
-        let twin = family.twin();
+        let twin = family.twin() as usize;
         let b = cfg.batch_size;
         let (a, c) = (&cfg.actor, &cfg.critic);
-        let scratch = if a.scratch_len(b) > c.scratch_len(b) {
-            a.scratch_len(b)
-        } else {
-            c.scratch_len(b)
-        };
+        let (actor_scratch, critic_scratch) = (
+            batch_len(a.scratch_len(0), a.scratch_len(1), b),
+            batch_len(c.scratch_len(0), c.scratch_len(1), b),
+        );
         let replay = ReplayShape {
             capacity: cfg.replay_capacity,
             obs_dim: cfg.obs_dim(),
@@ -241,48 +241,26 @@ impl Layout {
             // The first critic's step is staged: the actor learns through
             // it before it is taken.
             critic1: Trained::mem_len(c.param_count(), true, true, &cfg.optimizer),
-            critic2: twin as usize * Trained::mem_len(c.param_count(), true, false, &cfg.optimizer),
-            actor_tape: a.tape_len(b),
-            critic_tape: c.tape_len(b),
-            scratch,
-            batch_actions: b * cfg.action_dim(),
+            critic2: twin * Trained::mem_len(c.param_count(), true, false, &cfg.optimizer),
+            actor_tape: batch_len(a.tape_len(0), a.tape_len(1), b),
+            critic_tape: batch_len(c.tape_len(0), c.tape_len(1), b),
+            scratch: if actor_scratch > critic_scratch {
+                actor_scratch
+            } else {
+                critic_scratch
+            },
+            batch_actions: b.saturating_mul(cfg.action_dim()),
             batch: b,
-            next_q2: twin as usize * b,
+            next_q2: twin * b,
             experience: experience_len(replay, b),
             work_buffers: work_buffers(family),
         }
     }
 
-    /// [`Layout::total`] with every product and sum checked (`None` if the
-    /// memory would not fit one slice: a large replay or batch on a 32-bit
-    /// target).
-    fn checked_total(cfg: &Td3Config, family: Family) -> Option<usize> {
-        let twin = family.twin();
-        let (a, c, b) = (&cfg.actor, &cfg.critic, cfg.batch_size);
-        let replay = ReplayShape {
-            capacity: cfg.replay_capacity,
-            obs_dim: cfg.obs_dim(),
-            action_dim: cfg.action_dim(),
-        };
-        let staged = Trained::mem_len(c.param_count(), true, true, &cfg.optimizer);
-        let critic =
-            usize::from(twin) * Trained::mem_len(c.param_count(), true, false, &cfg.optimizer);
-        checked_sum(&[
-            Some(slack(work_buffers(family))),
-            Some(Trained::mem_len(
-                a.param_count(),
-                true,
-                false,
-                &cfg.optimizer,
-            )),
-            Some(staged),
-            Some(critic),
-            checked_batch_len(|n| a.tape_len(n), b),
-            checked_batch_len(|n| c.tape_len(n), b),
-            checked_batch_len(|n| a.scratch_len(n).max(c.scratch_len(n)), b),
-            b.checked_mul(2 * cfg.action_dim() + 2 + usize::from(twin)),
-            checked_experience_len(replay, b),
-        ])
+    /// The floats of memory for `cfg`, if they fit one slice (not a large
+    /// replay or batch on a 32-bit target).
+    const fn checked_total(cfg: &Td3Config, family: Family) -> Option<usize> {
+        fitting(Self::of(cfg, family).total())
     }
 
     const fn total(&self) -> usize {
@@ -290,17 +268,19 @@ impl Layout {
         // critics, which train one after the other) and a prediction
         // scratch; next actions and dL/da; the target critics' values (the
         // first then holds the targets) and dL/dQ; replay and batch.
-        slack(self.work_buffers)
-            + self.actor
-            + self.critic1
-            + self.critic2
-            + self.actor_tape
-            + self.critic_tape
-            + self.scratch
-            + 2 * self.batch_actions
-            + 2 * self.batch
-            + self.next_q2
-            + self.experience
+        sum(&[
+            slack(self.work_buffers),
+            self.actor,
+            self.critic1,
+            self.critic2,
+            self.actor_tape,
+            self.critic_tape,
+            self.scratch,
+            self.batch_actions.saturating_mul(2),
+            self.batch.saturating_mul(2),
+            self.next_q2,
+            self.experience,
+        ])
     }
 }
 
@@ -983,40 +963,43 @@ mod tests {
     /// instead of wrapping around (which a 32-bit target would do with a
     /// large C replay capacity).
     #[test]
-    fn checked_size_is_the_size_and_too_large_is_refused() {
-        for cfg in [point_config(), Td3Config::default()] {
-            assert_eq!(
-                Layout::checked_total(&cfg, Family::Td3),
-                Some(Td3::mem_len(&cfg))
-            );
-        }
-        // DDPG's family, with either critic form.
-        for cfg in [
-            crate::agents::ddpg::DdpgConfig::default(),
-            crate::agents::ddpg::DdpgConfig {
-                critic: point_config().critic,
-                actor: point_config().actor,
-                action_bounds: point_config().action_bounds,
-                ..crate::agents::ddpg::DdpgConfig::default()
-            },
+    fn layout_is_exact_and_too_large_is_refused() {
+        // DDPG's family too, with either critic form.
+        for (cfg, family) in [
+            (point_config(), Family::Td3),
+            (Td3Config::default(), Family::Td3),
+            (
+                crate::agents::ddpg::DdpgConfig::default().td3(),
+                Family::Ddpg,
+            ),
+            (point_config(), Family::Ddpg),
         ] {
-            let cfg = cfg.td3();
+            let (a, c, b) = (&cfg.actor, &cfg.critic, cfg.batch_size);
+            let layout = Layout::of(&cfg, family);
+            assert_eq!(layout.actor_tape, a.tape_len(b));
+            assert_eq!(layout.critic_tape, c.tape_len(b));
+            assert_eq!(layout.scratch, a.scratch_len(b).max(c.scratch_len(b)));
             assert_eq!(
-                Layout::checked_total(&cfg, Family::Ddpg),
-                Some(Td3::mem_len_for(&cfg, Family::Ddpg))
+                Layout::checked_total(&cfg, family),
+                Some(Td3::mem_len_for(&cfg, family))
             );
         }
-        let huge = Td3Config {
-            replay_capacity: usize::MAX / 8,
-            ..point_config()
-        };
-        assert!(matches!(
-            huge.validate(),
-            Err(Error::InvalidConfig {
-                field: "replay_capacity",
-                ..
-            })
-        ));
+        for (replay_capacity, batch_size) in
+            [(usize::MAX / 8, 64), (usize::MAX / 2, usize::MAX / 2)]
+        {
+            let huge = Td3Config {
+                replay_capacity,
+                batch_size,
+                ..point_config()
+            };
+            assert!(matches!(
+                huge.validate(),
+                Err(Error::InvalidConfig {
+                    field: "replay_capacity",
+                    ..
+                })
+            ));
+        }
     }
 
     /// Every bit of the agent's state but scratch buffers.

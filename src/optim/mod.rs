@@ -31,7 +31,7 @@ impl Optimizer {
     pub const fn state_len(&self, params: usize) -> usize {
         match self {
             Optimizer::Sgd(_) => params,
-            Optimizer::Adam(_) => 2 * params,
+            Optimizer::Adam(_) => params.saturating_mul(2),
         }
     }
 
