@@ -72,8 +72,8 @@ pub enum Metric {
     /// Mean return of the evaluation episodes after training (greedy).
     Evaluation,
     /// The same episodes played by the agent of the best periodic
-    /// evaluation ([`Preset::keep_best`]); by the final agent if there was
-    /// none.
+    /// evaluation ([`Preset::keep_best`](Preset#structfield.keep_best)); by
+    /// the final agent if there was none.
     BestEvaluation,
     /// Training wall time, in seconds, until the preset's solve check
     /// first passed (infinite if it never did).
@@ -153,7 +153,89 @@ pub struct KeepBest {
 }
 
 impl Preset {
-    /// The periodic evaluations of [`Preset::keep_best`] for `seed`, as
+    /// A preset scored by 100 greedy evaluation episodes after training,
+    /// left out of the quick run, with no threshold, seed figure or target.
+    pub fn new(
+        name: &'static str,
+        env: &'static str,
+        agent: AgentConfig,
+        budget: Budget,
+        description: &'static str,
+    ) -> Self {
+        Preset {
+            name,
+            env,
+            agent,
+            budget,
+            quick_budget: None,
+            eval_episodes: 100,
+            metric: Metric::Evaluation,
+            solve_threshold: None,
+            solve: None,
+            keep_best: None,
+            seed_figure: None,
+            target: None,
+            description,
+        }
+    }
+
+    /// Runs in `reproduce --quick` with `budget`.
+    pub fn quick(mut self, budget: Budget) -> Self {
+        self.quick_budget = Some(budget);
+        self
+    }
+
+    /// Runs in `reproduce --quick` with the full budget.
+    pub fn quick_in_full(self) -> Self {
+        let budget = self.budget;
+        self.quick(budget)
+    }
+
+    /// Plays `n` greedy evaluation episodes after training.
+    pub fn eval_episodes(mut self, n: usize) -> Self {
+        self.eval_episodes = n;
+        self
+    }
+
+    /// Scores a run by `metric`.
+    pub fn metric(mut self, metric: Metric) -> Self {
+        self.metric = metric;
+        self
+    }
+
+    /// Counts a return of `threshold` as solving the environment.
+    pub fn solved_at(mut self, threshold: f64) -> Self {
+        self.solve_threshold = Some(threshold);
+        self
+    }
+
+    /// Stops training once a greedy evaluation passes `check`, whose
+    /// threshold counts as solving the environment.
+    pub fn stop_when_solved(mut self, check: SolveCheck) -> Self {
+        self.solve = Some(check);
+        self.solved_at(check.threshold)
+    }
+
+    /// Evaluates while training and keeps the best agent.
+    pub fn keep_best(mut self, keep: KeepBest) -> Self {
+        self.keep_best = Some(keep);
+        self
+    }
+
+    /// The figure the seed reported for the row.
+    pub fn seed_figure(mut self, figure: SeedFigure) -> Self {
+        self.seed_figure = Some(figure);
+        self
+    }
+
+    /// The target this project set for the row.
+    pub fn target(mut self, target: f64) -> Self {
+        self.target = Some(target);
+        self
+    }
+
+    /// The periodic evaluations of
+    /// [`Preset::keep_best`](Preset#structfield.keep_best) for `seed`, as
     /// `train --eval-every` makes them.
     pub fn periodic(&self, seed: u64) -> Option<Periodic> {
         self.keep_best.map(|k| Periodic {
@@ -698,25 +780,16 @@ fn zoo_ppo_score(env: &str) -> Option<(f64, f64)> {
 /// published score less one standard deviation (within one of it, or
 /// better).
 fn ppo_preset(
-    (name, env, cfg): (&'static str, &'static str, PpoConfig),
+    name: &'static str,
+    env: &'static str,
+    cfg: PpoConfig,
     steps: u64,
-    quick: Option<u64>,
     description: &'static str,
 ) -> Preset {
+    let budget = Budget::Steps(steps);
     Preset {
-        name,
-        env,
-        agent: AgentConfig::Ppo(cfg),
-        budget: Budget::Steps(steps),
-        quick_budget: quick.map(Budget::Steps),
-        eval_episodes: 100,
-        metric: Metric::Evaluation,
-        solve_threshold: None,
-        solve: None,
-        keep_best: None,
-        seed_figure: None,
         target: zoo_ppo_score(env).map(|(mean, sd)| mean - sd),
-        description,
+        ..Preset::new(name, env, AgentConfig::Ppo(cfg), budget, description)
     }
 }
 
@@ -724,51 +797,43 @@ fn ppo_preset(
 fn ppo_presets() -> Vec<Preset> {
     let n = ObsNorm::default();
     let r = RewardNorm::default();
-    let fast = Preset {
-        metric: Metric::TimeToSolve,
-        solve_threshold: Some(475.0),
-        solve: Some(SolveCheck {
+    vec![
+        ppo_preset(
+            "fast-cartpole-v1-ppo",
+            "CartPole-v1",
+            zoo_cartpole_ppo(),
+            100_000,
+            "zoo-cartpole-v1-ppo stopped at the first greedy evaluation (20 episodes, every 1,024 steps) whose mean reaches 475",
+        )
+        .quick_in_full()
+        .metric(Metric::TimeToSolve)
+        .stop_when_solved(SolveCheck {
             every_steps: 1_024,
             episodes: 20,
             threshold: 475.0,
             seed: 10_000,
-        }),
-        target: Some(1.0),
-        ..ppo_preset(
-            ("fast-cartpole-v1-ppo", "CartPole-v1", zoo_cartpole_ppo()),
-            100_000,
-            Some(100_000),
-            "zoo-cartpole-v1-ppo stopped at the first greedy evaluation (20 episodes, every 1,024 steps) whose mean reaches 475",
-        )
-    };
-    vec![
-        fast,
+        })
+        .target(1.0),
         ppo_preset(
-            (
-                "zoo-cartpole-v1-ppo",
+            "zoo-cartpole-v1-ppo",
             "CartPole-v1",
             zoo_cartpole_ppo(),
-            ),
             100_000,
-            Some(100_000),
             "RL-Zoo's CartPole-v1 PPO: 8 envs x 32 steps, batch 256, 20 epochs, gamma 0.98, lambda 0.8, lr and clip linear from 1e-3 and 0.2, 100k steps",
-        ),
+        )
+        .quick_in_full(),
         ppo_preset(
-            (
-                "zoo-pendulum-ppo",
+            "zoo-pendulum-ppo",
             "Pendulum-v1",
             zoo_ppo(3, gaussian(1, 2.0, 0.0), 1, 4, 1024, |c| {
                 c.gamma = 0.9;
                 c.learning_rate = Schedule::Constant(1e-3);
             }),
-            ),
             100_000,
-            None,
             "RL-Zoo's Pendulum-v1 PPO: 4 envs x 1024 steps, batch 64, 10 epochs, gamma 0.9, lr 1e-3, 100k steps; a state-independent Gaussian where RL-Zoo uses gSDE",
         ),
         ppo_preset(
-            (
-                "zoo-acrobot-ppo",
+            "zoo-acrobot-ppo",
             "Acrobot-v1",
             zoo_ppo(6, PpoPolicy::Categorical, 3, 16, 256, |c| {
                 c.n_epochs = 4;
@@ -776,14 +841,11 @@ fn ppo_presets() -> Vec<Preset> {
                 c.obs_norm = Some(n);
                 c.reward_norm = Some(r);
             }),
-            ),
             1_000_000,
-            None,
             "RL-Zoo's Acrobot-v1 PPO: 16 envs x 256 steps, 4 epochs, lambda 0.94, observations and rewards normalised, 1M steps",
         ),
         ppo_preset(
-            (
-                "zoo-mountaincarcontinuous-ppo",
+            "zoo-mountaincarcontinuous-ppo",
             "MountainCarContinuous-v0",
             zoo_ppo(2, gaussian(1, 1.0, -3.29), 1, 1, 8, |c| {
                 c.batch_size = 8;
@@ -797,14 +859,11 @@ fn ppo_presets() -> Vec<Preset> {
                 c.obs_norm = Some(n);
                 c.reward_norm = Some(r);
             }),
-            ),
             20_000,
-            None,
             "RL-Zoo's MountainCarContinuous-v0 PPO: 1 env x 8 steps, 10 epochs, gamma 0.9999, lr 7.77e-5, ent 0.00429, clip 0.1, log std from -3.29, observations and rewards normalised, 20k steps; batch 8 where RL-Zoo asks 256 of an 8-step rollout; no gSDE",
         ),
         ppo_preset(
-            (
-                "zoo-lunarlander-ppo",
+            "zoo-lunarlander-ppo",
             "LunarLander-v3",
             zoo_ppo(8, PpoPolicy::Categorical, 4, 16, 1024, |c| {
                 c.n_epochs = 4;
@@ -812,14 +871,11 @@ fn ppo_presets() -> Vec<Preset> {
                 c.gae_lambda = 0.98;
                 c.ent_coef = 0.01;
             }),
-            ),
             1_000_000,
-            None,
             "RL-Zoo's LunarLander PPO: 16 envs x 1024 steps, batch 64, 4 epochs, gamma 0.999, lambda 0.98, ent 0.01, 1M steps",
         ),
         ppo_preset(
-            (
-                "zoo-lunarlandercontinuous-ppo",
+            "zoo-lunarlandercontinuous-ppo",
             "LunarLanderContinuous-v3",
             zoo_ppo(8, gaussian(2, 1.0, 0.0), 2, 16, 1024, |c| {
                 c.n_epochs = 4;
@@ -827,14 +883,11 @@ fn ppo_presets() -> Vec<Preset> {
                 c.gae_lambda = 0.98;
                 c.ent_coef = 0.01;
             }),
-            ),
             1_000_000,
-            None,
             "RL-Zoo's LunarLanderContinuous PPO: 16 envs x 1024 steps, batch 64, 4 epochs, gamma 0.999, lambda 0.98, ent 0.01, 1M steps",
         ),
         ppo_preset(
-            (
-                "zoo-bipedalwalker-ppo",
+            "zoo-bipedalwalker-ppo",
             "BipedalWalker-v3",
             zoo_ppo(24, gaussian(4, 1.0, 0.0), 4, 32, 2048, |c| {
                 c.gamma = 0.999;
@@ -842,9 +895,7 @@ fn ppo_presets() -> Vec<Preset> {
                 c.obs_norm = Some(n);
                 c.reward_norm = Some(r);
             }),
-            ),
             5_000_000,
-            None,
             "RL-Zoo's BipedalWalker-v3 PPO: 32 envs x 2048 steps, batch 64, 10 epochs, gamma 0.999, lr 3e-4, clip 0.18, observations and rewards normalised, 5M steps",
         ),
     ]
@@ -853,342 +904,263 @@ fn ppo_presets() -> Vec<Preset> {
 /// Every preset.
 pub fn all() -> Vec<Preset> {
     let pendulum = || bounds(1, 2.0);
-    vec![
-        Preset {
-            name: "seed-pendulum-ddpg",
-            env: "Pendulum-v1",
-            agent: AgentConfig::Ddpg(DdpgConfig::default()),
-            budget: Budget::Episodes(120),
-            quick_budget: Some(Budget::Episodes(30)),
-            eval_episodes: 100,
-            metric: Metric::Evaluation,
-            solve_threshold: None,
-            solve: None,
-            keep_best: None,
-            seed_figure: Some(SeedFigure { value: -384.0, what: "average reward over 100 episodes (§III.D.1)" }),
-            target: Some(-200.0),
-            description: "Table III Pendulum row: actor 256-256 tanh, branched critic (16-32 | 32 | 256-256), critic α 0.001, actor α 0.0001, γ 0.99, τ 0.001, batch 64, ε-gated unit noise (zero-mean)",
-        },
-        Preset {
-            name: "rltools-pendulum-ddpg",
-            env: "Pendulum-v1",
-            agent: AgentConfig::Ddpg(small_ddpg(3, 1, pendulum())),
-            budget: Budget::Steps(10_001),
-            quick_budget: Some(Budget::Steps(10_001)),
-            eval_episodes: 100,
-            metric: Metric::Evaluation,
-            solve_threshold: None,
-            solve: None,
-            keep_best: None,
-            seed_figure: None,
-            target: Some(-200.0),
-            description: "DDPG at RLtools' TD3 sizes: 64-64, batch 100, replay 10,000, Gaussian noise 0.1, 10,001 steps",
-        },
-        Preset {
-            name: "rltools-pendulum-td3",
-            env: "Pendulum-v1",
-            agent: AgentConfig::Td3(rltools_td3(3, 1, pendulum())),
-            budget: Budget::Steps(10_001),
-            quick_budget: Some(Budget::Steps(10_001)),
-            eval_episodes: 100,
-            metric: Metric::Evaluation,
-            solve_threshold: None,
-            solve: None,
-            keep_best: None,
-            seed_figure: None,
-            target: Some(-170.0),
-            description: "RLtools' TD3 Pendulum configuration: 64-64, batch 100, replay 10,000, delay 2, noise 0.1, target noise 0.2 clipped at 0.5, 10,001 steps",
-        },
-        Preset {
-            name: "rltools-pendulum-sac",
-            env: "Pendulum-v1",
-            agent: AgentConfig::Sac(small_sac(3, 1, pendulum())),
-            budget: Budget::Steps(10_001),
-            quick_budget: Some(Budget::Steps(10_001)),
-            eval_episodes: 100,
-            metric: Metric::Evaluation,
-            solve_threshold: None,
-            solve: None,
-            keep_best: None,
-            seed_figure: None,
-            target: Some(-170.0),
-            description: "SAC with automatic entropy tuning at RLtools' sizes: 64-64, batch 100, replay 10,000, 10,001 steps",
-        },
-        Preset {
-            name: "zoo-pendulum-td3",
-            env: "Pendulum-v1",
-            agent: AgentConfig::Td3(zoo_td3(3, 1, pendulum())),
-            budget: Budget::Steps(20_000),
-            quick_budget: None,
-            eval_episodes: 100,
-            metric: Metric::Evaluation,
-            solve_threshold: None,
-            solve: None,
-            keep_best: None,
-            seed_figure: None,
-            target: Some(-170.0),
-            description: "RL-Zoo's Pendulum TD3: [400, 300], batch 256, 10,000 random steps first, 20,000 steps",
-        },
-        Preset {
-            name: "zoo-pendulum-sac",
-            env: "Pendulum-v1",
-            agent: AgentConfig::Sac(zoo_sac(3, 1, pendulum())),
-            budget: Budget::Steps(20_000),
-            quick_budget: None,
-            eval_episodes: 100,
-            metric: Metric::Evaluation,
-            solve_threshold: None,
-            solve: None,
-            keep_best: None,
-            seed_figure: None,
-            target: Some(-170.0),
-            description: "RL-Zoo's Pendulum SAC: [256, 256], batch 256, 20,000 steps",
-        },
-        Preset {
-            name: "best-lunarlandercontinuous-sac",
-            env: "LunarLanderContinuous-v3",
-            agent: AgentConfig::Sac(lunarlander_continuous_sac()),
-            budget: Budget::Steps(300_000),
-            quick_budget: Some(Budget::Steps(15_000)),
-            eval_episodes: 100,
-            metric: Metric::Evaluation,
-            solve_threshold: Some(200.0),
-            solve: None,
-            keep_best: None,
-            seed_figure: None,
-            target: Some(200.0),
-            description: "SAC after RL-Zoo's preset with 256-256 networks, 300,000 steps",
-        },
-        Preset {
-            name: "seed-bipedalwalker-ddpg",
-            env: "BipedalWalker-v3",
-            agent: AgentConfig::Ddpg(seed_bipedal_ddpg()),
-            budget: Budget::Episodes(2000),
-            quick_budget: None,
-            eval_episodes: 10,
-            metric: Metric::Evaluation,
-            solve_threshold: Some(300.0),
-            solve: None,
-            keep_best: None,
-            seed_figure: Some(SeedFigure { value: -104.0, what: "average reward over 100 episodes (§III.D.2)" }),
-            target: None,
-            description: "Table III BipedalWalker row with the seed's DDPG script networks (appendix T), zero-mean noise",
-        },
-        Preset {
-            name: "zoo-bipedalwalker-td3",
-            env: "BipedalWalker-v3",
-            agent: AgentConfig::Td3(zoo_td3(24, 4, bounds(4, 1.0))),
-            budget: Budget::Steps(300_000),
-            quick_budget: None,
-            eval_episodes: 100,
-            metric: Metric::Evaluation,
-            solve_threshold: Some(300.0),
-            solve: None,
-            keep_best: None,
-            seed_figure: None,
-            target: Some(300.0),
-            description: "RL-Zoo's BipedalWalker TD3: [400, 300], batch 256, γ 0.98, 10,000 random steps first, one update per step, 300,000 steps",
-        },
-        Preset {
-            name: "best-bipedalwalker-td3",
-            env: "BipedalWalker-v3",
-            agent: AgentConfig::Td3(best_bipedalwalker_td3()),
-            budget: Budget::Steps(500_000),
-            quick_budget: None,
-            eval_episodes: 100,
-            metric: Metric::BestEvaluation,
-            solve_threshold: Some(300.0),
-            solve: None,
-            keep_best: Some(KeepBest {
-                every_steps: 25_000,
-                episodes: 10,
-            }),
-            seed_figure: None,
-            target: Some(300.0),
-            description: "zoo-bipedalwalker-td3 over 500,000 steps, both learning rates decayed linearly from 1e-3 to 0 over them; greedy evaluations of 10 episodes every 25,000 steps keep the best agent, which the row scores",
-        },
-        Preset {
-            name: "seed-mountaincar-sarsa",
-            env: "MountainCar-v0",
-            agent: AgentConfig::Sarsa(SarsaConfig::SEED_MOUNTAIN_CAR),
-            budget: Budget::Episodes(1000),
-            quick_budget: Some(Budget::Episodes(1000)),
-            eval_episodes: 20,
-            metric: Metric::LastEpisodes(100),
-            solve_threshold: Some(-110.0),
-            solve: None,
-            keep_best: None,
-            seed_figure: None,
-            target: None,
-            description: "Table I MountainCar row: RBF n = 6 (variance 2/(n−1)), α 0.05, γ 1, ε 1→0.1, one-step SARSA; the seed reached its plateau after 400 episodes (no figure)",
-        },
-        Preset {
-            name: "tiles-mountaincar-sarsa",
-            env: "MountainCar-v0",
-            agent: AgentConfig::Sarsa(SarsaConfig::MOUNTAIN_CAR_TILES),
-            budget: Budget::Episodes(1000),
-            quick_budget: Some(Budget::Episodes(1000)),
-            eval_episodes: 20,
-            metric: Metric::LastEpisodes(100),
-            solve_threshold: Some(-110.0),
-            solve: None,
-            keep_best: None,
-            seed_figure: None,
-            target: Some(-130.0),
-            description: "Tile coding, 8 tilings of 8 × 8, α 0.5/8 per weight, ε 0 (Sutton & Barto Example 10.1)",
-        },
-        Preset {
-            name: "seed-cartpole-sarsa",
-            env: "CartPole-v1",
-            agent: AgentConfig::Sarsa(SarsaConfig::SEED_CARTPOLE),
-            budget: Budget::Episodes(400),
-            quick_budget: Some(Budget::Episodes(400)),
-            eval_episodes: 20,
-            metric: Metric::LastEpisodes(100),
-            solve_threshold: Some(475.0),
-            solve: None,
-            keep_best: None,
-            seed_figure: None,
-            target: None,
-            description: "Table I CartPole row: RBF n = 6 over 6⁴ features, α 0.05, γ 1, ε 1→0.1; the seed's SARSA did no better than random (no figure)",
-        },
-        Preset {
-            name: "tiles-cartpole-sarsa",
-            env: "CartPole-v1",
-            agent: AgentConfig::Sarsa(SarsaConfig::CARTPOLE_TILES),
-            budget: Budget::Episodes(1000),
-            quick_budget: Some(Budget::Episodes(400)),
-            eval_episodes: 20,
-            metric: Metric::LastEpisodes(100),
-            solve_threshold: Some(475.0),
-            solve: None,
-            keep_best: None,
-            seed_figure: None,
-            target: None,
-            description: "SARSA(λ = 0.8, replacing traces), 16 tilings of 4⁴, α 0.7, γ 0.99, ε 0.03",
-        },
-        Preset {
-            name: "seed-cartpole-dqn",
-            env: "CartPole-v0",
-            agent: AgentConfig::Dqn(seed_cartpole_dqn()),
-            budget: Budget::Episodes(400),
-            quick_budget: Some(Budget::Episodes(400)),
-            eval_episodes: 20,
-            metric: Metric::TrainingWindow { from: 250, to: 350 },
-            solve_threshold: Some(195.0),
-            solve: None,
-            keep_best: None,
-            seed_figure: Some(SeedFigure { value: 174.0, what: "mean reward, episodes 250–350 (Table II)" }),
-            target: Some(174.0),
-            description: "Table II CartPole row as its script ran it: 4-12-24-2 ReLU, Adam α 0.002→0.00185 and ε 1→0.0067 per episode (decayed before each, 301 times), γ 0.95, batch 32, C = 4, target 0.1·Q + 0.9·y",
-        },
-        Preset {
-            name: "tuned-cartpole-dqn",
-            env: "CartPole-v0",
-            agent: AgentConfig::Dqn(tuned_cartpole_v0_dqn()),
-            budget: Budget::Episodes(400),
-            quick_budget: Some(Budget::Episodes(400)),
-            eval_episodes: 20,
-            metric: Metric::TrainingWindow { from: 250, to: 350 },
-            solve_threshold: Some(195.0),
-            solve: None,
-            keep_best: None,
-            seed_figure: Some(SeedFigure { value: 174.0, what: "mean reward, episodes 250–350 (Table II)" }),
-            target: Some(174.0),
-            description: "The seed's CartPole protocol with tuned hyperparameters: Double DQN, 64-64 ReLU, γ 0.99, batch 64, 2 updates every 4 steps, target every 100 updates",
-        },
-        Preset {
-            name: "fast-cartpole-v1-dqn",
-            env: "CartPole-v1",
-            agent: AgentConfig::Dqn(fast_cartpole_dqn()),
-            budget: Budget::Steps(30_000),
-            quick_budget: Some(Budget::Steps(30_000)),
-            eval_episodes: 20,
-            metric: Metric::TimeToSolve,
-            solve_threshold: Some(475.0),
-            solve: Some(SolveCheck { every_steps: 1_000, episodes: 20, threshold: 475.0, seed: 10_000 }),
-            keep_best: None,
-            seed_figure: None,
-            target: Some(1.0),
-            description: "Double DQN, 64-64 ReLU, batch 64, 2 updates every 4 steps, target copied every 20 updates; stops at the first greedy evaluation (every 1,000 steps, 20 episodes) ≥ 475",
-        },
-        Preset {
-            name: "per-cartpole-v1-dqn",
-            env: "CartPole-v1",
-            agent: AgentConfig::Dqn(per_cartpole_dqn()),
-            budget: Budget::Steps(30_000),
-            quick_budget: Some(Budget::Steps(30_000)),
-            eval_episodes: 20,
-            metric: Metric::TimeToSolve,
-            solve_threshold: Some(475.0),
-            solve: Some(SolveCheck { every_steps: 1_000, episodes: 20, threshold: 475.0, seed: 10_000 }),
-            keep_best: None,
-            seed_figure: None,
-            target: None,
-            description: "fast-cartpole-v1-dqn with proportional prioritised replay (Schaul et al. 2016: α 0.6, β 0.4→1 over 30,000 steps)",
-        },
-        Preset {
-            name: "seed-lunarlander-dqn",
-            env: "LunarLander-v3",
-            agent: AgentConfig::Dqn(seed_lunarlander_dqn()),
-            budget: Budget::Episodes(500),
-            quick_budget: Some(Budget::Episodes(150)),
-            eval_episodes: 100,
-            metric: Metric::TrainingWindow { from: 215, to: 315 },
-            solve_threshold: Some(200.0),
-            solve: None,
-            keep_best: None,
-            seed_figure: Some(SeedFigure { value: 201.0, what: "mean reward, episodes 215–315 (§III.C.2)" }),
-            target: None,
-            description: "Table II LunarLander row: α 0.001, γ 0.95, ε 1→0.01, batch 64, C = 100; 4 × 128 ReLU (appendix R)",
-        },
-        Preset {
-            name: "best-lunarlander-dqn",
-            env: "LunarLander-v3",
-            agent: AgentConfig::Dqn(best_lunarlander_dqn()),
-            budget: Budget::Steps(300_000),
-            quick_budget: Some(Budget::Steps(30_000)),
-            eval_episodes: 100,
-            metric: Metric::Evaluation,
-            solve_threshold: Some(200.0),
-            solve: None,
-            keep_best: None,
-            seed_figure: None,
-            target: Some(200.0),
-            description: "Double DQN, 256-256 ReLU, Huber, batch 128, γ 0.99, target every 250 updates, learning rate 6.3e-4 decayed linearly to 0",
-        },
-        Preset {
-            name: "per-lunarlander-v3-dqn",
-            env: "LunarLander-v3",
-            agent: AgentConfig::Dqn(per_lunarlander_dqn()),
-            budget: Budget::Steps(300_000),
-            quick_budget: Some(Budget::Steps(30_000)),
-            eval_episodes: 100,
-            metric: Metric::Evaluation,
-            solve_threshold: Some(200.0),
-            solve: None,
-            keep_best: None,
-            seed_figure: None,
-            target: Some(200.0),
-            description: "best-lunarlander-dqn with proportional prioritised replay (Schaul et al. 2016: α 0.6, β 0.4→1 over 300,000 steps)",
-        },
-        Preset {
-            name: "seed-breakout-ram-dqn",
-            env: BREAKOUT_RAM,
-            agent: AgentConfig::Dqn(seed_breakout_ram_dqn()),
-            budget: Budget::Episodes(1500),
-            // The pipeline end to end in about a minute per seed (ε is
-            // still near 0.7 after 100 episodes: not a learning result).
-            quick_budget: Some(Budget::Episodes(100)),
-            eval_episodes: 10,
-            metric: Metric::LastEpisodes(100),
-            solve_threshold: None,
-            solve: None,
-            keep_best: None,
-            seed_figure: None,
-            target: None,
-            description: "Table II Breakout-ram row as its code ran it: 4 × 128 ReLU on raw RAM, Adam α 2e-4→5e-5 and ε 1→0.01 per episode (decayed before each, 300 times), γ 0.99, batch 32, C = 100, target 0.1·Q + 0.9·y (needs Python, gymnasium, ale-py)",
-        },
+    // The seed's CartPole-v0 protocol: 400 episodes, scored over 250–350.
+    let cartpole_v0 = |name, cfg, description| {
+        Preset::new(
+            name,
+            "CartPole-v0",
+            AgentConfig::Dqn(cfg),
+            Budget::Episodes(400),
+            description,
+        )
+        .quick_in_full()
+        .eval_episodes(20)
+        .metric(Metric::TrainingWindow { from: 250, to: 350 })
+        .solved_at(195.0)
+        .seed_figure(SeedFigure {
+            value: 174.0,
+            what: "mean reward, episodes 250–350 (Table II)",
+        })
+        .target(174.0)
+    };
+    // CartPole-v1 timed to the first greedy evaluation (every 1,000 steps,
+    // 20 episodes) that reaches 475.
+    let cartpole_v1 = |name, cfg, description| {
+        Preset::new(
+            name,
+            "CartPole-v1",
+            AgentConfig::Dqn(cfg),
+            Budget::Steps(30_000),
+            description,
+        )
+        .quick_in_full()
+        .eval_episodes(20)
+        .metric(Metric::TimeToSolve)
+        .stop_when_solved(SolveCheck {
+            every_steps: 1_000,
+            episodes: 20,
+            threshold: 475.0,
+            seed: 10_000,
+        })
+    };
+    // LunarLander-v3 over 300,000 steps, scored by greedy evaluation.
+    let lunarlander_v3 = |name, cfg, description| {
+        Preset::new(
+            name,
+            "LunarLander-v3",
+            AgentConfig::Dqn(cfg),
+            Budget::Steps(300_000),
+            description,
+        )
+        .quick(Budget::Steps(30_000))
+        .solved_at(200.0)
+        .target(200.0)
+    };
+    [
+        Preset::new(
+            "seed-pendulum-ddpg",
+            "Pendulum-v1",
+            AgentConfig::Ddpg(DdpgConfig::default()),
+            Budget::Episodes(120),
+            "Table III Pendulum row: actor 256-256 tanh, branched critic (16-32 | 32 | 256-256), critic α 0.001, actor α 0.0001, γ 0.99, τ 0.001, batch 64, ε-gated unit noise (zero-mean)",
+        )
+        .quick(Budget::Episodes(30))
+        .seed_figure(SeedFigure {
+            value: -384.0,
+            what: "average reward over 100 episodes (§III.D.1)",
+        })
+        .target(-200.0),
+        Preset::new(
+            "rltools-pendulum-ddpg",
+            "Pendulum-v1",
+            AgentConfig::Ddpg(small_ddpg(3, 1, pendulum())),
+            Budget::Steps(10_001),
+            "DDPG at RLtools' TD3 sizes: 64-64, batch 100, replay 10,000, Gaussian noise 0.1, 10,001 steps",
+        )
+        .quick_in_full()
+        .target(-200.0),
+        Preset::new(
+            "rltools-pendulum-td3",
+            "Pendulum-v1",
+            AgentConfig::Td3(rltools_td3(3, 1, pendulum())),
+            Budget::Steps(10_001),
+            "RLtools' TD3 Pendulum configuration: 64-64, batch 100, replay 10,000, delay 2, noise 0.1, target noise 0.2 clipped at 0.5, 10,001 steps",
+        )
+        .quick_in_full()
+        .target(-170.0),
+        Preset::new(
+            "rltools-pendulum-sac",
+            "Pendulum-v1",
+            AgentConfig::Sac(small_sac(3, 1, pendulum())),
+            Budget::Steps(10_001),
+            "SAC with automatic entropy tuning at RLtools' sizes: 64-64, batch 100, replay 10,000, 10,001 steps",
+        )
+        .quick_in_full()
+        .target(-170.0),
+        Preset::new(
+            "zoo-pendulum-td3",
+            "Pendulum-v1",
+            AgentConfig::Td3(zoo_td3(3, 1, pendulum())),
+            Budget::Steps(20_000),
+            "RL-Zoo's Pendulum TD3: [400, 300], batch 256, 10,000 random steps first, 20,000 steps",
+        )
+        .target(-170.0),
+        Preset::new(
+            "zoo-pendulum-sac",
+            "Pendulum-v1",
+            AgentConfig::Sac(zoo_sac(3, 1, pendulum())),
+            Budget::Steps(20_000),
+            "RL-Zoo's Pendulum SAC: [256, 256], batch 256, 20,000 steps",
+        )
+        .target(-170.0),
+        Preset::new(
+            "best-lunarlandercontinuous-sac",
+            "LunarLanderContinuous-v3",
+            AgentConfig::Sac(lunarlander_continuous_sac()),
+            Budget::Steps(300_000),
+            "SAC after RL-Zoo's preset with 256-256 networks, 300,000 steps",
+        )
+        .quick(Budget::Steps(15_000))
+        .solved_at(200.0)
+        .target(200.0),
+        Preset::new(
+            "seed-bipedalwalker-ddpg",
+            "BipedalWalker-v3",
+            AgentConfig::Ddpg(seed_bipedal_ddpg()),
+            Budget::Episodes(2000),
+            "Table III BipedalWalker row with the seed's DDPG script networks (appendix T), zero-mean noise",
+        )
+        .eval_episodes(10)
+        .solved_at(300.0)
+        .seed_figure(SeedFigure {
+            value: -104.0,
+            what: "average reward over 100 episodes (§III.D.2)",
+        }),
+        Preset::new(
+            "zoo-bipedalwalker-td3",
+            "BipedalWalker-v3",
+            AgentConfig::Td3(zoo_td3(24, 4, bounds(4, 1.0))),
+            Budget::Steps(300_000),
+            "RL-Zoo's BipedalWalker TD3: [400, 300], batch 256, γ 0.98, 10,000 random steps first, one update per step, 300,000 steps",
+        )
+        .solved_at(300.0)
+        .target(300.0),
+        Preset::new(
+            "best-bipedalwalker-td3",
+            "BipedalWalker-v3",
+            AgentConfig::Td3(best_bipedalwalker_td3()),
+            Budget::Steps(500_000),
+            "zoo-bipedalwalker-td3 over 500,000 steps, both learning rates decayed linearly from 1e-3 to 0 over them; greedy evaluations of 10 episodes every 25,000 steps keep the best agent, which the row scores",
+        )
+        .metric(Metric::BestEvaluation)
+        .solved_at(300.0)
+        .keep_best(KeepBest {
+            every_steps: 25_000,
+            episodes: 10,
+        })
+        .target(300.0),
+        Preset::new(
+            "seed-mountaincar-sarsa",
+            "MountainCar-v0",
+            AgentConfig::Sarsa(SarsaConfig::SEED_MOUNTAIN_CAR),
+            Budget::Episodes(1000),
+            "Table I MountainCar row: RBF n = 6 (variance 2/(n−1)), α 0.05, γ 1, ε 1→0.1, one-step SARSA; the seed reached its plateau after 400 episodes (no figure)",
+        )
+        .quick_in_full()
+        .eval_episodes(20)
+        .metric(Metric::LastEpisodes(100))
+        .solved_at(-110.0),
+        Preset::new(
+            "tiles-mountaincar-sarsa",
+            "MountainCar-v0",
+            AgentConfig::Sarsa(SarsaConfig::MOUNTAIN_CAR_TILES),
+            Budget::Episodes(1000),
+            "Tile coding, 8 tilings of 8 × 8, α 0.5/8 per weight, ε 0 (Sutton & Barto Example 10.1)",
+        )
+        .quick_in_full()
+        .eval_episodes(20)
+        .metric(Metric::LastEpisodes(100))
+        .solved_at(-110.0)
+        .target(-130.0),
+        Preset::new(
+            "seed-cartpole-sarsa",
+            "CartPole-v1",
+            AgentConfig::Sarsa(SarsaConfig::SEED_CARTPOLE),
+            Budget::Episodes(400),
+            "Table I CartPole row: RBF n = 6 over 6⁴ features, α 0.05, γ 1, ε 1→0.1; the seed's SARSA did no better than random (no figure)",
+        )
+        .quick_in_full()
+        .eval_episodes(20)
+        .metric(Metric::LastEpisodes(100))
+        .solved_at(475.0),
+        Preset::new(
+            "tiles-cartpole-sarsa",
+            "CartPole-v1",
+            AgentConfig::Sarsa(SarsaConfig::CARTPOLE_TILES),
+            Budget::Episodes(1000),
+            "SARSA(λ = 0.8, replacing traces), 16 tilings of 4⁴, α 0.7, γ 0.99, ε 0.03",
+        )
+        .quick(Budget::Episodes(400))
+        .eval_episodes(20)
+        .metric(Metric::LastEpisodes(100))
+        .solved_at(475.0),
+        cartpole_v0(
+            "seed-cartpole-dqn",
+            seed_cartpole_dqn(),
+            "Table II CartPole row as its script ran it: 4-12-24-2 ReLU, Adam α 0.002→0.00185 and ε 1→0.0067 per episode (decayed before each, 301 times), γ 0.95, batch 32, C = 4, target 0.1·Q + 0.9·y",
+        ),
+        cartpole_v0(
+            "tuned-cartpole-dqn",
+            tuned_cartpole_v0_dqn(),
+            "The seed's CartPole protocol with tuned hyperparameters: Double DQN, 64-64 ReLU, γ 0.99, batch 64, 2 updates every 4 steps, target every 100 updates",
+        ),
+        cartpole_v1(
+            "fast-cartpole-v1-dqn",
+            fast_cartpole_dqn(),
+            "Double DQN, 64-64 ReLU, batch 64, 2 updates every 4 steps, target copied every 20 updates; stops at the first greedy evaluation (every 1,000 steps, 20 episodes) ≥ 475",
+        )
+        .target(1.0),
+        cartpole_v1(
+            "per-cartpole-v1-dqn",
+            per_cartpole_dqn(),
+            "fast-cartpole-v1-dqn with proportional prioritised replay (Schaul et al. 2016: α 0.6, β 0.4→1 over 30,000 steps)",
+        ),
+        Preset::new(
+            "seed-lunarlander-dqn",
+            "LunarLander-v3",
+            AgentConfig::Dqn(seed_lunarlander_dqn()),
+            Budget::Episodes(500),
+            "Table II LunarLander row: α 0.001, γ 0.95, ε 1→0.01, batch 64, C = 100; 4 × 128 ReLU (appendix R)",
+        )
+        .quick(Budget::Episodes(150))
+        .metric(Metric::TrainingWindow { from: 215, to: 315 })
+        .solved_at(200.0)
+        .seed_figure(SeedFigure {
+            value: 201.0,
+            what: "mean reward, episodes 215–315 (§III.C.2)",
+        }),
+        lunarlander_v3(
+            "best-lunarlander-dqn",
+            best_lunarlander_dqn(),
+            "Double DQN, 256-256 ReLU, Huber, batch 128, γ 0.99, target every 250 updates, learning rate 6.3e-4 decayed linearly to 0",
+        ),
+        lunarlander_v3(
+            "per-lunarlander-v3-dqn",
+            per_lunarlander_dqn(),
+            "best-lunarlander-dqn with proportional prioritised replay (Schaul et al. 2016: α 0.6, β 0.4→1 over 300,000 steps)",
+        ),
+        Preset::new(
+            "seed-breakout-ram-dqn",
+            BREAKOUT_RAM,
+            AgentConfig::Dqn(seed_breakout_ram_dqn()),
+            Budget::Episodes(1500),
+            "Table II Breakout-ram row as its code ran it: 4 × 128 ReLU on raw RAM, Adam α 2e-4→5e-5 and ε 1→0.01 per episode (decayed before each, 300 times), γ 0.99, batch 32, C = 100, target 0.1·Q + 0.9·y (needs Python, gymnasium, ale-py)",
+        )
+        // The pipeline end to end in about a minute per seed (ε is still
+        // near 0.7 after 100 episodes: not a learning result).
+        .quick(Budget::Episodes(100))
+        .eval_episodes(10)
+        .metric(Metric::LastEpisodes(100)),
     ]
     .into_iter()
     .chain(ppo_presets())
