@@ -3,7 +3,7 @@
 //! al. 2016), Huber loss, gradient clipping and proportional prioritised
 //! replay (Schaul et al. 2016) as options.
 
-use super::{Counters, MeanLoss, Transition};
+use super::{update_round, Counters, Transition};
 use crate::error::{check_finite, check_len};
 use crate::memory::{batch_len, fitting, slack, sum, take};
 use crate::nn::loss::Regression;
@@ -558,23 +558,13 @@ impl<'a> Dqn<'a> {
     /// a NaN or infinite TD error is refused the same way.
     pub fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
         let due = self.pending_updates;
-        if due == 0 {
-            return Ok(None);
-        }
-        let mut loss = MeanLoss::default();
-        for done in 0..due {
-            let rng = self.rng.clone();
-            match self.update() {
-                Ok(l) => loss.add(l),
-                Err(e) => {
-                    self.rng = rng;
-                    self.pending_updates = due - done;
-                    return Err(e);
-                }
-            }
-        }
-        self.pending_updates = 0;
-        Ok(Some(loss.mean()))
+        update_round(
+            self,
+            due,
+            |a| &mut a.rng,
+            |a, due| a.pending_updates = due,
+            Self::update,
+        )
     }
 
     /// One gradient update on a sampled batch (uniformly, or by priority
@@ -1416,20 +1406,5 @@ mod tests {
         let mut agent = Dqn::new(episodes, &mut mem, 14).unwrap();
         agent.end_episode();
         assert!((agent.beta().unwrap() - 0.415).abs() < 1e-6);
-    }
-
-    /// Losses that are each finite but whose sum overflows still report a
-    /// finite mean.
-    #[test]
-    fn the_mean_loss_of_a_round_is_finite() {
-        let mut mean = MeanLoss::default();
-        for _ in 0..4 {
-            mean.add(3e38);
-        }
-        assert!((mean.mean() / 3e38 - 1.0).abs() < 1e-6, "{}", mean.mean());
-        let mut mean = MeanLoss::default();
-        mean.add(1.0);
-        mean.add(2.0);
-        assert_eq!(mean.mean(), 1.5);
     }
 }

@@ -91,6 +91,8 @@ mod conformance;
 mod contract;
 pub use contract::{ActionSpace, Agent, Checkpoint, ContinuousAgent, DiscreteAgent};
 
+use crate::{Error, Rng};
+
 pub mod actor;
 pub mod ddpg;
 pub mod dqn;
@@ -140,5 +142,56 @@ impl MeanLoss {
         } else {
             (self.wide / f64::from(self.count)) as f32
         }
+    }
+}
+
+/// A round of `due` updates, as DQN, DDPG, TD3 and SAC run them: each
+/// `update` in turn, their mean loss returned (`None` if none was due).
+/// An update that is refused leaves the generator as it was before it (its
+/// draws undone) and itself and the updates after it still due
+/// (`set_due`); the updates before it stay applied.
+pub(crate) fn update_round<A>(
+    agent: &mut A,
+    due: u32,
+    rng: fn(&mut A) -> &mut Rng,
+    set_due: fn(&mut A, u32),
+    update: fn(&mut A) -> Result<f32, Error>,
+) -> Result<Option<f32>, Error> {
+    if due == 0 {
+        return Ok(None);
+    }
+    let mut loss = MeanLoss::default();
+    for done in 0..due {
+        let before = rng(agent).clone();
+        match update(agent) {
+            Ok(l) => loss.add(l),
+            Err(e) => {
+                *rng(agent) = before;
+                set_due(agent, due - done);
+                return Err(e);
+            }
+        }
+    }
+    set_due(agent, 0);
+    Ok(Some(loss.mean()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Losses that are each finite but whose sum overflows still report a
+    /// finite mean.
+    #[test]
+    fn the_mean_loss_of_a_round_is_finite() {
+        let mut mean = MeanLoss::default();
+        for _ in 0..4 {
+            mean.add(3e38);
+        }
+        assert!((mean.mean() / 3e38 - 1.0).abs() < 1e-6, "{}", mean.mean());
+        let mut mean = MeanLoss::default();
+        mean.add(1.0);
+        mean.add(2.0);
+        assert_eq!(mean.mean(), 1.5);
     }
 }

@@ -16,7 +16,7 @@ use super::off_policy::{
     Experience, TrainSchedule, Trained,
 };
 use super::squashed_gaussian;
-use super::{Counters, MeanLoss, Transition};
+use super::{update_round, Counters, Transition};
 use crate::error::check_len;
 use crate::nn::{Activation, CriticShape, MlpRef, MlpShape};
 use crate::optim::{AdamConfig, Optimizer};
@@ -579,23 +579,13 @@ impl<'a> Sac<'a> {
     /// applied.
     pub fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
         let due = self.experience.due();
-        if due == 0 {
-            return Ok(None);
-        }
-        let mut loss = MeanLoss::default();
-        for done in 0..due {
-            let rng = self.rng.clone();
-            match self.update() {
-                Ok(l) => loss.add(l),
-                Err(e) => {
-                    self.rng = rng;
-                    self.experience.set_due(due - done);
-                    return Err(e);
-                }
-            }
-        }
-        self.experience.set_due(0);
-        Ok(Some(loss.mean()))
+        update_round(
+            self,
+            due,
+            |a| &mut a.rng,
+            |a, due| a.experience.set_due(due),
+            Self::update,
+        )
     }
 
     /// One update; returns the critic loss.

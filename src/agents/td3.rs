@@ -16,7 +16,7 @@ use super::off_policy::{
     batch_len, carved_slack, clock, experience_len, fitting, slack, sum, take, too_large, Common,
     Experience, TrainSchedule, Trained,
 };
-use super::{Counters, MeanLoss, Transition};
+use super::{update_round, Counters, Transition};
 use crate::error::check_len;
 use crate::linalg::simd::clamp;
 use crate::nn::loss::Regression;
@@ -562,23 +562,13 @@ impl<'a> Td3<'a> {
     /// updates before it in the round stay applied.
     pub fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
         let due = self.experience.due();
-        if due == 0 {
-            return Ok(None);
-        }
-        let mut loss = MeanLoss::default();
-        for done in 0..due {
-            let rng = self.rng.clone();
-            match self.update() {
-                Ok(l) => loss.add(l),
-                Err(e) => {
-                    self.rng = rng;
-                    self.experience.set_due(due - done);
-                    return Err(e);
-                }
-            }
-        }
-        self.experience.set_due(0);
-        Ok(Some(loss.mean()))
+        update_round(
+            self,
+            due,
+            |a| &mut a.rng,
+            |a, due| a.experience.set_due(due),
+            Self::update,
+        )
     }
 
     /// One critic update, and an actor and target update every
