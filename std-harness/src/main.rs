@@ -25,7 +25,8 @@ enum Command {
     Random(rlcore_harness::commands::random::RandomArgs),
     /// Run the seed project's experiments over several seeds; write a report.
     Reproduce(rlcore_harness::commands::reproduce::ReproduceArgs),
-    /// List the named presets.
+    /// List the named presets, each with the bytes of memory its agent is
+    /// built in.
     Presets,
     /// Re-run recorded Gymnasium episodes on the ports and compare.
     Replay(rlcore_harness::commands::replay::ReplayArgs),
@@ -64,8 +65,16 @@ fn main() {
             std::process::exit(rlcore_harness::commands::reproduce::main(&args))
         }
         Command::Presets => {
+            println!(
+                "{:<30} {:<28} {:>13}  description",
+                "preset", "env", "agent bytes"
+            );
             for p in rlcore_harness::experiments::presets::all() {
-                println!("{:<24} {:<26} {}", p.name, p.env, p.description);
+                let bytes = p.agent.mem_bytes().map_or("-".into(), |b| b.to_string());
+                println!(
+                    "{:<30} {:<28} {:>13}  {}",
+                    p.name, p.env, bytes, p.description
+                );
             }
         }
         Command::Replay(args) => std::process::exit(rlcore_harness::commands::replay::run(&args)),

@@ -55,6 +55,22 @@ impl AgentConfig {
             AgentConfig::Random => "random",
         }
     }
+
+    /// Bytes of caller memory the agent is built in (its `mem_len` floats),
+    /// or `None` for the random agent, which needs none.
+    pub fn mem_bytes(&self) -> Option<usize> {
+        use rlcore::agents::{ddpg::Ddpg, dqn::Dqn, ppo::Ppo, sac::Sac, sarsa::Sarsa, td3::Td3};
+        let floats = match self {
+            AgentConfig::Dqn(c) => Dqn::mem_len(c),
+            AgentConfig::Sarsa(c) => Sarsa::mem_len(c),
+            AgentConfig::Ddpg(c) => Ddpg::mem_len(c),
+            AgentConfig::Td3(c) => Td3::mem_len(c),
+            AgentConfig::Sac(c) => Sac::mem_len(c),
+            AgentConfig::Ppo(c) => Ppo::mem_len(c),
+            AgentConfig::Random => return None,
+        };
+        Some(floats * core::mem::size_of::<f32>())
+    }
 }
 
 /// How `reproduce` turns a run into one number.
