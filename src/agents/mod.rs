@@ -53,11 +53,11 @@
 //! # Non-finite values
 //!
 //! Observations, actions and rewards that are NaN or infinite are refused
-//! with [`Error::NonFinite`](crate::Error::NonFinite), changing nothing.
+//! with [`Error::NonFinite`], changing nothing.
 //! An update is computed before anything is written: if its loss, a
 //! gradient, or any parameter, optimizer moment or target value it would
 //! write is not finite, it is refused with
-//! [`Error::Diverged`](crate::Error::Diverged) and the agent is left as it
+//! [`Error::Diverged`] and the agent is left as it
 //! was before that update, bit for bit (parameters, targets, optimizer
 //! moments and step counts, counters, generator, replay, the updates still
 //! due). When several updates are due, those before the refused one stay
