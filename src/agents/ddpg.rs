@@ -620,17 +620,14 @@ mod tests {
     #[test]
     fn too_large_is_refused() {
         // (td3.rs checks the layout for DDPG too.)
-        let huge = DdpgConfig {
-            replay_capacity: usize::MAX / 8,
-            ..point_config(concat())
-        };
-        assert!(matches!(
-            huge.validate(),
-            Err(Error::InvalidConfig {
-                field: "replay_capacity",
-                ..
-            })
-        ));
+        crate::agents::assert_huge_memory_refused(|replay_capacity, batch_size| {
+            DdpgConfig {
+                replay_capacity,
+                batch_size,
+                ..point_config(concat())
+            }
+            .validate()
+        });
     }
 
     // The update's mechanics (buffers on cache lines, a diverged update

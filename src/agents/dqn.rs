@@ -1157,22 +1157,14 @@ mod tests {
             assert_eq!(layout.scratch, network.scratch_len(batch_size));
             assert_eq!(Layout::checked_total(&cfg), Some(Dqn::mem_len(&cfg)));
         }
-        for (replay_capacity, batch_size) in
-            [(usize::MAX / 4, 32), (usize::MAX / 2, usize::MAX / 2)]
-        {
-            let huge = DqnConfig {
+        crate::agents::assert_huge_memory_refused(|replay_capacity, batch_size| {
+            DqnConfig {
                 replay_capacity,
                 batch_size,
                 ..corridor_config()
-            };
-            assert!(matches!(
-                huge.validate(),
-                Err(Error::InvalidConfig {
-                    field: "replay_capacity",
-                    ..
-                })
-            ));
-        }
+            }
+            .validate()
+        });
     }
 
     fn checkpoint(agent: &Dqn<'_>) -> Vec<u8> {

@@ -176,6 +176,25 @@ pub(crate) fn update_round<A>(
     Ok(Some(loss.mean()))
 }
 
+/// Test support: a configuration whose memory no slice can address, from
+/// a huge replay or a huge batch (`validate(replay_capacity, batch_size)`
+/// of an otherwise valid configuration), is refused as too large.
+#[cfg(test)]
+pub(crate) fn assert_huge_memory_refused(validate: impl Fn(usize, usize) -> Result<(), Error>) {
+    for (replay_capacity, batch_size) in [(usize::MAX / 8, 32), (usize::MAX / 2, usize::MAX / 2)] {
+        assert!(
+            matches!(
+                validate(replay_capacity, batch_size),
+                Err(Error::InvalidConfig {
+                    field: "replay_capacity",
+                    ..
+                })
+            ),
+            "replay {replay_capacity}, batch {batch_size}"
+        );
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

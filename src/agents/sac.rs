@@ -1143,22 +1143,14 @@ mod tests {
             assert_eq!(layout.critic_tape, c.tape_len(b));
             assert_eq!(layout.scratch, a.scratch_len(b).max(c.scratch_len(b)));
         }
-        for (replay_capacity, batch_size) in
-            [(usize::MAX / 8, 64), (usize::MAX / 2, usize::MAX / 2)]
-        {
-            let huge = SacConfig {
+        crate::agents::assert_huge_memory_refused(|replay_capacity, batch_size| {
+            SacConfig {
                 replay_capacity,
                 batch_size,
                 ..point_config()
-            };
-            assert!(matches!(
-                huge.validate(),
-                Err(Error::InvalidConfig {
-                    field: "replay_capacity",
-                    ..
-                })
-            ));
-        }
+            }
+            .validate()
+        });
     }
 
     /// Every bit of the agent's state but scratch buffers.

@@ -974,22 +974,14 @@ mod tests {
                 Some(Td3::mem_len_for(&cfg, family))
             );
         }
-        for (replay_capacity, batch_size) in
-            [(usize::MAX / 8, 64), (usize::MAX / 2, usize::MAX / 2)]
-        {
-            let huge = Td3Config {
+        crate::agents::assert_huge_memory_refused(|replay_capacity, batch_size| {
+            Td3Config {
                 replay_capacity,
                 batch_size,
                 ..point_config()
-            };
-            assert!(matches!(
-                huge.validate(),
-                Err(Error::InvalidConfig {
-                    field: "replay_capacity",
-                    ..
-                })
-            ));
-        }
+            }
+            .validate()
+        });
     }
 
     /// Every bit of the agent's state but scratch buffers.
