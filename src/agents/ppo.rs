@@ -442,7 +442,7 @@ pub(crate) struct RunningStats {
 
 impl RunningStats {
     /// SB3's `RunningMeanStd()`: count 10⁻⁴, mean 0, variance 1.
-    const START: Self = Self {
+    pub(crate) const START: Self = Self {
         mean: 0.0,
         var: 1.0,
         count: 1e-4,

@@ -11,7 +11,9 @@
 //! the `L` log standard deviations, `O` and the observation means and
 //! variances, `2O` floats, the discounted return's count (`f64` bits),
 //! mean and variance (`f32`), then `E` and the `E` environments' returns,
-//! `E` 0 without reward normalisation); the rollout (tag 15: environments, steps,
+//! `E` 0 without reward normalisation; a checkpoint saved before these
+//! fields existed ends after the observation statistics and loads as an
+//! agent without reward normalisation); the rollout (tag 15: environments, steps,
 //! observation length, floats per action, then every slot's observations,
 //! actions, log-probabilities, values, rewards and episode ends, and the
 //! environments' last values).
@@ -102,21 +104,26 @@ impl<'a> Checkpoint<'a> {
         let log_std = r.f32_bytes(log_std_len)?;
         let obs_dim = r.size()?;
         let obs_stats = r.f32_bytes(obs_dim.checked_mul(2).ok_or(Error::Corrupt("sizes"))?)?;
-        let return_stats = RunningStats {
-            count: f64::from_bits(r.u64()?),
-            mean: r.f32()?,
-            var: r.f32()?,
+        // Checkpoints saved before reward normalisation existed end the
+        // state section here: they load as an agent without it, whose
+        // statistics are the starting ones and which keeps no returns.
+        let (return_stats, env_returns) = if r.remaining() == 0 {
+            (RunningStats::START, &[][..])
+        } else {
+            let stats = RunningStats {
+                count: f64::from_bits(r.u64()?),
+                mean: r.f32()?,
+                var: r.f32()?,
+            };
+            if !(stats.count.is_finite() && stats.count > 0.0) {
+                return Err(Error::Corrupt("return count"));
+            }
+            if !(stats.mean.is_finite() && stats.var.is_finite()) || stats.var < 0.0 {
+                return Err(Error::Corrupt("return statistics"));
+            }
+            let len = r.size()?;
+            (stats, r.f32_bytes(len)?)
         };
-        if !(return_stats.count.is_finite() && return_stats.count > 0.0) {
-            return Err(Error::Corrupt("return count"));
-        }
-        if !(return_stats.mean.is_finite() && return_stats.var.is_finite())
-            || return_stats.var < 0.0
-        {
-            return Err(Error::Corrupt("return statistics"));
-        }
-        let env_returns_len = r.size()?;
-        let env_returns = r.f32_bytes(env_returns_len)?;
         r.finish("state section length")?;
         check_f32s(log_std)?;
         check_f32s(obs_stats)?;
@@ -328,5 +335,84 @@ impl Ppo<'_> {
         state.counters.episodes = c.episodes;
         state.counters.updates = c.updates;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::crc32::crc32;
+    use super::*;
+    use crate::agents::ppo::RewardNorm;
+    use crate::agents::{DiscreteAgent, Transition};
+    use std::vec;
+    use std::vec::Vec;
+
+    /// The checkpoint of `cfg`'s agent after a few steps.
+    fn checkpoint(cfg: crate::agents::ppo::PpoConfig) -> Vec<u8> {
+        let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
+        let mut agent = Ppo::new(cfg, &mut mem, 3).unwrap();
+        for t in 0..5 {
+            let obs = [0.1 * t as f32, -0.2, 0.05, 0.3];
+            let action = DiscreteAgent::act(&mut agent, &obs).unwrap();
+            let tr = Transition {
+                obs: &obs,
+                action,
+                reward: 1.0,
+                next_obs: &obs,
+                terminated: t == 3,
+                truncated: false,
+            };
+            DiscreteAgent::observe(&mut agent, &tr).unwrap();
+        }
+        let mut bytes = vec![0u8; agent.saved_len().unwrap()];
+        let len = agent.save(&mut bytes).unwrap();
+        bytes.truncate(len);
+        bytes
+    }
+
+    /// A checkpoint as the format was before reward normalisation: the
+    /// state section without the return's statistics and returns (20 bytes
+    /// for an agent without it), the lengths and the CRC made anew.
+    fn without_return_fields(bytes: &[u8]) -> Vec<u8> {
+        let word = |at: usize| u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) as usize;
+        let mut at = 24;
+        while word(at) as u32 != tag::PPO_STATE {
+            at += 8 + word(at + 4);
+        }
+        let len = word(at + 4);
+        let end = at + 8 + len;
+        let mut old = [&bytes[..end - 20], &bytes[end..]].concat();
+        old[at + 4..at + 8].copy_from_slice(&((len - 20) as u32).to_le_bytes());
+        let total = old.len();
+        old[16..20].copy_from_slice(&(total as u32).to_le_bytes());
+        let crc = crc32(&old[..total - 4]);
+        old[total - 4..].copy_from_slice(&crc.to_le_bytes());
+        old
+    }
+
+    /// Bytes saved before reward normalisation existed load, into an agent
+    /// without it, as the same agent: saving it again gives today's bytes
+    /// of that agent. An agent that normalises rewards refuses them.
+    #[test]
+    fn a_checkpoint_from_before_reward_normalisation_loads() {
+        let cfg = crate::agents::ppo::PpoConfig::default();
+        let today = checkpoint(cfg);
+        let old = without_return_fields(&today);
+        assert_eq!(old.len(), today.len() - 20);
+
+        let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
+        let mut agent = Ppo::new(cfg, &mut mem, 8).unwrap();
+        agent.load(&old).unwrap();
+        let mut again = vec![0u8; agent.saved_len().unwrap()];
+        agent.save(&mut again).unwrap();
+        assert!(again == today, "the old checkpoint loaded as another agent");
+
+        let normalising = crate::agents::ppo::PpoConfig {
+            reward_norm: Some(RewardNorm::default()),
+            ..cfg
+        };
+        let mut mem = vec![0.0f32; Ppo::mem_len(&normalising)];
+        let mut agent = Ppo::new(normalising, &mut mem, 8).unwrap();
+        assert_eq!(agent.load(&old), Err(Error::ShapeMismatch));
     }
 }
