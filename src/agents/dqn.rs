@@ -3,6 +3,7 @@
 //! al. 2016), Huber loss, gradient clipping and proportional prioritised
 //! replay (Schaul et al. 2016) as options.
 
+use super::off_policy::too_large;
 use super::{update_round, Counters, Transition};
 use crate::error::{check_finite, check_len};
 use crate::memory::{batch_len, fitting, slack, sum, take};
@@ -194,12 +195,7 @@ impl DqnConfig {
                 ));
             }
         }
-        if Layout::checked_total(self).is_none() {
-            return Err(invalid(
-                "replay_capacity",
-                "the agent's memory would exceed what one f32 slice can address",
-            ));
-        }
+        Layout::checked_total(self).ok_or_else(too_large)?;
         Ok(())
     }
 

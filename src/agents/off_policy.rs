@@ -415,6 +415,20 @@ pub(super) mod divergence {
         }
     }
 
+    /// Makes an actor's output NaN from finite weights: hidden weights of
+    /// f32::MAX make every ReLU unit infinite (ReLU maps NaN to 0, so they
+    /// must all be positive); the output layer's weights (after 32 hidden
+    /// units, `outputs` of them each) of alternating sign then add +∞ and
+    /// −∞.
+    pub fn poison_actor_output(actor: &mut [f32], outputs: usize) {
+        let n = actor.len();
+        let (hidden, last) = actor.split_at_mut(n - 33 * outputs);
+        hidden.fill(f32::MAX);
+        for (i, w) in last.iter_mut().enumerate() {
+            *w = if i % 2 == 0 { f32::MAX } else { -f32::MAX };
+        }
+    }
+
     /// The transition every case observes (action 0, the middle of the
     /// bounds).
     pub fn transition(reward: f32) -> super::Transition<'static, &'static [f32]> {

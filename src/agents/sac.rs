@@ -1257,22 +1257,15 @@ mod tests {
     /// untouched.
     #[test]
     fn a_non_finite_action_is_refused() {
+        use super::super::off_policy::divergence::poison_actor_output;
         let cfg = SacConfig {
             random_steps: 0,
             ..point_config()
         };
         let mut mem = vec![0.0; Sac::mem_len(&cfg)];
         let mut agent = Sac::new(cfg, &mut mem, 5).unwrap();
-        // Hidden weights of f32::MAX make every ReLU unit infinite (ReLU
-        // maps NaN to 0, so they must all be positive); output weights of
-        // alternating sign then add +∞ and −∞.
-        let n = agent.actor.params.len();
         let outputs = agent.cfg.actor.outputs();
-        let (hidden, last) = agent.actor.params.split_at_mut(n - 33 * outputs);
-        hidden.fill(f32::MAX);
-        for (i, w) in last.iter_mut().enumerate() {
-            *w = if i % 2 == 0 { f32::MAX } else { -f32::MAX };
-        }
+        poison_actor_output(agent.actor.params, outputs);
         let mut action = [7.0];
         assert_eq!(agent.act_greedy(&[0.5], &mut action), Err(Error::Diverged));
         assert_eq!(agent.act(&[0.5], &mut action), Err(Error::Diverged));
