@@ -37,7 +37,20 @@ fn expm1_small(x: f32) -> f32 {
     // Argument reduction: k = 0, ±1 (|x| < 1.5 ln 2), or rounded x / ln 2.
     let reduce = hx > 0x3eb1_7218;
     let near = hx < 0x3f85_1592;
-    let k_far = (INV_LN2 * x + if negative { -0.5 } else { 0.5 }) as i32;
+    // k rounded by truncation, as libm's `as i32`, but without a saturating
+    // conversion (which the compiler does one lane at a time): the far
+    // case is only taken for 1.04 ≤ x ≤ 20, where the quotient is in
+    // [2, 29.4], so clamping it to [0, 64] changes no lane that uses it,
+    // and adding 2²³ leaves the integer in the low bits of the mantissa.
+    const TWO_23: f32 = 8_388_608.0;
+    let quotient = (INV_LN2 * x + if negative { -0.5 } else { 0.5 }).clamp(0.0, 64.0);
+    let nearest = (quotient + TWO_23) - TWO_23;
+    let truncated = if nearest > quotient {
+        nearest - 1.0
+    } else {
+        nearest
+    };
+    let k_far = ((truncated + TWO_23).to_bits() - TWO_23.to_bits()) as i32;
     let k = if !reduce {
         0
     } else if near {
@@ -139,8 +152,17 @@ pub(crate) fn tanh(x: f32) -> f32 {
 /// Under Miri too: it interprets every formula of every value, and the
 /// vectorised form is safe code, with nothing for Miri to check.
 pub(crate) fn tanh_in_place(values: &mut [f32]) {
+    tanh_on(crate::linalg::kernel_path(), values);
+}
+
+/// [`tanh_in_place`] on the kernel path `path` (available on this CPU).
+#[cfg_attr(
+    any(not(any(target_arch = "x86_64", target_arch = "aarch64")), miri),
+    allow(unused_variables)
+)]
+fn tanh_on(path: crate::linalg::KernelPath, values: &mut [f32]) {
     #[cfg(all(any(target_arch = "x86_64", target_arch = "aarch64"), not(miri)))]
-    crate::linalg::simd::dispatch!(each(values: &mut [f32]));
+    crate::linalg::simd::dispatch!([path] each(values: &mut [f32]));
     #[cfg(any(not(any(target_arch = "x86_64", target_arch = "aarch64")), miri))]
     values.iter_mut().for_each(|v| *v = libm::tanhf(*v));
 }
@@ -211,20 +233,48 @@ mod tests {
 
     #[test]
     fn the_slice_form_is_the_same() {
-        let mut values: std::vec::Vec<f32> =
+        let values: std::vec::Vec<f32> =
             (0..1000).map(|i| (i as f32 - 500.0) * 0.0137).collect();
         let want: std::vec::Vec<u32> = values.iter().map(|&v| libm::tanhf(v).to_bits()).collect();
-        tanh_in_place(&mut values);
-        let got: std::vec::Vec<u32> = values.iter().map(|v| v.to_bits()).collect();
-        assert_eq!(got, want);
+        for path in available() {
+            let mut got = values.clone();
+            tanh_on(path, &mut got);
+            let got: std::vec::Vec<u32> = got.iter().map(|v| v.to_bits()).collect();
+            assert_eq!(got, want, "{path:?}");
+        }
     }
 
-    /// All 2^32 inputs (run with `--ignored`).
+    /// Every kernel path this CPU can run.
+    fn available() -> impl Iterator<Item = crate::linalg::KernelPath> {
+        crate::linalg::KernelPath::ALL
+            .into_iter()
+            .filter(|p| p.is_available())
+    }
+
+    /// All 2^32 inputs (run with `--ignored`; about two minutes a kernel
+    /// path), one at a time and through the slice form on every kernel
+    /// path this CPU runs.
     #[test]
     #[ignore]
     fn exhaustive() {
-        for bits in 0..=u32::MAX {
-            same(f32::from_bits(bits));
+        let mut want = std::vec![0u32; 1 << 16];
+        let mut values = std::vec![0.0f32; 1 << 16];
+        for high in 0..=u16::MAX as u32 {
+            let x = |low: usize| f32::from_bits(high << 16 | low as u32);
+            for (low, w) in want.iter_mut().enumerate() {
+                same(x(low));
+                *w = libm::tanhf(x(low)).to_bits();
+            }
+            for path in available() {
+                values
+                    .iter_mut()
+                    .enumerate()
+                    .for_each(|(low, v)| *v = x(low));
+                tanh_on(path, &mut values);
+                for (low, (v, w)) in values.iter().zip(&want).enumerate() {
+                    assert_eq!(v.to_bits(), *w, "{path:?}: tanh({:e})", x(low));
+                }
+            }
         }
     }
 }
