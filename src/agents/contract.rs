@@ -117,6 +117,14 @@ pub trait Checkpoint {
     /// whose policy is one network (saved alone by `persist::save_policy`,
     /// loaded by `rlc_mlp_load` and the firmware); `None` otherwise.
     fn policy(&self) -> Option<(&MlpShape, &[f32])>;
+    /// Whether [`Checkpoint::policy`]'s network takes the observations as
+    /// they are: `false` where the agent transforms them first (PPO with
+    /// observation normalisation), so that the network saved alone does
+    /// not act as the agent does, and only the checkpoint (which holds the
+    /// statistics) does.
+    fn policy_takes_raw_observations(&self) -> bool {
+        true
+    }
 }
 
 impl<'m> Agent<'m> for Dqn<'m> {

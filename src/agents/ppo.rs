@@ -1217,6 +1217,9 @@ impl Checkpoint for Ppo<'_> {
     fn policy(&self) -> Option<(&MlpShape, &[f32])> {
         Some((&self.cfg.actor, self.actor_params()))
     }
+    fn policy_takes_raw_observations(&self) -> bool {
+        self.cfg.obs_norm.is_none()
+    }
 }
 
 /// A categorical PPO; a Gaussian one refuses these calls with

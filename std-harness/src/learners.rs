@@ -102,11 +102,14 @@ fn saved_checkpoint(agent: &impl Checkpoint) -> Result<Vec<u8>, Error> {
 
 /// What a run saves as `agent.rlc`: the policy network where the agent's
 /// policy is one (the Q-network, the actor), else the whole checkpoint
-/// (SARSA).
+/// (SARSA; PPO normalising its observations, whose statistics are in the
+/// checkpoint only).
 fn saved_agent(agent: &impl Checkpoint) -> Result<Vec<u8>, Error> {
     match agent.policy() {
-        Some((shape, params)) => saved_policy(shape, params),
-        None => saved_checkpoint(agent),
+        Some((shape, params)) if agent.policy_takes_raw_observations() => {
+            saved_policy(shape, params)
+        }
+        _ => saved_checkpoint(agent),
     }
 }
 

@@ -7,7 +7,9 @@ use rlcore::agents::actor::ActionBounds;
 use rlcore::agents::sarsa::{Sarsa, SarsaConfig};
 use rlcore_harness::envs::make;
 use rlcore_harness::experiments::presets::{self, AgentConfig};
-use rlcore_harness::experiments::run::{run, RunResult, RunSpec, PERIODIC_SEED_OFFSET};
+use rlcore_harness::experiments::run::{
+    evaluate_saved, run, RunResult, RunSpec, PERIODIC_SEED_OFFSET,
+};
 use rlcore_harness::experiments::{evaluate, mean, Budget, Periodic};
 use rlcore_harness::learners::{Discrete, PolicyLearner};
 
@@ -204,4 +206,76 @@ fn a_zero_interval_is_an_error_not_a_panic() {
         let err = run(&s, &ProgressBar::hidden()).unwrap_err();
         assert!(err.contains("at least 1"), "{err}");
     }
+}
+
+/// PPO over 8 environments in lockstep, normalising its observations:
+/// evaluations after the round that crosses each multiple of the
+/// interval and at the end, training untouched, and the saved agents
+/// (`agent.rlc`, `best.rlc`) whole checkpoints that evaluate as the agent
+/// did, since the actor alone would act on raw observations.
+#[test]
+fn ppo_in_lockstep_evaluates_periodically_and_saves_its_statistics() {
+    let mut cfg = presets::zoo_cartpole_ppo();
+    cfg.obs_norm = Some(rlcore::agents::ppo::ObsNorm::default());
+    let agent = AgentConfig::Ppo(cfg);
+    let (budget, every_steps) = (Budget::Steps(2_560), 600);
+    let periodic = Periodic {
+        every_steps,
+        episodes: 3,
+        seed: SEED + PERIODIC_SEED_OFFSET,
+    };
+    let plain = run(
+        &spec("CartPole-v1", agent.clone(), budget, None),
+        &ProgressBar::hidden(),
+    )
+    .unwrap();
+    let with_spec = spec("CartPole-v1", agent.clone(), budget, Some(periodic));
+    let with = run(&with_spec, &ProgressBar::hidden()).unwrap();
+    let key = |r: &RunResult| -> Vec<(u64, u32, Option<u64>)> {
+        r.episodes
+            .iter()
+            .map(|e| (e.reward.to_bits(), e.steps, e.loss.map(f64::to_bits)))
+            .collect()
+    };
+    assert_eq!(
+        key(&plain),
+        key(&with),
+        "periodic evaluation changed training"
+    );
+    assert_eq!(plain.saved_agent, with.saved_agent);
+    assert_eq!(plain.eval, with.eval);
+
+    // Rounds of 8 steps: 600 is crossed at 600, 1,200 at 1,200, 1,800 at
+    // 1,800, 2,400 at 2,400, and training ends at 2,560.
+    let at: Vec<u64> = with.evaluations.iter().map(|e| e.steps).collect();
+    assert_eq!(at, [600, 1_200, 1_800, 2_400, 2_560]);
+    assert!(with
+        .evaluations
+        .windows(2)
+        .all(|w| w[0].episodes <= w[1].episodes));
+
+    // agent.rlc is the checkpoint, and it evaluates as the agent did.
+    let saved = plain.saved_agent.as_ref().unwrap();
+    let kind = rlcore::persist::inspect(saved).unwrap().kind;
+    assert_eq!(kind, rlcore::persist::SavedKind::PpoCheckpoint);
+    let final_seed = SEED + rlcore_harness::experiments::run::EVAL_SEED_OFFSET;
+    let mut env = make("CartPole-v1").unwrap();
+    let again = evaluate_saved(&agent, saved, &mut *env, final_seed, 5).unwrap();
+    assert_eq!(again, plain.eval);
+
+    // The best agent: chosen on the periodic episodes, scored on the final.
+    let best = with.best.as_ref().unwrap();
+    let top = with
+        .evaluations
+        .iter()
+        .map(|e| e.mean)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(with.evaluations[best.index].mean, top);
+    let replayed = evaluate_saved(&agent, &best.saved, &mut *env, periodic.seed, 3).unwrap();
+    assert_eq!(
+        mean(&replayed).to_bits(),
+        with.evaluations[best.index].mean.to_bits()
+    );
+    let scored = evaluate_saved(&agent, &best.saved, &mut *env, final_seed, 5).unwrap();
+    assert_eq!(scored, best.eval);
 }

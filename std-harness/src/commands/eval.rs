@@ -8,6 +8,7 @@ use rlcore::agents::sarsa::{Sarsa, SarsaConfig, Traces};
 use rlcore::persist::SavedKind;
 
 use crate::envs::{make, Space};
+use crate::experiments::run::with_saved;
 use crate::experiments::{evaluate, mean, std_dev};
 use crate::learners::{ActionBuf, Discrete, Learner, PolicyLearner};
 
@@ -31,6 +32,12 @@ pub struct EvalArgs {
     /// only.
     #[arg(long)]
     pub render: Option<std::path::PathBuf>,
+    /// The preset the agent was trained with: needed for a PPO checkpoint
+    /// (what `train` saves for a PPO that normalises its observations), to
+    /// rebuild the agent that applies its saved statistics. The run's
+    /// `summary.txt` names it.
+    #[arg(long)]
+    pub preset: Option<String>,
 }
 
 /// Runs `eval`; returns the process exit status.
@@ -85,6 +92,22 @@ fn eval(args: &EvalArgs) -> Result<(), String> {
                 render(&args.env, &mut agent, args.seed, path)?;
             }
             returns
+        }
+        (SavedKind::PpoCheckpoint, _) => {
+            let name = args.preset.as_deref().ok_or_else(|| {
+                format!("{file}: a PPO checkpoint (a PPO that normalises its observations saves one): give --preset, the preset it was trained with (its run's summary.txt names it), to rebuild the agent that applies its statistics")
+            })?;
+            let preset = crate::experiments::presets::find(name)
+                .ok_or_else(|| format!("unknown preset `{name}`"))?;
+            with_saved(&preset.agent, &bytes, &mut *env, |learner, env| {
+                let returns =
+                    evaluate(env, learner, args.seed, args.episodes).map_err(|e| e.to_string())?;
+                if let Some(path) = &args.render {
+                    render(&args.env, learner, args.seed, path)?;
+                }
+                Ok::<_, String>(returns)
+            })
+            .map_err(|e| format!("{file}: {e}"))??
         }
         _ => {
             let mut policy = PolicyLearner::load(&bytes, env.action_space())
@@ -186,3 +209,58 @@ fn render(
 /// An environment that can also draw itself.
 trait RenderEnv: crate::envs::Env + crate::render::Render {}
 impl<T: crate::envs::Env + crate::render::Render> RenderEnv for T {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::experiments::presets::{self, AgentConfig};
+    use rlcore::agents::ppo::Ppo;
+    use rlcore::agents::{Checkpoint, DiscreteAgent, Transition};
+
+    /// A PPO checkpoint is evaluated through the preset's agent, which
+    /// applies its saved observation statistics; without `--preset` it is
+    /// refused with the reason, not evaluated as its actor alone.
+    #[test]
+    fn a_ppo_checkpoint_needs_its_preset() {
+        let name = "zoo-acrobot-ppo";
+        let Some(AgentConfig::Ppo(cfg)) = presets::find(name).map(|p| p.agent) else {
+            panic!("{name} is a PPO preset");
+        };
+        assert!(cfg.obs_norm.is_some());
+        let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
+        let mut agent = Ppo::new(cfg, &mut mem, 1).unwrap();
+        for t in 0..40 {
+            let x = (t as f32 * 0.3).sin();
+            let obs = [x, 1.0 - x, 0.5 * x, 0.2, 3.0 * x, -x];
+            let action = agent.act(&obs).unwrap();
+            let tr = Transition {
+                obs: &obs,
+                action,
+                reward: -1.0,
+                next_obs: &obs,
+                terminated: false,
+                truncated: false,
+            };
+            agent.observe(&tr).unwrap();
+        }
+        let mut bytes = vec![0u8; agent.saved_len().unwrap()];
+        let len = Checkpoint::save(&agent, &mut bytes).unwrap();
+        bytes.truncate(len);
+        let path = std::env::temp_dir().join(format!("rlcore-eval-ppo-{}.rlc", std::process::id()));
+        std::fs::write(&path, &bytes).unwrap();
+        let mut args = EvalArgs {
+            agent_file: path.clone(),
+            env: "Acrobot-v1".into(),
+            episodes: 1,
+            seed: 0,
+            render: None,
+            preset: None,
+        };
+        let err = eval(&args).unwrap_err();
+        assert!(err.contains("--preset"), "{err}");
+        args.preset = Some(name.into());
+        let done = eval(&args);
+        std::fs::remove_file(&path).unwrap();
+        done.unwrap();
+    }
+}

@@ -156,21 +156,56 @@ pub const PERIODIC_SEED_OFFSET: u64 = 20_000;
 /// The final evaluation of an agent saved during training.
 fn best_eval(spec: &RunSpec, saved: &[u8], env: &mut dyn Env) -> Result<Vec<f64>, String> {
     let seed = spec.seed + EVAL_SEED_OFFSET;
-    let result = match &spec.agent {
-        AgentConfig::Sarsa(cfg) => {
-            let mut mem = vec![0.0f32; Sarsa::mem_len(cfg)];
-            let mut agent = Sarsa::new(*cfg, &mut mem, spec.seed).map_err(|e| e.to_string())?;
-            agent
-                .load(saved)
-                .map_err(|e| format!("reloading the best agent: {e}"))?;
-            evaluate(env, &mut Discrete(agent), seed, spec.eval_episodes)
+    evaluate_saved(&spec.agent, saved, env, seed, spec.eval_episodes)
+        .map_err(|e| format!("evaluating the best agent: {e}"))
+}
+
+/// The greedy returns on `episodes` resets of `env` from `seed` of the
+/// agent in `saved`, as a run of `agent` saves it (see [`with_saved`]).
+pub fn evaluate_saved(
+    agent: &AgentConfig,
+    saved: &[u8],
+    env: &mut dyn Env,
+    seed: u64,
+    episodes: usize,
+) -> Result<Vec<f64>, String> {
+    with_saved(agent, saved, env, |learner, env| {
+        evaluate(env, learner, seed, episodes).map_err(|e| e.to_string())
+    })?
+}
+
+/// Calls `f` with the agent in `saved`, as a run of `agent` saves it
+/// (`agent.rlc`, `best.rlc`), and `env`: a SARSA or PPO checkpoint is
+/// loaded into an agent of that configuration (a PPO one normalises
+/// observations with its saved statistics, as the agent did); any other
+/// bytes act as their policy network.
+pub fn with_saved<R>(
+    agent: &AgentConfig,
+    saved: &[u8],
+    env: &mut dyn Env,
+    f: impl FnOnce(&mut dyn Learner, &mut dyn Env) -> R,
+) -> Result<R, String> {
+    let kind = rlcore::persist::inspect(saved)
+        .map_err(|e| format!("not a loadable agent: {e}"))?
+        .kind;
+    let loading = |e: rlcore::Error| format!("loading the agent: {e}");
+    let mut mem = Vec::new();
+    Ok(match (agent, kind) {
+        (AgentConfig::Sarsa(cfg), _) => {
+            let mut agent = build::<Sarsa>(cfg, &mut mem, 0, &*env)?;
+            agent.load(saved).map_err(loading)?;
+            f(&mut Discrete(agent), env)
         }
-        _ => {
-            let mut policy = PolicyLearner::load(saved, env.action_space())?;
-            evaluate(env, &mut policy, seed, spec.eval_episodes)
+        (AgentConfig::Ppo(cfg), rlcore::persist::SavedKind::PpoCheckpoint) => {
+            let mut agent = build::<Ppo>(cfg, &mut mem, 0, &*env)?;
+            agent.load(saved).map_err(loading)?;
+            match cfg.policy {
+                PpoPolicy::Categorical => f(&mut Discrete(agent), env),
+                PpoPolicy::Gaussian { .. } => f(&mut Continuous(agent), env),
+            }
         }
-    };
-    result.map_err(|e| format!("evaluating the best agent: {e}"))
+        _ => f(&mut PolicyLearner::load(saved, env.action_space())?, env),
+    })
 }
 
 /// Runs `spec`, advancing `progress` by the budget's unit.
@@ -270,9 +305,6 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
             _ if persist.resume.is_some() || persist.every_steps.is_some() => Err(format!(
                 "checkpoints are not supported with {lanes} environments in lockstep yet"
             )),
-            _ if spec.periodic.is_some() => Err(format!(
-                "periodic evaluations are not supported with {lanes} environments in lockstep yet"
-            )),
             _ => train_lockstep(
                 &make_eval,
                 lanes,
@@ -281,6 +313,7 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
                 spec.budget,
                 progress,
                 spec.solve,
+                spec.periodic,
             ),
         }
         .map_err(|e| format!("training failed: {e}"))?;

@@ -228,31 +228,43 @@ impl At {
         learner: &mut dyn Learner,
         clock: &Clock,
     ) -> Result<(), String> {
-        let wall_s = clock.wall();
-        let returns = evaluate(eval_env, learner, p.seed, p.episodes)
-            .map_err(|e| format!("periodic evaluation: {e}"))?;
-        let out = &mut self.out;
-        let record = EvalRecord {
-            steps: self.total_steps,
-            episodes: out.episodes.len(),
-            wall_s,
-            mean: mean(&returns),
-            std: std_dev(&returns),
-            min: returns.iter().copied().fold(f64::INFINITY, f64::min),
-        };
-        let improved = out
-            .best
-            .is_none_or(|i| record.mean > out.evaluations[i].mean);
-        out.evaluations.push(record);
-        if improved {
-            out.best = Some(out.evaluations.len() - 1);
-            out.best_saved = learner
-                .save()
-                .transpose()
-                .map_err(|e| format!("saving the best agent: {e}"))?;
-        }
-        Ok(())
+        evaluate_periodically(&mut self.out, self.total_steps, p, eval_env, learner, clock)
     }
+}
+
+/// One periodic evaluation after `total_steps` of training, recorded in
+/// `out` with the agent if it is the best so far.
+fn evaluate_periodically(
+    out: &mut Training,
+    total_steps: u64,
+    p: &Periodic,
+    eval_env: &mut dyn Env,
+    learner: &mut dyn Learner,
+    clock: &Clock,
+) -> Result<(), String> {
+    let wall_s = clock.wall();
+    let returns = evaluate(eval_env, learner, p.seed, p.episodes)
+        .map_err(|e| format!("periodic evaluation: {e}"))?;
+    let record = EvalRecord {
+        steps: total_steps,
+        episodes: out.episodes.len(),
+        wall_s,
+        mean: mean(&returns),
+        std: std_dev(&returns),
+        min: returns.iter().copied().fold(f64::INFINITY, f64::min),
+    };
+    let improved = out
+        .best
+        .is_none_or(|i| record.mean > out.evaluations[i].mean);
+    out.evaluations.push(record);
+    if improved {
+        out.best = Some(out.evaluations.len() - 1);
+        out.best_saved = learner
+            .save()
+            .transpose()
+            .map_err(|e| format!("saving the best agent: {e}"))?;
+    }
+    Ok(())
 }
 
 /// Wall and CPU time of a run, continuing from the times a checkpoint
@@ -413,8 +425,11 @@ impl Lane {
 /// turn, then runs the updates due. Episodes are recorded as they end, in
 /// that order. The budget counts steps over all environments (checked
 /// after each round) or finished episodes. Episodes still running when the
-/// budget is spent are recorded as cut. A solve check runs as in
-/// [`train`]; periodic evaluations and checkpoints are not supported here.
+/// budget is spent are recorded as cut. Solve checks and periodic
+/// evaluations run as in [`train`], between rounds instead of between
+/// episodes (an evaluation's `episodes` counts those finished by then);
+/// checkpoints are not supported here (they would need every
+/// environment's state part-way through its episode).
 #[allow(clippy::too_many_arguments)]
 pub fn train_lockstep(
     make_env: &dyn Fn() -> Result<Box<dyn Env>, String>,
@@ -424,6 +439,7 @@ pub fn train_lockstep(
     budget: Budget,
     progress: &ProgressBar,
     solve: Option<super::SolveCheck>,
+    periodic: Option<Periodic>,
 ) -> Result<Training, String> {
     let clock = Clock::start(0.0, Some(0.0));
     let mut all = (0..lanes as u64)
@@ -438,13 +454,30 @@ pub fn train_lockstep(
         cpu_s: None,
     };
     let (mut total_steps, mut next_solve) = (0u64, solve.map_or(u64::MAX, |s| s.every_steps));
+    let mut next_periodic = periodic.map_or(u64::MAX, |p| p.every_steps);
     let fail = |e: rlcore::Error| e.to_string();
     loop {
         let spent = match budget {
             Budget::Steps(n) => total_steps >= n,
             Budget::Episodes(n) => out.episodes.len() >= n,
         };
-        if spent || out.solved.is_some() {
+        let done = spent || out.solved.is_some();
+        if let Some(p) = &periodic {
+            // Due, or the end of training (unless one just ran).
+            let last = out.evaluations.last().map(|e| e.steps);
+            if total_steps >= next_periodic || (done && last != Some(total_steps)) {
+                next_periodic = next_multiple(total_steps, p.every_steps);
+                evaluate_periodically(
+                    &mut out,
+                    total_steps,
+                    p,
+                    &mut *make_env()?,
+                    learner,
+                    &clock,
+                )?;
+            }
+        }
+        if done {
             break;
         }
         for lane in all.iter_mut() {
