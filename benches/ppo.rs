@@ -43,6 +43,11 @@ fn main() {
         agent.load(black_box(&saved)).unwrap();
         black_box(agent.train_when_due().unwrap());
     });
+    println!(
+        "restoring the checkpoint ({} bytes): {:.3} ms (cpu, fastest of 9)",
+        saved.len(),
+        restore.cpu * 1e-6
+    );
     let cpu = update.cpu - restore.cpu;
     let epochs = f64::from(cfg.n_epochs);
     println!(

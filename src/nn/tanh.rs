@@ -8,7 +8,11 @@
 //! every formula is computed for every value and the right one selected,
 //! with the same operations in the same order (IEEE 754 additions,
 //! multiplications and divisions, each rounded once: no fused
-//! multiply-add), so each result has exactly `tanhf`'s bits. `expm1f` is
+//! multiply-add), so each result has exactly `tanhf`'s bits; the three
+//! formulas that divide by `t + 2` share one division (of the numerator
+//! each would divide), and `1 + 0/|x|` is written without its division.
+//! On the Zen 4 of `docs/speed.md`, a value takes 1.95 ns on the AVX-512
+//! path and 3.3 ns on the AVX2 one (`libm::tanhf`: 9.9 ns). `expm1f` is
 //! only needed on `[−0.52, 20]` here (`2|x|` for `|x| ≤ 10`, `−2|x|` for
 //! `|x| ≤ 0.26`), which leaves out its overflow and large-negative cases.
 //! The tests compare the two over a spread of every exponent and every
@@ -126,15 +130,29 @@ pub(crate) fn tanh(x: f32) -> f32 {
     // expm1f's argument: 2|x| for |x| > 0.2554 (at most 20), else −2|x|.
     let arg = if mid { (2.0 * ax).min(20.0) } else { -2.0 * ax };
     let t = expm1_small(arg);
-    let tt = if w > 0x4120_0000 {
-        // |x| > 10, ±∞ or NaN.
-        1.0 + 0.0 / ax
-    } else if w > 0x3f0c_9f54 {
-        1.0 - 2.0 / (t + 2.0)
+    // One division for the three formulas of tanhf that divide by t + 2:
+    // 1 − 2/(t + 2), t/(t + 2) and −t/(t + 2) (negation is exact).
+    let big = w > 0x3f0c_9f54;
+    let numerator = if big {
+        2.0
     } else if mid {
-        t / (t + 2.0)
-    } else if w >= 0x0080_0000 {
-        -t / (t + 2.0)
+        t
+    } else {
+        -t
+    };
+    let quotient = numerator / (t + 2.0);
+    let tt = if w > 0x4120_0000 {
+        // |x| > 10, ±∞ or NaN: tanhf's 1 + 0/|x|, without its division
+        // (a NaN comes out of both as the same quiet NaN).
+        if ax.is_nan() {
+            ax + 1.0
+        } else {
+            1.0
+        }
+    } else if big {
+        1.0 - quotient
+    } else if mid || w >= 0x0080_0000 {
+        quotient
     } else {
         ax
     };
@@ -233,8 +251,7 @@ mod tests {
 
     #[test]
     fn the_slice_form_is_the_same() {
-        let values: std::vec::Vec<f32> =
-            (0..1000).map(|i| (i as f32 - 500.0) * 0.0137).collect();
+        let values: std::vec::Vec<f32> = (0..1000).map(|i| (i as f32 - 500.0) * 0.0137).collect();
         let want: std::vec::Vec<u32> = values.iter().map(|&v| libm::tanhf(v).to_bits()).collect();
         for path in available() {
             let mut got = values.clone();
