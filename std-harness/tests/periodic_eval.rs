@@ -51,22 +51,25 @@ fn replay_saved(
     }
 }
 
-fn check(env: &str, agent: AgentConfig, budget: Budget, every_steps: u64) -> RunResult {
-    let periodic = Periodic {
-        every_steps,
-        episodes: 3,
-        seed: SEED + PERIODIC_SEED_OFFSET,
-    };
+/// The run of `agent` without periodic evaluations, then with them,
+/// after checking that training is untouched: the same episodes, the same
+/// final agent, the same final evaluation.
+fn with_and_without(
+    env: &str,
+    agent: &AgentConfig,
+    budget: Budget,
+    periodic: Periodic,
+) -> (RunResult, RunResult) {
     let plain = run(
         &spec(env, agent.clone(), budget, None),
         &ProgressBar::hidden(),
     )
     .unwrap();
-    let spec = spec(env, agent.clone(), budget, Some(periodic));
-    let with = run(&spec, &ProgressBar::hidden()).unwrap();
-
-    // Training is untouched: the same episodes, the same final agent, the
-    // same final evaluation.
+    let with = run(
+        &spec(env, agent.clone(), budget, Some(periodic)),
+        &ProgressBar::hidden(),
+    )
+    .unwrap();
     let key = |r: &RunResult| -> Vec<(u64, u32, Option<u64>)> {
         r.episodes
             .iter()
@@ -81,6 +84,17 @@ fn check(env: &str, agent: AgentConfig, budget: Budget, every_steps: u64) -> Run
     assert_eq!(plain.saved_agent, with.saved_agent);
     assert_eq!(plain.eval, with.eval);
     assert!(plain.evaluations.is_empty() && plain.best.is_none());
+    (plain, with)
+}
+
+fn check(env: &str, agent: AgentConfig, budget: Budget, every_steps: u64) -> RunResult {
+    let periodic = Periodic {
+        every_steps,
+        episodes: 3,
+        seed: SEED + PERIODIC_SEED_OFFSET,
+    };
+    let (plain, with) = with_and_without(env, &agent, budget, periodic);
+    let spec = spec(env, agent.clone(), budget, Some(periodic));
 
     // One evaluation after the episode that crosses each multiple of the
     // interval, and one at the end.
@@ -224,26 +238,7 @@ fn ppo_in_lockstep_evaluates_periodically_and_saves_its_statistics() {
         episodes: 3,
         seed: SEED + PERIODIC_SEED_OFFSET,
     };
-    let plain = run(
-        &spec("CartPole-v1", agent.clone(), budget, None),
-        &ProgressBar::hidden(),
-    )
-    .unwrap();
-    let with_spec = spec("CartPole-v1", agent.clone(), budget, Some(periodic));
-    let with = run(&with_spec, &ProgressBar::hidden()).unwrap();
-    let key = |r: &RunResult| -> Vec<(u64, u32, Option<u64>)> {
-        r.episodes
-            .iter()
-            .map(|e| (e.reward.to_bits(), e.steps, e.loss.map(f64::to_bits)))
-            .collect()
-    };
-    assert_eq!(
-        key(&plain),
-        key(&with),
-        "periodic evaluation changed training"
-    );
-    assert_eq!(plain.saved_agent, with.saved_agent);
-    assert_eq!(plain.eval, with.eval);
+    let (plain, with) = with_and_without("CartPole-v1", &agent, budget, periodic);
 
     // Rounds of 8 steps: 600 is crossed at 600, 1,200 at 1,200, 1,800 at
     // 1,800, 2,400 at 2,400, and training ends at 2,560.
