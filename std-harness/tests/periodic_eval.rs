@@ -93,7 +93,7 @@ fn check(env: &str, agent: AgentConfig, budget: Budget, every_steps: u64) -> Run
         episodes: 3,
         seed: SEED + PERIODIC_SEED_OFFSET,
     };
-    let (plain, with) = with_and_without(env, &agent, budget, periodic);
+    let (_, with) = with_and_without(env, &agent, budget, periodic);
     let spec = spec(env, agent.clone(), budget, Some(periodic));
 
     // One evaluation after the episode that crosses each multiple of the
