@@ -166,9 +166,10 @@ fn check_resume(
         .collect();
     names.sort();
     let history = names.iter().filter(|n| n.starts_with("actions-")).count();
+    let lockstep = matches!(&agent, AgentConfig::Ppo(cfg) if cfg.n_envs > 1);
     assert_eq!(
         (names.len(), history),
-        if env.starts_with("BipedalWalker") {
+        if env.starts_with("BipedalWalker") || lockstep {
             (4, 1)
         } else {
             (3, 0)
@@ -321,6 +322,90 @@ fn a_damaged_action_history_is_refused() {
     let e = err(&good[..good.len() - 1]);
     assert!(e.contains("whole number of floats"), "{e}");
     std::fs::write(&file, &good).unwrap();
+    assert!(run(&resume, &hidden).unwrap().resumed_from.is_some());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// PPO's environments in lockstep are checkpointed between rounds, each
+/// part-way through an episode, and resumed by replaying each one's
+/// actions: CartPole with observation normalisation (the first leg's
+/// budget ends inside a rollout), and Pendulum's Gaussian policy.
+#[test]
+fn ppo_in_lockstep_resumes_bit_for_bit() {
+    let mut cfg = presets::zoo_cartpole_ppo();
+    cfg.obs_norm = Some(rlcore::agents::ppo::ObsNorm::default());
+    check_resume(
+        "ppo-cartpole",
+        "CartPole-v1",
+        AgentConfig::Ppo(cfg),
+        Budget::Steps(1_500),
+        Budget::Steps(3_000),
+        700,
+    );
+    let pendulum = presets::find("zoo-pendulum-ppo").unwrap().agent;
+    check_resume(
+        "ppo-pendulum",
+        "Pendulum-v1",
+        pendulum,
+        Budget::Steps(3_000),
+        Budget::Steps(9_000),
+        1_000,
+    );
+}
+
+/// A lockstep checkpoint whose environments do not replay to where it
+/// says they stood is refused, and so is one resumed on another count of
+/// environments or by a run on one.
+#[test]
+fn a_lockstep_checkpoint_that_does_not_replay_is_refused() {
+    let dir = scratch("lockstep");
+    let hidden = ProgressBar::hidden();
+    let cfg = presets::zoo_cartpole_ppo();
+    let agent = AgentConfig::Ppo(cfg);
+    let env = "CartPole-v1";
+    run(
+        &spec(env, &agent, Budget::Steps(500), saving(&dir, 200)),
+        &hidden,
+    )
+    .unwrap();
+    let resume = spec(env, &agent, Budget::Steps(900), resuming(&dir));
+    let file = dir.join("checkpoint.json");
+    let good = std::fs::read_to_string(&file).unwrap();
+    let err = |json: &str| {
+        std::fs::write(&file, json).unwrap();
+        run(&resume, &hidden).unwrap_err()
+    };
+    let mut manifest: serde_json::Value = serde_json::from_str(&good).unwrap();
+    // The third environment's return nudged: its replay ends elsewhere.
+    let lane = &mut manifest["progress"]["lanes"][2];
+    let reward = lane["reward"].as_f64().unwrap();
+    lane["reward"] = serde_json::json!(reward + 0.5);
+    let e = err(&manifest.to_string());
+    assert!(e.contains("resuming environment 7"), "{e}");
+    assert!(e.contains("does not end where it stood"), "{e}");
+    // Fewer environments than the run steps.
+    let mut fewer: serde_json::Value = serde_json::from_str(&good).unwrap();
+    let lanes = fewer["progress"]["lanes"].as_array_mut().unwrap();
+    let gone = lanes.pop().unwrap();
+    let steps = gone["steps"].as_u64().unwrap();
+    let total = fewer["progress"]["total_steps"].as_u64().unwrap();
+    fewer["progress"]["total_steps"] = serde_json::json!(total - steps);
+    let e = err(&fewer.to_string());
+    assert!(
+        e.contains("does not add up") || e.contains("environments in lockstep"),
+        "{e}"
+    );
+    std::fs::write(&file, &good).unwrap();
+    // A run on one environment refuses it.
+    let mut one = presets::zoo_cartpole_ppo();
+    one.n_envs = 1;
+    let single = spec(
+        env,
+        &AgentConfig::Ppo(one),
+        Budget::Steps(900),
+        resuming(&dir),
+    );
+    assert!(run(&single, &hidden).is_err());
     assert!(run(&resume, &hidden).unwrap().resumed_from.is_some());
     let _ = std::fs::remove_dir_all(&dir);
 }

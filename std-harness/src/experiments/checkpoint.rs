@@ -20,12 +20,20 @@
 //! rebuilds the world's history exactly. (LunarLander builds a new world at
 //! every reset and needs no replay.)
 //!
+//! A run on environments stepped in lockstep (PPO's `n_envs`) is
+//! checkpointed between two rounds, every environment part-way through an
+//! episode: its checkpoint holds every environment's actions and where its
+//! episode stands ([`LaneProgress`]), and a resumed run replays each
+//! environment's actions on a new one.
+//!
 //! A checkpoint is a directory holding
 //!
 //! - `agent-S.ckpt`: the agent's checkpoint after `S` steps;
 //! - `best-S.rlc`: the agent of the best periodic evaluation so far, if any;
-//! - `actions-S.bin`: for an environment that carries history, every action
-//!   of training so far (little-endian `f32`, the action's floats a step);
+//! - `actions-S.bin`: for an environment that carries history, and for
+//!   environments in lockstep, every action of training so far
+//!   (little-endian `f32`, the action's floats a step; in lockstep the
+//!   environments' actions one after the other);
 //! - `checkpoint.json`: which files those are, a description of the run
 //!   that a resumed run must match, and [`Progress`].
 //!
@@ -90,6 +98,32 @@ pub struct Progress {
     /// The run's interval between checkpoints, in environment steps (a
     /// resumed run keeps it unless given another).
     pub checkpoint_every: u64,
+    /// The environments stepped in lockstep (PPO's `n_envs`), each
+    /// part-way through an episode; empty for a run on one environment.
+    #[serde(default)]
+    pub lanes: Vec<LaneProgress>,
+}
+
+/// One of the environments of a run in lockstep, between two rounds. Its
+/// actions are the checkpoint's action history (the lanes' one after the
+/// other): replayed on a new environment reset from its seed, they bring
+/// it back to where it stood, part-way through an episode, and they must
+/// end with its episode's steps and return and its generator as saved.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LaneProgress {
+    /// Steps this environment has taken in all (its actions in the
+    /// history).
+    pub total_steps: u64,
+    /// Steps of its current episode.
+    pub steps: u32,
+    /// Return of its current episode so far.
+    pub reward: f64,
+    /// The sum and count of the losses over its current episode.
+    pub loss_sum: f64,
+    /// (See `loss_sum`.)
+    pub losses: u32,
+    /// Its generator ([`NumpyGenerator::saved`]).
+    pub env_rng: String,
 }
 
 /// What a checkpoint holds.
@@ -198,12 +232,18 @@ pub fn read(dir: &Path, run: &str) -> Result<Saved, String> {
         ));
     }
     let progress = manifest.progress;
+    let in_lanes: u64 = progress.lanes.iter().map(|l| u64::from(l.steps)).sum();
     let consistent = progress.total_steps
         == progress
             .episodes
             .iter()
             .map(|e| u64::from(e.steps))
             .sum::<u64>()
+            + in_lanes
+        && (progress.lanes.is_empty()
+            || (manifest.history_file.is_some()
+                && progress.lanes.iter().map(|l| l.total_steps).sum::<u64>()
+                    == progress.total_steps))
         && progress.best.is_none_or(|i| i < progress.evaluations.len())
         && progress.best.is_some() == manifest.best_file.is_some();
     if !consistent {

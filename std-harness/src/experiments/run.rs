@@ -302,9 +302,6 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
                 checks,
                 persist,
             ),
-            _ if persist.resume.is_some() || persist.every_steps.is_some() => Err(format!(
-                "checkpoints are not supported with {lanes} environments in lockstep yet"
-            )),
             _ => train_lockstep(
                 &make_eval,
                 lanes,
@@ -314,6 +311,7 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
                 progress,
                 spec.solve,
                 spec.periodic,
+                persist,
             ),
         }
         .map_err(|e| format!("training failed: {e}"))?;

@@ -178,6 +178,12 @@ impl At {
         env_seed: u64,
         keeps_history: bool,
     ) -> Result<(At, Clock), String> {
+        if !saved.progress.lanes.is_empty() {
+            return Err(format!(
+                "the checkpoint is of {} environments in lockstep, not one",
+                saved.progress.lanes.len()
+            ));
+        }
         let rng = saved.env_rng()?;
         let history = match (keeps_history, saved.history) {
             (true, Some(actions)) => {
@@ -332,35 +338,54 @@ impl<'p> Checkpoints<'p> {
         done: bool,
         clock: &Clock,
     ) -> Result<(), String> {
-        let due = at.total_steps >= self.next || done;
-        if !due || at.last_cut || self.saved_at == at.total_steps {
+        if at.last_cut {
             return Ok(());
         }
-        self.next = next_multiple(at.total_steps, self.every);
+        let out = &at.out;
+        self.save_state_if_due(at.total_steps, done, learner, |agent, every| {
+            checkpoint::Saved {
+                progress: checkpoint::Progress {
+                    episodes: out.episodes.clone(),
+                    total_steps: at.total_steps,
+                    env_rng: at.rng.saved(),
+                    next_solve: at.next_solve,
+                    next_periodic: at.next_periodic,
+                    solved: out.solved,
+                    evaluations: out.evaluations.clone(),
+                    best: out.best,
+                    wall_s: clock.wall(),
+                    cpu_s: clock.cpu(),
+                    checkpoint_every: every,
+                    lanes: Vec::new(),
+                },
+                agent,
+                best: out.best_saved.clone(),
+                history: at.history.as_ref().map(|h| h.actions().to_vec()),
+            }
+        })
+    }
+
+    /// Saves the checkpoint `saved(agent's checkpoint, interval)` makes, if
+    /// one is due at `total_steps` (or training is `done`) and this state
+    /// was not saved already.
+    fn save_state_if_due(
+        &mut self,
+        total_steps: u64,
+        done: bool,
+        learner: &mut dyn Learner,
+        saved: impl FnOnce(Vec<u8>, u64) -> checkpoint::Saved,
+    ) -> Result<(), String> {
+        let due = total_steps >= self.next || done;
+        if !due || self.saved_at == total_steps {
+            return Ok(());
+        }
+        self.next = next_multiple(total_steps, self.every);
         let agent = match learner.checkpoint() {
             Some(bytes) => bytes.map_err(|e| format!("checkpointing the agent: {e}"))?,
             None => return Err("this agent cannot be checkpointed".into()),
         };
-        let out = &at.out;
-        (self.save)(&checkpoint::Saved {
-            progress: checkpoint::Progress {
-                episodes: out.episodes.clone(),
-                total_steps: at.total_steps,
-                env_rng: at.rng.saved(),
-                next_solve: at.next_solve,
-                next_periodic: at.next_periodic,
-                solved: out.solved,
-                evaluations: out.evaluations.clone(),
-                best: out.best,
-                wall_s: clock.wall(),
-                cpu_s: clock.cpu(),
-                checkpoint_every: self.every,
-            },
-            agent,
-            best: out.best_saved.clone(),
-            history: at.history.as_ref().map(|h| h.actions().to_vec()),
-        })?;
-        self.saved_at = at.total_steps;
+        (self.save)(&saved(agent, self.every))?;
+        self.saved_at = total_steps;
         Ok(())
     }
 }
@@ -378,12 +403,17 @@ struct Lane {
     steps: u32,
     loss_sum: f64,
     losses: u32,
+    /// Steps taken in all.
+    total_steps: u64,
+    /// Every action taken, where the run keeps checkpoints.
+    history: Option<History>,
 }
 
 impl Lane {
-    fn new(mut env: Box<dyn Env>, seed: u64) -> Lane {
+    fn new(mut env: Box<dyn Env>, seed: u64, keeps_history: bool) -> Lane {
         let dim = env.observation_space().dim();
-        let action = crate::learners::ActionBuf::for_space(&env.action_space());
+        let space = env.action_space();
+        let action = crate::learners::ActionBuf::for_space(&space);
         let mut rng = NumpyGenerator::new(seed);
         let mut obs64 = vec![0.0; dim];
         env.reset(&mut rng, &mut obs64);
@@ -401,20 +431,100 @@ impl Lane {
             steps: 0,
             loss_sum: 0.0,
             losses: 0,
+            total_steps: 0,
+            history: keeps_history.then(|| History::new(&space)),
         }
     }
 
-    /// The episode so far as a record; starts the next one.
-    fn close(&mut self, episode: usize, wall_s: f64) -> EpisodeRecord {
-        let record = EpisodeRecord {
+    /// The lane a checkpoint saved as `saved`, whose actions are
+    /// `actions`: a new environment reset from `seed` and stepped with them
+    /// as training did, which must end where the checkpoint says (the same
+    /// step of an episode with the same return, the same generator).
+    fn resumed(
+        env: Box<dyn Env>,
+        seed: u64,
+        saved: &checkpoint::LaneProgress,
+        actions: &[f32],
+    ) -> Result<Lane, String> {
+        let mut lane = Lane::new(env, seed, true);
+        let width = match &lane.action {
+            crate::learners::ActionBuf::Discrete(_) => 1,
+            crate::learners::ActionBuf::Continuous(v) => v.len(),
+        };
+        let refused = |what: &str| format!("resuming environment {seed} of the lockstep: {what}");
+        if width == 0 || actions.len() as u64 != saved.total_steps.saturating_mul(width as u64) {
+            return Err(refused("the action history does not hold its steps"));
+        }
+        for a in actions.chunks_exact(width) {
+            match &mut lane.action {
+                crate::learners::ActionBuf::Discrete(d) => *d = a[0] as u32,
+                crate::learners::ActionBuf::Continuous(v) => v.copy_from_slice(a),
+            }
+            let r = lane.step();
+            lane.advance(r.terminated || r.truncated);
+        }
+        let same = lane.steps == saved.steps
+            && lane.reward.to_bits() == saved.reward.to_bits()
+            && lane.rng.saved() == saved.env_rng;
+        if !same {
+            return Err(refused(
+                "replaying its actions does not end where it stood (its episode's steps or return, or its generator, differ)",
+            ));
+        }
+        (lane.loss_sum, lane.losses) = (saved.loss_sum, saved.losses);
+        Ok(lane)
+    }
+
+    /// Steps the environment with `self.action` from `self.obs`: the next
+    /// observation in `self.next`, the action kept in the history.
+    fn step(&mut self) -> crate::envs::StepResult {
+        let r = self
+            .env
+            .step(self.action.as_env_action(), &mut self.rng, &mut self.next64);
+        super::to_f32(&self.next64, &mut self.next);
+        if let Some(h) = self.history.as_mut() {
+            h.push(&self.action);
+        }
+        self.reward += r.reward;
+        self.steps += 1;
+        self.total_steps += 1;
+        r
+    }
+
+    /// Moves on after a step: a new episode if it `ended` (after
+    /// [`Lane::close`] took its record, in training), else the next
+    /// observation.
+    fn advance(&mut self, ended: bool) {
+        if ended {
+            (self.reward, self.steps, self.loss_sum, self.losses) = (0.0, 0, 0.0, 0);
+            self.env.reset(&mut self.rng, &mut self.obs64);
+            super::to_f32(&self.obs64, &mut self.obs);
+        } else {
+            std::mem::swap(&mut self.obs, &mut self.next);
+        }
+    }
+
+    /// The episode so far as a record.
+    fn record(&self, episode: usize, wall_s: f64) -> EpisodeRecord {
+        EpisodeRecord {
             episode,
             reward: self.reward,
             steps: self.steps,
             loss: (self.losses > 0).then(|| self.loss_sum / f64::from(self.losses)),
             wall_s,
-        };
-        (self.reward, self.steps, self.loss_sum, self.losses) = (0.0, 0, 0.0, 0);
-        record
+        }
+    }
+
+    /// Where the lane stands, for a checkpoint.
+    fn progress(&self) -> checkpoint::LaneProgress {
+        checkpoint::LaneProgress {
+            total_steps: self.total_steps,
+            steps: self.steps,
+            reward: self.reward,
+            loss_sum: self.loss_sum,
+            losses: self.losses,
+            env_rng: self.rng.saved(),
+        }
     }
 }
 
@@ -425,11 +535,11 @@ impl Lane {
 /// turn, then runs the updates due. Episodes are recorded as they end, in
 /// that order. The budget counts steps over all environments (checked
 /// after each round) or finished episodes. Episodes still running when the
-/// budget is spent are recorded as cut. Solve checks and periodic
-/// evaluations run as in [`train`], between rounds instead of between
-/// episodes (an evaluation's `episodes` counts those finished by then);
-/// checkpoints are not supported here (they would need every
-/// environment's state part-way through its episode).
+/// budget is spent are recorded as cut. Solve checks, periodic evaluations
+/// and checkpoints run as in [`train`], between rounds instead of between
+/// episodes (an evaluation's `episodes` counts those finished by then); a
+/// checkpoint keeps every environment's actions, which a resumed run
+/// replays on new environments (see [`checkpoint`]).
 #[allow(clippy::too_many_arguments)]
 pub fn train_lockstep(
     make_env: &dyn Fn() -> Result<Box<dyn Env>, String>,
@@ -440,21 +550,76 @@ pub fn train_lockstep(
     progress: &ProgressBar,
     solve: Option<super::SolveCheck>,
     periodic: Option<Periodic>,
+    persist: Persist<'_>,
 ) -> Result<Training, String> {
-    let clock = Clock::start(0.0, Some(0.0));
-    let mut all = (0..lanes as u64)
-        .map(|i| Ok(Lane::new(make_env()?, env_seed + i)))
-        .collect::<Result<Vec<_>, String>>()?;
-    let mut out = Training {
-        episodes: Vec::new(),
-        solved: None,
-        evaluations: Vec::new(),
-        best: None,
-        best_saved: None,
-        cpu_s: None,
-    };
-    let (mut total_steps, mut next_solve) = (0u64, solve.map_or(u64::MAX, |s| s.every_steps));
-    let mut next_periodic = periodic.map_or(u64::MAX, |p| p.every_steps);
+    let keeps_history = persist.every_steps.is_some() || persist.resume.is_some();
+    let first = |every: Option<u64>| every.unwrap_or(u64::MAX);
+    let (mut all, mut out, mut total_steps, mut next_solve, mut next_periodic, clock) =
+        match persist.resume {
+            None => (
+                (0..lanes as u64)
+                    .map(|i| Ok(Lane::new(make_env()?, env_seed + i, keeps_history)))
+                    .collect::<Result<Vec<_>, String>>()?,
+                Training::default(),
+                0u64,
+                first(solve.map(|s| s.every_steps)),
+                first(periodic.map(|p| p.every_steps)),
+                Clock::start(0.0, Some(0.0)),
+            ),
+            Some(saved) => {
+                let p = saved.progress;
+                if p.lanes.len() != lanes {
+                    return Err(format!(
+                        "the checkpoint is of {} environments in lockstep, not {lanes}",
+                        p.lanes.len()
+                    ));
+                }
+                let actions = saved.history.unwrap_or_default();
+                let mut rest = actions.as_slice();
+                let mut all = Vec::with_capacity(lanes);
+                let width = match make_env()?.action_space() {
+                    crate::envs::Space::Discrete { .. } => 1,
+                    crate::envs::Space::Box { low, .. } => low.len(),
+                };
+                for (i, lane) in p.lanes.iter().enumerate() {
+                    let n = usize::try_from(lane.total_steps)
+                        .ok()
+                        .and_then(|n| n.checked_mul(width))
+                        .filter(|&n| n <= rest.len())
+                        .ok_or("the checkpoint's action history is shorter than its steps")?;
+                    let (mine, others) = rest.split_at(n);
+                    rest = others;
+                    all.push(Lane::resumed(make_env()?, env_seed + i as u64, lane, mine)?);
+                }
+                if !rest.is_empty() {
+                    return Err("the checkpoint's action history is longer than its steps".into());
+                }
+                progress.inc(match budget {
+                    Budget::Episodes(_) => p.episodes.len() as u64,
+                    Budget::Steps(_) => p.total_steps,
+                });
+                let out = Training {
+                    episodes: p.episodes,
+                    solved: p.solved,
+                    evaluations: p.evaluations,
+                    best: p.best,
+                    best_saved: saved.best,
+                    cpu_s: None,
+                };
+                (
+                    all,
+                    out,
+                    p.total_steps,
+                    p.next_solve,
+                    p.next_periodic,
+                    Clock::start(p.wall_s, p.cpu_s),
+                )
+            }
+        };
+    let mut checkpoints = persist
+        .every_steps
+        .zip(persist.save)
+        .map(|(every, save)| Checkpoints::new(every.max(1), save, total_steps));
     let fail = |e: rlcore::Error| e.to_string();
     loop {
         let spent = match budget {
@@ -463,31 +628,58 @@ pub fn train_lockstep(
         };
         let done = spent || out.solved.is_some();
         if let Some(p) = &periodic {
-            // Due, or the end of training (unless one just ran).
-            let last = out.evaluations.last().map(|e| e.steps);
-            if total_steps >= next_periodic || (done && last != Some(total_steps)) {
+            if total_steps >= next_periodic {
                 next_periodic = next_multiple(total_steps, p.every_steps);
-                evaluate_periodically(
-                    &mut out,
-                    total_steps,
-                    p,
-                    &mut *make_env()?,
-                    learner,
-                    &clock,
-                )?;
+                let env = &mut *make_env()?;
+                evaluate_periodically(&mut out, total_steps, p, env, learner, &clock)?;
             }
         }
+        // Between rounds, the loop's whole state is the lanes, the
+        // counters and the agent: a checkpoint here resumes exactly.
+        if let Some(checkpoints) = checkpoints.as_mut() {
+            checkpoints.save_state_if_due(total_steps, done, learner, |agent, every| {
+                let mut history = Vec::new();
+                for lane in &all {
+                    history
+                        .extend_from_slice(lane.history.as_ref().map_or(&[][..], |h| h.actions()));
+                }
+                checkpoint::Saved {
+                    progress: checkpoint::Progress {
+                        episodes: out.episodes.clone(),
+                        total_steps,
+                        env_rng: all[0].rng.saved(),
+                        next_solve,
+                        next_periodic,
+                        solved: out.solved,
+                        evaluations: out.evaluations.clone(),
+                        best: out.best,
+                        wall_s: clock.wall(),
+                        cpu_s: clock.cpu(),
+                        checkpoint_every: every,
+                        lanes: all.iter().map(Lane::progress).collect(),
+                    },
+                    agent,
+                    best: out.best_saved.clone(),
+                    history: Some(history),
+                }
+            })?;
+        }
         if done {
+            // One more evaluation at the end, unless one just ran (after the
+            // checkpoint, as in `train`).
+            if let Some(p) = &periodic {
+                if out.evaluations.last().map(|e| e.steps) != Some(total_steps) {
+                    let env = &mut *make_env()?;
+                    evaluate_periodically(&mut out, total_steps, p, env, learner, &clock)?;
+                }
+            }
             break;
         }
         for lane in all.iter_mut() {
             learner
                 .act(&lane.obs, true, &mut lane.action)
                 .map_err(fail)?;
-            let r = lane
-                .env
-                .step(lane.action.as_env_action(), &mut lane.rng, &mut lane.next64);
-            super::to_f32(&lane.next64, &mut lane.next);
+            let r = lane.step();
             learner
                 .observe(
                     &lane.obs,
@@ -498,23 +690,19 @@ pub fn train_lockstep(
                     r.truncated,
                 )
                 .map_err(fail)?;
-            lane.reward += r.reward;
-            lane.steps += 1;
             total_steps += 1;
             if let Budget::Steps(_) = budget {
                 progress.inc(1);
             }
-            if r.terminated || r.truncated {
-                let record = lane.close(out.episodes.len(), clock.wall());
-                out.episodes.push(record);
+            let ended = r.terminated || r.truncated;
+            if ended {
+                out.episodes
+                    .push(lane.record(out.episodes.len(), clock.wall()));
                 if let Budget::Episodes(_) = budget {
                     progress.inc(1);
                 }
-                lane.env.reset(&mut lane.rng, &mut lane.obs64);
-                super::to_f32(&lane.obs64, &mut lane.obs);
-            } else {
-                std::mem::swap(&mut lane.obs, &mut lane.next);
             }
+            lane.advance(ended);
         }
         if let Some(loss) = learner.train_when_due().map_err(fail)? {
             for lane in all.iter_mut() {
@@ -538,9 +726,9 @@ pub fn train_lockstep(
             }
         }
     }
-    for lane in all.iter_mut().filter(|lane| lane.steps > 0) {
-        let record = lane.close(out.episodes.len(), clock.wall());
-        out.episodes.push(record);
+    for lane in all.iter().filter(|lane| lane.steps > 0) {
+        out.episodes
+            .push(lane.record(out.episodes.len(), clock.wall()));
     }
     out.cpu_s = clock.cpu();
     Ok(out)
