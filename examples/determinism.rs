@@ -27,7 +27,7 @@ use rlcore::agents::actor::ActionBounds;
 use rlcore::agents::ddpg::{Ddpg, DdpgConfig};
 use rlcore::agents::dqn::{Dqn, DqnConfig};
 use rlcore::agents::noise::Exploration;
-use rlcore::agents::ppo::{ObsNorm, Ppo, PpoConfig, PpoPolicy, RewardNorm};
+use rlcore::agents::ppo::{ObsNorm, Ppo, PpoConfig, PpoPolicy, RewardNorm, Sde};
 use rlcore::agents::sac::{Sac, SacConfig};
 use rlcore::agents::sarsa::{Sarsa, SarsaConfig};
 use rlcore::agents::td3::{Td3, Td3Config};
@@ -315,10 +315,19 @@ fn main() {
         ppo_cartpole(seed);
     }
     if wanted("ppo pendulum") {
-        ppo_pendulum(seed, None, "ppo pendulum");
+        ppo_pendulum(seed, None, None, "ppo pendulum");
     }
     if wanted("ppo pendulum rnorm") {
-        ppo_pendulum(seed, Some(RewardNorm::default()), "ppo pendulum rnorm");
+        ppo_pendulum(
+            seed,
+            Some(RewardNorm::default()),
+            None,
+            "ppo pendulum rnorm",
+        );
+    }
+    if wanted("ppo pendulum sde") {
+        let sde = Some(Sde { sample_freq: 4 });
+        ppo_pendulum(seed, None, sde, "ppo pendulum sde");
     }
 }
 
@@ -341,8 +350,8 @@ fn ppo_cartpole(seed: u64) {
 }
 
 /// A Gaussian PPO with observation normalisation and value clipping (and
-/// reward normalisation, if given).
-fn ppo_pendulum(seed: u64, reward_norm: Option<RewardNorm>, name: &str) {
+/// reward normalisation and gSDE, if given).
+fn ppo_pendulum(seed: u64, reward_norm: Option<RewardNorm>, sde: Option<Sde>, name: &str) {
     let cfg = PpoConfig {
         actor: small_actor(1, Activation::Linear),
         critic: MlpShape::new(3)
@@ -360,6 +369,7 @@ fn ppo_pendulum(seed: u64, reward_norm: Option<RewardNorm>, name: &str) {
         clip_range_vf: Some(0.5),
         obs_norm: Some(ObsNorm::default()),
         reward_norm,
+        sde,
         ..PpoConfig::default()
     };
     let mut mem = vec![0.0; Ppo::mem_len(&cfg)];

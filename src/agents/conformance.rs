@@ -563,6 +563,17 @@ fn ppo_keeps_the_contract() {
     };
     continuous_contract::<Ppo<'static>>(normalised, 2, LIMIT);
     continuous_checkpoint::<Ppo<'static>>(normalised, 2);
+    // gSDE, whose exploration matrices the checkpoint carries.
+    #[cfg(feature = "sde")]
+    let sde = PpoConfig {
+        sde: Some(super::ppo::Sde { sample_freq: 3 }),
+        ..ppo_config(gaussian)
+    };
+    #[cfg(feature = "sde")]
+    {
+        continuous_contract::<Ppo<'static>>(sde, 2, LIMIT);
+        continuous_checkpoint::<Ppo<'static>>(sde, 2);
+    }
 }
 
 #[test]

@@ -13,7 +13,11 @@
 //! standard deviation is one learned parameter per dimension, independent
 //! of the state (SB3's default). Gaussian actions go to the environment
 //! clipped to the bounds; the rollout keeps the sample as drawn, and its
-//! log-probability is that of the unclipped sample (as SB3).
+//! log-probability is that of the unclipped sample (as SB3). With
+//! [`Sde`] (gSDE, SB3's `use_sde`) the Gaussian's noise is instead a
+//! function of the state, `φ(s)·W`, from the actor's last hidden layer and
+//! a matrix per environment held for several steps, with `latent × dims`
+//! learned log standard deviations.
 //!
 //! Environments are stepped in lockstep: `act` and `observe` take turns
 //! over environment 0, 1, …, `n_envs − 1`, then 0 again. The rollout is
@@ -29,8 +33,8 @@
 //! diverged update, the observation statistics, each environment's
 //! discounted return (with reward normalisation), the rollout (observations,
 //! actions, log-probabilities, values, rewards, episode ends, advantages,
-//! returns, last values), the minibatch buffers and tapes, and the
-//! shuffled indices.
+//! returns, last values), the minibatch buffers and tapes, the shuffled
+//! indices, and with gSDE each environment's exploration matrix.
 //!
 //! # Divergence
 //!
@@ -87,6 +91,26 @@ impl Default for ObsNorm {
         }
     }
 }
+
+/// Generalised state-dependent exploration (gSDE; Raffin et al. 2022, as
+/// SB3's `use_sde=True` with its defaults: `full_std`, no `expln`, the
+/// features not learned): a Gaussian policy's noise is `φ(s)·W`, with
+/// `φ(s)` the actor's last hidden layer (a constant for the gradient) and
+/// `W` a `latent × dims` matrix drawn from `N(0, σ)` for each environment,
+/// held for `sample_freq` steps (0: for the whole rollout) so that
+/// exploration is smooth in time. The learned parameters are the `latent ×
+/// dims` log standard deviations `ln σ`; an action's variance is
+/// `φ(s)²·σ² + 10⁻⁶`. Greedy actions are the mean, as without it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Sde {
+    /// Draw new exploration matrices every this many steps of each
+    /// environment (and at every rollout's start); 0 only at a rollout's
+    /// start (SB3's `sde_sample_freq=-1`).
+    pub sample_freq: u32,
+}
+
+/// The variance SB3's gSDE adds to every action's (its `epsilon`).
+const SDE_EPSILON: f32 = 1e-6;
 
 /// Reward normalisation (SB3's `VecNormalize(norm_reward=True)`, with
 /// RL-Zoo's discount, the agent's `gamma`): each environment keeps a
@@ -169,6 +193,9 @@ pub struct PpoConfig {
     /// Scaling of rewards by the running deviation of the discounted
     /// return; `None` does not.
     pub reward_norm: Option<RewardNorm>,
+    /// Generalised state-dependent exploration for a Gaussian policy;
+    /// `None`: independent noise at every step.
+    pub sde: Option<Sde>,
 }
 
 impl Default for PpoConfig {
@@ -211,6 +238,7 @@ impl Default for PpoConfig {
             },
             obs_norm: None,
             reward_norm: None,
+            sde: None,
         }
     }
 }
@@ -240,7 +268,35 @@ impl PpoConfig {
     const fn log_std_len(&self) -> usize {
         match self.policy {
             PpoPolicy::Categorical => 0,
-            PpoPolicy::Gaussian { bounds, .. } => bounds.dim(),
+            PpoPolicy::Gaussian { bounds, .. } => {
+                bounds.dim().saturating_mul(if self.sde.is_some() {
+                    self.sde_latent()
+                } else {
+                    1
+                })
+            }
+        }
+    }
+
+    /// gSDE's features: the actor's last hidden layer's width (0 without
+    /// gSDE).
+    const fn sde_latent(&self) -> usize {
+        let depth = self.actor.depth();
+        if !cfg!(feature = "sde") || self.sde.is_none() || depth < 2 {
+            0
+        } else {
+            self.actor.units_of(depth - 2)
+        }
+    }
+
+    /// gSDE's exploration matrices: one per environment (0 without gSDE).
+    const fn sde_matrices_len(&self) -> usize {
+        match self.policy {
+            PpoPolicy::Gaussian { bounds, .. } => self
+                .n_envs
+                .saturating_mul(self.sde_latent())
+                .saturating_mul(bounds.dim()),
+            PpoPolicy::Categorical => 0,
         }
     }
 
@@ -286,6 +342,17 @@ impl PpoConfig {
                 if !log_std_init.is_finite() {
                     return Err(invalid("log_std_init", "must be finite"));
                 }
+            }
+        }
+        if self.sde.is_some() {
+            if !cfg!(feature = "sde") {
+                return Err(invalid("sde", "this build has no gSDE (the `sde` feature)"));
+            }
+            if !matches!(self.policy, PpoPolicy::Gaussian { .. }) {
+                return Err(invalid("sde", "needs a Gaussian policy"));
+            }
+            if self.actor.depth() < 2 {
+                return Err(invalid("sde", "needs an actor with a hidden layer"));
             }
         }
         if self.n_envs == 0 || self.n_steps == 0 {
@@ -360,16 +427,13 @@ impl PpoConfig {
 }
 
 /// Buffers carved from the caller's memory, in this order.
-const BUFFERS: usize = 25;
+const BUFFERS: usize = 26;
 
-/// The buffers `cfg` carves: the last, each environment's return, only
-/// with reward normalisation (an empty buffer needs no slack).
+/// The buffers `cfg` carves: the last two, each environment's return and
+/// gSDE's exploration matrices, only with reward normalisation and gSDE
+/// (an empty buffer needs no slack).
 const fn buffers(cfg: &PpoConfig) -> usize {
-    if cfg.reward_norm.is_some() {
-        BUFFERS
-    } else {
-        BUFFERS - 1
-    }
+    BUFFERS - 2 + cfg.reward_norm.is_some() as usize + cfg.sde.is_some() as usize
 }
 
 /// Lengths of the buffers, in the order [`Ppo::new`] carves them,
@@ -413,6 +477,7 @@ const fn buffer_lens(cfg: &PpoConfig) -> [usize; BUFFERS] {
         } else {
             0
         },
+        cfg.sde_matrices_len(), // gSDE's exploration matrices
     ]
 }
 
@@ -492,6 +557,9 @@ pub struct Ppo<'a> {
     env_returns: &'a mut [f32],
     /// The running variance of those returns.
     return_stats: RunningStats,
+    /// gSDE's exploration matrix of each environment, `latent × dims`
+    /// (empty without gSDE).
+    sde_matrices: &'a mut [f32],
     /// Transitions stored in the current rollout; the next slot.
     filled: usize,
     /// `act` chose the action of slot `filled`, which `observe` completes.
@@ -555,6 +623,7 @@ impl<'a> Ppo<'a> {
             critic_scratch: next(23),
             env_returns: next(24),
             return_stats: RunningStats::START,
+            sde_matrices: next(25),
             filled: 0,
             pending: false,
             adam_steps: 0,
@@ -583,7 +652,49 @@ impl<'a> Ppo<'a> {
         self.env_returns.fill(0.0);
         self.return_stats = RunningStats::START;
         self.rng = rng;
+        self.draw_sde_matrices();
         Ok(())
+    }
+
+    /// New gSDE exploration matrices for every environment, from the
+    /// current standard deviations (nothing without gSDE).
+    fn draw_sde_matrices(&mut self) {
+        if !cfg!(feature = "sde") {
+            return;
+        }
+        let a = self.cfg.actor.param_count();
+        let log_std = &self.params[a..a + self.cfg.log_std_len()];
+        for matrix in self.sde_matrices.chunks_exact_mut(log_std.len().max(1)) {
+            for (w, &l) in matrix.iter_mut().zip(log_std) {
+                *w = self.rng.normal() * libm::expf(l);
+            }
+        }
+    }
+
+    /// After the transition that completed slot `filled − 1`: the next
+    /// exploration matrices if the next round starts a sampling interval
+    /// (a rollout's first round draws them after the update, from its
+    /// standard deviations, as SB3 does at each rollout's start).
+    fn resample_sde_if_due(&mut self) {
+        let Some(sde) = self.cfg.sde.filter(|_| self.cfg.sde_latent() > 0) else {
+            return;
+        };
+        if !self.filled.is_multiple_of(self.cfg.n_envs) || self.update_due() {
+            return;
+        }
+        let step = self.filled / self.cfg.n_envs;
+        let freq = sde.sample_freq as usize;
+        if freq > 0 && step.is_multiple_of(freq) {
+            self.draw_sde_matrices();
+        }
+    }
+
+    /// gSDE's features of the observation just passed through the actor
+    /// (`actor_of_one`): its last hidden layer, in the actor's scratch.
+    fn sde_features_of_one(&self) -> &[f32] {
+        let depth = self.cfg.actor.depth();
+        let start = self.cfg.actor.scratch_output_start(depth - 2, 1);
+        &self.actor_tape[start..start + self.cfg.sde_latent()]
     }
 
     /// The configuration.
@@ -771,11 +882,27 @@ impl<'a> Ppo<'a> {
         let before = self.rng.clone();
         let mut logp = 0.0f32;
         let mut sample = [0.0f32; MAX_ACTION_DIM];
-        for (j, s) in sample[..d].iter_mut().enumerate() {
-            let log_std = self.params[a + j];
-            let eps = self.rng.normal();
-            *s = self.one_out[j] + libm::expf(log_std) * eps;
-            logp += -0.5 * eps * eps - log_std - HALF_LN_2PI;
+        if self.cfg.sde_latent() > 0 {
+            // The noise φ·W of this environment's matrix, its variance
+            // φ²·σ² + ε.
+            let h = self.cfg.sde_latent();
+            let env = self.filled % self.cfg.n_envs;
+            let features = self.sde_features_of_one();
+            let matrix = &self.sde_matrices[env * h * d..(env + 1) * h * d];
+            let log_std = &self.params[a..a + h * d];
+            for (j, s) in sample[..d].iter_mut().enumerate() {
+                let noise = sde_noise(features, matrix, d, j);
+                let var = sde_variance(features, log_std, d, j);
+                *s = self.one_out[j] + noise;
+                logp += -0.5 * noise * noise / var - 0.5 * libm::logf(var) - HALF_LN_2PI;
+            }
+        } else {
+            for (j, s) in sample[..d].iter_mut().enumerate() {
+                let log_std = self.params[a + j];
+                let eps = self.rng.normal();
+                *s = self.one_out[j] + libm::expf(log_std) * eps;
+                logp += -0.5 * eps * eps - log_std - HALF_LN_2PI;
+            }
         }
         // Checked before anything is written; the draws are undone.
         if !value.is_finite() || !logp.is_finite() || !sample[..d].iter().all(|v| v.is_finite()) {
@@ -874,6 +1001,7 @@ impl<'a> Ppo<'a> {
         if ended {
             self.counters.episodes += 1;
         }
+        self.resample_sde_if_due();
         Ok(())
     }
 
@@ -894,6 +1022,9 @@ impl<'a> Ppo<'a> {
         match self.update() {
             Ok(loss) => {
                 self.filled = 0;
+                if self.cfg.sde_latent() > 0 {
+                    self.draw_sde_matrices();
+                }
                 Ok(Some(loss))
             }
             Err(e) => {
@@ -1004,11 +1135,26 @@ impl<'a> Ppo<'a> {
         let actor = MlpRef::new(&cfg.actor, actor_params)?;
         let critic = MlpRef::new(&cfg.critic, critic_params)?;
         let batch_obs = &self.batch_obs[..b * o];
-        let outputs = actor.forward_train(batch_obs, b, self.actor_tape, None)?;
+        actor.forward_train(batch_obs, b, self.actor_tape, None)?;
+        // The outputs, and gSDE's features (the last hidden layer), on the
+        // tape.
+        let depth = cfg.actor.depth();
+        let tape = &*self.actor_tape;
+        let at = cfg.actor.tape_output_start(depth - 1, b);
+        let outputs = &tape[at..at + b * out];
+        let h = cfg.sde_latent();
+        let features = if h > 0 {
+            let at = cfg.actor.tape_output_start(depth - 2, b);
+            &tape[at..at + b * h]
+        } else {
+            &[][..]
+        };
         let grad_out = &mut self.actor_grad_out[..b * out];
         let inv_b = 1.0 / b as f32;
         let (mut pg_sum, mut entropy_sum, mut kl_sum) = (0.0f32, 0.0f32, 0.0f32);
-        let mut log_std_grad = [0.0f32; MAX_ACTION_DIM];
+        self.grads.fill(0.0);
+        let (actor_grads, rest) = self.grads.split_at_mut(a_len);
+        let (log_std_grads, critic_grads) = rest.split_at_mut(log_std_len);
         for r in 0..b {
             let slot = self.order[start + r] as usize;
             let advantage = (self.advantages[slot] - mean) / std;
@@ -1029,6 +1175,20 @@ impl<'a> Ppo<'a> {
                         entropy -= libm::expf(lp) * lp;
                     }
                     (row[action] - max - log_z, entropy)
+                }
+                PpoPolicy::Gaussian { bounds, .. } if h > 0 => {
+                    let d = bounds.dim();
+                    let actions = &self.roll_actions[slot * d..(slot + 1) * d];
+                    let phi = &features[r * h..(r + 1) * h];
+                    let (mut logp, mut entropy) = (0.0f32, 0.0f32);
+                    for j in 0..d {
+                        let var = sde_variance(phi, log_std, d, j);
+                        let diff = actions[j] - row[j];
+                        let half_ln_var = 0.5 * libm::logf(var);
+                        logp += -0.5 * diff * diff / var - half_ln_var - HALF_LN_2PI;
+                        entropy += 0.5 + HALF_LN_2PI + half_ln_var;
+                    }
+                    (logp, entropy)
                 }
                 PpoPolicy::Gaussian { bounds, .. } => {
                     let d = bounds.dim();
@@ -1068,6 +1228,26 @@ impl<'a> Ppo<'a> {
                         *gi = d_logp * (onehot - p) + d_entropy * (-p * (lp + entropy));
                     }
                 }
+                PpoPolicy::Gaussian { bounds, .. } if h > 0 => {
+                    // The variance s² = φ²·σ² + ε of each dimension: d logp/ds²
+                    // = diff²/(2s⁴) − 1/(2s²), dH/ds² = 1/(2s²), and
+                    // ds²/d ln σᵢⱼ = 2 φᵢ² σᵢⱼ² (φ a constant, as SB3's).
+                    let d = bounds.dim();
+                    let actions = &self.roll_actions[slot * d..(slot + 1) * d];
+                    let phi = &features[r * h..(r + 1) * h];
+                    for j in 0..d {
+                        let var = sde_variance(phi, log_std, d, j);
+                        let diff = actions[j] - row[j];
+                        g[j] = d_logp * diff / var;
+                        let d_var = d_logp * (0.5 * diff * diff / (var * var) - 0.5 / var)
+                            + d_entropy * (0.5 / var);
+                        for (i, &f) in phi.iter().enumerate() {
+                            let k = i * d + j;
+                            let std = libm::expf(log_std[k]);
+                            log_std_grads[k] += d_var * 2.0 * f * f * std * std;
+                        }
+                    }
+                }
                 PpoPolicy::Gaussian { bounds, .. } => {
                     let d = bounds.dim();
                     let actions = &self.roll_actions[slot * d..(slot + 1) * d];
@@ -1075,14 +1255,11 @@ impl<'a> Ppo<'a> {
                         let inv_var = libm::expf(-2.0 * log_std[j]);
                         let diff = actions[j] - row[j];
                         g[j] = d_logp * diff * inv_var;
-                        log_std_grad[j] += d_logp * (diff * diff * inv_var - 1.0) + d_entropy;
+                        log_std_grads[j] += d_logp * (diff * diff * inv_var - 1.0) + d_entropy;
                     }
                 }
             }
         }
-        self.grads.fill(0.0);
-        let (actor_grads, rest) = self.grads.split_at_mut(a_len);
-        let (log_std_grads, critic_grads) = rest.split_at_mut(log_std_len);
         actor.backward(
             batch_obs,
             b,
@@ -1091,7 +1268,6 @@ impl<'a> Ppo<'a> {
             Some(actor_grads),
             None,
         )?;
-        log_std_grads.copy_from_slice(&log_std_grad[..log_std_len]);
 
         let values = critic.forward_train(batch_obs, b, self.critic_tape, None)?;
         let critic_out = &mut self.critic_grad_out[..b];
@@ -1143,6 +1319,28 @@ impl<'a> Ppo<'a> {
 
 /// ½ ln 2π.
 const HALF_LN_2PI: f32 = 0.918_938_5;
+
+/// gSDE's noise `Σᵢ φᵢ·W[i, j]` of action dimension `j` (of `d`), from
+/// the features `φ` and an exploration matrix `W` (`latent × d`).
+fn sde_noise(features: &[f32], matrix: &[f32], d: usize, j: usize) -> f32 {
+    let mut noise = 0.0f32;
+    for (i, &f) in features.iter().enumerate() {
+        noise += f * matrix[i * d + j];
+    }
+    noise
+}
+
+/// gSDE's variance `Σᵢ φᵢ²·σ[i, j]² + ε` of action dimension `j` (of
+/// `d`), from the features `φ` and the log standard deviations
+/// (`latent × d`).
+fn sde_variance(features: &[f32], log_std: &[f32], d: usize, j: usize) -> f32 {
+    let mut var = 0.0f32;
+    for (i, &f) in features.iter().enumerate() {
+        let std = libm::expf(log_std[i * d + j]);
+        var += f * f * std * std;
+    }
+    var + SDE_EPSILON
+}
 
 /// `(max, ln Σ exp(z − max))`.
 fn log_normaliser(z: &[f32]) -> (f32, f32) {
@@ -1309,6 +1507,7 @@ pub(crate) struct StateMut<'s> {
     pub(crate) obs_count: &'s mut f64,
     pub(crate) env_returns: &'s mut [f32],
     pub(crate) return_stats: &'s mut RunningStats,
+    pub(crate) sde_matrices: &'s mut [f32],
     pub(crate) last_kl: &'s mut f32,
     pub(crate) last_epochs: &'s mut u32,
     pub(crate) counters: &'s mut Counters,
@@ -1339,6 +1538,9 @@ impl<'a> Ppo<'a> {
     }
     pub(crate) fn returns(&self) -> (&[f32], RunningStats) {
         (self.env_returns, self.return_stats)
+    }
+    pub(crate) fn sde_matrices(&self) -> &[f32] {
+        self.sde_matrices
     }
     pub(crate) fn rollout_actions(&self) -> &[f32] {
         self.roll_actions
@@ -1376,6 +1578,7 @@ impl<'a> Ppo<'a> {
             obs_count: &mut self.obs_count,
             env_returns: self.env_returns,
             return_stats: &mut self.return_stats,
+            sde_matrices: self.sde_matrices,
             last_kl: &mut self.last_kl,
             last_epochs: &mut self.last_epochs,
             counters: &mut self.counters,
@@ -1522,8 +1725,13 @@ mod tests {
         assert!(agent.update_due());
     }
 
-    /// The minibatch's gradient against central differences of its loss.
+    /// The minibatch's gradient against central differences of its loss,
+    /// on every third parameter from `from` on.
     fn gradient_check(cfg: PpoConfig) {
+        gradient_check_from(cfg, 0);
+    }
+
+    fn gradient_check_from(cfg: PpoConfig, from: usize) {
         let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
         let mut agent = Ppo::new(cfg, &mut mem, 11).unwrap();
         fill(&mut agent);
@@ -1553,7 +1761,7 @@ mod tests {
         let analytic: Vec<f32> = agent.grads.to_vec();
         let h = 1e-2f32;
         let mut checked = 0;
-        for i in (0..agent.params.len()).step_by(3) {
+        for i in (from..agent.params.len()).step_by(3) {
             let keep = agent.params[i];
             agent.params[i] = keep + h;
             let up = agent.minibatch(0, n, clip).unwrap().loss;
@@ -1580,6 +1788,84 @@ mod tests {
     #[test]
     fn gaussian_gradient_matches_differences() {
         gradient_check(small(gaussian(), 2));
+    }
+
+    #[cfg(feature = "sde")]
+    /// gSDE's gradient treats its features (the actor's last hidden
+    /// layer) as constants, as SB3's does: the differences agree on the
+    /// parameters they do not move, the output layer's, the `latent ×
+    /// dims` log standard deviations and the critic's.
+    #[test]
+    fn sde_gradient_matches_differences() {
+        let cfg = PpoConfig {
+            sde: Some(Sde { sample_freq: 3 }),
+            ..small(gaussian(), 2)
+        };
+        assert_eq!(cfg.log_std_len(), 8 * 2);
+        let depth = cfg.actor.depth();
+        let output_layer = (cfg.actor.layer_inputs(depth - 1) + 1) * cfg.actor.outputs();
+        gradient_check_from(cfg, cfg.actor.param_count() - output_layer);
+    }
+
+    #[cfg(feature = "sde")]
+    /// gSDE's noise comes from one matrix per environment, held for
+    /// `sample_freq` rounds and drawn again at each rollout's start: on a
+    /// constant observation, an environment's noise (its action less the
+    /// greedy one) changes exactly there.
+    #[test]
+    fn sde_noise_is_held_for_its_interval() {
+        for freq in [0u32, 3] {
+            let cfg = PpoConfig {
+                sde: Some(Sde { sample_freq: freq }),
+                policy: PpoPolicy::Gaussian {
+                    bounds: ActionBounds::symmetric(2, 100.0),
+                    log_std_init: -0.5,
+                },
+                ..small(gaussian(), 2)
+            };
+            let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
+            let mut agent = Ppo::new(cfg, &mut mem, 4).unwrap();
+            let obs = [0.3f32, -0.2, 1.0];
+            let mut greedy = [0.0f32; 2];
+            let mut action = [0.0f32; 2];
+            // (rollout, step, env) → noise of the first dimension.
+            let mut noise = Vec::new();
+            for rollout in 0..2 {
+                ContinuousAgent::act_greedy(&mut agent, &obs, &mut greedy).unwrap();
+                for t in 0..cfg.rollout_len() {
+                    ContinuousAgent::act(&mut agent, &obs, &mut action).unwrap();
+                    noise.push((
+                        rollout,
+                        t / cfg.n_envs,
+                        t % cfg.n_envs,
+                        action[0] - greedy[0],
+                    ));
+                    let tr = Transition {
+                        obs: &obs[..],
+                        action: &action[..],
+                        reward: 0.0,
+                        next_obs: &obs[..],
+                        terminated: false,
+                        truncated: false,
+                    };
+                    ContinuousAgent::observe(&mut agent, &tr).unwrap();
+                }
+                agent.train_when_due().unwrap().unwrap();
+            }
+            for &(r, step, env, n) in &noise {
+                let interval = if freq == 0 { 0 } else { step / freq as usize };
+                for &(r2, step2, env2, n2) in &noise {
+                    let interval2 = if freq == 0 { 0 } else { step2 / freq as usize };
+                    if env != env2 {
+                        assert_ne!(n, n2, "environments share a matrix");
+                    } else if (r, interval) == (r2, interval2) {
+                        assert_eq!(n, n2, "freq {freq}: noise changed inside an interval");
+                    } else {
+                        assert_ne!(n, n2, "freq {freq}: noise held across intervals");
+                    }
+                }
+            }
+        }
     }
 
     #[test]
@@ -1963,6 +2249,17 @@ mod tests {
             PpoConfig {
                 policy: gaussian(),
                 ..good
+            },
+            // gSDE needs a Gaussian policy, and a hidden layer for its
+            // features.
+            PpoConfig {
+                sde: Some(Sde { sample_freq: 0 }),
+                ..good
+            },
+            PpoConfig {
+                sde: Some(Sde { sample_freq: 0 }),
+                actor: MlpShape::new(3).dense(2, Activation::Linear),
+                ..small(gaussian(), 2)
             },
         ];
         for cfg in bad {

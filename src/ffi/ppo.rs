@@ -210,6 +210,8 @@ impl rlc_ppo_config {
                 clip: self.reward_norm_clip,
                 epsilon: self.reward_norm_epsilon,
             }),
+            // gSDE is not in the C config (ABI 4) yet.
+            sde: None,
         };
         cfg.validate()?;
         Ok(cfg)

@@ -264,6 +264,42 @@ impl MlpShape {
         total
     }
 
+    /// Units of layer `index`.
+    pub(crate) const fn units_of(&self, index: usize) -> usize {
+        self.layers[index].units
+    }
+
+    /// Where the output of hidden layer `index` (after its dropout, the
+    /// next layer's input) lies on the tape of a
+    /// [`MlpRef::forward_train`](super::MlpRef::forward_train) over `batch`
+    /// rows (`batch × units` floats from the start returned).
+    pub(crate) const fn tape_output_start(&self, index: usize, batch: usize) -> usize {
+        let mut offset = 0;
+        let mut i = 0;
+        while i < index {
+            offset += self.layer_record_len(i, batch);
+            i += 1;
+        }
+        let n = batch * self.layers[index].units;
+        if self.layers[index].dropout > 0.0 {
+            offset + 3 * n
+        } else {
+            offset + n
+        }
+    }
+
+    /// Where the output of hidden layer `index` (not the last) lies in the
+    /// scratch of a [`MlpRef::predict`](super::MlpRef::predict) over
+    /// `batch` rows: the two halves are used in turn, the first layer
+    /// writing the second.
+    pub(crate) const fn scratch_output_start(&self, index: usize, batch: usize) -> usize {
+        if index.is_multiple_of(2) {
+            batch * self.max_width()
+        } else {
+            0
+        }
+    }
+
     /// Floats recorded for layer `index` over `batch` rows.
     pub(crate) const fn layer_record_len(&self, index: usize, batch: usize) -> usize {
         let layer = &self.layers[index];

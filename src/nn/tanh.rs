@@ -170,7 +170,10 @@ pub(crate) fn tanh(x: f32) -> f32 {
 /// Under Miri too: it interprets every formula of every value, and the
 /// vectorised form is safe code, with nothing for Miri to check.
 pub(crate) fn tanh_in_place(values: &mut [f32]) {
+    #[cfg(all(any(target_arch = "x86_64", target_arch = "aarch64"), not(miri)))]
     tanh_on(crate::linalg::kernel_path(), values);
+    #[cfg(any(not(any(target_arch = "x86_64", target_arch = "aarch64")), miri))]
+    values.iter_mut().for_each(|v| *v = libm::tanhf(*v));
 }
 
 /// [`tanh_in_place`] on the kernel path `path` (available on this CPU).

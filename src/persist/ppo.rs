@@ -13,7 +13,9 @@
 //! mean and variance (`f32`), then `E` and the `E` environments' returns,
 //! `E` 0 without reward normalisation; a checkpoint saved before these
 //! fields existed ends after the observation statistics and loads as an
-//! agent without reward normalisation); the rollout (tag 15: environments, steps,
+//! agent without reward normalisation; with gSDE only, `M` and the `M`
+//! floats of the environments' exploration matrices, and `L` is then
+//! `latent × dims`); the rollout (tag 15: environments, steps,
 //! observation length, floats per action, then every slot's observations,
 //! actions, log-probabilities, values, rewards and episode ends, and the
 //! environments' last values).
@@ -50,6 +52,7 @@ pub(super) struct Checkpoint<'a> {
     obs_stats: &'a [u8],
     return_stats: RunningStats,
     env_returns: &'a [u8],
+    sde_matrices: &'a [u8],
     n_envs: usize,
     n_steps: usize,
     obs_dim: usize,
@@ -124,10 +127,20 @@ impl<'a> Checkpoint<'a> {
             let len = r.size()?;
             (stats, r.f32_bytes(len)?)
         };
+        // gSDE's exploration matrices, only where the agent has them (a
+        // build without gSDE leaves them unread, and refuses the section's
+        // length).
+        let sde_matrices = if !cfg!(feature = "sde") || r.remaining() == 0 {
+            &[][..]
+        } else {
+            let len = r.size()?;
+            r.f32_bytes(len)?
+        };
         r.finish("state section length")?;
         check_f32s(log_std)?;
         check_f32s(obs_stats)?;
         check_f32s(env_returns)?;
+        check_f32s(sde_matrices)?;
 
         let mut r = section(body, tag::ROLLOUT)?;
         let (n_envs, n_steps, rollout_obs, action_width) =
@@ -163,6 +176,7 @@ impl<'a> Checkpoint<'a> {
             obs_stats,
             return_stats,
             env_returns,
+            sde_matrices,
             n_envs,
             n_steps,
             obs_dim,
@@ -185,6 +199,11 @@ fn state_len(agent: &Ppo<'_>) -> usize {
         + 8 * o
         + 20
         + 4 * agent.returns().0.len()
+        + match agent.sde_matrices().len() {
+            _ if !cfg!(feature = "sde") => 0,
+            0 => 0,
+            m => 4 + 4 * m,
+        }
 }
 
 impl Ppo<'_> {
@@ -255,6 +274,11 @@ impl Ppo<'_> {
         w.f32(stats.var)?;
         w.size(returns.len())?;
         w.f32s(returns)?;
+        let matrices = self.sde_matrices();
+        if cfg!(feature = "sde") && !matrices.is_empty() {
+            w.size(matrices.len())?;
+            w.f32s(matrices)?;
+        }
 
         let n = cfg.rollout_len();
         let actions = self.rollout_actions();
@@ -296,6 +320,7 @@ impl Ppo<'_> {
             || c.log_std.len() != 4 * self.log_std().len()
             || c.obs_dim != cfg.obs_dim()
             || c.env_returns.len() != 4 * self.returns().0.len()
+            || c.sde_matrices.len() != 4 * self.sde_matrices().len()
             || (c.n_envs, c.n_steps) != (cfg.n_envs, cfg.n_steps)
             || c.action_width * n != self.rollout_actions().len()
         {
@@ -314,6 +339,7 @@ impl Ppo<'_> {
         read_f32s(c.obs_stats.get(..4 * o).unwrap_or(&[]), state.obs_mean)?;
         read_f32s(c.obs_stats.get(4 * o..).unwrap_or(&[]), state.obs_var)?;
         read_f32s(c.env_returns, state.env_returns)?;
+        read_f32s(c.sde_matrices, state.sde_matrices)?;
         *state.return_stats = c.return_stats;
         let mut at = 0;
         for part in state.rollout {

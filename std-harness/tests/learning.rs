@@ -90,3 +90,18 @@ fn ddpg_improves_on_pendulum() {
     assert!(random < -1000.0);
     assert!(eval >= -600.0, "DDPG greedy evaluation: {eval}");
 }
+
+/// PPO with gSDE on MountainCarContinuous-v0 (RL-Zoo's preset, 20,000
+/// steps): the greedy policy must drive up to the flag, averaging at least
+/// 80 over 10 evaluation episodes. With independent noise at every step
+/// (the preset before gSDE) PPO learned to stand still: −0.0 on 5 seeds.
+#[test]
+fn ppo_with_gsde_reaches_the_flag_on_mountain_car_continuous() {
+    let agent = presets::find("zoo-mountaincarcontinuous-ppo")
+        .unwrap()
+        .agent;
+    let r = train("MountainCarContinuous-v0", agent, Budget::Steps(20_000), 10);
+    let eval = mean(&r.eval);
+    println!("PPO gSDE greedy {eval:.1}");
+    assert!(eval >= 80.0, "PPO gSDE greedy evaluation: {eval}");
+}

@@ -8,7 +8,7 @@ use rlcore::agents::actor::ActionBounds;
 use rlcore::agents::ddpg::DdpgConfig;
 use rlcore::agents::dqn::{DqnConfig, TargetUpdate};
 use rlcore::agents::noise::{EpsilonUse, Exploration, NoiseProcess};
-use rlcore::agents::ppo::{ObsNorm, PpoConfig, PpoPolicy, RewardNorm};
+use rlcore::agents::ppo::{ObsNorm, PpoConfig, PpoPolicy, RewardNorm, Sde};
 use rlcore::agents::sac::SacConfig;
 use rlcore::agents::sarsa::SarsaConfig;
 use rlcore::agents::td3::Td3Config;
@@ -747,6 +747,20 @@ fn zoo_ppo(
     cfg
 }
 
+/// `shape` with torch's default `nn.Linear` initialisation (SB3's
+/// `ortho_init=False`): weights and biases uniform in ±1/√fan_in.
+fn torch_default_init(shape: &MlpShape) -> MlpShape {
+    let mut out = MlpShape::new(shape.inputs());
+    for (i, layer) in shape.layers().iter().enumerate() {
+        let limit = 1.0 / (shape.layer_inputs(i) as f32).sqrt();
+        out = out.layer(Dense {
+            init: Init::Uniform(limit),
+            ..*layer
+        });
+    }
+    out
+}
+
 /// `lin_x` of RL-Zoo: from `x` to 0 over the run's steps.
 fn lin(start: f32, steps: u32) -> Schedule {
     Schedule::Linear {
@@ -864,6 +878,9 @@ fn ppo_presets() -> Vec<Preset> {
             "zoo-mountaincarcontinuous-ppo",
             "MountainCarContinuous-v0",
             zoo_ppo(2, gaussian(1, 1.0, -3.29), 1, 1, 8, |c| {
+                c.actor = torch_default_init(&c.actor);
+                c.critic = torch_default_init(&c.critic);
+                c.sde = Some(Sde { sample_freq: 0 });
                 c.batch_size = 8;
                 c.gamma = 0.9999;
                 c.learning_rate = Schedule::Constant(7.77e-5);
@@ -876,7 +893,7 @@ fn ppo_presets() -> Vec<Preset> {
                 c.reward_norm = Some(r);
             }),
             20_000,
-            "RL-Zoo's MountainCarContinuous-v0 PPO: 1 env x 8 steps, 10 epochs, gamma 0.9999, lr 7.77e-5, ent 0.00429, clip 0.1, log std from -3.29, observations and rewards normalised, 20k steps; batch 8 where RL-Zoo asks 256 of an 8-step rollout; no gSDE",
+            "RL-Zoo's MountainCarContinuous-v0 PPO: 1 env x 8 steps, 10 epochs, gamma 0.9999, lr 7.77e-5, ent 0.00429, clip 0.1, gSDE with log std from -3.29 (new noise each rollout), SB3's non-orthogonal init, observations and rewards normalised, 20k steps; batch 8 (SB3 takes RL-Zoo's 256 as the whole 8-step rollout)",
         ),
         ppo_preset(
             "zoo-lunarlander-ppo",
