@@ -427,13 +427,14 @@ impl PpoConfig {
 }
 
 /// Buffers carved from the caller's memory, in this order.
-const BUFFERS: usize = 26;
+const BUFFERS: usize = 27;
 
-/// The buffers `cfg` carves: the last two, each environment's return and
-/// gSDE's exploration matrices, only with reward normalisation and gSDE
-/// (an empty buffer needs no slack).
+/// The buffers `cfg` carves: the last three, each environment's return
+/// and gSDE's exploration matrices and variances, only with reward
+/// normalisation and gSDE (an empty buffer needs no slack).
 const fn buffers(cfg: &PpoConfig) -> usize {
-    BUFFERS - 2 + cfg.reward_norm.is_some() as usize + cfg.sde.is_some() as usize
+    let sde = if cfg.sde_latent() > 0 { 2 } else { 0 };
+    BUFFERS - 3 + cfg.reward_norm.is_some() as usize + sde
 }
 
 /// Lengths of the buffers, in the order [`Ppo::new`] carves them,
@@ -478,6 +479,11 @@ const fn buffer_lens(cfg: &PpoConfig) -> [usize; BUFFERS] {
             0
         },
         cfg.sde_matrices_len(), // gSDE's exploration matrices
+        if cfg.sde_latent() > 0 {
+            cfg.log_std_len() // gSDE's σ², from the log standard deviations
+        } else {
+            0
+        },
     ]
 }
 
@@ -560,6 +566,9 @@ pub struct Ppo<'a> {
     /// gSDE's exploration matrix of each environment, `latent × dims`
     /// (empty without gSDE).
     sde_matrices: &'a mut [f32],
+    /// gSDE's σ² for the current log standard deviations, `latent × dims`
+    /// (working space, empty without gSDE).
+    sde_var: &'a mut [f32],
     /// Transitions stored in the current rollout; the next slot.
     filled: usize,
     /// `act` chose the action of slot `filled`, which `observe` completes.
@@ -624,6 +633,7 @@ impl<'a> Ppo<'a> {
             env_returns: next(24),
             return_stats: RunningStats::START,
             sde_matrices: next(25),
+            sde_var: next(26),
             filled: 0,
             pending: false,
             adam_steps: 0,
@@ -658,6 +668,16 @@ impl<'a> Ppo<'a> {
 
     /// New gSDE exploration matrices for every environment, from the
     /// current standard deviations (nothing without gSDE).
+    /// gSDE's σ² of every log standard deviation, into `sde_var`.
+    fn fill_sde_var(&mut self) {
+        let a = self.cfg.actor.param_count();
+        let log_std = &self.params[a..a + self.sde_var.len()];
+        for (v, &l) in self.sde_var.iter_mut().zip(log_std) {
+            let std = libm::expf(l);
+            *v = std * std;
+        }
+    }
+
     fn draw_sde_matrices(&mut self) {
         if !cfg!(feature = "sde") {
             return;
@@ -885,14 +905,14 @@ impl<'a> Ppo<'a> {
         if self.cfg.sde_latent() > 0 {
             // The noise φ·W of this environment's matrix, its variance
             // φ²·σ² + ε.
+            self.fill_sde_var();
             let h = self.cfg.sde_latent();
             let env = self.filled % self.cfg.n_envs;
             let features = self.sde_features_of_one();
             let matrix = &self.sde_matrices[env * h * d..(env + 1) * h * d];
-            let log_std = &self.params[a..a + h * d];
             for (j, s) in sample[..d].iter_mut().enumerate() {
                 let noise = sde_noise(features, matrix, d, j);
-                let var = sde_variance(features, log_std, d, j);
+                let var = sde_variance(features, self.sde_var, d, j);
                 *s = self.one_out[j] + noise;
                 logp += -0.5 * noise * noise / var - 0.5 * libm::logf(var) - HALF_LN_2PI;
             }
@@ -1130,6 +1150,10 @@ impl<'a> Ppo<'a> {
 
         let a_len = cfg.actor.param_count();
         let log_std_len = cfg.log_std_len();
+        if cfg.sde_latent() > 0 {
+            self.fill_sde_var();
+        }
+        let sde_var = &*self.sde_var;
         let (actor_params, rest) = self.params.split_at(a_len);
         let (log_std, critic_params) = rest.split_at(log_std_len);
         let actor = MlpRef::new(&cfg.actor, actor_params)?;
@@ -1182,7 +1206,7 @@ impl<'a> Ppo<'a> {
                     let phi = &features[r * h..(r + 1) * h];
                     let (mut logp, mut entropy) = (0.0f32, 0.0f32);
                     for j in 0..d {
-                        let var = sde_variance(phi, log_std, d, j);
+                        let var = sde_variance(phi, sde_var, d, j);
                         let diff = actions[j] - row[j];
                         let half_ln_var = 0.5 * libm::logf(var);
                         logp += -0.5 * diff * diff / var - half_ln_var - HALF_LN_2PI;
@@ -1236,15 +1260,14 @@ impl<'a> Ppo<'a> {
                     let actions = &self.roll_actions[slot * d..(slot + 1) * d];
                     let phi = &features[r * h..(r + 1) * h];
                     for j in 0..d {
-                        let var = sde_variance(phi, log_std, d, j);
+                        let var = sde_variance(phi, sde_var, d, j);
                         let diff = actions[j] - row[j];
                         g[j] = d_logp * diff / var;
                         let d_var = d_logp * (0.5 * diff * diff / (var * var) - 0.5 / var)
                             + d_entropy * (0.5 / var);
                         for (i, &f) in phi.iter().enumerate() {
                             let k = i * d + j;
-                            let std = libm::expf(log_std[k]);
-                            log_std_grads[k] += d_var * 2.0 * f * f * std * std;
+                            log_std_grads[k] += d_var * 2.0 * (f * f) * sde_var[k];
                         }
                     }
                 }
@@ -1331,13 +1354,11 @@ fn sde_noise(features: &[f32], matrix: &[f32], d: usize, j: usize) -> f32 {
 }
 
 /// gSDE's variance `Σᵢ φᵢ²·σ[i, j]² + ε` of action dimension `j` (of
-/// `d`), from the features `φ` and the log standard deviations
-/// (`latent × d`).
-fn sde_variance(features: &[f32], log_std: &[f32], d: usize, j: usize) -> f32 {
+/// `d`), from the features `φ` and `σ²` (`latent × d`).
+fn sde_variance(features: &[f32], sq_std: &[f32], d: usize, j: usize) -> f32 {
     let mut var = 0.0f32;
     for (i, &f) in features.iter().enumerate() {
-        let std = libm::expf(log_std[i * d + j]);
-        var += f * f * std * std;
+        var += (f * f) * sq_std[i * d + j];
     }
     var + SDE_EPSILON
 }

@@ -858,9 +858,10 @@ fn ppo_presets() -> Vec<Preset> {
             zoo_ppo(3, gaussian(1, 2.0, 0.0), 1, 4, 1024, |c| {
                 c.gamma = 0.9;
                 c.learning_rate = Schedule::Constant(1e-3);
+                c.sde = Some(Sde { sample_freq: 4 });
             }),
             100_000,
-            "RL-Zoo's Pendulum-v1 PPO: 4 envs x 1024 steps, batch 64, 10 epochs, gamma 0.9, lr 1e-3, 100k steps; a state-independent Gaussian where RL-Zoo uses gSDE",
+            "RL-Zoo's Pendulum-v1 PPO: 4 envs x 1024 steps, batch 64, 10 epochs, gamma 0.9, lr 1e-3, gSDE with new noise every 4 steps, 100k steps",
         ),
         ppo_preset(
             "zoo-acrobot-ppo",
