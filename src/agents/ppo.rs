@@ -666,8 +666,6 @@ impl<'a> Ppo<'a> {
         Ok(())
     }
 
-    /// New gSDE exploration matrices for every environment, from the
-    /// current standard deviations (nothing without gSDE).
     /// gSDE's σ² of every log standard deviation, into `sde_var`.
     fn fill_sde_var(&mut self) {
         let a = self.cfg.actor.param_count();
@@ -678,6 +676,8 @@ impl<'a> Ppo<'a> {
         }
     }
 
+    /// New gSDE exploration matrices for every environment, from the
+    /// current standard deviations (nothing without gSDE).
     fn draw_sde_matrices(&mut self) {
         if !cfg!(feature = "sde") {
             return;
@@ -1179,6 +1179,9 @@ impl<'a> Ppo<'a> {
         self.grads.fill(0.0);
         let (actor_grads, rest) = self.grads.split_at_mut(a_len);
         let (log_std_grads, critic_grads) = rest.split_at_mut(log_std_len);
+        // gSDE's variance of each dimension of the row, computed for its
+        // log-probability and used again for its gradient.
+        let mut sde_vars = [0.0f32; MAX_ACTION_DIM];
         for r in 0..b {
             let slot = self.order[start + r] as usize;
             let advantage = (self.advantages[slot] - mean) / std;
@@ -1207,6 +1210,7 @@ impl<'a> Ppo<'a> {
                     let (mut logp, mut entropy) = (0.0f32, 0.0f32);
                     for j in 0..d {
                         let var = sde_variance(phi, sde_var, d, j);
+                        sde_vars[j] = var;
                         let diff = actions[j] - row[j];
                         let half_ln_var = 0.5 * libm::logf(var);
                         logp += -0.5 * diff * diff / var - half_ln_var - HALF_LN_2PI;
@@ -1260,7 +1264,7 @@ impl<'a> Ppo<'a> {
                     let actions = &self.roll_actions[slot * d..(slot + 1) * d];
                     let phi = &features[r * h..(r + 1) * h];
                     for j in 0..d {
-                        let var = sde_variance(phi, sde_var, d, j);
+                        let var = sde_vars[j];
                         let diff = actions[j] - row[j];
                         g[j] = d_logp * diff / var;
                         let d_var = d_logp * (0.5 * diff * diff / (var * var) - 0.5 / var)

@@ -170,10 +170,13 @@ pub(crate) fn tanh(x: f32) -> f32 {
 /// Under Miri too: it interprets every formula of every value, and the
 /// vectorised form is safe code, with nothing for Miri to check.
 pub(crate) fn tanh_in_place(values: &mut [f32]) {
+    // Where there are no vectors the path is not looked up (a call the
+    // firmware would otherwise link).
     #[cfg(all(any(target_arch = "x86_64", target_arch = "aarch64"), not(miri)))]
-    tanh_on(crate::linalg::kernel_path(), values);
+    let path = crate::linalg::kernel_path();
     #[cfg(any(not(any(target_arch = "x86_64", target_arch = "aarch64")), miri))]
-    values.iter_mut().for_each(|v| *v = libm::tanhf(*v));
+    let path = crate::linalg::KernelPath::Portable;
+    tanh_on(path, values);
 }
 
 /// [`tanh_in_place`] on the kernel path `path` (available on this CPU).

@@ -200,9 +200,8 @@ fn state_len(agent: &Ppo<'_>) -> usize {
         + 20
         + 4 * agent.returns().0.len()
         + match agent.sde_matrices().len() {
-            _ if !cfg!(feature = "sde") => 0,
-            0 => 0,
-            m => 4 + 4 * m,
+            m if cfg!(feature = "sde") && m > 0 => 4 + 4 * m,
+            _ => 0,
         }
 }
 

@@ -231,7 +231,8 @@ mod tests {
         let mut agent = Ppo::new(cfg, &mut mem, 1).unwrap();
         for t in 0..40 {
             let x = (t as f32 * 0.3).sin();
-            let obs = [x, 1.0 - x, 0.5 * x, 0.2, 3.0 * x, -x];
+            // Far from 0, so that the statistics move the probes below.
+            let obs = [5.0 + 0.1 * x, -4.0 - 0.1 * x, 3.0, 0.2, 6.0 + x, -5.0];
             let action = agent.act(&obs).unwrap();
             let tr = Transition {
                 obs: &obs,
@@ -246,6 +247,36 @@ mod tests {
         let mut bytes = vec![0u8; agent.saved_len().unwrap()];
         let len = Checkpoint::save(&agent, &mut bytes).unwrap();
         bytes.truncate(len);
+        // What `eval` acts with is the agent, observation statistics and
+        // all, not its actor alone (which acts otherwise on large raw
+        // observations).
+        let probes: Vec<[f32; 6]> = (0..64)
+            .map(|i| {
+                let x = (i as f32 * 0.7).sin() * 12.0;
+                [x, -x, 0.5 * x, 9.0, 3.0 * x, -2.0 * x]
+            })
+            .collect();
+        let greedy = |learner: &mut dyn Learner| -> Vec<u32> {
+            let mut action = ActionBuf::Discrete(0);
+            probes
+                .iter()
+                .map(|obs| {
+                    learner.act(obs, false, &mut action).unwrap();
+                    match action {
+                        ActionBuf::Discrete(a) => a,
+                        ActionBuf::Continuous(_) => unreachable!(),
+                    }
+                })
+                .collect()
+        };
+        let own = greedy(&mut Discrete(agent));
+        let mut env = make("Acrobot-v1").unwrap();
+        let preset_agent = presets::find(name).unwrap().agent;
+        let rebuilt = with_saved(&preset_agent, &bytes, &mut *env, |l, _| greedy(l)).unwrap();
+        assert_eq!(rebuilt, own);
+        let space = env.action_space();
+        let actor_alone = greedy(&mut PolicyLearner::load(&bytes, space).unwrap());
+        assert_ne!(actor_alone, own, "the probes do not tell the two apart");
         let path = std::env::temp_dir().join(format!("rlcore-eval-ppo-{}.rlc", std::process::id()));
         std::fs::write(&path, &bytes).unwrap();
         let mut args = EvalArgs {

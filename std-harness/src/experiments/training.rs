@@ -61,7 +61,8 @@ pub fn train(
         if let (Some(make_env), Some(p)) = (make_env, &periodic) {
             if at.total_steps >= at.next_periodic {
                 at.next_periodic = next_multiple(at.total_steps, p.every_steps);
-                at.evaluate_periodically(p, &mut *make_env()?, learner, &clock)?;
+                let env = &mut *make_env()?;
+                evaluate_periodically(&mut at.out, at.total_steps, p, env, learner, &clock)?;
             }
         }
         // Between episodes, the loop's whole state is `at` and the agent: a
@@ -75,7 +76,8 @@ pub fn train(
             // budget would not make it.
             if let (Some(make_env), Some(p)) = (make_env, &periodic) {
                 if at.out.evaluations.last().map(|e| e.steps) != Some(at.total_steps) {
-                    at.evaluate_periodically(p, &mut *make_env()?, learner, &clock)?;
+                    let env = &mut *make_env()?;
+                    evaluate_periodically(&mut at.out, at.total_steps, p, env, learner, &clock)?;
                 }
             }
             break;
@@ -223,18 +225,6 @@ impl At {
             },
         };
         Ok((at, Clock::start(p.wall_s, p.cpu_s)))
-    }
-
-    /// One periodic evaluation, recorded with the agent if it is the best
-    /// so far.
-    fn evaluate_periodically(
-        &mut self,
-        p: &Periodic,
-        eval_env: &mut dyn Env,
-        learner: &mut dyn Learner,
-        clock: &Clock,
-    ) -> Result<(), String> {
-        evaluate_periodically(&mut self.out, self.total_steps, p, eval_env, learner, clock)
     }
 }
 
