@@ -315,19 +315,23 @@ fn main() {
         ppo_cartpole(seed);
     }
     if wanted("ppo pendulum") {
-        ppo_pendulum(seed, None, None, "ppo pendulum");
+        ppo_pendulum(seed, None, None, false, "ppo pendulum");
     }
     if wanted("ppo pendulum rnorm") {
         ppo_pendulum(
             seed,
             Some(RewardNorm::default()),
             None,
+            false,
             "ppo pendulum rnorm",
         );
     }
     if wanted("ppo pendulum sde") {
         let sde = Some(Sde { sample_freq: 4 });
-        ppo_pendulum(seed, None, sde, "ppo pendulum sde");
+        ppo_pendulum(seed, None, sde, false, "ppo pendulum sde");
+    }
+    if wanted("ppo pendulum tanh") {
+        ppo_pendulum(seed, None, None, true, "ppo pendulum tanh");
     }
 }
 
@@ -350,8 +354,14 @@ fn ppo_cartpole(seed: u64) {
 }
 
 /// A Gaussian PPO with observation normalisation and value clipping (and
-/// reward normalisation and gSDE, if given).
-fn ppo_pendulum(seed: u64, reward_norm: Option<RewardNorm>, sde: Option<Sde>, name: &str) {
+/// reward normalisation, gSDE and squashing by tanh, if given).
+fn ppo_pendulum(
+    seed: u64,
+    reward_norm: Option<RewardNorm>,
+    sde: Option<Sde>,
+    squash: bool,
+    name: &str,
+) {
     let cfg = PpoConfig {
         actor: small_actor(1, Activation::Linear),
         critic: MlpShape::new(3)
@@ -360,6 +370,7 @@ fn ppo_pendulum(seed: u64, reward_norm: Option<RewardNorm>, sde: Option<Sde>, na
         policy: PpoPolicy::Gaussian {
             bounds: ActionBounds::symmetric(1, 2.0),
             log_std_init: 0.0,
+            squash,
         },
         n_envs: 1,
         n_steps: 256,

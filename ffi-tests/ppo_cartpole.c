@@ -130,6 +130,8 @@ static void config_checks(void) {
     refused(&c, RLC_ERR_INVALID_CONFIG, __LINE__);
     c = base, c.policy = 9;
     refused(&c, RLC_ERR_UNKNOWN_CODE, __LINE__);
+    c = base, c.policy = RLC_PPO_SQUASHED_GAUSSIAN + 1;
+    refused(&c, RLC_ERR_UNKNOWN_CODE, __LINE__);
     c = base, c.clip_range.clock = RLC_CLOCK_EPISODES;
     refused(&c, RLC_ERR_INVALID_CONFIG, __LINE__);
     c = base, c.learning_rate.kind = 7;
@@ -263,8 +265,10 @@ static void resume_checks(rlc_agent *agent, const rlc_ppo_config *cfg, vec_env *
            len);
 }
 
-/* A Gaussian PPO on Pendulum: actions in the box, one update runs. */
-static void gaussian_checks(void) {
+/* A Gaussian PPO on Pendulum (clipped or squashed onto the box): actions in
+ * the box, one update runs, the configuration reads back. */
+static void gaussian_checks(uint32_t policy) {
+    rlc_ppo_config back;
     rlc_ppo_config c;
     rlc_agent *agent = NULL;
     pendulum env;
@@ -277,7 +281,7 @@ static void gaussian_checks(void) {
     c.actor.inputs = 3;
     c.actor.layers[c.actor.layer_count - 1].units = 1;
     c.critic.inputs = 3;
-    c.policy = RLC_PPO_GAUSSIAN;
+    c.policy = policy;
     c.action_bounds.dims = 1;
     c.action_bounds.low[0] = -2.0f;
     c.action_bounds.high[0] = 2.0f;
@@ -290,6 +294,8 @@ static void gaussian_checks(void) {
     c.reward_norm = 1; /* Pendulum's rewards, scaled by the return's deviation */
     OK(rlc_ppo_mem_size(&c, &size, &align));
     OK(rlc_ppo_init(&c, 5, mem_b, sizeof mem_b, &agent));
+    OK(rlc_ppo_config_of(agent, &back));
+    CHECK(back.policy == policy);
     OK(rlc_agent_spaces(agent, &size, &space, &size));
     CHECK(space == RLC_ACTIONS_CONTINUOUS);
     pendulum_reset(&env, &rng);
@@ -368,7 +374,8 @@ int main(int argc, char **argv) {
     policy_checks(agent);
     resume_checks(agent, &cfg, &v);
     refusal_checks(agent);
-    gaussian_checks();
+    gaussian_checks(RLC_PPO_GAUSSIAN);
+    gaussian_checks(RLC_PPO_SQUASHED_GAUSSIAN);
     heap_watching = 0;
     if (heap_hooks_active()) {
         printf("allocator calls by the library from init to the end: %lu\n", heap_calls);

@@ -208,6 +208,13 @@
 // their own (independent of the state, as SB3's default), for a box.
 #define RLC_PPO_GAUSSIAN 1
 
+// `rlc_ppo_config.policy`: `RLC_PPO_GAUSSIAN` squashed by `tanh` onto the
+// bounds (SB3's `squash_output`): the environment gets `low + (tanh u +
+// 1)·(high − low)/2` of the sample `u`, the log-probability subtracts
+// `Σ ln(1 − tanh²u + 10⁻⁶)`, and the entropy bonus uses the estimate
+// `−log π` of the minibatch's actions.
+#define RLC_PPO_SQUASHED_GAUSSIAN 2
+
 // Most action dimensions of a continuous random agent (the length of
 // `rlc_random_continuous_config.low` and `.high`).
 #define RLC_MAX_ACTION_DIMS 8
@@ -640,11 +647,12 @@ typedef struct rlc_ppo_config {
     struct rlc_mlp_config actor;
     // The critic: observation inputs, one linear output (the value).
     struct rlc_mlp_config critic;
-    // `RLC_PPO_CATEGORICAL` or `RLC_PPO_GAUSSIAN`.
+    // `RLC_PPO_CATEGORICAL`, `RLC_PPO_GAUSSIAN` or
+    // `RLC_PPO_SQUASHED_GAUSSIAN`.
     uint32_t policy;
     // The box of a Gaussian policy (ignored by a categorical one): actions
-    // are clipped to it for the environment, while the log-probability
-    // uses the unclipped sample.
+    // are clipped (or squashed) to it for the environment, while the
+    // log-probability uses the sample as drawn.
     struct rlc_action_bounds action_bounds;
     // Initial log standard deviation of a Gaussian policy; finite.
     float log_std_init;

@@ -552,6 +552,7 @@ fn ppo_keeps_the_contract() {
     let gaussian = PpoPolicy::Gaussian {
         bounds: ActionBounds::symmetric(2, LIMIT),
         log_std_init: 0.0,
+        squash: false,
     };
     continuous_contract::<Ppo<'static>>(ppo_config(gaussian), 2, LIMIT);
     continuous_checkpoint::<Ppo<'static>>(ppo_config(gaussian), 2);
@@ -573,6 +574,23 @@ fn ppo_keeps_the_contract() {
     {
         continuous_contract::<Ppo<'static>>(sde, 2, LIMIT);
         continuous_checkpoint::<Ppo<'static>>(sde, 2);
+    }
+    // Squashed by tanh onto the bounds, with and without gSDE.
+    let squashed = PpoPolicy::Gaussian {
+        bounds: ActionBounds::symmetric(2, LIMIT),
+        log_std_init: 0.0,
+        squash: true,
+    };
+    continuous_contract::<Ppo<'static>>(ppo_config(squashed), 2, LIMIT);
+    continuous_checkpoint::<Ppo<'static>>(ppo_config(squashed), 2);
+    #[cfg(feature = "sde")]
+    {
+        let cfg = PpoConfig {
+            policy: squashed,
+            ..sde
+        };
+        continuous_contract::<Ppo<'static>>(cfg, 2, LIMIT);
+        continuous_checkpoint::<Ppo<'static>>(cfg, 2);
     }
 }
 

@@ -117,12 +117,16 @@ pub trait Checkpoint {
     /// whose policy is one network (saved alone by `persist::save_policy`,
     /// loaded by `rlc_mlp_load` and the firmware); `None` otherwise.
     fn policy(&self) -> Option<(&MlpShape, &[f32])>;
-    /// Whether [`Checkpoint::policy`]'s network takes the observations as
-    /// they are: `false` where the agent transforms them first (PPO with
-    /// observation normalisation), so that the network saved alone does
-    /// not act as the agent does, and only the checkpoint (which holds the
-    /// statistics) does.
-    fn policy_takes_raw_observations(&self) -> bool {
+    /// Whether [`Checkpoint::policy`]'s network alone, read as a saved
+    /// policy is read, acts as the agent's greedy policy: on the
+    /// observations as they are, its argmax for discrete actions, and for
+    /// a box outputs in `[−1, 1]` (clamped) or `tanh` of a mean and log
+    /// standard deviation pair's first half, mapped onto the bounds.
+    /// `false` for PPO normalising its observations (the statistics are in
+    /// the checkpoint only) and for a Gaussian PPO (its mean is in the
+    /// bounds' own units, or squashed from them): only the checkpoint acts
+    /// as the agent does.
+    fn policy_acts_alone(&self) -> bool {
         true
     }
 }

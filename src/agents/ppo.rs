@@ -63,10 +63,21 @@ pub enum PpoPolicy {
     /// bounds' dimensions; `log_std_init` starts every learned log standard
     /// deviation (SB3: 0).
     Gaussian {
-        /// The action box; actions sent to the environment are clipped to it.
+        /// The action box. Unsquashed, actions sent to the environment are
+        /// the sample clipped to it.
         bounds: ActionBounds,
         /// Initial log standard deviation of every dimension.
         log_std_init: f32,
+        /// Squash the sample `u` by `tanh` onto the bounds (SB3's
+        /// `squash_output`): the environment gets `low + (tanh u + 1)·(high
+        /// − low)/2`, the greedy action is that of the mean, and the
+        /// log-probability is the Gaussian's less `Σ ln(1 − tanh²u +
+        /// 10⁻⁶)`. The rollout keeps `u` itself, so the update needs no
+        /// `atanh` of a stored action (SB3 inverts its stored `tanh u`,
+        /// clamped near ±1). A squashed Gaussian's entropy has no closed
+        /// form: the entropy bonus uses SB3's estimate, `−log π` of the
+        /// minibatch's actions.
+        squash: bool,
     },
 }
 
@@ -334,6 +345,7 @@ impl PpoConfig {
             PpoPolicy::Gaussian {
                 bounds,
                 log_std_init,
+                ..
             } => {
                 bounds.validate()?;
                 if self.actor.outputs() != bounds.dim() {
@@ -891,7 +903,7 @@ impl<'a> Ppo<'a> {
         if !explore {
             self.normalise(obs, false);
             self.actor_of_one();
-            clip_to(&bounds, self.one_out, out);
+            to_env(&self.cfg.policy, self.one_out, out);
             return Ok(());
         }
         self.check_room()?;
@@ -924,6 +936,9 @@ impl<'a> Ppo<'a> {
                 logp += -0.5 * eps * eps - log_std - HALF_LN_2PI;
             }
         }
+        if squashes(&self.cfg.policy) {
+            logp -= tanh_log_jacobian(&sample[..d]);
+        }
         // Checked before anything is written; the draws are undone.
         if !value.is_finite() || !logp.is_finite() || !sample[..d].iter().all(|v| v.is_finite()) {
             self.rng = before;
@@ -932,7 +947,7 @@ impl<'a> Ppo<'a> {
         let slot = self.begin(obs, value);
         self.roll_actions[slot * d..(slot + 1) * d].copy_from_slice(&sample[..d]);
         self.roll_logp[slot] = logp;
-        clip_to(&bounds, &sample[..d], out);
+        to_env(&self.cfg.policy, &sample[..d], out);
         self.pending = true;
         Ok(())
     }
@@ -1182,6 +1197,7 @@ impl<'a> Ppo<'a> {
         // gSDE's variance of each dimension of the row, computed for its
         // log-probability and used again for its gradient.
         let mut sde_vars = [0.0f32; MAX_ACTION_DIM];
+        let squash = squashes(&cfg.policy);
         for r in 0..b {
             let slot = self.order[start + r] as usize;
             let advantage = (self.advantages[slot] - mean) / std;
@@ -1230,6 +1246,15 @@ impl<'a> Ppo<'a> {
                     (logp, entropy)
                 }
             };
+            // Squashed: the Jacobian of the stored sample (a constant of
+            // the parameters), and SB3's estimate of the entropy, −log π.
+            let (logp, entropy) = if squash {
+                let d = cfg.action_width();
+                let logp = logp - tanh_log_jacobian(&self.roll_actions[slot * d..(slot + 1) * d]);
+                (logp, -logp)
+            } else {
+                (logp, entropy)
+            };
             let log_ratio = logp - old_logp;
             let ratio = libm::expf(log_ratio);
             let unclipped = ratio * advantage;
@@ -1243,8 +1268,14 @@ impl<'a> Ppo<'a> {
             } else {
                 0.0
             };
-            // dL/d entropy of this row: −ent_coef / b.
-            let d_entropy = -cfg.ent_coef * inv_b;
+            // dL/d entropy of this row: −ent_coef / b. Squashed, the
+            // entropy is −log π, so it moves dL/d logp instead, and the
+            // closed form's own terms below are left out.
+            let (d_logp, d_entropy) = if squash {
+                (d_logp + cfg.ent_coef * inv_b, 0.0)
+            } else {
+                (d_logp, -cfg.ent_coef * inv_b)
+            };
             match cfg.policy {
                 PpoPolicy::Categorical => {
                     let action = self.roll_actions[slot] as usize;
@@ -1388,7 +1419,20 @@ fn argmax(z: &[f32]) -> usize {
     best
 }
 
-fn clip_to(bounds: &ActionBounds, sample: &[f32], out: &mut [f32]) {
+/// The environment's action of a Gaussian's sample (or mean): clipped to
+/// the bounds, or squashed by `tanh` onto them.
+fn to_env(policy: &PpoPolicy, sample: &[f32], out: &mut [f32]) {
+    let PpoPolicy::Gaussian { bounds, squash, .. } = policy else {
+        return;
+    };
+    if *squash {
+        let mut unit = [0.0f32; MAX_ACTION_DIM];
+        for (u, &s) in unit.iter_mut().zip(sample) {
+            *u = libm::tanhf(s);
+        }
+        bounds.to_env(&unit[..sample.len()], out);
+        return;
+    }
     for ((o, &s), (&lo, &hi)) in out
         .iter_mut()
         .zip(sample)
@@ -1396,6 +1440,22 @@ fn clip_to(bounds: &ActionBounds, sample: &[f32], out: &mut [f32]) {
     {
         *o = s.max(lo).min(hi);
     }
+}
+
+/// Whether a policy squashes its samples by `tanh`.
+const fn squashes(policy: &PpoPolicy) -> bool {
+    matches!(policy, PpoPolicy::Gaussian { squash: true, .. })
+}
+
+/// `Σ ln(1 − tanh²u + 10⁻⁶)`, what squashing subtracts from a sample's
+/// Gaussian log-probability (SB3's `TanhBijector`, its epsilon).
+fn tanh_log_jacobian(u: &[f32]) -> f32 {
+    u.iter()
+        .map(|&u| {
+            let t = libm::tanhf(u);
+            libm::logf(1.0 - t * t + 1e-6)
+        })
+        .sum()
 }
 
 impl<'m> Agent<'m> for Ppo<'m> {
@@ -1440,8 +1500,8 @@ impl Checkpoint for Ppo<'_> {
     fn policy(&self) -> Option<(&MlpShape, &[f32])> {
         Some((&self.cfg.actor, self.actor_params()))
     }
-    fn policy_takes_raw_observations(&self) -> bool {
-        self.cfg.obs_norm.is_none()
+    fn policy_acts_alone(&self) -> bool {
+        self.cfg.obs_norm.is_none() && matches!(self.cfg.policy, PpoPolicy::Categorical)
     }
 }
 
@@ -1495,8 +1555,8 @@ impl<'m> ContinuousAgent<'m> for Ppo<'m> {
         let matches = self.pending && {
             let mut sent = [0.0f32; MAX_ACTION_DIM];
             let slot = self.filled;
-            clip_to(
-                &bounds,
+            to_env(
+                &self.cfg.policy,
                 &self.roll_actions[slot * d..(slot + 1) * d],
                 &mut sent[..d],
             );
@@ -1706,6 +1766,15 @@ mod tests {
         PpoPolicy::Gaussian {
             bounds: ActionBounds::symmetric(2, 1.0),
             log_std_init: -0.5,
+            squash: false,
+        }
+    }
+
+    fn squashed() -> PpoPolicy {
+        PpoPolicy::Gaussian {
+            bounds: ActionBounds::new(&[-2.0, 0.0], &[2.0, 3.0]).unwrap(),
+            log_std_init: -0.5,
+            squash: true,
         }
     }
 
@@ -1815,6 +1884,66 @@ mod tests {
         gradient_check(small(gaussian(), 2));
     }
 
+    /// Squashed, the entropy bonus is the estimate `−log π`, whose
+    /// gradient the differences check with the surrogate's.
+    #[test]
+    fn squashed_gradient_matches_differences() {
+        gradient_check(small(squashed(), 2));
+    }
+
+    #[cfg(feature = "sde")]
+    #[test]
+    fn squashed_sde_gradient_matches_differences() {
+        let cfg = PpoConfig {
+            sde: Some(Sde { sample_freq: 3 }),
+            ..small(squashed(), 2)
+        };
+        let depth = cfg.actor.depth();
+        let output_layer = (cfg.actor.layer_inputs(depth - 1) + 1) * cfg.actor.outputs();
+        gradient_check_from(cfg, cfg.actor.param_count() - output_layer);
+    }
+
+    /// Squashed: the environment gets `tanh` of the stored sample mapped
+    /// onto the bounds, the log-probability is the Gaussian's less the
+    /// Jacobian, and the greedy action is the mean's, squashed.
+    #[test]
+    fn squashed_actions_are_tanh_of_the_sample_on_the_bounds() {
+        let cfg = small(squashed(), 2);
+        let PpoPolicy::Gaussian { bounds, .. } = cfg.policy else {
+            unreachable!()
+        };
+        let on_bounds = |u: &[f32]| -> [f32; 2] {
+            core::array::from_fn(|j| {
+                let (lo, hi) = (bounds.low()[j], bounds.high()[j]);
+                (lo + (libm::tanhf(u[j]) + 1.0) * (0.5 * (hi - lo))).clamp(lo, hi)
+            })
+        };
+        let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
+        let mut agent = Ppo::new(cfg, &mut mem, 3).unwrap();
+        let mut action = [0.0f32; 2];
+        let a = cfg.actor.param_count();
+        for t in 0..cfg.rollout_len() {
+            let (obs, next) = (obs_at(t), obs_at(t + 1));
+            ContinuousAgent::act_greedy(&mut agent, &obs, &mut action).unwrap();
+            let mean = [agent.one_out[0], agent.one_out[1]];
+            assert_eq!(action, on_bounds(&mean));
+            ContinuousAgent::act(&mut agent, &obs, &mut action).unwrap();
+            let u = [agent.roll_actions[2 * t], agent.roll_actions[2 * t + 1]];
+            assert_eq!(action, on_bounds(&u));
+            assert!(bounds.contains(&action));
+            let mut expected = 0.0f32;
+            for j in 0..2 {
+                let log_std = agent.params[a + j];
+                let z = (u[j] - mean[j]) * libm::expf(-log_std);
+                let t = libm::tanhf(u[j]);
+                expected += -0.5 * z * z - log_std - HALF_LN_2PI - libm::logf(1.0 - t * t + 1e-6);
+            }
+            let logp = agent.roll_logp[t];
+            assert!((logp - expected).abs() < 1e-4, "{logp} against {expected}");
+            ContinuousAgent::observe(&mut agent, &transition(&obs, &next, &action[..], t)).unwrap();
+        }
+    }
+
     #[cfg(feature = "sde")]
     /// gSDE's gradient treats its features (the actor's last hidden
     /// layer) as constants, as SB3's does: the differences agree on the
@@ -1845,6 +1974,7 @@ mod tests {
                 policy: PpoPolicy::Gaussian {
                     bounds: ActionBounds::symmetric(2, 100.0),
                     log_std_init: -0.5,
+                    squash: false,
                 },
                 ..small(gaussian(), 2)
             };
@@ -1942,9 +2072,24 @@ mod tests {
         assert!(agent.counters().updates > 0);
     }
 
-    /// One-step episodes whose best action is `a = 0.5·x` in each dimension.
+    /// One-step episodes whose best action is the bounds' centre plus
+    /// `0.5·x` in each dimension.
     #[test]
     fn gaussian_learns_to_track_a_target() {
+        tracks_a_target(gaussian());
+    }
+
+    #[test]
+    fn squashed_gaussian_learns_to_track_a_target() {
+        tracks_a_target(squashed());
+    }
+
+    fn tracks_a_target(policy: PpoPolicy) {
+        let PpoPolicy::Gaussian { bounds, .. } = policy else {
+            unreachable!()
+        };
+        let target =
+            |obs: &[f32], j: usize| 0.5 * (bounds.low()[j] + bounds.high()[j]) + 0.5 * obs[j];
         let cfg = PpoConfig {
             n_envs: 4,
             n_steps: 64,
@@ -1952,7 +2097,7 @@ mod tests {
             n_epochs: 10,
             ent_coef: 0.0,
             learning_rate: Schedule::Constant(3e-3),
-            ..small(gaussian(), 2)
+            ..small(policy, 2)
         };
         let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
         let mut agent = Ppo::new(cfg, &mut mem, 4).unwrap();
@@ -1962,7 +2107,7 @@ mod tests {
             let obs = [rng.uniform_in(-1.0, 1.0), rng.uniform_in(-1.0, 1.0), 1.0];
             ContinuousAgent::act(&mut agent, &obs, &mut action).unwrap();
             let err: f32 = (0..2)
-                .map(|j| (action[j] - 0.5 * obs[j]) * (action[j] - 0.5 * obs[j]))
+                .map(|j| (action[j] - target(&obs, j)) * (action[j] - target(&obs, j)))
                 .sum();
             let t = Transition {
                 obs: &obs,
@@ -1979,8 +2124,8 @@ mod tests {
         for i in 0..50 {
             let obs = [-0.9 + i as f32 * 0.036, 0.9 - i as f32 * 0.036, 1.0];
             ContinuousAgent::act_greedy(&mut agent, &obs, &mut action).unwrap();
-            for j in 0..2 {
-                worst = worst.max((action[j] - 0.5 * obs[j]).abs());
+            for (j, a) in action.iter().enumerate() {
+                worst = worst.max((a - target(&obs, j)).abs());
             }
         }
         assert!(worst < 0.1, "worst error {worst}");

@@ -26,6 +26,12 @@ pub const RLC_PPO_CATEGORICAL: u32 = 0;
 /// output and whose log standard deviations are learned parameters of
 /// their own (independent of the state, as SB3's default), for a box.
 pub const RLC_PPO_GAUSSIAN: u32 = 1;
+/// `rlc_ppo_config.policy`: `RLC_PPO_GAUSSIAN` squashed by `tanh` onto the
+/// bounds (SB3's `squash_output`): the environment gets `low + (tanh u +
+/// 1)·(high − low)/2` of the sample `u`, the log-probability subtracts
+/// `Σ ln(1 − tanh²u + 10⁻⁶)`, and the entropy bonus uses the estimate
+/// `−log π` of the minibatch's actions.
+pub const RLC_PPO_SQUASHED_GAUSSIAN: u32 = 2;
 
 /// Hyperparameters of a PPO agent. [`rlc_ppo_config_default`] fills the
 /// core's `PpoConfig::default()` (RL-Zoo's CartPole-v1); every field is
@@ -38,11 +44,12 @@ pub struct rlc_ppo_config {
     pub actor: rlc_mlp_config,
     /// The critic: observation inputs, one linear output (the value).
     pub critic: rlc_mlp_config,
-    /// `RLC_PPO_CATEGORICAL` or `RLC_PPO_GAUSSIAN`.
+    /// `RLC_PPO_CATEGORICAL`, `RLC_PPO_GAUSSIAN` or
+    /// `RLC_PPO_SQUASHED_GAUSSIAN`.
     pub policy: u32,
     /// The box of a Gaussian policy (ignored by a categorical one): actions
-    /// are clipped to it for the environment, while the log-probability
-    /// uses the unclipped sample.
+    /// are clipped (or squashed) to it for the environment, while the
+    /// log-probability uses the sample as drawn.
     pub action_bounds: rlc_action_bounds,
     /// Initial log standard deviation of a Gaussian policy; finite.
     pub log_std_init: f32,
@@ -112,7 +119,15 @@ impl rlc_ppo_config {
             PpoPolicy::Gaussian {
                 bounds,
                 log_std_init,
-            } => (RLC_PPO_GAUSSIAN, Some(bounds), *log_std_init),
+                squash,
+            } => {
+                let code = if *squash {
+                    RLC_PPO_SQUASHED_GAUSSIAN
+                } else {
+                    RLC_PPO_GAUSSIAN
+                };
+                (code, Some(bounds), *log_std_init)
+            }
         };
         let norm = c.obs_norm.unwrap_or_default();
         let reward_norm = c.reward_norm.unwrap_or_default();
@@ -170,9 +185,10 @@ impl rlc_ppo_config {
         let some_if = |v: f32| (v != 0.0).then_some(v);
         let policy = match self.policy {
             RLC_PPO_CATEGORICAL => PpoPolicy::Categorical,
-            RLC_PPO_GAUSSIAN => PpoPolicy::Gaussian {
+            RLC_PPO_GAUSSIAN | RLC_PPO_SQUASHED_GAUSSIAN => PpoPolicy::Gaussian {
                 bounds: self.action_bounds.to_core()?,
                 log_std_init: self.log_std_init,
+                squash: self.policy == RLC_PPO_SQUASHED_GAUSSIAN,
             },
             _ => return Err(rlc_status::RLC_ERR_UNKNOWN_CODE),
         };

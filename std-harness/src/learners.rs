@@ -103,12 +103,11 @@ fn saved_checkpoint(agent: &impl Checkpoint) -> Result<Vec<u8>, Error> {
 /// What a run saves as `agent.rlc`: the policy network where the agent's
 /// policy is one (the Q-network, the actor), else the whole checkpoint
 /// (SARSA; PPO normalising its observations, whose statistics are in the
-/// checkpoint only).
+/// checkpoint only, or over a box, whose actor's outputs are not read as
+/// a saved policy's).
 fn saved_agent(agent: &impl Checkpoint) -> Result<Vec<u8>, Error> {
     match agent.policy() {
-        Some((shape, params)) if agent.policy_takes_raw_observations() => {
-            saved_policy(shape, params)
-        }
+        Some((shape, params)) if agent.policy_acts_alone() => saved_policy(shape, params),
         _ => saved_checkpoint(agent),
     }
 }

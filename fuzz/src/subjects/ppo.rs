@@ -42,11 +42,11 @@ impl Subject for Ppo {
         };
         let obs = inp.range(1, 4);
         c.policy = if inp.chance(1, 16) {
-            inp.u32_in(0, 3)
+            inp.u32_in(0, 4)
         } else {
-            inp.u32_in(0, 1)
+            inp.u32_in(0, 2)
         };
-        let outputs = if c.policy == RLC_PPO_GAUSSIAN {
+        let outputs = if c.policy == RLC_PPO_GAUSSIAN || c.policy == RLC_PPO_SQUASHED_GAUSSIAN {
             inp.range(1, 3)
         } else {
             inp.range(2, 4)
@@ -113,7 +113,7 @@ impl Subject for Ppo {
 
     fn new(c: &rlc_ppo_config) -> Self {
         let count = (c.actor.layer_count as usize).clamp(1, RLC_MAX_LAYERS);
-        let gaussian = c.policy == RLC_PPO_GAUSSIAN;
+        let gaussian = c.policy == RLC_PPO_GAUSSIAN || c.policy == RLC_PPO_SQUASHED_GAUSSIAN;
         let actions = c.actor.layers[count - 1].units.min(1 << 20);
         let dims = if gaussian { small(actions) } else { 0 };
         let dims = dims.min(RLC_MAX_ACTOR_ACTION_DIMS);

@@ -214,7 +214,8 @@ impl<T: crate::envs::Env + crate::render::Render> RenderEnv for T {}
 mod tests {
     use super::*;
     use crate::experiments::presets::{self, AgentConfig};
-    use rlcore::agents::ppo::Ppo;
+    use crate::learners::Continuous;
+    use rlcore::agents::ppo::{Ppo, PpoConfig, PpoPolicy};
     use rlcore::agents::{Checkpoint, DiscreteAgent, Transition};
 
     /// A PPO checkpoint is evaluated through the preset's agent, which
@@ -293,5 +294,66 @@ mod tests {
         let done = eval(&args);
         std::fs::remove_file(&path).unwrap();
         done.unwrap();
+    }
+
+    /// A Gaussian PPO saves its checkpoint as its agent even without
+    /// observation statistics: its actor's output is the mean in the
+    /// bounds' own units (or squashed onto them), which a saved policy's
+    /// reading (outputs in `[−1, 1]` mapped onto the bounds) gets wrong on
+    /// Pendulum's `[−2, 2]`. The saved agent acts as the agent, clipped or
+    /// squashed.
+    #[test]
+    fn a_gaussian_ppo_is_saved_and_evaluated_whole() {
+        let Some(AgentConfig::Ppo(zoo)) = presets::find("zoo-pendulum-ppo").map(|p| p.agent) else {
+            panic!("zoo-pendulum-ppo is a PPO preset");
+        };
+        let PpoPolicy::Gaussian { bounds, .. } = zoo.policy else {
+            panic!("a Gaussian preset");
+        };
+        for squash in [false, true] {
+            let cfg = PpoConfig {
+                obs_norm: None,
+                reward_norm: None,
+                sde: None,
+                policy: PpoPolicy::Gaussian {
+                    bounds,
+                    log_std_init: 0.0,
+                    squash,
+                },
+                ..zoo
+            };
+            let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
+            let mut agent = Continuous(Ppo::new(cfg, &mut mem, 1).unwrap());
+            let bytes = agent.save().unwrap().unwrap();
+            let kind = rlcore::persist::inspect(&bytes).unwrap().kind;
+            assert_eq!(kind, rlcore::persist::SavedKind::PpoCheckpoint);
+            let probes: Vec<[f32; 3]> = (0..64)
+                .map(|i| {
+                    let x = (i as f32 * 0.7).sin() * 8.0;
+                    [x, -0.5 * x, 3.0 * x]
+                })
+                .collect();
+            let greedy = |learner: &mut dyn Learner| -> Vec<f32> {
+                let mut action = ActionBuf::Continuous(vec![0.0]);
+                probes
+                    .iter()
+                    .map(|obs| {
+                        learner.act(obs, false, &mut action).unwrap();
+                        match &action {
+                            ActionBuf::Continuous(a) => a[0],
+                            ActionBuf::Discrete(_) => unreachable!(),
+                        }
+                    })
+                    .collect()
+            };
+            let own = greedy(&mut agent);
+            let mut env = make("Pendulum-v1").unwrap();
+            let saved = AgentConfig::Ppo(cfg);
+            let rebuilt = with_saved(&saved, &bytes, &mut *env, |l, _| greedy(l)).unwrap();
+            assert_eq!(rebuilt, own);
+            let space = env.action_space();
+            let actor_alone = greedy(&mut PolicyLearner::load(&bytes, space).unwrap());
+            assert_ne!(actor_alone, own, "the probes do not tell the two apart");
+        }
     }
 }

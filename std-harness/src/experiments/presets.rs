@@ -774,6 +774,7 @@ fn gaussian(dims: usize, bound: f32, log_std_init: f32) -> PpoPolicy {
     PpoPolicy::Gaussian {
         bounds: bounds(dims, bound),
         log_std_init,
+        squash: false,
     }
 }
 
@@ -821,6 +822,31 @@ fn ppo_preset(
         target: zoo_ppo_score(env).map(|(mean, sd)| mean - sd),
         ..Preset::new(name, env, AgentConfig::Ppo(cfg), budget, description)
     }
+}
+
+/// RL-Zoo's MountainCarContinuous-v0 PPO (gSDE), its Gaussian squashed by
+/// `tanh` onto the bounds if `squash` (SB3's `squash_output`).
+fn zoo_mountaincar_continuous_ppo(squash: bool) -> PpoConfig {
+    let policy = PpoPolicy::Gaussian {
+        bounds: bounds(1, 1.0),
+        log_std_init: -3.29,
+        squash,
+    };
+    zoo_ppo(2, policy, 1, 1, 8, |c| {
+        c.actor = torch_default_init(&c.actor);
+        c.critic = torch_default_init(&c.critic);
+        c.sde = Some(Sde { sample_freq: 0 });
+        c.batch_size = 8;
+        c.gamma = 0.9999;
+        c.learning_rate = Schedule::Constant(7.77e-5);
+        c.ent_coef = 0.00429;
+        c.clip_range = Schedule::Constant(0.1);
+        c.gae_lambda = 0.9;
+        c.max_grad_norm = 5.0;
+        c.vf_coef = 0.19;
+        c.obs_norm = Some(ObsNorm::default());
+        c.reward_norm = Some(RewardNorm::default());
+    })
 }
 
 /// The PPO presets: RL-Zoo's hyperparameters at its budgets.
@@ -878,23 +904,16 @@ fn ppo_presets() -> Vec<Preset> {
         ppo_preset(
             "zoo-mountaincarcontinuous-ppo",
             "MountainCarContinuous-v0",
-            zoo_ppo(2, gaussian(1, 1.0, -3.29), 1, 1, 8, |c| {
-                c.actor = torch_default_init(&c.actor);
-                c.critic = torch_default_init(&c.critic);
-                c.sde = Some(Sde { sample_freq: 0 });
-                c.batch_size = 8;
-                c.gamma = 0.9999;
-                c.learning_rate = Schedule::Constant(7.77e-5);
-                c.ent_coef = 0.00429;
-                c.clip_range = Schedule::Constant(0.1);
-                c.gae_lambda = 0.9;
-                c.max_grad_norm = 5.0;
-                c.vf_coef = 0.19;
-                c.obs_norm = Some(n);
-                c.reward_norm = Some(r);
-            }),
+            zoo_mountaincar_continuous_ppo(false),
             20_000,
             "RL-Zoo's MountainCarContinuous-v0 PPO: 1 env x 8 steps, 10 epochs, gamma 0.9999, lr 7.77e-5, ent 0.00429, clip 0.1, gSDE with log std from -3.29 (new noise each rollout), SB3's non-orthogonal init, observations and rewards normalised, 20k steps; batch 8 (SB3 takes RL-Zoo's 256 as the whole 8-step rollout)",
+        ),
+        ppo_preset(
+            "mountaincarcontinuous-ppo-tanh",
+            "MountainCarContinuous-v0",
+            zoo_mountaincar_continuous_ppo(true),
+            20_000,
+            "zoo-mountaincarcontinuous-ppo with its Gaussian squashed by tanh onto the bounds (SB3's squash_output, which SB3 allows only with gSDE)",
         ),
         ppo_preset(
             "zoo-lunarlander-ppo",
