@@ -140,6 +140,10 @@ static void config_checks(void) {
     refused(&c, RLC_ERR_INVALID_CONFIG, __LINE__);
     c = base, c.reward_norm = 2;
     refused(&c, RLC_ERR_INVALID_CONFIG, __LINE__);
+    c = base, c.sde = 2;
+    refused(&c, RLC_ERR_INVALID_CONFIG, __LINE__);
+    c = base, c.sde = 1; /* a categorical policy has no gSDE */
+    refused(&c, RLC_ERR_INVALID_CONFIG, __LINE__);
     c = base, c.reward_norm = 1, c.reward_norm_clip = 0.0f;
     refused(&c, RLC_ERR_INVALID_CONFIG, __LINE__);
     c = base, c.reward_norm = 1, c.reward_norm_epsilon = -1.0f;
@@ -265,9 +269,10 @@ static void resume_checks(rlc_agent *agent, const rlc_ppo_config *cfg, vec_env *
            len);
 }
 
-/* A Gaussian PPO on Pendulum (clipped or squashed onto the box): actions in
- * the box, one update runs, the configuration reads back. */
-static void gaussian_checks(uint32_t policy) {
+/* A Gaussian PPO on Pendulum (clipped or squashed onto the box, with or
+ * without gSDE): actions in the box, one update runs, the configuration reads
+ * back. */
+static void gaussian_checks(uint32_t policy, uint32_t sde) {
     rlc_ppo_config back;
     rlc_ppo_config c;
     rlc_agent *agent = NULL;
@@ -292,10 +297,12 @@ static void gaussian_checks(uint32_t policy) {
     c.n_epochs = 2;
     c.obs_norm = 1;
     c.reward_norm = 1; /* Pendulum's rewards, scaled by the return's deviation */
+    c.sde = sde;
+    c.sde_sample_freq = 4;
     OK(rlc_ppo_mem_size(&c, &size, &align));
     OK(rlc_ppo_init(&c, 5, mem_b, sizeof mem_b, &agent));
     OK(rlc_ppo_config_of(agent, &back));
-    CHECK(back.policy == policy);
+    CHECK(back.policy == policy && back.sde == sde && (!sde || back.sde_sample_freq == 4));
     OK(rlc_agent_spaces(agent, &size, &space, &size));
     CHECK(space == RLC_ACTIONS_CONTINUOUS);
     pendulum_reset(&env, &rng);
@@ -374,8 +381,10 @@ int main(int argc, char **argv) {
     policy_checks(agent);
     resume_checks(agent, &cfg, &v);
     refusal_checks(agent);
-    gaussian_checks(RLC_PPO_GAUSSIAN);
-    gaussian_checks(RLC_PPO_SQUASHED_GAUSSIAN);
+    gaussian_checks(RLC_PPO_GAUSSIAN, 0);
+    gaussian_checks(RLC_PPO_SQUASHED_GAUSSIAN, 0);
+    gaussian_checks(RLC_PPO_GAUSSIAN, 1);
+    gaussian_checks(RLC_PPO_SQUASHED_GAUSSIAN, 1);
     heap_watching = 0;
     if (heap_hooks_active()) {
         printf("allocator calls by the library from init to the end: %lu\n", heap_calls);

@@ -274,8 +274,9 @@
 // each kind's (`rlc_dqn_act`, `rlc_dqn_save`, ...); each kind keeps its
 // `_config_default`, `_mem_size`, `_init` and `_config_of`; the status
 // `RLC_ERR_UNSUPPORTED`; the PPO agent; an object's header holds its
-// table of verbs (every memory size grew by one pointer pair).
-#define RLC_ABI_VERSION 4
+// table of verbs (every memory size grew by one pointer pair). 5:
+// `rlc_ppo_config` gained gSDE's `sde` and `sde_sample_freq` at its end.
+#define RLC_ABI_VERSION 5
 
 // Version of the saved-bytes format this library writes and reads.
 #define RLC_SAVE_FORMAT_VERSION 1
@@ -364,8 +365,9 @@ enum rlc_status
     // The agent's kind has no such verb: a discrete action asked of an
     // agent over a box (or the reverse), Q-values of an actor-critic, a
     // policy of the random agent, checkpoints of the random agent or of
-    // a library built without the `c-checkpoints` feature. Nothing
-    // changed.
+    // a library built without the `c-checkpoints` feature; or a part the
+    // library was built without (PPO's gSDE without the `sde` feature).
+    // Nothing changed.
     RLC_ERR_UNSUPPORTED = 18,
 };
 #ifndef __cplusplus
@@ -708,6 +710,17 @@ typedef struct rlc_ppo_config {
     float reward_norm_clip;
     // Added to the return's variance before its square root, > 0.
     float reward_norm_epsilon;
+    // 1 for generalised state-dependent exploration (gSDE, SB3's
+    // `use_sde=True`; a Gaussian policy and an actor with a hidden layer
+    // only): the noise is `φ(s)·W`, `φ` the actor's last hidden layer and
+    // `W` a matrix per environment, with `latent × dims` learned log
+    // standard deviations; else 0. A library built without the `sde`
+    // feature (the firmware's) refuses 1 with `RLC_ERR_UNSUPPORTED`.
+    uint32_t sde;
+    // gSDE's matrices are drawn again every this many steps of each
+    // environment and at each rollout's start; 0 only at a rollout's start
+    // (SB3's `sde_sample_freq=-1`). Ignored without `sde`.
+    uint32_t sde_sample_freq;
 } rlc_ppo_config;
 
 // Configuration of a discrete random agent.
@@ -1689,8 +1702,9 @@ rlc_status rlc_ppo_config_default(struct rlc_ppo_config *out_config);
 // (`RLC_ERR_UNKNOWN_CODE`), a network that cannot be built
 // (`RLC_ERR_INVALID_SHAPE`), or a value out of its domain, a flag other
 // than 0 or 1, a schedule by episodes, networks that do not fit the
-// agent or a memory larger than the address space
-// (`RLC_ERR_INVALID_CONFIG`).
+// agent (gSDE with a categorical policy or without a hidden layer) or a
+// memory larger than the address space (`RLC_ERR_INVALID_CONFIG`); gSDE
+// from a library built without it (`RLC_ERR_UNSUPPORTED`).
 //
 // # Safety
 // `config` must be NULL or valid for reading; `out_size` and `out_align`
@@ -1711,8 +1725,8 @@ rlc_status rlc_ppo_mem_size(const struct rlc_ppo_config *config,
 // Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
 // `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_ppo_mem_size`]
 // (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_SHAPE`,
-// `RLC_ERR_INVALID_CONFIG`); `mem_len` below what `rlc_ppo_mem_size` says
-// (`RLC_ERR_BUFFER_TOO_SMALL`).
+// `RLC_ERR_INVALID_CONFIG`, `RLC_ERR_UNSUPPORTED`); `mem_len` below what
+// `rlc_ppo_mem_size` says (`RLC_ERR_BUFFER_TOO_SMALL`).
 //
 // # Safety
 // `config` must be NULL or valid for reading; `mem` NULL or valid for

@@ -15,7 +15,7 @@ use super::args::flag;
 use super::config::{rlc_mlp_config, rlc_schedule};
 use super::object::tag;
 use super::rlc_status;
-use crate::agents::ppo::{ObsNorm, Ppo, PpoConfig, PpoPolicy, RewardNorm};
+use crate::agents::ppo::{ObsNorm, Ppo, PpoConfig, PpoPolicy, RewardNorm, Sde};
 use crate::optim::AdamConfig;
 use crate::{Clock, Schedule};
 
@@ -105,6 +105,17 @@ pub struct rlc_ppo_config {
     pub reward_norm_clip: f32,
     /// Added to the return's variance before its square root, > 0.
     pub reward_norm_epsilon: f32,
+    /// 1 for generalised state-dependent exploration (gSDE, SB3's
+    /// `use_sde=True`; a Gaussian policy and an actor with a hidden layer
+    /// only): the noise is `φ(s)·W`, `φ` the actor's last hidden layer and
+    /// `W` a matrix per environment, with `latent × dims` learned log
+    /// standard deviations; else 0. A library built without the `sde`
+    /// feature (the firmware's) refuses 1 with `RLC_ERR_UNSUPPORTED`.
+    pub sde: u32,
+    /// gSDE's matrices are drawn again every this many steps of each
+    /// environment and at each rollout's start; 0 only at a rollout's start
+    /// (SB3's `sde_sample_freq=-1`). Ignored without `sde`.
+    pub sde_sample_freq: u32,
 }
 
 /// Zero for "off" in the C form of an optional value.
@@ -167,6 +178,8 @@ impl rlc_ppo_config {
             reward_norm: u32::from(c.reward_norm.is_some()),
             reward_norm_clip: reward_norm.clip,
             reward_norm_epsilon: reward_norm.epsilon,
+            sde: u32::from(c.sde.is_some()),
+            sde_sample_freq: c.sde.map_or(0, |s| s.sample_freq),
         }
     }
 
@@ -226,8 +239,13 @@ impl rlc_ppo_config {
                 clip: self.reward_norm_clip,
                 epsilon: self.reward_norm_epsilon,
             }),
-            // gSDE is not in the C config (ABI 4) yet.
-            sde: None,
+            sde: match config_flag(self.sde)? {
+                false => None,
+                true if !cfg!(feature = "sde") => return Err(rlc_status::RLC_ERR_UNSUPPORTED),
+                true => Some(Sde {
+                    sample_freq: self.sde_sample_freq,
+                }),
+            },
         };
         cfg.validate()?;
         Ok(cfg)
@@ -269,8 +287,9 @@ pub unsafe extern "C" fn rlc_ppo_config_default(out_config: *mut rlc_ppo_config)
 /// (`RLC_ERR_UNKNOWN_CODE`), a network that cannot be built
 /// (`RLC_ERR_INVALID_SHAPE`), or a value out of its domain, a flag other
 /// than 0 or 1, a schedule by episodes, networks that do not fit the
-/// agent or a memory larger than the address space
-/// (`RLC_ERR_INVALID_CONFIG`).
+/// agent (gSDE with a categorical policy or without a hidden layer) or a
+/// memory larger than the address space (`RLC_ERR_INVALID_CONFIG`); gSDE
+/// from a library built without it (`RLC_ERR_UNSUPPORTED`).
 ///
 /// # Safety
 /// `config` must be NULL or valid for reading; `out_size` and `out_align`
@@ -297,8 +316,8 @@ pub unsafe extern "C" fn rlc_ppo_mem_size(
 /// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
 /// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_ppo_mem_size`]
 /// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_SHAPE`,
-/// `RLC_ERR_INVALID_CONFIG`); `mem_len` below what `rlc_ppo_mem_size` says
-/// (`RLC_ERR_BUFFER_TOO_SMALL`).
+/// `RLC_ERR_INVALID_CONFIG`, `RLC_ERR_UNSUPPORTED`); `mem_len` below what
+/// `rlc_ppo_mem_size` says (`RLC_ERR_BUFFER_TOO_SMALL`).
 ///
 /// # Safety
 /// `config` must be NULL or valid for reading; `mem` NULL or valid for
@@ -333,4 +352,56 @@ pub unsafe extern "C" fn rlc_ppo_config_of(
 ) -> rlc_status {
     // Safety: the caller's contract.
     unsafe { PPO.config_of(agent, out_config) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::agents::actor::ActionBounds;
+
+    /// gSDE through the C config: read back as it was given where the
+    /// library has it, refused with `RLC_ERR_UNSUPPORTED` where it does
+    /// not; a flag other than 0 or 1, or gSDE on a categorical policy, is
+    /// refused either way.
+    #[test]
+    fn sde_crosses_the_c_config() {
+        let core = PpoConfig {
+            actor: PpoConfig::default().actor,
+            policy: PpoPolicy::Categorical,
+            ..PpoConfig::default()
+        };
+        let mut c = rlc_ppo_config::from_core(&core);
+        assert_eq!((c.sde, c.sde_sample_freq), (0, 0));
+        c.sde = 2;
+        assert_eq!(c.to_core(), Err(rlc_status::RLC_ERR_INVALID_CONFIG));
+        c.sde = 1;
+        let expected = if cfg!(feature = "sde") {
+            rlc_status::RLC_ERR_INVALID_CONFIG // categorical
+        } else {
+            rlc_status::RLC_ERR_UNSUPPORTED
+        };
+        assert_eq!(c.to_core(), Err(expected));
+        let gaussian = PpoConfig {
+            actor: crate::nn::MlpShape::new(4)
+                .dense(8, crate::nn::Activation::Tanh)
+                .dense(2, crate::nn::Activation::Linear),
+            policy: PpoPolicy::Gaussian {
+                bounds: ActionBounds::symmetric(2, 1.0),
+                log_std_init: -1.0,
+                squash: true,
+            },
+            ..core
+        };
+        let mut c = rlc_ppo_config::from_core(&gaussian);
+        assert_eq!(c.policy, RLC_PPO_SQUASHED_GAUSSIAN);
+        c.sde = 1;
+        c.sde_sample_freq = 4;
+        if cfg!(feature = "sde") {
+            let back = c.to_core().unwrap();
+            assert_eq!(back.sde, Some(Sde { sample_freq: 4 }));
+            assert_eq!(rlc_ppo_config::from_core(&back), c);
+        } else {
+            assert_eq!(c.to_core(), Err(rlc_status::RLC_ERR_UNSUPPORTED));
+        }
+    }
 }

@@ -86,8 +86,9 @@ pub enum rlc_status {
     /// The agent's kind has no such verb: a discrete action asked of an
     /// agent over a box (or the reverse), Q-values of an actor-critic, a
     /// policy of the random agent, checkpoints of the random agent or of
-    /// a library built without the `c-checkpoints` feature. Nothing
-    /// changed.
+    /// a library built without the `c-checkpoints` feature; or a part the
+    /// library was built without (PPO's gSDE without the `sde` feature).
+    /// Nothing changed.
     RLC_ERR_UNSUPPORTED = 18,
 }
 

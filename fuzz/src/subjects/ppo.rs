@@ -72,6 +72,8 @@ impl Subject for Ppo {
             inp.float_in(0.0, 1.0)
         };
         c.normalize_advantage = inp.flag();
+        c.sde = inp.flag();
+        c.sde_sample_freq = inp.u32_in(0, 5);
         c.ent_coef = inp.float_in(0.0, 0.1);
         c.vf_coef = inp.float_in(0.0, 1.0);
         c.max_grad_norm = inp.float_in(0.0, 2.0);
