@@ -47,6 +47,12 @@ pub(crate) const fn sum(parts: &[usize]) -> usize {
     total
 }
 
+/// Floats of memory for buffers of these lengths, each carved by [`take`]
+/// (their sum and every buffer's [`slack`]), saturating.
+pub(crate) const fn carved_len(lens: &[usize]) -> usize {
+    sum(lens).saturating_add(slack(lens.len()))
+}
+
 /// `floats` if their bytes fit one slice (at most `isize::MAX`), the
 /// layout's total being exact then.
 pub(crate) const fn fitting(floats: usize) -> Option<usize> {

@@ -6,7 +6,7 @@
 use super::off_policy::too_large;
 use super::{update_round, Counters, Transition};
 use crate::error::{check_finite, check_len};
-use crate::memory::{batch_len, fitting, slack, sum, take};
+use crate::memory::{batch_len, carved_len, fitting, take};
 use crate::nn::loss::Regression;
 use crate::nn::{soft_update, Activation, MlpRef, MlpShape};
 use crate::optim::{clip_global_norm, AdamConfig, Optimizer};
@@ -195,7 +195,7 @@ impl DqnConfig {
                 ));
             }
         }
-        Layout::checked_total(self).ok_or_else(too_large)?;
+        checked_total(self).ok_or_else(too_large)?;
         Ok(())
     }
 
@@ -218,77 +218,45 @@ impl DqnConfig {
     }
 }
 
-/// Lengths of the buffers carved out of the caller's memory, in order.
-struct Layout {
-    params: usize,
-    optimizer_state: usize,
-    tape: usize,
-    scratch: usize,
-    act_scratch: usize,
-    batch_q: usize,
-    batch_obs: usize,
-    batch: usize,
-    replay: usize,
-    /// The sum tree of prioritised replay (0 without it).
-    priorities: usize,
-    /// A prioritised batch's weights, and its slots (`u32` in `f32` slots);
-    /// 0 each without prioritised replay.
-    batch_prioritized: usize,
+/// Every buffer [`Dqn::new`] carves out of the caller's memory, in order,
+/// with its length for `cfg`, saturating (see [`crate::memory::sum`]): the
+/// agent's memory layout, stated once. The prioritised ones are empty
+/// without prioritised replay.
+const fn buffer_lens(cfg: &DqnConfig) -> [usize; 19] {
+    let net = &cfg.network;
+    let b = cfg.batch_size;
+    let p = net.param_count();
+    let q = b.saturating_mul(net.outputs());
+    let o = b.saturating_mul(net.inputs());
+    let prioritized = cfg.prioritized.is_some() as usize;
+    [
+        p,                                                      // online network
+        p,                                                      // target network
+        p,                                                      // gradients
+        cfg.optimizer.state_len(p),                             // optimizer state
+        batch_len(net.tape_len(0), net.tape_len(1), b),         // training tape
+        batch_len(net.scratch_len(0), net.scratch_len(1), b),   // batch scratch
+        net.scratch_len(1) + net.outputs(),                     // acting's scratch
+        q,                                                      // target's next-state values
+        q,                                                      // online's next-state values
+        q,                                                      // output gradient
+        o,                                                      // observations
+        o,                                                      // next observations
+        b,                                                      // actions
+        b,                                                      // rewards
+        b,                                                      // not-done masks
+        prioritized * b,                                        // a prioritised batch's weights
+        prioritized * b,                                        // its slots (u32)
+        cfg.replay_shape().mem_len(),                           // the replay
+        prioritized * Priorities::mem_len(cfg.replay_capacity), // its sum tree
+    ]
 }
 
-impl Layout {
-    /// The lengths for `cfg`, saturating (see [`crate::memory::sum`]).
-    const fn of(cfg: &DqnConfig) -> Self {
-        let net = &cfg.network;
-        let b = cfg.batch_size;
-        let prioritized = cfg.prioritized.is_some() as usize;
-        Layout {
-            params: net.param_count(),
-            optimizer_state: cfg.optimizer.state_len(net.param_count()),
-            tape: batch_len(net.tape_len(0), net.tape_len(1), b),
-            scratch: batch_len(net.scratch_len(0), net.scratch_len(1), b),
-            act_scratch: net.scratch_len(1) + net.outputs(),
-            batch_q: b.saturating_mul(net.outputs()),
-            batch_obs: b.saturating_mul(net.inputs()),
-            batch: b,
-            replay: cfg.replay_shape().mem_len(),
-            priorities: prioritized * Priorities::mem_len(cfg.replay_capacity),
-            batch_prioritized: prioritized * b,
-        }
-    }
-
-    /// The floats of memory for `cfg`, if they fit one slice (configurations
-    /// from outside, the C API, may not). `cfg.network` must be valid (its
-    /// batch-independent sizes are then below 2^30).
-    const fn checked_total(cfg: &DqnConfig) -> Option<usize> {
-        fitting(Self::of(cfg).total())
-    }
-
-    /// Buffers [`Dqn::new`] carves (see [`Layout::total`]; the
-    /// prioritised ones are empty without prioritised replay).
-    const BUFFERS: usize = 19;
-
-    const fn total(&self) -> usize {
-        // online, target, gradients; two Q buffers (next-state values of the
-        // target and online networks) and the output gradient; two
-        // observation batches; actions, rewards, masks; with prioritised
-        // replay its tree, and a batch's weights and slots; each on a
-        // cache line.
-        sum(&[
-            slack(Self::BUFFERS),
-            self.params.saturating_mul(3),
-            self.optimizer_state,
-            self.tape,
-            self.scratch,
-            self.act_scratch,
-            self.batch_q.saturating_mul(3),
-            self.batch_obs.saturating_mul(2),
-            self.batch.saturating_mul(3),
-            self.replay,
-            self.priorities,
-            self.batch_prioritized.saturating_mul(2),
-        ])
-    }
+/// The floats of memory for `cfg`, if they fit one slice (configurations
+/// from outside, the C API, may not). `cfg.network` must be valid (its
+/// batch-independent sizes are then below 2^30).
+const fn checked_total(cfg: &DqnConfig) -> Option<usize> {
+    fitting(carved_len(&buffer_lens(cfg)))
 }
 
 /// The buffers of a [`Dqn`] inside the caller's memory.
@@ -360,7 +328,7 @@ impl<'a> Dqn<'a> {
     /// Floats of memory an agent with `cfg` needs (assuming `cfg` is
     /// valid; [`Dqn::new`] checks).
     pub const fn mem_len(cfg: &DqnConfig) -> usize {
-        Layout::of(cfg).total()
+        carved_len(&buffer_lens(cfg))
     }
 
     /// An agent with freshly initialised networks (target = online), an
@@ -368,30 +336,32 @@ impl<'a> Dqn<'a> {
     /// exactly [`Dqn::mem_len`] floats; its contents are overwritten.
     pub fn new(cfg: DqnConfig, mem: &'a mut [f32], seed: u64) -> Result<Self, Error> {
         cfg.validate()?;
-        let layout = Layout::of(&cfg);
-        check_len("agent memory", layout.total(), mem.len())?;
+        check_len("agent memory", Self::mem_len(&cfg), mem.len())?;
         let mut rest = mem;
+        // In `buffer_lens`'s order.
+        let mut lens = buffer_lens(&cfg).into_iter();
+        let mut next = || take(&mut rest, lens.next().unwrap_or(0));
         let buffers = Buffers {
-            online: take(&mut rest, layout.params),
-            target: take(&mut rest, layout.params),
-            grads: take(&mut rest, layout.params),
-            optimizer_state: take(&mut rest, layout.optimizer_state),
-            tape: take(&mut rest, layout.tape),
-            scratch: take(&mut rest, layout.scratch),
-            act_scratch: take(&mut rest, layout.act_scratch),
-            next_q: take(&mut rest, layout.batch_q),
-            next_q_online: take(&mut rest, layout.batch_q),
-            grad_q: take(&mut rest, layout.batch_q),
-            obs: take(&mut rest, layout.batch_obs),
-            next_obs: take(&mut rest, layout.batch_obs),
-            actions: take(&mut rest, layout.batch),
-            rewards: take(&mut rest, layout.batch),
-            not_done: take(&mut rest, layout.batch),
-            weights: take(&mut rest, layout.batch_prioritized),
-            slots: as_u32s(take(&mut rest, layout.batch_prioritized)),
+            online: next(),
+            target: next(),
+            grads: next(),
+            optimizer_state: next(),
+            tape: next(),
+            scratch: next(),
+            act_scratch: next(),
+            next_q: next(),
+            next_q_online: next(),
+            grad_q: next(),
+            obs: next(),
+            next_obs: next(),
+            actions: next(),
+            rewards: next(),
+            not_done: next(),
+            weights: next(),
+            slots: as_u32s(next()),
         };
-        let replay = Replay::new(cfg.replay_shape(), take(&mut rest, layout.replay))?;
-        let priorities_mem = take(&mut rest, layout.priorities);
+        let replay = Replay::new(cfg.replay_shape(), next())?;
+        let priorities_mem = next();
         let priorities = match &cfg.prioritized {
             Some(p) => Some(Priorities::new(p, cfg.replay_capacity, priorities_mem)?),
             None => None,
@@ -1148,10 +1118,10 @@ mod tests {
                 ..corridor_config()
             };
             cfg.validate().unwrap();
-            let layout = Layout::of(&cfg);
-            assert_eq!(layout.tape, network.tape_len(batch_size));
-            assert_eq!(layout.scratch, network.scratch_len(batch_size));
-            assert_eq!(Layout::checked_total(&cfg), Some(Dqn::mem_len(&cfg)));
+            let lens = buffer_lens(&cfg);
+            assert_eq!(lens[4], network.tape_len(batch_size));
+            assert_eq!(lens[5], network.scratch_len(batch_size));
+            assert_eq!(checked_total(&cfg), Some(Dqn::mem_len(&cfg)));
         }
         crate::agents::assert_huge_memory_refused(|replay_capacity, batch_size| {
             DqnConfig {

@@ -10,7 +10,7 @@ use crate::optim::{clip_global_norm, Optimizer};
 use crate::replay::{Batch, Replay, ReplayShape};
 use crate::{Clock, Error, Rng};
 
-pub(super) use crate::memory::{batch_len, fitting, slack, sum, take};
+pub(super) use crate::memory::{batch_len, carved_len, fitting, slack, sum, take};
 
 /// The value of a counter for a schedule.
 pub(super) fn clock(counters: &Counters, clock: Clock) -> u32 {
@@ -75,15 +75,23 @@ pub(super) struct TrainSchedule {
 /// Floats of the replay and the sampled batch (saturating, as every
 /// layout: see [`crate::memory::sum`]).
 pub(super) const fn experience_len(shape: ReplayShape, batch: usize) -> usize {
-    sum(&[
-        shape.mem_len(),
-        batch.saturating_mul(2 * shape.obs_dim + shape.action_dim + 2),
-        slack(EXPERIENCE_BUFFERS),
-    ])
+    carved_len(&experience_lens(shape, batch))
 }
 
 /// Buffers [`Experience::new`] carves: five of the batch and the replay.
 const EXPERIENCE_BUFFERS: usize = 6;
+
+/// Every buffer [`Experience::new`] carves, in order, with its length.
+const fn experience_lens(shape: ReplayShape, b: usize) -> [usize; EXPERIENCE_BUFFERS] {
+    [
+        b.saturating_mul(shape.obs_dim),    // the batch's observations
+        b.saturating_mul(shape.action_dim), // actions
+        b,                                  // rewards
+        b.saturating_mul(shape.obs_dim),    // next observations
+        b,                                  // not-done masks
+        shape.mem_len(),                    // the replay
+    ]
+}
 
 /// The alignment slack an agent's layout counts for `networks` trained
 /// networks, `work` buffers of its own and its experience: at most this
@@ -132,15 +140,17 @@ impl<'a> Experience<'a> {
             obs_dim,
             action_dim: bounds.dim(),
         };
-        let b = schedule.batch_size;
+        // In `experience_lens`'s order.
+        let mut lens = experience_lens(shape, schedule.batch_size).into_iter();
+        let mut next = || take(rest, lens.next().unwrap_or(0));
         let batch = Batch {
-            obs: take(rest, b * obs_dim),
-            actions: take(rest, b * bounds.dim()),
-            rewards: take(rest, b),
-            next_obs: take(rest, b * obs_dim),
-            not_done: take(rest, b),
+            obs: next(),
+            actions: next(),
+            rewards: next(),
+            next_obs: next(),
+            not_done: next(),
         };
-        let replay = Replay::new(shape, take(rest, shape.mem_len()))?;
+        let replay = Replay::new(shape, next())?;
         Ok(Self {
             bounds,
             replay,
@@ -252,13 +262,24 @@ impl<'a> Trained<'a> {
         staged: bool,
         optimizer: &Optimizer,
     ) -> usize {
-        let copies = 2 + target as usize + staged as usize;
-        // Five buffers (see `carve`), the absent ones empty.
-        sum(&[
-            copies.saturating_mul(params),
-            optimizer.state_len(params),
-            slack(TRAINED_BUFFERS),
-        ])
+        carved_len(&Self::buffer_lens(params, target, staged, optimizer))
+    }
+
+    /// Every buffer [`Trained::carve`] takes, in order, with its length;
+    /// the absent ones empty.
+    const fn buffer_lens(
+        params: usize,
+        target: bool,
+        staged: bool,
+        optimizer: &Optimizer,
+    ) -> [usize; TRAINED_BUFFERS] {
+        [
+            params,                          // parameters
+            if target { params } else { 0 }, // target
+            params,                          // gradient
+            optimizer.state_len(params),     // optimizer state
+            if staged { params } else { 0 }, // the step being taken
+        ]
     }
 
     /// Carves the buffers out of `rest`; parameters, target and state are
@@ -270,17 +291,15 @@ impl<'a> Trained<'a> {
         staged: bool,
         optimizer: &Optimizer,
     ) -> Self {
-        let p = take(rest, params);
-        let t = take(rest, if target { params } else { 0 });
-        let grads = take(rest, params);
-        let state = take(rest, optimizer.state_len(params));
-        let staged = take(rest, if staged { params } else { 0 });
+        // In `buffer_lens`'s order.
+        let mut lens = Self::buffer_lens(params, target, staged, optimizer).into_iter();
+        let mut next = || take(rest, lens.next().unwrap_or(0));
         Self {
-            params: p,
-            target: t,
-            grads,
-            state,
-            staged,
+            params: next(),
+            target: next(),
+            grads: next(),
+            state: next(),
+            staged: next(),
             steps: 0,
         }
     }

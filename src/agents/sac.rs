@@ -12,8 +12,8 @@
 
 use super::actor::{invalid, ActionBounds, MAX_ACTION_DIM};
 use super::off_policy::{
-    batch_len, carved_slack, clock, experience_len, fitting, slack, sum, take, too_large, Common,
-    Experience, TrainSchedule, Trained,
+    batch_len, carved_len, carved_slack, clock, experience_len, fitting, sum, take, too_large,
+    Common, Experience, TrainSchedule, Trained,
 };
 use super::squashed_gaussian;
 use super::{update_round, Counters, Transition};
@@ -209,7 +209,7 @@ impl SacConfig {
         ] {
             schedule.validate(field, 0.0, f32::MAX)?;
         }
-        Layout::checked_total(self).ok_or_else(too_large)?;
+        fitting(total_len(self)).ok_or_else(too_large)?;
         Ok(())
     }
 
@@ -224,82 +224,67 @@ impl SacConfig {
     }
 }
 
-/// Lengths of the buffers carved out of the caller's memory, in order.
-struct Layout {
-    actor: usize,
-    critic: usize,
-    actor_tape: usize,
-    critic_tape: usize,
-    scratch: usize,
-    batch_rows: usize,
-    batch_actions: usize,
-    batch: usize,
-    experience: usize,
-}
-
-impl Layout {
-    /// The lengths for `cfg`, saturating (see [`crate::memory::sum`]).
-    const fn of(cfg: &SacConfig) -> Self {
-        let b = cfg.batch_size;
-        let (a, c) = (&cfg.actor, &cfg.critic);
-        let (actor_scratch, critic_scratch) = (
-            batch_len(a.scratch_len(0), a.scratch_len(1), b),
-            batch_len(c.scratch_len(0), c.scratch_len(1), b),
-        );
-        let replay = ReplayShape {
-            capacity: cfg.replay_capacity,
-            obs_dim: cfg.obs_dim(),
-            action_dim: cfg.action_dim(),
-        };
-        Layout {
-            actor: Trained::mem_len(a.param_count(), false, false, &cfg.optimizer),
-            // The critics' steps are staged: the policy learns through
-            // them before they are taken.
-            critic: Trained::mem_len(c.param_count(), true, true, &cfg.optimizer),
-            actor_tape: batch_len(a.tape_len(0), a.tape_len(1), b),
-            critic_tape: batch_len(c.tape_len(0), c.tape_len(1), b),
-            scratch: if actor_scratch > critic_scratch {
-                actor_scratch
-            } else {
-                critic_scratch
-            },
-            batch_rows: b.saturating_mul(2 * cfg.action_dim()),
-            batch_actions: b.saturating_mul(cfg.action_dim()),
-            batch: b,
-            experience: experience_len(replay, b),
-        }
-    }
-
-    /// The floats of memory for `cfg`, if they fit one slice (not a large
-    /// replay or batch on a 32-bit target).
-    const fn checked_total(cfg: &SacConfig) -> Option<usize> {
-        fitting(Self::of(cfg).total())
-    }
-
-    const fn total(&self) -> usize {
-        // The policy (no target) and two critics; two tapes and a
-        // prediction scratch; the policy's rows on s and on s' (the latter
-        // then holds dL/d row); ε, ã, a', and dQ₁/da, dQ₂/da; log π(ã|s),
-        // log π(a'|s'), the two target values, dL/dQ, Q₁ and Q₂ at ã;
-        // replay and batch.
-        sum(&[
-            slack(WORK_BUFFERS),
-            self.actor,
-            self.critic,
-            self.critic,
-            self.actor_tape,
-            self.critic_tape,
-            self.scratch,
-            self.batch_rows.saturating_mul(2),
-            self.batch_actions.saturating_mul(5),
-            self.batch.saturating_mul(7),
-            self.experience,
-        ])
-    }
-}
-
 /// Buffers of [`Work`], each on a cache line.
 const WORK_BUFFERS: usize = 17;
+
+/// Every buffer of [`Work`], in the order [`Sac::new`] carves them, with
+/// its length for `cfg`, saturating (see [`crate::memory::sum`]).
+const fn work_lens(cfg: &SacConfig) -> [usize; WORK_BUFFERS] {
+    let b = cfg.batch_size;
+    let (a, c) = (&cfg.actor, &cfg.critic);
+    let (actor_scratch, critic_scratch) = (
+        batch_len(a.scratch_len(0), a.scratch_len(1), b),
+        batch_len(c.scratch_len(0), c.scratch_len(1), b),
+    );
+    let rows = b.saturating_mul(2 * cfg.action_dim());
+    let actions = b.saturating_mul(cfg.action_dim());
+    [
+        batch_len(a.tape_len(0), a.tape_len(1), b), // the policy's tape
+        batch_len(c.tape_len(0), c.tape_len(1), b), // the critics' tape
+        if actor_scratch > critic_scratch {
+            actor_scratch // a prediction's scratch
+        } else {
+            critic_scratch
+        },
+        rows,    // the policy's rows on s
+        rows,    // its rows on s' (then dL/d row)
+        actions, // ε
+        actions, // ã
+        actions, // a'
+        actions, // dQ₁/da
+        actions, // dQ₂/da
+        b,       // log π(ã|s)
+        b,       // log π(a'|s')
+        b,       // the targets
+        b,       // the second target critic's values
+        b,       // dL/dQ
+        b,       // Q₁ at ã
+        b,       // Q₂ at ã
+    ]
+}
+
+/// Floats of memory for `cfg`, saturating: the policy (no target) and two
+/// critics (their steps staged: the policy learns through them before
+/// they are taken), the work buffers, the replay and batch.
+const fn total_len(cfg: &SacConfig) -> usize {
+    let (a, c, opt) = (
+        cfg.actor.param_count(),
+        cfg.critic.param_count(),
+        &cfg.optimizer,
+    );
+    let replay = ReplayShape {
+        capacity: cfg.replay_capacity,
+        obs_dim: cfg.obs_dim(),
+        action_dim: cfg.action_dim(),
+    };
+    sum(&[
+        Trained::mem_len(a, false, false, opt),
+        Trained::mem_len(c, true, true, opt),
+        Trained::mem_len(c, true, true, opt),
+        carved_len(&work_lens(cfg)),
+        experience_len(replay, cfg.batch_size),
+    ])
+}
 
 /// Working buffers of an update.
 #[derive(Debug)]
@@ -365,7 +350,7 @@ impl<'a> Sac<'a> {
     /// Floats of memory an agent with `cfg` needs (assuming `cfg` is valid;
     /// [`Sac::new`] checks).
     pub const fn mem_len(cfg: &SacConfig) -> usize {
-        Layout::of(cfg).total()
+        total_len(cfg)
     }
 
     /// An agent with freshly initialised networks (critic targets equal to
@@ -374,32 +359,33 @@ impl<'a> Sac<'a> {
     /// overwritten.
     pub fn new(cfg: SacConfig, mem: &'a mut [f32], seed: u64) -> Result<Self, Error> {
         cfg.validate()?;
-        let layout = Layout::of(&cfg);
-        check_len("agent memory", layout.total(), mem.len())?;
+        check_len("agent memory", total_len(&cfg), mem.len())?;
         let mut rest = mem;
         let opt = &cfg.optimizer;
         let mut actor = Trained::carve(&mut rest, cfg.actor.param_count(), false, false, opt);
         let mut critic1 = Trained::carve(&mut rest, cfg.critic.param_count(), true, true, opt);
         let mut critic2 = Trained::carve(&mut rest, cfg.critic.param_count(), true, true, opt);
-        let mut t = |len| take(&mut rest, len);
+        // In `work_lens`'s order.
+        let mut lens = work_lens(&cfg).into_iter();
+        let mut t = || take(&mut rest, lens.next().unwrap_or(0));
         let work = Work {
-            actor_tape: t(layout.actor_tape),
-            critic_tape: t(layout.critic_tape),
-            scratch: t(layout.scratch),
-            pi_rows: t(layout.batch_rows),
-            next_rows: t(layout.batch_rows),
-            pi_eps: t(layout.batch_actions),
-            pi_actions: t(layout.batch_actions),
-            next_actions: t(layout.batch_actions),
-            grad_actions1: t(layout.batch_actions),
-            grad_actions2: t(layout.batch_actions),
-            pi_log_prob: t(layout.batch),
-            next_log_prob: t(layout.batch),
-            targets: t(layout.batch),
-            next_q2: t(layout.batch),
-            grad_q: t(layout.batch),
-            q_pi1: t(layout.batch),
-            q_pi2: t(layout.batch),
+            actor_tape: t(),
+            critic_tape: t(),
+            scratch: t(),
+            pi_rows: t(),
+            next_rows: t(),
+            pi_eps: t(),
+            pi_actions: t(),
+            next_actions: t(),
+            grad_actions1: t(),
+            grad_actions2: t(),
+            pi_log_prob: t(),
+            next_log_prob: t(),
+            targets: t(),
+            next_q2: t(),
+            grad_q: t(),
+            q_pi1: t(),
+            q_pi2: t(),
         };
         let schedule = TrainSchedule {
             batch_size: cfg.batch_size,
@@ -417,7 +403,7 @@ impl<'a> Sac<'a> {
         )?;
         debug_assert!(
             rest.len() <= carved_slack(3, WORK_BUFFERS),
-            "Layout::total counts every buffer once"
+            "total_len counts every buffer once"
         );
         let mut rng = Rng::new(seed);
         cfg.actor.init_params(actor.params, &mut rng)?;
@@ -1138,10 +1124,11 @@ mod tests {
     fn layout_is_exact_and_too_large_is_refused() {
         for cfg in [point_config(), SacConfig::default()] {
             let (a, c, b) = (&cfg.actor, &cfg.critic, cfg.batch_size);
-            let layout = Layout::of(&cfg);
-            assert_eq!(layout.actor_tape, a.tape_len(b));
-            assert_eq!(layout.critic_tape, c.tape_len(b));
-            assert_eq!(layout.scratch, a.scratch_len(b).max(c.scratch_len(b)));
+            let lens = work_lens(&cfg);
+            assert_eq!(lens[0], a.tape_len(b));
+            assert_eq!(lens[1], c.tape_len(b));
+            assert_eq!(lens[2], a.scratch_len(b).max(c.scratch_len(b)));
+            assert_eq!(fitting(total_len(&cfg)), Some(Sac::mem_len(&cfg)));
         }
         crate::agents::assert_huge_memory_refused(|replay_capacity, batch_size| {
             SacConfig {

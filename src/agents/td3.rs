@@ -175,7 +175,7 @@ impl Td3Config {
                 return Err(invalid("loss", "Huber delta must be finite and > 0"));
             }
         }
-        Layout::checked_total(self, family).ok_or_else(too_large)?;
+        fitting(total_len(self, family)).ok_or_else(too_large)?;
         Ok(())
     }
 
@@ -206,88 +206,62 @@ impl Family {
     }
 }
 
-/// Lengths of the buffers carved out of the caller's memory, in order.
-struct Layout {
-    actor: usize,
-    critic1: usize,
-    critic2: usize,
-    actor_tape: usize,
-    critic_tape: usize,
-    scratch: usize,
-    batch_actions: usize,
-    batch: usize,
-    next_q2: usize,
-    experience: usize,
-    work_buffers: usize,
+/// Every buffer of [`Work`], in the order [`Td3::new`] carves them, with
+/// its length for `cfg`, saturating (see [`crate::memory::sum`]):
+/// `next_q2` is empty without twin critics (DDPG).
+const fn work_lens(cfg: &Td3Config, family: Family) -> [usize; 8] {
+    let b = cfg.batch_size;
+    let (a, c) = (&cfg.actor, &cfg.critic);
+    let (actor_scratch, critic_scratch) = (
+        batch_len(a.scratch_len(0), a.scratch_len(1), b),
+        batch_len(c.scratch_len(0), c.scratch_len(1), b),
+    );
+    let actions = b.saturating_mul(cfg.action_dim());
+    [
+        batch_len(a.tape_len(0), a.tape_len(1), b), // the actor's tape
+        batch_len(c.tape_len(0), c.tape_len(1), b), // the critics' (one after the other)
+        if actor_scratch > critic_scratch {
+            actor_scratch // a prediction's scratch
+        } else {
+            critic_scratch
+        },
+        actions,                    // next actions
+        actions,                    // dL/da
+        b,                          // the first target critic's values, then the targets
+        family.twin() as usize * b, // the second target critic's values
+        b,                          // dL/dQ
+    ]
 }
 
-impl Layout {
-    /// The lengths for `cfg`, saturating (see [`crate::memory::sum`]).
-    const fn of(cfg: &Td3Config, family: Family) -> Self {
-        let twin = family.twin() as usize;
-        let b = cfg.batch_size;
-        let (a, c) = (&cfg.actor, &cfg.critic);
-        let (actor_scratch, critic_scratch) = (
-            batch_len(a.scratch_len(0), a.scratch_len(1), b),
-            batch_len(c.scratch_len(0), c.scratch_len(1), b),
-        );
-        let replay = ReplayShape {
-            capacity: cfg.replay_capacity,
-            obs_dim: cfg.obs_dim(),
-            action_dim: cfg.action_dim(),
-        };
-        Layout {
-            actor: Trained::mem_len(a.param_count(), true, false, &cfg.optimizer),
-            // The first critic's step is staged: the actor learns through
-            // it before it is taken.
-            critic1: Trained::mem_len(c.param_count(), true, true, &cfg.optimizer),
-            critic2: twin * Trained::mem_len(c.param_count(), true, false, &cfg.optimizer),
-            actor_tape: batch_len(a.tape_len(0), a.tape_len(1), b),
-            critic_tape: batch_len(c.tape_len(0), c.tape_len(1), b),
-            scratch: if actor_scratch > critic_scratch {
-                actor_scratch
-            } else {
-                critic_scratch
-            },
-            batch_actions: b.saturating_mul(cfg.action_dim()),
-            batch: b,
-            next_q2: twin * b,
-            experience: experience_len(replay, b),
-            work_buffers: work_buffers(family),
-        }
-    }
-
-    /// The floats of memory for `cfg`, if they fit one slice (not a large
-    /// replay or batch on a 32-bit target).
-    const fn checked_total(cfg: &Td3Config, family: Family) -> Option<usize> {
-        fitting(Self::of(cfg, family).total())
-    }
-
-    const fn total(&self) -> usize {
-        // The actor and one or two critics; two tapes (one shared by the
-        // critics, which train one after the other) and a prediction
-        // scratch; next actions and dL/da; the target critics' values (the
-        // first then holds the targets) and dL/dQ; replay and batch.
-        sum(&[
-            slack(self.work_buffers),
-            self.actor,
-            self.critic1,
-            self.critic2,
-            self.actor_tape,
-            self.critic_tape,
-            self.scratch,
-            self.batch_actions.saturating_mul(2),
-            self.batch.saturating_mul(2),
-            self.next_q2,
-            self.experience,
-        ])
-    }
-}
-
-/// Buffers of [`Work`], each on a cache line: `next_q2` only with twin
-/// critics.
+/// Buffers of [`Work`] that take a cache line's slack: `next_q2` only with
+/// twin critics (an empty buffer skips nothing).
 const fn work_buffers(family: Family) -> usize {
     7 + family.twin() as usize
+}
+
+/// Floats of memory for `cfg`, saturating: the actor and one or two
+/// critics with their targets (the first critic's step staged: the actor
+/// learns through it before it is taken), the work buffers, the replay and
+/// batch.
+const fn total_len(cfg: &Td3Config, family: Family) -> usize {
+    let (a, c, opt) = (
+        cfg.actor.param_count(),
+        cfg.critic.param_count(),
+        &cfg.optimizer,
+    );
+    let replay = ReplayShape {
+        capacity: cfg.replay_capacity,
+        obs_dim: cfg.obs_dim(),
+        action_dim: cfg.action_dim(),
+    };
+    sum(&[
+        Trained::mem_len(a, true, false, opt),
+        Trained::mem_len(c, true, true, opt),
+        family.twin() as usize * Trained::mem_len(c, true, false, opt),
+        sum(&work_lens(cfg, family)),
+        slack(work_buffers(family)),
+        experience_len(replay, cfg.batch_size),
+    ])
 }
 
 /// Working buffers of an update.
@@ -362,7 +336,7 @@ impl<'a> Td3<'a> {
 
     /// [`Td3::mem_len`] of the agent `family` builds.
     pub(super) const fn mem_len_for(cfg: &Td3Config, family: Family) -> usize {
-        Layout::of(cfg, family).total()
+        total_len(cfg, family)
     }
 
     /// An agent with freshly initialised networks (targets equal to them),
@@ -380,8 +354,7 @@ impl<'a> Td3<'a> {
         family: Family,
     ) -> Result<Self, Error> {
         cfg.validate_for(family)?;
-        let layout = Layout::of(&cfg, family);
-        check_len("agent memory", layout.total(), mem.len())?;
+        check_len("agent memory", total_len(&cfg, family), mem.len())?;
         let mut rest = mem;
         let opt = &cfg.optimizer;
         let mut actor = Trained::carve(&mut rest, cfg.actor.param_count(), true, false, opt);
@@ -389,15 +362,18 @@ impl<'a> Td3<'a> {
         let mut critic2 = family
             .twin()
             .then(|| Trained::carve(&mut rest, cfg.critic.param_count(), true, false, opt));
+        // In `work_lens`'s order.
+        let mut lens = work_lens(&cfg, family).into_iter();
+        let mut t = || take(&mut rest, lens.next().unwrap_or(0));
         let work = Work {
-            actor_tape: take(&mut rest, layout.actor_tape),
-            critic_tape: take(&mut rest, layout.critic_tape),
-            scratch: take(&mut rest, layout.scratch),
-            next_actions: take(&mut rest, layout.batch_actions),
-            grad_actions: take(&mut rest, layout.batch_actions),
-            targets: take(&mut rest, layout.batch),
-            next_q2: take(&mut rest, layout.next_q2),
-            grad_q: take(&mut rest, layout.batch),
+            actor_tape: t(),
+            critic_tape: t(),
+            scratch: t(),
+            next_actions: t(),
+            grad_actions: t(),
+            targets: t(),
+            next_q2: t(),
+            grad_q: t(),
         };
         let schedule = TrainSchedule {
             batch_size: cfg.batch_size,
@@ -414,8 +390,8 @@ impl<'a> Td3<'a> {
             &mut rest,
         )?;
         debug_assert!(
-            rest.len() <= carved_slack(2 + family.twin() as usize, layout.work_buffers),
-            "Layout::total counts every buffer once"
+            rest.len() <= carved_slack(2 + family.twin() as usize, work_buffers(family)),
+            "total_len counts every buffer once"
         );
         let mut rng = Rng::new(seed);
         cfg.actor.init_params(actor.params, &mut rng)?;
@@ -965,12 +941,12 @@ mod tests {
             (point_config(), Family::Ddpg),
         ] {
             let (a, c, b) = (&cfg.actor, &cfg.critic, cfg.batch_size);
-            let layout = Layout::of(&cfg, family);
-            assert_eq!(layout.actor_tape, a.tape_len(b));
-            assert_eq!(layout.critic_tape, c.tape_len(b));
-            assert_eq!(layout.scratch, a.scratch_len(b).max(c.scratch_len(b)));
+            let lens = work_lens(&cfg, family);
+            assert_eq!(lens[0], a.tape_len(b));
+            assert_eq!(lens[1], c.tape_len(b));
+            assert_eq!(lens[2], a.scratch_len(b).max(c.scratch_len(b)));
             assert_eq!(
-                Layout::checked_total(&cfg, family),
+                fitting(total_len(&cfg, family)),
                 Some(Td3::mem_len_for(&cfg, family))
             );
         }
