@@ -5,7 +5,7 @@
 use super::actor::{invalid, ActionBounds, MAX_ACTION_DIM};
 use super::{Counters, Transition};
 use crate::error::{check_finite, check_len};
-use crate::nn::soft_update;
+use crate::nn::{soft_update, CriticShape, MlpShape};
 use crate::optim::{clip_global_norm, Optimizer};
 use crate::replay::{Batch, Replay, ReplayShape};
 use crate::{Clock, Error, Rng};
@@ -74,8 +74,38 @@ pub(super) struct TrainSchedule {
 
 /// Floats of the replay and the sampled batch (saturating, as every
 /// layout: see [`crate::memory::sum`]).
-pub(super) const fn experience_len(shape: ReplayShape, batch: usize) -> usize {
+pub(super) const fn experience_len(
+    capacity: usize,
+    obs_dim: usize,
+    action_dim: usize,
+    batch: usize,
+) -> usize {
+    let shape = ReplayShape {
+        capacity,
+        obs_dim,
+        action_dim,
+    };
     carved_len(&experience_lens(shape, batch))
+}
+
+/// The first buffers of an actor-critic's work for batches of `b`: the
+/// actor's tape, the critics' tape (shared: they train one after the
+/// other) and a prediction's scratch (the larger network's); saturating.
+pub(super) const fn tape_lens(actor: &MlpShape, critic: &CriticShape, b: usize) -> [usize; 3] {
+    let (a, c) = (actor, critic);
+    let (actor_scratch, critic_scratch) = (
+        batch_len(a.scratch_len(0), a.scratch_len(1), b),
+        batch_len(c.scratch_len(0), c.scratch_len(1), b),
+    );
+    [
+        batch_len(a.tape_len(0), a.tape_len(1), b),
+        batch_len(c.tape_len(0), c.tape_len(1), b),
+        if actor_scratch > critic_scratch {
+            actor_scratch
+        } else {
+            critic_scratch
+        },
+    ]
 }
 
 /// Buffers [`Experience::new`] carves: five of the batch and the replay.

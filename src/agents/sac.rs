@@ -12,7 +12,7 @@
 
 use super::actor::{invalid, ActionBounds, MAX_ACTION_DIM};
 use super::off_policy::{
-    batch_len, carved_len, carved_slack, clock, experience_len, fitting, sum, take, too_large,
+    carved_len, carved_slack, clock, experience_len, fitting, sum, take, tape_lens, too_large,
     Common, Experience, TrainSchedule, Trained,
 };
 use super::squashed_gaussian;
@@ -20,7 +20,6 @@ use super::{update_round, Counters, Transition};
 use crate::error::check_len;
 use crate::nn::{Activation, CriticShape, MlpRef, MlpShape};
 use crate::optim::{AdamConfig, Optimizer};
-use crate::replay::ReplayShape;
 use crate::{Clock, Error, Rng, Schedule};
 
 /// The entropy coefficient α of the soft objective.
@@ -231,21 +230,13 @@ const WORK_BUFFERS: usize = 17;
 /// its length for `cfg`, saturating (see [`crate::memory::sum`]).
 const fn work_lens(cfg: &SacConfig) -> [usize; WORK_BUFFERS] {
     let b = cfg.batch_size;
-    let (a, c) = (&cfg.actor, &cfg.critic);
-    let (actor_scratch, critic_scratch) = (
-        batch_len(a.scratch_len(0), a.scratch_len(1), b),
-        batch_len(c.scratch_len(0), c.scratch_len(1), b),
-    );
+    let [actor_tape, critic_tape, scratch] = tape_lens(&cfg.actor, &cfg.critic, b);
     let rows = b.saturating_mul(2 * cfg.action_dim());
     let actions = b.saturating_mul(cfg.action_dim());
     [
-        batch_len(a.tape_len(0), a.tape_len(1), b), // the policy's tape
-        batch_len(c.tape_len(0), c.tape_len(1), b), // the critics' tape
-        if actor_scratch > critic_scratch {
-            actor_scratch // a prediction's scratch
-        } else {
-            critic_scratch
-        },
+        actor_tape,
+        critic_tape,
+        scratch,
         rows,    // the policy's rows on s
         rows,    // its rows on s' (then dL/d row)
         actions, // ε
@@ -272,17 +263,13 @@ const fn total_len(cfg: &SacConfig) -> usize {
         cfg.critic.param_count(),
         &cfg.optimizer,
     );
-    let replay = ReplayShape {
-        capacity: cfg.replay_capacity,
-        obs_dim: cfg.obs_dim(),
-        action_dim: cfg.action_dim(),
-    };
+    let (obs, dim) = (cfg.obs_dim(), cfg.action_dim());
     sum(&[
         Trained::mem_len(a, false, false, opt),
         Trained::mem_len(c, true, true, opt),
         Trained::mem_len(c, true, true, opt),
         carved_len(&work_lens(cfg)),
-        experience_len(replay, cfg.batch_size),
+        experience_len(cfg.replay_capacity, obs, dim, cfg.batch_size),
     ])
 }
 

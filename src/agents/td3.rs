@@ -13,7 +13,7 @@ use super::actor::{
 };
 use super::noise::{Exploration, Noise};
 use super::off_policy::{
-    batch_len, carved_slack, clock, experience_len, fitting, slack, sum, take, too_large, Common,
+    carved_slack, clock, experience_len, fitting, slack, sum, take, tape_lens, too_large, Common,
     Experience, TrainSchedule, Trained,
 };
 use super::{update_round, Counters, Transition};
@@ -22,7 +22,6 @@ use crate::linalg::simd::clamp;
 use crate::nn::loss::Regression;
 use crate::nn::{Activation, CriticShape, MlpRef, MlpShape};
 use crate::optim::{AdamConfig, Optimizer};
-use crate::replay::ReplayShape;
 use crate::{Clock, Error, Rng, Schedule};
 
 /// Hyperparameters of [`Td3`].
@@ -211,20 +210,12 @@ impl Family {
 /// `next_q2` is empty without twin critics (DDPG).
 const fn work_lens(cfg: &Td3Config, family: Family) -> [usize; 8] {
     let b = cfg.batch_size;
-    let (a, c) = (&cfg.actor, &cfg.critic);
-    let (actor_scratch, critic_scratch) = (
-        batch_len(a.scratch_len(0), a.scratch_len(1), b),
-        batch_len(c.scratch_len(0), c.scratch_len(1), b),
-    );
+    let [actor_tape, critic_tape, scratch] = tape_lens(&cfg.actor, &cfg.critic, b);
     let actions = b.saturating_mul(cfg.action_dim());
     [
-        batch_len(a.tape_len(0), a.tape_len(1), b), // the actor's tape
-        batch_len(c.tape_len(0), c.tape_len(1), b), // the critics' (one after the other)
-        if actor_scratch > critic_scratch {
-            actor_scratch // a prediction's scratch
-        } else {
-            critic_scratch
-        },
+        actor_tape,
+        critic_tape,
+        scratch,
         actions,                    // next actions
         actions,                    // dL/da
         b,                          // the first target critic's values, then the targets
@@ -249,18 +240,14 @@ const fn total_len(cfg: &Td3Config, family: Family) -> usize {
         cfg.critic.param_count(),
         &cfg.optimizer,
     );
-    let replay = ReplayShape {
-        capacity: cfg.replay_capacity,
-        obs_dim: cfg.obs_dim(),
-        action_dim: cfg.action_dim(),
-    };
+    let (obs, dim) = (cfg.obs_dim(), cfg.action_dim());
     sum(&[
         Trained::mem_len(a, true, false, opt),
         Trained::mem_len(c, true, true, opt),
         family.twin() as usize * Trained::mem_len(c, true, false, opt),
         sum(&work_lens(cfg, family)),
         slack(work_buffers(family)),
-        experience_len(replay, cfg.batch_size),
+        experience_len(cfg.replay_capacity, obs, dim, cfg.batch_size),
     ])
 }
 
