@@ -53,6 +53,19 @@ pub(crate) const fn carved_len(lens: &[usize]) -> usize {
     sum(lens).saturating_add(slack(lens.len()))
 }
 
+/// [`carved_len`] counting slack only for the buffers that are not empty
+/// (an empty buffer skips nothing): for a layout whose optional buffers
+/// are empty when off, and whose others never are.
+pub(crate) const fn carved_len_of_nonempty(lens: &[usize]) -> usize {
+    let mut nonempty = 0;
+    let mut i = 0;
+    while i < lens.len() {
+        nonempty += (lens[i] > 0) as usize;
+        i += 1;
+    }
+    sum(lens).saturating_add(slack(nonempty))
+}
+
 /// `floats` if their bytes fit one slice (at most `isize::MAX`), the
 /// layout's total being exact then.
 pub(crate) const fn fitting(floats: usize) -> Option<usize> {

@@ -48,7 +48,7 @@ use super::contract::{ActionSpace, Agent, Checkpoint, ContinuousAgent, DiscreteA
 use super::rollout::gae;
 use super::{Counters, MeanLoss, Transition};
 use crate::error::{check_finite, check_len};
-use crate::memory::{batch_len, fitting, slack, sum, take};
+use crate::memory::{batch_len, carved_len_of_nonempty, fitting, take};
 use crate::nn::{Activation, MlpRef, MlpShape};
 use crate::optim::{clip_global_norm, AdamConfig, Optimizer};
 use crate::{Error, Rng, Schedule};
@@ -438,16 +438,11 @@ impl PpoConfig {
     }
 }
 
-/// Buffers carved from the caller's memory, in this order.
+/// Buffers carved from the caller's memory, in this order: the last three,
+/// each environment's return and gSDE's exploration matrices and
+/// variances, are empty without reward normalisation and gSDE (and need no
+/// slack then).
 const BUFFERS: usize = 27;
-
-/// The buffers `cfg` carves: the last three, each environment's return
-/// and gSDE's exploration matrices and variances, only with reward
-/// normalisation and gSDE (an empty buffer needs no slack).
-const fn buffers(cfg: &PpoConfig) -> usize {
-    let sde = if cfg.sde_latent() > 0 { 2 } else { 0 };
-    BUFFERS - 3 + cfg.reward_norm.is_some() as usize + sde
-}
 
 /// Lengths of the buffers, in the order [`Ppo::new`] carves them,
 /// saturating (see [`crate::memory::sum`]).
@@ -603,7 +598,7 @@ struct Minibatch {
 impl<'a> Ppo<'a> {
     /// Floats of memory for `cfg`.
     pub const fn mem_len(cfg: &PpoConfig) -> usize {
-        sum(&buffer_lens(cfg)).saturating_add(slack(buffers(cfg)))
+        carved_len_of_nonempty(&buffer_lens(cfg))
     }
 
     /// Validates `cfg` and builds the agent in `mem` (at least
@@ -2368,7 +2363,7 @@ mod tests {
         };
         assert_eq!(
             Ppo::mem_len(&cfg),
-            Ppo::mem_len(&plain) + cfg.n_envs + slack(1)
+            Ppo::mem_len(&plain) + cfg.n_envs + crate::memory::slack(1)
         );
         // A checkpoint with returns loads only into an agent that keeps
         // them.
