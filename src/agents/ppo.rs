@@ -1049,6 +1049,7 @@ impl<'a> Ppo<'a> {
         self.backup[..p].copy_from_slice(self.params);
         self.backup[p..].copy_from_slice(self.moments);
         let (rng, steps, counters) = (self.rng.clone(), self.adam_steps, self.counters);
+        let (kl, epochs) = (self.last_kl, self.last_epochs);
         match self.update() {
             Ok(loss) => {
                 self.filled = 0;
@@ -1063,6 +1064,7 @@ impl<'a> Ppo<'a> {
                 self.rng = rng;
                 self.adam_steps = steps;
                 self.counters = counters;
+                (self.last_kl, self.last_epochs) = (kl, epochs);
                 Err(e)
             }
         }
@@ -2165,25 +2167,48 @@ mod tests {
 
     #[test]
     fn a_diverged_update_changes_nothing() {
-        let cfg = PpoConfig {
-            learning_rate: Schedule::Constant(f32::MAX),
-            ..small(PpoPolicy::Categorical, 3)
-        };
-        let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
-        let mut agent = Ppo::new(cfg, &mut mem, 6).unwrap();
-        fill(&mut agent);
-        let (params, moments, counters) = (
-            agent.params.to_vec(),
-            agent.moments.to_vec(),
-            agent.counters(),
-        );
-        let rng = agent.rng.clone();
-        assert_eq!(agent.train_when_due(), Err(Error::Diverged));
-        assert_eq!(agent.params, &params[..]);
-        assert_eq!(agent.moments, &moments[..]);
-        assert_eq!(agent.counters(), counters);
-        assert_eq!(agent.rng.state(), rng.state());
-        assert!(agent.update_due());
+        for (policy, outputs) in [
+            (PpoPolicy::Categorical, 3),
+            (gaussian(), 2),
+            (squashed(), 2),
+        ] {
+            let cfg = PpoConfig {
+                learning_rate: Schedule::Constant(f32::MAX),
+                ..small(policy, outputs)
+            };
+            let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
+            let mut agent = Ppo::new(cfg, &mut mem, 6).unwrap();
+            fill(&mut agent);
+            let (params, moments, counters) = (
+                agent.params.to_vec(),
+                agent.moments.to_vec(),
+                agent.counters(),
+            );
+            let rng = agent.rng.clone();
+            let saved = |agent: &Ppo<'_>| {
+                let mut bytes = vec![0u8; agent.saved_len().unwrap()];
+                agent.save(&mut bytes).unwrap();
+                bytes
+            };
+            // Log-probabilities a little off the current policy's (as
+            // batched and one-row products may round them), so that the
+            // first minibatch's KL is not 0 before the step that diverges.
+            for logp in agent.roll_logp.iter_mut() {
+                *logp += 1e-3;
+            }
+            let before = saved(&agent);
+            assert_eq!(agent.train_when_due(), Err(Error::Diverged));
+            assert_eq!(agent.params, &params[..]);
+            assert_eq!(agent.moments, &moments[..]);
+            assert_eq!(agent.counters(), counters);
+            assert_eq!(agent.rng.state(), rng.state());
+            assert!(agent.update_due());
+            // Every saved byte, the last update's KL and epochs too.
+            assert!(
+                saved(&agent) == before,
+                "the refused update changed the agent"
+            );
+        }
     }
 
     #[test]
