@@ -857,6 +857,7 @@ impl<'a> Ppo<'a> {
         if !explore {
             self.normalise(obs, false);
             self.actor_of_one();
+            self.check_outputs()?;
             return Ok(argmax(self.one_out) as u32);
         }
         self.check_room()?;
@@ -898,6 +899,7 @@ impl<'a> Ppo<'a> {
         if !explore {
             self.normalise(obs, false);
             self.actor_of_one();
+            self.check_outputs()?;
             to_env(&self.cfg.policy, self.one_out, out);
             return Ok(());
         }
@@ -945,6 +947,17 @@ impl<'a> Ppo<'a> {
         to_env(&self.cfg.policy, &sample[..d], out);
         self.pending = true;
         Ok(())
+    }
+
+    /// A greedy action needs finite outputs of the actor (an overflowing
+    /// network's NaN would pass the bounds' clamp): else
+    /// [`Error::Diverged`], as the other agents' greedy actions.
+    fn check_outputs(&self) -> Result<(), Error> {
+        if self.one_out.iter().all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(Error::Diverged)
+        }
     }
 
     /// A full rollout waits for its update before more transitions.
@@ -1730,7 +1743,9 @@ mod tests {
     fn an_act_whose_network_overflows_is_refused_and_changes_nothing() {
         // Found by the ffi_ppo fuzz target: weights near f32::MAX made the
         // logits infinite, and the act stored them in the rollout.
-        for policy in [PpoPolicy::Categorical, gaussian()] {
+        // The greedy acts too (a squashed mean of NaN, found by ffi_ppo,
+        // came out of the bounds' clamp as NaN).
+        for policy in [PpoPolicy::Categorical, gaussian(), squashed()] {
             let outputs = if policy == PpoPolicy::Categorical {
                 3
             } else {
@@ -1748,11 +1763,17 @@ mod tests {
             agent.save(&mut before).unwrap();
             let obs = [1.0f32, -1.0, 0.5];
             let refused = if policy == PpoPolicy::Categorical {
-                DiscreteAgent::act(&mut agent, &obs).map(|_| ())
+                [
+                    DiscreteAgent::act(&mut agent, &obs).map(|_| ()),
+                    DiscreteAgent::act_greedy(&mut agent, &obs).map(|_| ()),
+                ]
             } else {
-                ContinuousAgent::act(&mut agent, &obs, &mut [0.0; 2])
+                [
+                    ContinuousAgent::act(&mut agent, &obs, &mut [0.0; 2]),
+                    ContinuousAgent::act_greedy(&mut agent, &obs, &mut [0.0; 2]),
+                ]
             };
-            assert_eq!(refused, Err(Error::Diverged));
+            assert_eq!(refused, [Err(Error::Diverged); 2]);
             let mut after = vec![0u8; before.len()];
             agent.save(&mut after).unwrap();
             assert!(before == after, "a refused act changed the agent");
