@@ -312,7 +312,10 @@ fn main() {
         sac(steps, seed);
     }
     if wanted("ppo cartpole") {
-        ppo_cartpole(seed);
+        ppo_cartpole(seed, false, "ppo cartpole");
+    }
+    if wanted("ppo cartpole shared") {
+        ppo_cartpole(seed, true, "ppo cartpole shared");
     }
     if wanted("ppo pendulum") {
         ppo_pendulum(seed, None, None, false, "ppo pendulum");
@@ -335,22 +338,30 @@ fn main() {
     }
 }
 
-/// PPO with one environment: rollouts of 128 steps, minibatches of 32.
-fn ppo_cartpole(seed: u64) {
-    let cfg = PpoConfig {
+/// PPO with one environment: rollouts of 128 steps, minibatches of 32
+/// (with `shared`, one network whose third output is the value).
+fn ppo_cartpole(seed: u64, shared: bool, name: &str) {
+    let mut cfg = PpoConfig {
         n_envs: 1,
         n_steps: 128,
         batch_size: 32,
         n_epochs: 4,
+        shared,
         ..PpoConfig::default()
     };
+    if shared {
+        cfg.actor = MlpShape::new(4)
+            .dense(64, Activation::Tanh)
+            .dense(64, Activation::Tanh)
+            .dense(3, Activation::Linear);
+    }
     let mut mem = vec![0.0; Ppo::mem_len(&cfg)];
     let mut agent = Ppo::new(cfg, &mut mem, seed).unwrap();
     let mut hash = Hash::new();
     let last = cartpole(&mut agent, 2_000, seed, &mut hash);
     hash.floats(agent.actor_params());
     hash.floats(agent.critic_params());
-    report("ppo cartpole", &hash, last);
+    report(name, &hash, last);
 }
 
 /// A Gaussian PPO with observation normalisation and value clipping (and

@@ -275,7 +275,8 @@
 // `_config_default`, `_mem_size`, `_init` and `_config_of`; the status
 // `RLC_ERR_UNSUPPORTED`; the PPO agent; an object's header holds its
 // table of verbs (every memory size grew by one pointer pair). 5:
-// `rlc_ppo_config` gained gSDE's `sde` and `sde_sample_freq` at its end.
+// `rlc_ppo_config` gained gSDE's `sde` and `sde_sample_freq`, and
+// `shared`, at its end.
 #define RLC_ABI_VERSION 5
 
 // Version of the saved-bytes format this library writes and reads.
@@ -721,6 +722,11 @@ typedef struct rlc_ppo_config {
     // environment and at each rollout's start; 0 only at a rollout's start
     // (SB3's `sde_sample_freq=-1`). Ignored without `sde`.
     uint32_t sde_sample_freq;
+    // 1 for one network for policy and value: `actor` has one more
+    // output, linear, the value `V(s)`, and `critic` is unused (given no
+    // memory, though its fields must still describe a network, as
+    // `rlc_ppo_config_default`'s do); else 0.
+    uint32_t shared;
 } rlc_ppo_config;
 
 // Configuration of a discrete random agent.

@@ -575,6 +575,16 @@ fn ppo_keeps_the_contract() {
         continuous_contract::<Ppo<'static>>(sde, 2, LIMIT);
         continuous_checkpoint::<Ppo<'static>>(sde, 2);
     }
+    // One network with the value as its last output.
+    let shared = |policy, outputs: usize| PpoConfig {
+        shared: true,
+        actor: actor(outputs + 1, Activation::Linear),
+        ..ppo_config(policy)
+    };
+    discrete_contract::<Ppo<'static>>(shared(PpoPolicy::Categorical, 3), 3);
+    discrete_checkpoint::<Ppo<'static>>(shared(PpoPolicy::Categorical, 3));
+    continuous_contract::<Ppo<'static>>(shared(gaussian, 2), 2, LIMIT);
+    continuous_checkpoint::<Ppo<'static>>(shared(gaussian, 2), 2);
     // Squashed by tanh onto the bounds, with and without gSDE.
     let squashed = PpoPolicy::Gaussian {
         bounds: ActionBounds::symmetric(2, LIMIT),

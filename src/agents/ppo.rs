@@ -19,6 +19,9 @@
 //! a matrix per environment held for several steps, with `latent × dims`
 //! learned log standard deviations.
 //!
+//! The actor and the critic are separate networks (SB3's default), or with
+//! [`PpoConfig::shared`] one network whose last output is the value.
+//!
 //! Environments are stepped in lockstep: `act` and `observe` take turns
 //! over environment 0, 1, …, `n_envs − 1`, then 0 again. The rollout is
 //! full after `n_steps · n_envs` transitions; `train_when_due` then makes
@@ -28,7 +31,8 @@
 //! # Memory
 //!
 //! In caller memory, each buffer on a 64-byte line: the parameters `θ`
-//! (actor, then the log standard deviations, then the critic), their
+//! (actor, then the log standard deviations, then the critic, if not
+//! shared), their
 //! gradients, Adam's moments, a copy of `θ` and the moments for refusing a
 //! diverged update, the observation statistics, each environment's
 //! discounted return (with reward normalisation), the rollout (observations,
@@ -158,8 +162,16 @@ pub struct PpoConfig {
     /// The actor: observation inputs; one output per action (categorical)
     /// or per action dimension (the Gaussian's mean), best linear.
     pub actor: MlpShape,
-    /// The critic `V(s)`: observation inputs, one linear output.
+    /// The critic `V(s)`: observation inputs, one linear output. Unused
+    /// (neither validated nor given memory) with `shared`.
     pub critic: MlpShape,
+    /// One network for both (SB3's shared `net_arch`, whose action and
+    /// value heads are both linear on the shared latent): the actor has
+    /// one more output, linear, the value `V(s)`, and the value loss's
+    /// gradient reaches its hidden layers with the policy's. Its last
+    /// layer's initialiser serves both heads (SB3 scales the action head's
+    /// orthogonal init by 0.01 and the value head's by 1).
+    pub shared: bool,
     /// The action distribution.
     pub policy: PpoPolicy,
     /// Environments stepped in lockstep, ≥ 1.
@@ -221,6 +233,7 @@ impl Default for PpoConfig {
                 .dense(64, Activation::Tanh)
                 .dense(1, Activation::Linear),
             policy: PpoPolicy::Categorical,
+            shared: false,
             n_envs: 8,
             n_steps: 32,
             batch_size: 256,
@@ -266,7 +279,7 @@ impl PpoConfig {
     /// The action space.
     pub const fn action_space(&self) -> ActionSpace {
         match self.policy {
-            PpoPolicy::Categorical => ActionSpace::Discrete(self.actor.outputs()),
+            PpoPolicy::Categorical => ActionSpace::Discrete(self.policy_outputs()),
             PpoPolicy::Gaussian { bounds, .. } => ActionSpace::Continuous(bounds.dim()),
         }
     }
@@ -312,7 +325,22 @@ impl PpoConfig {
     }
 
     const fn param_len(&self) -> usize {
-        self.actor.param_count() + self.log_std_len() + self.critic.param_count()
+        self.actor.param_count() + self.log_std_len() + self.critic_len()
+    }
+
+    /// The actor's outputs that are the policy's: all but the value with
+    /// `shared`.
+    const fn policy_outputs(&self) -> usize {
+        self.actor.outputs().saturating_sub(self.shared as usize)
+    }
+
+    /// The critic's parameters (none with `shared`).
+    const fn critic_len(&self) -> usize {
+        if self.shared {
+            0
+        } else {
+            self.critic.param_count()
+        }
     }
 
     /// Floats per stored action.
@@ -326,19 +354,29 @@ impl PpoConfig {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), Error> {
         self.actor.validate()?;
-        self.critic.validate()?;
-        if self.critic.inputs() != self.actor.inputs() {
-            return Err(invalid("critic", "must take the actor's inputs"));
-        }
-        if self.critic.outputs() != 1 {
-            return Err(invalid("critic", "must have one output"));
+        if self.shared {
+            let last = self.actor.layers()[self.actor.depth() - 1];
+            if last.activation != Activation::Linear {
+                return Err(invalid("actor", "shared: its last layer must be linear"));
+            }
+        } else {
+            self.critic.validate()?;
+            if self.critic.inputs() != self.actor.inputs() {
+                return Err(invalid("critic", "must take the actor's inputs"));
+            }
+            if self.critic.outputs() != 1 {
+                return Err(invalid("critic", "must have one output"));
+            }
         }
         match self.policy {
             PpoPolicy::Categorical => {
-                if self.actor.outputs() < 2 {
-                    return Err(invalid("actor", "needs an output per action, at least 2"));
+                if self.policy_outputs() < 2 {
+                    return Err(invalid(
+                        "actor",
+                        "needs an output per action, at least 2 (and the value's, shared)",
+                    ));
                 }
-                if self.actor.outputs() > u32::MAX as usize {
+                if self.policy_outputs() > u32::MAX as usize {
                     return Err(invalid("actor", "at most 2^32 - 1 actions"));
                 }
             }
@@ -348,8 +386,11 @@ impl PpoConfig {
                 ..
             } => {
                 bounds.validate()?;
-                if self.actor.outputs() != bounds.dim() {
-                    return Err(invalid("actor", "needs one output per action dimension"));
+                if self.policy_outputs() != bounds.dim() {
+                    return Err(invalid(
+                        "actor",
+                        "needs one output per action dimension (and the value's, shared)",
+                    ));
                 }
                 if !log_std_init.is_finite() {
                     return Err(invalid("log_std_init", "must be finite"));
@@ -454,7 +495,13 @@ const fn buffer_lens(cfg: &PpoConfig) -> [usize; BUFFERS] {
     let out = cfg.actor.outputs();
     let (a, c) = (&cfg.actor, &cfg.critic);
     let actor_tape = batch_len(a.tape_len(0), a.tape_len(1), b);
-    let critic_tape = batch_len(c.tape_len(0), c.tape_len(1), b);
+    // No critic of its own with `shared` (its shape not even read).
+    let critic = !cfg.shared as usize;
+    let (critic_tape, critic_scratch) = if cfg.shared {
+        (0, 0)
+    } else {
+        (batch_len(c.tape_len(0), c.tape_len(1), b), c.scratch_len(1))
+    };
     [
         p,                                    // params
         p,                                    // grads
@@ -474,12 +521,12 @@ const fn buffer_lens(cfg: &PpoConfig) -> [usize; BUFFERS] {
         n,                                    // shuffled indices
         b.saturating_mul(o),                  // minibatch observations
         b.saturating_mul(out),                // actor output gradients
-        b,                                    // critic output gradients
+        critic * b,                           // critic output gradients
         actor_tape,                           // actor tape (also acting's scratch)
         critic_tape,                          // critic tape
         o,                                    // a normalised observation
         out,                                  // the actor's outputs for one observation
-        cfg.critic.scratch_len(1),            // the critic's scratch for one observation
+        critic_scratch,                       // the critic's scratch for one observation
         if cfg.reward_norm.is_some() {
             cfg.n_envs // each environment's discounted return
         } else {
@@ -655,14 +702,16 @@ impl<'a> Ppo<'a> {
 
     fn reset(&mut self, seed: u64) -> Result<(), Error> {
         let mut rng = Rng::new(seed);
-        let (a, c) = (self.cfg.actor.param_count(), self.cfg.critic.param_count());
+        let (a, c) = (self.cfg.actor.param_count(), self.cfg.critic_len());
         let (actor, rest) = self.params.split_at_mut(a);
         let (log_std, critic) = rest.split_at_mut(self.cfg.log_std_len());
         self.cfg.actor.init_params(actor, &mut rng)?;
         if let PpoPolicy::Gaussian { log_std_init, .. } = self.cfg.policy {
             log_std.fill(log_std_init);
         }
-        self.cfg.critic.init_params(&mut critic[..c], &mut rng)?;
+        if !self.cfg.shared {
+            self.cfg.critic.init_params(&mut critic[..c], &mut rng)?;
+        }
         self.moments.fill(0.0);
         self.obs_mean.fill(0.0);
         self.obs_var.fill(1.0);
@@ -739,7 +788,7 @@ impl<'a> Ppo<'a> {
         &self.params[..self.cfg.actor.param_count()]
     }
 
-    /// The critic's parameters.
+    /// The critic's parameters (none with `shared`).
     pub fn critic_params(&self) -> &[f32] {
         &self.params[self.cfg.actor.param_count() + self.cfg.log_std_len()..]
     }
@@ -833,6 +882,12 @@ impl<'a> Ppo<'a> {
 
     /// `V` of `one_obs`.
     fn value_of_one(&mut self) -> f32 {
+        if self.cfg.shared {
+            // The actor's last output (its others are the policy's, the
+            // same as the act's own pass on this observation).
+            self.actor_of_one();
+            return self.one_out[self.cfg.policy_outputs()];
+        }
         let start = self.cfg.actor.param_count() + self.cfg.log_std_len();
         let net = MlpRef::new(&self.cfg.critic, &self.params[start..]).expect("validated shape");
         let mut v = [0.0f32];
@@ -858,7 +913,7 @@ impl<'a> Ppo<'a> {
             self.normalise(obs, false);
             self.actor_of_one();
             self.check_outputs()?;
-            return Ok(argmax(self.one_out) as u32);
+            return Ok(argmax(&self.one_out[..self.cfg.policy_outputs()]) as u32);
         }
         self.check_room()?;
         self.normalise(obs, true);
@@ -870,7 +925,7 @@ impl<'a> Ppo<'a> {
             return Err(Error::Diverged);
         }
         let slot = self.begin(obs, value);
-        let logits = &*self.one_out;
+        let logits = &self.one_out[..self.cfg.policy_outputs()];
         let (max, log_z) = log_normaliser(logits);
         // Inverse transform sampling over the softmax, one uniform draw.
         let u = self.rng.uniform();
@@ -900,7 +955,7 @@ impl<'a> Ppo<'a> {
             self.normalise(obs, false);
             self.actor_of_one();
             self.check_outputs()?;
-            to_env(&self.cfg.policy, self.one_out, out);
+            to_env(&self.cfg.policy, &self.one_out[..d], out);
             return Ok(());
         }
         self.check_room()?;
@@ -1149,7 +1204,9 @@ impl<'a> Ppo<'a> {
     /// `order[start..start + b]`.
     fn minibatch(&mut self, start: usize, b: usize, clip: f32) -> Result<Minibatch, Error> {
         let cfg = self.cfg;
-        let (o, out) = (cfg.obs_dim(), cfg.actor.outputs());
+        // The actor's row is `w` wide: the policy's `out` outputs, then the
+        // value with `shared`.
+        let (o, w, out) = (cfg.obs_dim(), cfg.actor.outputs(), cfg.policy_outputs());
         for r in 0..b {
             let slot = self.order[start + r] as usize;
             self.batch_obs[r * o..(r + 1) * o]
@@ -1182,7 +1239,6 @@ impl<'a> Ppo<'a> {
         let (actor_params, rest) = self.params.split_at(a_len);
         let (log_std, critic_params) = rest.split_at(log_std_len);
         let actor = MlpRef::new(&cfg.actor, actor_params)?;
-        let critic = MlpRef::new(&cfg.critic, critic_params)?;
         let batch_obs = &self.batch_obs[..b * o];
         actor.forward_train(batch_obs, b, self.actor_tape, None)?;
         // The outputs, and gSDE's features (the last hidden layer), on the
@@ -1190,7 +1246,7 @@ impl<'a> Ppo<'a> {
         let depth = cfg.actor.depth();
         let tape = &*self.actor_tape;
         let at = cfg.actor.tape_output_start(depth - 1, b);
-        let outputs = &tape[at..at + b * out];
+        let outputs = &tape[at..at + b * w];
         let h = cfg.sde_latent();
         let features = if h > 0 {
             let at = cfg.actor.tape_output_start(depth - 2, b);
@@ -1198,9 +1254,10 @@ impl<'a> Ppo<'a> {
         } else {
             &[][..]
         };
-        let grad_out = &mut self.actor_grad_out[..b * out];
+        let grad_out = &mut self.actor_grad_out[..b * w];
         let inv_b = 1.0 / b as f32;
         let (mut pg_sum, mut entropy_sum, mut kl_sum) = (0.0f32, 0.0f32, 0.0f32);
+        let mut value_sum = 0.0f32;
         self.grads.fill(0.0);
         let (actor_grads, rest) = self.grads.split_at_mut(a_len);
         let (log_std_grads, critic_grads) = rest.split_at_mut(log_std_len);
@@ -1212,8 +1269,8 @@ impl<'a> Ppo<'a> {
             let slot = self.order[start + r] as usize;
             let advantage = (self.advantages[slot] - mean) / std;
             let old_logp = self.roll_logp[slot];
-            let row = &outputs[r * out..(r + 1) * out];
-            let g = &mut grad_out[r * out..(r + 1) * out];
+            let row = &outputs[r * w..r * w + out];
+            let g = &mut grad_out[r * w..(r + 1) * w];
             // The categorical normaliser, once per row (the gradient reuses it).
             let (max, log_z) = match cfg.policy {
                 PpoPolicy::Categorical => log_normaliser(row),
@@ -1327,6 +1384,13 @@ impl<'a> Ppo<'a> {
                     }
                 }
             }
+            if cfg.shared {
+                let v = outputs[r * w + out];
+                let (sq, dv) =
+                    value_term(&cfg, v, self.returns[slot], self.roll_values[slot], inv_b);
+                value_sum += sq;
+                g[out] = dv;
+            }
         }
         actor.backward(
             batch_obs,
@@ -1337,35 +1401,26 @@ impl<'a> Ppo<'a> {
             None,
         )?;
 
-        let values = critic.forward_train(batch_obs, b, self.critic_tape, None)?;
-        let critic_out = &mut self.critic_grad_out[..b];
-        let mut value_sum = 0.0f32;
-        for r in 0..b {
-            let slot = self.order[start + r] as usize;
-            let (v, target, old) = (values[r], self.returns[slot], self.roll_values[slot]);
-            let (predicted, passes) = match cfg.clip_range_vf {
-                Some(c) => {
-                    let delta = v - old;
-                    (old + delta.clamp(-c, c), delta > -c && delta < c)
-                }
-                None => (v, true),
-            };
-            let err = predicted - target;
-            value_sum += err * err;
-            critic_out[r] = if passes {
-                cfg.vf_coef * 2.0 * err * inv_b
-            } else {
-                0.0
-            };
+        if !cfg.shared {
+            let critic = MlpRef::new(&cfg.critic, critic_params)?;
+            let values = critic.forward_train(batch_obs, b, self.critic_tape, None)?;
+            let critic_out = &mut self.critic_grad_out[..b];
+            for r in 0..b {
+                let slot = self.order[start + r] as usize;
+                let (target, old) = (self.returns[slot], self.roll_values[slot]);
+                let (sq, dv) = value_term(&cfg, values[r], target, old, inv_b);
+                value_sum += sq;
+                critic_out[r] = dv;
+            }
+            critic.backward(
+                batch_obs,
+                b,
+                self.critic_tape,
+                critic_out,
+                Some(critic_grads),
+                None,
+            )?;
         }
-        critic.backward(
-            batch_obs,
-            b,
-            self.critic_tape,
-            critic_out,
-            Some(critic_grads),
-            None,
-        )?;
 
         let loss = (pg_sum - cfg.ent_coef * entropy_sum + cfg.vf_coef * value_sum) * inv_b;
         if !loss.is_finite() {
@@ -1427,6 +1482,27 @@ fn argmax(z: &[f32]) -> usize {
         }
     }
     best
+}
+
+/// One row's squared value error and `dL/dV` (the value loss's
+/// `vf_coef · mean((V − R)²)`, its prediction clipped to within
+/// `clip_range_vf` of the rollout's value, whose gradient is then 0 outside
+/// it, as SB3's).
+fn value_term(cfg: &PpoConfig, v: f32, target: f32, old: f32, inv_b: f32) -> (f32, f32) {
+    let (predicted, passes) = match cfg.clip_range_vf {
+        Some(c) => {
+            let delta = v - old;
+            (old + delta.clamp(-c, c), delta > -c && delta < c)
+        }
+        None => (v, true),
+    };
+    let err = predicted - target;
+    let grad = if passes {
+        cfg.vf_coef * 2.0 * err * inv_b
+    } else {
+        0.0
+    };
+    (err * err, grad)
 }
 
 /// The environment's action of a Gaussian's sample (or mean): clipped to
@@ -1511,7 +1587,9 @@ impl Checkpoint for Ppo<'_> {
         Some((&self.cfg.actor, self.actor_params()))
     }
     fn policy_acts_alone(&self) -> bool {
-        self.cfg.obs_norm.is_none() && matches!(self.cfg.policy, PpoPolicy::Categorical)
+        self.cfg.obs_norm.is_none()
+            && !self.cfg.shared
+            && matches!(self.cfg.policy, PpoPolicy::Categorical)
     }
 }
 
@@ -1528,7 +1606,7 @@ impl<'m> DiscreteAgent<'m> for Ppo<'m> {
     }
     fn observe(&mut self, t: &Transition<'_, u32>) -> Result<(), Error> {
         self.require_categorical()?;
-        if t.action as usize >= self.cfg.actor.outputs() {
+        if t.action as usize >= self.cfg.policy_outputs() {
             return Err(Error::InvalidAction);
         }
         let matches = self.pending && self.roll_actions[self.filled] == t.action as f32;
@@ -1902,6 +1980,25 @@ mod tests {
         gradient_check(small(gaussian(), 2));
     }
 
+    /// One network with a value output: the value loss's gradient reaches
+    /// the hidden layers with the policy's.
+    #[test]
+    fn shared_gradient_matches_differences() {
+        for (policy, outputs) in [
+            (PpoPolicy::Categorical, 3),
+            (gaussian(), 2),
+            (squashed(), 2),
+        ] {
+            let cfg = PpoConfig {
+                shared: true,
+                clip_range_vf: Some(0.3),
+                ..small(policy, outputs + 1)
+            };
+            assert_eq!(cfg.critic_len(), 0);
+            gradient_check(cfg);
+        }
+    }
+
     /// Squashed, the entropy bonus is the estimate `−log π`, whose
     /// gradient the differences check with the surrogate's.
     #[test]
@@ -2054,12 +2151,23 @@ mod tests {
     /// observation; every episode is one step.
     #[test]
     fn categorical_learns_a_contextual_bandit() {
+        learns_a_contextual_bandit(false);
+    }
+
+    /// The same with one network whose third output is the value.
+    #[test]
+    fn a_shared_network_learns_a_contextual_bandit() {
+        learns_a_contextual_bandit(true);
+    }
+
+    fn learns_a_contextual_bandit(shared: bool) {
         let cfg = PpoConfig {
             n_envs: 4,
             n_steps: 32,
             batch_size: 32,
             ent_coef: 0.0,
-            ..small(PpoPolicy::Categorical, 2)
+            shared,
+            ..small(PpoPolicy::Categorical, 2 + shared as usize)
         };
         let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
         let mut agent = Ppo::new(cfg, &mut mem, 3).unwrap();
@@ -2455,6 +2563,18 @@ mod tests {
             },
             PpoConfig {
                 critic: MlpShape::new(3).dense(2, Activation::Linear),
+                ..good
+            },
+            // Shared: the value needs its own linear output.
+            PpoConfig {
+                shared: true,
+                ..small(PpoPolicy::Categorical, 2)
+            },
+            PpoConfig {
+                shared: true,
+                actor: MlpShape::new(3)
+                    .dense(8, Activation::Tanh)
+                    .dense(4, Activation::Tanh),
                 ..good
             },
             PpoConfig {

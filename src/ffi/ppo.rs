@@ -116,6 +116,11 @@ pub struct rlc_ppo_config {
     /// environment and at each rollout's start; 0 only at a rollout's start
     /// (SB3's `sde_sample_freq=-1`). Ignored without `sde`.
     pub sde_sample_freq: u32,
+    /// 1 for one network for policy and value: `actor` has one more
+    /// output, linear, the value `V(s)`, and `critic` is unused (given no
+    /// memory, though its fields must still describe a network, as
+    /// `rlc_ppo_config_default`'s do); else 0.
+    pub shared: u32,
 }
 
 /// Zero for "off" in the C form of an optional value.
@@ -180,6 +185,7 @@ impl rlc_ppo_config {
             reward_norm_epsilon: reward_norm.epsilon,
             sde: u32::from(c.sde.is_some()),
             sde_sample_freq: c.sde.map_or(0, |s| s.sample_freq),
+            shared: u32::from(c.shared),
         }
     }
 
@@ -210,6 +216,7 @@ impl rlc_ppo_config {
             actor: self.actor.to_shape()?,
             critic: self.critic.to_shape()?,
             policy,
+            shared: config_flag(self.shared)?,
             n_envs: self.n_envs as usize,
             n_steps: self.n_steps as usize,
             batch_size: self.batch_size as usize,

@@ -22,7 +22,8 @@ pub const RLC_VERSION: u32 =
 /// `_config_default`, `_mem_size`, `_init` and `_config_of`; the status
 /// `RLC_ERR_UNSUPPORTED`; the PPO agent; an object's header holds its
 /// table of verbs (every memory size grew by one pointer pair). 5:
-/// `rlc_ppo_config` gained gSDE's `sde` and `sde_sample_freq` at its end.
+/// `rlc_ppo_config` gained gSDE's `sde` and `sde_sample_freq`, and
+/// `shared`, at its end.
 pub const RLC_ABI_VERSION: u32 = 5;
 /// Version of the saved-bytes format this library writes and reads.
 pub const RLC_SAVE_FORMAT_VERSION: u32 = 1;

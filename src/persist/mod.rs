@@ -277,7 +277,7 @@ pub fn inspect(bytes: &[u8]) -> Result<SavedInfo, Error> {
         }
         SavedKind::PpoCheckpoint => {
             let policy = policy::read_section(&mut saved.body)?;
-            ppo::Checkpoint::parse(&mut saved.body)?;
+            ppo::Checkpoint::parse(&mut saved.body, saved.sections)?;
             (policy.shape, None, None)
         }
     };
@@ -339,7 +339,8 @@ fn open(bytes: &[u8]) -> Result<Opened<'_>, Error> {
         SavedKind::DdpgCheckpoint | SavedKind::Td3Checkpoint | SavedKind::SacCheckpoint => {
             sections == actor_critic::sections(kind)
         }
-        SavedKind::PpoCheckpoint => sections == ppo::SECTIONS,
+        // With and without the critic's section (`shared`).
+        SavedKind::PpoCheckpoint => sections == ppo::SECTIONS || sections == ppo::SECTIONS - 1,
     };
     if !sections_fit {
         return Err(Error::Corrupt("section count"));

@@ -2,7 +2,8 @@
 //!
 //! Five sections, in this order: the actor as the policy section (so a
 //! PPO checkpoint loads as an inference-only network, as the other
-//! agents'); the critic (tag 13, the policy section's payload); the
+//! agents'); the critic (tag 13, the policy section's payload; absent for
+//! a shared network, whose checkpoint has four sections); the
 //! optimizer (tag 3: kind 1 Adam, its step count, `S = 2P` and the `S`
 //! moment floats over all parameters); the state (tag 14: steps,
 //! episodes, updates as `u64`; transitions in the rollout, 1 if an action
@@ -36,7 +37,8 @@ pub(super) const SECTIONS: u32 = 5;
 /// The parsed sections after the policy, still as bytes where they are
 /// floats (checked finite).
 pub(super) struct Checkpoint<'a> {
-    pub(super) critic: PolicySection<'a>,
+    /// `None` for one network with a value output (`shared`).
+    pub(super) critic: Option<PolicySection<'a>>,
     optimizer_steps: u32,
     moments: &'a [u8],
     steps: u64,
@@ -66,18 +68,22 @@ impl<'a> Checkpoint<'a> {
     // function, whose stack frame would otherwise hold all of them at once
     // (2.6 KB instead of 1.3 on a Cortex-M4).
     #[inline(never)]
-    pub(super) fn parse(body: &mut Reader<'a>) -> Result<Self, Error> {
-        let critic = {
-            let mut r = section(body, tag::VALUE)?;
-            let shape = policy::read_shape(&mut r)?;
-            if r.size()? != shape.param_count() {
-                return Err(Error::Corrupt("parameter count"));
-            }
-            let params = r.f32_bytes(shape.param_count())?;
-            r.finish("critic section length")?;
-            check_f32s(params)?;
-            PolicySection { shape, params }
-        };
+    pub(super) fn parse(body: &mut Reader<'a>, sections: u32) -> Result<Self, Error> {
+        // A shared network's checkpoint has no critic section.
+        let critic = (sections == SECTIONS)
+            .then_some(())
+            .map(|()| -> Result<_, Error> {
+                let mut r = section(body, tag::VALUE)?;
+                let shape = policy::read_shape(&mut r)?;
+                if r.size()? != shape.param_count() {
+                    return Err(Error::Corrupt("parameter count"));
+                }
+                let params = r.f32_bytes(shape.param_count())?;
+                r.finish("critic section length")?;
+                check_f32s(params)?;
+                Ok(PolicySection { shape, params })
+            });
+        let critic = critic.transpose()?;
         let mut r = section(body, tag::OPTIMIZER)?;
         if r.u32()? != 1 {
             return Err(Error::Corrupt("optimizer kind"));
@@ -212,14 +218,26 @@ impl Ppo<'_> {
         let (n, o) = (cfg.rollout_len(), cfg.obs_dim());
         let width = self.rollout_actions().len() / n;
         let params = self.all_params().len();
+        // No critic section with `shared`.
+        let critic = if cfg.shared {
+            None
+        } else {
+            Some(policy::payload_len(&cfg.critic))
+        };
         let payloads = [
-            policy::payload_len(&cfg.actor),
-            policy::payload_len(&cfg.critic),
-            12 + 8 * params,
-            state_len(self),
-            16 + 4 * (n * (o + width + 4) + cfg.n_envs),
+            Some(policy::payload_len(&cfg.actor)),
+            critic,
+            Some(12 + 8 * params),
+            Some(state_len(self)),
+            Some(16 + 4 * (n * (o + width + 4) + cfg.n_envs)),
         ];
-        container_len(&payloads).ok_or(Error::InvalidConfig {
+        let mut used = [0usize; SECTIONS as usize];
+        let mut count = 0;
+        for (slot, len) in used.iter_mut().zip(payloads.into_iter().flatten()) {
+            *slot = len;
+            count += 1;
+        }
+        container_len(used.get(..count).unwrap_or(&[])).ok_or(Error::InvalidConfig {
             field: "n_steps",
             reason: "a checkpoint this large exceeds the format's 4 GiB",
         })
@@ -233,12 +251,15 @@ impl Ppo<'_> {
         check_room(out, total)?;
         let cfg = self.config();
         let mut w = Writer::new(out);
-        write_header(&mut w, SavedKind::PpoCheckpoint, total, SECTIONS)?;
+        let sections = SECTIONS - u32::from(cfg.shared);
+        write_header(&mut w, SavedKind::PpoCheckpoint, total, sections)?;
         policy::write_section(&mut w, &MlpRef::new(&cfg.actor, self.actor_params())?)?;
-        write_section_header(&mut w, tag::VALUE, policy::payload_len(&cfg.critic))?;
-        policy::write_shape(&mut w, &cfg.critic)?;
-        w.size(cfg.critic.param_count())?;
-        w.f32s(self.critic_params())?;
+        if !cfg.shared {
+            write_section_header(&mut w, tag::VALUE, policy::payload_len(&cfg.critic))?;
+            policy::write_shape(&mut w, &cfg.critic)?;
+            w.size(cfg.critic.param_count())?;
+            w.f32s(self.critic_params())?;
+        }
 
         let moments = self.moments();
         write_section_header(&mut w, tag::OPTIMIZER, 12 + 4 * moments.len())?;
@@ -309,12 +330,12 @@ impl Ppo<'_> {
             return Err(Error::WrongKind);
         }
         let actor = policy::read_section(&mut saved.body)?;
-        let c = Checkpoint::parse(&mut saved.body)?;
+        let c = Checkpoint::parse(&mut saved.body, saved.sections)?;
         saved.body.finish("bytes after the last section")?;
         let cfg = *self.config();
         let n = cfg.rollout_len();
         if actor.shape != cfg.actor
-            || c.critic.shape != cfg.critic
+            || c.critic.as_ref().map(|c| c.shape) != (!cfg.shared).then_some(cfg.critic)
             || c.moments.len() != 4 * 2 * self.all_params().len()
             || c.log_std.len() != 4 * self.log_std().len()
             || c.obs_dim != cfg.obs_dim()
@@ -332,7 +353,7 @@ impl Ppo<'_> {
         let (log_std, critic_params) = rest.split_at_mut(l.min(rest.len()));
         read_f32s(actor.params, actor_params)?;
         read_f32s(c.log_std, log_std)?;
-        read_f32s(c.critic.params, critic_params)?;
+        read_f32s(c.critic.map_or(&[][..], |c| c.params), critic_params)?;
         read_f32s(c.moments, state.moments)?;
         let o = cfg.obs_dim();
         read_f32s(c.obs_stats.get(..4 * o).unwrap_or(&[]), state.obs_mean)?;
@@ -413,6 +434,47 @@ mod tests {
         let crc = crc32(&old[..total - 4]);
         old[total - 4..].copy_from_slice(&crc.to_le_bytes());
         old
+    }
+
+    /// A shared network's checkpoint has no critic section (four in all),
+    /// says what it holds to `inspect`, and loads only into a shared agent
+    /// of its shapes, as a separate critic's only into a separate one.
+    #[test]
+    fn a_shared_checkpoint_has_no_critic_and_loads_only_shared() {
+        use crate::nn::{Activation, MlpShape};
+        let plain = crate::agents::ppo::PpoConfig::default();
+        let shared = crate::agents::ppo::PpoConfig {
+            shared: true,
+            actor: MlpShape::new(4)
+                .dense(64, Activation::Tanh)
+                .dense(64, Activation::Tanh)
+                .dense(3, Activation::Linear),
+            ..plain
+        };
+        let bytes = checkpoint(shared);
+        let sections = u32::from_le_bytes(bytes[20..24].try_into().unwrap());
+        assert_eq!(sections, SECTIONS - 1);
+        let info = crate::persist::inspect(&bytes).unwrap();
+        assert_eq!(info.kind, SavedKind::PpoCheckpoint);
+        assert_eq!(info.shape, shared.actor);
+        let mut mem = vec![0.0f32; Ppo::mem_len(&shared)];
+        let mut agent = Ppo::new(shared, &mut mem, 9).unwrap();
+        agent.load(&bytes).unwrap();
+        let mut again = vec![0u8; bytes.len()];
+        agent.save(&mut again).unwrap();
+        assert!(again == bytes, "a loaded shared checkpoint saves as it was");
+        // A separate critic's checkpoint into the shared agent, and the
+        // shared one into an agent with a critic: the shapes differ.
+        assert_eq!(agent.load(&checkpoint(plain)), Err(Error::ShapeMismatch));
+        let separate = crate::agents::ppo::PpoConfig {
+            actor: shared.actor,
+            ..plain
+        };
+        // (Three actions and a critic: the same actor shape.)
+        let mut mem = vec![0.0f32; Ppo::mem_len(&separate)];
+        let mut other = Ppo::new(separate, &mut mem, 9).unwrap();
+        assert_eq!(other.load(&bytes), Err(Error::ShapeMismatch));
+        assert_eq!(agent.load(&checkpoint(separate)), Err(Error::ShapeMismatch));
     }
 
     /// Bytes saved before reward normalisation existed load, into an agent

@@ -74,6 +74,12 @@ impl Subject for Ppo {
         c.normalize_advantage = inp.flag();
         c.sde = inp.flag();
         c.sde_sample_freq = inp.u32_in(0, 5);
+        // One network with the value as an extra last output.
+        c.shared = inp.flag();
+        if c.shared == 1 {
+            let last = (c.actor.layer_count as usize).clamp(1, RLC_MAX_LAYERS) - 1;
+            c.actor.layers[last].units = c.actor.layers[last].units.saturating_add(1);
+        }
         c.ent_coef = inp.float_in(0.0, 0.1);
         c.vf_coef = inp.float_in(0.0, 1.0);
         c.max_grad_norm = inp.float_in(0.0, 2.0);
@@ -116,7 +122,8 @@ impl Subject for Ppo {
     fn new(c: &rlc_ppo_config) -> Self {
         let count = (c.actor.layer_count as usize).clamp(1, RLC_MAX_LAYERS);
         let gaussian = c.policy == RLC_PPO_GAUSSIAN || c.policy == RLC_PPO_SQUASHED_GAUSSIAN;
-        let actions = c.actor.layers[count - 1].units.min(1 << 20);
+        let units = c.actor.layers[count - 1].units;
+        let actions = units.saturating_sub(u32::from(c.shared == 1)).min(1 << 20);
         let dims = if gaussian { small(actions) } else { 0 };
         let dims = dims.min(RLC_MAX_ACTOR_ACTION_DIMS);
         Self {

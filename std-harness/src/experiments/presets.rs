@@ -879,6 +879,18 @@ fn ppo_presets() -> Vec<Preset> {
         )
         .quick_in_full(),
         ppo_preset(
+            "cartpole-v1-ppo-shared",
+            "CartPole-v1",
+            PpoConfig {
+                shared: true,
+                actor: zoo_ppo(4, PpoPolicy::Categorical, 3, 8, 32, |_| {}).actor,
+                vf_coef: 0.05,
+                ..zoo_cartpole_ppo()
+            },
+            100_000,
+            "zoo-cartpole-v1-ppo with one 64-64 tanh network for policy and value (a third, linear output, initialised as the logits; SB3's shared net_arch) and vf_coef 0.05 (at RL-Zoo's 0.5 the value loss swamped the shared layers: 245.9 +- 245.6 over 5 seeds, two collapsing)",
+        ),
+        ppo_preset(
             "zoo-pendulum-ppo",
             "Pendulum-v1",
             zoo_ppo(3, gaussian(1, 2.0, 0.0), 1, 4, 1024, |c| {
