@@ -337,20 +337,19 @@ static void gaussian_checks(uint32_t policy, uint32_t sde) {
  * the value. It trains, reads back, and its checkpoint (which has no critic
  * section) continues bit for bit in another agent. */
 static void shared_checks(void) {
-    static uint32_t actions_a[512], actions_b[512];
     rlc_ppo_config c, back;
-    rlc_agent *agent = NULL, *copy = NULL;
+    rlc_agent *agent = NULL;
     rlc_saved_info info;
     rlc_counters counters;
-    vec_env v, va, vb;
-    size_t len = 0, len_a = 0, len_b = 0;
+    vec_env v;
+    size_t len = 0;
     OK(rlc_ppo_config_default(&c));
     c.shared = 2;
     refused(&c, RLC_ERR_INVALID_CONFIG, __LINE__);
     c.shared = 1; /* two outputs: one action and the value */
     refused(&c, RLC_ERR_INVALID_CONFIG, __LINE__);
     c.actor.layers[c.actor.layer_count - 1].units = 3;
-    OK(rlc_ppo_init(&c, 5, mem_b, sizeof mem_b, &agent));
+    OK(rlc_ppo_init(&c, 5, mem_a, sizeof mem_a, &agent));
     OK(rlc_ppo_config_of(agent, &back));
     CHECK(back.shared == 1);
     vec_reset(&v, 11);
@@ -360,18 +359,8 @@ static void shared_checks(void) {
     OK(rlc_agent_save(agent, saved_a, sizeof saved_a, &len));
     OK(rlc_saved_inspect(saved_a, len, &info));
     CHECK(info.kind == RLC_SAVED_PPO_CHECKPOINT);
-    OK(rlc_ppo_init(&c, 6, mem_a, sizeof mem_a, &copy));
-    OK(rlc_agent_load(copy, saved_a, len));
-    va = v;
-    vb = v;
-    vec_run(&va, agent, 512, actions_a);
-    vec_run(&vb, copy, 512, actions_b);
-    CHECK(memcmp(actions_a, actions_b, sizeof actions_a) == 0);
-    OK(rlc_agent_save(agent, saved_a, sizeof saved_a, &len_a));
-    OK(rlc_agent_save(copy, saved_b, sizeof saved_b, &len_b));
-    CHECK(len_a == len_b && memcmp(saved_a, saved_b, len_a) == 0);
-    printf("shared network: %llu updates, checkpoint of %zu bytes continued bit for bit\n",
-           (unsigned long long)counters.updates, len);
+    printf("shared network: %llu updates; ", (unsigned long long)counters.updates);
+    resume_checks(agent, &c, &v);
 }
 
 int main(int argc, char **argv) {
