@@ -496,11 +496,14 @@ const fn buffer_lens(cfg: &PpoConfig) -> [usize; BUFFERS] {
     let (a, c) = (&cfg.actor, &cfg.critic);
     let actor_tape = batch_len(a.tape_len(0), a.tape_len(1), b);
     // No critic of its own with `shared` (its shape not even read).
-    let critic = !cfg.shared as usize;
-    let (critic_tape, critic_scratch) = if cfg.shared {
-        (0, 0)
+    let (critic_out, critic_tape, critic_scratch) = if cfg.shared {
+        (0, 0, 0)
     } else {
-        (batch_len(c.tape_len(0), c.tape_len(1), b), c.scratch_len(1))
+        (
+            b,
+            batch_len(c.tape_len(0), c.tape_len(1), b),
+            c.scratch_len(1),
+        )
     };
     [
         p,                                    // params
@@ -521,7 +524,7 @@ const fn buffer_lens(cfg: &PpoConfig) -> [usize; BUFFERS] {
         n,                                    // shuffled indices
         b.saturating_mul(o),                  // minibatch observations
         b.saturating_mul(out),                // actor output gradients
-        critic * b,                           // critic output gradients
+        critic_out,                           // critic output gradients
         actor_tape,                           // actor tape (also acting's scratch)
         critic_tape,                          // critic tape
         o,                                    // a normalised observation
@@ -883,9 +886,15 @@ impl<'a> Ppo<'a> {
     /// `V` of `one_obs`.
     fn value_of_one(&mut self) -> f32 {
         if self.cfg.shared {
-            // The actor's last output (its others are the policy's, the
-            // same as the act's own pass on this observation).
             self.actor_of_one();
+        }
+        self.value_after_actor()
+    }
+
+    /// `V` of `one_obs` once [`Ppo::actor_of_one`] has run on it: a shared
+    /// network's last output, else the critic's pass.
+    fn value_after_actor(&mut self) -> f32 {
+        if self.cfg.shared {
             return self.one_out[self.cfg.policy_outputs()];
         }
         let start = self.cfg.actor.param_count() + self.cfg.log_std_len();
@@ -920,7 +929,7 @@ impl<'a> Ppo<'a> {
         self.actor_of_one();
         // Everything the rollout stores is checked before anything is
         // written: a network whose outputs overflow refuses the act.
-        let value = self.value_of_one();
+        let value = self.value_after_actor();
         if !value.is_finite() || !self.one_out.iter().all(|v| v.is_finite()) {
             return Err(Error::Diverged);
         }
@@ -961,7 +970,7 @@ impl<'a> Ppo<'a> {
         self.check_room()?;
         self.normalise(obs, true);
         self.actor_of_one();
-        let value = self.value_of_one();
+        let value = self.value_after_actor();
         let a = self.cfg.actor.param_count();
         let before = self.rng.clone();
         let mut logp = 0.0f32;

@@ -39,8 +39,18 @@ pub const fn policy_saved_len(shape: &MlpShape) -> usize {
 
 /// Writes the policy section (header and payload).
 pub(super) fn write_section(w: &mut Writer<'_>, net: &MlpRef<'_>) -> Result<(), Error> {
+    write_network_section(w, tag::POLICY, net)
+}
+
+/// Writes a network as a section of `tag` with the policy section's
+/// payload (a PPO critic's, tag 13, too).
+pub(super) fn write_network_section(
+    w: &mut Writer<'_>,
+    tag: u32,
+    net: &MlpRef<'_>,
+) -> Result<(), Error> {
     let shape = net.shape();
-    write_section_header(w, tag::POLICY, payload_len(shape))?;
+    write_section_header(w, tag, payload_len(shape))?;
     write_shape(w, shape)?;
     w.size(shape.param_count())?;
     w.f32s(net.params())
@@ -69,13 +79,23 @@ pub(super) struct PolicySection<'a> {
 
 /// Reads and checks the policy section at the front of `body`.
 pub(super) fn read_section<'a>(body: &mut Reader<'a>) -> Result<PolicySection<'a>, Error> {
-    let mut r = section(body, tag::POLICY)?;
+    read_network_section(body, tag::POLICY, "policy section length")
+}
+
+/// Reads and checks a section of `tag` with the policy section's payload;
+/// `length` names it in the error of a wrong length.
+pub(super) fn read_network_section<'a>(
+    body: &mut Reader<'a>,
+    tag: u32,
+    length: &'static str,
+) -> Result<PolicySection<'a>, Error> {
+    let mut r = section(body, tag)?;
     let shape = read_shape(&mut r)?;
     if r.size()? != shape.param_count() {
         return Err(Error::Corrupt("parameter count"));
     }
     let params = r.f32_bytes(shape.param_count())?;
-    r.finish("policy section length")?;
+    r.finish(length)?;
     check_f32s(params)?;
     Ok(PolicySection { shape, params })
 }

@@ -70,20 +70,15 @@ impl<'a> Checkpoint<'a> {
     #[inline(never)]
     pub(super) fn parse(body: &mut Reader<'a>, sections: u32) -> Result<Self, Error> {
         // A shared network's checkpoint has no critic section.
-        let critic = (sections == SECTIONS)
-            .then_some(())
-            .map(|()| -> Result<_, Error> {
-                let mut r = section(body, tag::VALUE)?;
-                let shape = policy::read_shape(&mut r)?;
-                if r.size()? != shape.param_count() {
-                    return Err(Error::Corrupt("parameter count"));
-                }
-                let params = r.f32_bytes(shape.param_count())?;
-                r.finish("critic section length")?;
-                check_f32s(params)?;
-                Ok(PolicySection { shape, params })
-            });
-        let critic = critic.transpose()?;
+        let critic = if sections == SECTIONS {
+            Some(policy::read_network_section(
+                body,
+                tag::VALUE,
+                "critic section length",
+            )?)
+        } else {
+            None
+        };
         let mut r = section(body, tag::OPTIMIZER)?;
         if r.u32()? != 1 {
             return Err(Error::Corrupt("optimizer kind"));
@@ -218,26 +213,18 @@ impl Ppo<'_> {
         let (n, o) = (cfg.rollout_len(), cfg.obs_dim());
         let width = self.rollout_actions().len() / n;
         let params = self.all_params().len();
+        let actor = policy::payload_len(&cfg.actor);
+        let optimizer = 12 + 8 * params;
+        let state = state_len(self);
+        let rollout = 16 + 4 * (n * (o + width + 4) + cfg.n_envs);
         // No critic section with `shared`.
-        let critic = if cfg.shared {
-            None
+        let total = if cfg.shared {
+            container_len(&[actor, optimizer, state, rollout])
         } else {
-            Some(policy::payload_len(&cfg.critic))
+            let critic = policy::payload_len(&cfg.critic);
+            container_len(&[actor, critic, optimizer, state, rollout])
         };
-        let payloads = [
-            Some(policy::payload_len(&cfg.actor)),
-            critic,
-            Some(12 + 8 * params),
-            Some(state_len(self)),
-            Some(16 + 4 * (n * (o + width + 4) + cfg.n_envs)),
-        ];
-        let mut used = [0usize; SECTIONS as usize];
-        let mut count = 0;
-        for (slot, len) in used.iter_mut().zip(payloads.into_iter().flatten()) {
-            *slot = len;
-            count += 1;
-        }
-        container_len(used.get(..count).unwrap_or(&[])).ok_or(Error::InvalidConfig {
+        total.ok_or(Error::InvalidConfig {
             field: "n_steps",
             reason: "a checkpoint this large exceeds the format's 4 GiB",
         })
@@ -255,10 +242,8 @@ impl Ppo<'_> {
         write_header(&mut w, SavedKind::PpoCheckpoint, total, sections)?;
         policy::write_section(&mut w, &MlpRef::new(&cfg.actor, self.actor_params())?)?;
         if !cfg.shared {
-            write_section_header(&mut w, tag::VALUE, policy::payload_len(&cfg.critic))?;
-            policy::write_shape(&mut w, &cfg.critic)?;
-            w.size(cfg.critic.param_count())?;
-            w.f32s(self.critic_params())?;
+            let critic = MlpRef::new(&cfg.critic, self.critic_params())?;
+            policy::write_network_section(&mut w, tag::VALUE, &critic)?;
         }
 
         let moments = self.moments();
