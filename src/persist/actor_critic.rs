@@ -16,20 +16,23 @@
 //! checkpoint was trained with.
 
 use super::bytes::{check_f32s, read_f32s, Reader, Writer};
-use super::dqn::{column, copy_prefix, expect_size, float_at, optimizer_code};
+use super::components::{
+    copy_prefix, expect_size, optimizer_code, optimizer_payload, read_optimizer, read_replay,
+    read_target, replay_payload, target_payload, write_optimizer, write_replay, write_target,
+    SavedClock, SavedReplayColumns, CLOCK_LEN,
+};
 use super::policy::{self, PolicySection};
 use super::{
-    check_room, container_len, open, read_rng, section, tag, write_crc, write_header, write_rng,
-    write_section_header, SavedKind, SavedReplay, RNG_STATE_PADDED,
+    check_room, container_len, open, section, tag, write_crc, write_header, write_section_header,
+    SavedKind, SavedReplay,
 };
 use crate::agents::actor::MAX_ACTION_DIM;
 use crate::agents::ddpg::Ddpg;
 use crate::agents::off_policy::{Experience, Trained};
 use crate::agents::sac::Sac;
 use crate::agents::td3::Td3;
-use crate::agents::Counters;
 use crate::nn::{CriticShape, MlpRef, MlpShape};
-use crate::replay::{TERMINATED, TRUNCATED};
+use crate::replay::ReplayShape;
 use crate::{Error, Rng};
 
 /// Critic form codes in the critic section.
@@ -110,15 +113,16 @@ const fn critic_payload(shape: &CriticShape) -> usize {
     8 + descriptors + 4 + 4 * shape.param_count()
 }
 
-/// Bytes of the state section's payload: steps, episodes, updates (`u64`),
-/// pending updates, replay capacity, the generator, then the noise state
-/// (its length and values) or SAC's `ln α`, step count and state.
+/// Bytes of the state section's payload: the clock (steps, episodes,
+/// updates, pending updates, replay capacity, the generator), then the
+/// noise state (its length and values) or SAC's `ln α`, step count and
+/// state.
 const fn state_payload(extra: &Extra, action_dim: usize) -> usize {
     let tail = match extra {
         Extra::Noise(_) => 4 + 4 * action_dim,
         Extra::Alpha { .. } => 4 + 12,
     };
-    3 * 8 + 4 + 4 + RNG_STATE_PADDED + tail
+    CLOCK_LEN + tail
 }
 
 const fn too_large() -> Error {
@@ -149,21 +153,12 @@ impl Parts<'_, '_> {
                 push(critic_payload(&s.critic));
             }
             if !net.target.is_empty() {
-                push(4 + 4 * net.target.len());
+                push(target_payload(net.target.len()));
             }
-            push(12 + 4 * net.state.len());
+            push(optimizer_payload(net.state.len()));
         }
         push(state_payload(&self.extra, s.action_dim));
-        let od = s.actor.inputs();
-        let replay_bytes = self
-            .experience
-            .replay
-            .len
-            .checked_mul(2 * od + s.action_dim + 2)
-            .and_then(|f| f.checked_mul(4))
-            .and_then(|b| b.checked_add(20))
-            .ok_or_else(too_large)?;
-        push(replay_bytes);
+        push(replay_payload(&self.experience.replay).ok_or_else(too_large)?);
         let used = payloads.get(..n).unwrap_or(&[]);
         container_len(used).ok_or_else(too_large)
     }
@@ -187,15 +182,9 @@ impl Parts<'_, '_> {
                 write_critic(&mut w, &s.critic, net.params)?;
             }
             if !net.target.is_empty() {
-                write_section_header(&mut w, tag::TARGET, 4 + 4 * net.target.len())?;
-                w.size(net.target.len())?;
-                w.f32s(net.target)?;
+                write_target(&mut w, net.target)?;
             }
-            write_section_header(&mut w, tag::OPTIMIZER, 12 + 4 * net.state.len())?;
-            w.u32(code)?;
-            w.u32(net.steps)?;
-            w.size(net.state.len())?;
-            w.f32s(net.state)?;
+            write_optimizer(&mut w, code, net.steps, net.state)?;
         }
 
         let e = self.experience;
@@ -204,12 +193,7 @@ impl Parts<'_, '_> {
             tag::AC_STATE,
             state_payload(&self.extra, s.action_dim),
         )?;
-        w.u64(e.counters.steps)?;
-        w.u64(e.counters.episodes)?;
-        w.u64(e.counters.updates)?;
-        w.u32(e.pending)?;
-        w.size(s.capacity)?;
-        write_rng(&mut w, self.rng)?;
+        SavedClock::write(&mut w, &e.counters, e.pending, s.capacity, self.rng)?;
         match &self.extra {
             Extra::Noise(ou) => {
                 w.size(s.action_dim)?;
@@ -226,19 +210,7 @@ impl Parts<'_, '_> {
             }
         }
 
-        let replay = &e.replay;
-        let (n, od, ad) = (replay.len, s.actor.inputs(), s.action_dim);
-        write_section_header(&mut w, tag::REPLAY, 20 + 4 * n * (2 * od + ad + 2))?;
-        w.size(s.capacity)?;
-        w.size(od)?;
-        w.size(ad)?;
-        w.size(n)?;
-        w.size(replay.head)?;
-        w.f32s(column(replay.obs, n * od))?;
-        w.f32s(column(replay.next_obs, n * od))?;
-        w.f32s(column(replay.actions, n * ad))?;
-        w.f32s(column(replay.rewards, n))?;
-        w.f32s(column(replay.flags, n))?;
+        write_replay(&mut w, &e.replay)?;
         write_crc(&mut w)
     }
 }
@@ -313,7 +285,8 @@ struct NetBytes<'b> {
     state: &'b [u8],
 }
 
-/// Reads a network's target (if `has_target`) and optimizer sections.
+/// Reads a network's target (if `has_target`) and optimizer sections;
+/// every network's optimizer must have the first one's code.
 fn read_training<'b>(
     body: &mut Reader<'b>,
     params: &'b [u8],
@@ -321,38 +294,22 @@ fn read_training<'b>(
     optimizer: &mut Option<u32>,
 ) -> Result<NetBytes<'b>, Error> {
     let count = params.len() / 4;
+    check_f32s(params)?;
     let target = if has_target {
-        let mut r = section(body, tag::TARGET)?;
-        expect_size(&mut r, count, "target parameter count")?;
-        let target = r.f32_bytes(count)?;
-        r.finish("target section length")?;
-        target
+        read_target(body, count)?
     } else {
         &[]
     };
-    let mut r = section(body, tag::OPTIMIZER)?;
-    let code = r.u32()?;
-    let per_param = match code {
-        0 => 1,
-        1 => 2,
-        _ => return Err(Error::Corrupt("unknown optimizer code")),
-    };
-    if optimizer.is_some_and(|c| c != code) {
+    let saved = read_optimizer(body, Some(count))?;
+    if optimizer.is_some_and(|c| c != saved.code) {
         return Err(Error::Corrupt("optimizer codes differ"));
     }
-    *optimizer = Some(code);
-    let steps = r.u32()?;
-    expect_size(&mut r, per_param * count, "optimizer state length")?;
-    let state = r.f32_bytes(per_param * count)?;
-    r.finish("optimizer section length")?;
-    for bytes in [params, target, state] {
-        check_f32s(bytes)?;
-    }
+    *optimizer = Some(saved.code);
     Ok(NetBytes {
         params,
         target,
-        steps,
-        state,
+        steps: saved.steps,
+        state: saved.state,
     })
 }
 
@@ -363,28 +320,19 @@ pub(super) struct Checkpoint<'b> {
     optimizer_code: u32,
     actor: NetBytes<'b>,
     critics: [Option<NetBytes<'b>>; 2],
-    counters: Counters,
-    pending: u32,
-    capacity: usize,
-    rng: Rng,
+    clock: SavedClock,
     /// The noise state or `ln α` and its optimizer state, as bytes.
     extra_floats: &'b [u8],
     alpha_steps: u32,
-    len: usize,
-    head: usize,
-    obs: &'b [u8],
-    next_obs: &'b [u8],
-    actions: &'b [u8],
-    rewards: &'b [u8],
-    flags: &'b [u8],
+    replay: SavedReplayColumns<'b>,
 }
 
 impl<'b> Checkpoint<'b> {
     /// The replay memory it holds.
     pub(super) fn replay(&self) -> SavedReplay {
         SavedReplay {
-            capacity: self.capacity,
-            len: self.len,
+            capacity: self.clock.capacity,
+            len: self.replay.len,
             prioritized: false,
         }
     }
@@ -425,14 +373,7 @@ impl<'b> Checkpoint<'b> {
         }
 
         let mut r = section(body, tag::AC_STATE)?;
-        let counters = Counters {
-            steps: r.u64()?,
-            episodes: r.u64()?,
-            updates: r.u64()?,
-        };
-        let pending = r.u32()?;
-        let capacity = r.size()?;
-        let rng = read_rng(&mut r)?;
+        let clock = SavedClock::read(&mut r)?;
         let (alpha_steps, extra_floats) = if is_sac {
             let steps = r.u32()?;
             (steps, r.f32_bytes(3)?)
@@ -443,61 +384,22 @@ impl<'b> Checkpoint<'b> {
         r.finish("state section length")?;
         check_f32s(extra_floats)?;
 
-        let mut r = section(body, tag::REPLAY)?;
-        expect_size(&mut r, capacity, "replay capacity")?;
-        let obs_dim = actor.shape.inputs();
-        expect_size(&mut r, obs_dim, "replay observation length")?;
-        expect_size(&mut r, action_dim, "replay action length")?;
-        let len = r.size()?;
-        let head = r.size()?;
-        // A ring that only ever grows from slot 0 (see the DQN checkpoint).
-        let consistent =
-            capacity > 0 && len <= capacity && head < capacity && (len == capacity || head == len);
-        if !consistent {
-            return Err(Error::Corrupt("replay position"));
-        }
-        let obs_floats = len.checked_mul(obs_dim).ok_or(Error::Corrupt("size"))?;
-        let action_floats = len.checked_mul(action_dim).ok_or(Error::Corrupt("size"))?;
-        let obs = r.f32_bytes(obs_floats)?;
-        let next_obs = r.f32_bytes(obs_floats)?;
-        let actions = r.f32_bytes(action_floats)?;
-        let rewards = r.f32_bytes(len)?;
-        let flags = r.f32_bytes(len)?;
-        r.finish("replay section length")?;
-        for bytes in [obs, next_obs, actions, rewards] {
-            check_f32s(bytes)?;
-        }
-        for i in 0..action_floats {
-            let a = float_at(actions, i).ok_or(Error::Corrupt("actions"))?;
-            // Stored normalised.
-            if !(-1.0..=1.0).contains(&a) {
-                return Err(Error::Corrupt("replay action"));
-            }
-        }
-        for i in 0..len {
-            let flag = float_at(flags, i).ok_or(Error::Corrupt("flags"))?;
-            if ![0.0, TERMINATED, TRUNCATED, TERMINATED + TRUNCATED].contains(&flag) {
-                return Err(Error::Corrupt("replay flags"));
-            }
-        }
+        let replay_shape = ReplayShape {
+            capacity: clock.capacity,
+            obs_dim: actor.shape.inputs(),
+            action_dim,
+        };
+        // Stored normalised.
+        let replay = read_replay(body, replay_shape, |a| (-1.0..=1.0).contains(&a))?;
         Ok(Self {
             critic,
             optimizer_code: optimizer.unwrap_or(0),
             actor: actor_bytes,
             critics: [Some(first), second],
-            counters,
-            pending,
-            capacity,
-            rng,
+            clock,
             extra_floats,
             alpha_steps,
-            len,
-            head,
-            obs,
-            next_obs,
-            actions,
-            rewards,
-            flags,
+            replay,
         })
     }
 }
@@ -516,7 +418,7 @@ impl PartsMut<'_, '_> {
         if policy.shape != s.actor
             || c.critic != s.critic
             || c.optimizer_code != s.optimizer_code
-            || c.capacity != s.capacity
+            || c.clock.capacity != s.capacity
         {
             return Err(Error::ShapeMismatch);
         }
@@ -533,19 +435,12 @@ impl PartsMut<'_, '_> {
             read_f32s(b.state, net.state)?;
             net.steps = b.steps;
         }
-        let (od, ad) = (s.actor.inputs(), s.action_dim);
+        let ad = s.action_dim;
         let e = self.experience;
-        let replay = &mut e.replay;
-        copy_prefix(c.obs, replay.obs, c.len * od)?;
-        copy_prefix(c.next_obs, replay.next_obs, c.len * od)?;
-        copy_prefix(c.actions, replay.actions, c.len * ad)?;
-        copy_prefix(c.rewards, replay.rewards, c.len)?;
-        copy_prefix(c.flags, replay.flags, c.len)?;
-        replay.len = c.len;
-        replay.head = c.head;
-        e.counters = c.counters;
-        e.pending = c.pending;
-        *self.rng = c.rng;
+        c.replay.restore(&mut e.replay)?;
+        e.counters = c.clock.counters;
+        e.pending = c.clock.pending;
+        *self.rng = c.clock.rng;
         if let Some(ou) = self.noise {
             *ou = [0.0; MAX_ACTION_DIM];
             copy_prefix(c.extra_floats, ou, ad)?;

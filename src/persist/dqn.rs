@@ -15,86 +15,43 @@
 //! agent's hyperparameters apply from then on. Resumption is bit-exact when
 //! the configuration is the one the checkpoint was trained with.
 
-use super::bytes::{check_f32s, read_f32s, Reader, Writer};
+use super::bytes::{read_f32s, Reader, Writer};
+use super::components::{
+    optimizer_code, optimizer_payload, priorities_payload, read_optimizer, read_priorities,
+    read_replay, read_target, replay_payload, target_payload, write_optimizer, write_priorities,
+    write_replay, write_target, SavedClock, SavedOptimizer, SavedPriorities, SavedReplayColumns,
+    CLOCK_LEN,
+};
 use super::policy::{self, PolicySection};
 use super::{
-    check_room, container_len, open, read_rng, section, tag, write_crc, write_header, write_rng,
-    write_section_header, SavedKind, SavedReplay, RNG_STATE_PADDED,
+    check_room, container_len, open, section, tag, write_crc, write_header, write_section_header,
+    SavedKind, SavedReplay,
 };
 use crate::agents::dqn::Dqn;
 use crate::nn::{MlpRef, MlpShape};
-use crate::optim::Optimizer;
-use crate::prioritized::{max_priority_for, MIN_PRIORITY};
-use crate::replay::{TERMINATED, TRUNCATED};
-use crate::{Error, Rng};
-
-/// Bytes of the counters section's payload.
-const STATE_PAYLOAD: usize = 3 * 8 + 4 + 4 + RNG_STATE_PADDED;
+use crate::replay::ReplayShape;
+use crate::Error;
 
 /// Sections of a checkpoint without prioritised replay (one more with it).
 pub(super) const SECTIONS: u32 = 5;
 
-/// The optimizer's code in the format.
-pub(super) const fn optimizer_code(optimizer: &Optimizer) -> u32 {
-    match optimizer {
-        Optimizer::Sgd(_) => 0,
-        Optimizer::Adam(_) => 1,
-    }
-}
-
-/// A checkpoint's sections after the policy, checked for internal
-/// consistency; the arrays still as (finite) bytes.
+/// A checkpoint's sections after the policy, each checked by its
+/// component; the arrays still as (finite) bytes.
 pub(super) struct Checkpoint<'a> {
     target: &'a [u8],
-    optimizer_code: u32,
-    optimizer_steps: u32,
-    optimizer_state: &'a [u8],
-    steps: u64,
-    episodes: u64,
-    updates: u64,
-    pending_updates: u32,
-    rng: Rng,
-    capacity: usize,
-    len: usize,
-    head: usize,
-    obs: &'a [u8],
-    next_obs: &'a [u8],
-    actions: &'a [u8],
-    rewards: &'a [u8],
-    flags: &'a [u8],
-    /// With prioritised replay: the largest priority so far and the first
-    /// `len` slots' priorities.
-    priorities: Option<(f32, &'a [u8])>,
-}
-
-/// A `u32` read as `usize`, refused as corrupt if not equal to `expected`.
-pub(super) fn expect_size(
-    r: &mut Reader<'_>,
-    expected: usize,
-    what: &'static str,
-) -> Result<(), Error> {
-    if r.size()? == expected {
-        Ok(())
-    } else {
-        Err(Error::Corrupt(what))
-    }
-}
-
-/// Decodes the `f32` at index `i` of a float byte array.
-pub(super) fn float_at(bytes: &[u8], i: usize) -> Option<f32> {
-    let start = i.checked_mul(4)?;
-    let word = bytes.get(start..start.checked_add(4)?)?;
-    let mut b = [0u8; 4];
-    b.copy_from_slice(word);
-    Some(f32::from_le_bytes(b))
+    optimizer: SavedOptimizer<'a>,
+    clock: SavedClock,
+    replay: SavedReplayColumns<'a>,
+    /// With prioritised replay.
+    priorities: Option<SavedPriorities<'a>>,
 }
 
 impl<'a> Checkpoint<'a> {
     /// The replay memory it holds.
     pub(super) fn replay(&self) -> SavedReplay {
         SavedReplay {
-            capacity: self.capacity,
-            len: self.len,
+            capacity: self.clock.capacity,
+            len: self.replay.len,
             prioritized: self.priorities.is_some(),
         }
     }
@@ -111,124 +68,33 @@ impl<'a> Checkpoint<'a> {
         sections: u32,
     ) -> Result<Self, Error> {
         let params = shape.param_count();
-
-        let mut r = section(body, tag::TARGET)?;
-        expect_size(&mut r, params, "target parameter count")?;
-        let target = r.f32_bytes(params)?;
-        r.finish("target section length")?;
-
-        let mut r = section(body, tag::OPTIMIZER)?;
-        let optimizer_code = r.u32()?;
-        let per_param = match optimizer_code {
-            0 => 1,
-            1 => 2,
-            _ => return Err(Error::Corrupt("unknown optimizer code")),
-        };
-        let optimizer_steps = r.u32()?;
-        expect_size(&mut r, per_param * params, "optimizer state length")?;
-        let optimizer_state = r.f32_bytes(per_param * params)?;
-        r.finish("optimizer section length")?;
-
+        let target = read_target(body, params)?;
+        let optimizer = read_optimizer(body, Some(params))?;
         let mut r = section(body, tag::DQN_STATE)?;
-        let steps = r.u64()?;
-        let episodes = r.u64()?;
-        let updates = r.u64()?;
-        let pending_updates = r.u32()?;
-        let capacity = r.size()?;
-        let rng = read_rng(&mut r)?;
+        let clock = SavedClock::read(&mut r)?;
         r.finish("state section length")?;
-
-        let mut r = section(body, tag::REPLAY)?;
-        expect_size(&mut r, capacity, "replay capacity")?;
-        let obs_dim = shape.inputs();
-        expect_size(&mut r, obs_dim, "replay observation length")?;
-        expect_size(&mut r, 1, "replay action length")?;
-        let len = r.size()?;
-        let head = r.size()?;
-        // A ring that only ever grows from slot 0: until it is full, the
-        // next slot is the count; once full, any slot.
-        let consistent =
-            capacity > 0 && len <= capacity && head < capacity && (len == capacity || head == len);
-        if !consistent {
-            return Err(Error::Corrupt("replay position"));
-        }
-        let obs_floats = len.checked_mul(obs_dim).ok_or(Error::Corrupt("size"))?;
-        let obs = r.f32_bytes(obs_floats)?;
-        let next_obs = r.f32_bytes(obs_floats)?;
-        let actions = r.f32_bytes(len)?;
-        let rewards = r.f32_bytes(len)?;
-        let flags = r.f32_bytes(len)?;
-        r.finish("replay section length")?;
-
-        for bytes in [target, optimizer_state, obs, next_obs, rewards] {
-            check_f32s(bytes)?;
-        }
+        let replay_shape = ReplayShape {
+            capacity: clock.capacity,
+            obs_dim: shape.inputs(),
+            action_dim: 1,
+        };
         let outputs = shape.outputs() as f32;
-        for i in 0..len {
-            let action = float_at(actions, i).ok_or(Error::Corrupt("actions"))?;
-            // Also refuses NaN: every comparison with it is false.
-            if !(action >= 0.0 && action < outputs && action == libm::truncf(action)) {
-                return Err(Error::Corrupt("replay action"));
-            }
-            let flag = float_at(flags, i).ok_or(Error::Corrupt("flags"))?;
-            if ![0.0, TERMINATED, TRUNCATED, TERMINATED + TRUNCATED].contains(&flag) {
-                return Err(Error::Corrupt("replay flags"));
-            }
-        }
+        // Also refuses NaN: every comparison with it is false.
+        let in_range = |a: f32| a >= 0.0 && a < outputs && a == libm::truncf(a);
+        let replay = read_replay(body, replay_shape, in_range)?;
         let priorities = if sections > SECTIONS {
-            Some(parse_priorities(body, capacity, len)?)
+            Some(read_priorities(body, clock.capacity, replay.len)?)
         } else {
             None
         };
         Ok(Self {
             target,
-            optimizer_code,
-            optimizer_steps,
-            optimizer_state,
-            steps,
-            episodes,
-            updates,
-            pending_updates,
-            rng,
-            capacity,
-            len,
-            head,
-            obs,
-            next_obs,
-            actions,
-            rewards,
-            flags,
+            optimizer,
+            clock,
+            replay,
             priorities,
         })
     }
-}
-
-/// The priorities section of a replay of `capacity` slots holding `len`:
-/// the running maximum, finite and at most what the tree can sum, and
-/// `len` priorities between the smallest kept and that maximum (every
-/// stored priority is at most the running maximum).
-fn parse_priorities<'a>(
-    body: &mut Reader<'a>,
-    capacity: usize,
-    len: usize,
-) -> Result<(f32, &'a [u8]), Error> {
-    let mut r = section(body, tag::PRIORITIES)?;
-    expect_size(&mut r, capacity, "priorities capacity")?;
-    expect_size(&mut r, len, "priorities held")?;
-    let max = r.f32()?;
-    let leaves = r.f32_bytes(len)?;
-    r.finish("priorities section length")?;
-    // Also refuses NaN: every comparison with it is false.
-    if !(max >= MIN_PRIORITY && max <= max_priority_for(capacity)) {
-        return Err(Error::Corrupt("largest priority"));
-    }
-    for i in 0..len {
-        let p = float_at(leaves, i).ok_or(Error::Corrupt("priorities"))?;
-        if !(p >= MIN_PRIORITY && p <= max) {
-            return Err(Error::Corrupt("priority"));
-        }
-    }
-    Ok((max, leaves))
 }
 
 impl Dqn<'_> {
@@ -237,26 +103,17 @@ impl Dqn<'_> {
     pub fn saved_len(&self) -> Result<usize, Error> {
         let (network, params) = (&self.config().network, self.params().len());
         let state = self.config().optimizer.state_len(params);
-        let replay_floats = self
-            .replay
-            .len
-            .checked_mul(2 * network.inputs() + 3)
-            .ok_or(Error::InvalidConfig {
-                field: "replay_capacity",
-                reason: "too large to save",
-            })?;
-        // Priorities: capacity, count, the maximum, a float per transition.
-        let priorities = self.replay.len.saturating_mul(4).saturating_add(12);
+        let replay = replay_payload(&self.replay).ok_or(Error::InvalidConfig {
+            field: "replay_capacity",
+            reason: "too large to save",
+        })?;
         let payloads = [
             policy::payload_len(network),
-            4 + 4 * params,
-            12 + 4 * state,
-            STATE_PAYLOAD,
-            replay_floats
-                .checked_mul(4)
-                .and_then(|b| b.checked_add(20))
-                .unwrap_or(usize::MAX),
-            priorities,
+            target_payload(params),
+            optimizer_payload(state),
+            CLOCK_LEN,
+            replay,
+            priorities_payload(self.replay.len),
         ];
         let sections = SECTIONS as usize + usize::from(self.priorities.is_some());
         let payloads = payloads.get(..sections).unwrap_or(&payloads);
@@ -302,45 +159,21 @@ impl Dqn<'_> {
         let sections = SECTIONS + u32::from(self.priorities.is_some());
         write_header(&mut w, SavedKind::DqnCheckpoint, total, sections)?;
         policy::write_section(&mut w, &MlpRef::new(&cfg.network, b.online)?)?;
-
-        write_section_header(&mut w, tag::TARGET, 4 + 4 * b.target.len())?;
-        w.size(b.target.len())?;
-        w.f32s(b.target)?;
-
-        let state = &*b.optimizer_state;
-        write_section_header(&mut w, tag::OPTIMIZER, 12 + 4 * state.len())?;
-        w.u32(optimizer_code(&cfg.optimizer))?;
-        w.u32(self.optimizer_steps)?;
-        w.size(state.len())?;
-        w.f32s(state)?;
-
-        write_section_header(&mut w, tag::DQN_STATE, STATE_PAYLOAD)?;
-        w.u64(self.counters.steps)?;
-        w.u64(self.counters.episodes)?;
-        w.u64(self.counters.updates)?;
-        w.u32(self.pending_updates)?;
-        w.size(cfg.replay_capacity)?;
-        write_rng(&mut w, &self.rng)?;
-
-        let replay = &self.replay;
-        let (n, od) = (replay.len, cfg.obs_dim());
-        write_section_header(&mut w, tag::REPLAY, 20 + 4 * n * (2 * od + 3))?;
-        w.size(cfg.replay_capacity)?;
-        w.size(od)?;
-        w.size(1)?;
-        w.size(n)?;
-        w.size(replay.head)?;
-        w.f32s(column(replay.obs, n * od))?;
-        w.f32s(column(replay.next_obs, n * od))?;
-        w.f32s(column(replay.actions, n))?;
-        w.f32s(column(replay.rewards, n))?;
-        w.f32s(column(replay.flags, n))?;
+        write_target(&mut w, b.target)?;
+        let code = optimizer_code(&cfg.optimizer);
+        write_optimizer(&mut w, code, self.optimizer_steps, b.optimizer_state)?;
+        write_section_header(&mut w, tag::DQN_STATE, CLOCK_LEN)?;
+        let capacity = cfg.replay_capacity;
+        SavedClock::write(
+            &mut w,
+            &self.counters,
+            self.pending_updates,
+            capacity,
+            &self.rng,
+        )?;
+        write_replay(&mut w, &self.replay)?;
         if let Some(priorities) = &self.priorities {
-            write_section_header(&mut w, tag::PRIORITIES, 12 + 4 * n)?;
-            w.size(cfg.replay_capacity)?;
-            w.size(n)?;
-            w.f32(priorities.max_priority)?;
-            w.f32s(column(priorities.tree.priorities(), n))?;
+            write_priorities(&mut w, priorities, capacity, self.replay.len)?;
         }
         write_crc(&mut w)
     }
@@ -362,8 +195,8 @@ impl Dqn<'_> {
         saved.body.finish("bytes after the last section")?;
         let cfg = *self.config();
         if shape != cfg.network
-            || c.optimizer_code != optimizer_code(&cfg.optimizer)
-            || c.capacity != cfg.replay_capacity
+            || c.optimizer.code != optimizer_code(&cfg.optimizer)
+            || c.clock.capacity != cfg.replay_capacity
             || c.priorities.is_some() != self.priorities.is_some()
         {
             return Err(Error::ShapeMismatch);
@@ -371,48 +204,20 @@ impl Dqn<'_> {
 
         // Every size matches the agent's buffers now, so none of the copies
         // below can fail halfway.
-        let od = cfg.obs_dim();
         let b = &mut self.buffers;
         read_f32s(params, b.online)?;
         read_f32s(c.target, b.target)?;
-        read_f32s(c.optimizer_state, b.optimizer_state)?;
-        let replay = &mut self.replay;
-        copy_prefix(c.obs, replay.obs, c.len * od)?;
-        copy_prefix(c.next_obs, replay.next_obs, c.len * od)?;
-        copy_prefix(c.actions, replay.actions, c.len)?;
-        copy_prefix(c.rewards, replay.rewards, c.len)?;
-        copy_prefix(c.flags, replay.flags, c.len)?;
-        replay.len = c.len;
-        replay.head = c.head;
-        if let (Some(priorities), Some((max, leaves))) = (&mut self.priorities, c.priorities) {
-            let tree = &mut priorities.tree;
-            let cap = cfg.replay_capacity;
-            let held = tree.nodes.get_mut(cap..).ok_or(Error::ShapeMismatch)?;
-            let (loaded, empty) = held.split_at_mut(c.len.min(held.len()));
-            read_f32s(leaves, loaded)?;
-            empty.fill(0.0);
-            tree.rebuild();
-            priorities.max_priority = max;
+        read_f32s(c.optimizer.state, b.optimizer_state)?;
+        c.replay.restore(&mut self.replay)?;
+        if let (Some(priorities), Some(saved)) = (&mut self.priorities, c.priorities) {
+            saved.restore(priorities, cfg.replay_capacity)?;
         }
-        self.optimizer_steps = c.optimizer_steps;
-        self.pending_updates = c.pending_updates;
-        self.counters.steps = c.steps;
-        self.counters.episodes = c.episodes;
-        self.counters.updates = c.updates;
-        self.rng = c.rng;
+        self.optimizer_steps = c.optimizer.steps;
+        self.pending_updates = c.clock.pending;
+        self.counters = c.clock.counters;
+        self.rng = c.clock.rng;
         Ok(())
     }
-}
-
-/// The first `floats` values of a replay column (all of them are held).
-pub(super) fn column(values: &[f32], floats: usize) -> &[f32] {
-    values.get(..floats).unwrap_or(values)
-}
-
-/// Decodes `floats` floats from `bytes` into the front of `column`.
-pub(super) fn copy_prefix(bytes: &[u8], column: &mut [f32], floats: usize) -> Result<(), Error> {
-    let dst = column.get_mut(..floats).ok_or(Error::ShapeMismatch)?;
-    read_f32s(bytes, dst)
 }
 
 #[cfg(test)]

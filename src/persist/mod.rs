@@ -18,6 +18,14 @@
 //! | 24 | … | sections, each: tag, payload length in bytes, payload |
 //! | total − 4 | 4 | CRC-32 (IEEE, as zlib) of bytes `0 .. total − 4` |
 //!
+//! A checkpoint is the list of its agent's components, each saved as its
+//! own section by code written once for every agent that has it: the
+//! network sections in `policy.rs`; a target, an optimizer's state, the
+//! counters and generator, the replay and the priorities in
+//! `components.rs`. Each agent's file (`dqn.rs`, `actor_critic.rs`,
+//! `ppo.rs`, `sarsa.rs`) lists its sections in order and adds what only it
+//! has.
+//!
 //! The first section of every kind that holds a network is the **policy**
 //! (tag 1), so that any saved network agent loads as an inference-only
 //! network:
@@ -115,6 +123,7 @@
 mod actor_critic;
 mod bytes;
 pub mod c_source;
+mod components;
 mod crc32;
 mod dqn;
 mod policy;

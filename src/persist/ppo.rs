@@ -22,12 +22,14 @@
 //! environments' last values).
 
 use super::bytes::{check_f32s, read_f32s, Reader, Writer};
+use super::components::{read_counts, read_optimizer, write_counts, write_optimizer, COUNTS_LEN};
 use super::policy::{self, PolicySection};
 use super::{
     check_room, container_len, open, read_rng, section, tag, write_crc, write_header, write_rng,
     write_section_header, SavedKind,
 };
 use crate::agents::ppo::{Ppo, RunningStats};
+use crate::agents::Counters;
 use crate::nn::MlpRef;
 use crate::{Error, Rng};
 
@@ -41,9 +43,7 @@ pub(super) struct Checkpoint<'a> {
     pub(super) critic: Option<PolicySection<'a>>,
     optimizer_steps: u32,
     moments: &'a [u8],
-    steps: u64,
-    episodes: u64,
-    updates: u64,
+    counters: Counters,
     filled: usize,
     pending: bool,
     rng: Rng,
@@ -79,18 +79,14 @@ impl<'a> Checkpoint<'a> {
         } else {
             None
         };
-        let mut r = section(body, tag::OPTIMIZER)?;
-        if r.u32()? != 1 {
+        let optimizer = read_optimizer(body, None)?;
+        if optimizer.code != 1 {
             return Err(Error::Corrupt("optimizer kind"));
         }
-        let optimizer_steps = r.u32()?;
-        let len = r.size()?;
-        let moments = r.f32_bytes(len)?;
-        r.finish("optimizer section length")?;
-        check_f32s(moments)?;
+        let (optimizer_steps, moments) = (optimizer.steps, optimizer.state);
 
         let mut r = section(body, tag::PPO_STATE)?;
-        let (steps, episodes, updates) = (r.u64()?, r.u64()?, r.u64()?);
+        let counters = read_counts(&mut r)?;
         let filled = r.size()?;
         let pending = match r.u32()? {
             0 => false,
@@ -164,9 +160,7 @@ impl<'a> Checkpoint<'a> {
             critic,
             optimizer_steps,
             moments,
-            steps,
-            episodes,
-            updates,
+            counters,
             filled,
             pending,
             rng,
@@ -190,7 +184,8 @@ impl<'a> Checkpoint<'a> {
 /// Bytes of the state section's payload.
 fn state_len(agent: &Ppo<'_>) -> usize {
     let o = agent.config().obs_dim();
-    24 + 8
+    COUNTS_LEN
+        + 8
         + 24
         + 8
         + 8
@@ -246,21 +241,14 @@ impl Ppo<'_> {
             policy::write_network_section(&mut w, tag::VALUE, &critic)?;
         }
 
-        let moments = self.moments();
-        write_section_header(&mut w, tag::OPTIMIZER, 12 + 4 * moments.len())?;
-        w.u32(1)?;
-        w.u32(self.adam_steps())?;
-        w.size(moments.len())?;
-        w.f32s(moments)?;
+        write_optimizer(&mut w, 1, self.adam_steps(), self.moments())?;
 
         let o = cfg.obs_dim();
         let log_std = self.log_std();
         let (mean, var) = self.raw_obs_stats();
         let counters = self.counters();
         write_section_header(&mut w, tag::PPO_STATE, state_len(self))?;
-        w.u64(counters.steps)?;
-        w.u64(counters.episodes)?;
-        w.u64(counters.updates)?;
+        write_counts(&mut w, &counters)?;
         w.size(self.rollout_filled())?;
         w.u32(u32::from(self.pending()))?;
         write_rng(&mut w, self.rng())?;
@@ -362,9 +350,7 @@ impl Ppo<'_> {
         *state.obs_count = c.obs_count;
         *state.last_kl = c.last_kl;
         *state.last_epochs = c.last_epochs;
-        state.counters.steps = c.steps;
-        state.counters.episodes = c.episodes;
-        state.counters.updates = c.updates;
+        *state.counters = c.counters;
         Ok(())
     }
 }

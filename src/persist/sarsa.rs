@@ -13,11 +13,13 @@
 //! with.
 
 use super::bytes::{check_f32s, read_f32s, Reader, Writer};
+use super::components::{read_counts, write_counts, COUNTS_LEN};
 use super::{
     check_room, container_len, open, read_rng, section, tag, write_crc, write_header, write_rng,
     write_section_header, SavedKind, RNG_STATE_PADDED,
 };
 use crate::agents::sarsa::{ObsKey, Sarsa, MAX_ACTIONS};
+use crate::agents::Counters;
 use crate::features::{Features, Rbf, StateBox, TileCoder, MAX_DIMS};
 use crate::{Error, Rng};
 
@@ -66,7 +68,7 @@ const fn features_payload(dims: usize) -> usize {
 /// the pending flag and action, the pending observation's bits, the
 /// generator.
 const fn state_payload(dims: usize) -> usize {
-    3 * 8 + 4 + 4 + 4 * dims + RNG_STATE_PADDED
+    COUNTS_LEN + 4 + 4 + 4 * dims + RNG_STATE_PADDED
 }
 
 /// A checkpoint's sections, checked for internal consistency; the arrays
@@ -75,9 +77,7 @@ pub(super) struct Checkpoint<'a> {
     pub(super) shape: SarsaShape,
     weights: &'a [u8],
     traces: &'a [u8],
-    steps: u64,
-    episodes: u64,
-    updates: u64,
+    counters: Counters,
     pending: Option<(ObsKey, u32)>,
     rng: Rng,
 }
@@ -186,9 +186,7 @@ impl<'a> Checkpoint<'a> {
         check_f32s(traces)?;
 
         let mut r = section(body, tag::SARSA_STATE)?;
-        let steps = r.u64()?;
-        let episodes = r.u64()?;
-        let updates = r.u64()?;
+        let counters = read_counts(&mut r)?;
         let has_pending = r.u32()?;
         let pending_action = r.u32()?;
         let mut key: ObsKey = [0; MAX_DIMS];
@@ -211,9 +209,7 @@ impl<'a> Checkpoint<'a> {
             },
             weights,
             traces,
-            steps,
-            episodes,
-            updates,
+            counters,
             pending,
             rng,
         })
@@ -279,9 +275,7 @@ impl Sarsa<'_> {
         w.f32s(self.traces)?;
 
         write_section_header(&mut w, tag::SARSA_STATE, state_payload(dims))?;
-        w.u64(self.counters.steps)?;
-        w.u64(self.counters.episodes)?;
-        w.u64(self.counters.updates)?;
+        write_counts(&mut w, &self.counters)?;
         let (flag, (key, action)) = match self.pending {
             Some(p) => (1, p),
             None => (0, ([0; MAX_DIMS], 0)),
@@ -326,9 +320,7 @@ impl Sarsa<'_> {
         self.traces_live = self.traces.iter().any(|&z| z != 0.0);
         self.slot_obs = [None; 2];
         self.pending = c.pending;
-        self.counters.steps = c.steps;
-        self.counters.episodes = c.episodes;
-        self.counters.updates = c.updates;
+        self.counters = c.counters;
         self.rng = c.rng;
         self.follow_schedules();
         Ok(())
