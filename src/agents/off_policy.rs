@@ -403,6 +403,169 @@ impl<'a> Trained<'a> {
     }
 }
 
+/// The networks of an off-policy actor-critic, for [`ActorCritic::new`]:
+/// the actor (with a target copy for DDPG and TD3, without for SAC) and
+/// one critic (DDPG) or two (TD3, SAC), each with its target.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Networks<'c> {
+    pub actor: &'c MlpShape,
+    pub critic: &'c CriticShape,
+    pub optimizer: &'c Optimizer,
+    /// The actor has a target (DDPG, TD3).
+    pub actor_target: bool,
+    /// A second critic (TD3, SAC).
+    pub twin: bool,
+    /// The second critic's step is staged too: the actor learns through
+    /// both critics' new parameters (SAC), not the first's alone (TD3).
+    pub second_staged: bool,
+}
+
+impl Networks<'_> {
+    /// Floats of the networks' memory, saturating.
+    pub(super) const fn mem_len(&self) -> usize {
+        let (a, c, opt) = (
+            self.actor.param_count(),
+            self.critic.param_count(),
+            self.optimizer,
+        );
+        sum(&[
+            Trained::mem_len(a, self.actor_target, false, opt),
+            Trained::mem_len(c, true, true, opt),
+            self.twin as usize * Trained::mem_len(c, true, self.second_staged, opt),
+        ])
+    }
+
+    /// Networks it trains.
+    pub(super) const fn count(&self) -> usize {
+        2 + self.twin as usize
+    }
+}
+
+/// What DDPG, TD3 and SAC are made of besides their update: the trained
+/// networks, the experience and its schedule, the generator every random
+/// draw comes from, and the last actor loss. Built, acted, fed and counted
+/// here once; each agent adds its work buffers and its update.
+#[derive(Debug)]
+pub(crate) struct ActorCritic<'a> {
+    // Saved by checkpoints (`crate::persist`).
+    pub(crate) rng: Rng,
+    pub(crate) actor: Trained<'a>,
+    pub(crate) critic1: Trained<'a>,
+    /// `None` with one critic (DDPG).
+    pub(crate) critic2: Option<Trained<'a>>,
+    pub(crate) experience: Experience<'a>,
+    pub(crate) actor_loss: Option<f32>,
+}
+
+impl<'a> ActorCritic<'a> {
+    /// Carves from `mem`, in this order, the networks, the agent's own
+    /// `work_buffers` buffers (by `carve_work`) and the experience, then
+    /// draws the actor's and the critics' parameters, in that order, from
+    /// a generator seeded by `seed` (targets equal to them). `mem` must
+    /// hold exactly what they take (the agent checked its length).
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn new<W>(
+        nets: Networks<'_>,
+        obs_dim: usize,
+        bounds: ActionBounds,
+        replay_capacity: usize,
+        schedule: TrainSchedule,
+        mem: &'a mut [f32],
+        seed: u64,
+        work_buffers: usize,
+        carve_work: impl FnOnce(&mut &'a mut [f32]) -> W,
+    ) -> Result<(Self, W), Error> {
+        let mut rest = mem;
+        let opt = nets.optimizer;
+        let (a, c) = (nets.actor.param_count(), nets.critic.param_count());
+        let mut actor = Trained::carve(&mut rest, a, nets.actor_target, false, opt);
+        let mut critic1 = Trained::carve(&mut rest, c, true, true, opt);
+        let mut critic2 = nets
+            .twin
+            .then(|| Trained::carve(&mut rest, c, true, nets.second_staged, opt));
+        let work = carve_work(&mut rest);
+        let experience = Experience::new(obs_dim, bounds, replay_capacity, schedule, &mut rest)?;
+        debug_assert!(
+            rest.len() <= carved_slack(nets.count(), work_buffers),
+            "the agent's length counts every buffer once"
+        );
+        let mut rng = Rng::new(seed);
+        nets.actor.init_params(actor.params, &mut rng)?;
+        nets.critic.init_params(critic1.params, &mut rng)?;
+        if let Some(critic2) = &mut critic2 {
+            nets.critic.init_params(critic2.params, &mut rng)?;
+        }
+        actor.init();
+        critic1.init();
+        if let Some(critic2) = &mut critic2 {
+            critic2.init();
+        }
+        let ac = Self {
+            rng,
+            actor,
+            critic1,
+            critic2,
+            experience,
+            actor_loss: None,
+        };
+        Ok((ac, work))
+    }
+
+    /// Steps, episodes and (critic) updates so far.
+    pub(super) fn counters(&self) -> Counters {
+        self.experience.counters
+    }
+
+    /// Critic `index` (0 or 1): the first for any index when there is one.
+    pub(super) fn critic(&self, index: usize) -> &Trained<'a> {
+        match (index, &self.critic2) {
+            (1, Some(second)) => second,
+            _ => &self.critic1,
+        }
+    }
+
+    /// The actor's output row for one observation into `row`; a row that
+    /// is not finite is refused with [`Error::Diverged`].
+    pub(super) fn actor_row(
+        &self,
+        shape: &MlpShape,
+        obs: &[f32],
+        row: &mut [f32],
+        scratch: &mut [f32],
+    ) -> Result<(), Error> {
+        let net = crate::nn::MlpRef::new(shape, self.actor.params)?;
+        let len = shape.scratch_len(1);
+        net.predict(obs, 1, row, &mut scratch[..len])?;
+        if crate::linalg::all_finite(row) {
+            Ok(())
+        } else {
+            Err(Error::Diverged)
+        }
+    }
+
+    /// Checks the arguments of an act; during the random steps writes a
+    /// uniform action in the bounds and returns `true`.
+    pub(super) fn random_act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<bool, Error> {
+        self.experience.check_act(obs, action)?;
+        let random = self.experience.in_random_phase();
+        if random {
+            self.experience.random_action(&mut self.rng, action);
+        }
+        Ok(random)
+    }
+
+    /// Stores a transition ([`Experience::observe`]); `true` if it ended
+    /// the episode.
+    pub(super) fn observe(&mut self, t: &Transition<'_, &[f32]>) -> Result<bool, Error> {
+        self.experience.observe(t)
+    }
+
+    /// Counts an episode the caller abandons.
+    pub(super) fn end_episode(&mut self) {
+        self.experience.counters.episodes += 1;
+    }
+}
+
 #[cfg(test)]
 impl Trained<'_> {
     /// Every bit of the network's state (parameters, target, optimizer

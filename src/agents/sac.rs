@@ -12,15 +12,15 @@
 
 use super::actor::{invalid, ActionBounds, MAX_ACTION_DIM};
 use super::off_policy::{
-    carved_len, carved_slack, clock, experience_len, fitting, sum, take, tape_lens, too_large,
-    Common, Experience, TrainSchedule, Trained,
+    carved_len, clock, experience_len, fitting, sum, take, tape_lens, too_large, ActorCritic,
+    Common, Networks, TrainSchedule,
 };
 use super::squashed_gaussian;
 use super::{update_round, Counters, Transition};
 use crate::error::check_len;
 use crate::nn::{Activation, CriticShape, MlpRef, MlpShape};
 use crate::optim::{AdamConfig, Optimizer};
-use crate::{Clock, Error, Rng, Schedule};
+use crate::{Clock, Error, Schedule};
 
 /// The entropy coefficient α of the soft objective.
 ///
@@ -258,19 +258,29 @@ const fn work_lens(cfg: &SacConfig) -> [usize; WORK_BUFFERS] {
 /// critics (their steps staged: the policy learns through them before
 /// they are taken), the work buffers, the replay and batch.
 const fn total_len(cfg: &SacConfig) -> usize {
-    let (a, c, opt) = (
-        cfg.actor.param_count(),
-        cfg.critic.param_count(),
-        &cfg.optimizer,
-    );
-    let (obs, dim) = (cfg.obs_dim(), cfg.action_dim());
     sum(&[
-        Trained::mem_len(a, false, false, opt),
-        Trained::mem_len(c, true, true, opt),
-        Trained::mem_len(c, true, true, opt),
+        networks(cfg).mem_len(),
         carved_len(&work_lens(cfg)),
-        experience_len(cfg.replay_capacity, obs, dim, cfg.batch_size),
+        experience_len(
+            cfg.replay_capacity,
+            cfg.obs_dim(),
+            cfg.action_dim(),
+            cfg.batch_size,
+        ),
     ])
+}
+
+/// The policy (no target) and two critics, both steps staged: the policy
+/// learns through them before they are taken.
+const fn networks(cfg: &SacConfig) -> Networks<'_> {
+    Networks {
+        actor: &cfg.actor,
+        critic: &cfg.critic,
+        optimizer: &cfg.optimizer,
+        actor_target: false,
+        twin: true,
+        second_staged: true,
+    }
 }
 
 /// Working buffers of an update.
@@ -321,16 +331,12 @@ struct Work<'a> {
 pub struct Sac<'a> {
     cfg: SacConfig,
     // The fields that a checkpoint saves are visible to `crate::persist`.
-    pub(crate) rng: Rng,
-    pub(crate) actor: Trained<'a>,
-    pub(crate) critic1: Trained<'a>,
-    pub(crate) critic2: Trained<'a>,
+    /// The policy, both critics, the experience and the generator.
+    pub(crate) ac: ActorCritic<'a>,
     pub(crate) log_alpha: f32,
     pub(crate) alpha_state: [f32; 2],
     pub(crate) alpha_steps: u32,
     work: Work<'a>,
-    pub(crate) experience: Experience<'a>,
-    pub(crate) actor_loss: Option<f32>,
 }
 
 impl<'a> Sac<'a> {
@@ -347,33 +353,6 @@ impl<'a> Sac<'a> {
     pub fn new(cfg: SacConfig, mem: &'a mut [f32], seed: u64) -> Result<Self, Error> {
         cfg.validate()?;
         check_len("agent memory", total_len(&cfg), mem.len())?;
-        let mut rest = mem;
-        let opt = &cfg.optimizer;
-        let mut actor = Trained::carve(&mut rest, cfg.actor.param_count(), false, false, opt);
-        let mut critic1 = Trained::carve(&mut rest, cfg.critic.param_count(), true, true, opt);
-        let mut critic2 = Trained::carve(&mut rest, cfg.critic.param_count(), true, true, opt);
-        // In `work_lens`'s order.
-        let mut lens = work_lens(&cfg).into_iter();
-        let mut t = || take(&mut rest, lens.next().unwrap_or(0));
-        let work = Work {
-            actor_tape: t(),
-            critic_tape: t(),
-            scratch: t(),
-            pi_rows: t(),
-            next_rows: t(),
-            pi_eps: t(),
-            pi_actions: t(),
-            next_actions: t(),
-            grad_actions1: t(),
-            grad_actions2: t(),
-            pi_log_prob: t(),
-            next_log_prob: t(),
-            targets: t(),
-            next_q2: t(),
-            grad_q: t(),
-            q_pi1: t(),
-            q_pi2: t(),
-        };
         let schedule = TrainSchedule {
             batch_size: cfg.batch_size,
             learning_starts: cfg.learning_starts,
@@ -381,24 +360,40 @@ impl<'a> Sac<'a> {
             train_every: cfg.train_every,
             gradient_steps: cfg.gradient_steps,
         };
-        let experience = Experience::new(
+        let (ac, work) = ActorCritic::new(
+            networks(&cfg),
             cfg.obs_dim(),
             cfg.action_bounds,
             cfg.replay_capacity,
             schedule,
-            &mut rest,
+            mem,
+            seed,
+            WORK_BUFFERS,
+            |rest| {
+                // In `work_lens`'s order.
+                let mut lens = work_lens(&cfg).into_iter();
+                let mut t = || take(rest, lens.next().unwrap_or(0));
+                Work {
+                    actor_tape: t(),
+                    critic_tape: t(),
+                    scratch: t(),
+                    pi_rows: t(),
+                    next_rows: t(),
+                    pi_eps: t(),
+                    pi_actions: t(),
+                    next_actions: t(),
+                    grad_actions1: t(),
+                    grad_actions2: t(),
+                    pi_log_prob: t(),
+                    next_log_prob: t(),
+                    targets: t(),
+                    next_q2: t(),
+                    grad_q: t(),
+                    q_pi1: t(),
+                    q_pi2: t(),
+                }
+            },
         )?;
-        debug_assert!(
-            rest.len() <= carved_slack(3, WORK_BUFFERS),
-            "total_len counts every buffer once"
-        );
-        let mut rng = Rng::new(seed);
-        cfg.actor.init_params(actor.params, &mut rng)?;
-        cfg.critic.init_params(critic1.params, &mut rng)?;
-        cfg.critic.init_params(critic2.params, &mut rng)?;
-        actor.init();
-        critic1.init();
-        critic2.init();
         let log_alpha = match cfg.entropy {
             // Unused by a fixed α but saved: ln 0 = −∞ is clamped to the
             // most negative finite value, so that the checkpoint of a
@@ -408,16 +403,11 @@ impl<'a> Sac<'a> {
         };
         Ok(Self {
             cfg,
-            rng,
-            actor,
-            critic1,
-            critic2,
+            ac,
             log_alpha,
             alpha_state: [0.0; 2],
             alpha_steps: 0,
             work,
-            experience,
-            actor_loss: None,
         })
     }
 
@@ -428,35 +418,27 @@ impl<'a> Sac<'a> {
 
     /// Steps, episodes and updates so far.
     pub fn counters(&self) -> Counters {
-        self.experience.counters
+        self.ac.counters()
     }
 
     /// The policy network's parameters.
     pub fn actor_params(&self) -> &[f32] {
-        self.actor.params
+        self.ac.actor.params
     }
 
     /// Critic `index` (0 or 1)'s parameters.
     pub fn critic_params(&self, index: usize) -> &[f32] {
-        if index == 0 {
-            self.critic1.params
-        } else {
-            self.critic2.params
-        }
+        self.ac.critic(index).params
     }
 
     /// Target critic `index` (0 or 1)'s parameters.
     pub fn target_critic_params(&self, index: usize) -> &[f32] {
-        if index == 0 {
-            self.critic1.target
-        } else {
-            self.critic2.target
-        }
+        self.ac.critic(index).target
     }
 
     /// The replay buffer (actions in `[−1, 1]`).
     pub fn replay(&self) -> &crate::replay::Replay<'a> {
-        &self.experience.replay
+        &self.ac.experience.replay
     }
 
     /// The entropy coefficient α now.
@@ -480,39 +462,31 @@ impl<'a> Sac<'a> {
     /// The policy's loss `mean(α·log π(ã|s) − min_j Q_j(s, ã))` of the last
     /// update.
     pub fn actor_loss(&self) -> Option<f32> {
-        self.actor_loss
+        self.ac.actor_loss
     }
 
     /// The policy network's output row for one observation.
     fn row(&mut self, obs: &[f32], row: &mut [f32]) -> Result<(), Error> {
-        let net = MlpRef::new(&self.cfg.actor, self.actor.params)?;
-        let len = self.cfg.actor.scratch_len(1);
-        net.predict(obs, 1, row, &mut self.work.scratch[..len])?;
-        if crate::linalg::all_finite(row) {
-            Ok(())
-        } else {
-            Err(Error::Diverged)
-        }
+        self.ac
+            .actor_row(&self.cfg.actor, obs, row, self.work.scratch)
     }
 
     /// The deterministic action `tanh(mean(s))` in environment units.
     pub fn act_greedy(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), Error> {
-        self.experience.check_act(obs, action)?;
+        self.ac.experience.check_act(obs, action)?;
         let dim = self.cfg.action_dim();
         let mut row = [0.0; 2 * MAX_ACTION_DIM];
         self.row(obs, &mut row[..2 * dim])?;
         let mut unit = [0.0; MAX_ACTION_DIM];
         squashed_gaussian::mode(&row[..2 * dim], &mut unit[..dim]);
-        self.experience.bounds.to_env(&unit[..dim], action);
+        self.ac.experience.bounds.to_env(&unit[..dim], action);
         Ok(())
     }
 
     /// A sampled action `tanh(mean + σ·ε)` in environment units (uniform in
     /// the bounds during [`SacConfig::random_steps`]).
     pub fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), Error> {
-        self.experience.check_act(obs, action)?;
-        if self.experience.in_random_phase() {
-            self.experience.random_action(&mut self.rng, action);
+        if self.ac.random_act(obs, action)? {
             return Ok(());
         }
         let dim = self.cfg.action_dim();
@@ -520,11 +494,11 @@ impl<'a> Sac<'a> {
         self.row(obs, &mut row[..2 * dim])?;
         let mut eps = [0.0; MAX_ACTION_DIM];
         for e in &mut eps[..dim] {
-            *e = self.rng.normal();
+            *e = self.ac.rng.normal();
         }
         let mut unit = [0.0; MAX_ACTION_DIM];
         squashed_gaussian::sample(&row[..2 * dim], &eps[..dim], &mut unit[..dim]);
-        self.experience.bounds.to_env(&unit[..dim], action);
+        self.ac.experience.bounds.to_env(&unit[..dim], action);
         Ok(())
     }
 
@@ -532,13 +506,13 @@ impl<'a> Sac<'a> {
     /// Refused, changing nothing: wrong lengths, NaN or infinite values, an
     /// action outside the bounds.
     pub fn observe(&mut self, t: &Transition<'_, &[f32]>) -> Result<(), Error> {
-        self.experience.observe(t).map(|_| ())
+        self.ac.observe(t).map(|_| ())
     }
 
     /// Ends an episode that the caller abandons without a terminated or
     /// truncated transition.
     pub fn end_episode(&mut self) {
-        self.experience.counters.episodes += 1;
+        self.ac.end_episode();
     }
 
     /// Runs the updates due now and returns their mean critic loss (the sum
@@ -551,19 +525,19 @@ impl<'a> Sac<'a> {
     /// updates after it stay due), the updates before it in the round stay
     /// applied.
     pub fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
-        let due = self.experience.due();
+        let due = self.ac.experience.due();
         update_round(
             self,
             due,
-            |a| &mut a.rng,
-            |a, due| a.experience.set_due(due),
+            |a| &mut a.ac.rng,
+            |a, due| a.ac.experience.set_due(due),
             Self::update,
         )
     }
 
     /// One update; returns the critic loss.
     fn update(&mut self) -> Result<f32, Error> {
-        let t = clock(&self.experience.counters, self.cfg.learning_rate_clock);
+        let t = clock(&self.ac.experience.counters, self.cfg.learning_rate_clock);
         let (actor_lr, critic_lr, alpha_lr) = (
             self.cfg.actor_learning_rate.value(t),
             self.cfg.critic_learning_rate.value(t),
@@ -571,13 +545,19 @@ impl<'a> Sac<'a> {
         );
         let alpha = self.alpha();
         let target_entropy = self.target_entropy();
-        self.experience.sample(&mut self.rng)?;
+        self.ac.experience.sample(&mut self.ac.rng)?;
         let cfg = &self.cfg;
         let (b, dim) = (cfg.batch_size, cfg.action_dim());
-        let batch = &self.experience.batch;
+        let batch = &self.ac.experience.batch;
         let w = &mut self.work;
-        let rng = &mut self.rng;
-        let (actor, critic1, critic2) = (&mut self.actor, &mut self.critic1, &mut self.critic2);
+        let rng = &mut self.ac.rng;
+        let (actor, critic1, critic2) = (
+            &mut self.ac.actor,
+            &mut self.ac.critic1,
+            &mut self.ac.critic2,
+        );
+        // Never `None`: `new` builds two critics.
+        let critic2 = critic2.as_mut().ok_or(Error::ShapeMismatch)?;
         let policy = MlpRef::new(&cfg.actor, actor.params)?;
 
         // ã ~ π(·|s), reparameterised (Haarnoja et al. 2018a, eq. 11).
@@ -761,10 +741,11 @@ impl<'a> Sac<'a> {
             let ([log_alpha], state, steps) = new_alpha;
             (self.log_alpha, self.alpha_state, self.alpha_steps) = (log_alpha, state, steps);
         }
-        self.experience.counters.updates += 1;
-        self.actor_loss = Some(objective * scale);
+        self.ac.experience.counters.updates += 1;
+        self.ac.actor_loss = Some(objective * scale);
 
         if self
+            .ac
             .experience
             .counters
             .updates
@@ -808,11 +789,11 @@ mod tests {
         crate::memory::assert_carved_on_lines(Sac::mem_len(&cfg), |mem| {
             let agent = Sac::new(cfg, mem, 1).unwrap();
             [
-                &*agent.actor.params,
-                &*agent.critic1.params,
-                &*agent.critic2.grads,
+                &*agent.ac.actor.params,
+                &*agent.ac.critic1.params,
+                &*agent.ac.critic2.as_ref().unwrap().grads,
                 &*agent.work.q_pi2,
-                &*agent.experience.replay.obs,
+                &*agent.ac.experience.replay.obs,
             ]
             .map(<[f32]>::as_ptr)
             .to_vec()
@@ -938,9 +919,9 @@ mod tests {
         point::train(&mut agent, 1, 5);
         assert_eq!(agent.counters().updates, 1);
         assert!(agent.alpha() != alpha, "alpha was tuned in the update");
-        let obs: Vec<f32> = agent.experience.batch.obs.to_vec();
+        let obs: Vec<f32> = agent.ac.experience.batch.obs.to_vec();
         let eps: Vec<f32> = agent.work.pi_eps.to_vec();
-        let grads: Vec<f32> = agent.actor.grads.to_vec();
+        let grads: Vec<f32> = agent.ac.actor.grads.to_vec();
         let (c1, c2) = (
             agent.critic_params(0).to_vec(),
             agent.critic_params(1).to_vec(),
@@ -1129,12 +1110,12 @@ mod tests {
 
     /// Every bit of the agent's state but scratch buffers.
     fn state_bits(a: &Sac<'_>) -> Vec<u32> {
-        let mut out: Vec<u32> = a.rng.state().iter().map(|&b| u32::from(b)).collect();
-        a.actor.bits(&mut out);
-        a.critic1.bits(&mut out);
-        a.critic2.bits(&mut out);
-        a.experience.bits(&mut out);
-        out.push(a.actor_loss.map_or(u32::MAX, f32::to_bits));
+        let mut out: Vec<u32> = a.ac.rng.state().iter().map(|&b| u32::from(b)).collect();
+        a.ac.actor.bits(&mut out);
+        a.ac.critic1.bits(&mut out);
+        a.ac.critic2.as_ref().unwrap().bits(&mut out);
+        a.ac.experience.bits(&mut out);
+        out.push(a.ac.actor_loss.map_or(u32::MAX, f32::to_bits));
         out.push(a.log_alpha.to_bits());
         out.extend(a.alpha_state.iter().map(|v| v.to_bits()));
         out.push(a.alpha_steps);
@@ -1165,12 +1146,12 @@ mod tests {
             for _ in 0..8 {
                 agent.observe(&transition(reward)).unwrap();
             }
-            assert_eq!(agent.experience.due(), 1);
+            assert_eq!(agent.ac.experience.due(), 1);
             match case {
-                1 => agent.critic1.params[0] = f32::MAX,
+                1 => agent.ac.critic1.params[0] = f32::MAX,
                 2 => {
-                    poison_action_input(agent.critic1.params);
-                    poison_action_input(agent.critic2.params);
+                    poison_action_input(agent.ac.critic1.params);
+                    poison_action_input(agent.ac.critic2.as_mut().unwrap().params);
                 }
                 _ => {}
             }
@@ -1181,12 +1162,12 @@ mod tests {
                     state_bits(&agent) == before,
                     "case {case}: the agent changed"
                 );
-                assert_eq!(agent.experience.due(), 1);
+                assert_eq!(agent.ac.experience.due(), 1);
             }
             if case == 2 {
                 assert_ne!(
-                    agent.critic1.staged(),
-                    &*agent.critic1.params,
+                    agent.ac.critic1.staged(),
+                    &*agent.ac.critic1.params,
                     "staged, then dropped"
                 );
             }
@@ -1221,7 +1202,7 @@ mod tests {
         for _ in 0..2 {
             assert_eq!(agent.train_when_due(), Err(Error::Diverged));
             assert!(state_bits(&agent) == before, "the agent changed");
-            assert_eq!(agent.experience.due(), 1);
+            assert_eq!(agent.ac.experience.due(), 1);
             assert_eq!(agent.alpha(), 1.0);
         }
     }
@@ -1239,7 +1220,7 @@ mod tests {
         let mut mem = vec![0.0; Sac::mem_len(&cfg)];
         let mut agent = Sac::new(cfg, &mut mem, 5).unwrap();
         let outputs = agent.cfg.actor.outputs();
-        poison_actor_output(agent.actor.params, outputs);
+        poison_actor_output(agent.ac.actor.params, outputs);
         let mut action = [7.0];
         assert_eq!(agent.act_greedy(&[0.5], &mut action), Err(Error::Diverged));
         assert_eq!(agent.act(&[0.5], &mut action), Err(Error::Diverged));

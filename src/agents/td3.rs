@@ -13,8 +13,8 @@ use super::actor::{
 };
 use super::noise::{Exploration, Noise};
 use super::off_policy::{
-    carved_slack, clock, experience_len, fitting, slack, sum, take, tape_lens, too_large, Common,
-    Experience, TrainSchedule, Trained,
+    clock, experience_len, fitting, slack, sum, take, tape_lens, too_large, ActorCritic, Common,
+    Networks, TrainSchedule,
 };
 use super::{update_round, Counters, Transition};
 use crate::error::check_len;
@@ -22,7 +22,7 @@ use crate::linalg::simd::clamp;
 use crate::nn::loss::Regression;
 use crate::nn::{Activation, CriticShape, MlpRef, MlpShape};
 use crate::optim::{AdamConfig, Optimizer};
-use crate::{Clock, Error, Rng, Schedule};
+use crate::{Clock, Error, Schedule};
 
 /// Hyperparameters of [`Td3`].
 ///
@@ -235,20 +235,31 @@ const fn work_buffers(family: Family) -> usize {
 /// learns through it before it is taken), the work buffers, the replay and
 /// batch.
 const fn total_len(cfg: &Td3Config, family: Family) -> usize {
-    let (a, c, opt) = (
-        cfg.actor.param_count(),
-        cfg.critic.param_count(),
-        &cfg.optimizer,
-    );
-    let (obs, dim) = (cfg.obs_dim(), cfg.action_dim());
     sum(&[
-        Trained::mem_len(a, true, false, opt),
-        Trained::mem_len(c, true, true, opt),
-        family.twin() as usize * Trained::mem_len(c, true, false, opt),
+        networks(cfg, family).mem_len(),
         sum(&work_lens(cfg, family)),
         slack(work_buffers(family)),
-        experience_len(cfg.replay_capacity, obs, dim, cfg.batch_size),
+        experience_len(
+            cfg.replay_capacity,
+            cfg.obs_dim(),
+            cfg.action_dim(),
+            cfg.batch_size,
+        ),
     ])
+}
+
+/// The networks `family` trains: the actor with its target, one or two
+/// critics (the first's step staged: the actor learns through it before
+/// it is taken).
+const fn networks(cfg: &Td3Config, family: Family) -> Networks<'_> {
+    Networks {
+        actor: &cfg.actor,
+        critic: &cfg.critic,
+        optimizer: &cfg.optimizer,
+        actor_target: true,
+        twin: family.twin(),
+        second_staged: false,
+    }
 }
 
 /// Working buffers of an update.
@@ -302,16 +313,12 @@ struct Work<'a> {
 pub struct Td3<'a> {
     cfg: Td3Config,
     // The fields that a checkpoint saves are visible to `crate::persist`.
-    pub(crate) rng: Rng,
+    /// The networks, experience and generator; one critic for DDPG (which
+    /// is how the agent knows its family: no field more in the caller's
+    /// memory).
+    pub(crate) ac: ActorCritic<'a>,
     pub(crate) noise: Noise,
-    pub(crate) actor: Trained<'a>,
-    pub(crate) critic1: Trained<'a>,
-    /// `None` for DDPG (which is how the agent knows its family: no field
-    /// more in the caller's memory).
-    pub(crate) critic2: Option<Trained<'a>>,
     work: Work<'a>,
-    pub(crate) experience: Experience<'a>,
-    pub(crate) actor_loss: Option<f32>,
 }
 
 impl<'a> Td3<'a> {
@@ -342,26 +349,6 @@ impl<'a> Td3<'a> {
     ) -> Result<Self, Error> {
         cfg.validate_for(family)?;
         check_len("agent memory", total_len(&cfg, family), mem.len())?;
-        let mut rest = mem;
-        let opt = &cfg.optimizer;
-        let mut actor = Trained::carve(&mut rest, cfg.actor.param_count(), true, false, opt);
-        let mut critic1 = Trained::carve(&mut rest, cfg.critic.param_count(), true, true, opt);
-        let mut critic2 = family
-            .twin()
-            .then(|| Trained::carve(&mut rest, cfg.critic.param_count(), true, false, opt));
-        // In `work_lens`'s order.
-        let mut lens = work_lens(&cfg, family).into_iter();
-        let mut t = || take(&mut rest, lens.next().unwrap_or(0));
-        let work = Work {
-            actor_tape: t(),
-            critic_tape: t(),
-            scratch: t(),
-            next_actions: t(),
-            grad_actions: t(),
-            targets: t(),
-            next_q2: t(),
-            grad_q: t(),
-        };
         let schedule = TrainSchedule {
             batch_size: cfg.batch_size,
             learning_starts: cfg.learning_starts,
@@ -369,38 +356,36 @@ impl<'a> Td3<'a> {
             train_every: cfg.train_every,
             gradient_steps: cfg.gradient_steps,
         };
-        let experience = Experience::new(
+        let (ac, work) = ActorCritic::new(
+            networks(&cfg, family),
             cfg.obs_dim(),
             cfg.action_bounds,
             cfg.replay_capacity,
             schedule,
-            &mut rest,
+            mem,
+            seed,
+            work_buffers(family),
+            |rest| {
+                // In `work_lens`'s order.
+                let mut lens = work_lens(&cfg, family).into_iter();
+                let mut t = || take(rest, lens.next().unwrap_or(0));
+                Work {
+                    actor_tape: t(),
+                    critic_tape: t(),
+                    scratch: t(),
+                    next_actions: t(),
+                    grad_actions: t(),
+                    targets: t(),
+                    next_q2: t(),
+                    grad_q: t(),
+                }
+            },
         )?;
-        debug_assert!(
-            rest.len() <= carved_slack(2 + family.twin() as usize, work_buffers(family)),
-            "total_len counts every buffer once"
-        );
-        let mut rng = Rng::new(seed);
-        cfg.actor.init_params(actor.params, &mut rng)?;
-        cfg.critic.init_params(critic1.params, &mut rng)?;
-        if let Some(critic2) = &mut critic2 {
-            cfg.critic.init_params(critic2.params, &mut rng)?;
-        }
-        actor.init();
-        critic1.init();
-        if let Some(critic2) = &mut critic2 {
-            critic2.init();
-        }
         Ok(Self {
             cfg,
-            rng,
+            ac,
             noise: Noise::new(cfg.exploration, cfg.action_dim())?,
-            actor,
-            critic1,
-            critic2,
             work,
-            experience,
-            actor_loss: None,
         })
     }
 
@@ -411,72 +396,58 @@ impl<'a> Td3<'a> {
 
     /// Steps, episodes and (critic) updates so far.
     pub fn counters(&self) -> Counters {
-        self.experience.counters
+        self.ac.counters()
     }
 
     /// The actor's parameters.
     pub fn actor_params(&self) -> &[f32] {
-        self.actor.params
+        self.ac.actor.params
     }
 
     /// The target actor's parameters.
     pub fn target_actor_params(&self) -> &[f32] {
-        self.actor.target
+        self.ac.actor.target
     }
 
     /// Critic `index` (0 or 1)'s parameters.
     pub fn critic_params(&self, index: usize) -> &[f32] {
-        self.critic(index).params
+        self.ac.critic(index).params
     }
 
     /// Target critic `index` (0 or 1)'s parameters.
     pub fn target_critic_params(&self, index: usize) -> &[f32] {
-        self.critic(index).target
-    }
-
-    /// Critic `index`: the first for any index when there is one.
-    fn critic(&self, index: usize) -> &Trained<'a> {
-        match (index, &self.critic2) {
-            (1, Some(second)) => second,
-            _ => &self.critic1,
-        }
+        self.ac.critic(index).target
     }
 
     /// The replay buffer (actions in `[−1, 1]`).
     pub fn replay(&self) -> &crate::replay::Replay<'a> {
-        &self.experience.replay
+        &self.ac.experience.replay
     }
 
     /// The actor's loss `−mean Q₁(s, μ(s))` of the last actor update.
     pub fn actor_loss(&self) -> Option<f32> {
-        self.actor_loss
+        self.ac.actor_loss
     }
 
     /// The exploration rate now.
     pub fn epsilon(&self) -> f32 {
         let e = &self.cfg.exploration;
         e.epsilon
-            .value(clock(&self.experience.counters, e.epsilon_clock))
+            .value(clock(&self.ac.experience.counters, e.epsilon_clock))
     }
 
     fn unit_action(&mut self, obs: &[f32], unit: &mut [f32]) -> Result<(), Error> {
-        let net = MlpRef::new(&self.cfg.actor, self.actor.params)?;
-        let len = self.cfg.actor.scratch_len(1);
-        net.predict(obs, 1, unit, &mut self.work.scratch[..len])?;
-        if crate::linalg::all_finite(unit) {
-            Ok(())
-        } else {
-            Err(Error::Diverged)
-        }
+        self.ac
+            .actor_row(&self.cfg.actor, obs, unit, self.work.scratch)
     }
 
     /// The greedy action `μ(s)` in environment units, into `action`.
     pub fn act_greedy(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), Error> {
-        self.experience.check_act(obs, action)?;
+        self.ac.experience.check_act(obs, action)?;
         let mut unit = [0.0; MAX_ACTION_DIM];
         let unit = &mut unit[..self.cfg.action_dim()];
         self.unit_action(obs, unit)?;
-        self.experience.bounds.to_env(unit, action);
+        self.ac.experience.bounds.to_env(unit, action);
         Ok(())
     }
 
@@ -484,17 +455,15 @@ impl<'a> Td3<'a> {
     /// [`Td3Config::random_steps`], else `μ(s)` plus noise, clipped to the
     /// bounds (Fujimoto et al. 2018, Algorithm 1: `a ~ π(s) + ε`).
     pub fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), Error> {
-        self.experience.check_act(obs, action)?;
-        if self.experience.in_random_phase() {
-            self.experience.random_action(&mut self.rng, action);
+        if self.ac.random_act(obs, action)? {
             return Ok(());
         }
         let mut unit = [0.0; MAX_ACTION_DIM];
         let unit = &mut unit[..self.cfg.action_dim()];
         self.unit_action(obs, unit)?;
         let epsilon = self.epsilon();
-        self.noise.perturb(epsilon, &mut self.rng, unit);
-        self.experience.bounds.to_env(unit, action);
+        self.noise.perturb(epsilon, &mut self.ac.rng, unit);
+        self.ac.experience.bounds.to_env(unit, action);
         Ok(())
     }
 
@@ -502,7 +471,7 @@ impl<'a> Td3<'a> {
     /// episode (the noise process restarts). Refused, changing nothing:
     /// wrong lengths, NaN or infinite values, an action outside the bounds.
     pub fn observe(&mut self, t: &Transition<'_, &[f32]>) -> Result<(), Error> {
-        if self.experience.observe(t)? {
+        if self.ac.observe(t)? {
             self.noise.reset();
         }
         Ok(())
@@ -511,7 +480,7 @@ impl<'a> Td3<'a> {
     /// Ends an episode that the caller abandons without a terminated or
     /// truncated transition.
     pub fn end_episode(&mut self) {
-        self.experience.counters.episodes += 1;
+        self.ac.end_episode();
         self.noise.reset();
     }
 
@@ -524,12 +493,12 @@ impl<'a> Td3<'a> {
     /// counters, generator; it and the updates after it stay due), the
     /// updates before it in the round stay applied.
     pub fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
-        let due = self.experience.due();
+        let due = self.ac.experience.due();
         update_round(
             self,
             due,
-            |a| &mut a.rng,
-            |a, due| a.experience.set_due(due),
+            |a| &mut a.ac.rng,
+            |a, due| a.ac.experience.set_due(due),
             Self::update,
         )
     }
@@ -537,18 +506,22 @@ impl<'a> Td3<'a> {
     /// One critic update, and an actor and target update every
     /// `policy_delay` of them (Fujimoto et al. 2018, Algorithm 1).
     fn update(&mut self) -> Result<f32, Error> {
-        let t = clock(&self.experience.counters, self.cfg.learning_rate_clock);
+        let t = clock(&self.ac.experience.counters, self.cfg.learning_rate_clock);
         let (actor_lr, critic_lr) = (
             self.cfg.actor_learning_rate.value(t),
             self.cfg.critic_learning_rate.value(t),
         );
-        self.experience.sample(&mut self.rng)?;
+        self.ac.experience.sample(&mut self.ac.rng)?;
         let cfg = &self.cfg;
         let b = cfg.batch_size;
-        let batch = &self.experience.batch;
+        let batch = &self.ac.experience.batch;
         let w = &mut self.work;
-        let rng = &mut self.rng;
-        let (actor, critic1, critic2) = (&mut self.actor, &mut self.critic1, &mut self.critic2);
+        let rng = &mut self.ac.rng;
+        let (actor, critic1, critic2) = (
+            &mut self.ac.actor,
+            &mut self.ac.critic1,
+            &mut self.ac.critic2,
+        );
 
         // Target policy smoothing: ã = clip(μ'(s') + clip(N(0, σ̃), −c, c)),
         // clipped to the normalised bounds.
@@ -627,7 +600,7 @@ impl<'a> Td3<'a> {
         // Both critics' steps are checked before either is taken (the
         // first staged when the actor learns through it this time), and
         // taken only once the actor's, if due, is accepted too.
-        let updates = self.experience.counters.updates + 1;
+        let updates = self.ac.experience.counters.updates + 1;
         let policy_update = updates.is_multiple_of(u64::from(cfg.policy_delay));
         critic1.check(&cfg.optimizer, critic_lr, cfg.max_grad_norm, policy_update)?;
         if let Some(critic2) = critic2.as_mut() {
@@ -660,9 +633,9 @@ impl<'a> Td3<'a> {
         if let Some(critic2) = critic2.as_mut() {
             critic2.commit(&cfg.optimizer, critic_lr);
         }
-        self.experience.counters.updates = updates;
+        self.ac.experience.counters.updates = updates;
         if policy_update {
-            self.actor_loss = actor_loss;
+            self.ac.actor_loss = actor_loss;
             actor.soft_update(cfg.tau);
             critic1.soft_update(cfg.tau);
             if let Some(critic2) = critic2.as_mut() {
@@ -714,14 +687,14 @@ mod tests {
         for family in FAMILIES {
             crate::memory::assert_carved_on_lines(Td3::mem_len_for(&cfg, family), |mem| {
                 let agent = Td3::new_for(cfg, mem, 1, family).unwrap();
-                let last_critic = agent.critic2.as_ref().unwrap_or(&agent.critic1);
+                let last_critic = agent.ac.critic2.as_ref().unwrap_or(&agent.ac.critic1);
                 [
-                    &*agent.actor.params,
-                    &*agent.critic1.params,
+                    &*agent.ac.actor.params,
+                    &*agent.ac.critic1.params,
                     &*last_critic.grads,
                     &*agent.work.critic_tape,
                     &*agent.work.grad_q,
-                    &*agent.experience.replay.obs,
+                    &*agent.ac.experience.replay.obs,
                 ]
                 .map(<[f32]>::as_ptr)
                 .to_vec()
@@ -949,14 +922,14 @@ mod tests {
 
     /// Every bit of the agent's state but scratch buffers.
     fn state_bits(a: &Td3<'_>) -> Vec<u32> {
-        let mut out: Vec<u32> = a.rng.state().iter().map(|&b| u32::from(b)).collect();
-        a.actor.bits(&mut out);
-        a.critic1.bits(&mut out);
-        if let Some(critic2) = &a.critic2 {
+        let mut out: Vec<u32> = a.ac.rng.state().iter().map(|&b| u32::from(b)).collect();
+        a.ac.actor.bits(&mut out);
+        a.ac.critic1.bits(&mut out);
+        if let Some(critic2) = &a.ac.critic2 {
             critic2.bits(&mut out);
         }
-        a.experience.bits(&mut out);
-        out.push(a.actor_loss.map_or(u32::MAX, f32::to_bits));
+        a.ac.experience.bits(&mut out);
+        out.push(a.ac.actor_loss.map_or(u32::MAX, f32::to_bits));
         out
     }
 
@@ -985,11 +958,11 @@ mod tests {
             for _ in 0..8 {
                 agent.observe(&transition(reward)).unwrap();
             }
-            assert_eq!(agent.experience.due(), 1);
+            assert_eq!(agent.ac.experience.due(), 1);
             match case {
-                1 => agent.critic1.params[0] = f32::MAX,
+                1 => agent.ac.critic1.params[0] = f32::MAX,
                 2 => {
-                    poison_action_input(agent.critic1.params);
+                    poison_action_input(agent.ac.critic1.params);
                 }
                 _ => {}
             }
@@ -1004,12 +977,12 @@ mod tests {
                     state_bits(&agent) == before,
                     "case {case}, {family:?}: the agent changed"
                 );
-                assert_eq!(agent.experience.due(), 1);
+                assert_eq!(agent.ac.experience.due(), 1);
             }
             if case == 2 {
                 assert_ne!(
-                    agent.critic1.staged(),
-                    &*agent.critic1.params,
+                    agent.ac.critic1.staged(),
+                    &*agent.ac.critic1.params,
                     "staged, then dropped"
                 );
             }
@@ -1030,7 +1003,7 @@ mod tests {
             let mut mem = Vec::new();
             let mut agent = build(cfg, family, &mut mem, 5);
             let outputs = agent.cfg.actor.outputs();
-            poison_actor_output(agent.actor.params, outputs);
+            poison_actor_output(agent.ac.actor.params, outputs);
             let mut action = [7.0];
             assert_eq!(agent.act_greedy(&[0.5], &mut action), Err(Error::Diverged));
             assert_eq!(agent.act(&[0.5], &mut action), Err(Error::Diverged));

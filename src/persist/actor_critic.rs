@@ -28,12 +28,12 @@ use super::{
 };
 use crate::agents::actor::MAX_ACTION_DIM;
 use crate::agents::ddpg::Ddpg;
-use crate::agents::off_policy::{Experience, Trained};
+use crate::agents::off_policy::{ActorCritic, Trained};
 use crate::agents::sac::Sac;
 use crate::agents::td3::Td3;
 use crate::nn::{CriticShape, MlpRef, MlpShape};
 use crate::replay::ReplayShape;
-use crate::{Error, Rng};
+use crate::Error;
 
 /// Critic form codes in the critic section.
 const CONCAT: u32 = 0;
@@ -77,26 +77,20 @@ enum Extra {
     },
 }
 
-/// An agent as a checkpoint sees it, for saving.
+/// An agent as a checkpoint sees it, for saving: the shared parts and
+/// what only it has.
 struct Parts<'s, 'a> {
     shapes: Shapes,
-    actor: &'s Trained<'a>,
-    critics: [Option<&'s Trained<'a>>; 2],
-    experience: &'s Experience<'a>,
-    rng: &'s Rng,
+    ac: &'s ActorCritic<'a>,
     extra: Extra,
 }
 
 /// An agent as a checkpoint sees it, for loading.
 struct PartsMut<'s, 'a> {
     shapes: Shapes,
-    actor: &'s mut Trained<'a>,
-    critics: [Option<&'s mut Trained<'a>>; 2],
-    experience: &'s mut Experience<'a>,
-    rng: &'s mut Rng,
+    ac: &'s mut ActorCritic<'a>,
     noise: Option<&'s mut [f32; MAX_ACTION_DIM]>,
     alpha: Option<(&'s mut f32, &'s mut u32, &'s mut [f32; 2])>,
-    actor_loss: &'s mut Option<f32>,
 }
 
 /// Bytes of the critic section's payload: form, state_dim, the parts'
@@ -134,7 +128,10 @@ const fn too_large() -> Error {
 
 impl Parts<'_, '_> {
     fn nets(&self) -> impl Iterator<Item = &Trained<'_>> {
-        core::iter::once(self.actor).chain(self.critics.iter().flatten().copied())
+        let ac = self.ac;
+        [&ac.actor, &ac.critic1]
+            .into_iter()
+            .chain(ac.critic2.as_ref())
     }
 
     fn saved_len(&self) -> Result<usize, Error> {
@@ -158,7 +155,7 @@ impl Parts<'_, '_> {
             push(optimizer_payload(net.state.len()));
         }
         push(state_payload(&self.extra, s.action_dim));
-        push(replay_payload(&self.experience.replay).ok_or_else(too_large)?);
+        push(replay_payload(&self.ac.experience.replay).ok_or_else(too_large)?);
         let used = payloads.get(..n).unwrap_or(&[]);
         container_len(used).ok_or_else(too_large)
     }
@@ -187,13 +184,13 @@ impl Parts<'_, '_> {
             write_optimizer(&mut w, code, net.steps, net.state)?;
         }
 
-        let e = self.experience;
+        let e = &self.ac.experience;
         write_section_header(
             &mut w,
             tag::AC_STATE,
             state_payload(&self.extra, s.action_dim),
         )?;
-        SavedClock::write(&mut w, &e.counters, e.pending, s.capacity, self.rng)?;
+        SavedClock::write(&mut w, &e.counters, e.pending, s.capacity, &self.ac.rng)?;
         match &self.extra {
             Extra::Noise(ou) => {
                 w.size(s.action_dim)?;
@@ -426,8 +423,13 @@ impl PartsMut<'_, '_> {
         // Every size matches the agent's buffers now (the shapes, the
         // optimizer kind and the capacity fix them), so none of the copies
         // below can fail halfway.
-        let nets = core::iter::once((self.actor, Some(c.actor)))
-            .chain(self.critics.into_iter().flatten().zip(c.critics));
+        let ac = self.ac;
+        let nets = [
+            (&mut ac.actor, Some(c.actor)),
+            (&mut ac.critic1, c.critics[0]),
+        ]
+        .into_iter()
+        .chain(ac.critic2.as_mut().zip(Some(c.critics[1])));
         for (net, saved_net) in nets {
             let b = saved_net.ok_or(Error::ShapeMismatch)?;
             read_f32s(b.params, net.params)?;
@@ -436,11 +438,11 @@ impl PartsMut<'_, '_> {
             net.steps = b.steps;
         }
         let ad = s.action_dim;
-        let e = self.experience;
+        let e = &mut ac.experience;
         c.replay.restore(&mut e.replay)?;
         e.counters = c.clock.counters;
         e.pending = c.clock.pending;
-        *self.rng = c.clock.rng;
+        ac.rng = c.clock.rng;
         if let Some(ou) = self.noise {
             *ou = [0.0; MAX_ACTION_DIM];
             copy_prefix(c.extra_floats, ou, ad)?;
@@ -453,7 +455,7 @@ impl PartsMut<'_, '_> {
             *state = [s0, s1];
             *steps = c.alpha_steps;
         }
-        *self.actor_loss = None;
+        ac.actor_loss = None;
         Ok(())
     }
 }
@@ -543,10 +545,7 @@ impl<'a> Td3<'a> {
     fn parts(&self) -> Parts<'_, 'a> {
         Parts {
             shapes: self.shapes(),
-            actor: &self.actor,
-            critics: [Some(&self.critic1), self.critic2.as_ref()],
-            experience: &self.experience,
-            rng: &self.rng,
+            ac: &self.ac,
             extra: Extra::Noise(self.noise.ou),
         }
     }
@@ -554,13 +553,9 @@ impl<'a> Td3<'a> {
     fn parts_mut(&mut self) -> PartsMut<'_, 'a> {
         PartsMut {
             shapes: self.shapes(),
-            actor: &mut self.actor,
-            critics: [Some(&mut self.critic1), self.critic2.as_mut()],
-            experience: &mut self.experience,
-            rng: &mut self.rng,
+            ac: &mut self.ac,
             noise: Some(&mut self.noise.ou),
             alpha: None,
-            actor_loss: &mut self.actor_loss,
         }
     }
 }
@@ -582,10 +577,7 @@ impl<'a> Sac<'a> {
     fn parts(&self) -> Parts<'_, 'a> {
         Parts {
             shapes: self.shapes(),
-            actor: &self.actor,
-            critics: [Some(&self.critic1), Some(&self.critic2)],
-            experience: &self.experience,
-            rng: &self.rng,
+            ac: &self.ac,
             extra: Extra::Alpha {
                 log_alpha: self.log_alpha,
                 steps: self.alpha_steps,
@@ -597,17 +589,13 @@ impl<'a> Sac<'a> {
     fn parts_mut(&mut self) -> PartsMut<'_, 'a> {
         PartsMut {
             shapes: self.shapes(),
-            actor: &mut self.actor,
-            critics: [Some(&mut self.critic1), Some(&mut self.critic2)],
-            experience: &mut self.experience,
-            rng: &mut self.rng,
+            ac: &mut self.ac,
             noise: None,
             alpha: Some((
                 &mut self.log_alpha,
                 &mut self.alpha_steps,
                 &mut self.alpha_state,
             )),
-            actor_loss: &mut self.actor_loss,
         }
     }
 }
