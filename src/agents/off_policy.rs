@@ -335,6 +335,9 @@ impl<'a> Trained<'a> {
     }
 
     /// Copies the freshly drawn parameters to the target, zeroes the state.
+    // One copy for the three networks, not one inlined per network: the
+    // firmware's TD3 image is 200 bytes smaller.
+    #[inline(never)]
     pub(super) fn init(&mut self) {
         if !self.target.is_empty() {
             self.target.copy_from_slice(self.params);
@@ -422,6 +425,8 @@ pub(super) struct Networks<'c> {
 
 impl Networks<'_> {
     /// Floats of the networks' memory, saturating.
+    // Inlined into each agent's length (64 bytes of the TD3 firmware image).
+    #[inline]
     pub(super) const fn mem_len(&self) -> usize {
         let (a, c, opt) = (
             self.actor.param_count(),
@@ -543,15 +548,14 @@ impl<'a> ActorCritic<'a> {
         }
     }
 
-    /// Checks the arguments of an act; during the random steps writes a
-    /// uniform action in the bounds and returns `true`.
-    pub(super) fn random_act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<bool, Error> {
-        self.experience.check_act(obs, action)?;
+    /// During the random steps writes a uniform action in the bounds into
+    /// `action` (checked by the caller) and returns `true`.
+    pub(super) fn random_act(&mut self, action: &mut [f32]) -> bool {
         let random = self.experience.in_random_phase();
         if random {
             self.experience.random_action(&mut self.rng, action);
         }
-        Ok(random)
+        random
     }
 
     /// Stores a transition ([`Experience::observe`]); `true` if it ended

@@ -486,7 +486,8 @@ impl<'a> Sac<'a> {
     /// A sampled action `tanh(mean + σ·ε)` in environment units (uniform in
     /// the bounds during [`SacConfig::random_steps`]).
     pub fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), Error> {
-        if self.ac.random_act(obs, action)? {
+        self.ac.experience.check_act(obs, action)?;
+        if self.ac.random_act(action) {
             return Ok(());
         }
         let dim = self.cfg.action_dim();

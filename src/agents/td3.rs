@@ -455,7 +455,8 @@ impl<'a> Td3<'a> {
     /// [`Td3Config::random_steps`], else `μ(s)` plus noise, clipped to the
     /// bounds (Fujimoto et al. 2018, Algorithm 1: `a ~ π(s) + ε`).
     pub fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), Error> {
-        if self.ac.random_act(obs, action)? {
+        self.ac.experience.check_act(obs, action)?;
+        if self.ac.random_act(action) {
             return Ok(());
         }
         let mut unit = [0.0; MAX_ACTION_DIM];
