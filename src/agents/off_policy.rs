@@ -336,7 +336,7 @@ impl<'a> Trained<'a> {
 
     /// Copies the freshly drawn parameters to the target, zeroes the state.
     // One copy for the three networks, not one inlined per network: the
-    // firmware's TD3 image is 200 bytes smaller.
+    // firmware's TD3 image is 184 bytes smaller.
     #[inline(never)]
     pub(super) fn init(&mut self) {
         if !self.target.is_empty() {
