@@ -22,7 +22,9 @@
 //! environments' last values).
 
 use super::bytes::{check_f32s, read_f32s, Reader, Writer};
-use super::components::{read_counts, read_optimizer, write_counts, write_optimizer, COUNTS_LEN};
+use super::components::{
+    optimizer_payload, read_counts, read_optimizer, write_counts, write_optimizer, COUNTS_LEN,
+};
 use super::policy::{self, PolicySection};
 use super::{
     check_room, container_len, open, read_rng, section, tag, write_crc, write_header, write_rng,
@@ -209,7 +211,8 @@ impl Ppo<'_> {
         let width = self.rollout_actions().len() / n;
         let params = self.all_params().len();
         let actor = policy::payload_len(&cfg.actor);
-        let optimizer = 12 + 8 * params;
+        // Adam: two moments a parameter.
+        let optimizer = optimizer_payload(2 * params);
         let state = state_len(self);
         let rollout = 16 + 4 * (n * (o + width + 4) + cfg.n_envs);
         // No critic section with `shared`.
