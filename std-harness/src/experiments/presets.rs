@@ -921,6 +921,18 @@ fn ppo_presets() -> Vec<Preset> {
             "RL-Zoo's MountainCarContinuous-v0 PPO: 1 env x 8 steps, 10 epochs, gamma 0.9999, lr 7.77e-5, ent 0.00429, clip 0.1, gSDE with log std from -3.29 (new noise each rollout), SB3's non-orthogonal init, observations and rewards normalised, 20k steps; batch 8 (SB3 takes RL-Zoo's 256 as the whole 8-step rollout)",
         ),
         ppo_preset(
+            "best-mountaincarcontinuous-ppo",
+            "MountainCarContinuous-v0",
+            zoo_mountaincar_continuous_ppo(false),
+            20_000,
+            "zoo-mountaincarcontinuous-ppo with greedy evaluations of 10 episodes every 1,000 steps keeping the best agent (SB3's EvalCallback with a best-model path), which the row scores: a seed that reaches the flag and later forgets it keeps the agent that reached it",
+        )
+        .metric(Metric::BestEvaluation)
+        .keep_best(KeepBest {
+            every_steps: 1_000,
+            episodes: 10,
+        }),
+        ppo_preset(
             "mountaincarcontinuous-ppo-tanh",
             "MountainCarContinuous-v0",
             zoo_mountaincar_continuous_ppo(true),
@@ -1249,12 +1261,19 @@ mod tests {
 
     /// best-bipedalwalker-td3 keeps its best agent with the periodic
     /// evaluations of `train --eval-every 25000 --eval-every-episodes 10`
-    /// (the README's BipedalWalker runs), and only it keeps one.
+    /// (the README's BipedalWalker runs), best-mountaincarcontinuous-ppo
+    /// with those of `--eval-every 1000`, and only they keep one, each
+    /// scored by it.
     #[test]
-    fn only_best_bipedalwalker_keeps_its_best_agent() {
+    fn only_the_best_presets_keep_their_best_agent() {
         for p in all() {
-            let expected = (p.name == "best-bipedalwalker-td3").then_some(Periodic {
-                every_steps: 25_000,
+            let every_steps = match p.name {
+                "best-bipedalwalker-td3" => Some(25_000),
+                "best-mountaincarcontinuous-ppo" => Some(1_000),
+                _ => None,
+            };
+            let expected = every_steps.map(|every_steps| Periodic {
+                every_steps,
                 episodes: 10,
                 seed: 3 + PERIODIC_SEED_OFFSET,
             });
