@@ -171,16 +171,16 @@ impl<'a> Experience<'a> {
             action_dim: bounds.dim(),
         };
         // In `experience_lens`'s order.
-        let mut lens = experience_lens(shape, schedule.batch_size).into_iter();
-        let mut next = || take(rest, lens.next().unwrap_or(0));
+        let [obs, actions, rewards, next_obs, not_done, replay] =
+            experience_lens(shape, schedule.batch_size);
         let batch = Batch {
-            obs: next(),
-            actions: next(),
-            rewards: next(),
-            next_obs: next(),
-            not_done: next(),
+            obs: take(rest, obs),
+            actions: take(rest, actions),
+            rewards: take(rest, rewards),
+            next_obs: take(rest, next_obs),
+            not_done: take(rest, not_done),
         };
-        let replay = Replay::new(shape, next())?;
+        let replay = Replay::new(shape, take(rest, replay))?;
         Ok(Self {
             bounds,
             replay,
@@ -499,12 +499,10 @@ impl<'a> ActorCritic<'a> {
         nets.critic.init_params(critic1.params, &mut rng)?;
         if let Some(critic2) = &mut critic2 {
             nets.critic.init_params(critic2.params, &mut rng)?;
+            critic2.init();
         }
         actor.init();
         critic1.init();
-        if let Some(critic2) = &mut critic2 {
-            critic2.init();
-        }
         let ac = Self {
             rng,
             actor,

@@ -356,6 +356,9 @@ impl<'a> Td3<'a> {
             train_every: cfg.train_every,
             gradient_steps: cfg.gradient_steps,
         };
+        // Before the networks: the firmware's TD3 image is 112 bytes
+        // smaller than with the noise built after them.
+        let noise = Noise::new(cfg.exploration, cfg.action_dim())?;
         let (ac, work) = ActorCritic::new(
             networks(&cfg, family),
             cfg.obs_dim(),
@@ -367,24 +370,24 @@ impl<'a> Td3<'a> {
             work_buffers(family),
             |rest| {
                 // In `work_lens`'s order.
-                let mut lens = work_lens(&cfg, family).into_iter();
-                let mut t = || take(rest, lens.next().unwrap_or(0));
+                let [actor_tape, critic_tape, scratch, next_actions, grad_actions, targets, next_q2, grad_q] =
+                    work_lens(&cfg, family);
                 Work {
-                    actor_tape: t(),
-                    critic_tape: t(),
-                    scratch: t(),
-                    next_actions: t(),
-                    grad_actions: t(),
-                    targets: t(),
-                    next_q2: t(),
-                    grad_q: t(),
+                    actor_tape: take(rest, actor_tape),
+                    critic_tape: take(rest, critic_tape),
+                    scratch: take(rest, scratch),
+                    next_actions: take(rest, next_actions),
+                    grad_actions: take(rest, grad_actions),
+                    targets: take(rest, targets),
+                    next_q2: take(rest, next_q2),
+                    grad_q: take(rest, grad_q),
                 }
             },
         )?;
         Ok(Self {
             cfg,
             ac,
-            noise: Noise::new(cfg.exploration, cfg.action_dim())?,
+            noise,
             work,
         })
     }
