@@ -3,7 +3,8 @@
 //! (The full experiments are `rlcore-harness reproduce`.)
 
 use indicatif::ProgressBar;
-use rlcore_harness::experiments::presets::{self, AgentConfig};
+use rlcore_harness::experiments::agents::AgentConfig;
+use rlcore_harness::experiments::presets;
 use rlcore_harness::experiments::run::{run, RunResult, RunSpec};
 use rlcore_harness::experiments::{mean, Budget};
 

@@ -6,7 +6,8 @@ use indicatif::ProgressBar;
 use rlcore::agents::actor::ActionBounds;
 use rlcore::agents::sarsa::{Sarsa, SarsaConfig};
 use rlcore_harness::envs::make;
-use rlcore_harness::experiments::presets::{self, AgentConfig};
+use rlcore_harness::experiments::agents::AgentConfig;
+use rlcore_harness::experiments::presets;
 use rlcore_harness::experiments::run::{
     evaluate_saved, run, RunResult, RunSpec, PERIODIC_SEED_OFFSET,
 };

@@ -8,7 +8,8 @@ use std::path::{Path, PathBuf};
 use indicatif::ProgressBar;
 use rlcore::agents::actor::ActionBounds;
 use rlcore::agents::sarsa::SarsaConfig;
-use rlcore_harness::experiments::presets::{self, AgentConfig};
+use rlcore_harness::experiments::agents::AgentConfig;
+use rlcore_harness::experiments::presets;
 use rlcore_harness::experiments::run::{
     run, CheckpointSpec, RunResult, RunSpec, PERIODIC_SEED_OFFSET,
 };

@@ -213,7 +213,8 @@ impl<T: crate::envs::Env + crate::render::Render> RenderEnv for T {}
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiments::presets::{self, AgentConfig};
+    use crate::experiments::agents::AgentConfig;
+    use crate::experiments::presets;
     use crate::learners::Continuous;
     use rlcore::agents::ppo::{Ppo, PpoConfig, PpoPolicy};
     use rlcore::agents::{Checkpoint, DiscreteAgent, Transition};

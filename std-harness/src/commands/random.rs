@@ -3,7 +3,7 @@
 use clap::Args;
 use indicatif::ProgressBar;
 
-use crate::experiments::presets::AgentConfig;
+use crate::experiments::agents::AgentConfig;
 use crate::experiments::run::{run, RunSpec};
 use crate::experiments::{mean, std_dev, Budget};
 

@@ -12,9 +12,10 @@ use indicatif::{MultiProgress, ProgressBar};
 use serde::{Deserialize, Serialize};
 
 use super::train::progress_bar;
+use crate::experiments::agents::AgentConfig;
 use crate::experiments::checkpoint;
 use crate::experiments::output::{self, RunOutput};
-use crate::experiments::presets::{self, AgentConfig, Metric, Preset};
+use crate::experiments::presets::{self, Metric, Preset};
 use crate::experiments::report::{markdown, Row};
 use crate::experiments::run::{run, run_key, CheckpointSpec, RunResult, RunSpec};
 use crate::experiments::{mean, Budget};

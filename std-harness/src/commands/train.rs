@@ -6,18 +6,18 @@ use std::path::PathBuf;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::envs::{make, Space};
+use crate::experiments::agents::AgentConfig;
 use crate::experiments::checkpoint;
 use crate::experiments::output::{self, RunOutput};
-use crate::experiments::presets::{self, AgentConfig};
+use crate::experiments::presets;
 use crate::experiments::run::{run, CheckpointSpec, RunSpec, PERIODIC_SEED_OFFSET};
 use crate::experiments::{mean, std_dev, Budget, Periodic};
 
 /// Arguments of `train`.
 #[derive(Args, Debug, Clone)]
 pub struct TrainArgs {
-    /// Agent: `dqn`, `ddpg`, `td3`, `sac` or `random`, with default sizes
-    /// for the environment (ignored with --preset, which names its own;
+    /// Agent: `dqn`, `ddpg`, `td3`, `sac`, `ppo` or `random`, with default
+    /// sizes for the environment (ignored with --preset, which names its own;
     /// SARSA runs through its presets).
     #[arg(long)]
     pub agent: Option<String>,
@@ -89,55 +89,6 @@ pub fn progress_bar(budget: Budget, label: &str) -> ProgressBar {
     bar
 }
 
-/// A default configuration of `agent` sized for `env`.
-pub fn default_agent(agent: &str, env: &str) -> Result<AgentConfig, String> {
-    let e = make(env).map_err(|e| e.to_string())?;
-    match agent {
-        "random" => Ok(AgentConfig::Random),
-        "dqn" => {
-            let Space::Discrete { n } = e.action_space() else {
-                return Err(format!(
-                    "dqn needs a discrete action space; {env} has a continuous one"
-                ));
-            };
-            let mut cfg = presets::fast_cartpole_dqn();
-            let hidden = cfg.network.layers()[0].units;
-            cfg.network = rlcore::nn::MlpShape::new(e.observation_space().dim())
-                .dense(hidden, rlcore::nn::Activation::Relu)
-                .dense(hidden, rlcore::nn::Activation::Relu)
-                .dense(n, rlcore::nn::Activation::Linear);
-            Ok(AgentConfig::Dqn(cfg))
-        }
-        "ddpg" | "td3" | "sac" => {
-            let Space::Box { low, high } = e.action_space() else {
-                return Err(format!(
-                    "{agent} needs a continuous action space; {env} has a discrete one (try dqn)"
-                ));
-            };
-            let (low, high): (Vec<f32>, Vec<f32>) = (
-                low.iter().map(|&v| v as f32).collect(),
-                high.iter().map(|&v| v as f32).collect(),
-            );
-            let bounds = rlcore::agents::actor::ActionBounds::new(&low, &high)
-                .map_err(|e| format!("{env}'s action bounds: {e}"))?;
-            let (obs, act) = (e.observation_space().dim(), low.len());
-            // RLtools' sizes: 64-64 networks, batch 100, replay 10,000.
-            Ok(match agent {
-                "ddpg" => AgentConfig::Ddpg(presets::small_ddpg(obs, act, bounds)),
-                "td3" => AgentConfig::Td3(presets::rltools_td3(obs, act, bounds)),
-                _ => AgentConfig::Sac(presets::small_sac(obs, act, bounds)),
-            })
-        }
-        "sarsa" => Err(
-            "sarsa's features depend on the environment: give a preset (`rlcore-harness presets` lists the SARSA ones, e.g. tiles-mountaincar-sarsa)"
-                .to_string(),
-        ),
-        other => Err(format!(
-            "unknown agent `{other}`; known agents: dqn, ddpg, td3, sac, random (sarsa through its presets)"
-        )),
-    }
-}
-
 /// Runs `train`; returns the process exit status.
 pub fn main(args: &TrainArgs) -> i32 {
     match train(args) {
@@ -181,7 +132,7 @@ fn train(args: &TrainArgs) -> Result<(), String> {
                 let agent = args.agent.as_deref().ok_or("give --agent (or --preset)")?;
                 (
                     env.clone(),
-                    default_agent(agent, &env)?,
+                    AgentConfig::default_for(agent, &env)?,
                     Budget::Episodes(200),
                     20,
                     None,
@@ -330,35 +281,4 @@ fn train(args: &TrainArgs) -> Result<(), String> {
     }
     println!("wrote {}", dir.display());
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn default_agents_fit_their_environments() {
-        match default_agent("td3", "Pendulum-v1") {
-            Ok(AgentConfig::Td3(cfg)) => {
-                assert_eq!(cfg.actor.inputs(), 3);
-                assert_eq!(cfg.action_bounds.dim(), 1);
-            }
-            other => panic!("td3 on Pendulum: {other:?}"),
-        }
-        assert!(matches!(
-            default_agent("sac", "LunarLanderContinuous-v3"),
-            Ok(AgentConfig::Sac(_))
-        ));
-        assert!(matches!(
-            default_agent("ddpg", "MountainCarContinuous-v0"),
-            Ok(AgentConfig::Ddpg(_))
-        ));
-        let wrong = default_agent("td3", "CartPole-v1").unwrap_err();
-        assert!(wrong.contains("continuous action space"), "{wrong}");
-        let wrong = default_agent("dqn", "Pendulum-v1").unwrap_err();
-        assert!(wrong.contains("discrete action space"), "{wrong}");
-        let unknown = default_agent("ppo", "CartPole-v1").unwrap_err();
-        assert!(unknown.contains("known agents"), "{unknown}");
-        assert!(default_agent("sarsa", "MountainCar-v0").is_err());
-    }
 }

@@ -5,6 +5,7 @@
 //! generator is numpy's, seeded once as Gymnasium's `reset(seed=seed)` is and
 //! then carried across episodes; the agent is seeded from the same number.
 
+pub mod agents;
 pub mod checkpoint;
 pub mod history;
 pub mod output;

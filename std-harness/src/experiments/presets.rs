@@ -18,60 +18,9 @@ use rlcore::optim::{AdamConfig, Optimizer};
 use rlcore::prioritized::PrioritizedConfig;
 use rlcore::{Clock, Schedule};
 
+use super::agents::AgentConfig;
 use super::run::PERIODIC_SEED_OFFSET;
 use super::{Budget, Periodic, SolveCheck};
-
-/// An agent's configuration, whichever the agent. (Configurations are
-/// small plain values built once per run; boxing them would buy nothing.)
-#[allow(clippy::large_enum_variant)]
-#[derive(Clone, Debug)]
-pub enum AgentConfig {
-    /// Deep Q-learning.
-    Dqn(DqnConfig),
-    /// Semi-gradient SARSA(λ) over RBF or tile features.
-    Sarsa(SarsaConfig),
-    /// Deep deterministic policy gradient.
-    Ddpg(DdpgConfig),
-    /// Twin delayed DDPG.
-    Td3(Td3Config),
-    /// Soft actor-critic.
-    Sac(SacConfig),
-    /// Proximal policy optimization over `n_envs` environments in lockstep.
-    Ppo(PpoConfig),
-    /// Uniform random actions.
-    Random,
-}
-
-impl AgentConfig {
-    /// The agent's name as the CLI spells it.
-    pub fn agent_name(&self) -> &'static str {
-        match self {
-            AgentConfig::Dqn(_) => "dqn",
-            AgentConfig::Sarsa(_) => "sarsa",
-            AgentConfig::Ddpg(_) => "ddpg",
-            AgentConfig::Td3(_) => "td3",
-            AgentConfig::Sac(_) => "sac",
-            AgentConfig::Ppo(_) => "ppo",
-            AgentConfig::Random => "random",
-        }
-    }
-
-    /// Bytes of caller memory the agent is built in (its `mem_len` floats),
-    /// or `None` for the random agent, which needs none.
-    pub fn mem_bytes(&self) -> Option<usize> {
-        use rlcore::agents::{ddpg::Ddpg, dqn::Dqn, ppo::Ppo, sac::Sac, sarsa::Sarsa, td3::Td3};
-        let floats = match self {
-            AgentConfig::Dqn(c) => Dqn::mem_len(c),
-            AgentConfig::Sarsa(c) => Sarsa::mem_len(c),
-            AgentConfig::Ddpg(c) => Ddpg::mem_len(c),
-            AgentConfig::Td3(c) => Td3::mem_len(c),
-            AgentConfig::Sac(c) => Sac::mem_len(c),
-            AgentConfig::Ppo(c) => Ppo::mem_len(c),
-            AgentConfig::Random => return None,
-        };
-        Some(floats * core::mem::size_of::<f32>())
-    }
-}
 
 /// How `reproduce` turns a run into one number.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -776,6 +725,14 @@ fn gaussian(dims: usize, bound: f32, log_std_init: f32) -> PpoPolicy {
         log_std_init,
         squash: false,
     }
+}
+
+/// SB3's default PPO for `obs` observations and `outputs` policy outputs
+/// (actions for a categorical policy, dimensions for a Gaussian one): one
+/// environment × 2,048 steps, 10 epochs of batch 64, 64-64 tanh networks,
+/// γ 0.99, λ 0.95, clip 0.2, Adam at 3·10⁻⁴ (`train --agent ppo`).
+pub fn sb3_default_ppo(obs: usize, policy: PpoPolicy, outputs: usize) -> PpoConfig {
+    zoo_ppo(obs, policy, outputs, 1, 2048, |_| {})
 }
 
 /// RL-Zoo's CartPole-v1 PPO: 8 environments of 32 steps, batch 256, 20

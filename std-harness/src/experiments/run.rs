@@ -2,21 +2,14 @@
 //! evaluate, and hand back what happened.
 
 use indicatif::ProgressBar;
-use rlcore::agents::ddpg::Ddpg;
-use rlcore::agents::dqn::Dqn;
-use rlcore::agents::ppo::{Ppo, PpoPolicy};
-use rlcore::agents::sac::Sac;
-use rlcore::agents::sarsa::Sarsa;
-use rlcore::agents::td3::Td3;
-use rlcore::agents::{ActionSpace, Agent};
 
-use super::presets::AgentConfig;
+use super::agents::AgentConfig;
 use super::{
     checkpoint, evaluate, train, train_lockstep, Budget, Checks, EpisodeRecord, EvalRecord,
     Periodic, Persist, SolveCheck, Solved,
 };
 use crate::envs::{make, Env, Space};
-use crate::learners::{Continuous, Discrete, Learner, PolicyLearner, RandomLearner};
+use crate::learners::Learner;
 
 /// What to run.
 #[derive(Clone, Debug)]
@@ -175,37 +168,14 @@ pub fn evaluate_saved(
 }
 
 /// Calls `f` with the agent in `saved`, as a run of `agent` saves it
-/// (`agent.rlc`, `best.rlc`), and `env`: a SARSA or PPO checkpoint is
-/// loaded into an agent of that configuration (a PPO one normalises
-/// observations with its saved statistics, as the agent did); any other
-/// bytes act as their policy network.
+/// ([`AgentConfig::with_saved`]).
 pub fn with_saved<R>(
     agent: &AgentConfig,
     saved: &[u8],
     env: &mut dyn Env,
     f: impl FnOnce(&mut dyn Learner, &mut dyn Env) -> R,
 ) -> Result<R, String> {
-    let kind = rlcore::persist::inspect(saved)
-        .map_err(|e| format!("not a loadable agent: {e}"))?
-        .kind;
-    let loading = |e: rlcore::Error| format!("loading the agent: {e}");
-    let mut mem = Vec::new();
-    Ok(match (agent, kind) {
-        (AgentConfig::Sarsa(cfg), _) => {
-            let mut agent = build::<Sarsa>(cfg, &mut mem, 0, &*env)?;
-            agent.load(saved).map_err(loading)?;
-            f(&mut Discrete(agent), env)
-        }
-        (AgentConfig::Ppo(cfg), rlcore::persist::SavedKind::PpoCheckpoint) => {
-            let mut agent = build::<Ppo>(cfg, &mut mem, 0, &*env)?;
-            agent.load(saved).map_err(loading)?;
-            match cfg.policy {
-                PpoPolicy::Categorical => f(&mut Discrete(agent), env),
-                PpoPolicy::Gaussian { .. } => f(&mut Continuous(agent), env),
-            }
-        }
-        _ => f(&mut PolicyLearner::load(saved, env.action_space())?, env),
-    })
+    agent.with_saved(saved, env, f)
 }
 
 /// Runs `spec`, advancing `progress` by the budget's unit.
@@ -235,10 +205,7 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
     // Every evaluation on a new environment (see `Checks::make_env`).
     let make_eval = || make(&spec.env).map_err(|e| e.to_string());
     // Environments stepped in lockstep (PPO's n_envs).
-    let lanes = match &spec.agent {
-        AgentConfig::Ppo(cfg) => cfg.n_envs,
-        _ => 1,
-    };
+    let lanes = spec.agent.lanes();
     let finish = |learner: &mut dyn Learner, env: &mut dyn Env| -> Result<RunResult, String> {
         let checks = (spec.solve.is_some() || spec.periodic.is_some()).then_some(Checks {
             make_env: &make_eval,
@@ -353,74 +320,5 @@ pub fn run(spec: &RunSpec, progress: &ProgressBar) -> Result<RunResult, String> 
             },
         })
     };
-    let mut mem = Vec::new();
-    match &spec.agent {
-        AgentConfig::Dqn(cfg) => {
-            let agent = build::<Dqn>(cfg, &mut mem, spec.seed, &*env)?;
-            finish(&mut Discrete(agent), &mut *env)
-        }
-        AgentConfig::Sarsa(cfg) => {
-            let agent = build::<Sarsa>(cfg, &mut mem, spec.seed, &*env)?;
-            finish(&mut Discrete(agent), &mut *env)
-        }
-        AgentConfig::Ddpg(cfg) => {
-            let agent = build::<Ddpg>(cfg, &mut mem, spec.seed, &*env)?;
-            finish(&mut Continuous(agent), &mut *env)
-        }
-        AgentConfig::Td3(cfg) => {
-            let agent = build::<Td3>(cfg, &mut mem, spec.seed, &*env)?;
-            finish(&mut Continuous(agent), &mut *env)
-        }
-        AgentConfig::Sac(cfg) => {
-            let agent = build::<Sac>(cfg, &mut mem, spec.seed, &*env)?;
-            finish(&mut Continuous(agent), &mut *env)
-        }
-        AgentConfig::Ppo(cfg) => {
-            let agent = build::<Ppo>(cfg, &mut mem, spec.seed, &*env)?;
-            match cfg.policy {
-                PpoPolicy::Categorical => finish(&mut Discrete(agent), &mut *env),
-                PpoPolicy::Gaussian { .. } => finish(&mut Continuous(agent), &mut *env),
-            }
-        }
-        AgentConfig::Random => {
-            let mut agent = RandomLearner::new(env.action_space(), spec.seed)
-                .map_err(|e| format!("random agent for {}: {e}", spec.env))?;
-            finish(&mut agent, &mut *env)
-        }
-    }
-}
-
-/// A core agent for `cfg` in `mem`, after checking that it fits `env`.
-fn build<'m, A: Agent<'m>>(
-    cfg: &A::Config,
-    mem: &'m mut Vec<f32>,
-    seed: u64,
-    env: &dyn Env,
-) -> Result<A, String> {
-    let (agent_obs, actions) = A::spaces(cfg);
-    let env_obs = env.observation_space().dim();
-    match (env.action_space(), actions) {
-        (Space::Discrete { n }, ActionSpace::Discrete(a)) if n == a && env_obs == agent_obs => {}
-        (Space::Discrete { n }, ActionSpace::Discrete(a)) => {
-            return Err(format!(
-                "the agent expects {agent_obs} observations and {a} actions; the environment has {env_obs} and {n}"
-            ))
-        }
-        (Space::Box { low, .. }, ActionSpace::Continuous(d))
-            if low.len() == d && env_obs == agent_obs => {}
-        (Space::Box { low, .. }, ActionSpace::Continuous(d)) => {
-            return Err(format!(
-                "the agent expects {agent_obs} observations and {d} action dimensions; the environment has {env_obs} and {}",
-                low.len()
-            ))
-        }
-        (Space::Box { .. }, ActionSpace::Discrete(_)) => {
-            return Err("this agent needs a discrete action space".into())
-        }
-        (Space::Discrete { .. }, ActionSpace::Continuous(_)) => {
-            return Err("this agent needs a continuous (box) action space".into())
-        }
-    }
-    *mem = vec![0.0f32; A::mem_len(cfg)];
-    A::new(cfg.clone(), mem, seed).map_err(|e| format!("invalid {} configuration: {e}", A::NAME))
+    spec.agent.drive(spec.seed, &mut *env, finish)?
 }
