@@ -171,16 +171,16 @@ impl<'a> Experience<'a> {
             action_dim: bounds.dim(),
         };
         // In `experience_lens`'s order.
-        let [obs, actions, rewards, next_obs, not_done, replay] =
-            experience_lens(shape, schedule.batch_size);
+        let mut lens = experience_lens(shape, schedule.batch_size).into_iter();
+        let mut next = || take(rest, lens.next().unwrap_or(0));
         let batch = Batch {
-            obs: take(rest, obs),
-            actions: take(rest, actions),
-            rewards: take(rest, rewards),
-            next_obs: take(rest, next_obs),
-            not_done: take(rest, not_done),
+            obs: next(),
+            actions: next(),
+            rewards: next(),
+            next_obs: next(),
+            not_done: next(),
         };
-        let replay = Replay::new(shape, take(rest, replay))?;
+        let replay = Replay::new(shape, next())?;
         Ok(Self {
             bounds,
             replay,

@@ -370,17 +370,17 @@ impl<'a> Td3<'a> {
             work_buffers(family),
             |rest| {
                 // In `work_lens`'s order.
-                let [actor_tape, critic_tape, scratch, next_actions, grad_actions, targets, next_q2, grad_q] =
-                    work_lens(&cfg, family);
+                let mut lens = work_lens(&cfg, family).into_iter();
+                let mut t = || take(rest, lens.next().unwrap_or(0));
                 Work {
-                    actor_tape: take(rest, actor_tape),
-                    critic_tape: take(rest, critic_tape),
-                    scratch: take(rest, scratch),
-                    next_actions: take(rest, next_actions),
-                    grad_actions: take(rest, grad_actions),
-                    targets: take(rest, targets),
-                    next_q2: take(rest, next_q2),
-                    grad_q: take(rest, grad_q),
+                    actor_tape: t(),
+                    critic_tape: t(),
+                    scratch: t(),
+                    next_actions: t(),
+                    grad_actions: t(),
+                    targets: t(),
+                    next_q2: t(),
+                    grad_q: t(),
                 }
             },
         )?;
