@@ -8,7 +8,6 @@ use rlcore::agents::sarsa::{Sarsa, SarsaConfig, Traces};
 use rlcore::persist::SavedKind;
 
 use crate::envs::{make, Space};
-use crate::experiments::run::with_saved;
 use crate::experiments::{evaluate, mean, std_dev};
 use crate::learners::{ActionBuf, Discrete, Learner, PolicyLearner};
 
@@ -99,15 +98,17 @@ fn eval(args: &EvalArgs) -> Result<(), String> {
             })?;
             let preset = crate::experiments::presets::find(name)
                 .ok_or_else(|| format!("unknown preset `{name}`"))?;
-            with_saved(&preset.agent, &bytes, &mut *env, |learner, env| {
-                let returns =
-                    evaluate(env, learner, args.seed, args.episodes).map_err(|e| e.to_string())?;
-                if let Some(path) = &args.render {
-                    render(&args.env, learner, args.seed, path)?;
-                }
-                Ok::<_, String>(returns)
-            })
-            .map_err(|e| format!("{file}: {e}"))??
+            preset
+                .agent
+                .with_saved(&bytes, &mut *env, |learner, env| {
+                    let returns = evaluate(env, learner, args.seed, args.episodes)
+                        .map_err(|e| e.to_string())?;
+                    if let Some(path) = &args.render {
+                        render(&args.env, learner, args.seed, path)?;
+                    }
+                    Ok::<_, String>(returns)
+                })
+                .map_err(|e| format!("{file}: {e}"))??
         }
         _ => {
             let mut policy = PolicyLearner::load(&bytes, env.action_space())
@@ -274,7 +275,9 @@ mod tests {
         let own = greedy(&mut Discrete(agent));
         let mut env = make("Acrobot-v1").unwrap();
         let preset_agent = presets::find(name).unwrap().agent;
-        let rebuilt = with_saved(&preset_agent, &bytes, &mut *env, |l, _| greedy(l)).unwrap();
+        let rebuilt = preset_agent
+            .with_saved(&bytes, &mut *env, |l, _| greedy(l))
+            .unwrap();
         assert_eq!(rebuilt, own);
         let space = env.action_space();
         let actor_alone = greedy(&mut PolicyLearner::load(&bytes, space).unwrap());
@@ -350,7 +353,9 @@ mod tests {
             let own = greedy(&mut agent);
             let mut env = make("Pendulum-v1").unwrap();
             let saved = AgentConfig::Ppo(cfg);
-            let rebuilt = with_saved(&saved, &bytes, &mut *env, |l, _| greedy(l)).unwrap();
+            let rebuilt = saved
+                .with_saved(&bytes, &mut *env, |l, _| greedy(l))
+                .unwrap();
             assert_eq!(rebuilt, own);
             let space = env.action_space();
             let actor_alone = greedy(&mut PolicyLearner::load(&bytes, space).unwrap());

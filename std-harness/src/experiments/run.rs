@@ -154,7 +154,7 @@ fn best_eval(spec: &RunSpec, saved: &[u8], env: &mut dyn Env) -> Result<Vec<f64>
 }
 
 /// The greedy returns on `episodes` resets of `env` from `seed` of the
-/// agent in `saved`, as a run of `agent` saves it (see [`with_saved`]).
+/// agent in `saved`, as a run of `agent` saves it (see [`AgentConfig::with_saved`]).
 pub fn evaluate_saved(
     agent: &AgentConfig,
     saved: &[u8],
@@ -162,20 +162,9 @@ pub fn evaluate_saved(
     seed: u64,
     episodes: usize,
 ) -> Result<Vec<f64>, String> {
-    with_saved(agent, saved, env, |learner, env| {
+    agent.with_saved(saved, env, |learner, env| {
         evaluate(env, learner, seed, episodes).map_err(|e| e.to_string())
     })?
-}
-
-/// Calls `f` with the agent in `saved`, as a run of `agent` saves it
-/// ([`AgentConfig::with_saved`]).
-pub fn with_saved<R>(
-    agent: &AgentConfig,
-    saved: &[u8],
-    env: &mut dyn Env,
-    f: impl FnOnce(&mut dyn Learner, &mut dyn Env) -> R,
-) -> Result<R, String> {
-    agent.with_saved(saved, env, f)
 }
 
 /// Runs `spec`, advancing `progress` by the budget's unit.
