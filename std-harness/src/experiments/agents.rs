@@ -70,9 +70,7 @@ impl AgentConfig {
         };
         Some(floats * core::mem::size_of::<f32>())
     }
-}
 
-impl AgentConfig {
     /// Environments the agent steps in lockstep (PPO's `n_envs`; 1 for
     /// every other agent).
     pub fn lanes(&self) -> usize {
@@ -118,7 +116,7 @@ impl AgentConfig {
             }
             AgentConfig::Random => {
                 let mut agent = RandomLearner::new(env.action_space(), seed)
-                    .map_err(|e| format!("random agent: {e}"))?;
+                    .map_err(|e| format!("random agent for {}: {e}", env.id()))?;
                 f(&mut agent, env)
             }
         })
@@ -318,7 +316,9 @@ mod tests {
             ("dqn", "CartPole-v1"),
             ("ppo", "CartPole-v1"),
             ("ppo", "Pendulum-v1"),
+            ("ddpg", "Pendulum-v1"),
             ("td3", "Pendulum-v1"),
+            ("sac", "Pendulum-v1"),
             ("random", "Pendulum-v1"),
         ] {
             let cfg = AgentConfig::default_for(agent, env).unwrap();
