@@ -324,21 +324,6 @@ mod tests {
     use std::vec;
     use std::vec::Vec;
 
-    impl point::Agent for Ddpg<'_> {
-        fn act(&mut self, obs: &[f32], action: &mut [f32]) {
-            Ddpg::act(self, obs, action).unwrap()
-        }
-        fn act_greedy(&mut self, obs: &[f32], action: &mut [f32]) {
-            Ddpg::act_greedy(self, obs, action).unwrap()
-        }
-        fn observe(&mut self, t: &Transition<'_, &[f32]>) {
-            Ddpg::observe(self, t).unwrap()
-        }
-        fn train_when_due(&mut self) -> Option<f32> {
-            Ddpg::train_when_due(self).unwrap()
-        }
-    }
-
     /// A DDPG for the point problem with either critic form.
     fn point_config(critic: CriticShape) -> DdpgConfig {
         DdpgConfig {

@@ -661,7 +661,7 @@ pub(super) mod divergence {
 /// drive a point to the origin.
 #[cfg(test)]
 pub(super) mod point {
-    use super::super::Transition;
+    use super::super::{ContinuousAgent, Transition};
     use crate::Rng;
     use std::vec::Vec;
 
@@ -706,23 +706,15 @@ pub(super) mod point {
         }
     }
 
-    /// The verbs the learning tests drive.
-    pub trait Agent {
-        fn act(&mut self, obs: &[f32], action: &mut [f32]);
-        fn act_greedy(&mut self, obs: &[f32], action: &mut [f32]);
-        fn observe(&mut self, t: &Transition<'_, &[f32]>);
-        fn train_when_due(&mut self) -> Option<f32>;
-    }
-
     /// Trains for `steps` environment steps; returns the losses seen.
-    pub fn train(agent: &mut impl Agent, steps: usize, seed: u64) -> Vec<f32> {
+    pub fn train<'m>(agent: &mut impl ContinuousAgent<'m>, steps: usize, seed: u64) -> Vec<f32> {
         let mut rng = Rng::new(seed);
         let mut env = Point::random(&mut rng);
         let mut losses = Vec::new();
         for _ in 0..steps {
             let obs = env.obs();
             let mut action = [0.0];
-            agent.act(&obs, &mut action);
+            agent.act(&obs, &mut action).unwrap();
             let (reward, terminated, truncated) = env.step(action[0]);
             let next = env.obs();
             agent.observe(&Transition {
@@ -732,8 +724,9 @@ pub(super) mod point {
                 next_obs: &next,
                 terminated,
                 truncated,
-            });
-            if let Some(loss) = agent.train_when_due() {
+            })
+            .unwrap();
+            if let Some(loss) = agent.train_when_due().unwrap() {
                 losses.push(loss);
             }
             if terminated || truncated {
@@ -765,10 +758,10 @@ pub(super) mod point {
     /// The learning criterion every agent must meet: a greedy return
     /// within 0.25 of the best policy's and far above doing nothing or
     /// acting at random, and greedy actions that point to the origin.
-    pub fn assert_learned(agent: &mut impl Agent, name: &str) {
+    pub fn assert_learned<'m>(agent: &mut impl ContinuousAgent<'m>, name: &str) {
         let mut greedy = |x: f32| {
             let mut a = [0.0];
-            agent.act_greedy(&[x], &mut a);
+            agent.act_greedy(&[x], &mut a).unwrap();
             a[0]
         };
         let learned = mean_return(&mut greedy);

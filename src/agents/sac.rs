@@ -766,21 +766,6 @@ mod tests {
     use std::vec;
     use std::vec::Vec;
 
-    impl point::Agent for Sac<'_> {
-        fn act(&mut self, obs: &[f32], action: &mut [f32]) {
-            Sac::act(self, obs, action).unwrap()
-        }
-        fn act_greedy(&mut self, obs: &[f32], action: &mut [f32]) {
-            Sac::act_greedy(self, obs, action).unwrap()
-        }
-        fn observe(&mut self, t: &Transition<'_, &[f32]>) {
-            Sac::observe(self, t).unwrap()
-        }
-        fn train_when_due(&mut self) -> Option<f32> {
-            Sac::train_when_due(self).unwrap()
-        }
-    }
-
     /// Every buffer starts on a cache line, whatever the alignment of the
     /// memory: the last one carved (the replay) is aligned only if the
     /// slack counted for the skips before it sufficed.

@@ -657,21 +657,6 @@ mod tests {
     use std::vec;
     use std::vec::Vec;
 
-    impl point::Agent for Td3<'_> {
-        fn act(&mut self, obs: &[f32], action: &mut [f32]) {
-            Td3::act(self, obs, action).unwrap()
-        }
-        fn act_greedy(&mut self, obs: &[f32], action: &mut [f32]) {
-            Td3::act_greedy(self, obs, action).unwrap()
-        }
-        fn observe(&mut self, t: &Transition<'_, &[f32]>) {
-            Td3::observe(self, t).unwrap()
-        }
-        fn train_when_due(&mut self) -> Option<f32> {
-            Td3::train_when_due(self).unwrap()
-        }
-    }
-
     /// The tests of the update's mechanics run for both families: DDPG
     /// (one critic) is this agent too.
     const FAMILIES: [Family; 2] = [Family::Td3, Family::Ddpg];

@@ -668,7 +668,7 @@ mod tests {
     use crate::agents::noise::{Exploration, NoiseProcess};
     use crate::agents::sac::SacConfig;
     use crate::agents::td3::Td3Config;
-    use crate::agents::Transition;
+    use crate::agents::{Checkpoint, ContinuousAgent, Transition};
     use crate::nn::Activation::{Linear, Relu, Tanh};
     use crate::{Clock, Schedule};
     use std::vec;
@@ -748,7 +748,8 @@ mod tests {
         }
     }
 
-    /// The verbs the tests drive, the same for the three agents.
+    /// The tests' object-safe view of the contract, so that one closure
+    /// takes each of the three agents.
     trait Agent {
         fn act(&mut self, obs: &[f32], action: &mut [f32]);
         fn observe(&mut self, t: &Transition<'_, &[f32]>);
@@ -759,36 +760,29 @@ mod tests {
         fn actor(&self) -> (&MlpShape, &[f32]);
     }
 
-    macro_rules! agent {
-        ($t:ty) => {
-            impl Agent for $t {
-                fn act(&mut self, obs: &[f32], action: &mut [f32]) {
-                    <$t>::act(self, obs, action).unwrap()
-                }
-                fn observe(&mut self, t: &Transition<'_, &[f32]>) {
-                    <$t>::observe(self, t).unwrap()
-                }
-                fn train(&mut self) -> Option<f32> {
-                    <$t>::train_when_due(self).unwrap()
-                }
-                fn saved_len(&self) -> usize {
-                    <$t>::saved_len(self).unwrap()
-                }
-                fn save(&self, out: &mut [u8]) -> usize {
-                    <$t>::save(self, out).unwrap()
-                }
-                fn load(&mut self, bytes: &[u8]) -> Result<(), Error> {
-                    <$t>::load(self, bytes)
-                }
-                fn actor(&self) -> (&MlpShape, &[f32]) {
-                    (&self.config().actor, self.actor_params())
-                }
-            }
-        };
+    impl<'m, A: ContinuousAgent<'m> + Checkpoint> Agent for A {
+        fn act(&mut self, obs: &[f32], action: &mut [f32]) {
+            ContinuousAgent::act(self, obs, action).unwrap()
+        }
+        fn observe(&mut self, t: &Transition<'_, &[f32]>) {
+            ContinuousAgent::observe(self, t).unwrap()
+        }
+        fn train(&mut self) -> Option<f32> {
+            crate::agents::Agent::train_when_due(self).unwrap()
+        }
+        fn saved_len(&self) -> usize {
+            Checkpoint::saved_len(self).unwrap()
+        }
+        fn save(&self, out: &mut [u8]) -> usize {
+            Checkpoint::save(self, out).unwrap()
+        }
+        fn load(&mut self, bytes: &[u8]) -> Result<(), Error> {
+            Checkpoint::load(self, bytes)
+        }
+        fn actor(&self) -> (&MlpShape, &[f32]) {
+            self.policy().expect("an actor-critic's policy is its actor")
+        }
     }
-    agent!(Ddpg<'_>);
-    agent!(Td3<'_>);
-    agent!(Sac<'_>);
 
     /// `steps` transitions of a deterministic toy environment, in episodes
     /// ended by termination or truncation; returns the bits of the actions

@@ -22,7 +22,7 @@ use clap::{Args, ValueEnum};
 use rlcore::agents::ddpg::{Ddpg, DdpgConfig};
 use rlcore::agents::sac::{Sac, SacConfig};
 use rlcore::agents::td3::{Td3, Td3Config};
-use rlcore::agents::{Counters, Transition};
+use rlcore::agents::{ContinuousAgent, Counters, Transition};
 use rlcore::Error;
 
 use crate::envs::{make, Action, Env, Space};
@@ -86,40 +86,6 @@ pub struct BenchAcArgs {
     pub eval_episodes: u64,
 }
 
-/// The verbs the loop drives, the same for the three agents.
-trait Agent {
-    fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), Error>;
-    fn act_greedy(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), Error>;
-    fn observe(&mut self, t: &Transition<'_, &[f32]>) -> Result<(), Error>;
-    fn train_when_due(&mut self) -> Result<Option<f32>, Error>;
-    fn counters(&self) -> Counters;
-}
-
-macro_rules! impl_agent {
-    ($t:ty) => {
-        impl Agent for $t {
-            fn act(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), Error> {
-                <$t>::act(self, obs, action)
-            }
-            fn act_greedy(&mut self, obs: &[f32], action: &mut [f32]) -> Result<(), Error> {
-                <$t>::act_greedy(self, obs, action)
-            }
-            fn observe(&mut self, t: &Transition<'_, &[f32]>) -> Result<(), Error> {
-                <$t>::observe(self, t)
-            }
-            fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
-                <$t>::train_when_due(self)
-            }
-            fn counters(&self) -> Counters {
-                <$t>::counters(self)
-            }
-        }
-    };
-}
-impl_agent!(Ddpg<'_>);
-impl_agent!(Td3<'_>);
-impl_agent!(Sac<'_>);
-
 /// A run's outcome.
 struct Outcome {
     seconds: f64,
@@ -141,8 +107,8 @@ fn env_dims(env: &dyn Env) -> Result<(usize, Vec<f32>, Vec<f32>), String> {
 }
 
 /// Trains for `steps` steps, timed; then evaluates the greedy policy.
-fn run_one(
-    agent: &mut dyn Agent,
+fn run_one<'m>(
+    agent: &mut impl ContinuousAgent<'m>,
     env_id: &str,
     steps: u64,
     seed: u64,
