@@ -2,10 +2,10 @@
 //! actors, critics (concatenated and branched) and replays so that
 //! training, saving and loading happen within a few calls.
 //!
-//! The three agents share their verbs (`src/ffi/actor_critic.rs`), so one
-//! subject, [`ActorCritic`], drives them all; an [`Agent`] names one
-//! agent's entry points and draws the fields of its config that the others
-//! do not have.
+//! The three agents share the `rlc_agent_*` verbs (`src/ffi/agent.rs`),
+//! so one subject, [`ActorCritic`], drives them all; an [`Agent`] names the
+//! entry points one agent has of its own and draws the fields of its config
+//! that the others do not have.
 
 use core::ffi::c_void;
 use core::marker::PhantomData;
@@ -18,32 +18,14 @@ use crate::driver::Subject;
 use crate::input::Input;
 use crate::saved;
 
-/// `act`, `act_greedy`.
-type ActFn<H> = unsafe extern "C" fn(*mut H, *const f32, usize, *mut f32, usize) -> rlc_status;
-/// `observe`.
-type ObserveFn<H> = unsafe extern "C" fn(
-    *mut H,
-    *const f32,
-    usize,
-    *const f32,
-    usize,
-    f32,
-    *const f32,
-    usize,
-    u32,
-    u32,
-) -> rlc_status;
-/// `save`, `save_policy`.
-type SaveFn<H> = unsafe extern "C" fn(*const H, *mut u8, usize, *mut usize) -> rlc_status;
-/// A query writing one value (`counters`, `epsilon`, `alpha`, sizes, …).
-type QueryFn<H, T> = unsafe extern "C" fn(*const H, *mut T) -> rlc_status;
+/// A query writing one value (`epsilon` or `alpha`, the config).
+type QueryFn<T> = unsafe extern "C" fn(*const rlc_agent, *mut T) -> rlc_status;
 
-/// One agent of the three: its types, entry points and config fields.
+/// One agent of the three: its config, the entry points of its own (the
+/// shared `rlc_agent_*` verbs are called directly) and its config fields.
 pub trait Agent {
     /// Its `#[repr(C)]` config.
     type Config: Copy;
-    /// Its opaque handle type.
-    type Handle;
     /// `RLC_SAVED_<AGENT>_CHECKPOINT`.
     const SAVED_KIND: u32;
     /// The actor's outputs per action dimension (DDPG, TD3: 1, tanh; SAC:
@@ -61,26 +43,11 @@ pub trait Agent {
         u64,
         *mut c_void,
         usize,
-        *mut *mut Self::Handle,
+        *mut *mut rlc_agent,
     ) -> rlc_status;
-    const ACT: ActFn<Self::Handle>;
-    const ACT_GREEDY: ActFn<Self::Handle>;
-    const OBSERVE: ObserveFn<Self::Handle>;
-    const TRAIN_WHEN_DUE: unsafe extern "C" fn(
-        *mut Self::Handle,
-        *mut u32,
-        *mut f32,
-    ) -> rlc_status;
-    const END_EPISODE: unsafe extern "C" fn(*mut Self::Handle) -> rlc_status;
-    const COUNTERS: QueryFn<Self::Handle, rlc_counters>;
     /// DDPG, TD3: ε; SAC: α.
-    const RATE: QueryFn<Self::Handle, f32>;
-    const CONFIG_OF: QueryFn<Self::Handle, Self::Config>;
-    const SAVED_SIZE: QueryFn<Self::Handle, usize>;
-    const SAVE: SaveFn<Self::Handle>;
-    const LOAD: unsafe extern "C" fn(*mut Self::Handle, *const u8, usize) -> rlc_status;
-    const POLICY_SAVED_SIZE: QueryFn<Self::Handle, usize>;
-    const SAVE_POLICY: SaveFn<Self::Handle>;
+    const RATE: QueryFn<f32>;
+    const CONFIG_OF: QueryFn<Self::Config>;
 
     /// The fields the three share.
     fn common(c: &mut Self::Config) -> Common<'_>;
@@ -223,7 +190,6 @@ pub struct SacApi;
 
 impl Agent for DdpgApi {
     type Config = rlc_ddpg_config;
-    type Handle = rlc_agent;
     const SAVED_KIND: u32 = RLC_SAVED_DDPG_CHECKPOINT;
     const ACTOR_OUTPUTS_PER_DIM: u32 = 1;
     const CONFIG_DEFAULT: unsafe extern "C" fn(*mut rlc_ddpg_config) -> rlc_status =
@@ -240,21 +206,8 @@ impl Agent for DdpgApi {
         usize,
         *mut *mut rlc_agent,
     ) -> rlc_status = rlc_ddpg_init;
-    const ACT: ActFn<rlc_agent> = rlc_agent_act_continuous;
-    const ACT_GREEDY: ActFn<rlc_agent> = rlc_agent_act_greedy_continuous;
-    const OBSERVE: ObserveFn<rlc_agent> = rlc_agent_observe_continuous;
-    const TRAIN_WHEN_DUE: unsafe extern "C" fn(*mut rlc_agent, *mut u32, *mut f32) -> rlc_status =
-        rlc_agent_train_when_due;
-    const END_EPISODE: unsafe extern "C" fn(*mut rlc_agent) -> rlc_status = rlc_agent_end_episode;
-    const COUNTERS: QueryFn<rlc_agent, rlc_counters> = rlc_agent_counters;
-    const RATE: QueryFn<rlc_agent, f32> = rlc_agent_epsilon;
-    const CONFIG_OF: QueryFn<rlc_agent, rlc_ddpg_config> = rlc_ddpg_config_of;
-    const SAVED_SIZE: QueryFn<rlc_agent, usize> = rlc_agent_saved_size;
-    const SAVE: SaveFn<rlc_agent> = rlc_agent_save;
-    const LOAD: unsafe extern "C" fn(*mut rlc_agent, *const u8, usize) -> rlc_status =
-        rlc_agent_load;
-    const POLICY_SAVED_SIZE: QueryFn<rlc_agent, usize> = rlc_agent_policy_saved_size;
-    const SAVE_POLICY: SaveFn<rlc_agent> = rlc_agent_save_policy;
+    const RATE: QueryFn<f32> = rlc_agent_epsilon;
+    const CONFIG_OF: QueryFn<rlc_ddpg_config> = rlc_ddpg_config_of;
 
     fn common(c: &mut rlc_ddpg_config) -> Common<'_> {
         common_fields!(c)
@@ -273,7 +226,6 @@ impl Agent for DdpgApi {
 
 impl Agent for Td3Api {
     type Config = rlc_td3_config;
-    type Handle = rlc_agent;
     const SAVED_KIND: u32 = RLC_SAVED_TD3_CHECKPOINT;
     const ACTOR_OUTPUTS_PER_DIM: u32 = 1;
     const CONFIG_DEFAULT: unsafe extern "C" fn(*mut rlc_td3_config) -> rlc_status =
@@ -290,21 +242,8 @@ impl Agent for Td3Api {
         usize,
         *mut *mut rlc_agent,
     ) -> rlc_status = rlc_td3_init;
-    const ACT: ActFn<rlc_agent> = rlc_agent_act_continuous;
-    const ACT_GREEDY: ActFn<rlc_agent> = rlc_agent_act_greedy_continuous;
-    const OBSERVE: ObserveFn<rlc_agent> = rlc_agent_observe_continuous;
-    const TRAIN_WHEN_DUE: unsafe extern "C" fn(*mut rlc_agent, *mut u32, *mut f32) -> rlc_status =
-        rlc_agent_train_when_due;
-    const END_EPISODE: unsafe extern "C" fn(*mut rlc_agent) -> rlc_status = rlc_agent_end_episode;
-    const COUNTERS: QueryFn<rlc_agent, rlc_counters> = rlc_agent_counters;
-    const RATE: QueryFn<rlc_agent, f32> = rlc_agent_epsilon;
-    const CONFIG_OF: QueryFn<rlc_agent, rlc_td3_config> = rlc_td3_config_of;
-    const SAVED_SIZE: QueryFn<rlc_agent, usize> = rlc_agent_saved_size;
-    const SAVE: SaveFn<rlc_agent> = rlc_agent_save;
-    const LOAD: unsafe extern "C" fn(*mut rlc_agent, *const u8, usize) -> rlc_status =
-        rlc_agent_load;
-    const POLICY_SAVED_SIZE: QueryFn<rlc_agent, usize> = rlc_agent_policy_saved_size;
-    const SAVE_POLICY: SaveFn<rlc_agent> = rlc_agent_save_policy;
+    const RATE: QueryFn<f32> = rlc_agent_epsilon;
+    const CONFIG_OF: QueryFn<rlc_td3_config> = rlc_td3_config_of;
 
     fn common(c: &mut rlc_td3_config) -> Common<'_> {
         common_fields!(c)
@@ -326,7 +265,6 @@ impl Agent for Td3Api {
 
 impl Agent for SacApi {
     type Config = rlc_sac_config;
-    type Handle = rlc_agent;
     const SAVED_KIND: u32 = RLC_SAVED_SAC_CHECKPOINT;
     const ACTOR_OUTPUTS_PER_DIM: u32 = 2;
     const CONFIG_DEFAULT: unsafe extern "C" fn(*mut rlc_sac_config) -> rlc_status =
@@ -343,21 +281,8 @@ impl Agent for SacApi {
         usize,
         *mut *mut rlc_agent,
     ) -> rlc_status = rlc_sac_init;
-    const ACT: ActFn<rlc_agent> = rlc_agent_act_continuous;
-    const ACT_GREEDY: ActFn<rlc_agent> = rlc_agent_act_greedy_continuous;
-    const OBSERVE: ObserveFn<rlc_agent> = rlc_agent_observe_continuous;
-    const TRAIN_WHEN_DUE: unsafe extern "C" fn(*mut rlc_agent, *mut u32, *mut f32) -> rlc_status =
-        rlc_agent_train_when_due;
-    const END_EPISODE: unsafe extern "C" fn(*mut rlc_agent) -> rlc_status = rlc_agent_end_episode;
-    const COUNTERS: QueryFn<rlc_agent, rlc_counters> = rlc_agent_counters;
-    const RATE: QueryFn<rlc_agent, f32> = rlc_sac_alpha;
-    const CONFIG_OF: QueryFn<rlc_agent, rlc_sac_config> = rlc_sac_config_of;
-    const SAVED_SIZE: QueryFn<rlc_agent, usize> = rlc_agent_saved_size;
-    const SAVE: SaveFn<rlc_agent> = rlc_agent_save;
-    const LOAD: unsafe extern "C" fn(*mut rlc_agent, *const u8, usize) -> rlc_status =
-        rlc_agent_load;
-    const POLICY_SAVED_SIZE: QueryFn<rlc_agent, usize> = rlc_agent_policy_saved_size;
-    const SAVE_POLICY: SaveFn<rlc_agent> = rlc_agent_save_policy;
+    const RATE: QueryFn<f32> = rlc_sac_alpha;
+    const CONFIG_OF: QueryFn<rlc_sac_config> = rlc_sac_config_of;
 
     fn common(c: &mut rlc_sac_config) -> Common<'_> {
         common_fields!(c)
@@ -401,23 +326,29 @@ pub type Td3 = ActorCritic<Td3Api>;
 /// A SAC subject.
 pub type Sac = ActorCritic<SacApi>;
 
-fn counters<A: Agent>(handle: *mut A::Handle) -> rlc_counters {
+fn counters<A: Agent>(handle: *mut rlc_agent) -> rlc_counters {
     let mut c = rlc_counters::default();
     // Safety: `handle` is the live agent; `c` a live local.
-    assert_eq!(unsafe { (A::COUNTERS)(handle, &mut c) }, rlc_status::RLC_OK);
+    assert_eq!(
+        unsafe { (rlc_agent_counters)(handle, &mut c) },
+        rlc_status::RLC_OK
+    );
     c
 }
 
 /// The agent's checkpoint.
-fn checkpoint<A: Agent>(handle: *mut A::Handle) -> Vec<u8> {
+fn checkpoint<A: Agent>(handle: *mut rlc_agent) -> Vec<u8> {
     let mut size = 0;
     // Safety: `handle` is the live agent; the buffers are live locals.
     unsafe {
-        assert_eq!((A::SAVED_SIZE)(handle, &mut size), rlc_status::RLC_OK);
+        assert_eq!(
+            (rlc_agent_saved_size)(handle, &mut size),
+            rlc_status::RLC_OK
+        );
         let mut bytes = vec![0u8; size];
         let mut written = 0;
         assert_eq!(
-            (A::SAVE)(handle, bytes.as_mut_ptr(), size, &mut written),
+            (rlc_agent_save)(handle, bytes.as_mut_ptr(), size, &mut written),
             rlc_status::RLC_OK
         );
         assert_eq!(written, size);
@@ -444,7 +375,7 @@ impl<A: Agent> ActorCritic<A> {
 
 impl<A: Agent> Subject for ActorCritic<A> {
     type Config = A::Config;
-    type Handle = A::Handle;
+    type Handle = rlc_agent;
 
     fn config(inp: &mut Input<'_>) -> A::Config {
         let mut c = unsafe {
@@ -468,7 +399,7 @@ impl<A: Agent> Subject for ActorCritic<A> {
         seed: u64,
         mem: *mut c_void,
         len: usize,
-        out: *mut *mut A::Handle,
+        out: *mut *mut rlc_agent,
     ) -> rlc_status {
         // Safety: forwarded.
         unsafe { (A::INIT)(c, seed, mem, len, out) }
@@ -504,7 +435,7 @@ impl<A: Agent> Subject for ActorCritic<A> {
     unsafe fn op(
         &mut self,
         op: u32,
-        h: *mut A::Handle,
+        h: *mut rlc_agent,
         real: bool,
         inp: &mut Input<'_>,
         call: &mut Call,
@@ -521,9 +452,9 @@ impl<A: Agent> Subject for ActorCritic<A> {
                     // The greedy action draws nothing: the agent is unchanged.
                     let before = (real && greedy).then(|| checkpoint::<A>(h));
                     let s = if greedy {
-                        (A::ACT_GREEDY)(h, obs, len, out, out_len)
+                        (rlc_agent_act_greedy_continuous)(h, obs, len, out, out_len)
                     } else {
-                        (A::ACT)(h, obs, len, out, out_len)
+                        (rlc_agent_act_continuous)(h, obs, len, out, out_len)
                     };
                     if real && s == rlc_status::RLC_OK {
                         assert_eq!(out_len, dims);
@@ -553,7 +484,7 @@ impl<A: Agent> Subject for ActorCritic<A> {
                     let (a, a_len) = call.input(inp, &action);
                     let reward = inp.float_in(-1.0, 1.0);
                     let (terminated, truncated) = (inp.flag(), inp.flag());
-                    let s = (A::OBSERVE)(
+                    let s = (rlc_agent_observe_continuous)(
                         h, obs, obs_len, a, a_len, reward, next, next_len, terminated, truncated,
                     );
                     if real && s == rlc_status::RLC_OK {
@@ -567,7 +498,7 @@ impl<A: Agent> Subject for ActorCritic<A> {
                     let updates = call.out::<u32>(inp);
                     let loss = call.out::<f32>(inp);
                     let before = real.then(|| checkpoint::<A>(h));
-                    let s = (A::TRAIN_WHEN_DUE)(h, updates, loss);
+                    let s = (rlc_agent_train_when_due)(h, updates, loss);
                     if let (Some(before), rlc_status::RLC_ERR_DIVERGED) = (before, s) {
                         // The updates before the refused one stay applied;
                         // the refused one changed nothing and is still due,
@@ -584,7 +515,7 @@ impl<A: Agent> Subject for ActorCritic<A> {
                         }
                         self.counters = now;
                         let (mut n, mut l) = (u32::MAX, f32::NAN);
-                        let again = (A::TRAIN_WHEN_DUE)(h, &mut n, &mut l);
+                        let again = (rlc_agent_train_when_due)(h, &mut n, &mut l);
                         assert_eq!(again, rlc_status::RLC_ERR_DIVERGED, "asked again");
                         assert_eq!((n, l.to_bits()), (u32::MAX, f32::NAN.to_bits()));
                         assert!(
@@ -605,7 +536,7 @@ impl<A: Agent> Subject for ActorCritic<A> {
                     s
                 }
                 9 => {
-                    let s = (A::END_EPISODE)(h);
+                    let s = (rlc_agent_end_episode)(h);
                     if real && s == rlc_status::RLC_OK {
                         self.counters.episodes += 1;
                         assert_eq!(counters::<A>(h), self.counters);
@@ -614,7 +545,7 @@ impl<A: Agent> Subject for ActorCritic<A> {
                 }
                 10 => {
                     let out = call.out::<rlc_counters>(inp);
-                    let s = (A::COUNTERS)(h, out);
+                    let s = (rlc_agent_counters)(h, out);
                     if real && s == rlc_status::RLC_OK {
                         if let Some(c) = read_out(out) {
                             assert_eq!(c, self.counters);
@@ -640,12 +571,12 @@ impl<A: Agent> Subject for ActorCritic<A> {
                     }
                     s
                 }
-                13 => (A::SAVED_SIZE)(h, call.out(inp)),
+                13 => (rlc_agent_saved_size)(h, call.out(inp)),
                 14 => {
                     let expected = if real { checkpoint::<A>(h).len() } else { 64 };
                     let (out, out_len) = call.out_near::<u8>(inp, expected);
                     let written = call.out::<usize>(inp);
-                    let s = (A::SAVE)(h, out, out_len, written);
+                    let s = (rlc_agent_save)(h, out, out_len, written);
                     if real && s == rlc_status::RLC_OK {
                         let n = read_out(written).expect("valid on success");
                         assert_eq!(n, expected);
@@ -658,7 +589,7 @@ impl<A: Agent> Subject for ActorCritic<A> {
                 15 => {
                     let (bytes, must_fail) = saved::damaged(inp, &self.saved, &self.policy);
                     let (p, len) = call.input(inp, &bytes);
-                    let s = (A::LOAD)(h, p, len);
+                    let s = (rlc_agent_load)(h, p, len);
                     if real {
                         if must_fail {
                             assert_ne!(s, rlc_status::RLC_OK, "damaged checkpoint loaded");
@@ -669,18 +600,18 @@ impl<A: Agent> Subject for ActorCritic<A> {
                     }
                     s
                 }
-                16 => (A::POLICY_SAVED_SIZE)(h, call.out(inp)),
+                16 => (rlc_agent_policy_saved_size)(h, call.out(inp)),
                 _ => {
                     let expected = if real {
                         let mut n = 0;
-                        assert_eq!((A::POLICY_SAVED_SIZE)(h, &mut n), rlc_status::RLC_OK);
+                        assert_eq!((rlc_agent_policy_saved_size)(h, &mut n), rlc_status::RLC_OK);
                         n
                     } else {
                         1024
                     };
                     let (out, out_len) = call.out_near::<u8>(inp, expected);
                     let written = call.out::<usize>(inp);
-                    let s = (A::SAVE_POLICY)(h, out, out_len, written);
+                    let s = (rlc_agent_save_policy)(h, out, out_len, written);
                     if real && s == rlc_status::RLC_OK {
                         let n = read_out(written).expect("valid on success");
                         assert_eq!(n, expected);
@@ -694,15 +625,15 @@ impl<A: Agent> Subject for ActorCritic<A> {
         }
     }
 
-    unsafe fn state(&mut self, h: *mut A::Handle) -> Vec<u8> {
+    unsafe fn state(&mut self, h: *mut rlc_agent) -> Vec<u8> {
         checkpoint::<A>(h)
     }
 
-    unsafe fn check(&mut self, h: *mut A::Handle) {
+    unsafe fn check(&mut self, h: *mut rlc_agent) {
         let bytes = checkpoint::<A>(h);
         saved::assert_valid(&bytes, A::SAVED_KIND);
         // Safety: the live agent and a live buffer.
-        let s = unsafe { (A::LOAD)(h, bytes.as_ptr(), bytes.len()) };
+        let s = unsafe { (rlc_agent_load)(h, bytes.as_ptr(), bytes.len()) };
         assert_eq!(s, rlc_status::RLC_OK, "its own checkpoint");
         assert!(
             checkpoint::<A>(h) == bytes,
