@@ -1,14 +1,16 @@
 //! The agent contract's tests, written once and run over every agent:
 //! the same seed gives the same bits; bad input is refused with the
-//! agent unchanged (its checkpoint, counters and generator); a
-//! checkpoint, loaded into another agent, continues bit for bit; damaged
-//! checkpoint bytes are refused with the agent unchanged.
+//! agent unchanged (its checkpoint, counters and generator) and no output
+//! written; an update that diverges is refused with the agent unchanged;
+//! a checkpoint, loaded into another agent, continues bit for bit;
+//! damaged checkpoint bytes are refused with the agent unchanged.
 //!
 //! Each agent is driven through [`DiscreteAgent`] or [`ContinuousAgent`]
 //! alone, on a made-up problem whose observations follow the step count
 //! (episodes end by termination and by truncation), long enough for the
 //! replay agents to make updates. Agent-specific behaviour (learning,
-//! divergence, the layout of buffers) stays in each agent's own tests.
+//! the ways an update can diverge past its loss, the layout of buffers)
+//! stays in each agent's own tests.
 
 use std::vec;
 use std::vec::Vec;
@@ -249,7 +251,8 @@ where
     let before = state(&a);
     let obs = obs_at(WARM_UP);
     let nan = [f32::NAN, 0.0, 0.0];
-    let mut out = vec![0.0f32; dim];
+    // Outputs are written only on success.
+    let mut out = vec![7.0f32; dim];
     assert!(
         matches!(a.act(&nan, &mut out), Err(Error::NonFinite(_))),
         "{name}"
@@ -270,6 +273,10 @@ where
             "{name}"
         );
     }
+    assert!(
+        out.iter().all(|&v| v == 7.0),
+        "{name}: a refused act wrote its output"
+    );
     let zero = vec![0.0f32; dim];
     let (mut outside, mut nan_action) = (zero.clone(), zero.clone());
     outside[0] = 2.0 * limit;
@@ -343,6 +350,91 @@ where
 }
 
 /// Truncated and bit-flipped checkpoints are refused, the agent unchanged.
+/// Whether `call` (made once already, with `first` as its result) diverged;
+/// if so, that it changed nothing and is refused again the same way.
+fn diverged<A: Agent<'static> + Checkpoint>(
+    a: &mut A,
+    before: &[u8],
+    first: Result<(), Error>,
+    mut call: impl FnMut(&mut A) -> Result<(), Error>,
+) -> bool {
+    let name = A::NAME;
+    match first {
+        Ok(()) => return false,
+        Err(e) => assert_eq!(e, Error::Diverged, "{name}"),
+    }
+    assert!(saved(a) == before, "{name}: a diverged call changed the agent");
+    assert_eq!(call(a), Err(Error::Diverged), "{name}: asked again");
+    assert!(saved(a) == before, "{name}: asked again, it changed the agent");
+    true
+}
+
+/// Transitions whose reward is `f32::MAX` (finite, so observed) until an
+/// update runs: its loss overflows, and the update (SARSA's, in
+/// `observe`) is refused with [`Error::Diverged`], the agent unchanged;
+/// asked again, it is refused again the same way.
+fn diverged_contract<A: Agent<'static> + Checkpoint>(
+    cfg: &A::Config,
+    mut act: impl FnMut(&mut A, &[f32]),
+    mut observe: impl FnMut(&mut A, &[f32], &[f32], (bool, bool)) -> Result<(), Error>,
+) {
+    let mut a = build::<A>(cfg, 3);
+    for t in 0..WARM_UP {
+        let (obs, next) = (obs_at(t), obs_at(t + 1));
+        act(&mut a, &obs);
+        let before = saved(&a);
+        let first = observe(&mut a, &obs, &next, ends(t));
+        let again = |a: &mut A| observe(a, &obs, &next, ends(t));
+        if diverged(&mut a, &before, first, again) {
+            return;
+        }
+        let before = saved(&a);
+        let train = |a: &mut A| a.train_when_due().map(|_| ());
+        let first = train(&mut a);
+        if diverged(&mut a, &before, first, train) {
+            return;
+        }
+    }
+    panic!("{}: nothing diverged in {WARM_UP} steps of reward f32::MAX", A::NAME);
+}
+
+fn diverged_discrete<A: DiscreteAgent<'static> + Checkpoint>(cfg: A::Config) {
+    // Acted in one closure, observed in the other.
+    let action = core::cell::Cell::new(0);
+    diverged_contract::<A>(
+        &cfg,
+        |a, obs| action.set(a.act(obs).unwrap()),
+        |a, obs, next_obs, (terminated, truncated)| {
+            a.observe(&Transition {
+                obs,
+                action: action.get(),
+                reward: f32::MAX,
+                next_obs,
+                terminated,
+                truncated,
+            })
+        },
+    );
+}
+
+fn diverged_continuous<A: ContinuousAgent<'static> + Checkpoint>(cfg: A::Config, dim: usize) {
+    let action = core::cell::RefCell::new(vec![0.0f32; dim]);
+    diverged_contract::<A>(
+        &cfg,
+        |a, obs| a.act(obs, &mut action.borrow_mut()).unwrap(),
+        |a, obs, next_obs, (terminated, truncated)| {
+            a.observe(&Transition {
+                obs,
+                action: &action.borrow(),
+                reward: f32::MAX,
+                next_obs,
+                terminated,
+                truncated,
+            })
+        },
+    );
+}
+
 fn checkpoint_refusals<C: Checkpoint>(agent: &mut C, bytes: &[u8], name: &str) {
     let before = saved(agent);
     assert!(agent.load(&bytes[..bytes.len() - 1]).is_err(), "{name}");
@@ -485,12 +577,14 @@ fn sac_config() -> SacConfig {
 fn dqn_keeps_the_contract() {
     discrete_contract::<Dqn<'static>>(dqn_config(), 3);
     discrete_checkpoint::<Dqn<'static>>(dqn_config());
+    diverged_discrete::<Dqn<'static>>(dqn_config());
     let per = DqnConfig {
         prioritized: Some(PrioritizedConfig::default()),
         ..dqn_config()
     };
     discrete_contract::<Dqn<'static>>(per, 3);
     discrete_checkpoint::<Dqn<'static>>(per);
+    diverged_discrete::<Dqn<'static>>(per);
 }
 
 #[test]
@@ -498,6 +592,7 @@ fn sarsa_keeps_the_contract() {
     for (traces, lambda) in [(Traces::Replacing, 0.0), (Traces::Replacing, 0.9)] {
         discrete_contract::<Sarsa<'static>>(sarsa_config(traces, lambda), 3);
         discrete_checkpoint::<Sarsa<'static>>(sarsa_config(traces, lambda));
+        diverged_discrete::<Sarsa<'static>>(sarsa_config(traces, lambda));
     }
 }
 
@@ -512,18 +607,21 @@ fn random_agents_keep_the_contract() {
 fn ddpg_keeps_the_contract() {
     continuous_contract::<Ddpg<'static>>(ddpg_config(), 2, LIMIT);
     continuous_checkpoint::<Ddpg<'static>>(ddpg_config(), 2);
+    diverged_continuous::<Ddpg<'static>>(ddpg_config(), 2);
 }
 
 #[test]
 fn td3_keeps_the_contract() {
     continuous_contract::<Td3<'static>>(td3_config(), 2, LIMIT);
     continuous_checkpoint::<Td3<'static>>(td3_config(), 2);
+    diverged_continuous::<Td3<'static>>(td3_config(), 2);
 }
 
 #[test]
 fn sac_keeps_the_contract() {
     continuous_contract::<Sac<'static>>(sac_config(), 2, LIMIT);
     continuous_checkpoint::<Sac<'static>>(sac_config(), 2);
+    diverged_continuous::<Sac<'static>>(sac_config(), 2);
 }
 
 fn ppo_config(policy: PpoPolicy) -> PpoConfig {
@@ -549,6 +647,7 @@ fn ppo_config(policy: PpoPolicy) -> PpoConfig {
 fn ppo_keeps_the_contract() {
     discrete_contract::<Ppo<'static>>(ppo_config(PpoPolicy::Categorical), 3);
     discrete_checkpoint::<Ppo<'static>>(ppo_config(PpoPolicy::Categorical));
+    diverged_discrete::<Ppo<'static>>(ppo_config(PpoPolicy::Categorical));
     let gaussian = PpoPolicy::Gaussian {
         bounds: ActionBounds::symmetric(2, LIMIT),
         log_std_init: 0.0,
@@ -556,6 +655,7 @@ fn ppo_keeps_the_contract() {
     };
     continuous_contract::<Ppo<'static>>(ppo_config(gaussian), 2, LIMIT);
     continuous_checkpoint::<Ppo<'static>>(ppo_config(gaussian), 2);
+    diverged_continuous::<Ppo<'static>>(ppo_config(gaussian), 2);
     // With both normalisers, whose statistics the checkpoint carries.
     let normalised = PpoConfig {
         obs_norm: Some(ObsNorm::default()),

@@ -388,39 +388,6 @@ mod tests {
         }
     }
 
-    #[test]
-    fn same_seed_same_bits() {
-        // Under Miri: a few updates on a small batch (minutes, not days).
-        let (cfg, steps) = if cfg!(miri) {
-            (
-                DdpgConfig {
-                    learning_starts: 16,
-                    random_steps: 16,
-                    batch_size: 4,
-                    ..point_config(branched())
-                },
-                40,
-            )
-        } else {
-            (point_config(branched()), 600)
-        };
-        let run = |seed| {
-            let mut mem = vec![0.0; Ddpg::mem_len(&cfg)];
-            let mut agent = Ddpg::new(cfg, &mut mem, seed).unwrap();
-            let losses = point::train(&mut agent, steps, 3);
-            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            (
-                bits(&losses),
-                bits(agent.actor_params()),
-                bits(agent.target_critic_params()),
-            )
-        };
-        let (a, b, c) = (run(7), run(7), run(8));
-        assert!(!a.0.is_empty());
-        assert_eq!(a, b);
-        assert_ne!(a.1, c.1);
-    }
-
     /// After one update, targets have moved by exactly τ towards the
     /// networks (Polyak averaging) from their initial copies.
     #[test]
@@ -482,51 +449,6 @@ mod tests {
         assert_eq!(nd, [1.0, 0.0]);
         // Actions are stored normalised: 1.0 of a ±2 range is 0.5.
         assert_eq!(a, [0.5, 0.5]);
-    }
-
-    #[test]
-    fn bad_inputs_are_refused_and_change_nothing() {
-        let cfg = point_config(concat());
-        let mut mem = vec![0.0; Ddpg::mem_len(&cfg)];
-        let mut agent = Ddpg::new(cfg, &mut mem, 4).unwrap();
-        let mut action = [7.0];
-        assert_eq!(
-            agent.act(&[f32::NAN], &mut action),
-            Err(Error::NonFinite("obs"))
-        );
-        assert!(matches!(
-            agent.act(&[0.0, 0.0], &mut action),
-            Err(Error::BufferSize { .. })
-        ));
-        assert!(matches!(
-            agent.act_greedy(&[0.0], &mut [0.0, 0.0]),
-            Err(Error::BufferSize { .. })
-        ));
-        assert_eq!(action, [7.0], "outputs are written only on success");
-        let t = |action: &'static [f32], reward, next: &'static [f32]| Transition {
-            obs: &[0.0],
-            action,
-            reward,
-            next_obs: next,
-            terminated: false,
-            truncated: false,
-        };
-        assert_eq!(
-            agent.observe(&t(&[2.5], 0.0, &[0.0])),
-            Err(Error::InvalidAction)
-        );
-        assert_eq!(
-            agent.observe(&t(&[f32::NAN], 0.0, &[0.0])),
-            Err(Error::NonFinite("action"))
-        );
-        assert_eq!(
-            agent.observe(&t(&[0.0], f32::INFINITY, &[0.0])),
-            Err(Error::NonFinite("reward"))
-        );
-        assert!(agent.observe(&t(&[0.0, 0.0], 0.0, &[0.0])).is_err());
-        assert!(agent.observe(&t(&[0.0], 0.0, &[f32::NAN])).is_err());
-        assert_eq!(agent.counters(), Counters::default());
-        assert_eq!(agent.replay().len(), 0);
     }
 
     #[test]

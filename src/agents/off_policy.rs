@@ -717,15 +717,16 @@ pub(super) mod point {
             agent.act(&obs, &mut action).unwrap();
             let (reward, terminated, truncated) = env.step(action[0]);
             let next = env.obs();
-            agent.observe(&Transition {
-                obs: &obs,
-                action: &action,
-                reward,
-                next_obs: &next,
-                terminated,
-                truncated,
-            })
-            .unwrap();
+            agent
+                .observe(&Transition {
+                    obs: &obs,
+                    action: &action,
+                    reward,
+                    next_obs: &next,
+                    terminated,
+                    truncated,
+                })
+                .unwrap();
             if let Some(loss) = agent.train_when_due().unwrap() {
                 losses.push(loss);
             }

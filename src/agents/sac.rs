@@ -958,66 +958,6 @@ mod tests {
     }
 
     #[test]
-    fn same_seed_same_bits() {
-        // Under Miri: a few updates on a small batch (minutes, not days).
-        let (cfg, steps) = if cfg!(miri) {
-            (
-                SacConfig {
-                    learning_starts: 16,
-                    random_steps: 16,
-                    batch_size: 4,
-                    ..point_config()
-                },
-                40,
-            )
-        } else {
-            (point_config(), 600)
-        };
-        let run = |seed| {
-            let mut mem = vec![0.0; Sac::mem_len(&cfg)];
-            let mut agent = Sac::new(cfg, &mut mem, seed).unwrap();
-            let losses = point::train(&mut agent, steps, 3);
-            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            (
-                bits(&losses),
-                bits(agent.actor_params()),
-                bits(agent.target_critic_params(0)),
-                agent.alpha().to_bits(),
-            )
-        };
-        let (a, b, c) = (run(7), run(7), run(8));
-        assert!(!a.0.is_empty());
-        assert_eq!(a, b);
-        assert_ne!(a.1, c.1);
-    }
-
-    #[test]
-    fn bad_inputs_are_refused_and_change_nothing() {
-        let cfg = point_config();
-        let mut mem = vec![0.0; Sac::mem_len(&cfg)];
-        let mut agent = Sac::new(cfg, &mut mem, 4).unwrap();
-        let mut action = [7.0];
-        assert_eq!(
-            agent.act_greedy(&[f32::NAN], &mut action),
-            Err(Error::NonFinite("obs"))
-        );
-        assert!(agent.act(&[0.0], &mut []).is_err());
-        assert_eq!(action, [7.0]);
-        let t = |action: &'static [f32], next: &'static [f32]| Transition {
-            obs: &[0.0],
-            action,
-            reward: 0.0,
-            next_obs: next,
-            terminated: false,
-            truncated: true,
-        };
-        assert_eq!(agent.observe(&t(&[3.0], &[0.0])), Err(Error::InvalidAction));
-        assert!(agent.observe(&t(&[0.0], &[])).is_err());
-        assert_eq!(agent.counters(), Counters::default());
-        assert_eq!(agent.replay().len(), 0);
-    }
-
-    #[test]
     fn invalid_configs_are_refused() {
         let ok = point_config();
         assert!(ok.validate().is_ok());

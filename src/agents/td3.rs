@@ -766,68 +766,6 @@ mod tests {
     }
 
     #[test]
-    fn same_seed_same_bits() {
-        // Under Miri: a few updates on a small batch (minutes, not days).
-        let (cfg, steps) = if cfg!(miri) {
-            (
-                Td3Config {
-                    learning_starts: 16,
-                    random_steps: 16,
-                    batch_size: 4,
-                    ..point_config()
-                },
-                40,
-            )
-        } else {
-            (point_config(), 600)
-        };
-        let run = |seed| {
-            let mut mem = vec![0.0; Td3::mem_len(&cfg)];
-            let mut agent = Td3::new(cfg, &mut mem, seed).unwrap();
-            let losses = point::train(&mut agent, steps, 3);
-            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            (
-                bits(&losses),
-                bits(agent.actor_params()),
-                bits(agent.target_critic_params(1)),
-            )
-        };
-        let (a, b, c) = (run(7), run(7), run(8));
-        assert!(!a.0.is_empty());
-        assert_eq!(a, b);
-        assert_ne!(a.1, c.1);
-    }
-
-    #[test]
-    fn bad_inputs_are_refused_and_change_nothing() {
-        let cfg = point_config();
-        let mut mem = vec![0.0; Td3::mem_len(&cfg)];
-        let mut agent = Td3::new(cfg, &mut mem, 4).unwrap();
-        let mut action = [7.0];
-        assert_eq!(
-            agent.act(&[f32::INFINITY], &mut action),
-            Err(Error::NonFinite("obs"))
-        );
-        assert!(agent.act(&[], &mut action).is_err());
-        assert_eq!(action, [7.0]);
-        let t = |action: &'static [f32], reward| Transition {
-            obs: &[0.0],
-            action,
-            reward,
-            next_obs: &[0.0],
-            terminated: true,
-            truncated: false,
-        };
-        assert_eq!(agent.observe(&t(&[-2.01], 0.0)), Err(Error::InvalidAction));
-        assert_eq!(
-            agent.observe(&t(&[0.0], f32::NAN)),
-            Err(Error::NonFinite("reward"))
-        );
-        assert_eq!(agent.counters(), Counters::default());
-        assert_eq!(agent.replay().len(), 0);
-    }
-
-    #[test]
     fn invalid_configs_are_refused() {
         let ok = point_config();
         assert!(ok.validate().is_ok());

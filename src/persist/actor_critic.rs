@@ -780,7 +780,8 @@ mod tests {
             Checkpoint::load(self, bytes)
         }
         fn actor(&self) -> (&MlpShape, &[f32]) {
-            self.policy().expect("an actor-critic's policy is its actor")
+            self.policy()
+                .expect("an actor-critic's policy is its actor")
         }
     }
 
