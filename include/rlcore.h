@@ -383,6 +383,52 @@ typedef uint32_t rlc_status;
 // start of that memory), made by a kind's `_init` (`rlc_dqn_init`,
 // `rlc_ppo_init`, ...). Not thread-safe: one call at a time per agent;
 // distinct agents are independent.
+//
+// # A kind's own entry points
+// Each kind (`dqn`, `sarsa`, `random_discrete`, `random_continuous`,
+// `ddpg`, `td3`, `sac`, `ppo`) has four entry points of its own, over its
+// `rlc_<kind>_config` (the random agents have no `_config_of`). Their
+// docs say what is particular to the kind; what they share is here:
+//
+// - `rlc_<kind>_config_default` fills `*out_config` with the kind's
+//   defaults.
+// - `rlc_<kind>_mem_size` validates `config` and writes the bytes
+//   (`*out_size`) and alignment (`*out_align`, always `RLC_MEM_ALIGN`) of
+//   the memory an agent of it needs.
+// - `rlc_<kind>_init` makes an agent of `config` in `mem`: `mem_len`
+//   bytes, at least what `_mem_size` said, aligned to `RLC_MEM_ALIGN`.
+//   Every random draw, at init and later, comes from a generator seeded
+//   by `seed`. It writes the handle (`mem` itself) to `*out_agent`. The
+//   caller owns `mem`: it must stay valid and unmoved, and be used for
+//   nothing else, while the agent is in use (a `static` array works).
+//   After init no call allocates. On failure `*out_agent` is untouched
+//   and `mem` holds no agent (calls on it are refused with
+//   `RLC_ERR_NOT_INITIALIZED`).
+// - `rlc_<kind>_config_of` writes the agent's configuration to
+//   `*out_config`.
+//
+// Each lists the statuses it can return; for these entry points they
+// mean:
+//
+// - `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`: a NULL or misaligned pointer.
+// - `RLC_ERR_UNKNOWN_CODE`: a config field holding no known code.
+// - `RLC_ERR_INVALID_SHAPE`: a network that cannot be built.
+// - `RLC_ERR_INVALID_CONFIG`: a value out of its domain, a flag other
+//   than 0 or 1, networks that do not fit the agent, or a memory larger
+//   than the address space.
+// - `RLC_ERR_BUFFER_TOO_SMALL`: `mem_len` below what `_mem_size` says.
+// - `RLC_ERR_NOT_INITIALIZED`, `RLC_ERR_MOVED` (`_config_of`): a handle
+//   that is not an initialised agent of that kind, or whose memory was
+//   moved.
+//
+// `_init` refuses a config as `_mem_size` does. Nothing changes on a
+// refusal (but a refused `_init` leaves no agent in `mem`).
+//
+// Safety, for every kind's entry points: each pointer must be NULL or
+// valid, `config` for reading, the outputs for writing, `mem` for reads
+// and writes of `mem_len` bytes; `agent` NULL, a handle from the kind's
+// `_init`, or any memory of at least 8 readable bytes (which is then
+// refused).
 typedef struct rlc_agent rlc_agent;
 
 // An inference-only network living in caller memory (opaque; a pointer to
@@ -1275,50 +1321,34 @@ rlc_status rlc_agent_save_policy(const struct rlc_agent *agent,
 // gated by ε from 1, × 0.993 per episode, floor 0.01; MSE). Its replay
 // needs about 36 MB; the tests use 64-64 networks and a replay of 10,000.
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`.
 //
 // # Safety
-// `out_config` must be NULL or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_ddpg_config_default(struct rlc_ddpg_config *out_config);
 
-// Validates `config` and writes the bytes (`*out_size`) and alignment
-// (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs.
+// Validates `config` and writes the bytes and alignment of the memory a
+// DDPG agent needs (see [`rlc_agent`] for this and the statuses).
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); a config with an unknown code
-// (`RLC_ERR_UNKNOWN_CODE`), a network that cannot be built
-// (`RLC_ERR_INVALID_SHAPE`), or a value out of its domain, a flag other
-// than 0 or 1, networks that do not fit the agent or a memory larger than
-// the address space (`RLC_ERR_INVALID_CONFIG`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_UNKNOWN_CODE`,
+// `RLC_ERR_INVALID_SHAPE`, `RLC_ERR_INVALID_CONFIG`.
 //
 // # Safety
-// `config` must be NULL or valid for reading; `out_size` and `out_align`
-// NULL or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_ddpg_mem_size(const struct rlc_ddpg_config *config,
                              size_t *out_size,
                              size_t *out_align);
 
-// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
-// [`rlc_ddpg_mem_size`] said, aligned to `RLC_MEM_ALIGN`): actor and
-// critic drawn from a generator seeded by `seed` (every later random draw
-// comes from it too), targets equal to them, an empty replay. Writes the
-// handle (`mem` itself) to `*out_agent`. The caller owns `mem`; it must
-// stay valid and unmoved, and be used for nothing else, while the agent is
-// in use. After init no call allocates. On failure `*out_agent` is
-// untouched and `mem` holds no agent (calls on it are refused with
-// `RLC_ERR_NOT_INITIALIZED`).
+// Makes a DDPG agent of `config` in `mem` (see [`rlc_agent`]): actor and
+// critic drawn from the generator seeded by `seed`, targets equal to them,
+// an empty replay.
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_ddpg_mem_size`]
-// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_SHAPE`,
-// `RLC_ERR_INVALID_CONFIG`); `mem_len` below what `rlc_ddpg_mem_size` says
-// (`RLC_ERR_BUFFER_TOO_SMALL`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_UNKNOWN_CODE`,
+// `RLC_ERR_INVALID_SHAPE`, `RLC_ERR_INVALID_CONFIG`,
+// `RLC_ERR_BUFFER_TOO_SMALL`.
 //
 // # Safety
-// `config` must be NULL or valid for reading; `mem` NULL or valid for
-// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
-// writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_ddpg_init(const struct rlc_ddpg_config *config,
                          uint64_t seed,
                          void *mem,
@@ -1327,14 +1357,11 @@ rlc_status rlc_ddpg_init(const struct rlc_ddpg_config *config,
 
 // Writes the agent's configuration to `*out_config`.
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_NOT_INITIALIZED`
+// (not a DDPG agent), `RLC_ERR_MOVED`.
 //
 // # Safety
-// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `out_config` NULL
-// or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_ddpg_config_of(const struct rlc_agent *agent, struct rlc_ddpg_config *out_config);
 
 // Fills `*out_config` with the defaults: the seed project's CartPole row
@@ -1343,51 +1370,34 @@ rlc_status rlc_ddpg_config_of(const struct rlc_agent *agent, struct rlc_ddpg_con
 // learning from 32 transitions, target copied every 4 updates, replay of
 // 80,000, MSE).
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`.
 //
 // # Safety
-// `out_config` must be NULL or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_dqn_config_default(struct rlc_dqn_config *out_config);
 
-// Validates `config` and writes the bytes (`*out_size`) and alignment
-// (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs.
+// Validates `config` and writes the bytes and alignment of the memory a
+// DQN agent needs (see [`rlc_agent`] for this and the statuses).
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); a config with an unknown code
-// (`RLC_ERR_UNKNOWN_CODE`), a network that cannot be built
-// (`RLC_ERR_INVALID_SHAPE`), or a value out of its domain, a flag other
-// than 0 or 1, networks that do not fit the agent or a memory larger than
-// the address space (`RLC_ERR_INVALID_CONFIG`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_UNKNOWN_CODE`,
+// `RLC_ERR_INVALID_SHAPE`, `RLC_ERR_INVALID_CONFIG`.
 //
 // # Safety
-// `config` must be NULL or valid for reading; `out_size` and `out_align`
-// NULL or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_dqn_mem_size(const struct rlc_dqn_config *config,
                             size_t *out_size,
                             size_t *out_align);
 
-// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
-// [`rlc_dqn_mem_size`] said, aligned to `RLC_MEM_ALIGN`): networks drawn
-// from a generator seeded by `seed` (every later random draw comes from it
-// too), target = online, an empty replay. Writes the handle (`mem` itself)
-// to `*out_agent`.
+// Makes a DQN agent of `config` in `mem` (see [`rlc_agent`]): networks
+// drawn from the generator seeded by `seed`, target = online, an empty
+// replay.
 //
-// The caller owns `mem`; it must stay valid and unmoved, and be used for
-// nothing else, while the agent is in use (a `static` array works). After
-// init no call allocates. On failure `*out_agent` is untouched and `mem`
-// holds no agent (calls on it are refused with `RLC_ERR_NOT_INITIALIZED`).
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_dqn_mem_size`]
-// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_SHAPE`,
-// `RLC_ERR_INVALID_CONFIG`); `mem_len` below what `rlc_dqn_mem_size` says
-// (`RLC_ERR_BUFFER_TOO_SMALL`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_UNKNOWN_CODE`,
+// `RLC_ERR_INVALID_SHAPE`, `RLC_ERR_INVALID_CONFIG`,
+// `RLC_ERR_BUFFER_TOO_SMALL`.
 //
 // # Safety
-// `config` must be NULL or valid for reading; `mem` NULL or valid for
-// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
-// writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_dqn_init(const struct rlc_dqn_config *config,
                         uint64_t seed,
                         void *mem,
@@ -1396,14 +1406,11 @@ rlc_status rlc_dqn_init(const struct rlc_dqn_config *config,
 
 // Writes the agent's configuration to `*out_config`.
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised DQN agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_NOT_INITIALIZED`
+// (not a DQN agent), `RLC_ERR_MOVED`.
 //
 // # Safety
-// `agent` must be NULL or a handle from [`rlc_dqn_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out_config` NULL or
-// valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_dqn_config_of(const struct rlc_agent *agent, struct rlc_dqn_config *out_config);
 
 // The kernel path the library takes now (an `RLC_KERNEL_*` code): the
@@ -1691,53 +1698,37 @@ rlc_status rlc_saved_inspect(const uint8_t *bytes,
 // linearly to 0 over 100,000 steps; Adam with ε = 10⁻⁵; no
 // normalisation).
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`.
 //
 // # Safety
-// `out_config` must be NULL or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_ppo_config_default(struct rlc_ppo_config *out_config);
 
-// Validates `config` and writes the bytes (`*out_size`) and alignment
-// (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs:
-// both networks with their Adam moments and gradients, the rollout, the
+// Validates `config` and writes the bytes and alignment of the memory a
+// PPO agent needs (see [`rlc_agent`] for this and the statuses): both
+// networks with their Adam moments and gradients, the rollout, the
 // minibatch buffers, the normaliser's statistics.
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); a config with an unknown code
-// (`RLC_ERR_UNKNOWN_CODE`), a network that cannot be built
-// (`RLC_ERR_INVALID_SHAPE`), or a value out of its domain, a flag other
-// than 0 or 1, a schedule by episodes, networks that do not fit the
-// agent (gSDE with a categorical policy or without a hidden layer) or a
-// memory larger than the address space (`RLC_ERR_INVALID_CONFIG`); gSDE
-// from a library built without it (`RLC_ERR_UNSUPPORTED`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_UNKNOWN_CODE`,
+// `RLC_ERR_INVALID_SHAPE`, `RLC_ERR_INVALID_CONFIG` (also a schedule by
+// episodes, or gSDE with a categorical policy or without a hidden layer),
+// `RLC_ERR_UNSUPPORTED` (gSDE from a library built without it).
 //
 // # Safety
-// `config` must be NULL or valid for reading; `out_size` and `out_align`
-// NULL or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_ppo_mem_size(const struct rlc_ppo_config *config,
                             size_t *out_size,
                             size_t *out_align);
 
-// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
-// [`rlc_ppo_mem_size`] said, aligned to `RLC_MEM_ALIGN`): both networks
-// drawn from a generator seeded by `seed` (every later random draw comes
-// from it too), an empty rollout. Writes the handle (`mem` itself) to
-// `*out_agent`. The caller owns `mem`; it must stay valid and unmoved,
-// and be used for nothing else, while the agent is in use. After init no
-// call allocates. On failure `*out_agent` is untouched and `mem` holds no
-// agent (calls on it are refused with `RLC_ERR_NOT_INITIALIZED`).
+// Makes a PPO agent of `config` in `mem` (see [`rlc_agent`]): both
+// networks drawn from the generator seeded by `seed`, an empty rollout.
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_ppo_mem_size`]
-// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_SHAPE`,
-// `RLC_ERR_INVALID_CONFIG`, `RLC_ERR_UNSUPPORTED`); `mem_len` below what
-// `rlc_ppo_mem_size` says (`RLC_ERR_BUFFER_TOO_SMALL`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_UNKNOWN_CODE`,
+// `RLC_ERR_INVALID_SHAPE`, `RLC_ERR_INVALID_CONFIG`, `RLC_ERR_UNSUPPORTED`
+// (as [`rlc_ppo_mem_size`]), `RLC_ERR_BUFFER_TOO_SMALL`.
 //
 // # Safety
-// `config` must be NULL or valid for reading; `mem` NULL or valid for
-// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
-// writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_ppo_init(const struct rlc_ppo_config *config,
                         uint64_t seed,
                         void *mem,
@@ -1746,55 +1737,43 @@ rlc_status rlc_ppo_init(const struct rlc_ppo_config *config,
 
 // Writes the agent's configuration to `*out_config`.
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised PPO agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_NOT_INITIALIZED`
+// (not a PPO agent), `RLC_ERR_MOVED`.
 //
 // # Safety
-// `agent` must be NULL or a handle from an `_init` (or any memory of at
-// least 8 readable bytes, which is then refused); `out_config` NULL or
-// valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_ppo_config_of(const struct rlc_agent *agent, struct rlc_ppo_config *out_config);
 
 // Fills `*out_config` with the defaults: 2 actions (CartPole, the seed's
 // baseline).
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`.
 //
 // # Safety
-// `out_config` must be NULL or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_random_discrete_config_default(struct rlc_random_discrete_config *out_config);
 
-// Validates `config` and writes the bytes (`*out_size`) and alignment
-// (`*out_align`, `RLC_MEM_ALIGN`) an agent needs.
+// Validates `config` and writes the bytes and alignment of the memory a
+// discrete random agent needs (see [`rlc_agent`] for this and the
+// statuses).
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); a config of 0 actions (`RLC_ERR_INVALID_CONFIG`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_INVALID_CONFIG` (a
+// config of 0 actions).
 //
 // # Safety
-// `config` must be NULL or valid for reading; `out_size` and `out_align`
-// NULL or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_random_discrete_mem_size(const struct rlc_random_discrete_config *config,
                                         size_t *out_size,
                                         size_t *out_align);
 
-// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
-// [`rlc_random_discrete_mem_size`] said, aligned to `RLC_MEM_ALIGN`),
-// drawing from a generator seeded by `seed`; writes the handle (`mem`
-// itself) to `*out_agent`. `mem` must stay valid and unmoved while the
-// agent is in use; on failure `*out_agent` is untouched and `mem` holds no
-// agent.
+// Makes a discrete random agent of `config` in `mem` (see [`rlc_agent`]),
+// its actions drawn from the generator seeded by `seed`.
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); a config of 0 actions (`RLC_ERR_INVALID_CONFIG`);
-// `mem_len` below what `rlc_random_discrete_mem_size` says
-// (`RLC_ERR_BUFFER_TOO_SMALL`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_INVALID_CONFIG` (a
+// config of 0 actions), `RLC_ERR_BUFFER_TOO_SMALL`.
 //
 // # Safety
-// `config` must be NULL or valid for reading; `mem` NULL or valid for
-// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
-// writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_random_discrete_init(const struct rlc_random_discrete_config *config,
                                     uint64_t seed,
                                     void *mem,
@@ -1804,45 +1783,34 @@ rlc_status rlc_random_discrete_init(const struct rlc_random_discrete_config *con
 // Fills `*out_config` with the defaults: one action in `[−1, 1]`
 // (MountainCarContinuous-v0).
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`.
 //
 // # Safety
-// `out_config` must be NULL or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_random_continuous_config_default(struct rlc_random_continuous_config *out_config);
 
-// Validates `config` and writes the bytes (`*out_size`) and alignment
-// (`*out_align`, `RLC_MEM_ALIGN`) an agent needs.
+// Validates `config` and writes the bytes and alignment of the memory a
+// continuous random agent needs (see [`rlc_agent`] for this and the
+// statuses).
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); a config whose `dims` is not 1 to
-// `RLC_MAX_ACTION_DIMS` or whose bounds are not finite with `low < high`
-// (`RLC_ERR_INVALID_CONFIG`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_INVALID_CONFIG` (a
+// `dims` not 1 to `RLC_MAX_ACTION_DIMS`, or bounds not finite with
+// `low < high`).
 //
 // # Safety
-// `config` must be NULL or valid for reading; `out_size` and `out_align`
-// NULL or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_random_continuous_mem_size(const struct rlc_random_continuous_config *config,
                                           size_t *out_size,
                                           size_t *out_align);
 
-// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
-// [`rlc_random_continuous_mem_size`] said, aligned to `RLC_MEM_ALIGN`),
-// drawing from a generator seeded by `seed`; writes the handle (`mem`
-// itself) to `*out_agent`. `mem` must stay valid and unmoved while the
-// agent is in use; on failure `*out_agent` is untouched and `mem` holds no
-// agent.
+// Makes a continuous random agent of `config` in `mem` (see
+// [`rlc_agent`]), its actions drawn from the generator seeded by `seed`.
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); a config refused as by
-// [`rlc_random_continuous_mem_size`] (`RLC_ERR_INVALID_CONFIG`); `mem_len`
-// below what `rlc_random_continuous_mem_size` says
-// (`RLC_ERR_BUFFER_TOO_SMALL`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_INVALID_CONFIG` (as
+// [`rlc_random_continuous_mem_size`]), `RLC_ERR_BUFFER_TOO_SMALL`.
 //
 // # Safety
-// `config` must be NULL or valid for reading; `mem` NULL or valid for
-// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
-// writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_random_continuous_init(const struct rlc_random_continuous_config *config,
                                       uint64_t seed,
                                       void *mem,
@@ -1859,50 +1827,34 @@ rlc_status rlc_random_continuous_init(const struct rlc_random_continuous_config 
 // −1). Its replay needs about 36 MB; the tests use 64-64 networks and a
 // replay of 10,000.
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`.
 //
 // # Safety
-// `out_config` must be NULL or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_sac_config_default(struct rlc_sac_config *out_config);
 
-// Validates `config` and writes the bytes (`*out_size`) and alignment
-// (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs.
+// Validates `config` and writes the bytes and alignment of the memory a
+// SAC agent needs (see [`rlc_agent`] for this and the statuses).
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); a config with an unknown code
-// (`RLC_ERR_UNKNOWN_CODE`), a network that cannot be built
-// (`RLC_ERR_INVALID_SHAPE`), or a value out of its domain, a flag other
-// than 0 or 1, networks that do not fit the agent or a memory larger than
-// the address space (`RLC_ERR_INVALID_CONFIG`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_UNKNOWN_CODE`,
+// `RLC_ERR_INVALID_SHAPE`, `RLC_ERR_INVALID_CONFIG`.
 //
 // # Safety
-// `config` must be NULL or valid for reading; `out_size` and `out_align`
-// NULL or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_sac_mem_size(const struct rlc_sac_config *config,
                             size_t *out_size,
                             size_t *out_align);
 
-// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
-// [`rlc_sac_mem_size`] said, aligned to `RLC_MEM_ALIGN`): the policy and
-// both critics drawn from a generator seeded by `seed` (every later random
-// draw comes from it too), the target critics equal to the critics, α at
-// its initial value, an empty replay. Writes the handle (`mem` itself) to
-// `*out_agent`. The caller owns `mem`; it must stay valid and unmoved, and
-// be used for nothing else, while the agent is in use. After init no call
-// allocates. On failure `*out_agent` is untouched and `mem` holds no agent
-// (calls on it are refused with `RLC_ERR_NOT_INITIALIZED`).
+// Makes a SAC agent of `config` in `mem` (see [`rlc_agent`]): the policy
+// and both critics drawn from the generator seeded by `seed`, the target
+// critics equal to the critics, α at its initial value, an empty replay.
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_sac_mem_size`]
-// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_SHAPE`,
-// `RLC_ERR_INVALID_CONFIG`); `mem_len` below what `rlc_sac_mem_size` says
-// (`RLC_ERR_BUFFER_TOO_SMALL`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_UNKNOWN_CODE`,
+// `RLC_ERR_INVALID_SHAPE`, `RLC_ERR_INVALID_CONFIG`,
+// `RLC_ERR_BUFFER_TOO_SMALL`.
 //
 // # Safety
-// `config` must be NULL or valid for reading; `mem` NULL or valid for
-// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
-// writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_sac_init(const struct rlc_sac_config *config,
                         uint64_t seed,
                         void *mem,
@@ -1916,21 +1868,16 @@ rlc_status rlc_sac_init(const struct rlc_sac_config *config,
 // (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
 //
 // # Safety
-// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out_alpha` NULL or
-// valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_sac_alpha(const struct rlc_agent *agent, float *out_alpha);
 
 // Writes the agent's configuration to `*out_config`.
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SAC agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_NOT_INITIALIZED`
+// (not a SAC agent), `RLC_ERR_MOVED`.
 //
 // # Safety
-// `agent` must be NULL or a handle from [`rlc_sac_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out_config` NULL or
-// valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_sac_config_of(const struct rlc_agent *agent, struct rlc_sac_config *out_config);
 
 // Fills `*out_config` with the defaults: the preset
@@ -1938,11 +1885,10 @@ rlc_status rlc_sac_config_of(const struct rlc_agent *agent, struct rlc_sac_confi
 // which barely learns; `RLC_SARSA_PRESET_MOUNTAIN_CAR_TILES` is the one
 // that solves MountainCar).
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`.
 //
 // # Safety
-// `out_config` must be NULL or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_sarsa_config_default(struct rlc_sarsa_config *out_config);
 
 // Fills `*out_config` with a preset, an `RLC_SARSA_PRESET_*` code.
@@ -1952,45 +1898,31 @@ rlc_status rlc_sarsa_config_default(struct rlc_sarsa_config *out_config);
 // (`RLC_ERR_UNKNOWN_CODE`).
 //
 // # Safety
-// `out_config` must be NULL or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_sarsa_config_preset(uint32_t preset, struct rlc_sarsa_config *out_config);
 
-// Validates `config` and writes the bytes (`*out_size`) and alignment
-// (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs: the
+// Validates `config` and writes the bytes and alignment of the memory a
+// SARSA agent needs (see [`rlc_agent`] for this and the statuses): the
 // weights (features × actions floats), the traces when λ > 0, two feature
 // vectors for RBF, and a header.
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); a config with an unknown feature kind, trace
-// kind, schedule kind or clock (`RLC_ERR_UNKNOWN_CODE`) or a value out of
-// its domain (`RLC_ERR_INVALID_CONFIG`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_UNKNOWN_CODE` (a
+// feature, trace or schedule kind, or a clock), `RLC_ERR_INVALID_CONFIG`.
 //
 // # Safety
-// `config` must be NULL or valid for reading; `out_size` and `out_align`
-// NULL or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_sarsa_mem_size(const struct rlc_sarsa_config *config,
                               size_t *out_size,
                               size_t *out_align);
 
-// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
-// [`rlc_sarsa_mem_size`] said, aligned to `RLC_MEM_ALIGN`): zero weights,
-// a generator seeded by `seed` (every random draw comes from it). Writes
-// the handle (`mem` itself) to `*out_agent`.
+// Makes a SARSA agent of `config` in `mem` (see [`rlc_agent`]), its
+// weights zero.
 //
-// The caller owns `mem`; it must stay valid and unmoved, and be used for
-// nothing else, while the agent is in use. After init no call allocates.
-// On failure `*out_agent` is untouched and `mem` holds no agent (calls on
-// it are refused with `RLC_ERR_NOT_INITIALIZED`).
-//
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_sarsa_mem_size`]
-// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_CONFIG`); `mem_len` below what
-// `rlc_sarsa_mem_size` says (`RLC_ERR_BUFFER_TOO_SMALL`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_UNKNOWN_CODE`,
+// `RLC_ERR_INVALID_CONFIG`, `RLC_ERR_BUFFER_TOO_SMALL`.
 //
 // # Safety
-// `config` must be NULL or valid for reading; `mem` NULL or valid for
-// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
-// writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_sarsa_init(const struct rlc_sarsa_config *config,
                           uint64_t seed,
                           void *mem,
@@ -2005,21 +1937,16 @@ rlc_status rlc_sarsa_init(const struct rlc_sarsa_config *config,
 // (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
 //
 // # Safety
-// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `out_alpha` NULL
-// or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_sarsa_alpha(const struct rlc_agent *agent, float *out_alpha);
 
 // Writes the agent's configuration to `*out_config`.
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_NOT_INITIALIZED`
+// (not a SARSA agent), `RLC_ERR_MOVED`.
 //
 // # Safety
-// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `out_config` NULL
-// or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_sarsa_config_of(const struct rlc_agent *agent, struct rlc_sarsa_config *out_config);
 
 // Writes the number of weights (features × actions) to `*out_count`.
@@ -2029,9 +1956,7 @@ rlc_status rlc_sarsa_config_of(const struct rlc_agent *agent, struct rlc_sarsa_c
 // (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
 //
 // # Safety
-// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-// of at least 8 readable bytes, which is then refused); `out_count` NULL
-// or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_sarsa_weight_count(const struct rlc_agent *agent, size_t *out_count);
 
 // Copies the weights to `out` (`out_len` must be
@@ -2062,50 +1987,34 @@ const char *rlc_status_str(uint32_t code);
 // replay needs about 7 MB; RLtools' smaller Pendulum configuration
 // (64-64, batch 100, replay 10,000) is what the tests train.
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`.
 //
 // # Safety
-// `out_config` must be NULL or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_td3_config_default(struct rlc_td3_config *out_config);
 
-// Validates `config` and writes the bytes (`*out_size`) and alignment
-// (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs.
+// Validates `config` and writes the bytes and alignment of the memory a
+// TD3 agent needs (see [`rlc_agent`] for this and the statuses).
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); a config with an unknown code
-// (`RLC_ERR_UNKNOWN_CODE`), a network that cannot be built
-// (`RLC_ERR_INVALID_SHAPE`), or a value out of its domain, a flag other
-// than 0 or 1, networks that do not fit the agent or a memory larger than
-// the address space (`RLC_ERR_INVALID_CONFIG`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_UNKNOWN_CODE`,
+// `RLC_ERR_INVALID_SHAPE`, `RLC_ERR_INVALID_CONFIG`.
 //
 // # Safety
-// `config` must be NULL or valid for reading; `out_size` and `out_align`
-// NULL or valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_td3_mem_size(const struct rlc_td3_config *config,
                             size_t *out_size,
                             size_t *out_align);
 
-// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
-// [`rlc_td3_mem_size`] said, aligned to `RLC_MEM_ALIGN`): the actor and
-// both critics drawn from a generator seeded by `seed` (every later random
-// draw comes from it too), targets equal to them, an empty replay. Writes
-// the handle (`mem` itself) to `*out_agent`. The caller owns `mem`; it
-// must stay valid and unmoved, and be used for nothing else, while the
-// agent is in use. After init no call allocates. On failure `*out_agent`
-// is untouched and `mem` holds no agent (calls on it are refused with
-// `RLC_ERR_NOT_INITIALIZED`).
+// Makes a TD3 agent of `config` in `mem` (see [`rlc_agent`]): the actor
+// and both critics drawn from the generator seeded by `seed`, targets
+// equal to them, an empty replay.
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_td3_mem_size`]
-// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_SHAPE`,
-// `RLC_ERR_INVALID_CONFIG`); `mem_len` below what `rlc_td3_mem_size` says
-// (`RLC_ERR_BUFFER_TOO_SMALL`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_UNKNOWN_CODE`,
+// `RLC_ERR_INVALID_SHAPE`, `RLC_ERR_INVALID_CONFIG`,
+// `RLC_ERR_BUFFER_TOO_SMALL`.
 //
 // # Safety
-// `config` must be NULL or valid for reading; `mem` NULL or valid for
-// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
-// writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_td3_init(const struct rlc_td3_config *config,
                         uint64_t seed,
                         void *mem,
@@ -2114,14 +2023,11 @@ rlc_status rlc_td3_init(const struct rlc_td3_config *config,
 
 // Writes the agent's configuration to `*out_config`.
 //
-// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-// `RLC_ERR_MISALIGNED`); `agent` not an initialised TD3 agent
-// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_NOT_INITIALIZED`
+// (not a TD3 agent), `RLC_ERR_MOVED`.
 //
 // # Safety
-// `agent` must be NULL or a handle from [`rlc_td3_init`] (or any memory of
-// at least 8 readable bytes, which is then refused); `out_config` NULL or
-// valid for writing.
+// As every kind's entry point (see [`rlc_agent`]).
 rlc_status rlc_td3_config_of(const struct rlc_agent *agent, struct rlc_td3_config *out_config);
 
 // The library's version, `major << 16 | minor << 8 | patch`; equal to

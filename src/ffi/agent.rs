@@ -46,6 +46,52 @@ use crate::{persist, Error};
 /// start of that memory), made by a kind's `_init` (`rlc_dqn_init`,
 /// `rlc_ppo_init`, ...). Not thread-safe: one call at a time per agent;
 /// distinct agents are independent.
+///
+/// # A kind's own entry points
+/// Each kind (`dqn`, `sarsa`, `random_discrete`, `random_continuous`,
+/// `ddpg`, `td3`, `sac`, `ppo`) has four entry points of its own, over its
+/// `rlc_<kind>_config` (the random agents have no `_config_of`). Their
+/// docs say what is particular to the kind; what they share is here:
+///
+/// - `rlc_<kind>_config_default` fills `*out_config` with the kind's
+///   defaults.
+/// - `rlc_<kind>_mem_size` validates `config` and writes the bytes
+///   (`*out_size`) and alignment (`*out_align`, always `RLC_MEM_ALIGN`) of
+///   the memory an agent of it needs.
+/// - `rlc_<kind>_init` makes an agent of `config` in `mem`: `mem_len`
+///   bytes, at least what `_mem_size` said, aligned to `RLC_MEM_ALIGN`.
+///   Every random draw, at init and later, comes from a generator seeded
+///   by `seed`. It writes the handle (`mem` itself) to `*out_agent`. The
+///   caller owns `mem`: it must stay valid and unmoved, and be used for
+///   nothing else, while the agent is in use (a `static` array works).
+///   After init no call allocates. On failure `*out_agent` is untouched
+///   and `mem` holds no agent (calls on it are refused with
+///   `RLC_ERR_NOT_INITIALIZED`).
+/// - `rlc_<kind>_config_of` writes the agent's configuration to
+///   `*out_config`.
+///
+/// Each lists the statuses it can return; for these entry points they
+/// mean:
+///
+/// - `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`: a NULL or misaligned pointer.
+/// - `RLC_ERR_UNKNOWN_CODE`: a config field holding no known code.
+/// - `RLC_ERR_INVALID_SHAPE`: a network that cannot be built.
+/// - `RLC_ERR_INVALID_CONFIG`: a value out of its domain, a flag other
+///   than 0 or 1, networks that do not fit the agent, or a memory larger
+///   than the address space.
+/// - `RLC_ERR_BUFFER_TOO_SMALL`: `mem_len` below what `_mem_size` says.
+/// - `RLC_ERR_NOT_INITIALIZED`, `RLC_ERR_MOVED` (`_config_of`): a handle
+///   that is not an initialised agent of that kind, or whose memory was
+///   moved.
+///
+/// `_init` refuses a config as `_mem_size` does. Nothing changes on a
+/// refusal (but a refused `_init` leaves no agent in `mem`).
+///
+/// Safety, for every kind's entry points: each pointer must be NULL or
+/// valid, `config` for reading, the outputs for writing, `mem` for reads
+/// and writes of `mem_len` bytes; `agent` NULL, a handle from the kind's
+/// `_init`, or any memory of at least 8 readable bytes (which is then
+/// refused).
 // Not `#[repr(C)]`: cbindgen then declares it as an incomplete type.
 pub struct rlc_agent {
     _private: [u8; 0],

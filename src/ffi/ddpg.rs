@@ -161,30 +161,24 @@ const DDPG: Kind<Ddpg<'static>, rlc_ddpg_config> = Kind {
 /// gated by ε from 1, × 0.993 per episode, floor 0.01; MSE). Its replay
 /// needs about 36 MB; the tests use 64-64 networks and a replay of 10,000.
 ///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`).
+/// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`.
 ///
 /// # Safety
-/// `out_config` must be NULL or valid for writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_ddpg_config_default(out_config: *mut rlc_ddpg_config) -> rlc_status {
     // Safety: the caller's contract.
     unsafe { DDPG.config_default(out_config) }
 }
 
-/// Validates `config` and writes the bytes (`*out_size`) and alignment
-/// (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs.
+/// Validates `config` and writes the bytes and alignment of the memory a
+/// DDPG agent needs (see [`rlc_agent`] for this and the statuses).
 ///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); a config with an unknown code
-/// (`RLC_ERR_UNKNOWN_CODE`), a network that cannot be built
-/// (`RLC_ERR_INVALID_SHAPE`), or a value out of its domain, a flag other
-/// than 0 or 1, networks that do not fit the agent or a memory larger than
-/// the address space (`RLC_ERR_INVALID_CONFIG`).
+/// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_UNKNOWN_CODE`,
+/// `RLC_ERR_INVALID_SHAPE`, `RLC_ERR_INVALID_CONFIG`.
 ///
 /// # Safety
-/// `config` must be NULL or valid for reading; `out_size` and `out_align`
-/// NULL or valid for writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_ddpg_mem_size(
     config: *const rlc_ddpg_config,
@@ -195,26 +189,16 @@ pub unsafe extern "C" fn rlc_ddpg_mem_size(
     unsafe { DDPG.mem_size(config, out_size, out_align) }
 }
 
-/// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
-/// [`rlc_ddpg_mem_size`] said, aligned to `RLC_MEM_ALIGN`): actor and
-/// critic drawn from a generator seeded by `seed` (every later random draw
-/// comes from it too), targets equal to them, an empty replay. Writes the
-/// handle (`mem` itself) to `*out_agent`. The caller owns `mem`; it must
-/// stay valid and unmoved, and be used for nothing else, while the agent is
-/// in use. After init no call allocates. On failure `*out_agent` is
-/// untouched and `mem` holds no agent (calls on it are refused with
-/// `RLC_ERR_NOT_INITIALIZED`).
+/// Makes a DDPG agent of `config` in `mem` (see [`rlc_agent`]): actor and
+/// critic drawn from the generator seeded by `seed`, targets equal to them,
+/// an empty replay.
 ///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_ddpg_mem_size`]
-/// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_SHAPE`,
-/// `RLC_ERR_INVALID_CONFIG`); `mem_len` below what `rlc_ddpg_mem_size` says
-/// (`RLC_ERR_BUFFER_TOO_SMALL`).
+/// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_UNKNOWN_CODE`,
+/// `RLC_ERR_INVALID_SHAPE`, `RLC_ERR_INVALID_CONFIG`,
+/// `RLC_ERR_BUFFER_TOO_SMALL`.
 ///
 /// # Safety
-/// `config` must be NULL or valid for reading; `mem` NULL or valid for
-/// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
-/// writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_ddpg_init(
     config: *const rlc_ddpg_config,
@@ -229,14 +213,11 @@ pub unsafe extern "C" fn rlc_ddpg_init(
 
 /// Writes the agent's configuration to `*out_config`.
 ///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised DDPG agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+/// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_NOT_INITIALIZED`
+/// (not a DDPG agent), `RLC_ERR_MOVED`.
 ///
 /// # Safety
-/// `agent` must be NULL or a handle from [`rlc_ddpg_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `out_config` NULL
-/// or valid for writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_ddpg_config_of(
     agent: *const rlc_agent,

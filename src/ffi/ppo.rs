@@ -273,34 +273,28 @@ const PPO: Kind<Ppo<'static>, rlc_ppo_config> = Kind {
 /// linearly to 0 over 100,000 steps; Adam with ε = 10⁻⁵; no
 /// normalisation).
 ///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`).
+/// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`.
 ///
 /// # Safety
-/// `out_config` must be NULL or valid for writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_ppo_config_default(out_config: *mut rlc_ppo_config) -> rlc_status {
     // Safety: the caller's contract.
     unsafe { PPO.config_default(out_config) }
 }
 
-/// Validates `config` and writes the bytes (`*out_size`) and alignment
-/// (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs:
-/// both networks with their Adam moments and gradients, the rollout, the
+/// Validates `config` and writes the bytes and alignment of the memory a
+/// PPO agent needs (see [`rlc_agent`] for this and the statuses): both
+/// networks with their Adam moments and gradients, the rollout, the
 /// minibatch buffers, the normaliser's statistics.
 ///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); a config with an unknown code
-/// (`RLC_ERR_UNKNOWN_CODE`), a network that cannot be built
-/// (`RLC_ERR_INVALID_SHAPE`), or a value out of its domain, a flag other
-/// than 0 or 1, a schedule by episodes, networks that do not fit the
-/// agent (gSDE with a categorical policy or without a hidden layer) or a
-/// memory larger than the address space (`RLC_ERR_INVALID_CONFIG`); gSDE
-/// from a library built without it (`RLC_ERR_UNSUPPORTED`).
+/// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_UNKNOWN_CODE`,
+/// `RLC_ERR_INVALID_SHAPE`, `RLC_ERR_INVALID_CONFIG` (also a schedule by
+/// episodes, or gSDE with a categorical policy or without a hidden layer),
+/// `RLC_ERR_UNSUPPORTED` (gSDE from a library built without it).
 ///
 /// # Safety
-/// `config` must be NULL or valid for reading; `out_size` and `out_align`
-/// NULL or valid for writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_ppo_mem_size(
     config: *const rlc_ppo_config,
@@ -311,25 +305,15 @@ pub unsafe extern "C" fn rlc_ppo_mem_size(
     unsafe { PPO.mem_size(config, out_size, out_align) }
 }
 
-/// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
-/// [`rlc_ppo_mem_size`] said, aligned to `RLC_MEM_ALIGN`): both networks
-/// drawn from a generator seeded by `seed` (every later random draw comes
-/// from it too), an empty rollout. Writes the handle (`mem` itself) to
-/// `*out_agent`. The caller owns `mem`; it must stay valid and unmoved,
-/// and be used for nothing else, while the agent is in use. After init no
-/// call allocates. On failure `*out_agent` is untouched and `mem` holds no
-/// agent (calls on it are refused with `RLC_ERR_NOT_INITIALIZED`).
+/// Makes a PPO agent of `config` in `mem` (see [`rlc_agent`]): both
+/// networks drawn from the generator seeded by `seed`, an empty rollout.
 ///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_ppo_mem_size`]
-/// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_SHAPE`,
-/// `RLC_ERR_INVALID_CONFIG`, `RLC_ERR_UNSUPPORTED`); `mem_len` below what
-/// `rlc_ppo_mem_size` says (`RLC_ERR_BUFFER_TOO_SMALL`).
+/// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_UNKNOWN_CODE`,
+/// `RLC_ERR_INVALID_SHAPE`, `RLC_ERR_INVALID_CONFIG`, `RLC_ERR_UNSUPPORTED`
+/// (as [`rlc_ppo_mem_size`]), `RLC_ERR_BUFFER_TOO_SMALL`.
 ///
 /// # Safety
-/// `config` must be NULL or valid for reading; `mem` NULL or valid for
-/// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
-/// writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_ppo_init(
     config: *const rlc_ppo_config,
@@ -344,14 +328,11 @@ pub unsafe extern "C" fn rlc_ppo_init(
 
 /// Writes the agent's configuration to `*out_config`.
 ///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised PPO agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+/// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_NOT_INITIALIZED`
+/// (not a PPO agent), `RLC_ERR_MOVED`.
 ///
 /// # Safety
-/// `agent` must be NULL or a handle from an `_init` (or any memory of at
-/// least 8 readable bytes, which is then refused); `out_config` NULL or
-/// valid for writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_ppo_config_of(
     agent: *const rlc_agent,

@@ -103,11 +103,10 @@ const RANDOM_CONTINUOUS: Kind<ContinuousRandom, rlc_random_continuous_config> = 
 /// Fills `*out_config` with the defaults: 2 actions (CartPole, the seed's
 /// baseline).
 ///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`).
+/// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`.
 ///
 /// # Safety
-/// `out_config` must be NULL or valid for writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_random_discrete_config_default(
     out_config: *mut rlc_random_discrete_config,
@@ -116,15 +115,15 @@ pub unsafe extern "C" fn rlc_random_discrete_config_default(
     unsafe { RANDOM_DISCRETE.config_default(out_config) }
 }
 
-/// Validates `config` and writes the bytes (`*out_size`) and alignment
-/// (`*out_align`, `RLC_MEM_ALIGN`) an agent needs.
+/// Validates `config` and writes the bytes and alignment of the memory a
+/// discrete random agent needs (see [`rlc_agent`] for this and the
+/// statuses).
 ///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); a config of 0 actions (`RLC_ERR_INVALID_CONFIG`).
+/// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_INVALID_CONFIG` (a
+/// config of 0 actions).
 ///
 /// # Safety
-/// `config` must be NULL or valid for reading; `out_size` and `out_align`
-/// NULL or valid for writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_random_discrete_mem_size(
     config: *const rlc_random_discrete_config,
@@ -135,22 +134,14 @@ pub unsafe extern "C" fn rlc_random_discrete_mem_size(
     unsafe { RANDOM_DISCRETE.mem_size(config, out_size, out_align) }
 }
 
-/// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
-/// [`rlc_random_discrete_mem_size`] said, aligned to `RLC_MEM_ALIGN`),
-/// drawing from a generator seeded by `seed`; writes the handle (`mem`
-/// itself) to `*out_agent`. `mem` must stay valid and unmoved while the
-/// agent is in use; on failure `*out_agent` is untouched and `mem` holds no
-/// agent.
+/// Makes a discrete random agent of `config` in `mem` (see [`rlc_agent`]),
+/// its actions drawn from the generator seeded by `seed`.
 ///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); a config of 0 actions (`RLC_ERR_INVALID_CONFIG`);
-/// `mem_len` below what `rlc_random_discrete_mem_size` says
-/// (`RLC_ERR_BUFFER_TOO_SMALL`).
+/// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_INVALID_CONFIG` (a
+/// config of 0 actions), `RLC_ERR_BUFFER_TOO_SMALL`.
 ///
 /// # Safety
-/// `config` must be NULL or valid for reading; `mem` NULL or valid for
-/// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
-/// writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_random_discrete_init(
     config: *const rlc_random_discrete_config,
@@ -168,11 +159,10 @@ pub unsafe extern "C" fn rlc_random_discrete_init(
 /// Fills `*out_config` with the defaults: one action in `[−1, 1]`
 /// (MountainCarContinuous-v0).
 ///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`).
+/// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`.
 ///
 /// # Safety
-/// `out_config` must be NULL or valid for writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_random_continuous_config_default(
     out_config: *mut rlc_random_continuous_config,
@@ -181,17 +171,16 @@ pub unsafe extern "C" fn rlc_random_continuous_config_default(
     unsafe { RANDOM_CONTINUOUS.config_default(out_config) }
 }
 
-/// Validates `config` and writes the bytes (`*out_size`) and alignment
-/// (`*out_align`, `RLC_MEM_ALIGN`) an agent needs.
+/// Validates `config` and writes the bytes and alignment of the memory a
+/// continuous random agent needs (see [`rlc_agent`] for this and the
+/// statuses).
 ///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); a config whose `dims` is not 1 to
-/// `RLC_MAX_ACTION_DIMS` or whose bounds are not finite with `low < high`
-/// (`RLC_ERR_INVALID_CONFIG`).
+/// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_INVALID_CONFIG` (a
+/// `dims` not 1 to `RLC_MAX_ACTION_DIMS`, or bounds not finite with
+/// `low < high`).
 ///
 /// # Safety
-/// `config` must be NULL or valid for reading; `out_size` and `out_align`
-/// NULL or valid for writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_random_continuous_mem_size(
     config: *const rlc_random_continuous_config,
@@ -202,23 +191,14 @@ pub unsafe extern "C" fn rlc_random_continuous_mem_size(
     unsafe { RANDOM_CONTINUOUS.mem_size(config, out_size, out_align) }
 }
 
-/// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
-/// [`rlc_random_continuous_mem_size`] said, aligned to `RLC_MEM_ALIGN`),
-/// drawing from a generator seeded by `seed`; writes the handle (`mem`
-/// itself) to `*out_agent`. `mem` must stay valid and unmoved while the
-/// agent is in use; on failure `*out_agent` is untouched and `mem` holds no
-/// agent.
+/// Makes a continuous random agent of `config` in `mem` (see
+/// [`rlc_agent`]), its actions drawn from the generator seeded by `seed`.
 ///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); a config refused as by
-/// [`rlc_random_continuous_mem_size`] (`RLC_ERR_INVALID_CONFIG`); `mem_len`
-/// below what `rlc_random_continuous_mem_size` says
-/// (`RLC_ERR_BUFFER_TOO_SMALL`).
+/// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_INVALID_CONFIG` (as
+/// [`rlc_random_continuous_mem_size`]), `RLC_ERR_BUFFER_TOO_SMALL`.
 ///
 /// # Safety
-/// `config` must be NULL or valid for reading; `mem` NULL or valid for
-/// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
-/// writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_random_continuous_init(
     config: *const rlc_random_continuous_config,

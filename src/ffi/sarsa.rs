@@ -126,11 +126,10 @@ const SARSA: Kind<Sarsa<'static>, rlc_sarsa_config> = Kind {
 /// which barely learns; `RLC_SARSA_PRESET_MOUNTAIN_CAR_TILES` is the one
 /// that solves MountainCar).
 ///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`).
+/// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`.
 ///
 /// # Safety
-/// `out_config` must be NULL or valid for writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_config_default(out_config: *mut rlc_sarsa_config) -> rlc_status {
     // Safety: the caller's contract.
@@ -144,7 +143,7 @@ pub unsafe extern "C" fn rlc_sarsa_config_default(out_config: *mut rlc_sarsa_con
 /// (`RLC_ERR_UNKNOWN_CODE`).
 ///
 /// # Safety
-/// `out_config` must be NULL or valid for writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_config_preset(
     preset: u32,
@@ -165,19 +164,16 @@ pub unsafe extern "C" fn rlc_sarsa_config_preset(
     })())
 }
 
-/// Validates `config` and writes the bytes (`*out_size`) and alignment
-/// (`*out_align`, always `RLC_MEM_ALIGN`) of the memory an agent needs: the
+/// Validates `config` and writes the bytes and alignment of the memory a
+/// SARSA agent needs (see [`rlc_agent`] for this and the statuses): the
 /// weights (features × actions floats), the traces when λ > 0, two feature
 /// vectors for RBF, and a header.
 ///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); a config with an unknown feature kind, trace
-/// kind, schedule kind or clock (`RLC_ERR_UNKNOWN_CODE`) or a value out of
-/// its domain (`RLC_ERR_INVALID_CONFIG`).
+/// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_UNKNOWN_CODE` (a
+/// feature, trace or schedule kind, or a clock), `RLC_ERR_INVALID_CONFIG`.
 ///
 /// # Safety
-/// `config` must be NULL or valid for reading; `out_size` and `out_align`
-/// NULL or valid for writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_mem_size(
     config: *const rlc_sarsa_config,
@@ -188,25 +184,14 @@ pub unsafe extern "C" fn rlc_sarsa_mem_size(
     unsafe { SARSA.mem_size(config, out_size, out_align) }
 }
 
-/// Makes an agent of `config` in `mem` (`mem_len` bytes, at least what
-/// [`rlc_sarsa_mem_size`] said, aligned to `RLC_MEM_ALIGN`): zero weights,
-/// a generator seeded by `seed` (every random draw comes from it). Writes
-/// the handle (`mem` itself) to `*out_agent`.
+/// Makes a SARSA agent of `config` in `mem` (see [`rlc_agent`]), its
+/// weights zero.
 ///
-/// The caller owns `mem`; it must stay valid and unmoved, and be used for
-/// nothing else, while the agent is in use. After init no call allocates.
-/// On failure `*out_agent` is untouched and `mem` holds no agent (calls on
-/// it are refused with `RLC_ERR_NOT_INITIALIZED`).
-///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); a config refused as by [`rlc_sarsa_mem_size`]
-/// (`RLC_ERR_UNKNOWN_CODE`, `RLC_ERR_INVALID_CONFIG`); `mem_len` below what
-/// `rlc_sarsa_mem_size` says (`RLC_ERR_BUFFER_TOO_SMALL`).
+/// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_UNKNOWN_CODE`,
+/// `RLC_ERR_INVALID_CONFIG`, `RLC_ERR_BUFFER_TOO_SMALL`.
 ///
 /// # Safety
-/// `config` must be NULL or valid for reading; `mem` NULL or valid for
-/// reads and writes of `mem_len` bytes; `out_agent` NULL or valid for
-/// writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_init(
     config: *const rlc_sarsa_config,
@@ -227,9 +212,7 @@ pub unsafe extern "C" fn rlc_sarsa_init(
 /// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
 ///
 /// # Safety
-/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `out_alpha` NULL
-/// or valid for writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_alpha(
     agent: *const rlc_agent,
@@ -245,14 +228,11 @@ pub unsafe extern "C" fn rlc_sarsa_alpha(
 
 /// Writes the agent's configuration to `*out_config`.
 ///
-/// Refused: a NULL or misaligned pointer (`RLC_ERR_NULL`,
-/// `RLC_ERR_MISALIGNED`); `agent` not an initialised SARSA agent
-/// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
+/// Refused: `RLC_ERR_NULL`, `RLC_ERR_MISALIGNED`, `RLC_ERR_NOT_INITIALIZED`
+/// (not a SARSA agent), `RLC_ERR_MOVED`.
 ///
 /// # Safety
-/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `out_config` NULL
-/// or valid for writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_config_of(
     agent: *const rlc_agent,
@@ -269,9 +249,7 @@ pub unsafe extern "C" fn rlc_sarsa_config_of(
 /// (`RLC_ERR_NOT_INITIALIZED`) or moved (`RLC_ERR_MOVED`).
 ///
 /// # Safety
-/// `agent` must be NULL or a handle from [`rlc_sarsa_init`] (or any memory
-/// of at least 8 readable bytes, which is then refused); `out_count` NULL
-/// or valid for writing.
+/// As every kind's entry point (see [`rlc_agent`]).
 #[no_mangle]
 pub unsafe extern "C" fn rlc_sarsa_weight_count(
     agent: *const rlc_agent,
