@@ -363,9 +363,15 @@ fn diverged<A: Agent<'static> + Checkpoint>(
         Ok(()) => return false,
         Err(e) => assert_eq!(e, Error::Diverged, "{name}"),
     }
-    assert!(saved(a) == before, "{name}: a diverged call changed the agent");
+    assert!(
+        saved(a) == before,
+        "{name}: a diverged call changed the agent"
+    );
     assert_eq!(call(a), Err(Error::Diverged), "{name}: asked again");
-    assert!(saved(a) == before, "{name}: asked again, it changed the agent");
+    assert!(
+        saved(a) == before,
+        "{name}: asked again, it changed the agent"
+    );
     true
 }
 
@@ -395,7 +401,10 @@ fn diverged_contract<A: Agent<'static> + Checkpoint>(
             return;
         }
     }
-    panic!("{}: nothing diverged in {WARM_UP} steps of reward f32::MAX", A::NAME);
+    panic!(
+        "{}: nothing diverged in {WARM_UP} steps of reward f32::MAX",
+        A::NAME
+    );
 }
 
 fn diverged_discrete<A: DiscreteAgent<'static> + Checkpoint>(cfg: A::Config) {
