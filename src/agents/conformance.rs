@@ -5,35 +5,25 @@
 //! a checkpoint, loaded into another agent, continues bit for bit;
 //! damaged checkpoint bytes are refused with the agent unchanged.
 //!
-//! Each agent is driven through [`DiscreteAgent`] or [`ContinuousAgent`]
-//! alone, on a made-up problem whose observations follow the step count
-//! (episodes end by termination and by truncation), long enough for the
-//! replay agents to make updates. Agent-specific behaviour (learning,
-//! the ways an update can diverge past its loss, the layout of buffers)
-//! stays in each agent's own tests.
+//! Each agent's own tests call them (a `contract` module in its file, with
+//! a small configuration for the problem here), so adding an agent touches
+//! no list. Each agent is driven through [`DiscreteAgent`] or
+//! [`ContinuousAgent`] alone, on a made-up problem whose observations
+//! follow the step count (episodes end by termination and by truncation),
+//! long enough for the replay agents to make updates. Agent-specific
+//! behaviour (learning, the ways an update can diverge past its loss, the
+//! layout of buffers) stays in each agent's own tests.
 
 use std::vec;
 use std::vec::Vec;
 
-use super::actor::ActionBounds;
-use super::ddpg::{Ddpg, DdpgConfig};
-use super::dqn::{Dqn, DqnConfig};
-use super::noise::Exploration;
-use super::ppo::{ObsNorm, Ppo, PpoConfig, PpoPolicy, RewardNorm};
-use super::random::{
-    ContinuousRandom, ContinuousRandomConfig, DiscreteRandom, DiscreteRandomConfig,
-};
-use super::sac::{Sac, SacConfig};
-use super::sarsa::{Sarsa, SarsaConfig, Traces};
-use super::td3::{Td3, Td3Config};
-use super::{Agent, Checkpoint, ContinuousAgent, DiscreteAgent, Transition};
-use crate::features::{Features, StateBox, TileCoder};
+use super::random::{ContinuousRandom, DiscreteRandom};
+use super::{ActionSpace, Agent, Checkpoint, ContinuousAgent, DiscreteAgent, Transition};
 use crate::nn::{Activation, CriticShape, MlpShape};
-use crate::prioritized::PrioritizedConfig;
-use crate::{Error, Schedule};
+use crate::Error;
 
 /// Observation length of the made-up problem.
-const OBS: usize = 3;
+pub(super) const OBS: usize = 3;
 /// Steps driven before each check: past every agent's learning start.
 const WARM_UP: u64 = 150;
 
@@ -66,7 +56,7 @@ fn state<A: Probe>(agent: &A) -> (Option<Vec<u8>>, super::Counters) {
 
 /// The checks' view of an agent: its counters and, if it has them,
 /// checkpoint bytes.
-trait Probe {
+pub(super) trait Probe {
     fn checkpoint_bytes(&self) -> Option<Vec<u8>>;
     fn probe_counters(&self) -> super::Counters;
 }
@@ -102,11 +92,17 @@ fn drive_discrete<'m, A: DiscreteAgent<'m>>(agent: &mut A, from: u64, steps: u64
     actions
 }
 
-fn discrete_contract<A>(cfg: A::Config, actions: u32)
+pub(super) fn discrete_contract<A>(cfg: A::Config, actions: u32)
 where
     A: DiscreteAgent<'static> + Probe,
 {
     let name = A::NAME;
+    let (obs_len, space) = A::spaces(&cfg);
+    assert!(
+        obs_len == OBS || obs_len == 0,
+        "{name}: {obs_len} observations"
+    );
+    assert_eq!(space, ActionSpace::Discrete(actions as usize), "{name}");
     // Same seed, same bits; another seed, other actions.
     let (mut a, mut b, mut c) = (
         build::<A>(&cfg, 3),
@@ -181,7 +177,7 @@ where
     assert_eq!(state(&a), state(&b), "{name}");
 }
 
-fn discrete_checkpoint<A>(cfg: A::Config)
+pub(super) fn discrete_checkpoint<A>(cfg: A::Config)
 where
     A: DiscreteAgent<'static> + Checkpoint,
 {
@@ -233,11 +229,17 @@ fn drive_continuous<'m, A: ContinuousAgent<'m>>(
     bits
 }
 
-fn continuous_contract<A>(cfg: A::Config, dim: usize, limit: f32)
+pub(super) fn continuous_contract<A>(cfg: A::Config, dim: usize, limit: f32)
 where
     A: ContinuousAgent<'static> + Probe,
 {
     let name = A::NAME;
+    let (obs_len, space) = A::spaces(&cfg);
+    assert!(
+        obs_len == OBS || obs_len == 0,
+        "{name}: {obs_len} observations"
+    );
+    assert_eq!(space, ActionSpace::Continuous(dim), "{name}");
     let (mut a, mut b, mut c) = (
         build::<A>(&cfg, 3),
         build::<A>(&cfg, 3),
@@ -329,7 +331,7 @@ where
     assert_eq!(state(&a), state(&b), "{name}");
 }
 
-fn continuous_checkpoint<A>(cfg: A::Config, dim: usize)
+pub(super) fn continuous_checkpoint<A>(cfg: A::Config, dim: usize)
 where
     A: ContinuousAgent<'static> + Checkpoint,
 {
@@ -407,7 +409,7 @@ fn diverged_contract<A: Agent<'static> + Checkpoint>(
     );
 }
 
-fn diverged_discrete<A: DiscreteAgent<'static> + Checkpoint>(cfg: A::Config) {
+pub(super) fn diverged_discrete<A: DiscreteAgent<'static> + Checkpoint>(cfg: A::Config) {
     // Acted in one closure, observed in the other.
     let action = core::cell::Cell::new(0);
     diverged_contract::<A>(
@@ -426,7 +428,10 @@ fn diverged_discrete<A: DiscreteAgent<'static> + Checkpoint>(cfg: A::Config) {
     );
 }
 
-fn diverged_continuous<A: ContinuousAgent<'static> + Checkpoint>(cfg: A::Config, dim: usize) {
+pub(super) fn diverged_continuous<A: ContinuousAgent<'static> + Checkpoint>(
+    cfg: A::Config,
+    dim: usize,
+) {
     let action = core::cell::RefCell::new(vec![0.0f32; dim]);
     diverged_contract::<A>(
         &cfg,
@@ -459,28 +464,16 @@ fn checkpoint_refusals<C: Checkpoint>(agent: &mut C, bytes: &[u8], name: &str) {
     );
 }
 
-// ------------------------------------------------------------ the agents
+// ------------------------------------------------ what the agents' tests use
 
-macro_rules! probe_by_checkpoint {
-    ($($agent:ty),*) => {$(
-        impl Probe for $agent {
-            fn checkpoint_bytes(&self) -> Option<Vec<u8>> {
-                Some(saved(self))
-            }
-            fn probe_counters(&self) -> super::Counters {
-                Agent::counters(self)
-            }
-        }
-    )*};
+impl<A: Agent<'static> + Checkpoint> Probe for A {
+    fn checkpoint_bytes(&self) -> Option<Vec<u8>> {
+        Some(saved(self))
+    }
+    fn probe_counters(&self) -> super::Counters {
+        Agent::counters(self)
+    }
 }
-probe_by_checkpoint!(
-    Dqn<'static>,
-    Sarsa<'static>,
-    Ddpg<'static>,
-    Td3<'static>,
-    Sac<'static>,
-    Ppo<'static>
-);
 
 impl Probe for DiscreteRandom {
     fn checkpoint_bytes(&self) -> Option<Vec<u8>> {
@@ -500,233 +493,20 @@ impl Probe for ContinuousRandom {
     }
 }
 
-fn dqn_config() -> DqnConfig {
-    DqnConfig {
-        network: MlpShape::new(OBS)
-            .dense(8, Activation::Relu)
-            .dense(3, Activation::Linear),
-        replay_capacity: 128,
-        batch_size: 8,
-        learning_starts: 40,
-        ..DqnConfig::default()
-    }
-}
+/// The action bound of the continuous agents' configurations.
+pub(super) const LIMIT: f32 = 2.0;
 
-fn sarsa_config(traces: Traces, lambda: f32) -> SarsaConfig {
-    let bounds = StateBox::new(&[-1.0; OBS], &[1.0; OBS]).unwrap();
-    SarsaConfig {
-        features: Features::Tiles(TileCoder::new(bounds, 4, 4).unwrap()),
-        actions: 3,
-        lambda,
-        traces,
-        epsilon: Schedule::Constant(0.2),
-        ..SarsaConfig::default()
-    }
-}
-
-const LIMIT: f32 = 2.0;
-
-fn actor(outputs: usize, last: Activation) -> MlpShape {
+pub(super) fn actor(outputs: usize, last: Activation) -> MlpShape {
     MlpShape::new(OBS)
         .dense(8, Activation::Relu)
         .dense(outputs, last)
 }
 
-fn critic() -> CriticShape {
+pub(super) fn critic() -> CriticShape {
     CriticShape::Concat {
         state_dim: OBS,
         trunk: MlpShape::new(OBS + 2)
             .dense(8, Activation::Relu)
             .dense(1, Activation::Linear),
     }
-}
-
-fn ddpg_config() -> DdpgConfig {
-    DdpgConfig {
-        actor: actor(2, Activation::Tanh),
-        critic: critic(),
-        action_bounds: ActionBounds::symmetric(2, LIMIT),
-        replay_capacity: 128,
-        batch_size: 8,
-        learning_starts: 40,
-        random_steps: 20,
-        exploration: Exploration::gaussian(0.3),
-        ..DdpgConfig::default()
-    }
-}
-
-fn td3_config() -> Td3Config {
-    Td3Config {
-        actor: actor(2, Activation::Tanh),
-        critic: critic(),
-        action_bounds: ActionBounds::symmetric(2, LIMIT),
-        replay_capacity: 128,
-        batch_size: 8,
-        learning_starts: 40,
-        random_steps: 20,
-        exploration: Exploration::gaussian(0.3),
-        ..Td3Config::default()
-    }
-}
-
-fn sac_config() -> SacConfig {
-    SacConfig {
-        actor: actor(4, Activation::Linear),
-        critic: critic(),
-        action_bounds: ActionBounds::symmetric(2, LIMIT),
-        replay_capacity: 128,
-        batch_size: 8,
-        learning_starts: 40,
-        random_steps: 20,
-        ..SacConfig::default()
-    }
-}
-
-#[test]
-fn dqn_keeps_the_contract() {
-    discrete_contract::<Dqn<'static>>(dqn_config(), 3);
-    discrete_checkpoint::<Dqn<'static>>(dqn_config());
-    diverged_discrete::<Dqn<'static>>(dqn_config());
-    let per = DqnConfig {
-        prioritized: Some(PrioritizedConfig::default()),
-        ..dqn_config()
-    };
-    discrete_contract::<Dqn<'static>>(per, 3);
-    discrete_checkpoint::<Dqn<'static>>(per);
-    diverged_discrete::<Dqn<'static>>(per);
-}
-
-#[test]
-fn sarsa_keeps_the_contract() {
-    for (traces, lambda) in [(Traces::Replacing, 0.0), (Traces::Replacing, 0.9)] {
-        discrete_contract::<Sarsa<'static>>(sarsa_config(traces, lambda), 3);
-        discrete_checkpoint::<Sarsa<'static>>(sarsa_config(traces, lambda));
-        diverged_discrete::<Sarsa<'static>>(sarsa_config(traces, lambda));
-    }
-}
-
-#[test]
-fn random_agents_keep_the_contract() {
-    discrete_contract::<DiscreteRandom>(DiscreteRandomConfig { actions: 3 }, 3);
-    let cfg = ContinuousRandomConfig::new(&[-LIMIT; 2], &[LIMIT; 2]).unwrap();
-    continuous_contract::<ContinuousRandom>(cfg, 2, LIMIT);
-}
-
-#[test]
-fn ddpg_keeps_the_contract() {
-    continuous_contract::<Ddpg<'static>>(ddpg_config(), 2, LIMIT);
-    continuous_checkpoint::<Ddpg<'static>>(ddpg_config(), 2);
-    diverged_continuous::<Ddpg<'static>>(ddpg_config(), 2);
-}
-
-#[test]
-fn td3_keeps_the_contract() {
-    continuous_contract::<Td3<'static>>(td3_config(), 2, LIMIT);
-    continuous_checkpoint::<Td3<'static>>(td3_config(), 2);
-    diverged_continuous::<Td3<'static>>(td3_config(), 2);
-}
-
-#[test]
-fn sac_keeps_the_contract() {
-    continuous_contract::<Sac<'static>>(sac_config(), 2, LIMIT);
-    continuous_checkpoint::<Sac<'static>>(sac_config(), 2);
-    diverged_continuous::<Sac<'static>>(sac_config(), 2);
-}
-
-fn ppo_config(policy: PpoPolicy) -> PpoConfig {
-    let outputs = match policy {
-        PpoPolicy::Categorical => 3,
-        PpoPolicy::Gaussian { bounds, .. } => bounds.dim(),
-    };
-    PpoConfig {
-        actor: actor(outputs, Activation::Linear),
-        critic: MlpShape::new(OBS)
-            .dense(8, Activation::Tanh)
-            .dense(1, Activation::Linear),
-        policy,
-        n_envs: 2,
-        n_steps: 16,
-        batch_size: 8,
-        n_epochs: 2,
-        ..PpoConfig::default()
-    }
-}
-
-#[test]
-fn ppo_keeps_the_contract() {
-    discrete_contract::<Ppo<'static>>(ppo_config(PpoPolicy::Categorical), 3);
-    discrete_checkpoint::<Ppo<'static>>(ppo_config(PpoPolicy::Categorical));
-    diverged_discrete::<Ppo<'static>>(ppo_config(PpoPolicy::Categorical));
-    let gaussian = PpoPolicy::Gaussian {
-        bounds: ActionBounds::symmetric(2, LIMIT),
-        log_std_init: 0.0,
-        squash: false,
-    };
-    continuous_contract::<Ppo<'static>>(ppo_config(gaussian), 2, LIMIT);
-    continuous_checkpoint::<Ppo<'static>>(ppo_config(gaussian), 2);
-    diverged_continuous::<Ppo<'static>>(ppo_config(gaussian), 2);
-    // With both normalisers, whose statistics the checkpoint carries.
-    let normalised = PpoConfig {
-        obs_norm: Some(ObsNorm::default()),
-        reward_norm: Some(RewardNorm::default()),
-        ..ppo_config(gaussian)
-    };
-    continuous_contract::<Ppo<'static>>(normalised, 2, LIMIT);
-    continuous_checkpoint::<Ppo<'static>>(normalised, 2);
-    // gSDE, whose exploration matrices the checkpoint carries.
-    #[cfg(feature = "sde")]
-    let sde = PpoConfig {
-        sde: Some(super::ppo::Sde { sample_freq: 3 }),
-        ..ppo_config(gaussian)
-    };
-    #[cfg(feature = "sde")]
-    {
-        continuous_contract::<Ppo<'static>>(sde, 2, LIMIT);
-        continuous_checkpoint::<Ppo<'static>>(sde, 2);
-    }
-    // One network with the value as its last output.
-    let shared = |policy, outputs: usize| PpoConfig {
-        shared: true,
-        actor: actor(outputs + 1, Activation::Linear),
-        ..ppo_config(policy)
-    };
-    discrete_contract::<Ppo<'static>>(shared(PpoPolicy::Categorical, 3), 3);
-    discrete_checkpoint::<Ppo<'static>>(shared(PpoPolicy::Categorical, 3));
-    continuous_contract::<Ppo<'static>>(shared(gaussian, 2), 2, LIMIT);
-    continuous_checkpoint::<Ppo<'static>>(shared(gaussian, 2), 2);
-    // Squashed by tanh onto the bounds, with and without gSDE.
-    let squashed = PpoPolicy::Gaussian {
-        bounds: ActionBounds::symmetric(2, LIMIT),
-        log_std_init: 0.0,
-        squash: true,
-    };
-    continuous_contract::<Ppo<'static>>(ppo_config(squashed), 2, LIMIT);
-    continuous_checkpoint::<Ppo<'static>>(ppo_config(squashed), 2);
-    #[cfg(feature = "sde")]
-    {
-        let cfg = PpoConfig {
-            policy: squashed,
-            ..sde
-        };
-        continuous_contract::<Ppo<'static>>(cfg, 2, LIMIT);
-        continuous_checkpoint::<Ppo<'static>>(cfg, 2);
-    }
-}
-
-#[test]
-fn spaces_describe_the_configurations() {
-    use super::ActionSpace::{Continuous, Discrete};
-    assert_eq!(<Dqn as Agent>::spaces(&dqn_config()), (OBS, Discrete(3)));
-    let sarsa = sarsa_config(Traces::Replacing, 0.0);
-    assert_eq!(<Sarsa as Agent>::spaces(&sarsa), (OBS, Discrete(3)));
-    assert_eq!(<Td3 as Agent>::spaces(&td3_config()), (OBS, Continuous(2)));
-    assert_eq!(<Sac as Agent>::spaces(&sac_config()), (OBS, Continuous(2)));
-    assert_eq!(
-        <Ddpg as Agent>::spaces(&ddpg_config()),
-        (OBS, Continuous(2))
-    );
-    assert_eq!(
-        <DiscreteRandom as Agent>::spaces(&DiscreteRandomConfig { actions: 5 }),
-        (0, Discrete(5))
-    );
 }

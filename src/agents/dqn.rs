@@ -1365,4 +1365,39 @@ mod tests {
         agent.end_episode();
         assert!((agent.beta().unwrap() - 0.415).abs() < 1e-6);
     }
+
+    /// The contract every agent keeps (`src/agents/conformance.rs`), on its
+    /// made-up problem.
+    mod contract {
+        use crate::agents::conformance::*;
+        use crate::agents::dqn::{Dqn, DqnConfig};
+        use crate::nn::{Activation, MlpShape};
+        use crate::prioritized::PrioritizedConfig;
+
+        fn dqn_config() -> DqnConfig {
+            DqnConfig {
+                network: MlpShape::new(OBS)
+                    .dense(8, Activation::Relu)
+                    .dense(3, Activation::Linear),
+                replay_capacity: 128,
+                batch_size: 8,
+                learning_starts: 40,
+                ..DqnConfig::default()
+            }
+        }
+
+        #[test]
+        fn keeps_the_contract() {
+            discrete_contract::<Dqn<'static>>(dqn_config(), 3);
+            discrete_checkpoint::<Dqn<'static>>(dqn_config());
+            diverged_discrete::<Dqn<'static>>(dqn_config());
+            let per = DqnConfig {
+                prioritized: Some(PrioritizedConfig::default()),
+                ..dqn_config()
+            };
+            discrete_contract::<Dqn<'static>>(per, 3);
+            discrete_checkpoint::<Dqn<'static>>(per);
+            diverged_discrete::<Dqn<'static>>(per);
+        }
+    }
 }

@@ -2645,4 +2645,93 @@ mod tests {
             ]
         });
     }
+
+    /// The contract every agent keeps (`src/agents/conformance.rs`), on its
+    /// made-up problem.
+    mod contract {
+        use crate::agents::actor::ActionBounds;
+        use crate::agents::conformance::*;
+        use crate::agents::ppo::{ObsNorm, Ppo, PpoConfig, PpoPolicy, RewardNorm};
+        use crate::nn::{Activation, MlpShape};
+
+        fn ppo_config(policy: PpoPolicy) -> PpoConfig {
+            let outputs = match policy {
+                PpoPolicy::Categorical => 3,
+                PpoPolicy::Gaussian { bounds, .. } => bounds.dim(),
+            };
+            PpoConfig {
+                actor: actor(outputs, Activation::Linear),
+                critic: MlpShape::new(OBS)
+                    .dense(8, Activation::Tanh)
+                    .dense(1, Activation::Linear),
+                policy,
+                n_envs: 2,
+                n_steps: 16,
+                batch_size: 8,
+                n_epochs: 2,
+                ..PpoConfig::default()
+            }
+        }
+
+        #[test]
+        fn keeps_the_contract() {
+            discrete_contract::<Ppo<'static>>(ppo_config(PpoPolicy::Categorical), 3);
+            discrete_checkpoint::<Ppo<'static>>(ppo_config(PpoPolicy::Categorical));
+            diverged_discrete::<Ppo<'static>>(ppo_config(PpoPolicy::Categorical));
+            let gaussian = PpoPolicy::Gaussian {
+                bounds: ActionBounds::symmetric(2, LIMIT),
+                log_std_init: 0.0,
+                squash: false,
+            };
+            continuous_contract::<Ppo<'static>>(ppo_config(gaussian), 2, LIMIT);
+            continuous_checkpoint::<Ppo<'static>>(ppo_config(gaussian), 2);
+            diverged_continuous::<Ppo<'static>>(ppo_config(gaussian), 2);
+            // With both normalisers, whose statistics the checkpoint carries.
+            let normalised = PpoConfig {
+                obs_norm: Some(ObsNorm::default()),
+                reward_norm: Some(RewardNorm::default()),
+                ..ppo_config(gaussian)
+            };
+            continuous_contract::<Ppo<'static>>(normalised, 2, LIMIT);
+            continuous_checkpoint::<Ppo<'static>>(normalised, 2);
+            // gSDE, whose exploration matrices the checkpoint carries.
+            #[cfg(feature = "sde")]
+            let sde = PpoConfig {
+                sde: Some(crate::agents::ppo::Sde { sample_freq: 3 }),
+                ..ppo_config(gaussian)
+            };
+            #[cfg(feature = "sde")]
+            {
+                continuous_contract::<Ppo<'static>>(sde, 2, LIMIT);
+                continuous_checkpoint::<Ppo<'static>>(sde, 2);
+            }
+            // One network with the value as its last output.
+            let shared = |policy, outputs: usize| PpoConfig {
+                shared: true,
+                actor: actor(outputs + 1, Activation::Linear),
+                ..ppo_config(policy)
+            };
+            discrete_contract::<Ppo<'static>>(shared(PpoPolicy::Categorical, 3), 3);
+            discrete_checkpoint::<Ppo<'static>>(shared(PpoPolicy::Categorical, 3));
+            continuous_contract::<Ppo<'static>>(shared(gaussian, 2), 2, LIMIT);
+            continuous_checkpoint::<Ppo<'static>>(shared(gaussian, 2), 2);
+            // Squashed by tanh onto the bounds, with and without gSDE.
+            let squashed = PpoPolicy::Gaussian {
+                bounds: ActionBounds::symmetric(2, LIMIT),
+                log_std_init: 0.0,
+                squash: true,
+            };
+            continuous_contract::<Ppo<'static>>(ppo_config(squashed), 2, LIMIT);
+            continuous_checkpoint::<Ppo<'static>>(ppo_config(squashed), 2);
+            #[cfg(feature = "sde")]
+            {
+                let cfg = PpoConfig {
+                    policy: squashed,
+                    ..sde
+                };
+                continuous_contract::<Ppo<'static>>(cfg, 2, LIMIT);
+                continuous_checkpoint::<Ppo<'static>>(cfg, 2);
+            }
+        }
+    }
 }

@@ -418,4 +418,20 @@ mod tests {
         assert!(ContinuousRandomConfig::new(&[1.0], &[1.0]).is_err());
         assert!(ContinuousRandomConfig::new(&[0.0; 9], &[1.0; 9]).is_err());
     }
+
+    /// The contract every agent keeps (`src/agents/conformance.rs`), on its
+    /// made-up problem.
+    mod contract {
+        use crate::agents::conformance::*;
+        use crate::agents::random::{
+            ContinuousRandom, ContinuousRandomConfig, DiscreteRandom, DiscreteRandomConfig,
+        };
+
+        #[test]
+        fn keeps_the_contract() {
+            discrete_contract::<DiscreteRandom>(DiscreteRandomConfig { actions: 3 }, 3);
+            let cfg = ContinuousRandomConfig::new(&[-LIMIT; 2], &[LIMIT; 2]).unwrap();
+            continuous_contract::<ContinuousRandom>(cfg, 2, LIMIT);
+        }
+    }
 }

@@ -1431,4 +1431,34 @@ mod tests {
             }
         }
     }
+
+    /// The contract every agent keeps (`src/agents/conformance.rs`), on its
+    /// made-up problem.
+    mod contract {
+        use crate::agents::conformance::*;
+        use crate::agents::sarsa::{Sarsa, SarsaConfig, Traces};
+        use crate::features::{Features, StateBox, TileCoder};
+        use crate::Schedule;
+
+        fn sarsa_config(traces: Traces, lambda: f32) -> SarsaConfig {
+            let bounds = StateBox::new(&[-1.0; OBS], &[1.0; OBS]).unwrap();
+            SarsaConfig {
+                features: Features::Tiles(TileCoder::new(bounds, 4, 4).unwrap()),
+                actions: 3,
+                lambda,
+                traces,
+                epsilon: Schedule::Constant(0.2),
+                ..SarsaConfig::default()
+            }
+        }
+
+        #[test]
+        fn keeps_the_contract() {
+            for (traces, lambda) in [(Traces::Replacing, 0.0), (Traces::Replacing, 0.9)] {
+                discrete_contract::<Sarsa<'static>>(sarsa_config(traces, lambda), 3);
+                discrete_checkpoint::<Sarsa<'static>>(sarsa_config(traces, lambda));
+                diverged_discrete::<Sarsa<'static>>(sarsa_config(traces, lambda));
+            }
+        }
+    }
 }
