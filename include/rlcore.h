@@ -39,6 +39,30 @@
 // (the seed project's DDPG).
 #define RLC_EPSILON_GATE 1
 
+// [`rlc_agent_kind`]: a DQN agent (`rlc_dqn_init`).
+#define RLC_AGENT_DQN 1
+
+// [`rlc_agent_kind`]: a SARSA agent (`rlc_sarsa_init`).
+#define RLC_AGENT_SARSA 2
+
+// [`rlc_agent_kind`]: the random agent over discrete actions.
+#define RLC_AGENT_RANDOM_DISCRETE 3
+
+// [`rlc_agent_kind`]: the random agent over a box of actions.
+#define RLC_AGENT_RANDOM_CONTINUOUS 4
+
+// [`rlc_agent_kind`]: a DDPG agent (`rlc_ddpg_init`).
+#define RLC_AGENT_DDPG 5
+
+// [`rlc_agent_kind`]: a TD3 agent (`rlc_td3_init`).
+#define RLC_AGENT_TD3 6
+
+// [`rlc_agent_kind`]: a SAC agent (`rlc_sac_init`).
+#define RLC_AGENT_SAC 7
+
+// [`rlc_agent_kind`]: a PPO agent (`rlc_ppo_init`).
+#define RLC_AGENT_PPO 8
+
 // [`rlc_agent_spaces`]: actions are indices `0..n` (the `_discrete`
 // verbs).
 #define RLC_ACTIONS_DISCRETE 0
@@ -151,30 +175,6 @@
 // The alignment that object memory needs, in bytes (a `uint64_t` array,
 // or `malloc`, gives it). Stable across targets.
 #define RLC_MEM_ALIGN 8
-
-// What `rlc_agent_kind` reports for a DQN agent (`rlc_dqn_init`).
-#define RLC_AGENT_DQN 1
-
-// What `rlc_agent_kind` reports for a SARSA agent (`rlc_sarsa_init`).
-#define RLC_AGENT_SARSA 2
-
-// What `rlc_agent_kind` reports for the random agent over discrete actions.
-#define RLC_AGENT_RANDOM_DISCRETE 3
-
-// What `rlc_agent_kind` reports for the random agent over a box of actions.
-#define RLC_AGENT_RANDOM_CONTINUOUS 4
-
-// What `rlc_agent_kind` reports for a DDPG agent (`rlc_ddpg_init`).
-#define RLC_AGENT_DDPG 5
-
-// What `rlc_agent_kind` reports for a TD3 agent (`rlc_td3_init`).
-#define RLC_AGENT_TD3 6
-
-// What `rlc_agent_kind` reports for a SAC agent (`rlc_sac_init`).
-#define RLC_AGENT_SAC 7
-
-// What `rlc_agent_kind` reports for a PPO agent (`rlc_ppo_init`).
-#define RLC_AGENT_PPO 8
 
 // Saved bytes hold a policy (a network alone).
 #define RLC_SAVED_POLICY 1

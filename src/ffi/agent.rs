@@ -30,7 +30,14 @@ use super::args::{array, array_mut, flag, read, Out};
 use super::config::rlc_counters;
 use super::object::{self, Header, Object, RLC_MEM_ALIGN};
 use super::{rlc_status, status_of};
-use crate::agents::{ActionSpace, Agent, Checkpoint};
+use crate::agents::ddpg::Ddpg;
+use crate::agents::dqn::Dqn;
+use crate::agents::ppo::Ppo;
+use crate::agents::random::{ContinuousRandom, DiscreteRandom};
+use crate::agents::sac::Sac;
+use crate::agents::sarsa::Sarsa;
+use crate::agents::td3::Td3;
+use crate::agents::{ActionSpace, Agent, Checkpoint, ContinuousAgent, DiscreteAgent};
 use crate::agents::{Counters, Transition};
 use crate::nn::{MlpRef, MlpShape};
 use crate::{persist, Error};
@@ -90,6 +97,35 @@ pub struct rlc_agent {
     _private: [u8; 0],
 }
 
+/// [`rlc_agent_kind`]: a DQN agent (`rlc_dqn_init`).
+pub const RLC_AGENT_DQN: u32 = 1;
+/// [`rlc_agent_kind`]: a SARSA agent (`rlc_sarsa_init`).
+pub const RLC_AGENT_SARSA: u32 = 2;
+/// [`rlc_agent_kind`]: the random agent over discrete actions.
+pub const RLC_AGENT_RANDOM_DISCRETE: u32 = 3;
+/// [`rlc_agent_kind`]: the random agent over a box of actions.
+pub const RLC_AGENT_RANDOM_CONTINUOUS: u32 = 4;
+/// [`rlc_agent_kind`]: a DDPG agent (`rlc_ddpg_init`).
+pub const RLC_AGENT_DDPG: u32 = 5;
+/// [`rlc_agent_kind`]: a TD3 agent (`rlc_td3_init`).
+pub const RLC_AGENT_TD3: u32 = 6;
+/// [`rlc_agent_kind`]: a SAC agent (`rlc_sac_init`).
+pub const RLC_AGENT_SAC: u32 = 7;
+/// [`rlc_agent_kind`]: a PPO agent (`rlc_ppo_init`).
+pub const RLC_AGENT_PPO: u32 = 8;
+
+// No two kinds share a code.
+const _: () = assert!(object::distinct(&[
+    RLC_AGENT_DQN as u64,
+    RLC_AGENT_SARSA as u64,
+    RLC_AGENT_RANDOM_DISCRETE as u64,
+    RLC_AGENT_RANDOM_CONTINUOUS as u64,
+    RLC_AGENT_DDPG as u64,
+    RLC_AGENT_TD3 as u64,
+    RLC_AGENT_SAC as u64,
+    RLC_AGENT_PPO as u64,
+]));
+
 /// [`rlc_agent_spaces`]: actions are indices `0..n` (the `_discrete`
 /// verbs).
 pub const RLC_ACTIONS_DISCRETE: u32 = 0;
@@ -97,11 +133,11 @@ pub const RLC_ACTIONS_DISCRETE: u32 = 0;
 /// `_continuous` verbs).
 pub const RLC_ACTIONS_CONTINUOUS: u32 = 1;
 
-pub(crate) const UNSUPPORTED: rlc_status = rlc_status::RLC_ERR_UNSUPPORTED;
+const UNSUPPORTED: rlc_status = rlc_status::RLC_ERR_UNSUPPORTED;
 
 /// The verbs of an agent as the C API sees it: the core's traits, with
 /// the action space decided at run time. Implemented for every kind by
-/// `c_agent!` (one line in each kind's file), never by hand.
+/// `c_agent!` below, never by hand.
 pub(crate) trait CAgent {
     /// The `RLC_AGENT_*` code.
     fn kind(&self) -> u32;
@@ -139,7 +175,7 @@ pub(crate) trait CAgent {
 
 /// Refuses a discrete verb on an agent over a box (PPO has both verbs and
 /// one space, chosen by its configuration).
-pub(crate) fn discrete(a: &dyn CAgent) -> Result<(), rlc_status> {
+fn discrete(a: &dyn CAgent) -> Result<(), rlc_status> {
     match a.spaces().1 {
         ActionSpace::Discrete(_) => Ok(()),
         ActionSpace::Continuous(_) => Err(UNSUPPORTED),
@@ -147,55 +183,39 @@ pub(crate) fn discrete(a: &dyn CAgent) -> Result<(), rlc_status> {
 }
 
 /// Refuses a continuous verb on an agent over discrete actions.
-pub(crate) fn continuous(a: &dyn CAgent) -> Result<(), rlc_status> {
+fn continuous(a: &dyn CAgent) -> Result<(), rlc_status> {
     match a.spaces().1 {
         ActionSpace::Continuous(_) => Ok(()),
         ActionSpace::Discrete(_) => Err(UNSUPPORTED),
     }
 }
 
-/// What [`c_agent!`]'s expansion names, in the kind's file that invokes it.
-pub(crate) mod prelude {
-    pub(crate) use super::{continuous, discrete, CAgent, UNSUPPORTED};
-    pub(crate) use crate::agents::{
-        ActionSpace, Agent, Checkpoint, ContinuousAgent, Counters, DiscreteAgent, Transition,
-    };
-    pub(crate) use crate::ffi::rlc_status;
-    pub(crate) use crate::nn::MlpShape;
-    pub(crate) use crate::Error;
-}
-
 /// Implements [`CAgent`] for a kind from its trait implementations: its
 /// `RLC_AGENT_*` code, whether it has checkpoints, and its action spaces.
-/// Each kind's file invokes it once, beside its `Kind`.
 macro_rules! c_agent {
     ($agent:ty, $kind:expr, checkpoint: $checkpoint:tt, $($space:ident),+) => {
-        const _: () = {
-            #[allow(unused_imports)]
-            use $crate::ffi::agent::prelude::*;
-            impl CAgent for $agent {
-                fn kind(&self) -> u32 {
-                    $kind
-                }
-                fn spaces(&self) -> (usize, ActionSpace) {
-                    <$agent as Agent>::spaces(Agent::config(self))
-                }
-                fn epsilon(&self) -> Option<f32> {
-                    Agent::epsilon(self)
-                }
-                fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
-                    Agent::train_when_due(self)
-                }
-                fn end_episode(&mut self) {
-                    Agent::end_episode(self)
-                }
-                fn counters(&self) -> Counters {
-                    Agent::counters(self)
-                }
-                $crate::ffi::agent::c_agent!(@checkpoint $checkpoint);
-                $($crate::ffi::agent::c_agent!(@space $space);)+
+        impl CAgent for $agent {
+            fn kind(&self) -> u32 {
+                $kind
             }
-        };
+            fn spaces(&self) -> (usize, ActionSpace) {
+                <$agent as Agent>::spaces(Agent::config(self))
+            }
+            fn epsilon(&self) -> Option<f32> {
+                Agent::epsilon(self)
+            }
+            fn train_when_due(&mut self) -> Result<Option<f32>, Error> {
+                Agent::train_when_due(self)
+            }
+            fn end_episode(&mut self) {
+                Agent::end_episode(self)
+            }
+            fn counters(&self) -> Counters {
+                Agent::counters(self)
+            }
+            c_agent!(@checkpoint $checkpoint);
+            $(c_agent!(@space $space);)+
+        }
     };
     (@checkpoint true) => {
         fn policy(&self) -> Option<(&MlpShape, &[f32])> {
@@ -257,7 +277,15 @@ macro_rules! c_agent {
         }
     };
 }
-pub(crate) use c_agent;
+
+c_agent!(Dqn<'static>, RLC_AGENT_DQN, checkpoint: true, discrete);
+c_agent!(Sarsa<'static>, RLC_AGENT_SARSA, checkpoint: true, discrete);
+c_agent!(DiscreteRandom, RLC_AGENT_RANDOM_DISCRETE, checkpoint: false, discrete);
+c_agent!(ContinuousRandom, RLC_AGENT_RANDOM_CONTINUOUS, checkpoint: false, continuous);
+c_agent!(Ddpg<'static>, RLC_AGENT_DDPG, checkpoint: true, continuous);
+c_agent!(Td3<'static>, RLC_AGENT_TD3, checkpoint: true, continuous);
+c_agent!(Sac<'static>, RLC_AGENT_SAC, checkpoint: true, continuous);
+c_agent!(Ppo<'static>, RLC_AGENT_PPO, checkpoint: true, discrete, continuous);
 
 // ---------------------------------------------------------------------
 // What each kind's four entry points share.

@@ -4,14 +4,13 @@
 
 use core::ffi::c_void;
 
-use super::agent::{c_agent, rlc_agent, Kind};
+use super::agent::{rlc_agent, Kind};
 
 use super::actor_critic::{
     count, learning_rates, rlc_action_bounds, rlc_critic_config, rlc_exploration,
 };
 use super::config::{rlc_mlp_config, rlc_optimizer, rlc_schedule};
 use super::dqn::{RLC_LOSS_HUBER, RLC_LOSS_MSE};
-use super::object::codes::RLC_AGENT_DDPG;
 use super::object::tag;
 use super::rlc_status;
 use crate::agents::ddpg::{Ddpg, DdpgConfig};
@@ -151,7 +150,6 @@ const DDPG: Kind<Ddpg<'static>, rlc_ddpg_config> = Kind {
     to_core: rlc_ddpg_config::to_core,
     from_core: rlc_ddpg_config::from_core,
 };
-c_agent!(Ddpg<'static>, RLC_AGENT_DDPG, checkpoint: true, continuous);
 
 /// Fills `*out_config` with the defaults, the core's `DdpgConfig::default()`:
 /// the seed project's Table III Pendulum row (3 observations, one torque in

@@ -10,11 +10,10 @@
 
 use core::ffi::c_void;
 
-use super::agent::{c_agent, rlc_agent, Kind};
+use super::agent::{rlc_agent, Kind};
 
 use super::args::flag;
 use super::config::{rlc_mlp_config, rlc_optimizer, rlc_schedule};
-use super::object::codes::RLC_AGENT_DQN;
 use super::object::tag;
 use super::rlc_status;
 use crate::agents::dqn::{Dqn, DqnConfig, TargetUpdate};
@@ -197,7 +196,6 @@ const DQN: Kind<Dqn<'static>, rlc_dqn_config> = Kind {
     to_core: rlc_dqn_config::to_core,
     from_core: rlc_dqn_config::from_core,
 };
-c_agent!(Dqn<'static>, RLC_AGENT_DQN, checkpoint: true, discrete);
 
 /// Fills `*out_config` with the defaults: the seed project's CartPole row
 /// (4 → 12 → 24 → 2 ReLU, Adam at 0.002 decayed linearly to 0.00185 over

@@ -85,7 +85,6 @@ pub use mlp::{
     rlc_mlp_export_c_size, rlc_mlp_init, rlc_mlp_load, rlc_mlp_mem_size, rlc_mlp_param_count,
     rlc_mlp_params, rlc_mlp_predict, rlc_mlp_save, rlc_mlp_saved_size, rlc_mlp_set_params,
 };
-pub use object::codes::*;
 pub use object::RLC_MEM_ALIGN;
 pub use persist::*;
 pub use ppo::*;

@@ -67,45 +67,10 @@ pub(crate) mod tag {
     ];
 }
 
-/// The `RLC_AGENT_*` code of each agent kind, which `rlc_agent_kind`
-/// reports; kept beside the tags so that each kind's identity is
-/// assigned in one place (each kind's file names its code in its
-/// `c_agent!` line).
-pub mod codes {
-    /// What `rlc_agent_kind` reports for a DQN agent (`rlc_dqn_init`).
-    pub const RLC_AGENT_DQN: u32 = 1;
-    /// What `rlc_agent_kind` reports for a SARSA agent (`rlc_sarsa_init`).
-    pub const RLC_AGENT_SARSA: u32 = 2;
-    /// What `rlc_agent_kind` reports for the random agent over discrete actions.
-    pub const RLC_AGENT_RANDOM_DISCRETE: u32 = 3;
-    /// What `rlc_agent_kind` reports for the random agent over a box of actions.
-    pub const RLC_AGENT_RANDOM_CONTINUOUS: u32 = 4;
-    /// What `rlc_agent_kind` reports for a DDPG agent (`rlc_ddpg_init`).
-    pub const RLC_AGENT_DDPG: u32 = 5;
-    /// What `rlc_agent_kind` reports for a TD3 agent (`rlc_td3_init`).
-    pub const RLC_AGENT_TD3: u32 = 6;
-    /// What `rlc_agent_kind` reports for a SAC agent (`rlc_sac_init`).
-    pub const RLC_AGENT_SAC: u32 = 7;
-    /// What `rlc_agent_kind` reports for a PPO agent (`rlc_ppo_init`).
-    pub const RLC_AGENT_PPO: u32 = 8;
-
-    /// Every code (widened), checked distinct below.
-    pub(crate) const ALL: [u64; 8] = [
-        RLC_AGENT_DQN as u64,
-        RLC_AGENT_SARSA as u64,
-        RLC_AGENT_RANDOM_DISCRETE as u64,
-        RLC_AGENT_RANDOM_CONTINUOUS as u64,
-        RLC_AGENT_DDPG as u64,
-        RLC_AGENT_TD3 as u64,
-        RLC_AGENT_SAC as u64,
-        RLC_AGENT_PPO as u64,
-    ];
-}
-
 /// `true` if no two of `values` are equal.
 // Evaluated at compile time only (a failed check stops the build).
 #[allow(clippy::indexing_slicing, clippy::arithmetic_side_effects)]
-const fn distinct(values: &[u64]) -> bool {
+pub(crate) const fn distinct(values: &[u64]) -> bool {
     let mut i = 0;
     while i < values.len() {
         let mut j = 0;
@@ -120,9 +85,8 @@ const fn distinct(values: &[u64]) -> bool {
     true
 }
 
-// No two object types share a tag, no two agent kinds a code.
+// No two object types share a tag.
 const _: () = assert!(distinct(&tag::ALL));
-const _: () = assert!(distinct(&codes::ALL));
 
 impl<T> Object<T> {
     /// Bytes before the arena: the header and `T`, rounded up to

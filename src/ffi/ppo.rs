@@ -10,10 +10,9 @@
 use core::ffi::c_void;
 
 use super::actor_critic::{count, rlc_action_bounds, RLC_MAX_ACTOR_ACTION_DIMS};
-use super::agent::{c_agent, rlc_agent, Kind};
+use super::agent::{rlc_agent, Kind};
 use super::args::flag;
 use super::config::{rlc_mlp_config, rlc_schedule};
-use super::object::codes::RLC_AGENT_PPO;
 use super::object::tag;
 use super::rlc_status;
 use crate::agents::ppo::{ObsNorm, Ppo, PpoConfig, PpoPolicy, RewardNorm, Sde};
@@ -266,7 +265,6 @@ const PPO: Kind<Ppo<'static>, rlc_ppo_config> = Kind {
     to_core: rlc_ppo_config::to_core,
     from_core: rlc_ppo_config::from_core,
 };
-c_agent!(Ppo<'static>, RLC_AGENT_PPO, checkpoint: true, discrete, continuous);
 
 /// Fills `*out_config` with the defaults, the core's `PpoConfig::default()`:
 /// RL-Zoo's CartPole-v1 (4 observations, 2 actions; actor and critic

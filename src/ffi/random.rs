@@ -11,9 +11,8 @@
 
 use core::ffi::c_void;
 
-use super::agent::{c_agent, rlc_agent, Kind};
+use super::agent::{rlc_agent, Kind};
 
-use super::object::codes::{RLC_AGENT_RANDOM_CONTINUOUS, RLC_AGENT_RANDOM_DISCRETE};
 use super::object::tag;
 use super::rlc_status;
 use crate::agents::random::{
@@ -93,7 +92,6 @@ const RANDOM_DISCRETE: Kind<DiscreteRandom, rlc_random_discrete_config> = Kind {
     to_core: rlc_random_discrete_config::to_core,
     from_core: rlc_random_discrete_config::from_core,
 };
-c_agent!(DiscreteRandom, RLC_AGENT_RANDOM_DISCRETE, checkpoint: false, discrete);
 
 /// The kind's tag and configuration conversions.
 const RANDOM_CONTINUOUS: Kind<ContinuousRandom, rlc_random_continuous_config> = Kind {
@@ -101,7 +99,6 @@ const RANDOM_CONTINUOUS: Kind<ContinuousRandom, rlc_random_continuous_config> = 
     to_core: rlc_random_continuous_config::to_core,
     from_core: rlc_random_continuous_config::from_core,
 };
-c_agent!(ContinuousRandom, RLC_AGENT_RANDOM_CONTINUOUS, checkpoint: false, continuous);
 
 /// Fills `*out_config` with the defaults: 2 actions (CartPole, the seed's
 /// baseline).

@@ -6,12 +6,11 @@
 
 use core::ffi::c_void;
 
-use super::agent::{c_agent, rlc_agent, Kind};
+use super::agent::{rlc_agent, Kind};
 
 use super::actor_critic::{count, learning_rates, rlc_action_bounds, rlc_critic_config};
 use super::args::{flag, Out};
 use super::config::{rlc_mlp_config, rlc_optimizer, rlc_schedule};
-use super::object::codes::RLC_AGENT_SAC;
 use super::object::tag;
 use super::{rlc_status, status_of};
 use crate::agents::sac::{EntropyCoefficient, Sac, SacConfig};
@@ -177,7 +176,6 @@ const SAC: Kind<Sac<'static>, rlc_sac_config> = Kind {
     to_core: rlc_sac_config::to_core,
     from_core: rlc_sac_config::from_core,
 };
-c_agent!(Sac<'static>, RLC_AGENT_SAC, checkpoint: true, continuous);
 
 /// Fills `*out_config` with the defaults, the core's `SacConfig::default()`:
 /// RL-Zoo's Pendulum-v1 row over Stable-Baselines3's defaults (3

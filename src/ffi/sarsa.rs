@@ -8,12 +8,11 @@
 
 use core::ffi::c_void;
 
-use super::agent::{c_agent, rlc_agent, Kind};
+use super::agent::{rlc_agent, Kind};
 
 use super::args::{array_mut, Out};
 use super::config::rlc_schedule;
 use super::features::rlc_features;
-use super::object::codes::RLC_AGENT_SARSA;
 use super::object::tag;
 use super::{rlc_status, status_of};
 use crate::agents::sarsa::{Sarsa, SarsaConfig, Traces};
@@ -121,7 +120,6 @@ const SARSA: Kind<Sarsa<'static>, rlc_sarsa_config> = Kind {
     to_core: rlc_sarsa_config::to_core,
     from_core: rlc_sarsa_config::from_core,
 };
-c_agent!(Sarsa<'static>, RLC_AGENT_SARSA, checkpoint: true, discrete);
 
 /// Fills `*out_config` with the defaults: the preset
 /// `RLC_SARSA_PRESET_SEED_MOUNTAIN_CAR` (the seed project's Table I row,

@@ -5,14 +5,13 @@
 
 use core::ffi::c_void;
 
-use super::agent::{c_agent, rlc_agent, Kind};
+use super::agent::{rlc_agent, Kind};
 
 use super::actor_critic::{
     count, learning_rates, rlc_action_bounds, rlc_critic_config, rlc_exploration,
 };
 use super::config::{rlc_mlp_config, rlc_optimizer, rlc_schedule};
 use super::ddpg::{loss_from_core, loss_to_core};
-use super::object::codes::RLC_AGENT_TD3;
 use super::object::tag;
 use super::rlc_status;
 use crate::agents::td3::{Td3, Td3Config};
@@ -149,7 +148,6 @@ const TD3: Kind<Td3<'static>, rlc_td3_config> = Kind {
     to_core: rlc_td3_config::to_core,
     from_core: rlc_td3_config::from_core,
 };
-c_agent!(Td3<'static>, RLC_AGENT_TD3, checkpoint: true, continuous);
 
 /// Fills `*out_config` with the defaults, the core's `Td3Config::default()`:
 /// RL-Zoo's Pendulum preset (3 observations, one torque in `[−2, 2]`; actor
