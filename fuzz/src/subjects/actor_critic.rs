@@ -12,17 +12,15 @@ use core::marker::PhantomData;
 
 use rlcore::ffi::*;
 
+use super::verbs::{self, checkpoint, ActionLen, InBox, Model, PolicyBuffer, QueryFn};
 use super::{network, optimizer, schedule, small};
-use crate::call::{floats, read_out, Call};
+use crate::call::{read_out, Call};
 use crate::driver::Subject;
 use crate::input::Input;
-use crate::saved;
-
-/// A query writing one value (`epsilon` or `alpha`, the config).
-type QueryFn<T> = unsafe extern "C" fn(*const rlc_agent, *mut T) -> rlc_status;
 
 /// One agent of the three: its config, the entry points of its own (the
-/// shared `rlc_agent_*` verbs are called directly) and its config fields.
+/// shared `rlc_agent_*` verbs are called through [`verbs`]) and its config
+/// fields.
 pub trait Agent {
     /// Its `#[repr(C)]` config.
     type Config: Copy;
@@ -154,11 +152,6 @@ fn exploration(inp: &mut Input<'_>, base: rlc_exploration) -> rlc_exploration {
     }
 }
 
-/// ε is a probability.
-fn check_epsilon(e: f32) {
-    assert!((0.0..=1.0).contains(&e), "epsilon {e}");
-}
-
 macro_rules! common_fields {
     ($c:expr) => {
         Common {
@@ -220,7 +213,7 @@ impl Agent for DdpgApi {
     }
 
     fn check_rate(e: f32) {
-        check_epsilon(e);
+        verbs::check_epsilon(e);
     }
 }
 
@@ -259,7 +252,7 @@ impl Agent for Td3Api {
     }
 
     fn check_rate(e: f32) {
-        check_epsilon(e);
+        verbs::check_epsilon(e);
     }
 }
 
@@ -311,11 +304,7 @@ pub struct ActorCritic<A: Agent> {
     /// `mem_size` of its config (`None` for the calls on memory without an
     /// object, whose config may be invalid).
     mem_size: Option<usize>,
-    counters: rlc_counters,
-    /// The last checkpoint it saved (for loads, intact or damaged).
-    saved: Vec<u8>,
-    /// The last policy it saved (a kind `_load` must refuse).
-    policy: Vec<u8>,
+    model: Model,
     agent: PhantomData<A>,
 }
 
@@ -325,36 +314,6 @@ pub type Ddpg = ActorCritic<DdpgApi>;
 pub type Td3 = ActorCritic<Td3Api>;
 /// A SAC subject.
 pub type Sac = ActorCritic<SacApi>;
-
-fn counters<A: Agent>(handle: *mut rlc_agent) -> rlc_counters {
-    let mut c = rlc_counters::default();
-    // Safety: `handle` is the live agent; `c` a live local.
-    assert_eq!(
-        unsafe { (rlc_agent_counters)(handle, &mut c) },
-        rlc_status::RLC_OK
-    );
-    c
-}
-
-/// The agent's checkpoint.
-fn checkpoint<A: Agent>(handle: *mut rlc_agent) -> Vec<u8> {
-    let mut size = 0;
-    // Safety: `handle` is the live agent; the buffers are live locals.
-    unsafe {
-        assert_eq!(
-            (rlc_agent_saved_size)(handle, &mut size),
-            rlc_status::RLC_OK
-        );
-        let mut bytes = vec![0u8; size];
-        let mut written = 0;
-        assert_eq!(
-            (rlc_agent_save)(handle, bytes.as_mut_ptr(), size, &mut written),
-            rlc_status::RLC_OK
-        );
-        assert_eq!(written, size);
-        bytes
-    }
-}
 
 fn mem_size_of<A: Agent>(c: &A::Config) -> Option<usize> {
     let (mut size, mut align) = (0, 0);
@@ -414,9 +373,7 @@ impl<A: Agent> Subject for ActorCritic<A> {
             low: f.action_bounds.low[..dims].to_vec(),
             high: f.action_bounds.high[..dims].to_vec(),
             mem_size: mem_size_of::<A>(c),
-            counters: rlc_counters::default(),
-            saved: Vec::new(),
-            policy: Vec::new(),
+            model: Model::default(),
             agent: PhantomData,
         }
     }
@@ -428,7 +385,8 @@ impl<A: Agent> Subject for ActorCritic<A> {
     }
 
     fn partial(op: u32, status: rlc_status) -> bool {
-        // Updates before a refused one stay applied (checked in `op`).
+        // Updates before a refused one stay applied (checked in
+        // `Model::train_when_due`).
         matches!(op, 7 | 8) && status == rlc_status::RLC_ERR_DIVERGED
     }
 
@@ -441,126 +399,47 @@ impl<A: Agent> Subject for ActorCritic<A> {
         call: &mut Call,
     ) -> rlc_status {
         let dims = self.low.len();
+        let model = &mut self.model;
         // Safety (every call below): the handle is the driver's, each
         // pointer from `call` is NULL, misaligned or valid for its length.
         unsafe {
             match op {
                 0..=2 => {
                     let greedy = op != 0;
-                    let (obs, len) = call.floats(inp, self.obs_dim);
-                    let (out, out_len) = call.out_near::<f32>(inp, dims);
                     // The greedy action draws nothing: the agent is unchanged.
-                    let before = (real && greedy).then(|| checkpoint::<A>(h));
-                    let s = if greedy {
-                        (rlc_agent_act_greedy_continuous)(h, obs, len, out, out_len)
-                    } else {
-                        (rlc_agent_act_continuous)(h, obs, len, out, out_len)
-                    };
-                    if real && s == rlc_status::RLC_OK {
-                        assert_eq!(out_len, dims);
-                        self.check_action(core::slice::from_raw_parts(out, dims));
+                    let before = (real && greedy).then(|| checkpoint(h));
+                    let out = ActionLen::Exactly(dims);
+                    let (s, a) =
+                        verbs::act_continuous(h, greedy, real, self.obs_dim, out, inp, call);
+                    if let Some(a) = a {
+                        self.check_action(&a);
                     }
                     if let Some(before) = before {
-                        assert!(checkpoint::<A>(h) == before, "act_greedy changed the agent");
+                        assert!(checkpoint(h) == before, "act_greedy changed the agent");
                     }
                     s
                 }
                 3..=6 => {
-                    let (obs, obs_len) = call.floats(inp, self.obs_dim);
-                    let (next, next_len) = call.floats(inp, self.obs_dim);
                     // Actions inside the box mostly (its corners sometimes),
                     // else anything.
-                    let action_len = inp.len_near(dims);
-                    let mut action = floats(inp, action_len);
-                    if inp.chance(7, 8) {
-                        for ((a, &lo), &hi) in action.iter_mut().zip(&self.low).zip(&self.high) {
-                            *a = match inp.below(8) {
-                                0 => lo,
-                                1 => hi,
-                                _ => lo + (hi - lo) * inp.finite_in(0.0, 1.0),
-                            };
-                        }
-                    }
-                    let (a, a_len) = call.input(inp, &action);
-                    let reward = inp.float_in(-1.0, 1.0);
-                    let (terminated, truncated) = (inp.flag(), inp.flag());
-                    let s = (rlc_agent_observe_continuous)(
-                        h, obs, obs_len, a, a_len, reward, next, next_len, terminated, truncated,
+                    let (s, ended) = verbs::observe_continuous(
+                        h,
+                        self.obs_dim,
+                        &self.low,
+                        &self.high,
+                        InBox::WithCorners,
+                        inp,
+                        call,
                     );
                     if real && s == rlc_status::RLC_OK {
-                        self.counters.steps += 1;
-                        self.counters.episodes += u64::from(terminated == 1 || truncated == 1);
-                        assert_eq!(counters::<A>(h), self.counters);
+                        model.observed(h, ended, 0);
                     }
                     s
                 }
-                7 | 8 => {
-                    let updates = call.out::<u32>(inp);
-                    let loss = call.out::<f32>(inp);
-                    let before = real.then(|| checkpoint::<A>(h));
-                    let s = (rlc_agent_train_when_due)(h, updates, loss);
-                    if let (Some(before), rlc_status::RLC_ERR_DIVERGED) = (before, s) {
-                        // The updates before the refused one stay applied;
-                        // the refused one changed nothing and is still due,
-                        // so asking again is refused again, changing nothing.
-                        let now = counters::<A>(h);
-                        let ran = now.updates - self.counters.updates;
-                        assert_eq!(
-                            (now.steps, now.episodes),
-                            (self.counters.steps, self.counters.episodes)
-                        );
-                        let after = checkpoint::<A>(h);
-                        if ran == 0 {
-                            assert!(after == before, "a refused first update changed the agent");
-                        }
-                        self.counters = now;
-                        let (mut n, mut l) = (u32::MAX, f32::NAN);
-                        let again = (rlc_agent_train_when_due)(h, &mut n, &mut l);
-                        assert_eq!(again, rlc_status::RLC_ERR_DIVERGED, "asked again");
-                        assert_eq!((n, l.to_bits()), (u32::MAX, f32::NAN.to_bits()));
-                        assert!(
-                            checkpoint::<A>(h) == after,
-                            "a refused update changed the agent"
-                        );
-                    }
-                    if real && s == rlc_status::RLC_OK {
-                        let n = read_out(updates).expect("valid on success");
-                        let l = read_out(loss).expect("valid on success");
-                        assert!(l.is_finite(), "loss {l}");
-                        if n == 0 {
-                            assert_eq!(l, 0.0);
-                        }
-                        self.counters.updates += u64::from(n);
-                        assert_eq!(counters::<A>(h), self.counters);
-                    }
-                    s
-                }
-                9 => {
-                    let s = (rlc_agent_end_episode)(h);
-                    if real && s == rlc_status::RLC_OK {
-                        self.counters.episodes += 1;
-                        assert_eq!(counters::<A>(h), self.counters);
-                    }
-                    s
-                }
-                10 => {
-                    let out = call.out::<rlc_counters>(inp);
-                    let s = (rlc_agent_counters)(h, out);
-                    if real && s == rlc_status::RLC_OK {
-                        if let Some(c) = read_out(out) {
-                            assert_eq!(c, self.counters);
-                        }
-                    }
-                    s
-                }
-                11 => {
-                    let out = call.out::<f32>(inp);
-                    let s = (A::RATE)(h, out);
-                    if real && s == rlc_status::RLC_OK {
-                        A::check_rate(read_out(out).expect("valid on success"));
-                    }
-                    s
-                }
+                7 | 8 => model.train_when_due(h, real, inp, call),
+                9 => model.end_episode(h, real),
+                10 => verbs::query_counters(h, real, &model.counters, inp, call),
+                11 => verbs::query_rate(h, real, A::RATE, A::check_rate, inp, call),
                 12 => {
                     let out = call.out::<A::Config>(inp);
                     let s = (A::CONFIG_OF)(h, out);
@@ -571,73 +450,22 @@ impl<A: Agent> Subject for ActorCritic<A> {
                     }
                     s
                 }
-                13 => (rlc_agent_saved_size)(h, call.out(inp)),
-                14 => {
-                    let expected = if real { checkpoint::<A>(h).len() } else { 64 };
-                    let (out, out_len) = call.out_near::<u8>(inp, expected);
-                    let written = call.out::<usize>(inp);
-                    let s = (rlc_agent_save)(h, out, out_len, written);
-                    if real && s == rlc_status::RLC_OK {
-                        let n = read_out(written).expect("valid on success");
-                        assert_eq!(n, expected);
-                        let bytes = core::slice::from_raw_parts(out, n).to_vec();
-                        saved::assert_valid(&bytes, A::SAVED_KIND);
-                        self.saved = bytes;
-                    }
-                    s
-                }
-                15 => {
-                    let (bytes, must_fail) = saved::damaged(inp, &self.saved, &self.policy);
-                    let (p, len) = call.input(inp, &bytes);
-                    let s = (rlc_agent_load)(h, p, len);
-                    if real {
-                        if must_fail {
-                            assert_ne!(s, rlc_status::RLC_OK, "damaged checkpoint loaded");
-                        }
-                        if s == rlc_status::RLC_OK {
-                            self.counters = counters::<A>(h);
-                        }
-                    }
-                    s
-                }
-                16 => (rlc_agent_policy_saved_size)(h, call.out(inp)),
-                _ => {
-                    let expected = if real {
-                        let mut n = 0;
-                        assert_eq!((rlc_agent_policy_saved_size)(h, &mut n), rlc_status::RLC_OK);
-                        n
-                    } else {
-                        1024
-                    };
-                    let (out, out_len) = call.out_near::<u8>(inp, expected);
-                    let written = call.out::<usize>(inp);
-                    let s = (rlc_agent_save_policy)(h, out, out_len, written);
-                    if real && s == rlc_status::RLC_OK {
-                        let n = read_out(written).expect("valid on success");
-                        assert_eq!(n, expected);
-                        let bytes = core::slice::from_raw_parts(out, n).to_vec();
-                        saved::assert_valid(&bytes, RLC_SAVED_POLICY);
-                        self.policy = bytes;
-                    }
-                    s
-                }
+                13 => rlc_agent_saved_size(h, call.out(inp)),
+                14 => model.save(h, real, A::SAVED_KIND, inp, call),
+                15 => model.load(h, real, inp, call),
+                16 => rlc_agent_policy_saved_size(h, call.out(inp)),
+                _ => model.save_policy(h, real, PolicyBuffer::Sized, inp, call),
             }
         }
     }
 
     unsafe fn state(&mut self, h: *mut rlc_agent) -> Vec<u8> {
-        checkpoint::<A>(h)
+        // Safety: the live agent.
+        unsafe { checkpoint(h) }
     }
 
     unsafe fn check(&mut self, h: *mut rlc_agent) {
-        let bytes = checkpoint::<A>(h);
-        saved::assert_valid(&bytes, A::SAVED_KIND);
-        // Safety: the live agent and a live buffer.
-        let s = unsafe { (rlc_agent_load)(h, bytes.as_ptr(), bytes.len()) };
-        assert_eq!(s, rlc_status::RLC_OK, "its own checkpoint");
-        assert!(
-            checkpoint::<A>(h) == bytes,
-            "a reloaded checkpoint changed the agent"
-        );
+        // Safety: the live agent.
+        unsafe { verbs::check_reload(h, A::SAVED_KIND) };
     }
 }

@@ -4,11 +4,11 @@
 use core::ffi::c_void;
 use rlcore::ffi::*;
 
-use super::{checkpoint, counters, network, optimizer, schedule, small};
-use crate::call::{read_out, Call};
+use super::verbs::{self, checkpoint, Model, PolicyBuffer};
+use super::{network, optimizer, schedule, small};
+use crate::call::Call;
 use crate::driver::Subject;
 use crate::input::Input;
-use crate::saved;
 
 /// The model of a live DQN agent; `PER` draws prioritised-replay configs
 /// (the `ffi_dqn_per` target) after the fields `ffi_dqn` draws, so that
@@ -16,11 +16,7 @@ use crate::saved;
 pub struct Dqn<const PER: bool = false> {
     obs_dim: usize,
     actions: u32,
-    counters: rlc_counters,
-    /// The last checkpoint it saved (for loads, intact or damaged).
-    saved: Vec<u8>,
-    /// The last policy it saved (a kind `rlc_agent_load` must refuse).
-    policy: Vec<u8>,
+    model: Model,
 }
 
 impl<const PER: bool> Subject for Dqn<PER> {
@@ -93,9 +89,7 @@ impl<const PER: bool> Subject for Dqn<PER> {
         Self {
             obs_dim: small(c.network.inputs),
             actions: c.network.layers[count - 1].units.min(1 << 20),
-            counters: rlc_counters::default(),
-            saved: Vec::new(),
-            policy: Vec::new(),
+            model: Model::default(),
         }
     }
 
@@ -106,7 +100,8 @@ impl<const PER: bool> Subject for Dqn<PER> {
     }
 
     fn partial(op: u32, status: rlc_status) -> bool {
-        // Updates before a refused one stay applied (checked in `op`).
+        // Updates before a refused one stay applied (checked in
+        // `Model::train_when_due`).
         matches!(op, 7 | 8) && status == rlc_status::RLC_ERR_DIVERGED
     }
 
@@ -119,162 +114,45 @@ impl<const PER: bool> Subject for Dqn<PER> {
         call: &mut Call,
     ) -> rlc_status {
         let actions = self.actions;
+        let model = &mut self.model;
         // Safety (every call below): the handle is the driver's, each
         // pointer from `call` is NULL, misaligned or valid for its length.
         unsafe {
             match op {
-                0 | 1 => {
-                    let (obs, len) = call.floats(inp, self.obs_dim);
-                    let out = call.out::<u32>(inp);
-                    let s = if op == 0 {
-                        rlc_agent_act_discrete(h, obs, len, out)
-                    } else {
-                        rlc_agent_act_greedy_discrete(h, obs, len, out)
-                    };
-                    if real && s == rlc_status::RLC_OK {
-                        if let Some(a) = read_out(out) {
-                            assert!(a < actions, "action {a} of {actions}");
-                        }
-                    }
-                    s
-                }
-                2 => {
-                    let (obs, len) = call.floats(inp, self.obs_dim);
-                    let (q, q_len) = call.out_near::<f32>(inp, actions as usize);
-                    rlc_agent_q_values(h, obs, len, q, q_len)
-                }
+                0 | 1 => verbs::act_discrete(h, op == 1, real, self.obs_dim, actions, inp, call).0,
+                2 => verbs::q_values(h, self.obs_dim, actions, inp, call),
                 3..=6 => {
-                    let (obs, obs_len) = call.floats(inp, self.obs_dim);
-                    let (next, next_len) = call.floats(inp, self.obs_dim);
-                    let action = inp.u32_in(0, actions.saturating_sub(1));
-                    let reward = inp.float_in(-1.0, 1.0);
-                    let (terminated, truncated) = (inp.flag(), inp.flag());
-                    let s = rlc_agent_observe_discrete(
-                        h, obs, obs_len, action, reward, next, next_len, terminated, truncated,
-                    );
+                    let max_action = actions.saturating_sub(1);
+                    let (s, _, ended) =
+                        verbs::observe_discrete(h, self.obs_dim, max_action, inp, call);
                     if real && s == rlc_status::RLC_OK {
-                        self.counters.steps += 1;
-                        self.counters.episodes += u64::from(terminated == 1 || truncated == 1);
-                        assert_eq!(counters(h), self.counters);
+                        model.observed(h, ended, 0);
                     }
                     s
                 }
-                7 | 8 => {
-                    let updates = call.out::<u32>(inp);
-                    let loss = call.out::<f32>(inp);
-                    let before = real.then(|| checkpoint(h));
-                    let s = rlc_agent_train_when_due(h, updates, loss);
-                    if let (Some(before), rlc_status::RLC_ERR_DIVERGED) = (before, s) {
-                        // The updates before the refused one stay applied
-                        // (the gradient steps of one call); the refused one
-                        // changed nothing and is still due, so asking again
-                        // is refused again, changing nothing.
-                        let now = counters(h);
-                        assert_eq!(
-                            (now.steps, now.episodes),
-                            (self.counters.steps, self.counters.episodes)
-                        );
-                        let after = checkpoint(h);
-                        if now.updates == self.counters.updates {
-                            assert!(after == before, "a refused first update changed the agent");
-                        }
-                        self.counters = now;
-                        let (mut n, mut l) = (u32::MAX, f32::NAN);
-                        let again = rlc_agent_train_when_due(h, &mut n, &mut l);
-                        assert_eq!(again, rlc_status::RLC_ERR_DIVERGED, "asked again");
-                        assert_eq!((n, l.to_bits()), (u32::MAX, f32::NAN.to_bits()));
-                        assert!(checkpoint(h) == after, "a refused update changed the agent");
-                    }
-                    if real && s == rlc_status::RLC_OK {
-                        let n = read_out(updates).expect("valid on success");
-                        let l = read_out(loss).expect("valid on success");
-                        assert!(l.is_finite(), "loss {l}");
-                        if n == 0 {
-                            assert_eq!(l, 0.0);
-                        }
-                        self.counters.updates += u64::from(n);
-                        assert_eq!(counters(h), self.counters);
-                    }
-                    s
-                }
-                9 => {
-                    let s = rlc_agent_end_episode(h);
-                    if real && s == rlc_status::RLC_OK {
-                        self.counters.episodes += 1;
-                        assert_eq!(counters(h), self.counters);
-                    }
-                    s
-                }
+                7 | 8 => model.train_when_due(h, real, inp, call),
+                9 => model.end_episode(h, real),
                 10 => rlc_agent_counters(h, call.out(inp)),
                 11 => {
-                    let out = call.out::<f32>(inp);
-                    let s = rlc_agent_epsilon(h, out);
-                    if real && s == rlc_status::RLC_OK {
-                        let e = read_out(out).expect("valid on success");
-                        assert!((0.0..=1.0).contains(&e), "epsilon {e}");
-                    }
-                    s
+                    verbs::query_rate(h, real, rlc_agent_epsilon, verbs::check_epsilon, inp, call)
                 }
                 12 => rlc_dqn_config_of(h, call.out(inp)),
                 13 => rlc_agent_saved_size(h, call.out(inp)),
-                14 => {
-                    let expected = if real { checkpoint(h).len() } else { 64 };
-                    let (out, out_len) = call.out_near::<u8>(inp, expected);
-                    let written = call.out::<usize>(inp);
-                    let s = rlc_agent_save(h, out, out_len, written);
-                    if real && s == rlc_status::RLC_OK {
-                        let n = read_out(written).expect("valid on success");
-                        assert_eq!(n, expected);
-                        let bytes = core::slice::from_raw_parts(out, n).to_vec();
-                        saved::assert_valid(&bytes, RLC_SAVED_DQN_CHECKPOINT);
-                        self.saved = bytes;
-                    }
-                    s
-                }
-                15 => {
-                    let (bytes, must_fail) = saved::damaged(inp, &self.saved, &self.policy);
-                    let (p, len) = call.input(inp, &bytes);
-                    let s = rlc_agent_load(h, p, len);
-                    if real {
-                        if must_fail {
-                            assert_ne!(s, rlc_status::RLC_OK, "damaged checkpoint loaded");
-                        }
-                        if s == rlc_status::RLC_OK {
-                            self.counters = counters(h);
-                        }
-                    }
-                    s
-                }
+                14 => model.save(h, real, RLC_SAVED_DQN_CHECKPOINT, inp, call),
+                15 => model.load(h, real, inp, call),
                 16 => rlc_agent_policy_saved_size(h, call.out(inp)),
-                _ => {
-                    let (out, out_len) = call.out_near::<u8>(inp, 1024);
-                    let written = call.out::<usize>(inp);
-                    let s = rlc_agent_save_policy(h, out, out_len, written);
-                    if real && s == rlc_status::RLC_OK {
-                        let n = read_out(written).expect("valid on success");
-                        let bytes = core::slice::from_raw_parts(out, n).to_vec();
-                        saved::assert_valid(&bytes, RLC_SAVED_POLICY);
-                        self.policy = bytes;
-                    }
-                    s
-                }
+                _ => model.save_policy(h, real, PolicyBuffer::KiB, inp, call),
             }
         }
     }
 
     unsafe fn state(&mut self, h: *mut rlc_agent) -> Vec<u8> {
-        checkpoint(h)
+        // Safety: the live agent.
+        unsafe { checkpoint(h) }
     }
 
     unsafe fn check(&mut self, h: *mut rlc_agent) {
-        let bytes = checkpoint(h);
-        saved::assert_valid(&bytes, RLC_SAVED_DQN_CHECKPOINT);
-        // Safety: the live agent and a live buffer.
-        let s = unsafe { rlc_agent_load(h, bytes.as_ptr(), bytes.len()) };
-        assert_eq!(s, rlc_status::RLC_OK, "its own checkpoint");
-        assert!(
-            checkpoint(h) == bytes,
-            "a reloaded checkpoint changed the agent"
-        );
+        // Safety: the live agent.
+        unsafe { verbs::check_reload(h, RLC_SAVED_DQN_CHECKPOINT) };
     }
 }

@@ -3,11 +3,13 @@
 //! To add an agent: a file here with its config drawn
 //! from the fuzzer (start from `rlc_<agent>_config_default`, then
 //! [`network`] for each network and small replay and batch sizes), its
-//! operations (the verbs, with arguments from [`Call`](crate::call::Call)),
-//! its state (its checkpoint if it has one, else its parameters and
-//! counters), then `fuzz_targets/ffi_<agent>.rs` calling
-//! `driver::run::<Agent>(data)` and a `[[bin]]` entry in `Cargo.toml`;
-//! [`random::Continuous`] shows the verbs of a continuous-action agent.
+//! operations (the verbs, with arguments from [`Call`](crate::call::Call);
+//! the `rlc_agent_*` verbs every agent shares, with their checks, are in
+//! [`verbs`], called from each subject's match arms), its state (its
+//! checkpoint if it has one, else its parameters and counters), then
+//! `fuzz_targets/ffi_<agent>.rs` calling `driver::run::<Agent>(data)` and
+//! a `[[bin]]` entry in `Cargo.toml`; [`random::Continuous`] shows the
+//! verbs of a continuous-action agent.
 //! DDPG, TD3 and SAC share one subject ([`actor_critic::ActorCritic`]) and
 //! one target (`ffi_actor_critic`, the first byte picks the agent).
 
@@ -17,6 +19,7 @@ pub mod mlp;
 pub mod ppo;
 pub mod random;
 pub mod sarsa;
+pub mod verbs;
 
 use rlcore::ffi::*;
 
@@ -96,32 +99,4 @@ pub fn optimizer(inp: &mut Input<'_>, base: rlc_optimizer) -> rlc_optimizer {
 /// ones that calls on memory without an object use.
 pub fn small(value: u32) -> usize {
     (value as usize).min(1 << 20)
-}
-
-/// The live agent's counters.
-pub fn counters(handle: *mut rlc_agent) -> rlc_counters {
-    let mut c = rlc_counters::default();
-    // Safety: `handle` is the live agent; `c` a live local.
-    assert_eq!(
-        unsafe { rlc_agent_counters(handle, &mut c) },
-        rlc_status::RLC_OK
-    );
-    c
-}
-
-/// The agent's checkpoint.
-pub fn checkpoint(handle: *mut rlc_agent) -> Vec<u8> {
-    let mut size = 0;
-    // Safety: `handle` is the live agent; the buffers are live locals.
-    unsafe {
-        assert_eq!(rlc_agent_saved_size(handle, &mut size), rlc_status::RLC_OK);
-        let mut bytes = vec![0u8; size];
-        let mut written = 0;
-        assert_eq!(
-            rlc_agent_save(handle, bytes.as_mut_ptr(), size, &mut written),
-            rlc_status::RLC_OK
-        );
-        assert_eq!(written, size);
-        bytes
-    }
 }

@@ -8,11 +8,11 @@ use core::ffi::c_void;
 
 use rlcore::ffi::*;
 
-use super::{checkpoint, counters, network, schedule, small};
+use super::verbs::{self, checkpoint, counters, ActionLen, Model, PolicyBuffer};
+use super::{network, schedule, small};
 use crate::call::{read_out, Call};
 use crate::driver::Subject;
 use crate::input::Input;
-use crate::saved;
 
 /// The model of a live PPO agent.
 pub struct Ppo {
@@ -24,9 +24,7 @@ pub struct Ppo {
     high: Vec<f32>,
     /// The last action drawn, to observe it back.
     last: Vec<f32>,
-    counters: rlc_counters,
-    saved: Vec<u8>,
-    policy: Vec<u8>,
+    model: Model,
 }
 
 impl Subject for Ppo {
@@ -133,9 +131,7 @@ impl Subject for Ppo {
             low: c.action_bounds.low[..dims].to_vec(),
             high: c.action_bounds.high[..dims].to_vec(),
             last: Vec::new(),
-            counters: rlc_counters::default(),
-            saved: Vec::new(),
-            policy: Vec::new(),
+            model: Model::default(),
         }
     }
 
@@ -154,22 +150,24 @@ impl Subject for Ppo {
         call: &mut Call,
     ) -> rlc_status {
         let dims = self.low.len();
+        let model = &mut self.model;
         // Safety (every call below): the handle is the driver's, each
         // pointer from `call` is NULL, misaligned or valid for its length.
         unsafe {
             match op {
                 0 | 1 => {
-                    let (obs, len) = call.floats(inp, self.obs_dim);
-                    let out = call.out::<u32>(inp);
-                    let s = if op == 0 {
-                        rlc_agent_act_discrete(h, obs, len, out)
-                    } else {
-                        rlc_agent_act_greedy_discrete(h, obs, len, out)
-                    };
+                    let (s, a) = verbs::act_discrete(
+                        h,
+                        op == 1,
+                        real,
+                        self.obs_dim,
+                        self.actions,
+                        inp,
+                        call,
+                    );
                     if real && s == rlc_status::RLC_OK {
                         assert!(!self.gaussian, "a discrete action from a Gaussian PPO");
-                        let a = read_out(out).expect("valid on success");
-                        assert!(a < self.actions, "action {a} of {}", self.actions);
+                        let a = a.expect("valid on success");
                         if op == 0 {
                             self.last = vec![a as f32];
                         }
@@ -177,16 +175,11 @@ impl Subject for Ppo {
                     s
                 }
                 2 | 3 => {
-                    let (obs, len) = call.floats(inp, self.obs_dim);
-                    let (out, out_len) = call.out_near::<f32>(inp, dims.max(1));
-                    let s = if op == 2 {
-                        rlc_agent_act_continuous(h, obs, len, out, out_len)
-                    } else {
-                        rlc_agent_act_greedy_continuous(h, obs, len, out, out_len)
-                    };
-                    if real && s == rlc_status::RLC_OK {
+                    let out = ActionLen::About(dims.max(1));
+                    let (s, a) =
+                        verbs::act_continuous(h, op == 3, real, self.obs_dim, out, inp, call);
+                    if let Some(a) = a {
                         assert!(self.gaussian, "a continuous action from a categorical PPO");
-                        let a = core::slice::from_raw_parts(out, out_len).to_vec();
                         for (i, v) in a.iter().enumerate() {
                             assert!(
                                 *v >= self.low[i] && *v <= self.high[i],
@@ -233,10 +226,10 @@ impl Subject for Ppo {
                     };
                     if real && s == rlc_status::RLC_OK {
                         self.last.clear();
-                        self.counters.steps += 1;
+                        model.counters.steps += 1;
                         let now = counters(h);
-                        assert_eq!(now.steps, self.counters.steps);
-                        self.counters = now;
+                        assert_eq!(now.steps, model.counters.steps);
+                        model.counters = now;
                     }
                     s
                 }
@@ -248,80 +241,42 @@ impl Subject for Ppo {
                         let n = read_out(updates).expect("valid on success");
                         let l = read_out(loss).expect("valid on success");
                         assert!(l.is_finite(), "loss {l}");
-                        self.counters.updates += u64::from(n);
-                        assert_eq!(counters(h), self.counters);
+                        model.counters.updates += u64::from(n);
+                        assert_eq!(counters(h), model.counters);
                     }
                     s
                 }
                 9 => {
                     let s = rlc_agent_end_episode(h);
                     if real && s == rlc_status::RLC_OK {
-                        self.counters = counters(h);
+                        model.counters = counters(h);
                     }
                     s
                 }
                 10 => rlc_agent_counters(h, call.out(inp)),
                 11 => rlc_ppo_config_of(h, call.out(inp)),
                 12 => rlc_agent_saved_size(h, call.out(inp)),
-                13 => {
-                    let expected = if real { checkpoint(h).len() } else { 64 };
-                    let (out, out_len) = call.out_near::<u8>(inp, expected);
-                    let written = call.out::<usize>(inp);
-                    let s = rlc_agent_save(h, out, out_len, written);
-                    if real && s == rlc_status::RLC_OK {
-                        let n = read_out(written).expect("valid on success");
-                        assert_eq!(n, expected);
-                        let bytes = core::slice::from_raw_parts(out, n).to_vec();
-                        saved::assert_valid(&bytes, RLC_SAVED_PPO_CHECKPOINT);
-                        self.saved = bytes;
-                    }
-                    s
-                }
+                13 => model.save(h, real, RLC_SAVED_PPO_CHECKPOINT, inp, call),
                 14 => {
-                    let (bytes, must_fail) = saved::damaged(inp, &self.saved, &self.policy);
-                    let (p, len) = call.input(inp, &bytes);
-                    let s = rlc_agent_load(h, p, len);
-                    if real {
-                        if must_fail {
-                            assert_ne!(s, rlc_status::RLC_OK, "damaged checkpoint loaded");
-                        }
-                        if s == rlc_status::RLC_OK {
-                            self.counters = counters(h);
-                            self.last.clear();
-                        }
+                    let s = model.load(h, real, inp, call);
+                    if real && s == rlc_status::RLC_OK {
+                        self.last.clear();
                     }
                     s
                 }
                 15 => rlc_agent_policy_saved_size(h, call.out(inp)),
-                _ => {
-                    let (out, out_len) = call.out_near::<u8>(inp, 1024);
-                    let written = call.out::<usize>(inp);
-                    let s = rlc_agent_save_policy(h, out, out_len, written);
-                    if real && s == rlc_status::RLC_OK {
-                        let n = read_out(written).expect("valid on success");
-                        let bytes = core::slice::from_raw_parts(out, n).to_vec();
-                        saved::assert_valid(&bytes, RLC_SAVED_POLICY);
-                        self.policy = bytes;
-                    }
-                    s
-                }
+                _ => model.save_policy(h, real, PolicyBuffer::KiB, inp, call),
             }
         }
     }
 
     unsafe fn state(&mut self, h: *mut rlc_agent) -> Vec<u8> {
-        checkpoint(h)
+        // Safety: the live agent.
+        unsafe { checkpoint(h) }
     }
 
     unsafe fn check(&mut self, h: *mut rlc_agent) {
-        let bytes = checkpoint(h);
-        saved::assert_valid(&bytes, RLC_SAVED_PPO_CHECKPOINT);
-        // Safety: the live agent and a live buffer.
-        let s = unsafe { rlc_agent_load(h, bytes.as_ptr(), bytes.len()) };
-        assert_eq!(s, rlc_status::RLC_OK, "its own checkpoint");
-        assert!(
-            checkpoint(h) == bytes,
-            "a reloaded checkpoint changed the agent"
-        );
+        // Safety: the live agent.
+        unsafe { verbs::check_reload(h, RLC_SAVED_PPO_CHECKPOINT) };
     }
 }

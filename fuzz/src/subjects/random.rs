@@ -8,7 +8,8 @@ use core::ffi::c_void;
 use rlcore::ffi::*;
 
 use super::small;
-use crate::call::{floats, read_out, Call};
+use super::verbs::{self, counters, ActionLen, InBox};
+use crate::call::Call;
 use crate::driver::Subject;
 use crate::input::Input;
 
@@ -30,6 +31,41 @@ fn counter_bytes(c: rlc_counters) -> Vec<u8> {
         .iter()
         .flat_map(|v| v.to_le_bytes())
         .collect()
+}
+
+/// The ops both random agents answer alike, from 3 on: train_when_due
+/// (nothing to check), end_episode (counted; `Subject::check` compares the
+/// counters after it), counters (the model's).
+///
+/// # Safety
+/// As [`Subject::op`].
+unsafe fn common_op(
+    op: u32,
+    h: *mut rlc_agent,
+    real: bool,
+    model: &mut rlc_counters,
+    inp: &mut Input<'_>,
+    call: &mut Call,
+) -> rlc_status {
+    // Safety (every call below): the handle is the driver's, each pointer
+    // from `call` is NULL, misaligned or valid for its length.
+    unsafe {
+        match op {
+            3 => {
+                let updates = call.out::<u32>(inp);
+                let loss = call.out::<f32>(inp);
+                rlc_agent_train_when_due(h, updates, loss)
+            }
+            4 => {
+                let s = rlc_agent_end_episode(h);
+                if real && s == rlc_status::RLC_OK {
+                    model.episodes += 1;
+                }
+                s
+            }
+            _ => verbs::query_counters(h, real, model, inp, call),
+        }
+    }
 }
 
 impl Subject for Discrete {
@@ -89,68 +125,28 @@ impl Subject for Discrete {
             match op {
                 0 | 1 => {
                     let len = inp.below(6) as usize;
-                    let (obs, len) = call.floats(inp, len);
-                    let out = call.out::<u32>(inp);
-                    let s = if op == 0 {
-                        rlc_agent_act_discrete(h, obs, len, out)
-                    } else {
-                        rlc_agent_act_greedy_discrete(h, obs, len, out)
-                    };
-                    if real && s == rlc_status::RLC_OK {
-                        if let Some(a) = read_out(out) {
-                            assert!(a < self.actions);
-                        }
-                    }
-                    s
+                    verbs::act_discrete(h, op == 1, real, len, self.actions, inp, call).0
                 }
                 2 => {
                     let len = inp.below(6) as usize;
-                    let (obs, obs_len) = call.floats(inp, len);
-                    let (next, next_len) = call.floats(inp, len);
-                    let action = inp.u32_in(0, self.actions);
-                    let reward = inp.float_in(-1.0, 1.0);
-                    let (terminated, truncated) = (inp.flag(), inp.flag());
-                    let s = rlc_agent_observe_discrete(
-                        h, obs, obs_len, action, reward, next, next_len, terminated, truncated,
-                    );
+                    // Actions in 0..=count: the count itself must be refused.
+                    let (s, action, ended) =
+                        verbs::observe_discrete(h, len, self.actions, inp, call);
                     if real && s == rlc_status::RLC_OK {
                         assert!(action < self.actions);
                         self.counters.steps += 1;
-                        self.counters.episodes += u64::from(terminated == 1 || truncated == 1);
+                        self.counters.episodes += u64::from(ended);
                     }
                     s
                 }
-                3 => {
-                    let updates = call.out::<u32>(inp);
-                    let loss = call.out::<f32>(inp);
-                    rlc_agent_train_when_due(h, updates, loss)
-                }
-                4 => {
-                    let s = rlc_agent_end_episode(h);
-                    if real && s == rlc_status::RLC_OK {
-                        self.counters.episodes += 1;
-                    }
-                    s
-                }
-                _ => {
-                    let out = call.out::<rlc_counters>(inp);
-                    let s = rlc_agent_counters(h, out);
-                    if real && s == rlc_status::RLC_OK {
-                        if let Some(c) = read_out(out) {
-                            assert_eq!(c, self.counters);
-                        }
-                    }
-                    s
-                }
+                _ => common_op(op, h, real, &mut self.counters, inp, call),
             }
         }
     }
 
     unsafe fn state(&mut self, h: *mut rlc_agent) -> Vec<u8> {
-        let mut c = rlc_counters::default();
-        // Safety: the live agent; a live local.
-        assert_eq!(unsafe { rlc_agent_counters(h, &mut c) }, rlc_status::RLC_OK);
-        counter_bytes(c)
+        // Safety: the live agent.
+        counter_bytes(unsafe { counters(h) })
     }
 
     unsafe fn check(&mut self, h: *mut rlc_agent) {
@@ -227,16 +223,9 @@ impl Subject for Continuous {
             match op {
                 0 | 1 => {
                     let len = inp.below(6) as usize;
-                    let (obs, len) = call.floats(inp, len);
-                    let (out, out_len) = call.out_near::<f32>(inp, dims);
-                    let s = if op == 0 {
-                        rlc_agent_act_continuous(h, obs, len, out, out_len)
-                    } else {
-                        rlc_agent_act_greedy_continuous(h, obs, len, out, out_len)
-                    };
-                    if real && s == rlc_status::RLC_OK {
-                        assert_eq!(out_len, dims);
-                        let a = core::slice::from_raw_parts(out, dims);
+                    let out = ActionLen::Exactly(dims);
+                    let (s, a) = verbs::act_continuous(h, op == 1, real, len, out, inp, call);
+                    if let Some(a) = a {
                         for ((&a, &lo), &hi) in a.iter().zip(&self.low).zip(&self.high) {
                             assert!(lo <= a && a < hi, "{a} outside [{lo}, {hi})");
                         }
@@ -245,59 +234,29 @@ impl Subject for Continuous {
                 }
                 2 => {
                     let len = inp.below(6) as usize;
-                    let (obs, obs_len) = call.floats(inp, len);
-                    let (next, next_len) = call.floats(inp, len);
-                    // Actions inside the box mostly, else anything.
-                    let action_len = inp.len_near(dims);
-                    let mut action = floats(inp, action_len);
-                    if inp.chance(7, 8) {
-                        for ((a, &lo), &hi) in action.iter_mut().zip(&self.low).zip(&self.high) {
-                            *a = lo + (hi - lo) * inp.finite_in(0.0, 1.0);
-                        }
-                    }
-                    let (a, a_len) = call.input(inp, &action);
-                    let reward = inp.float_in(-1.0, 1.0);
-                    let (terminated, truncated) = (inp.flag(), inp.flag());
-                    let s = rlc_agent_observe_continuous(
-                        h, obs, obs_len, a, a_len, reward, next, next_len, terminated, truncated,
+                    let (s, ended) = verbs::observe_continuous(
+                        h,
+                        len,
+                        &self.low,
+                        &self.high,
+                        InBox::Uniform,
+                        inp,
+                        call,
                     );
                     if real && s == rlc_status::RLC_OK {
                         self.counters.steps += 1;
-                        self.counters.episodes += u64::from(terminated == 1 || truncated == 1);
+                        self.counters.episodes += u64::from(ended);
                     }
                     s
                 }
-                3 => {
-                    let updates = call.out::<u32>(inp);
-                    let loss = call.out::<f32>(inp);
-                    rlc_agent_train_when_due(h, updates, loss)
-                }
-                4 => {
-                    let s = rlc_agent_end_episode(h);
-                    if real && s == rlc_status::RLC_OK {
-                        self.counters.episodes += 1;
-                    }
-                    s
-                }
-                _ => {
-                    let out = call.out::<rlc_counters>(inp);
-                    let s = rlc_agent_counters(h, out);
-                    if real && s == rlc_status::RLC_OK {
-                        if let Some(c) = read_out(out) {
-                            assert_eq!(c, self.counters);
-                        }
-                    }
-                    s
-                }
+                _ => common_op(op, h, real, &mut self.counters, inp, call),
             }
         }
     }
 
     unsafe fn state(&mut self, h: *mut rlc_agent) -> Vec<u8> {
-        let mut c = rlc_counters::default();
-        // Safety: the live agent; a live local.
-        assert_eq!(unsafe { rlc_agent_counters(h, &mut c) }, rlc_status::RLC_OK);
-        counter_bytes(c)
+        // Safety: the live agent.
+        counter_bytes(unsafe { counters(h) })
     }
 
     unsafe fn check(&mut self, h: *mut rlc_agent) {

@@ -5,18 +5,18 @@ use core::ffi::c_void;
 
 use rlcore::ffi::*;
 
-use super::{checkpoint, counters, small};
+use super::small;
+use super::verbs::{self, checkpoint, Model};
 use crate::call::{read_out, Call};
 use crate::driver::Subject;
 use crate::input::Input;
-use crate::saved;
 
-/// The model of a live SARSA agent.
+/// The model of a live SARSA agent (it saves no policy: its model's
+/// stays empty).
 pub struct Sarsa {
     dims: usize,
     actions: u32,
-    counters: rlc_counters,
-    saved: Vec<u8>,
+    model: Model,
 }
 
 impl Subject for Sarsa {
@@ -99,8 +99,7 @@ impl Subject for Sarsa {
         Self {
             dims: small(c.features.dims),
             actions: c.actions.min(1 << 20),
-            counters: rlc_counters::default(),
-            saved: Vec::new(),
+            model: Model::default(),
         }
     }
 
@@ -119,44 +118,20 @@ impl Subject for Sarsa {
         call: &mut Call,
     ) -> rlc_status {
         let actions = self.actions;
+        let model = &mut self.model;
         // Safety (every call below): the handle is the driver's, each
         // pointer from `call` is NULL, misaligned or valid for its length.
         unsafe {
             match op {
-                0 | 1 => {
-                    let (obs, len) = call.floats(inp, self.dims);
-                    let out = call.out::<u32>(inp);
-                    let s = if op == 0 {
-                        rlc_agent_act_discrete(h, obs, len, out)
-                    } else {
-                        rlc_agent_act_greedy_discrete(h, obs, len, out)
-                    };
-                    if real && s == rlc_status::RLC_OK {
-                        if let Some(a) = read_out(out) {
-                            assert!(a < actions);
-                        }
-                    }
-                    s
-                }
-                2 => {
-                    let (obs, len) = call.floats(inp, self.dims);
-                    let (q, q_len) = call.out_near::<f32>(inp, actions as usize);
-                    rlc_agent_q_values(h, obs, len, q, q_len)
-                }
+                0 | 1 => verbs::act_discrete(h, op == 1, real, self.dims, actions, inp, call).0,
+                2 => verbs::q_values(h, self.dims, actions, inp, call),
                 3..=6 => {
-                    let (obs, obs_len) = call.floats(inp, self.dims);
-                    let (next, next_len) = call.floats(inp, self.dims);
-                    let action = inp.u32_in(0, actions.saturating_sub(1));
-                    let reward = inp.float_in(-1.0, 1.0);
-                    let (terminated, truncated) = (inp.flag(), inp.flag());
-                    let s = rlc_agent_observe_discrete(
-                        h, obs, obs_len, action, reward, next, next_len, terminated, truncated,
-                    );
+                    let max_action = actions.saturating_sub(1);
+                    let (s, _, ended) =
+                        verbs::observe_discrete(h, self.dims, max_action, inp, call);
                     if real && s == rlc_status::RLC_OK {
-                        self.counters.steps += 1;
-                        self.counters.updates += 1;
-                        self.counters.episodes += u64::from(terminated == 1 || truncated == 1);
-                        assert_eq!(counters(h), self.counters);
+                        // SARSA updates in observe.
+                        model.observed(h, ended, 1);
                     }
                     s
                 }
@@ -169,14 +144,7 @@ impl Subject for Sarsa {
                     }
                     s
                 }
-                8 => {
-                    let s = rlc_agent_end_episode(h);
-                    if real && s == rlc_status::RLC_OK {
-                        self.counters.episodes += 1;
-                        assert_eq!(counters(h), self.counters);
-                    }
-                    s
-                }
+                8 => model.end_episode(h, real),
                 9 => rlc_agent_counters(h, call.out(inp)),
                 10 => rlc_agent_epsilon(h, call.out(inp)),
                 11 => rlc_sarsa_alpha(h, call.out(inp)),
@@ -194,51 +162,19 @@ impl Subject for Sarsa {
                     rlc_sarsa_weights(h, out, len)
                 }
                 15 => rlc_agent_saved_size(h, call.out(inp)),
-                16 => {
-                    let expected = if real { checkpoint(h).len() } else { 64 };
-                    let (out, out_len) = call.out_near::<u8>(inp, expected);
-                    let written = call.out::<usize>(inp);
-                    let s = rlc_agent_save(h, out, out_len, written);
-                    if real && s == rlc_status::RLC_OK {
-                        let n = read_out(written).expect("valid on success");
-                        assert_eq!(n, expected);
-                        let bytes = core::slice::from_raw_parts(out, n).to_vec();
-                        saved::assert_valid(&bytes, RLC_SAVED_SARSA_CHECKPOINT);
-                        self.saved = bytes;
-                    }
-                    s
-                }
-                _ => {
-                    let (bytes, must_fail) = saved::damaged(inp, &self.saved, &[]);
-                    let (p, len) = call.input(inp, &bytes);
-                    let s = rlc_agent_load(h, p, len);
-                    if real {
-                        if must_fail {
-                            assert_ne!(s, rlc_status::RLC_OK, "damaged checkpoint loaded");
-                        }
-                        if s == rlc_status::RLC_OK {
-                            self.counters = counters(h);
-                        }
-                    }
-                    s
-                }
+                16 => model.save(h, real, RLC_SAVED_SARSA_CHECKPOINT, inp, call),
+                _ => model.load(h, real, inp, call),
             }
         }
     }
 
     unsafe fn state(&mut self, h: *mut rlc_agent) -> Vec<u8> {
-        checkpoint(h)
+        // Safety: the live agent.
+        unsafe { checkpoint(h) }
     }
 
     unsafe fn check(&mut self, h: *mut rlc_agent) {
-        let bytes = checkpoint(h);
-        saved::assert_valid(&bytes, RLC_SAVED_SARSA_CHECKPOINT);
-        // Safety: the live agent and a live buffer.
-        let s = unsafe { rlc_agent_load(h, bytes.as_ptr(), bytes.len()) };
-        assert_eq!(s, rlc_status::RLC_OK, "its own checkpoint");
-        assert!(
-            checkpoint(h) == bytes,
-            "a reloaded checkpoint changed the agent"
-        );
+        // Safety: the live agent.
+        unsafe { verbs::check_reload(h, RLC_SAVED_SARSA_CHECKPOINT) };
     }
 }
