@@ -703,7 +703,8 @@ typedef struct rlc_ppo_config {
     // are clipped (or squashed) to it for the environment, while the
     // log-probability uses the sample as drawn.
     struct rlc_action_bounds action_bounds;
-    // Initial log standard deviation of a Gaussian policy; finite.
+    // Initial log standard deviation of a Gaussian policy; finite and at
+    // most 86 (`e^86` times a normal draw stays finite).
     float log_std_init;
     // Environments stepped in turn, > 0.
     uint32_t n_envs;

@@ -33,6 +33,12 @@ pub struct Rng {
 /// Bytes of [`Rng::state`].
 pub const RNG_STATE_BYTES: usize = 21;
 
+/// Every draw of [`Rng::normal`] is smaller in magnitude: the uniform
+/// draws have 24 bits, so the Box–Muller radius is at most
+/// `√(−2 ln 2⁻²⁴) ≈ 5.77`. A saved generator whose pending normal is not
+/// is refused.
+pub(crate) const NORMAL_BOUND: f32 = 6.0;
+
 impl Rng {
     /// A generator seeded from `seed` (SplitMix64 expansion).
     pub fn new(seed: u64) -> Self {
@@ -108,7 +114,9 @@ impl Rng {
     }
 
     /// Standard normal, by the Box–Muller transform (Box & Muller 1958);
-    /// the second value of each pair is kept for the next call.
+    /// the second value of each pair is kept for the next call. Always
+    /// below 6 in magnitude (the uniform draws have 24 bits, so the radius
+    /// is at most `√(−2 ln 2⁻²⁴) ≈ 5.77`).
     pub fn normal(&mut self) -> f32 {
         if let Some(z) = self.spare_normal.take() {
             return z;
@@ -153,7 +161,12 @@ impl Rng {
             1 => {
                 let mut z = [0u8; 4];
                 z.copy_from_slice(&bytes[17..]);
-                Some(f32::from_le_bytes(z))
+                let z = f32::from_le_bytes(z);
+                // No draw of `normal` is as large (see NORMAL_BOUND).
+                if !(z.is_finite() && z.abs() < NORMAL_BOUND) {
+                    return None;
+                }
+                Some(z)
             }
             _ => return None,
         };
@@ -235,6 +248,25 @@ mod tests {
         let mut bad = a.state();
         bad[16] = 7;
         assert!(Rng::from_state(&bad).is_none());
+        // A pending normal no draw can give (at least 6, or not finite).
+        for z in [6.0f32, -1e30, f32::NAN, f32::INFINITY] {
+            let mut bad = a.state();
+            bad[16] = 1;
+            bad[17..].copy_from_slice(&z.to_le_bytes());
+            assert!(Rng::from_state(&bad).is_none(), "{z}");
+        }
+    }
+
+    /// The bound a saved pending normal is checked against holds for the
+    /// draws themselves, at the extreme of the 24-bit uniforms.
+    #[test]
+    fn normal_draws_are_within_the_bound() {
+        let radius = crate::linalg::simd::sqrtf(-2.0 * libm::logf(1.0 / 16_777_216.0));
+        assert!(radius < NORMAL_BOUND, "{radius}");
+        let mut rng = Rng::new(11);
+        for _ in 0..100_000 {
+            assert!(rng.normal().abs() < NORMAL_BOUND);
+        }
     }
 
     #[test]

@@ -41,7 +41,7 @@ pub const MAX_CALLS: usize = 256;
 /// One object type of the C API.
 pub trait Subject: Sized {
     /// Its `#[repr(C)]` config.
-    type Config: Copy;
+    type Config: Copy + core::fmt::Debug;
     /// Its opaque handle type.
     type Handle;
     /// `true` for `rlc_mlp` (the driver then builds a random agent, not an
@@ -161,6 +161,9 @@ pub fn run<S: Subject>(data: &[u8]) {
     inp.begin_config();
     let config = S::config(&mut inp);
     inp.end_config();
+    if trace() {
+        eprintln!("trace: config {config:#?}");
+    }
 
     // Size query, with NULL arguments sometimes.
     let (mut size, mut align) = (0usize, 0usize);
@@ -269,6 +272,9 @@ fn run_sized<S: Subject>(
                 inp.begin_config();
                 config = S::config(inp);
                 inp.end_config();
+                if trace() {
+                    eprintln!("trace: config {config:#?}");
+                }
                 let (status, _) = init::<S>(inp, &config, &mut arena, null_mem, &mut handle);
                 live = status == rlc_status::RLC_OK;
                 model = live.then(|| S::new(&config));

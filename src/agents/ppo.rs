@@ -70,7 +70,8 @@ pub enum PpoPolicy {
         /// The action box. Unsquashed, actions sent to the environment are
         /// the sample clipped to it.
         bounds: ActionBounds,
-        /// Initial log standard deviation of every dimension.
+        /// Initial log standard deviation of every dimension, at most
+        /// 86 (`e^86` times a normal draw stays finite).
         log_std_init: f32,
         /// Squash the sample `u` by `tanh` onto the bounds (SB3's
         /// `squash_output`): the environment gets `low + (tanh u + 1)·(high
@@ -392,8 +393,8 @@ impl PpoConfig {
                         "needs one output per action dimension (and the value's, shared)",
                     ));
                 }
-                if !log_std_init.is_finite() {
-                    return Err(invalid("log_std_init", "must be finite"));
+                if !(log_std_init.is_finite() && log_std_init <= MAX_LOG_STD) {
+                    return Err(invalid("log_std_init", "must be finite and at most 86"));
                 }
             }
         }
@@ -1127,7 +1128,18 @@ impl<'a> Ppo<'a> {
         self.backup[p..].copy_from_slice(self.moments);
         let (rng, steps, counters) = (self.rng.clone(), self.adam_steps, self.counters);
         let (kl, epochs) = (self.last_kl, self.last_epochs);
-        match self.update() {
+        // A step that leaves a log standard deviation above MAX_LOG_STD
+        // is refused like any other diverged update: the exploration
+        // matrices drawn from it would not be finite.
+        let result = self.update().and_then(|loss| {
+            let log_std = self.log_std();
+            if log_std.iter().all(|&l| l <= MAX_LOG_STD) {
+                Ok(loss)
+            } else {
+                Err(Error::Diverged)
+            }
+        });
+        match result {
             Ok(loss) => {
                 self.filled = 0;
                 if self.cfg.sde_latent() > 0 {
@@ -1451,6 +1463,12 @@ impl<'a> Ppo<'a> {
 
 /// ½ ln 2π.
 const HALF_LN_2PI: f32 = 0.918_938_5;
+
+/// The largest log standard deviation a Gaussian policy starts from or an
+/// update may leave: the generator's normal draws ([`crate::Rng::normal`])
+/// are below 6 in magnitude, so gSDE's exploration matrices (`ε·e^log σ`)
+/// stay finite below `ln(f32::MAX / 6) ≈ 86.9`.
+const MAX_LOG_STD: f32 = 86.0;
 
 /// gSDE's noise `Σᵢ φᵢ·W[i, j]` of action dimension `j` (of `d`), from
 /// the features `φ` and an exploration matrix `W` (`latent × d`).
@@ -2349,6 +2367,34 @@ mod tests {
         }
     }
 
+    /// An update that would leave a log standard deviation above
+    /// `MAX_LOG_STD` (a strong entropy bonus from just below it) is
+    /// refused, the agent unchanged: gSDE's next exploration matrices
+    /// would not be finite.
+    #[test]
+    fn an_update_past_the_largest_log_std_changes_nothing() {
+        let cfg = PpoConfig {
+            ent_coef: 1e6,
+            learning_rate: Schedule::Constant(1.0),
+            ..small(gaussian(), 2)
+        };
+        let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
+        let mut agent = Ppo::new(cfg, &mut mem, 6).unwrap();
+        fill(&mut agent);
+        let a = agent.cfg.actor.param_count();
+        agent.params[a..a + 2].fill(MAX_LOG_STD - 0.5);
+        let mut bytes = vec![0u8; agent.saved_len().unwrap()];
+        agent.save(&mut bytes).unwrap();
+        assert_eq!(agent.train_when_due(), Err(Error::Diverged));
+        let mut after = vec![0u8; bytes.len()];
+        agent.save(&mut after).unwrap();
+        assert!(after == bytes, "the refused update changed the agent");
+        // Below the bound the same update is taken.
+        agent.params[a..a + 2].fill(0.0);
+        assert!(agent.train_when_due().unwrap().is_some());
+        assert!(agent.log_std().iter().all(|&l| l <= MAX_LOG_STD));
+    }
+
     #[test]
     fn target_kl_stops_the_epochs() {
         let cfg = PpoConfig {
@@ -2589,6 +2635,16 @@ mod tests {
             PpoConfig {
                 policy: gaussian(),
                 ..good
+            },
+            // e^86.5 times a normal draw may overflow (the ffi_ppo fuzz
+            // target's gSDE agent with 1.7·10³⁸ saved infinite matrices).
+            PpoConfig {
+                policy: PpoPolicy::Gaussian {
+                    bounds: ActionBounds::symmetric(2, 1.0),
+                    log_std_init: 86.5,
+                    squash: false,
+                },
+                ..small(gaussian(), 2)
             },
             // gSDE needs a Gaussian policy, and a hidden layer for its
             // features.

@@ -51,7 +51,8 @@ pub struct rlc_ppo_config {
     /// are clipped (or squashed) to it for the environment, while the
     /// log-probability uses the sample as drawn.
     pub action_bounds: rlc_action_bounds,
-    /// Initial log standard deviation of a Gaussian policy; finite.
+    /// Initial log standard deviation of a Gaussian policy; finite and at
+    /// most 86 (`e^86` times a normal draw stays finite).
     pub log_std_init: f32,
     /// Environments stepped in turn, > 0.
     pub n_envs: u32,

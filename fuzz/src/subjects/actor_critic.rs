@@ -23,7 +23,7 @@ use crate::input::Input;
 /// fields.
 pub trait Agent {
     /// Its `#[repr(C)]` config.
-    type Config: Copy;
+    type Config: Copy + core::fmt::Debug;
     /// `RLC_SAVED_<AGENT>_CHECKPOINT`.
     const SAVED_KIND: u32;
     /// The actor's outputs per action dimension (DDPG, TD3: 1, tanh; SAC:
