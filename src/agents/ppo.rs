@@ -726,6 +726,11 @@ impl<'a> Ppo<'a> {
         Ok(())
     }
 
+    /// Every log standard deviation at most [`MAX_LOG_STD`].
+    fn log_std_within_bound(&self) -> bool {
+        self.log_std().iter().all(|&l| l <= MAX_LOG_STD)
+    }
+
     /// gSDE's σ² of every log standard deviation, into `sde_var`.
     fn fill_sde_var(&mut self) {
         let a = self.cfg.actor.param_count();
@@ -1128,17 +1133,16 @@ impl<'a> Ppo<'a> {
         self.backup[p..].copy_from_slice(self.moments);
         let (rng, steps, counters) = (self.rng.clone(), self.adam_steps, self.counters);
         let (kl, epochs) = (self.last_kl, self.last_epochs);
-        // A step that leaves a log standard deviation above MAX_LOG_STD
-        // is refused like any other diverged update: the exploration
-        // matrices drawn from it would not be finite.
-        let result = self.update().and_then(|loss| {
-            let log_std = self.log_std();
-            if log_std.iter().all(|&l| l <= MAX_LOG_STD) {
-                Ok(loss)
-            } else {
+        // With gSDE, a step that leaves a log standard deviation above
+        // MAX_LOG_STD is refused like any other diverged update: the
+        // exploration matrices drawn from it would not be finite. (Without
+        // it such a policy's acts are refused, and nothing is stored.)
+        let result = match self.update() {
+            Ok(_) if self.cfg.sde_latent() > 0 && !self.log_std_within_bound() => {
                 Err(Error::Diverged)
             }
-        });
+            result => result,
+        };
         match result {
             Ok(loss) => {
                 self.filled = 0;
@@ -2367,32 +2371,38 @@ mod tests {
         }
     }
 
-    /// An update that would leave a log standard deviation above
-    /// `MAX_LOG_STD` (a strong entropy bonus from just below it) is
-    /// refused, the agent unchanged: gSDE's next exploration matrices
-    /// would not be finite.
+    /// A gSDE update that would leave a log standard deviation above
+    /// `MAX_LOG_STD` (Adam's one step of 100 along a strong entropy bonus,
+    /// from 40, where the policy's variances are still finite) is
+    /// refused, the agent unchanged: the next exploration matrices would
+    /// not be finite.
     #[test]
+    #[cfg(feature = "sde")]
     fn an_update_past_the_largest_log_std_changes_nothing() {
         let cfg = PpoConfig {
             ent_coef: 1e6,
-            learning_rate: Schedule::Constant(1.0),
+            learning_rate: Schedule::Constant(100.0),
+            sde: Some(Sde { sample_freq: 0 }),
+            // One step: the first, from variances still finite.
+            n_epochs: 1,
             ..small(gaussian(), 2)
         };
         let mut mem = vec![0.0f32; Ppo::mem_len(&cfg)];
         let mut agent = Ppo::new(cfg, &mut mem, 6).unwrap();
         fill(&mut agent);
-        let a = agent.cfg.actor.param_count();
-        agent.params[a..a + 2].fill(MAX_LOG_STD - 0.5);
+        let (a, d) = (agent.cfg.actor.param_count(), agent.log_std().len());
+        agent.params[a..a + d].fill(40.0);
         let mut bytes = vec![0u8; agent.saved_len().unwrap()];
         agent.save(&mut bytes).unwrap();
         assert_eq!(agent.train_when_due(), Err(Error::Diverged));
         let mut after = vec![0u8; bytes.len()];
         agent.save(&mut after).unwrap();
         assert!(after == bytes, "the refused update changed the agent");
-        // Below the bound the same update is taken.
-        agent.params[a..a + 2].fill(0.0);
+        // From lower down, at a smaller rate, the same update is taken.
+        agent.params[a..a + d].fill(0.0);
+        agent.cfg.learning_rate = Schedule::Constant(1e-3);
         assert!(agent.train_when_due().unwrap().is_some());
-        assert!(agent.log_std().iter().all(|&l| l <= MAX_LOG_STD));
+        assert!(agent.log_std_within_bound());
     }
 
     #[test]
