@@ -510,3 +510,35 @@ pub(super) fn critic() -> CriticShape {
             .dense(1, Activation::Linear),
     }
 }
+
+/// A small actor-critic configuration of type `$config` for the problem
+/// here: an actor of `$outputs` outputs (`$last` their activation), the
+/// concatenated [`critic`], two action dimensions in `±LIMIT`, 128
+/// transitions of replay in batches of 8, updates from the 40th step,
+/// the first 20 random; then any other fields, and the defaults.
+macro_rules! small_actor_critic {
+    ($config:ident, $outputs:expr, $last:expr $(, $field:ident: $value:expr)* $(,)?) => {
+        $config {
+            actor: actor($outputs, $last),
+            critic: critic(),
+            action_bounds: crate::agents::actor::ActionBounds::symmetric(2, LIMIT),
+            replay_capacity: 128,
+            batch_size: 8,
+            learning_starts: 40,
+            random_steps: 20,
+            $($field: $value,)*
+            ..$config::default()
+        }
+    };
+}
+pub(super) use small_actor_critic;
+
+/// Every check of the contract on a continuous agent with checkpoints.
+pub(super) fn keeps_continuous_contract<A>(cfg: A::Config, dim: usize)
+where
+    A: ContinuousAgent<'static> + Checkpoint,
+{
+    continuous_contract::<A>(cfg.clone(), dim, LIMIT);
+    continuous_checkpoint::<A>(cfg.clone(), dim);
+    diverged_continuous::<A>(cfg, dim);
+}

@@ -544,31 +544,20 @@ mod tests {
     /// The contract every agent keeps (`src/agents/conformance.rs`), on its
     /// made-up problem.
     mod contract {
-        use crate::agents::actor::ActionBounds;
         use crate::agents::conformance::*;
         use crate::agents::ddpg::{Ddpg, DdpgConfig};
         use crate::agents::noise::Exploration;
         use crate::nn::Activation;
 
-        fn ddpg_config() -> DdpgConfig {
-            DdpgConfig {
-                actor: actor(2, Activation::Tanh),
-                critic: critic(),
-                action_bounds: ActionBounds::symmetric(2, LIMIT),
-                replay_capacity: 128,
-                batch_size: 8,
-                learning_starts: 40,
-                random_steps: 20,
-                exploration: Exploration::gaussian(0.3),
-                ..DdpgConfig::default()
-            }
-        }
-
         #[test]
         fn keeps_the_contract() {
-            continuous_contract::<Ddpg<'static>>(ddpg_config(), 2, LIMIT);
-            continuous_checkpoint::<Ddpg<'static>>(ddpg_config(), 2);
-            diverged_continuous::<Ddpg<'static>>(ddpg_config(), 2);
+            let cfg = small_actor_critic!(
+                DdpgConfig,
+                2,
+                Activation::Tanh,
+                exploration: Exploration::gaussian(0.3)
+            );
+            keeps_continuous_contract::<Ddpg<'static>>(cfg, 2);
         }
     }
 }

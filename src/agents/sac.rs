@@ -1156,29 +1156,14 @@ mod tests {
     /// The contract every agent keeps (`src/agents/conformance.rs`), on its
     /// made-up problem.
     mod contract {
-        use crate::agents::actor::ActionBounds;
         use crate::agents::conformance::*;
         use crate::agents::sac::{Sac, SacConfig};
         use crate::nn::Activation;
 
-        fn sac_config() -> SacConfig {
-            SacConfig {
-                actor: actor(4, Activation::Linear),
-                critic: critic(),
-                action_bounds: ActionBounds::symmetric(2, LIMIT),
-                replay_capacity: 128,
-                batch_size: 8,
-                learning_starts: 40,
-                random_steps: 20,
-                ..SacConfig::default()
-            }
-        }
-
         #[test]
         fn keeps_the_contract() {
-            continuous_contract::<Sac<'static>>(sac_config(), 2, LIMIT);
-            continuous_checkpoint::<Sac<'static>>(sac_config(), 2);
-            diverged_continuous::<Sac<'static>>(sac_config(), 2);
+            let cfg = small_actor_critic!(SacConfig, 4, Activation::Linear);
+            keeps_continuous_contract::<Sac<'static>>(cfg, 2);
         }
     }
 }

@@ -941,31 +941,20 @@ mod tests {
     /// The contract every agent keeps (`src/agents/conformance.rs`), on its
     /// made-up problem.
     mod contract {
-        use crate::agents::actor::ActionBounds;
         use crate::agents::conformance::*;
         use crate::agents::noise::Exploration;
         use crate::agents::td3::{Td3, Td3Config};
         use crate::nn::Activation;
 
-        fn td3_config() -> Td3Config {
-            Td3Config {
-                actor: actor(2, Activation::Tanh),
-                critic: critic(),
-                action_bounds: ActionBounds::symmetric(2, LIMIT),
-                replay_capacity: 128,
-                batch_size: 8,
-                learning_starts: 40,
-                random_steps: 20,
-                exploration: Exploration::gaussian(0.3),
-                ..Td3Config::default()
-            }
-        }
-
         #[test]
         fn keeps_the_contract() {
-            continuous_contract::<Td3<'static>>(td3_config(), 2, LIMIT);
-            continuous_checkpoint::<Td3<'static>>(td3_config(), 2);
-            diverged_continuous::<Td3<'static>>(td3_config(), 2);
+            let cfg = small_actor_critic!(
+                Td3Config,
+                2,
+                Activation::Tanh,
+                exploration: Exploration::gaussian(0.3)
+            );
+            keeps_continuous_contract::<Td3<'static>>(cfg, 2);
         }
     }
 }
