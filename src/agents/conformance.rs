@@ -533,6 +533,17 @@ macro_rules! small_actor_critic {
 }
 pub(super) use small_actor_critic;
 
+/// Every check of the contract on a discrete agent with checkpoints, of
+/// `actions` actions.
+pub(super) fn keeps_discrete_contract<A>(cfg: A::Config, actions: u32)
+where
+    A: DiscreteAgent<'static> + Checkpoint,
+{
+    discrete_contract::<A>(cfg.clone(), actions);
+    discrete_checkpoint::<A>(cfg.clone());
+    diverged_discrete::<A>(cfg);
+}
+
 /// Every check of the contract on a continuous agent with checkpoints.
 pub(super) fn keeps_continuous_contract<A>(cfg: A::Config, dim: usize)
 where

@@ -1388,16 +1388,12 @@ mod tests {
 
         #[test]
         fn keeps_the_contract() {
-            discrete_contract::<Dqn<'static>>(dqn_config(), 3);
-            discrete_checkpoint::<Dqn<'static>>(dqn_config());
-            diverged_discrete::<Dqn<'static>>(dqn_config());
+            keeps_discrete_contract::<Dqn<'static>>(dqn_config(), 3);
             let per = DqnConfig {
                 prioritized: Some(PrioritizedConfig::default()),
                 ..dqn_config()
             };
-            discrete_contract::<Dqn<'static>>(per, 3);
-            discrete_checkpoint::<Dqn<'static>>(per);
-            diverged_discrete::<Dqn<'static>>(per);
+            keeps_discrete_contract::<Dqn<'static>>(per, 3);
         }
     }
 }

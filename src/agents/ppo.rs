@@ -2741,17 +2741,13 @@ mod tests {
 
         #[test]
         fn keeps_the_contract() {
-            discrete_contract::<Ppo<'static>>(ppo_config(PpoPolicy::Categorical), 3);
-            discrete_checkpoint::<Ppo<'static>>(ppo_config(PpoPolicy::Categorical));
-            diverged_discrete::<Ppo<'static>>(ppo_config(PpoPolicy::Categorical));
+            keeps_discrete_contract::<Ppo<'static>>(ppo_config(PpoPolicy::Categorical), 3);
             let gaussian = PpoPolicy::Gaussian {
                 bounds: ActionBounds::symmetric(2, LIMIT),
                 log_std_init: 0.0,
                 squash: false,
             };
-            continuous_contract::<Ppo<'static>>(ppo_config(gaussian), 2, LIMIT);
-            continuous_checkpoint::<Ppo<'static>>(ppo_config(gaussian), 2);
-            diverged_continuous::<Ppo<'static>>(ppo_config(gaussian), 2);
+            keeps_continuous_contract::<Ppo<'static>>(ppo_config(gaussian), 2);
             // With both normalisers, whose statistics the checkpoint carries.
             let normalised = PpoConfig {
                 obs_norm: Some(ObsNorm::default()),

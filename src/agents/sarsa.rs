@@ -1455,9 +1455,7 @@ mod tests {
         #[test]
         fn keeps_the_contract() {
             for (traces, lambda) in [(Traces::Replacing, 0.0), (Traces::Replacing, 0.9)] {
-                discrete_contract::<Sarsa<'static>>(sarsa_config(traces, lambda), 3);
-                discrete_checkpoint::<Sarsa<'static>>(sarsa_config(traces, lambda));
-                diverged_discrete::<Sarsa<'static>>(sarsa_config(traces, lambda));
+                keeps_discrete_contract::<Sarsa<'static>>(sarsa_config(traces, lambda), 3);
             }
         }
     }
